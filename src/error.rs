@@ -1,0 +1,71 @@
+//! Errors of the library, split by what the user can do about them.
+//!
+//! [`InputError`] is bad input (a mission file, a `--set`, a plan file): it names where the
+//! value came from, the key, the value and the rule it breaks, and maps to exit code 2.
+//! Everything else is an [`anyhow::Error`] with context and maps to exit code 1.
+
+use std::fmt;
+
+/// A value that breaks a rule of the input format.
+#[derive(Debug, Clone, PartialEq)]
+pub struct InputError {
+    /// Where the value came from: a file path, `--set section.key=VALUE`, or `<embedded paper mission>`.
+    pub origin: String,
+    /// The key, dotted (`geometry.altitude`), or a description (`(TOML syntax)`).
+    pub key: String,
+    /// The offending value as the user wrote it (or `(missing)`).
+    pub value: String,
+    /// The rule it breaks, in words.
+    pub rule: String,
+}
+
+impl InputError {
+    pub fn new(
+        origin: impl Into<String>,
+        key: impl Into<String>,
+        value: impl Into<String>,
+        rule: impl Into<String>,
+    ) -> Self {
+        InputError {
+            origin: origin.into(),
+            key: key.into(),
+            value: value.into(),
+            rule: rule.into(),
+        }
+    }
+}
+
+impl fmt::Display for InputError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "{}: {} = {}: {}",
+            self.origin, self.key, self.value, self.rule
+        )
+    }
+}
+
+impl std::error::Error for InputError {}
+
+/// Exit codes of the `uavsim` binary (documented in the README).
+pub mod exit_code {
+    /// Success.
+    pub const OK: i32 = 0;
+    /// Anything else: a solver failure that leaves no usable plan, an I/O error, ...
+    pub const FAILURE: i32 = 1;
+    /// Bad input or usage: the message names the file, the key, the value and the rule.
+    pub const BAD_INPUT: i32 = 2;
+}
+
+/// The exit code for an error: [`exit_code::BAD_INPUT`] when an [`InputError`] is anywhere in
+/// its chain, else [`exit_code::FAILURE`].
+pub fn exit_code_for(err: &anyhow::Error) -> i32 {
+    if err
+        .chain()
+        .any(|e| e.downcast_ref::<InputError>().is_some())
+    {
+        exit_code::BAD_INPUT
+    } else {
+        exit_code::FAILURE
+    }
+}

@@ -1,0 +1,38 @@
+//! # uavsim
+//!
+//! Mission planner and simulator for physical-layer-secure UAV transmission with wireless
+//! energy harvesting (Tatar Mamaghani & Hong). A UAV source S sends confidential data to a
+//! ground destination D that splits the received power (fraction zeta to the decoder, 1 - zeta
+//! to the harvester) while a UAV jammer J degrades a ground eavesdropper E known only to lie in
+//! a disc of radius R_E around w_E_hat. Over N slots the planner maximises the average secrecy
+//! rate
+//!
+//! ```text
+//! ASR = (1/N) sum_n [ I_M[n] - I_E_max[n] ]_+
+//! ```
+//!
+//! subject to power budgets and peaks, speed, start and landing, safety distance, flying zone
+//! and energy harvesting `E_H[n] >= Psi_H` (C1-C15, MODEL.md).
+//!
+//! Module map:
+//! - [`mission`]: mission files, overrides, validation.
+//! - [`link`]: rates, worst-case eavesdropper bound, secrecy rate, harvested power — the single
+//!   source of truth for every formula.
+//! - [`design`]: the decision variables of all slots and their objectives.
+//! - [`audit`]: C1-C15 violations of a design.
+//! - [`plan`]: baseline and planners.
+//! - [`report`]: what `uavsim check` prints.
+
+pub mod audit;
+pub mod design;
+pub mod error;
+pub mod io;
+pub mod link;
+pub mod mission;
+pub mod plan;
+pub mod report;
+
+pub use design::Design;
+pub use error::InputError;
+pub use link::{LinkModel, Scheme};
+pub use mission::Mission;

@@ -1,0 +1,350 @@
+//! The link model (MODEL.md section 4): the one place where rates, the worst-case
+//! eavesdropper bound, secrecy rates and harvested power are computed. The planner, the
+//! simulator, the recorders and the figures all call these functions.
+//!
+//! With `d2_XY = ||q_X - w_Y||^2 + H^2` and the mean gain `h_XY = beta_bar d2_XY^(-alpha/2)`:
+//! - main link: `I_M = log2(1 + zeta P_S h_SD / (zeta P_J h_JD + N0))` for GJT, and
+//!   `log2(1 + zeta P_S h_SD / N0)` for FUJ (jamming cancelled) and WoJ (`P_J = 0`);
+//! - worst-case bound on the eavesdropper inside the disc (R_E around w_E_hat): nearest to S,
+//!   farthest from J, `r_S = max(||q_S - w_E_hat|| - R_E, 0)`, `r_J = ||q_J - w_E_hat|| + R_E`,
+//!   `I_E_max = log2(1 + P_S h(r_S) / (P_J h(r_J) + N0))`;
+//! - secrecy rate `I_M - I_E_max` (smooth) and `[I_M - I_E_max]_+` (true); ASR is the mean over
+//!   slots of the true one;
+//! - harvested power `E_H = eta (1 - zeta) (P_S h_SD + P_J h_JD + N0)`, needed `>= Psi_H`.
+//!
+//! Rates are in bits/s/Hz. The `*_from_gains` forms take realised power gains, so the
+//! simulator computes its realised rates with the same formulas.
+
+use crate::mission::{Mission, Vec2};
+use serde::{Deserialize, Serialize};
+
+/// The three transmission schemes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+pub enum Scheme {
+    /// Jamming known a priori at D and cancelled there.
+    #[serde(rename = "FUJ")]
+    Fuj,
+    /// Jamming unknown at D: it interferes with the main link.
+    #[serde(rename = "GJT")]
+    Gjt,
+    /// No jammer (`P_J = 0`).
+    #[serde(rename = "WoJ")]
+    Woj,
+}
+
+impl Scheme {
+    pub const ALL: [Scheme; 3] = [Scheme::Fuj, Scheme::Gjt, Scheme::Woj];
+
+    /// The paper's name: "FUJ", "GJT" or "WoJ".
+    pub fn name(self) -> &'static str {
+        match self {
+            Scheme::Fuj => "FUJ",
+            Scheme::Gjt => "GJT",
+            Scheme::Woj => "WoJ",
+        }
+    }
+
+    /// Parse a scheme name, case-insensitively.
+    pub fn parse(s: &str) -> Option<Scheme> {
+        match s.to_ascii_lowercase().as_str() {
+            "fuj" => Some(Scheme::Fuj),
+            "gjt" => Some(Scheme::Gjt),
+            "woj" => Some(Scheme::Woj),
+            _ => None,
+        }
+    }
+
+    /// Whether the jammer takes part (transmits) in this scheme.
+    pub fn has_jammer(self) -> bool {
+        !matches!(self, Scheme::Woj)
+    }
+
+    /// Whether the jamming interferes at the destination.
+    pub fn jamming_hits_destination(self) -> bool {
+        matches!(self, Scheme::Gjt)
+    }
+}
+
+impl std::fmt::Display for Scheme {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// The decision variables of one slot.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SlotDesign {
+    /// Source power P_S (mW).
+    pub p_s: f64,
+    /// Jammer power P_J (mW); 0 in WoJ.
+    pub p_j: f64,
+    /// Power-splitting ratio zeta (fraction to the decoder).
+    pub zeta: f64,
+    pub q_s: Vec2,
+    pub q_j: Vec2,
+}
+
+/// Everything the link model reports about one slot under the mean channel.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct SlotRates {
+    /// Main-link rate I_M (bits/s/Hz).
+    pub main_bps_hz: f64,
+    /// Worst-case bound on the eavesdropper's rate I_E_max (bits/s/Hz).
+    pub eve_bound_bps_hz: f64,
+    /// Smooth secrecy rate I_M - I_E_max (may be negative).
+    pub smooth_secrecy_bps_hz: f64,
+    /// Instantaneous secrecy rate [I_M - I_E_max]_+.
+    pub secrecy_bps_hz: f64,
+    /// Harvested power E_H (mW).
+    pub harvested_mw: f64,
+}
+
+/// The constants of the link model, taken from a mission.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LinkModel {
+    pub altitude: f64,
+    pub path_loss_exponent: f64,
+    /// Mean channel gain at unit distance beta_bar.
+    pub beta_bar: f64,
+    /// Noise power N0 (mW).
+    pub noise_mw: f64,
+    /// Harvesting efficiency eta.
+    pub eh_efficiency: f64,
+    /// Harvesting threshold Psi_H (mW).
+    pub eh_threshold_mw: f64,
+    pub destination: Vec2,
+    pub eve_estimate: Vec2,
+    pub eve_radius: f64,
+}
+
+/// `log2(1 + x)`, accurate for small x.
+pub fn log2_1p(x: f64) -> f64 {
+    x.ln_1p() / std::f64::consts::LN_2
+}
+
+impl LinkModel {
+    pub fn new(m: &Mission) -> LinkModel {
+        LinkModel {
+            altitude: m.geometry.altitude,
+            path_loss_exponent: m.link.path_loss_exponent,
+            beta_bar: m.beta_bar(),
+            noise_mw: m.noise_mw(),
+            eh_efficiency: m.link.eh_efficiency,
+            eh_threshold_mw: m.eh_threshold_mw(),
+            destination: m.geometry.destination,
+            eve_estimate: m.geometry.eve_estimate,
+            eve_radius: m.geometry.eve_radius,
+        }
+    }
+
+    /// Squared 3-D distance from a UAV at horizontal position `q` to a ground point at
+    /// horizontal distance `r`: `r^2 + H^2`.
+    pub fn squared_distance_at(&self, r: f64) -> f64 {
+        r * r + self.altitude * self.altitude
+    }
+
+    /// Mean power gain `beta_bar d2^(-alpha/2)` for a squared distance `d2`.
+    pub fn mean_gain_for_squared_distance(&self, d2: f64) -> f64 {
+        self.beta_bar * d2.powf(-0.5 * self.path_loss_exponent)
+    }
+
+    /// Mean power gain from a UAV at `q` to the ground point `w`.
+    pub fn mean_gain(&self, q: Vec2, w: Vec2) -> f64 {
+        self.mean_gain_for_squared_distance(self.squared_distance_at((q - w).norm()))
+    }
+
+    /// Mean gain of the UAV-to-destination link.
+    pub fn gain_to_destination(&self, q: Vec2) -> f64 {
+        self.mean_gain(q, self.destination)
+    }
+
+    /// The worst-case horizontal distances inside the uncertainty disc:
+    /// `(r_S, r_J) = (max(||q_S - w_E_hat|| - R_E, 0), ||q_J - w_E_hat|| + R_E)`.
+    pub fn worst_case_eve_distances(&self, q_s: Vec2, q_j: Vec2) -> (f64, f64) {
+        let r_s = ((q_s - self.eve_estimate).norm() - self.eve_radius).max(0.0);
+        let r_j = (q_j - self.eve_estimate).norm() + self.eve_radius;
+        (r_s, r_j)
+    }
+
+    /// Main-link rate from power gains (mean or realised): GJT counts the jamming as
+    /// interference, FUJ and WoJ do not.
+    pub fn main_rate_from_gains(
+        &self,
+        scheme: Scheme,
+        p_s: f64,
+        p_j: f64,
+        zeta: f64,
+        h_sd: f64,
+        h_jd: f64,
+    ) -> f64 {
+        let interference = if scheme.jamming_hits_destination() {
+            zeta * p_j * h_jd
+        } else {
+            0.0
+        };
+        log2_1p(zeta * p_s * h_sd / (interference + self.noise_mw))
+    }
+
+    /// Eavesdropper rate from power gains (mean or realised); the jamming always hits E
+    /// (in WoJ `p_j = 0`).
+    pub fn eve_rate_from_gains(
+        &self,
+        scheme: Scheme,
+        p_s: f64,
+        p_j: f64,
+        h_se: f64,
+        h_je: f64,
+    ) -> f64 {
+        let jam = if scheme.has_jammer() { p_j * h_je } else { 0.0 };
+        log2_1p(p_s * h_se / (jam + self.noise_mw))
+    }
+
+    /// Harvested power `eta (1 - zeta) (P_S h_SD + P_J h_JD + N0)` from power gains. The jammer
+    /// powers D in every scheme where it transmits.
+    pub fn harvested_from_gains(
+        &self,
+        scheme: Scheme,
+        p_s: f64,
+        p_j: f64,
+        zeta: f64,
+        h_sd: f64,
+        h_jd: f64,
+    ) -> f64 {
+        let jam = if scheme.has_jammer() { p_j * h_jd } else { 0.0 };
+        self.eh_efficiency * (1.0 - zeta) * (p_s * h_sd + jam + self.noise_mw)
+    }
+
+    /// Main-link rate I_M under the mean channel.
+    pub fn main_rate(&self, scheme: Scheme, s: &SlotDesign) -> f64 {
+        self.main_rate_from_gains(
+            scheme,
+            s.p_s,
+            s.p_j,
+            s.zeta,
+            self.gain_to_destination(s.q_s),
+            self.gain_to_destination(s.q_j),
+        )
+    }
+
+    /// Worst-case bound I_E_max on the eavesdropper's rate over the disc, under the mean channel.
+    pub fn worst_case_eve_rate(&self, scheme: Scheme, s: &SlotDesign) -> f64 {
+        let (r_s, r_j) = self.worst_case_eve_distances(s.q_s, s.q_j);
+        self.eve_rate_from_gains(
+            scheme,
+            s.p_s,
+            s.p_j,
+            self.mean_gain_for_squared_distance(self.squared_distance_at(r_s)),
+            self.mean_gain_for_squared_distance(self.squared_distance_at(r_j)),
+        )
+    }
+
+    /// The eavesdropper's rate at a given true position, under the mean channel.
+    pub fn eve_rate_at(&self, scheme: Scheme, s: &SlotDesign, w_e: Vec2) -> f64 {
+        self.eve_rate_from_gains(
+            scheme,
+            s.p_s,
+            s.p_j,
+            self.mean_gain(s.q_s, w_e),
+            self.mean_gain(s.q_j, w_e),
+        )
+    }
+
+    /// Harvested power E_H under the mean channel (mW).
+    pub fn harvested_power(&self, scheme: Scheme, s: &SlotDesign) -> f64 {
+        self.harvested_from_gains(
+            scheme,
+            s.p_s,
+            s.p_j,
+            s.zeta,
+            self.gain_to_destination(s.q_s),
+            self.gain_to_destination(s.q_j),
+        )
+    }
+
+    /// Received power at D before splitting, `P_S h_SD + P_J h_JD + N0` (the paper's C_n of P6).
+    pub fn received_power(&self, scheme: Scheme, s: &SlotDesign) -> f64 {
+        self.harvested_power(scheme, &SlotDesign { zeta: 0.0, ..*s }) / self.eh_efficiency
+    }
+
+    /// The PSR that makes EH tight, `[1 - Psi_H / (eta C)]_+` (the closed form of P6): the
+    /// largest zeta that still harvests Psi_H, since I_M increases with zeta.
+    pub fn eh_tight_psr(&self, scheme: Scheme, s: &SlotDesign) -> f64 {
+        let c = self.received_power(scheme, s);
+        (1.0 - self.eh_threshold_mw / (self.eh_efficiency * c)).max(0.0)
+    }
+
+    /// Smooth secrecy rate `I_M - I_E_max` (bits/s/Hz).
+    pub fn smooth_secrecy_rate(&self, scheme: Scheme, s: &SlotDesign) -> f64 {
+        self.main_rate(scheme, s) - self.worst_case_eve_rate(scheme, s)
+    }
+
+    /// Instantaneous secrecy rate `[I_M - I_E_max]_+` (bits/s/Hz).
+    pub fn secrecy_rate(&self, scheme: Scheme, s: &SlotDesign) -> f64 {
+        self.smooth_secrecy_rate(scheme, s).max(0.0)
+    }
+
+    /// All per-slot quantities at once.
+    pub fn slot_rates(&self, scheme: Scheme, s: &SlotDesign) -> SlotRates {
+        let main = self.main_rate(scheme, s);
+        let eve = self.worst_case_eve_rate(scheme, s);
+        SlotRates {
+            main_bps_hz: main,
+            eve_bound_bps_hz: eve,
+            smooth_secrecy_bps_hz: main - eve,
+            secrecy_bps_hz: (main - eve).max(0.0),
+            harvested_mw: self.harvested_power(scheme, s),
+        }
+    }
+
+    /// Instantaneous secrecy energy efficiency `ISR / (P_S + P_J)` (bits/s/Hz per mW); 0 when
+    /// nothing is transmitted.
+    pub fn secrecy_energy_efficiency(&self, scheme: Scheme, s: &SlotDesign) -> f64 {
+        let p = s.p_s + if scheme.has_jammer() { s.p_j } else { 0.0 };
+        if p > 0.0 {
+            self.secrecy_rate(scheme, s) / p
+        } else {
+            0.0
+        }
+    }
+
+    /// Harvested power efficiency `E_H / (P_S + P_J)` (dimensionless); 0 when nothing is
+    /// transmitted.
+    pub fn harvested_power_efficiency(&self, scheme: Scheme, s: &SlotDesign) -> f64 {
+        let p = s.p_s + if scheme.has_jammer() { s.p_j } else { 0.0 };
+        if p > 0.0 {
+            self.harvested_power(scheme, s) / p
+        } else {
+            0.0
+        }
+    }
+
+    /// The largest zone radius at which EH is reachable with zeta = 0 and total peak power
+    /// `peak_total_mw` at the zone edge (MODEL.md section 2, corrected):
+    /// `sqrt((eta P beta_bar / (Psi_H - eta N0))^(2/alpha) - H^2)`. `None` when EH cannot be
+    /// reached even right above D; infinity when the noise alone suffices.
+    pub fn eh_zone_radius_bound(&self, peak_total_mw: f64) -> Option<f64> {
+        let deficit = self.eh_threshold_mw - self.eh_efficiency * self.noise_mw;
+        if deficit <= 0.0 {
+            return Some(f64::INFINITY);
+        }
+        let d2 = (self.eh_efficiency * peak_total_mw * self.beta_bar / deficit)
+            .powf(2.0 / self.path_loss_exponent);
+        let r2 = d2 - self.altitude * self.altitude;
+        (r2 >= 0.0).then(|| r2.sqrt())
+    }
+}
+
+/// Average secrecy rate: the mean of per-slot values (bits/s/Hz).
+pub fn average(values: impl IntoIterator<Item = f64>) -> f64 {
+    let mut n = 0usize;
+    let mut sum = 0.0;
+    for v in values {
+        sum += v;
+        n += 1;
+    }
+    if n == 0 {
+        0.0
+    } else {
+        sum / n as f64
+    }
+}

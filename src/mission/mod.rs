@@ -1,0 +1,378 @@
+//! Missions: the file format, `--set` overrides and validation, resolved into a [`Mission`].
+//!
+//! A mission file is TOML (docs/mission-format.md documents every key, unit and default).
+//! Loading goes in three steps, each of which can only fail with an [`InputError`] that names
+//! the origin (file or `--set`), the key, the value and the rule:
+//! 1. parse the text into a TOML table and apply the `--set section.key=VALUE` overrides;
+//! 2. read every key with its type and range ([`reader`]), rejecting unknown keys;
+//! 3. check that the mission can be feasible at all ([`feasibility`]).
+//!
+//! Units: powers in mW (dBm in the `[link]` keys, converted once here), lengths in the
+//! paper's normalised length unit, time in seconds. `beta_bar = gamma0 * N0`.
+
+pub mod feasibility;
+mod reader;
+
+use crate::error::InputError;
+use crate::plan::Method;
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// A horizontal position or displacement (x, y) in the normalised length unit.
+pub type Vec2 = nalgebra::Vector2<f64>;
+
+/// The paper's mission, embedded so that every command works without a file.
+pub const PAPER_MISSION_TOML: &str = include_str!("../../missions/paper.toml");
+/// The origin name used in messages about the embedded mission.
+pub const EMBEDDED_ORIGIN: &str = "<embedded paper mission>";
+
+/// Largest number of slots a mission may ask for (memory and solve time grow with it).
+pub const MAX_SLOTS: usize = 10_000;
+/// Largest number of Monte Carlo runs a mission may ask for.
+pub const MAX_RUNS: usize = 10_000_000;
+
+/// A resolved, validated mission. Construct it with [`Mission::load`], [`Mission::from_toml_str`]
+/// or [`Mission::paper`]; every value in it has passed the rules of docs/mission-format.md.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Mission {
+    pub name: String,
+    pub time: Time,
+    pub geometry: Geometry,
+    pub source: Uav,
+    pub jammer: Uav,
+    pub link: LinkConfig,
+    pub channel: ChannelConfig,
+    pub planner: PlannerConfig,
+    pub simulation: SimulationConfig,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Time {
+    /// Mission time T in seconds.
+    pub duration_s: f64,
+    /// Number of slots N.
+    pub slots: usize,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Geometry {
+    /// Flying altitude H of both UAVs.
+    pub altitude: f64,
+    /// Radius R_tilde of the permitted flying zone, centred at the destination.
+    pub zone_radius: f64,
+    /// Destination D's horizontal position w_D (altitude 0).
+    #[serde(with = "vec2_serde")]
+    pub destination: Vec2,
+    /// Centre w_E_hat of the eavesdropper's uncertainty disc.
+    #[serde(with = "vec2_serde")]
+    pub eve_estimate: Vec2,
+    /// Radius R_E of the uncertainty disc.
+    pub eve_radius: f64,
+    /// Safety distance D_tilde between the UAVs.
+    pub safety_distance: f64,
+    /// Maximum horizontal speed V_max, in length units per second.
+    pub max_speed: f64,
+}
+
+/// One UAV's launch and landing sites and power limits.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Uav {
+    #[serde(with = "vec2_serde")]
+    pub start: Vec2,
+    #[serde(with = "vec2_serde")]
+    pub end: Vec2,
+    /// Average power per slot P_bar (mW); the budget is N * P_bar.
+    pub average_power_mw: f64,
+    /// Peak power per slot P_hat (mW).
+    pub peak_power_mw: f64,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct LinkConfig {
+    /// Receiver noise power N0 (dBm), the same at D and E.
+    pub noise_dbm: f64,
+    /// Reference SNR gamma0 = beta_bar / N0 (dB).
+    pub gamma0_db: f64,
+    /// Path-loss exponent alpha.
+    pub path_loss_exponent: f64,
+    /// Energy-harvesting threshold Psi_H (dBm).
+    pub eh_threshold_dbm: f64,
+    /// Energy-conversion efficiency eta.
+    pub eh_efficiency: f64,
+}
+
+/// Propagation environment presets of Al-Hourani et al. for the probabilistic LoS model.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Environment {
+    Suburban,
+    Urban,
+    DenseUrban,
+    HighRise,
+    Custom,
+}
+
+impl Environment {
+    pub const NAMES: [&'static str; 5] =
+        ["suburban", "urban", "dense-urban", "high-rise", "custom"];
+
+    pub fn parse(s: &str) -> Option<Self> {
+        Some(match s {
+            "suburban" => Environment::Suburban,
+            "urban" => Environment::Urban,
+            "dense-urban" => Environment::DenseUrban,
+            "high-rise" => Environment::HighRise,
+            "custom" => Environment::Custom,
+            _ => return None,
+        })
+    }
+
+    /// The preset's `(a, b)` of `P_LoS = 1 / (1 + a exp(-b (theta - a)))`, theta in degrees.
+    pub fn los_parameters(self) -> Option<(f64, f64)> {
+        match self {
+            Environment::Suburban => Some((4.88, 0.43)),
+            Environment::Urban => Some((9.61, 0.16)),
+            Environment::DenseUrban => Some((12.08, 0.11)),
+            Environment::HighRise => Some((27.23, 0.08)),
+            Environment::Custom => None,
+        }
+    }
+}
+
+/// Small-scale fading model of the simulator.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum SmallScale {
+    /// No small-scale fading: |g|^2 = 1.
+    None,
+    /// Rician with factor K on LoS links, Rayleigh on NLoS links.
+    Rician,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ChannelConfig {
+    pub environment: Environment,
+    pub los_a: f64,
+    pub los_b: f64,
+    /// NLoS excess loss kappa, in dB (kappa = 10^(-nlos_excess_db/10)).
+    pub nlos_excess_db: f64,
+    /// Rician factor K of LoS links, in dB.
+    pub rician_k_db: f64,
+    pub small_scale: SmallScale,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PlannerConfig {
+    pub method: Method,
+    /// Stop when the true ASR rises by less than this over an iteration (bits/s/Hz).
+    pub tolerance: f64,
+    pub max_iterations: usize,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SimulationConfig {
+    /// Monte Carlo runs (true eavesdropper positions).
+    pub runs: usize,
+    pub seed: u64,
+}
+
+/// One `--set section.key=VALUE` override (VALUE in TOML syntax).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Override {
+    pub key: String,
+    pub value: toml::Value,
+    /// The override as the user typed it, for messages.
+    pub text: String,
+}
+
+impl Override {
+    /// Parse `section.key=VALUE`. A VALUE that is not valid TOML is taken as a string when it
+    /// is a bare word (so `--set channel.environment=suburban` works).
+    pub fn parse(text: &str) -> Result<Self, InputError> {
+        let origin = format!("--set {text}");
+        let Some((key, value)) = text.split_once('=') else {
+            return Err(InputError::new(
+                origin,
+                text,
+                "(missing)",
+                "an override has the form section.key=VALUE",
+            ));
+        };
+        let key = key.trim();
+        if key.is_empty() || key.split('.').any(|p| p.trim().is_empty()) {
+            return Err(InputError::new(
+                origin,
+                key,
+                value,
+                "the key must be `name` or `section.key`",
+            ));
+        }
+        let value_text = value.trim();
+        let parsed = toml::from_str::<toml::Table>(&format!("v = {value_text}"))
+            .ok()
+            .and_then(|mut t| t.remove("v"));
+        let value = match parsed {
+            Some(v) => v,
+            None if !value_text.is_empty()
+                && value_text
+                    .chars()
+                    .all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_') =>
+            {
+                toml::Value::String(value_text.to_string())
+            }
+            None => {
+                return Err(InputError::new(
+                    origin,
+                    key,
+                    value_text,
+                    "VALUE must be in TOML syntax (a number, a string, an array like [0.8, 0.0], true/false)",
+                ))
+            }
+        };
+        Ok(Override {
+            key: key.to_string(),
+            value,
+            text: text.to_string(),
+        })
+    }
+}
+
+impl Mission {
+    /// The embedded paper mission (MODEL.md section 3).
+    pub fn paper() -> Mission {
+        Mission::from_toml_str(PAPER_MISSION_TOML, EMBEDDED_ORIGIN, &[])
+            .expect("the embedded paper mission is valid")
+    }
+
+    /// Load a mission from a file (or the embedded default with `None`), apply the overrides,
+    /// validate.
+    pub fn load(path: Option<&Path>, overrides: &[Override]) -> Result<Mission, InputError> {
+        match path {
+            None => Mission::from_toml_str(PAPER_MISSION_TOML, EMBEDDED_ORIGIN, overrides),
+            Some(path) => {
+                let origin = path.display().to_string();
+                let bytes = std::fs::read(path).map_err(|e| {
+                    InputError::new(
+                        &origin,
+                        "(file)",
+                        "(unreadable)",
+                        format!("cannot read the mission file: {e}"),
+                    )
+                })?;
+                let text = String::from_utf8(bytes).map_err(|e| {
+                    InputError::new(
+                        &origin,
+                        "(file)",
+                        format!("byte {}", e.utf8_error().valid_up_to()),
+                        "a mission file must be UTF-8 text",
+                    )
+                })?;
+                Mission::from_toml_str(&text, &origin, overrides)
+            }
+        }
+    }
+
+    /// Parse, override and validate a mission given as TOML text; `origin` names it in errors.
+    pub fn from_toml_str(
+        text: &str,
+        origin: &str,
+        overrides: &[Override],
+    ) -> Result<Mission, InputError> {
+        let table: toml::Table = toml::from_str(text).map_err(|e| {
+            InputError::new(
+                origin,
+                "(TOML syntax)",
+                "(text)",
+                e.to_string().trim().replace('\n', " | "),
+            )
+        })?;
+        Mission::from_table(table, origin, overrides)
+    }
+
+    /// Validate a mission given as a TOML table (also how a plan file's `mission` is re-read).
+    pub fn from_table(
+        table: toml::Table,
+        origin: &str,
+        overrides: &[Override],
+    ) -> Result<Mission, InputError> {
+        let mission = reader::read_mission(table, origin, overrides)?;
+        feasibility::check(&mission, origin)?;
+        Ok(mission)
+    }
+
+    /// The mission as a TOML table with every key (defaults filled in).
+    pub fn to_table(&self) -> toml::Table {
+        toml::Table::try_from(self).expect("a mission serializes to TOML")
+    }
+
+    /// Slot length dt = T / N (s).
+    pub fn slot_s(&self) -> f64 {
+        self.time.duration_s / self.time.slots as f64
+    }
+
+    /// Largest move per slot d_tilde = V_max * dt.
+    pub fn step(&self) -> f64 {
+        self.geometry.max_speed * self.slot_s()
+    }
+
+    /// Noise power N0 (mW).
+    pub fn noise_mw(&self) -> f64 {
+        dbm_to_mw(self.link.noise_dbm)
+    }
+
+    /// Channel gain at unit distance beta_bar = gamma0 N0.
+    pub fn beta_bar(&self) -> f64 {
+        db_to_linear(self.link.gamma0_db) * self.noise_mw()
+    }
+
+    /// Energy-harvesting threshold Psi_H (mW).
+    pub fn eh_threshold_mw(&self) -> f64 {
+        dbm_to_mw(self.link.eh_threshold_dbm)
+    }
+
+    /// NLoS excess loss kappa (linear, <= 1).
+    pub fn nlos_kappa(&self) -> f64 {
+        db_to_linear(-self.channel.nlos_excess_db)
+    }
+}
+
+pub fn dbm_to_mw(dbm: f64) -> f64 {
+    10f64.powf(dbm / 10.0)
+}
+
+pub fn db_to_linear(db: f64) -> f64 {
+    10f64.powf(db / 10.0)
+}
+
+/// Serialize a [`Vec2`] as `[x, y]`.
+pub mod vec2_serde {
+    use super::Vec2;
+    use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+    pub fn serialize<S: Serializer>(v: &Vec2, s: S) -> Result<S::Ok, S::Error> {
+        [v.x, v.y].serialize(s)
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Vec2, D::Error> {
+        let [x, y] = <[f64; 2]>::deserialize(d)?;
+        Ok(Vec2::new(x, y))
+    }
+}
+
+/// Serialize a `Vec<Vec2>` as `[[x, y], ...]`.
+pub mod vec2_list_serde {
+    use super::Vec2;
+    use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+    pub fn serialize<S: Serializer>(v: &[Vec2], s: S) -> Result<S::Ok, S::Error> {
+        v.iter()
+            .map(|p| [p.x, p.y])
+            .collect::<Vec<_>>()
+            .serialize(s)
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<Vec2>, D::Error> {
+        let v = Vec::<[f64; 2]>::deserialize(d)?;
+        Ok(v.into_iter().map(|[x, y]| Vec2::new(x, y)).collect())
+    }
+}

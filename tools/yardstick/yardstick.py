@@ -1,0 +1,479 @@
+#!/usr/bin/env python3
+"""uavsim yardstick: solve (P1) directly with CasADi + IPOPT, and evaluate Rust plans.
+
+    yardstick.py MISSION.toml [--set section.key=VALUE ...] [--scheme fuj|gjt|woj|all]
+                 [--starts K] [--seed S] --json OUT.json
+    yardstick.py --evaluate PLAN.json [--check]
+
+See README.md beside this file. The model is shared/MODEL.md (sections 2-6).
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import sys
+import time
+
+import numpy as np
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from model import (LN2, SCHEMES, ZETA_MAX, Params, baseline_path, baseline_point,  # noqa: E402
+                   canon_scheme, evaluate, load_mission, tight_zeta)
+
+FEAS_TOL = 1e-6  # a point violating any constraint by more than this is rejected
+
+
+# ============================================================================ NLP
+class Problem:
+    """(P1) for one scheme as a CasADi NLP with parameters selecting the objective:
+
+        obj = (1/N) sum_n [ w_lin[n] * R_n + w_sp[n] * tau * softplus(R_n / tau) ]
+
+    with R_n the slot's secrecy rate (bits/s/Hz, the paper's smooth R~_sec[n] with the
+    clipped worst case of MODEL.md). w_lin = 1, w_sp = 0 is (P1)'s smooth objective;
+    w_lin = indicator of an active set gives the active-set objective; w_sp = 1 the
+    softplus approximation of the true ASR. eps smooths ||q_X - w_E_hat|| at 0.
+    """
+
+    def __init__(self, P: Params, scheme: str, ipopt_opts=None):
+        import casadi as ca
+        self.ca = ca
+        self.P, self.scheme = P, scheme
+        N = P.N
+        self.jam = scheme != "WoJ"
+        ps = ca.SX.sym("ps", N)
+        z = ca.SX.sym("z", N)
+        qsx, qsy = ca.SX.sym("qsx", N), ca.SX.sym("qsy", N)
+        blocks = [ps, z, qsx, qsy]
+        if self.jam:
+            pj = ca.SX.sym("pj", N)
+            qjx, qjy = ca.SX.sym("qjx", N), ca.SX.sym("qjy", N)
+            blocks += [pj, qjx, qjy]
+        x = ca.vertcat(*blocks)
+        w_lin = ca.SX.sym("wlin", N)
+        w_sp = ca.SX.sym("wsp", N)
+        tau = ca.SX.sym("tau")
+        eps = ca.SX.sym("eps")
+        p = ca.vertcat(w_lin, w_sp, tau, eps)
+
+        a2 = P.alpha / 2.0
+        H2 = P.H ** 2
+        gS = ps * (P.beta / P.N0)
+        d2sd = (qsx - P.wD[0]) ** 2 + (qsy - P.wD[1]) ** 2 + H2
+        gsd = d2sd ** (-a2)
+        dse = ca.sqrt((qsx - P.wE[0]) ** 2 + (qsy - P.wE[1]) ** 2 + eps)
+        rS = ca.fmax(dse - P.RE, 0)
+        gse = (rS ** 2 + H2) ** (-a2)
+        C = ps * P.beta * gsd + P.N0
+        if self.jam:
+            gJ = pj * (P.beta / P.N0)
+            d2jd = (qjx - P.wD[0]) ** 2 + (qjy - P.wD[1]) ** 2 + H2
+            gjd = d2jd ** (-a2)
+            dje = ca.sqrt((qjx - P.wE[0]) ** 2 + (qjy - P.wE[1]) ** 2 + eps)
+            rJ = dje + P.RE
+            gje = (rJ ** 2 + H2) ** (-a2)
+            C = C + pj * P.beta * gjd
+            if scheme == "GJT":
+                jd = z * gJ * gjd
+                IM = ca.log(1 + jd + z * gS * gsd) - ca.log1p(jd)
+            else:
+                IM = ca.log1p(z * gS * gsd)
+            je = gJ * gje
+            IE = ca.log(1 + je + gS * gse) - ca.log1p(je)
+        else:
+            IM = ca.log1p(z * gS * gsd)
+            IE = ca.log1p(gS * gse)
+        Rn = (IM - IE) / LN2  # bits/s/Hz
+        sp = ca.fmax(Rn, 0) + tau * ca.log1p(ca.exp(-ca.fabs(Rn) / tau))
+        obj = ca.sum1(w_lin * Rn + w_sp * sp) / N
+
+        g, lbg, ubg = [], [], []
+
+        def add(expr, lo, hi):
+            g.append(expr)
+            n = expr.shape[0]
+            lbg.append(np.full(n, lo))
+            ubg.append(np.full(n, hi))
+
+        d2 = P.d ** 2
+        inf = np.inf
+        # C1 / C3: average power (scaled by 1/P_bar)
+        add(ca.sum1(ps) / (N * P.s_pbar), -inf, 1.0)
+        # C6 / C7: moves (squared, scaled by 1/d^2)
+        add(((qsx[1:] - qsx[:-1]) ** 2 + (qsy[1:] - qsy[:-1]) ** 2) / d2, -inf, 1.0)
+        add(ca.vertcat((P.s_end[0] - qsx[-1]) ** 2 + (P.s_end[1] - qsy[-1]) ** 2) / d2, -inf, 1.0)
+        # C12: zone
+        add(((qsx - P.wD[0]) ** 2 + (qsy - P.wD[1]) ** 2) / P.R ** 2, -inf, 1.0)
+        # C15: EH (scaled by 1/Psi_H)
+        add(P.eta * (1 - z) * C / P.psi, 1.0, inf)
+        if self.jam:
+            add(ca.sum1(pj) / (N * P.j_pbar), -inf, 1.0)
+            add(((qjx[1:] - qjx[:-1]) ** 2 + (qjy[1:] - qjy[:-1]) ** 2) / d2, -inf, 1.0)
+            add(ca.vertcat((P.j_end[0] - qjx[-1]) ** 2 + (P.j_end[1] - qjy[-1]) ** 2) / d2,
+                -inf, 1.0)
+            add(((qjx - P.wD[0]) ** 2 + (qjy - P.wD[1]) ** 2) / P.R ** 2, -inf, 1.0)
+            # C11: safety distance (squared, scaled)
+            add(((qsx - qjx) ** 2 + (qsy - qjy) ** 2) / P.Dsafe ** 2, 1.0, inf)
+        self.g = ca.vertcat(*g)
+        self.lbg = np.concatenate(lbg)
+        self.ubg = np.concatenate(ubg)
+
+        # Bounds: C2, C4, C14; C5, C8 fix q[1].
+        # Box around w_D implied by C12/C13 (keeps IPOPT's steps sane).
+        big = P.R + 1e-6
+        lox, hix = np.full(N, P.wD[0] - big), np.full(N, P.wD[0] + big)
+        loy, hiy = np.full(N, P.wD[1] - big), np.full(N, P.wD[1] + big)
+        lb = [np.zeros(N), np.zeros(N), lox, loy]
+        ub = [np.full(N, P.s_phat), np.full(N, ZETA_MAX), hix, hiy]
+        lb[2][0] = ub[2][0] = P.s_start[0]
+        lb[3][0] = ub[3][0] = P.s_start[1]
+        if self.jam:
+            lb += [np.zeros(N), lox.copy(), loy.copy()]
+            ub += [np.full(N, P.j_phat), hix.copy(), hiy.copy()]
+            lb[5][0] = ub[5][0] = P.j_start[0]
+            lb[6][0] = ub[6][0] = P.j_start[1]
+        self.lbx = np.concatenate(lb)
+        self.ubx = np.concatenate(ub)
+
+        opts = {
+            "print_time": False,
+            "ipopt": {
+                "print_level": 0,
+                "sb": "yes",
+                "max_iter": 1500,
+                "tol": 1e-9,
+                "acceptable_tol": 1e-6,
+                "acceptable_iter": 10,
+                "constr_viol_tol": 1e-9,
+                "mu_strategy": "adaptive",
+                "nlp_scaling_method": "gradient-based",
+            },
+        }
+        opts["ipopt"].update(ipopt_opts or {})
+        nlp = {"x": x, "p": p, "f": -obj, "g": self.g}
+        self.solver = ca.nlpsol("p1_" + scheme, "ipopt", nlp, opts)
+
+    # ---------------------------------------------------------------- packing
+    def pack(self, pt: dict) -> np.ndarray:
+        parts = [pt["p_s"], pt["zeta"], pt["q_s"][:, 0], pt["q_s"][:, 1]]
+        if self.jam:
+            parts += [pt["p_j"], pt["q_j"][:, 0], pt["q_j"][:, 1]]
+        return np.concatenate(parts).astype(float)
+
+    def unpack(self, x: np.ndarray) -> dict:
+        N = self.P.N
+        x = np.asarray(x, float).ravel()
+        b = [x[i * N:(i + 1) * N] for i in range(len(x) // N)]
+        ps = np.clip(b[0], 0.0, self.P.s_phat)
+        z = np.clip(b[1], 0.0, ZETA_MAX)
+        qs = np.stack([b[2], b[3]], axis=1)
+        if self.jam:
+            pj = np.clip(b[4], 0.0, self.P.j_phat)
+            qj = np.stack([b[5], b[6]], axis=1)
+        else:
+            pj, qj = np.zeros(N), None
+        qs[0] = self.P.s_start
+        if qj is not None:
+            qj[0] = self.P.j_start
+        return dict(p_s=ps, p_j=pj, zeta=z, q_s=qs, q_j=qj)
+
+    # ---------------------------------------------------------------- solve
+    def solve(self, x0, w_lin, w_sp, tau=1.0, eps=1e-10):
+        N = self.P.N
+        p = np.concatenate([w_lin, w_sp, [tau, eps]])
+        res = self.solver(x0=x0, p=p, lbx=self.lbx, ubx=self.ubx, lbg=self.lbg, ubg=self.ubg)
+        stats = self.solver.stats()
+        return np.array(res["x"]).ravel(), stats.get("return_status", "?"), stats.get("iter_count", -1)
+
+
+# ============================================================================ starts
+def _powers_feasible(rng, N, pbar, phat):
+    """Random powers with mean exactly pbar and 0 <= P <= phat."""
+    w = rng.gamma(2.0, 1.0, N)
+    p = np.minimum(w / w.mean() * pbar, phat)
+    for _ in range(50):  # redistribute what the clip removed
+        deficit = N * pbar - p.sum()
+        room = phat - p
+        if deficit <= 1e-12 or room.sum() <= 0:
+            break
+        p = p + room * min(1.0, deficit / room.sum())
+    return p
+
+
+def _zone_point(P: Params, v):
+    v = np.asarray(v, float)
+    r = np.linalg.norm(v - P.wD)
+    lim = 0.95 * P.R
+    return P.wD + (v - P.wD) * (lim / r) if r > lim else v
+
+
+def make_starts(P: Params, scheme: str, K: int, seed: int):
+    """List of (name, point) initial points; the first is always the baseline."""
+    rng = np.random.default_rng(seed)
+    N = P.N
+    base = baseline_point(P, scheme)
+    starts = [("baseline", base)]
+
+    def with_tight(name, qs, qj, ps=None, pj=None, zscale=1.0):
+        ps = np.full(N, P.s_pbar) if ps is None else ps
+        if scheme == "WoJ":
+            pj, qj = np.zeros(N), None
+        elif pj is None:
+            pj = np.full(N, P.j_pbar)
+        z = tight_zeta(P, scheme, ps, pj, qs, qj) * zscale
+        return (name, dict(p_s=ps, p_j=pj, zeta=z, q_s=qs, q_j=qj))
+
+    def path(start, end, h):
+        try:
+            return baseline_path(start, end, _zone_point(P, h), N, P.d)
+        except ValueError:
+            return None
+
+    # Direction from D away from Eve (unit), and its normal.
+    e = P.wE - P.wD
+    e = e / np.linalg.norm(e) if np.linalg.norm(e) > 0 else np.array([1.0, 0.0])
+    nrm = np.array([-e[1], e[0]])
+    qj_base = base["q_j"]
+    cands = []
+    cands.append(("baseline-zeta0.5", dict(base, zeta=0.5 * base["zeta"])))
+    # straight lines at uniform speed (reach the end at the N-th move)
+    sline = lambda a, b: a + np.outer(np.arange(N) / N, b - a)
+    cands.append(with_tight("straight", sline(P.s_start, P.s_end),
+                            None if scheme == "WoJ" else sline(P.j_start, P.j_end)))
+    # source hovers a little on the far side of D from Eve; jammer beyond Eve
+    for k, (hs, hj) in enumerate([
+            (P.wD - 0.5 * e, P.wE + 0.5 * e),
+            (P.wD - 1.0 * e + 0.3 * nrm, P.wE),
+            (P.wD + 0.4 * nrm, P.wE - 0.4 * nrm),
+            (P.wD - 0.3 * e - 0.3 * nrm, P.wE + 1.0 * e)]):
+        qs = path(P.s_start, P.s_end, hs)
+        qj = None if scheme == "WoJ" else path(P.j_start, P.j_end, hj)
+        if qs is None or (scheme != "WoJ" and qj is None):
+            continue
+        cands.append(with_tight(f"hover-{k}", qs, qj))
+    # random feasible perturbations: random hover points, random powers, zeta <= tight
+    k = 0
+    while len(starts) + len(cands) < K + 20 and k < 200:
+        k += 1
+        hs = _zone_point(P, P.wD + rng.normal(0, 0.8, 2))
+        hj = _zone_point(P, P.wE + rng.normal(0, 0.8, 2))
+        qs = path(P.s_start, P.s_end, hs)
+        qj = None if scheme == "WoJ" else path(P.j_start, P.j_end, hj)
+        if qs is None or (scheme != "WoJ" and qj is None):
+            continue
+        ps = _powers_feasible(rng, N, P.s_pbar, P.s_phat)
+        pj = None if scheme == "WoJ" else _powers_feasible(rng, N, P.j_pbar, P.j_phat)
+        cands.append(with_tight(f"random-{k}", qs, qj, ps, pj, zscale=rng.uniform(0.3, 1.0)))
+    starts += cands
+    return starts[:max(K, 1)]
+
+
+# ============================================================================ driver
+def jsonable(pt: dict, scheme: str) -> dict:
+    out = dict(p_s_mw=pt["p_s"].tolist(),
+               p_j_mw=(np.zeros_like(pt["p_s"]) if scheme == "WoJ" else pt["p_j"]).tolist(),
+               zeta=pt["zeta"].tolist(), q_s=pt["q_s"].tolist())
+    out["q_j"] = None if pt["q_j"] is None else pt["q_j"].tolist()
+    return out
+
+
+def solve_scheme(P: Params, scheme: str, K: int, seed: int, verbose=True):
+    t0 = time.time()
+    prob = Problem(P, scheme)
+    N = P.N
+    ones, zeros = np.ones(N), np.zeros(N)
+    base = baseline_point(P, scheme)
+    base_ev = evaluate(P, scheme, base)
+    best = dict(asr=-np.inf)
+    best_smooth = -np.inf
+    per_start = []
+    nsolves = 0
+
+    def consider(x, stage, rec):
+        nonlocal best, best_smooth
+        pt = prob.unpack(x)
+        ev = evaluate(P, scheme, pt)
+        feas = ev["max_violation"] <= FEAS_TOL
+        if feas:
+            best_smooth = max(best_smooth, ev["smooth"])
+            if ev["asr"] > rec["best_asr"]:
+                rec["best_asr"], rec["best_stage"] = ev["asr"], stage
+            if ev["asr"] > best["asr"]:
+                best = dict(asr=ev["asr"], smooth=ev["smooth"], pt=pt, ev=ev,
+                            start=rec["start"], stage=stage)
+        rec["stages"].append(dict(stage=stage, asr=ev["asr"], smooth=ev["smooth"],
+                                  max_violation=ev["max_violation"], feasible=bool(feas)))
+        return pt, ev, feas
+
+    def active_set(x, rec, tag):
+        """Drop slots with negative secrecy rate from the objective, re-solve, repeat."""
+        nonlocal nsolves
+        pt = prob.unpack(x)
+        ev = evaluate(P, scheme, pt)
+        act = ev["slot_rate"] > 0
+        seen = set()
+        for it in range(8):
+            key = act.tobytes()
+            if key in seen:
+                break
+            seen.add(key)
+            x, status, _ = prob.solve(x, act.astype(float), zeros)
+            nsolves += 1
+            pt, ev, feas = consider(x, f"{tag}-active{it}", rec)
+            new = ev["slot_rate"] > 0
+            if np.array_equal(new, act):
+                break
+            act = new
+        return x
+
+    for name, st in make_starts(P, scheme, K, seed):
+        ts = time.time()
+        rec = dict(start=name, best_asr=-np.inf, best_stage=None, stages=[])
+        x0 = prob.pack(st)
+        consider(x0, "initial", rec)
+        # 1) smooth (P1) objective
+        xs, status, _ = prob.solve(x0, ones, zeros)
+        nsolves += 1
+        rec["smooth_status"] = status
+        consider(xs, "smooth", rec)
+        # 2) active-set refinement of the true ASR
+        xa = active_set(xs, rec, "smooth")
+        # 3) softplus continuation from the initial point, then active set
+        xp = x0
+        for tau in (0.3, 0.1, 0.03, 0.01):
+            xp, status, _ = prob.solve(xp, zeros, ones, tau=tau)
+            nsolves += 1
+            consider(xp, f"softplus{tau:g}", rec)
+        active_set(xp, rec, "softplus")
+        rec["seconds"] = time.time() - ts
+        per_start.append(rec)
+        if verbose:
+            print(f"  [{scheme}] start {name:18s} best true ASR {rec['best_asr']:.4f} "
+                  f"(stage {rec['best_stage']}, {rec['seconds']:.1f}s)", flush=True)
+
+    secs = time.time() - t0
+    out = dict(scheme=scheme,
+               baseline_asr_bps_hz=base_ev["asr"],
+               baseline_smooth_objective_bps_hz=base_ev["smooth"],
+               seconds=secs, solves=nsolves, starts=len(per_start))
+    if np.isfinite(best["asr"]):
+        out.update(best_asr_bps_hz=best["asr"],
+                   best_smooth_objective_bps_hz=best_smooth,
+                   best_point_smooth_objective_bps_hz=best["smooth"],
+                   best_start=best["start"], best_stage=best["stage"],
+                   max_violation=best["ev"]["max_violation"],
+                   violations=best["ev"]["violations"],
+                   asr_bps_hz=best["asr"])
+        out.update(jsonable(best["pt"], scheme))
+        out["best_point"] = jsonable(best["pt"], scheme)
+    else:
+        out.update(best_asr_bps_hz=None, best_smooth_objective_bps_hz=None,
+                   max_violation=None, note="no feasible point found")
+    out["per_start"] = [dict(r, best_asr=(r["best_asr"] if np.isfinite(r["best_asr"]) else None))
+                        for r in per_start]
+    return out
+
+
+def run_solve(args):
+    mission = load_mission(args.mission, args.set or [])
+    P = Params.from_mission(mission)
+    schemes = SCHEMES if args.scheme == "all" else (canon_scheme(args.scheme),)
+    results = []
+    for s in schemes:
+        print(f"solving {s}: N={P.N}, {args.starts} starts", flush=True)
+        results.append(solve_scheme(P, s, args.starts, args.seed))
+    print()
+    print(f"{'scheme':6s} {'baseline':>9s} {'best ASR':>9s} {'smooth*':>9s} {'maxviol':>9s} "
+          f"{'secs':>7s}  best start/stage")
+    for r in results:
+        b = r["best_asr_bps_hz"]
+        print(f"{r['scheme']:6s} {r['baseline_asr_bps_hz']:9.4f} "
+              f"{(b if b is not None else float('nan')):9.4f} "
+              f"{(r['best_smooth_objective_bps_hz'] or float('nan')):9.4f} "
+              f"{(r['max_violation'] if r['max_violation'] is not None else float('nan')):9.2e} "
+              f"{r['seconds']:7.1f}  {r.get('best_start')}/{r.get('best_stage')}")
+    doc = dict(tool="uavsim yardstick (CasADi/IPOPT)", mission_file=args.mission,
+               overrides=args.set or [], seed=args.seed, starts=args.starts,
+               mission=mission, schemes=results)
+    if args.json:
+        with open(args.json, "w") as fh:
+            json.dump(doc, fh, indent=1)
+        print(f"wrote {args.json}")
+
+
+# ============================================================================ evaluate
+def run_evaluate(args):
+    with open(args.evaluate) as fh:
+        plan = json.load(fh)
+    P = Params.from_mission(plan["mission"])
+    ok = True
+    for s in plan["schemes"]:
+        scheme = canon_scheme(s["scheme"])
+        N = P.N
+        arr = lambda k: np.asarray(s[k], float) if s.get(k) is not None else None
+        pt = dict(p_s=arr("p_s_mw"), p_j=arr("p_j_mw"), zeta=arr("zeta"),
+                  q_s=arr("q_s"), q_j=arr("q_j"))
+        if scheme == "WoJ":
+            pt["q_j"] = None
+            if pt["p_j"] is None:
+                pt["p_j"] = np.zeros(N)
+        problems = []
+        for k, shape in (("p_s", (N,)), ("zeta", (N,)), ("q_s", (N, 2))) + \
+                (() if scheme == "WoJ" else (("p_j", (N,)), ("q_j", (N, 2)))):
+            if pt[k] is None or pt[k].shape != shape:
+                problems.append(f"{k}: expected shape {shape}, got "
+                                f"{None if pt[k] is None else pt[k].shape}")
+        if scheme == "WoJ" and pt["p_j"].shape != (N,):
+            problems.append(f"p_j: expected shape {(N,)}, got {pt['p_j'].shape}")
+        if problems:
+            print(f"{scheme}: malformed plan: " + "; ".join(problems))
+            ok = False
+            continue
+        ev = evaluate(P, scheme, pt)
+        claimed = s.get("asr_bps_hz")
+        rel = (abs(ev["asr"] - claimed) / max(abs(claimed), 1e-12)
+               if claimed is not None else float("nan"))
+        print(f"{scheme}: recomputed ASR {ev['asr']:.9f} bits/s/Hz (plan says "
+              f"{claimed if claimed is not None else 'nothing'}; rel. diff {rel:.2e}), "
+              f"smooth objective {ev['smooth']:.9f}, slots with negative rate "
+              f"{int(np.sum(ev['slot_rate'] < 0))}/{N}")
+        print("   " + "  ".join(f"{k}={v:.2e}" for k, v in ev["violations"].items()))
+        bad = [k for k, v in ev["violations"].items() if v > FEAS_TOL]
+        if bad:
+            print(f"   constraints violated by more than {FEAS_TOL:g}: {', '.join(bad)}")
+            ok = False
+        if claimed is None or not rel <= 1e-6:
+            print("   ASR mismatch (or missing asr_bps_hz)")
+            ok = False
+    print("CHECK " + ("PASSED" if ok else "FAILED"))
+    if args.check and not ok:
+        sys.exit(1)
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("mission", nargs="?", help="mission TOML file")
+    ap.add_argument("--set", action="append", metavar="section.key=VALUE",
+                    help="override a mission key; VALUE is TOML (repeatable)")
+    ap.add_argument("--scheme", default="all", choices=["fuj", "gjt", "woj", "all"],
+                    type=str.lower)
+    ap.add_argument("--starts", type=int, default=8, help="initial points per scheme")
+    ap.add_argument("--seed", type=int, default=12345, help="numpy seed for random starts")
+    ap.add_argument("--json", metavar="OUT.json", help="write results here")
+    ap.add_argument("--evaluate", metavar="PLAN.json", help="evaluate a plan file instead")
+    ap.add_argument("--check", action="store_true",
+                    help="with --evaluate: exit 1 on ASR mismatch or violation > 1e-6")
+    args = ap.parse_args(argv)
+    if args.evaluate:
+        run_evaluate(args)
+    elif args.mission:
+        run_solve(args)
+    else:
+        ap.error("give MISSION.toml or --evaluate PLAN.json")
+
+
+if __name__ == "__main__":
+    main()
