@@ -26,6 +26,7 @@
 pub mod audit;
 pub mod design;
 pub mod error;
+pub mod flight;
 pub mod io;
 pub mod link;
 pub mod mission;

@@ -1,10 +1,260 @@
-//! The planner: from a mission to a design per scheme.
+//! The planner: from a mission to a plan per scheme, and the plan file (docs/plan-format.md).
 //!
-//! - [`baseline`]: the initial point of MODEL.md section 6.
-//! - [`Method`]: which planner runs.
+//! - [`baseline`]: the initial point of MODEL.md section 6 (also the `baseline` method).
+//! - [`Method`]: which planner runs; [`plan_scheme`] dispatches.
+//! - [`SchemePlan`] / [`PlanFile`]: what a planner returns and `uavsim plan` writes: the design,
+//!   its true ASR and smooth objective, the iteration history and the audit.
 
 pub mod baseline;
 mod method;
 
 pub use baseline::baseline;
 pub use method::Method;
+
+use crate::audit::{audit, Audit};
+use crate::design::Design;
+use crate::error::InputError;
+use crate::link::{LinkModel, Scheme};
+use crate::mission::Mission;
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// The plan file's format name and version; readers refuse other values.
+pub const PLAN_FORMAT: &str = "uavsim-plan";
+pub const PLAN_FORMAT_VERSION: u32 = 1;
+
+/// One step of a planner's history: a block (or a whole iteration) and what it did.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct HistoryEntry {
+    /// 1-based iteration (0 for the initial point).
+    pub iteration: usize,
+    /// Which block ran: "init", "p_s", "p_j", "zeta", "q_s", "q_j", ...
+    pub block: String,
+    /// True ASR after the block (of the kept iterate), bits/s/Hz.
+    pub asr_bps_hz: f64,
+    /// The smooth objective after the block (of the kept iterate), bits/s/Hz.
+    pub objective_bps_hz: f64,
+    /// "closed-form", or the Clarabel status ("Solved", "AlmostSolved", "MaxIterations", ...).
+    pub solver_status: String,
+    pub seconds: f64,
+    /// Whether the block's result was kept (a result that lowers the objective or breaks the
+    /// audit is rejected and the previous iterate kept).
+    pub accepted: bool,
+    /// Why a result was rejected, or other remarks; empty when there is nothing to say.
+    #[serde(default, skip_serializing_if = "String::is_empty")]
+    pub note: String,
+}
+
+/// How a planner ended.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum PlanStatus {
+    /// The stopping rule was met (increase below the tolerance).
+    Converged,
+    /// `max_iterations` reached first.
+    MaxIterations,
+    /// No optimisation was asked for (`baseline`).
+    NotOptimised,
+    /// A solver failed; the plan holds the last good iterate and `history` says where.
+    SolverFailure,
+}
+
+/// How a planner's run went, besides the design it returns.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlannerRun {
+    pub status: PlanStatus,
+    pub history: Vec<HistoryEntry>,
+    pub iterations: usize,
+    pub plan_seconds: f64,
+}
+
+/// A planner's result for one scheme.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SchemePlan {
+    pub scheme: Scheme,
+    pub method: Method,
+    pub status: PlanStatus,
+    /// True ASR `(1/N) sum [I_M - I_E_max]_+` of the design (bits/s/Hz).
+    pub asr_bps_hz: f64,
+    /// The paper's smooth objective `(1/N) sum (I_M - I_E_max)`.
+    pub smooth_objective_bps_hz: f64,
+    pub iterations: usize,
+    pub history: Vec<HistoryEntry>,
+    pub audit: Audit,
+    /// Wall-clock planning time (s).
+    pub plan_seconds: f64,
+    #[serde(flatten)]
+    pub design: Design,
+    /// Planned instantaneous secrecy rate `[I_M - I_E_max]_+` per slot.
+    pub isr_bps_hz: Vec<f64>,
+    /// Planned harvested power per slot (mW).
+    pub harvested_mw: Vec<f64>,
+}
+
+impl SchemePlan {
+    /// Assemble a plan from a final design: computes ASR, smooth objective, per-slot series and
+    /// the audit with the link model.
+    pub fn from_design(
+        mission: &Mission,
+        scheme: Scheme,
+        method: Method,
+        design: Design,
+        run: PlannerRun,
+    ) -> SchemePlan {
+        let link = LinkModel::new(mission);
+        let rates = design.slot_rates(&link, scheme);
+        SchemePlan {
+            scheme,
+            method,
+            status: run.status,
+            asr_bps_hz: design.asr(&link, scheme),
+            smooth_objective_bps_hz: design.smooth_objective(&link, scheme),
+            iterations: run.iterations,
+            history: run.history,
+            audit: audit(mission, scheme, &design),
+            plan_seconds: run.plan_seconds,
+            isr_bps_hz: rates.iter().map(|r| r.secrecy_bps_hz).collect(),
+            harvested_mw: rates.iter().map(|r| r.harvested_mw).collect(),
+            design,
+        }
+    }
+}
+
+/// Plan one scheme with `method`.
+pub fn plan_scheme(
+    mission: &Mission,
+    scheme: Scheme,
+    method: Method,
+) -> anyhow::Result<SchemePlan> {
+    let started = std::time::Instant::now();
+    match method {
+        Method::Baseline => {
+            let design = baseline(mission, scheme);
+            let link = LinkModel::new(mission);
+            let init = HistoryEntry {
+                iteration: 0,
+                block: "init".into(),
+                asr_bps_hz: design.asr(&link, scheme),
+                objective_bps_hz: design.smooth_objective(&link, scheme),
+                solver_status: "closed-form".into(),
+                seconds: started.elapsed().as_secs_f64(),
+                accepted: true,
+                note: String::new(),
+            };
+            Ok(SchemePlan::from_design(
+                mission,
+                scheme,
+                method,
+                design,
+                PlannerRun {
+                    status: PlanStatus::NotOptimised,
+                    history: vec![init],
+                    iterations: 0,
+                    plan_seconds: started.elapsed().as_secs_f64(),
+                },
+            ))
+        }
+        Method::Paper => anyhow::bail!("the paper method (Algorithm 1) is not built yet"),
+    }
+}
+
+/// The plan file: the resolved mission and one plan per scheme.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PlanFile {
+    pub format: String,
+    pub format_version: u32,
+    pub mission: Mission,
+    pub schemes: Vec<SchemePlan>,
+}
+
+impl PlanFile {
+    pub fn new(mission: Mission, schemes: Vec<SchemePlan>) -> PlanFile {
+        PlanFile {
+            format: PLAN_FORMAT.into(),
+            format_version: PLAN_FORMAT_VERSION,
+            mission,
+            schemes,
+        }
+    }
+
+    /// Read and check a plan file: format and version, the mission re-validated by the mission
+    /// rules, every per-slot array of length N.
+    pub fn read(path: &Path) -> Result<PlanFile, InputError> {
+        let origin = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|e| {
+            InputError::new(
+                &origin,
+                "(file)",
+                "(unreadable)",
+                format!("cannot read the plan file: {e}"),
+            )
+        })?;
+        let value: serde_json::Value = serde_json::from_str(&text).map_err(|e| {
+            InputError::new(&origin, "(JSON)", "(text)", format!("not valid JSON: {e}"))
+        })?;
+        let format = value
+            .get("format")
+            .and_then(|v| v.as_str())
+            .unwrap_or("(missing)");
+        if format != PLAN_FORMAT {
+            return Err(InputError::new(
+                &origin,
+                "format",
+                format,
+                format!("a plan file has format \"{PLAN_FORMAT}\""),
+            ));
+        }
+        let version = value.get("format_version").and_then(|v| v.as_u64());
+        if version != Some(PLAN_FORMAT_VERSION as u64) {
+            return Err(InputError::new(
+                &origin,
+                "format_version",
+                version
+                    .map(|v| v.to_string())
+                    .unwrap_or_else(|| "(missing)".into()),
+                format!("this uavsim reads plan format version {PLAN_FORMAT_VERSION}"),
+            ));
+        }
+        let mission_value = value.get("mission").cloned().ok_or_else(|| {
+            InputError::new(
+                &origin,
+                "mission",
+                "(missing)",
+                "a plan file holds its mission",
+            )
+        })?;
+        let table: toml::Table = serde_json::from_value(mission_value).map_err(|e| {
+            InputError::new(
+                &origin,
+                "mission",
+                "(object)",
+                format!("not a mission: {e}"),
+            )
+        })?;
+        let mission = Mission::from_table(table, &format!("{origin} (mission)"), &[])?;
+        let file: PlanFile = serde_json::from_value(value).map_err(|e| {
+            InputError::new(
+                &origin,
+                "(plan)",
+                "(object)",
+                format!("not a plan file: {e}"),
+            )
+        })?;
+        for (i, s) in file.schemes.iter().enumerate() {
+            let n = mission.time.slots;
+            if !s.design.is_consistent()
+                || s.design.slots() != n
+                || s.isr_bps_hz.len() != n
+                || s.harvested_mw.len() != n
+            {
+                return Err(InputError::new(
+                    &origin,
+                    format!("schemes[{i}]"),
+                    s.scheme.name(),
+                    format!("every per-slot array must have time.slots = {n} entries"),
+                ));
+            }
+        }
+        Ok(PlanFile { mission, ..file })
+    }
+}
