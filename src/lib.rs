@@ -22,16 +22,20 @@
 //! - [`audit`]: C1-C15 violations of a design.
 //! - [`plan`]: baseline and planners.
 //! - [`report`]: what `uavsim check` prints.
+//! - [`sweep`]: parameter sweeps (grid, shards, journal and resume, merge).
+//! - [`figures`]: plotting helpers (SVG and PNG).
 
 pub mod audit;
 pub mod design;
 pub mod error;
+pub mod figures;
 pub mod flight;
 pub mod io;
 pub mod link;
 pub mod mission;
 pub mod plan;
 pub mod report;
+pub mod sweep;
 
 pub use design::Design;
 pub use error::InputError;

@@ -48,6 +48,30 @@ enum Command {
         #[arg(long, value_name = "FILE")]
         json: Option<PathBuf>,
     },
+    /// Run a parameter sweep (docs/sweep-format.md): plan and fly every point, write
+    /// results.csv, manifest.json, timings.csv and the plots into the output directory.
+    Sweep {
+        /// The sweep file (TOML).
+        sweep: PathBuf,
+        /// Run only shard K of N (0-based): the points whose index mod N is K.
+        #[arg(long, value_name = "K/N")]
+        shard: Option<String>,
+        /// Output directory [default: recordings/sweeps/<name>, or .../parts/<K> with --shard].
+        #[arg(long, value_name = "DIR")]
+        out: Option<PathBuf>,
+        /// Continue an interrupted run from the journal in the output directory.
+        #[arg(long)]
+        resume: bool,
+    },
+    /// Merge the output directories of a sweep's shards into the output of the whole sweep.
+    Merge {
+        /// The shards' output directories.
+        #[arg(required = true, value_name = "PART_DIR")]
+        parts: Vec<PathBuf>,
+        /// Where to write the merged output.
+        #[arg(long, value_name = "DIR")]
+        out: PathBuf,
+    },
 }
 
 fn write_json(path: &Path, value: &impl serde::Serialize) -> Result<()> {
@@ -64,6 +88,57 @@ fn run(cli: Cli) -> Result<()> {
             print!("{}", report.to_text());
             if let Some(path) = json {
                 write_json(&path, &report)?;
+            }
+        }
+        Command::Sweep {
+            sweep,
+            shard,
+            out,
+            resume,
+        } => {
+            let spec = uavsim::sweep::Sweep::load(&sweep)?;
+            let shard = match shard {
+                Some(s) => uavsim::sweep::Shard::parse(&s)?,
+                None => uavsim::sweep::Shard::WHOLE,
+            };
+            let out = out.unwrap_or_else(|| {
+                let base = Path::new("recordings/sweeps").join(&spec.spec.name);
+                if shard.is_whole() {
+                    base
+                } else {
+                    base.join("parts").join(shard.index.to_string())
+                }
+            });
+            let opts = uavsim::sweep::RunOptions {
+                shard,
+                out,
+                resume,
+                progress: true,
+            };
+            let r = uavsim::sweep::run(&spec, &opts)?;
+            println!(
+                "sweep {} shard {}: {} of {} points ({} evaluated, {} from the journal), {} rows, {} failed",
+                spec.spec.name,
+                shard,
+                r.points_in_shard,
+                r.points_total,
+                r.evaluated,
+                r.resumed,
+                r.rows,
+                r.failed_rows
+            );
+            for path in &r.written {
+                println!("wrote {}", path.display());
+            }
+        }
+        Command::Merge { parts, out } => {
+            let r = uavsim::sweep::merge(&parts, &out)?;
+            println!(
+                "merged {} parts: {} points, {} rows",
+                r.parts, r.points_total, r.rows
+            );
+            for path in &r.written {
+                println!("wrote {}", path.display());
             }
         }
     }

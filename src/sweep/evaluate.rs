@@ -1,0 +1,250 @@
+//! Evaluating one point: plan each scheme with the sweep's method ([`plan_scheme`]), fly the
+//! plan (Monte Carlo), and turn the outcome into its rows of results.csv and timings.csv.
+//!
+//! A point never fails the sweep: an invalid mission, a planner error or a panic inside the
+//! planner or simulator becomes a row with `outcome = error` and the message in `error`.
+//! A planner that ends with `solver-failure` still returns its last good iterate, which is
+//! flown: the row is `ok` with that `planner_status`.
+
+use super::grid::Point;
+use super::spec::SweepSpec;
+use crate::link::{average, Scheme};
+use crate::mission::Mission;
+use crate::plan::{plan_scheme, Method, SchemePlan};
+use serde::{Deserialize, Serialize};
+use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::time::Instant;
+
+/// The columns of results.csv after `point` and the parameter columns.
+pub const RESULT_COLUMNS: [&str; 18] = [
+    "scheme",
+    "method",
+    "runs",
+    "seed",
+    "outcome",
+    "planner_status",
+    "iterations",
+    "planned_asr_bps_hz",
+    "smooth_objective_bps_hz",
+    "planned_average_harvested_mw",
+    "audit_max_violation",
+    "realised_asr_mean_bps_hz",
+    "realised_asr_ci95_low_bps_hz",
+    "realised_asr_ci95_high_bps_hz",
+    "secrecy_outage_probability",
+    "eh_outage_probability",
+    "average_harvested_mw",
+    "error",
+];
+
+/// The columns of timings.csv (wall-clock seconds: not deterministic).
+pub const TIMING_COLUMNS: [&str; 4] = ["point", "scheme", "plan_seconds", "fly_seconds"];
+
+/// The header of results.csv for a sweep: `point`, one column per parameter key, then
+/// [`RESULT_COLUMNS`].
+pub fn results_header(spec: &SweepSpec) -> Vec<String> {
+    std::iter::once("point".to_string())
+        .chain(spec.parameters.iter().map(|p| p.key.clone()))
+        .chain(RESULT_COLUMNS.iter().map(|c| c.to_string()))
+        .collect()
+}
+
+/// A finished point: its rows, formatted, as journaled and written.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PointRecord {
+    pub point: usize,
+    /// One row of results.csv per scheme, in scheme order.
+    pub rows: Vec<Vec<String>>,
+    /// One row of timings.csv per scheme.
+    pub timings: Vec<Vec<String>>,
+}
+
+impl PointRecord {
+    /// How many of the point's rows are error rows.
+    pub fn failed_rows(&self) -> usize {
+        self.rows
+            .iter()
+            .filter(|r| column_from_end(r, "outcome") == Some("error"))
+            .count()
+    }
+}
+
+/// The cell of `row` under one of [`RESULT_COLUMNS`] (counted from the end, so it does not
+/// depend on the number of parameter columns).
+pub fn column_from_end<'a>(row: &'a [String], column: &str) -> Option<&'a str> {
+    let pos = RESULT_COLUMNS.iter().position(|c| *c == column)?;
+    let from_end = RESULT_COLUMNS.len() - pos;
+    row.len().checked_sub(from_end).map(|i| row[i].as_str())
+}
+
+/// The Monte Carlo summary of a flown plan (the realised columns).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Realised {
+    pub asr_mean_bps_hz: f64,
+    pub asr_ci95_bps_hz: (f64, f64),
+    pub secrecy_outage_probability: f64,
+    pub eh_outage_probability: f64,
+    pub average_harvested_mw: f64,
+}
+
+/// What happened to one scheme at one point.
+#[derive(Debug, Clone)]
+struct SchemeOutcome {
+    scheme: Scheme,
+    plan: Option<SchemePlan>,
+    realised: Option<Realised>,
+    error: Option<String>,
+    plan_seconds: f64,
+    fly_seconds: f64,
+}
+
+/// Run `f`, turning a panic into an error message.
+fn guarded<T>(what: &str, f: impl FnOnce() -> anyhow::Result<T>) -> Result<T, String> {
+    match catch_unwind(AssertUnwindSafe(f)) {
+        Ok(Ok(v)) => Ok(v),
+        Ok(Err(e)) => Err(format!("{what}: {e:#}")),
+        Err(panic) => {
+            let msg = panic
+                .downcast_ref::<&str>()
+                .map(|s| s.to_string())
+                .or_else(|| panic.downcast_ref::<String>().cloned())
+                .unwrap_or_else(|| "(no message)".into());
+            Err(format!("{what} panicked: {msg}"))
+        }
+    }
+}
+
+/// Fly `plan` on `mission` with the mission's runs and seed. The simulator (issue 5) is not on
+/// this branch yet: until it lands no realised summary is produced and the realised columns
+/// stay empty.
+fn fly(_mission: &Mission, _plan: &SchemePlan) -> Option<anyhow::Result<Realised>> {
+    None
+}
+
+fn evaluate_scheme(mission: &Mission, scheme: Scheme, method: Method) -> SchemeOutcome {
+    let started = Instant::now();
+    let plan = guarded("planner", || plan_scheme(mission, scheme, method));
+    let plan_seconds = started.elapsed().as_secs_f64();
+    let mut out = SchemeOutcome {
+        scheme,
+        plan: None,
+        realised: None,
+        error: None,
+        plan_seconds,
+        fly_seconds: 0.0,
+    };
+    match plan {
+        Err(e) => out.error = Some(e),
+        Ok(plan) => {
+            let started = Instant::now();
+            let realised = guarded("simulator", || fly(mission, &plan).transpose());
+            out.fly_seconds = started.elapsed().as_secs_f64();
+            match realised {
+                Ok(r) => out.realised = r,
+                Err(e) => out.error = Some(e),
+            }
+            out.plan = Some(plan);
+        }
+    }
+    out
+}
+
+/// A number for a CSV cell: the shortest text that parses back to the same `f64`, in
+/// exponent form outside [1e-4, 1e15) (so tiny audit violations stay short).
+pub fn num(x: f64) -> String {
+    if x == 0.0 || !x.is_finite() || (1e-4..1e15).contains(&x.abs()) {
+        format!("{x}")
+    } else {
+        format!("{x:e}")
+    }
+}
+
+/// One line, for a CSV cell.
+fn one_line(s: &str) -> String {
+    s.replace(['\r', '\n'], " | ")
+}
+
+/// Evaluate a point: every scheme of the sweep, in scheme order.
+pub fn evaluate(spec: &SweepSpec, point: &Point) -> PointRecord {
+    let outcomes: Vec<SchemeOutcome> = spec
+        .schemes
+        .iter()
+        .map(|&scheme| match &point.mission {
+            Err(e) => SchemeOutcome {
+                scheme,
+                plan: None,
+                realised: None,
+                error: Some(format!("invalid mission: {e}")),
+                plan_seconds: 0.0,
+                fly_seconds: 0.0,
+            },
+            Ok(m) => evaluate_scheme(m, scheme, m.planner.method),
+        })
+        .collect();
+    let method = point
+        .mission
+        .as_ref()
+        .map(|m| m.planner.method)
+        .unwrap_or(spec.method);
+    let runs = point
+        .mission
+        .as_ref()
+        .map(|m| m.simulation.runs)
+        .unwrap_or(spec.runs);
+    let rows = outcomes
+        .iter()
+        .map(|o| {
+            let mut row = vec![point.index.to_string()];
+            row.extend(point.values.iter().map(|v| v.to_string()));
+            row.push(o.scheme.name().into());
+            row.push(method.name().into());
+            row.push(runs.to_string());
+            row.push(point.seed.to_string());
+            row.push(if o.error.is_some() { "error" } else { "ok" }.into());
+            match &o.plan {
+                Some(p) => {
+                    let status = serde_json::to_value(&p.status)
+                        .ok()
+                        .and_then(|v| v.as_str().map(str::to_string))
+                        .unwrap_or_default();
+                    row.push(status);
+                    row.push(p.iterations.to_string());
+                    row.push(num(p.asr_bps_hz));
+                    row.push(num(p.smooth_objective_bps_hz));
+                    row.push(num(average(p.harvested_mw.iter().copied())));
+                    row.push(num(p.audit.max_violation));
+                }
+                None => row.extend(std::iter::repeat_n(String::new(), 6)),
+            }
+            match &o.realised {
+                Some(r) => {
+                    row.push(num(r.asr_mean_bps_hz));
+                    row.push(num(r.asr_ci95_bps_hz.0));
+                    row.push(num(r.asr_ci95_bps_hz.1));
+                    row.push(num(r.secrecy_outage_probability));
+                    row.push(num(r.eh_outage_probability));
+                    row.push(num(r.average_harvested_mw));
+                }
+                None => row.extend(std::iter::repeat_n(String::new(), 6)),
+            }
+            row.push(o.error.as_deref().map(one_line).unwrap_or_default());
+            row
+        })
+        .collect();
+    let timings = outcomes
+        .iter()
+        .map(|o| {
+            vec![
+                point.index.to_string(),
+                o.scheme.name().into(),
+                num(o.plan_seconds),
+                num(o.fly_seconds),
+            ]
+        })
+        .collect();
+    PointRecord {
+        point: point.index,
+        rows,
+        timings,
+    }
+}

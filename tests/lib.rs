@@ -1,0 +1,3 @@
+//! Integration tests: one binary, a folder per domain.
+
+mod sweep;

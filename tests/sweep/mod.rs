@@ -1,0 +1,90 @@
+//! Sweeps through the binary: shards + merge == unsharded, kill + resume == uninterrupted,
+//! failing points become error rows, merge refuses foreign parts, bad sweep files exit 2.
+
+mod bad_input;
+mod failing;
+mod resume;
+mod shards;
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+pub const BIN: &str = env!("CARGO_BIN_EXE_uavsim");
+
+/// A fresh, empty directory for one test.
+pub fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("uavsim-sweep-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// A small, fast sweep over the eavesdropper radius (baseline method, N = 20, few runs).
+pub fn small_sweep(name: &str, seed: u64, values: &str) -> String {
+    format!(
+        r#"name = "{name}"
+method = "baseline"
+set = ["time.slots=20"]
+runs = 20
+seed = {seed}
+[[parameter]]
+key = "geometry.eve_radius"
+values = {values}
+[[parameter]]
+key = "geometry.altitude"
+values = [1.5]
+[[plot]]
+name = "asr-vs-eve-radius"
+x = "geometry.eve_radius"
+x_label = "R_E (length units)"
+y = "asr"
+"#
+    )
+}
+
+pub fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
+    let p = dir.join(name);
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+/// Run the binary with arguments and extra environment variables.
+pub fn uavsim(args: &[&str], env: &[(&str, &str)]) -> Output {
+    let mut c = Command::new(BIN);
+    c.args(args);
+    for (k, v) in env {
+        c.env(k, v);
+    }
+    c.output().unwrap()
+}
+
+/// Run and require success.
+pub fn uavsim_ok(args: &[&str], env: &[(&str, &str)]) -> Output {
+    let out = uavsim(args, env);
+    assert!(
+        out.status.success(),
+        "uavsim {args:?} failed: {}\n{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    out
+}
+
+pub fn read(path: &Path) -> Vec<u8> {
+    std::fs::read(path).unwrap_or_else(|e| panic!("reading {}: {e}", path.display()))
+}
+
+pub fn s(p: &Path) -> &str {
+    p.to_str().unwrap()
+}
+
+/// The rows of a CSV file as string records (header first).
+pub fn csv_rows(path: &Path) -> Vec<Vec<String>> {
+    let mut r = csv::ReaderBuilder::new()
+        .has_headers(false)
+        .from_path(path)
+        .unwrap();
+    r.records()
+        .map(|rec| rec.unwrap().iter().map(str::to_string).collect())
+        .collect()
+}
