@@ -3,9 +3,9 @@
 //!
 //! Checked, in this order: start and landing sites inside the zone (C12-C13), landing reachable
 //! at max speed in the mission time (C5-C10), the UAVs apart by the safety distance at the
-//! start and able to be at the landing (C11), the corrected zone-edge EH bound with both UAVs at
-//! peak power (C15, MODEL.md section 2), and EH at the launch sites at peak power (slot 1 is
-//! fixed). WoJ's own bound (source power only) is reported by `uavsim check` and enforced when
+//! start and able to be at the landing (C11), and the corrected zone-edge EH bound with both UAVs
+//! at peak power (C15, MODEL.md section 2; with the launch sites inside the zone it also covers
+//! slot 1, which is fixed there). WoJ's own bound (source power only) is reported by `uavsim check` and enforced when
 //! WoJ is planned.
 
 use super::Mission;
@@ -97,20 +97,5 @@ pub fn check(m: &Mission, origin: &str) -> Result<(), InputError> {
         Some(_) => {}
     }
 
-    // Slot 1 is fixed at the launch sites: EH must be reachable there at peak power.
-    let h_sd = link.gain_to_destination(m.source.start);
-    let h_jd = link.gain_to_destination(m.jammer.start);
-    let best = link.eh_efficiency
-        * (m.source.peak_power_mw * h_sd + m.jammer.peak_power_mw * h_jd + link.noise_mw);
-    if best < link.eh_threshold_mw {
-        return Err(err(
-            "source.start",
-            fmt_pt(&m.source.start),
-            format!(
-                "energy harvesting fails in slot 1 even at peak power and zeta = 0: {best:.6} mW harvested < threshold {:.6} mW",
-                link.eh_threshold_mw
-            ),
-        ));
-    }
     Ok(())
 }

@@ -35,23 +35,32 @@ class Problem:
     clipped worst case of MODEL.md). w_lin = 1, w_sp = 0 is (P1)'s smooth objective;
     w_lin = indicator of an active set gives the active-set objective; w_sp = 1 the
     softplus approximation of the true ASR. eps smooths ||q_X - w_E_hat|| at 0.
+
+    reduced=False: variables P_S, zeta, q_S (, P_J, q_J), exactly (P1).
+    reduced=True: zeta eliminated as zeta = 1 - Psi_H/(eta C_n) (EH tight, optimal for any
+    fixed other variables since I_M increases with zeta) and C15 becomes eta C_n >= Psi_H.
+    Same optimum, different landscape for IPOPT; used as a second formulation.
     """
 
-    def __init__(self, P: Params, scheme: str, ipopt_opts=None):
+    def __init__(self, P: Params, scheme: str, reduced=False, ipopt_opts=None):
         import casadi as ca
         self.ca = ca
-        self.P, self.scheme = P, scheme
+        self.P, self.scheme, self.reduced = P, scheme, reduced
         N = P.N
         self.jam = scheme != "WoJ"
         ps = ca.SX.sym("ps", N)
-        z = ca.SX.sym("z", N)
         qsx, qsy = ca.SX.sym("qsx", N), ca.SX.sym("qsy", N)
-        blocks = [ps, z, qsx, qsy]
+        names = ["p_s"] + ([] if reduced else ["zeta"]) + ["qsx", "qsy"]
+        blocks = {"p_s": ps, "qsx": qsx, "qsy": qsy}
+        if not reduced:
+            blocks["zeta"] = ca.SX.sym("z", N)
         if self.jam:
             pj = ca.SX.sym("pj", N)
             qjx, qjy = ca.SX.sym("qjx", N), ca.SX.sym("qjy", N)
-            blocks += [pj, qjx, qjy]
-        x = ca.vertcat(*blocks)
+            blocks.update(p_j=pj, qjx=qjx, qjy=qjy)
+            names += ["p_j", "qjx", "qjy"]
+        self.names = names
+        x = ca.vertcat(*[blocks[k] for k in names])
         w_lin = ca.SX.sym("wlin", N)
         w_sp = ca.SX.sym("wsp", N)
         tau = ca.SX.sym("tau")
@@ -61,20 +70,19 @@ class Problem:
         a2 = P.alpha / 2.0
         H2 = P.H ** 2
         gS = ps * (P.beta / P.N0)
-        d2sd = (qsx - P.wD[0]) ** 2 + (qsy - P.wD[1]) ** 2 + H2
-        gsd = d2sd ** (-a2)
+        gsd = ((qsx - P.wD[0]) ** 2 + (qsy - P.wD[1]) ** 2 + H2) ** (-a2)
         dse = ca.sqrt((qsx - P.wE[0]) ** 2 + (qsy - P.wE[1]) ** 2 + eps)
         rS = ca.fmax(dse - P.RE, 0)
         gse = (rS ** 2 + H2) ** (-a2)
         C = ps * P.beta * gsd + P.N0
         if self.jam:
             gJ = pj * (P.beta / P.N0)
-            d2jd = (qjx - P.wD[0]) ** 2 + (qjy - P.wD[1]) ** 2 + H2
-            gjd = d2jd ** (-a2)
+            gjd = ((qjx - P.wD[0]) ** 2 + (qjy - P.wD[1]) ** 2 + H2) ** (-a2)
             dje = ca.sqrt((qjx - P.wE[0]) ** 2 + (qjy - P.wE[1]) ** 2 + eps)
-            rJ = dje + P.RE
-            gje = (rJ ** 2 + H2) ** (-a2)
+            gje = ((dje + P.RE) ** 2 + H2) ** (-a2)
             C = C + pj * P.beta * gjd
+        z = (1 - P.psi / (P.eta * C)) if reduced else blocks["zeta"]
+        if self.jam:
             if scheme == "GJT":
                 jd = z * gJ * gjd
                 IM = ca.log(1 + jd + z * gS * gsd) - ca.log1p(jd)
@@ -106,8 +114,8 @@ class Problem:
         add(ca.vertcat((P.s_end[0] - qsx[-1]) ** 2 + (P.s_end[1] - qsy[-1]) ** 2) / d2, -inf, 1.0)
         # C12: zone
         add(((qsx - P.wD[0]) ** 2 + (qsy - P.wD[1]) ** 2) / P.R ** 2, -inf, 1.0)
-        # C15: EH (scaled by 1/Psi_H)
-        add(P.eta * (1 - z) * C / P.psi, 1.0, inf)
+        # C15: EH (scaled by 1/Psi_H); reduced: eta C >= Psi_H (then zeta = tight >= 0)
+        add((P.eta * C if reduced else P.eta * (1 - z) * C) / P.psi, 1.0, inf)
         if self.jam:
             add(ca.sum1(pj) / (N * P.j_pbar), -inf, 1.0)
             add(((qjx[1:] - qjx[:-1]) ** 2 + (qjy[1:] - qjy[:-1]) ** 2) / d2, -inf, 1.0)
@@ -120,72 +128,85 @@ class Problem:
         self.lbg = np.concatenate(lbg)
         self.ubg = np.concatenate(ubg)
 
-        # Bounds: C2, C4, C14; C5, C8 fix q[1].
-        # Box around w_D implied by C12/C13 (keeps IPOPT's steps sane).
+        # Bounds: C2, C4, C14; C5, C8 fix q[1]; box around w_D implied by C12/C13.
         big = P.R + 1e-6
-        lox, hix = np.full(N, P.wD[0] - big), np.full(N, P.wD[0] + big)
-        loy, hiy = np.full(N, P.wD[1] - big), np.full(N, P.wD[1] + big)
-        lb = [np.zeros(N), np.zeros(N), lox, loy]
-        ub = [np.full(N, P.s_phat), np.full(N, ZETA_MAX), hix, hiy]
-        lb[2][0] = ub[2][0] = P.s_start[0]
-        lb[3][0] = ub[3][0] = P.s_start[1]
-        if self.jam:
-            lb += [np.zeros(N), lox.copy(), loy.copy()]
-            ub += [np.full(N, P.j_phat), hix.copy(), hiy.copy()]
-            lb[5][0] = ub[5][0] = P.j_start[0]
-            lb[6][0] = ub[6][0] = P.j_start[1]
+        bnd = {"p_s": (0.0, P.s_phat), "zeta": (0.0, ZETA_MAX), "p_j": (0.0, P.j_phat),
+               "qsx": (P.wD[0] - big, P.wD[0] + big), "qsy": (P.wD[1] - big, P.wD[1] + big),
+               "qjx": (P.wD[0] - big, P.wD[0] + big), "qjy": (P.wD[1] - big, P.wD[1] + big)}
+        fix = {"qsx": P.s_start[0], "qsy": P.s_start[1], "qjx": P.j_start[0],
+               "qjy": P.j_start[1]}
+        lb, ub = [], []
+        for k in names:
+            lo, hi = np.full(N, bnd[k][0]), np.full(N, bnd[k][1])
+            if k in fix:
+                lo[0] = hi[0] = fix[k]
+            lb.append(lo)
+            ub.append(hi)
         self.lbx = np.concatenate(lb)
         self.ubx = np.concatenate(ub)
 
-        opts = {
-            "print_time": False,
-            "ipopt": {
-                "print_level": 0,
-                "sb": "yes",
-                "max_iter": 1500,
-                "tol": 1e-9,
-                "acceptable_tol": 1e-6,
-                "acceptable_iter": 10,
-                "constr_viol_tol": 1e-9,
-                "mu_strategy": "adaptive",
-                "nlp_scaling_method": "gradient-based",
-            },
+        self.base_opts = {
+            "print_level": 0,
+            "sb": "yes",
+            "max_iter": 1000,
+            "tol": 1e-9,
+            "acceptable_tol": 1e-6,
+            "acceptable_iter": 10,
+            "constr_viol_tol": 1e-9,
+            "mu_strategy": "monotone",
         }
-        opts["ipopt"].update(ipopt_opts or {})
-        nlp = {"x": x, "p": p, "f": -obj, "g": self.g}
-        self.solver = ca.nlpsol("p1_" + scheme, "ipopt", nlp, opts)
+        self.base_opts.update(ipopt_opts or {})
+        self.nlp = {"x": x, "p": p, "f": -obj, "g": self.g}
+        self.solver = ca.nlpsol("p1_" + scheme, "ipopt", self.nlp,
+                                {"print_time": False, "ipopt": self.base_opts})
+        warm = dict(self.base_opts, warm_start_init_point="yes", mu_init=1e-6,
+                    warm_start_bound_push=1e-9, warm_start_mult_bound_push=1e-9,
+                    warm_start_slack_bound_push=1e-9)
+        self.warm_solver = ca.nlpsol("p1w_" + scheme, "ipopt", self.nlp,
+                                     {"print_time": False, "ipopt": warm})
+        self.zeta_fn = ca.Function("zeta", [x], [z]) if reduced else None
 
     # ---------------------------------------------------------------- packing
     def pack(self, pt: dict) -> np.ndarray:
-        parts = [pt["p_s"], pt["zeta"], pt["q_s"][:, 0], pt["q_s"][:, 1]]
+        src = {"p_s": pt["p_s"], "zeta": pt["zeta"], "qsx": pt["q_s"][:, 0],
+               "qsy": pt["q_s"][:, 1]}
         if self.jam:
-            parts += [pt["p_j"], pt["q_j"][:, 0], pt["q_j"][:, 1]]
-        return np.concatenate(parts).astype(float)
+            src.update(p_j=pt["p_j"], qjx=pt["q_j"][:, 0], qjy=pt["q_j"][:, 1])
+        return np.concatenate([src[k] for k in self.names]).astype(float)
 
     def unpack(self, x: np.ndarray) -> dict:
         N = self.P.N
         x = np.asarray(x, float).ravel()
-        b = [x[i * N:(i + 1) * N] for i in range(len(x) // N)]
-        ps = np.clip(b[0], 0.0, self.P.s_phat)
-        z = np.clip(b[1], 0.0, ZETA_MAX)
-        qs = np.stack([b[2], b[3]], axis=1)
+        b = {k: x[i * N:(i + 1) * N].copy() for i, k in enumerate(self.names)}
+        ps = np.clip(b["p_s"], 0.0, self.P.s_phat)
+        qs = np.stack([b["qsx"], b["qsy"]], axis=1)
+        qs[0] = self.P.s_start
         if self.jam:
-            pj = np.clip(b[4], 0.0, self.P.j_phat)
-            qj = np.stack([b[5], b[6]], axis=1)
+            pj = np.clip(b["p_j"], 0.0, self.P.j_phat)
+            qj = np.stack([b["qjx"], b["qjy"]], axis=1)
+            qj[0] = self.P.j_start
         else:
             pj, qj = np.zeros(N), None
-        qs[0] = self.P.s_start
-        if qj is not None:
-            qj[0] = self.P.j_start
+        if self.reduced:
+            z = tight_zeta(self.P, self.scheme, ps, pj, qs, qj)
+        else:
+            z = np.clip(b["zeta"], 0.0, ZETA_MAX)
         return dict(p_s=ps, p_j=pj, zeta=z, q_s=qs, q_j=qj)
 
     # ---------------------------------------------------------------- solve
-    def solve(self, x0, w_lin, w_sp, tau=1.0, eps=1e-10):
-        N = self.P.N
+    def solve(self, x0, w_lin, w_sp, tau=1.0, eps=1e-6, warm=None):
+        """warm: (lam_x, lam_g) of a previous solve to warm-start IPOPT's duals."""
         p = np.concatenate([w_lin, w_sp, [tau, eps]])
-        res = self.solver(x0=x0, p=p, lbx=self.lbx, ubx=self.ubx, lbg=self.lbg, ubg=self.ubg)
-        stats = self.solver.stats()
-        return np.array(res["x"]).ravel(), stats.get("return_status", "?"), stats.get("iter_count", -1)
+        kw = dict(x0=x0, p=p, lbx=self.lbx, ubx=self.ubx, lbg=self.lbg, ubg=self.ubg)
+        solver = self.solver
+        if warm is not None:
+            kw.update(lam_x0=warm[0], lam_g0=warm[1])
+            solver = self.warm_solver
+        res = solver(**kw)
+        stats = solver.stats()
+        self.last_duals = (np.array(res["lam_x"]).ravel(), np.array(res["lam_g"]).ravel())
+        return (np.array(res["x"]).ravel(), stats.get("return_status", "?"),
+                stats.get("iter_count", -1))
 
 
 # ============================================================================ starts
@@ -210,11 +231,12 @@ def _zone_point(P: Params, v):
 
 
 def make_starts(P: Params, scheme: str, K: int, seed: int):
-    """List of (name, point) initial points; the first is always the baseline."""
+    """K initial points (name, point, reduced?) in priority order; the first is the
+    baseline in the full (P1) formulation, the second the baseline in the reduced one;
+    the rest alternate between the two formulations."""
     rng = np.random.default_rng(seed)
     N = P.N
     base = baseline_point(P, scheme)
-    starts = [("baseline", base)]
 
     def with_tight(name, qs, qj, ps=None, pj=None, zscale=1.0):
         ps = np.full(N, P.s_pbar) if ps is None else ps
@@ -231,42 +253,47 @@ def make_starts(P: Params, scheme: str, K: int, seed: int):
         except ValueError:
             return None
 
-    # Direction from D away from Eve (unit), and its normal.
+    def hover(name, hs, hj):
+        qs = path(P.s_start, P.s_end, hs)
+        qj = None if scheme == "WoJ" else path(P.j_start, P.j_end, hj)
+        if qs is None or (scheme != "WoJ" and qj is None):
+            return None
+        if qj is not None and np.min(np.linalg.norm(qs - qj, axis=1)) < P.Dsafe:
+            return None
+        return with_tight(name, qs, qj)
+
+    # Unit direction from D toward Eve's estimate, and its normal.
     e = P.wE - P.wD
     e = e / np.linalg.norm(e) if np.linalg.norm(e) > 0 else np.array([1.0, 0.0])
     nrm = np.array([-e[1], e[0]])
-    qj_base = base["q_j"]
-    cands = []
-    cands.append(("baseline-zeta0.5", dict(base, zeta=0.5 * base["zeta"])))
-    # straight lines at uniform speed (reach the end at the N-th move)
     sline = lambda a, b: a + np.outer(np.arange(N) / N, b - a)
-    cands.append(with_tight("straight", sline(P.s_start, P.s_end),
-                            None if scheme == "WoJ" else sline(P.j_start, P.j_end)))
-    # source hovers a little on the far side of D from Eve; jammer beyond Eve
-    for k, (hs, hj) in enumerate([
-            (P.wD - 0.5 * e, P.wE + 0.5 * e),
-            (P.wD - 1.0 * e + 0.3 * nrm, P.wE),
-            (P.wD + 0.4 * nrm, P.wE - 0.4 * nrm),
-            (P.wD - 0.3 * e - 0.3 * nrm, P.wE + 1.0 * e)]):
-        qs = path(P.s_start, P.s_end, hs)
-        qj = None if scheme == "WoJ" else path(P.j_start, P.j_end, hj)
-        if qs is None or (scheme != "WoJ" and qj is None):
-            continue
-        cands.append(with_tight(f"hover-{k}", qs, qj))
+    cands = [
+        # the source hovers on the far side of D from Eve, the jammer beyond Eve
+        hover("hover-S-0.8e-J+0.6e", P.wD - 0.8 * e, P.wE + 0.6 * e),
+        ("baseline-zeta0.5", dict(base, zeta=0.5 * base["zeta"])),
+        hover("hover-S-0.5e-J+0.3e", P.wD - 0.5 * e, P.wE + 0.3 * e),
+        with_tight("straight", sline(P.s_start, P.s_end),
+                   None if scheme == "WoJ" else sline(P.j_start, P.j_end)),
+        hover("hover-S-1.2e-J+1.0e", P.wD - 1.2 * e, P.wE + 1.0 * e),
+        hover("hover-S-0.3e+0.4n-J", P.wD - 0.3 * e + 0.4 * nrm, P.wE),
+        hover("hover-S-0.3e-0.4n-J-0.4n", P.wD - 0.3 * e - 0.4 * nrm, P.wE - 0.4 * nrm),
+    ]
+    cands = [c for c in cands if c is not None]
     # random feasible perturbations: random hover points, random powers, zeta <= tight
     k = 0
-    while len(starts) + len(cands) < K + 20 and k < 200:
+    while len(cands) < K + 4 and k < 500:
         k += 1
-        hs = _zone_point(P, P.wD + rng.normal(0, 0.8, 2))
-        hj = _zone_point(P, P.wE + rng.normal(0, 0.8, 2))
-        qs = path(P.s_start, P.s_end, hs)
-        qj = None if scheme == "WoJ" else path(P.j_start, P.j_end, hj)
-        if qs is None or (scheme != "WoJ" and qj is None):
+        hs = P.wD + rng.normal(0, 0.8, 2)
+        hj = P.wE + rng.normal(0, 0.8, 2)
+        c = hover(f"random-{k}", hs, hj)
+        if c is None:
             continue
         ps = _powers_feasible(rng, N, P.s_pbar, P.s_phat)
         pj = None if scheme == "WoJ" else _powers_feasible(rng, N, P.j_pbar, P.j_phat)
-        cands.append(with_tight(f"random-{k}", qs, qj, ps, pj, zscale=rng.uniform(0.3, 1.0)))
-    starts += cands
+        cands.append(with_tight(f"random-{k}", c[1]["q_s"], c[1]["q_j"], ps, pj,
+                                zscale=rng.uniform(0.3, 1.0)))
+    starts = [("baseline", base, False), ("baseline", base, True)]
+    starts += [(n, p, i % 2 == 1) for i, (n, p) in enumerate(cands)]
     return starts[:max(K, 1)]
 
 
@@ -279,9 +306,12 @@ def jsonable(pt: dict, scheme: str) -> dict:
     return out
 
 
-def solve_scheme(P: Params, scheme: str, K: int, seed: int, verbose=True):
+EPS_COARSE, EPS_FINE = 1e-4, 1e-6  # smoothing of ||q - w_E_hat|| (see Problem)
+
+
+def solve_scheme(P: Params, scheme: str, K: int, seed: int, verbose=True, softplus=True):
     t0 = time.time()
-    prob = Problem(P, scheme)
+    probs = {False: Problem(P, scheme, reduced=False), True: Problem(P, scheme, reduced=True)}
     N = P.N
     ones, zeros = np.ones(N), np.zeros(N)
     base = baseline_point(P, scheme)
@@ -291,7 +321,7 @@ def solve_scheme(P: Params, scheme: str, K: int, seed: int, verbose=True):
     per_start = []
     nsolves = 0
 
-    def consider(x, stage, rec):
+    def consider(prob, x, stage, rec, status):
         nonlocal best, best_smooth
         pt = prob.unpack(x)
         ev = evaluate(P, scheme, pt)
@@ -303,54 +333,60 @@ def solve_scheme(P: Params, scheme: str, K: int, seed: int, verbose=True):
             if ev["asr"] > best["asr"]:
                 best = dict(asr=ev["asr"], smooth=ev["smooth"], pt=pt, ev=ev,
                             start=rec["start"], stage=stage)
-        rec["stages"].append(dict(stage=stage, asr=ev["asr"], smooth=ev["smooth"],
-                                  max_violation=ev["max_violation"], feasible=bool(feas)))
+        rec["stages"].append(dict(stage=stage, status=status, asr=ev["asr"],
+                                  smooth=ev["smooth"], max_violation=ev["max_violation"],
+                                  feasible=bool(feas)))
         return pt, ev, feas
 
-    def active_set(x, rec, tag):
-        """Drop slots with negative secrecy rate from the objective, re-solve, repeat."""
+    def run(prob, x, w_lin, w_sp, stage, rec, tau=1.0, cold=False):
+        """Coarse-eps cold solve then fine-eps warm polish (cold=True), or a warm solve."""
         nonlocal nsolves
-        pt = prob.unpack(x)
-        ev = evaluate(P, scheme, pt)
+        warm = None if cold else rec["duals"]
+        if cold:
+            x, status, _ = prob.solve(x, w_lin, w_sp, tau=tau, eps=EPS_COARSE)
+            nsolves += 1
+            warm = prob.last_duals
+        x, status, _ = prob.solve(x, w_lin, w_sp, tau=tau, eps=EPS_FINE, warm=warm)
+        nsolves += 1
+        rec["duals"] = prob.last_duals
+        pt, ev, feas = consider(prob, x, stage, rec, status)
+        return x, ev
+
+    def active_set(prob, x, ev, rec, tag):
+        """Drop slots with negative secrecy rate from the objective, re-solve, repeat."""
         act = ev["slot_rate"] > 0
         seen = set()
         for it in range(8):
-            key = act.tobytes()
-            if key in seen:
-                break
-            seen.add(key)
-            x, status, _ = prob.solve(x, act.astype(float), zeros)
-            nsolves += 1
-            pt, ev, feas = consider(x, f"{tag}-active{it}", rec)
+            seen.add(act.tobytes())
+            x, ev = run(prob, x, act.astype(float), zeros, f"{tag}-active{it}", rec)
             new = ev["slot_rate"] > 0
-            if np.array_equal(new, act):
+            if np.array_equal(new, act) or new.tobytes() in seen:
                 break
             act = new
-        return x
+        return x, ev
 
-    for name, st in make_starts(P, scheme, K, seed):
+    for name, st, red in make_starts(P, scheme, K, seed):
+        prob = probs[red]
         ts = time.time()
-        rec = dict(start=name, best_asr=-np.inf, best_stage=None, stages=[])
+        name = f"{name}/{'reduced' if red else 'full'}"
+        rec = dict(start=name, best_asr=-np.inf, best_stage=None, stages=[], duals=None)
         x0 = prob.pack(st)
-        consider(x0, "initial", rec)
-        # 1) smooth (P1) objective
-        xs, status, _ = prob.solve(x0, ones, zeros)
-        nsolves += 1
-        rec["smooth_status"] = status
-        consider(xs, "smooth", rec)
-        # 2) active-set refinement of the true ASR
-        xa = active_set(xs, rec, "smooth")
-        # 3) softplus continuation from the initial point, then active set
-        xp = x0
-        for tau in (0.3, 0.1, 0.03, 0.01):
-            xp, status, _ = prob.solve(xp, zeros, ones, tau=tau)
-            nsolves += 1
-            consider(xp, f"softplus{tau:g}", rec)
-        active_set(xp, rec, "softplus")
+        consider(prob, x0, "initial", rec, "-")
+        # 1) smooth (P1) objective, then active-set refinement of the true ASR
+        xs, evs = run(prob, x0, ones, zeros, "smooth", rec, cold=True)
+        xa, eva = active_set(prob, xs, evs, rec, "smooth")
+        # 2) softplus continuation of the true ASR (warm, from the active-set point),
+        #    then active set again
+        if softplus:
+            xp = xa
+            for tau in (0.1, 0.03, 0.01):
+                xp, evp = run(prob, xp, zeros, ones, f"softplus{tau:g}", rec, tau=tau)
+            active_set(prob, xp, evp, rec, "softplus")
         rec["seconds"] = time.time() - ts
+        del rec["duals"]
         per_start.append(rec)
         if verbose:
-            print(f"  [{scheme}] start {name:18s} best true ASR {rec['best_asr']:.4f} "
+            print(f"  [{scheme}] start {name:26s} best true ASR {rec['best_asr']:.4f} "
                   f"(stage {rec['best_stage']}, {rec['seconds']:.1f}s)", flush=True)
 
     secs = time.time() - t0
@@ -367,7 +403,6 @@ def solve_scheme(P: Params, scheme: str, K: int, seed: int, verbose=True):
                    violations=best["ev"]["violations"],
                    asr_bps_hz=best["asr"])
         out.update(jsonable(best["pt"], scheme))
-        out["best_point"] = jsonable(best["pt"], scheme)
     else:
         out.update(best_asr_bps_hz=None, best_smooth_objective_bps_hz=None,
                    max_violation=None, note="no feasible point found")
