@@ -1,3 +1,4 @@
-//! Integration tests: one binary, a folder per domain.
+//! uavsim's integration tests: one binary, one folder per domain.
 
+mod foundation;
 mod sweep;
