@@ -110,6 +110,10 @@ impl LineChart {
         } else {
             y0p
         };
+        // Headroom for the legend in the upper right: it takes about `legend` of the plot
+        // height, so the top is raised until the curves stay below it.
+        let legend = ((self.curves.len() as f64 * 22.0 + 20.0) / 450.0).min(0.6);
+        let y1p = y0p + (y1p - y0p) / (1.0 - legend);
         (padded(x0, x1), (y0p, y1p))
     }
 

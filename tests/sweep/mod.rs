@@ -2,6 +2,7 @@
 //! failing points become error rows, merge refuses foreign parts, bad sweep files exit 2.
 
 mod bad_input;
+mod cluster;
 mod failing;
 mod resume;
 mod shards;
