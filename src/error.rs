@@ -26,11 +26,19 @@ impl InputError {
         value: impl Into<String>,
         rule: impl Into<String>,
     ) -> Self {
+        // An empty part would make the message unreadable: say so instead.
+        let shown = |s: String| {
+            if s.trim().is_empty() {
+                "(empty)".to_string()
+            } else {
+                s
+            }
+        };
         InputError {
-            origin: origin.into(),
-            key: key.into(),
-            value: value.into(),
-            rule: rule.into(),
+            origin: shown(origin.into()),
+            key: shown(key.into()),
+            value: shown(value.into()),
+            rule: shown(rule.into()),
         }
     }
 }

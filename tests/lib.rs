@@ -1,3 +1,4 @@
 //! uavsim's integration tests: one binary, one folder per domain.
 
 mod foundation;
+mod hardening;
