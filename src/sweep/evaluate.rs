@@ -248,3 +248,36 @@ pub fn evaluate(spec: &SweepSpec, point: &Point) -> PointRecord {
         timings,
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn errors_and_panics_become_messages() {
+        assert_eq!(guarded("x", || Ok(3)), Ok(3));
+        let e = guarded::<()>("planner", || anyhow::bail!("no plan")).unwrap_err();
+        assert_eq!(e, "planner: no plan");
+        let e = guarded::<()>("simulator", || panic!("index out of range")).unwrap_err();
+        assert_eq!(e, "simulator panicked: index out of range");
+    }
+
+    #[test]
+    fn numbers_read_back_exactly() {
+        for x in [
+            0.0,
+            0.1,
+            1.0 / 3.0,
+            6.661338147750939e-16,
+            12345.678,
+            2e20,
+            -3.5e-7,
+        ] {
+            let s = num(x);
+            assert_eq!(s.parse::<f64>().unwrap(), x, "{s}");
+            assert!(s.len() <= 24, "{s}");
+        }
+        assert_eq!(num(0.25), "0.25");
+        assert_eq!(num(6.661338147750939e-16), "6.661338147750939e-16");
+    }
+}
