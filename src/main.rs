@@ -5,6 +5,8 @@ use clap::{Args, Parser, Subcommand};
 use std::path::{Path, PathBuf};
 use uavsim::error::{exit_code, exit_code_for};
 use uavsim::mission::{Mission, Override};
+use uavsim::plan::{Method, PlanFile, PlanStatus};
+use uavsim::Scheme;
 
 #[derive(Parser)]
 #[command(
@@ -48,6 +50,22 @@ enum Command {
         #[arg(long, value_name = "FILE")]
         json: Option<PathBuf>,
     },
+    /// Plan a mission: one plan per scheme, printed as a table and written as a plan file
+    /// (JSON, docs/plan-format.md).
+    Plan {
+        #[command(flatten)]
+        mission: MissionArgs,
+        /// Which scheme to plan.
+        #[arg(long, default_value = "all", ignore_case = true,
+              value_parser = ["fuj", "gjt", "woj", "all"])]
+        scheme: String,
+        /// The planner; default: the mission's `planner.method`.
+        #[arg(long, value_parser = clap::builder::PossibleValuesParser::new(Method::names()))]
+        method: Option<String>,
+        /// Write the plan file here.
+        #[arg(short = 'o', long = "output", value_name = "PLAN.json")]
+        output: Option<PathBuf>,
+    },
 }
 
 fn write_json(path: &Path, value: &impl serde::Serialize) -> Result<()> {
@@ -64,6 +82,42 @@ fn run(cli: Cli) -> Result<()> {
             print!("{}", report.to_text());
             if let Some(path) = json {
                 write_json(&path, &report)?;
+            }
+        }
+        Command::Plan {
+            mission,
+            scheme,
+            method,
+            output,
+        } => {
+            let m = mission.load()?;
+            let method = match method {
+                Some(name) => {
+                    Method::parse(&name).with_context(|| format!("unknown --method {name}"))?
+                }
+                None => m.planner.method,
+            };
+            let schemes = match Scheme::parse(&scheme) {
+                Some(s) => vec![s],
+                None => Scheme::ALL.to_vec(),
+            };
+            let plans = schemes
+                .iter()
+                .map(|&s| uavsim::plan::plan_scheme(&m, s, method))
+                .collect::<Result<Vec<_>>>()?;
+            let file = PlanFile::new(m, plans);
+            print!("{}", uavsim::plan::summary_table(&file.schemes));
+            for p in &file.schemes {
+                if p.status == PlanStatus::SolverFailure {
+                    eprintln!(
+                        "warning: {}: a solver failed; the plan holds the last good iterate (see its history)",
+                        p.scheme
+                    );
+                }
+            }
+            if let Some(path) = output {
+                write_json(&path, &file)?;
+                println!("wrote {}", path.display());
             }
         }
     }

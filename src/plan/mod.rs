@@ -1,12 +1,24 @@
 //! The planner: from a mission to a plan per scheme, and the plan file (docs/plan-format.md).
 //!
 //! - [`baseline`]: the initial point of MODEL.md section 6 (also the `baseline` method).
+//! - [`algorithm1`]: the paper's Algorithm 1 (the `paper` method), built from the blocks
+//!   [`power`] (P_S: P2, P_J: P3/P4), [`psr`] (zeta: P6), [`source_trajectory`] (q_S: P9/P11)
+//!   and [`jammer_trajectory`] (q_J: P14); the trajectory blocks share [`trajectory`] (route
+//!   cones) and [`conic`] (the builder over Clarabel). docs/derivation.md derives every
+//!   surrogate.
 //! - [`Method`]: which planner runs; [`plan_scheme`] dispatches.
 //! - [`SchemePlan`] / [`PlanFile`]: what a planner returns and `uavsim plan` writes: the design,
 //!   its true ASR and smooth objective, the iteration history and the audit.
 
+pub mod algorithm1;
 pub mod baseline;
+pub mod conic;
+pub mod jammer_trajectory;
 mod method;
+pub mod power;
+pub mod psr;
+pub mod source_trajectory;
+pub mod trajectory;
 
 pub use baseline::baseline;
 pub use method::Method;
@@ -121,16 +133,36 @@ impl SchemePlan {
 }
 
 /// Plan one scheme with `method`.
+///
+/// WoJ needs its own EH bound (the source alone powers D, MODEL.md section 2): a mission whose
+/// zone is too wide for it is refused here with an [`InputError`].
 pub fn plan_scheme(
     mission: &Mission,
     scheme: Scheme,
     method: Method,
 ) -> anyhow::Result<SchemePlan> {
     let started = std::time::Instant::now();
-    match method {
+    let link = LinkModel::new(mission);
+    if !scheme.has_jammer() {
+        let bound = link.eh_zone_radius_bound(mission.source.peak_power_mw);
+        let zone = mission.geometry.zone_radius;
+        if bound.is_none_or(|r| zone > r) {
+            return Err(InputError::new(
+                "(mission)",
+                "geometry.zone_radius",
+                zone.to_string(),
+                format!(
+                    "WoJ cannot harvest at the zone edge: with the source alone at peak power ({} mW) and zeta = 0 it needs zone_radius <= {} (MODEL.md section 2)",
+                    mission.source.peak_power_mw,
+                    bound.map(|r| format!("{r:.4}")).unwrap_or_else(|| "(unreachable)".into())
+                ),
+            )
+            .into());
+        }
+    }
+    let (design, run) = match method {
         Method::Baseline => {
             let design = baseline(mission, scheme);
-            let link = LinkModel::new(mission);
             let init = HistoryEntry {
                 iteration: 0,
                 block: "init".into(),
@@ -141,21 +173,48 @@ pub fn plan_scheme(
                 accepted: true,
                 note: String::new(),
             };
-            Ok(SchemePlan::from_design(
-                mission,
-                scheme,
-                method,
-                design,
-                PlannerRun {
-                    status: PlanStatus::NotOptimised,
-                    history: vec![init],
-                    iterations: 0,
-                    plan_seconds: started.elapsed().as_secs_f64(),
-                },
-            ))
+            let run = PlannerRun {
+                status: PlanStatus::NotOptimised,
+                history: vec![init],
+                iterations: 0,
+                plan_seconds: started.elapsed().as_secs_f64(),
+            };
+            (design, run)
         }
-        Method::Paper => anyhow::bail!("the paper method (Algorithm 1) is not built yet"),
+        Method::Paper => algorithm1::plan(mission, scheme)?,
+    };
+    Ok(SchemePlan::from_design(
+        mission, scheme, method, design, run,
+    ))
+}
+
+/// The summary table `uavsim plan` prints: one row per scheme.
+pub fn summary_table(plans: &[SchemePlan]) -> String {
+    use std::fmt::Write as _;
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "scheme  method    status          ASR bits/s/Hz  smooth obj  iterations  seconds  max violation"
+    );
+    for p in plans {
+        let status = serde_json::to_value(&p.status)
+            .ok()
+            .and_then(|v| v.as_str().map(str::to_string))
+            .unwrap_or_default();
+        let _ = writeln!(
+            s,
+            "{:<7} {:<9} {:<15} {:>13.4} {:>11.4} {:>11} {:>8.3} {:>14.3e}",
+            p.scheme.name(),
+            p.method.name(),
+            status,
+            p.asr_bps_hz,
+            p.smooth_objective_bps_hz,
+            p.iterations,
+            p.plan_seconds,
+            p.audit.max_violation
+        );
     }
+    s
 }
 
 /// The plan file: the resolved mission and one plan per scheme.

@@ -1,0 +1,357 @@
+//! The jammer trajectory block of Algorithm 1 (the paper's P14, FUJ and GJT), with MODEL.md's
+//! corrections, solved as one conic program with Clarabel. docs/derivation.md has the
+//! derivation. With powers, zeta and the source route fixed, slot n contributes (nats)
+//!
+//! ```text
+//! ln(1 + a / (b S^(-a') + 1)) - ln(1 + c / (d V^(-a') + 1)),   a' = alpha / 2,
+//! S = ||q - w_D||^2 + H^2,  V = (||q - w_E_hat|| + R_E)^2 + H^2,
+//! ```
+//!
+//! (the first term only in GJT, where the jamming hits D; in FUJ it does not depend on q).
+//! In the log-variables `w = ln S`, `v = ln V` each term is a difference of softplus
+//! functions `sp(x) = ln(1 + e^x)`:
+//! - main: `ln(1+a) + sp(z1 - a' w) - sp(z2 - a' w)`, `z1 = ln(b / (1+a))`, `z2 = ln b`; it
+//!   increases with S, so any `w` with `e^w <= S` bounds it below; `S(q)` is convex, so its
+//!   tangent `S_lin(q) <= S(q)` and `e^w <= S_lin(q)` (an exponential cone) is an inner
+//!   approximation; the convex `sp(z1 - a' w)` is replaced by its tangent at `w^k`, the concave
+//!   `-sp(z2 - a' w)` is kept (a log-sum-exp epigraph, two exponential cones);
+//! - eavesdropper: `-ln(1+c) - sp(z3 - a' v) + sp(z4 - a' v)`, `z3 = ln(d / (1+c))`,
+//!   `z4 = ln d`; it decreases with V, so any `v` with `e^v >= V` bounds it below; `e^v` is
+//!   convex, so `e^v >= e^(v^k) (1 + v - v^k)` and `V(q) <= e^(v^k) (1 + v - v^k)` (a
+//!   second-order cone on `rho >= ||q - w_E_hat||`) is an inner approximation; the convex
+//!   `sp(z4 - a' v)` is replaced by its tangent at `v^k`, the concave `-sp(z3 - a' v)` kept.
+//!
+//! Constraints: the route cones of [`super::trajectory`]; EH (C15) bounds the true distance,
+//! `||q - w_D||^2 + H^2 <= (F / (Psi_H - E))^(2/alpha)` (MODEL.md correction iii).
+
+use super::conic::{Affine, ConicProblem, ConicSettings, VarBlock};
+use super::source_trajectory::TrajectorySolve;
+use super::trajectory::{
+    eh_disc_radius, read_route, sigmoid, slot_vars, softplus, RouteConstraints, Separation,
+    EH_ROUNDING_MW,
+};
+use crate::design::Design;
+use crate::link::{LinkModel, Scheme};
+use crate::mission::{Mission, Vec2};
+
+/// The main-link term of slot n (GJT, when both `a > 0` and `b > 0`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct JammerMainTerm {
+    /// `a`: main-link SNR without jamming.
+    pub snr: f64,
+    /// `b`: jamming-to-noise ratio at D per unit of `S^(-alpha/2)` (times zeta).
+    pub jam_per_gain: f64,
+    /// `w^k = ln S^k`.
+    pub expansion_log_d2: f64,
+    /// Tangent of `S(q)` at `q^k`: `S_lin(q) = grad'q + offset`.
+    pub d2_gradient: Vec2,
+    pub d2_offset: f64,
+}
+
+/// The eavesdropper term of slot n (when both `c > 0` and `d > 0`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct JammerEveTerm {
+    /// `c`: worst-case eavesdropper SNR without jamming.
+    pub snr: f64,
+    /// `d`: jamming-to-noise ratio per unit of `V^(-alpha/2)`.
+    pub jam_per_gain: f64,
+    /// `v^k = ln V^k`.
+    pub expansion_log_d2: f64,
+}
+
+/// The per-slot data of the surrogate; a term is `None` when it does not depend on `q_J`,
+/// and then `constant_nats` holds its (true) value.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct JammerSlot {
+    pub main: Option<JammerMainTerm>,
+    pub eve: Option<JammerEveTerm>,
+    pub constant_nats: f64,
+}
+
+impl JammerMainTerm {
+    fn z1(&self) -> f64 {
+        (self.jam_per_gain / (1.0 + self.snr)).ln()
+    }
+    fn z2(&self) -> f64 {
+        self.jam_per_gain.ln()
+    }
+    /// The surrogate as a function of `w`: `ln(1+a) + sp(z1 - a'w^k) - a' s1 (w - w^k) -
+    /// sp(z2 - a'w)`, `s1 = sigmoid(z1 - a' w^k)`.
+    pub fn surrogate(&self, w: f64, a: f64) -> f64 {
+        let wk = self.expansion_log_d2;
+        let x1 = self.z1() - a * wk;
+        self.snr.ln_1p() + softplus(x1) - a * sigmoid(x1) * (w - wk) - softplus(self.z2() - a * w)
+    }
+    /// The maximiser of [`JammerMainTerm::surrogate`] over `w`: `w^k + ln(1+a)/a'`.
+    pub fn peak(&self, a: f64) -> f64 {
+        self.expansion_log_d2 + self.snr.ln_1p() / a
+    }
+}
+
+impl JammerEveTerm {
+    fn z3(&self) -> f64 {
+        (self.jam_per_gain / (1.0 + self.snr)).ln()
+    }
+    fn z4(&self) -> f64 {
+        self.jam_per_gain.ln()
+    }
+    /// The surrogate as a function of `v`: `-ln(1+c) - sp(z3 - a'v) + sp(z4 - a'v^k) -
+    /// a' s4 (v - v^k)`, `s4 = sigmoid(z4 - a' v^k)`.
+    pub fn surrogate(&self, v: f64, a: f64) -> f64 {
+        let vk = self.expansion_log_d2;
+        let x4 = self.z4() - a * vk;
+        -self.snr.ln_1p() - softplus(self.z3() - a * v) + softplus(x4) - a * sigmoid(x4) * (v - vk)
+    }
+    /// The maximiser over `v`: `v^k - ln(1+c)/a'`.
+    pub fn peak(&self, a: f64) -> f64 {
+        self.expansion_log_d2 - self.snr.ln_1p() / a
+    }
+    /// The least `v` the linearised constraint allows for a squared distance `V`:
+    /// `V <= e^(v^k)(1 + v - v^k)`.
+    pub fn least_log(&self, v_true: f64) -> f64 {
+        self.expansion_log_d2 - 1.0 + v_true * (-self.expansion_log_d2).exp()
+    }
+}
+
+/// The surrogate of the q_J block at an expansion point.
+#[derive(Debug, Clone, PartialEq)]
+pub struct JammerTrajectorySurrogate {
+    pub scheme: Scheme,
+    pub slots: Vec<JammerSlot>,
+    pub route: RouteConstraints,
+    pub half_alpha: f64,
+    pub altitude: f64,
+    pub eve_estimate: Vec2,
+    pub eve_radius: f64,
+}
+
+impl JammerTrajectorySurrogate {
+    /// The surrogate of `design`'s q_J block (FUJ or GJT), expanded at `design.q_j`.
+    pub fn new(mission: &Mission, scheme: Scheme, design: &Design) -> JammerTrajectorySurrogate {
+        debug_assert!(scheme.has_jammer());
+        let link = LinkModel::new(mission);
+        let a = 0.5 * link.path_loss_exponent;
+        let h = link.altitude;
+        let zone = mission.geometry.zone_radius;
+        let n0 = link.noise_mw;
+        let mut slots = Vec::with_capacity(design.slots());
+        let mut radius = Vec::with_capacity(design.slots());
+        for n in 0..design.slots() {
+            let s = design.slot(n);
+            let h_sd = link.gain_to_destination(s.q_s);
+            let (r_s, r_j) = link.worst_case_eve_distances(s.q_s, s.q_j);
+            let h_se = link.mean_gain_for_squared_distance(link.squared_distance_at(r_s));
+            let snr_d = s.zeta * s.p_s * h_sd / n0;
+            let jam_d = if scheme.jamming_hits_destination() {
+                s.zeta * s.p_j * link.beta_bar / n0
+            } else {
+                0.0
+            };
+            let snr_e = s.p_s * h_se / n0;
+            let jam_e = s.p_j * link.beta_bar / n0;
+            let mut constant_nats = 0.0;
+            let d2 = link.squared_distance_at((s.q_j - link.destination).norm());
+            let main = if snr_d > 0.0 && jam_d > 0.0 {
+                let e = s.q_j - link.destination;
+                Some(JammerMainTerm {
+                    snr: snr_d,
+                    jam_per_gain: jam_d,
+                    expansion_log_d2: d2.ln(),
+                    d2_gradient: 2.0 * e,
+                    d2_offset: d2 - 2.0 * e.dot(&s.q_j),
+                })
+            } else {
+                // b = 0: ln(1 + a); a = 0: 0.
+                constant_nats += snr_d.ln_1p();
+                None
+            };
+            let eve = if snr_e > 0.0 && jam_e > 0.0 {
+                Some(JammerEveTerm {
+                    snr: snr_e,
+                    jam_per_gain: jam_e,
+                    expansion_log_d2: link.squared_distance_at(r_j).ln(),
+                })
+            } else {
+                constant_nats -= snr_e.ln_1p();
+                None
+            };
+            slots.push(JammerSlot {
+                main,
+                eve,
+                constant_nats,
+            });
+            let rest = link.harvested_from_gains(scheme, s.p_s, s.p_j, s.zeta, h_sd, 0.0);
+            let per_gain =
+                link.harvested_from_gains(scheme, s.p_s, s.p_j, s.zeta, h_sd, link.beta_bar) - rest;
+            let eh = eh_disc_radius(
+                link.eh_threshold_mw,
+                rest,
+                per_gain,
+                link.path_loss_exponent,
+                h,
+                (s.q_j - link.destination).norm(),
+                link.harvested_power(scheme, &s) >= link.eh_threshold_mw - EH_ROUNDING_MW,
+            );
+            radius.push(eh.min(zone));
+        }
+        JammerTrajectorySurrogate {
+            scheme,
+            slots,
+            route: RouteConstraints {
+                start: mission.jammer.start,
+                end: mission.jammer.end,
+                step: mission.step(),
+                center: link.destination,
+                radius,
+                separation: Some(Separation {
+                    other: design.q_s.clone(),
+                    expansion: design.q_j.clone(),
+                    safety: mission.geometry.safety_distance,
+                }),
+            },
+            half_alpha: a,
+            altitude: h,
+            eve_estimate: link.eve_estimate,
+            eve_radius: link.eve_radius,
+        }
+    }
+
+    /// Slot n's surrogate at position q with the best slack values (nats); `-inf` where
+    /// `S_lin(q) <= 0`.
+    pub fn slot_value(&self, n: usize, q: Vec2) -> f64 {
+        let s = &self.slots[n];
+        let a = self.half_alpha;
+        let mut value = s.constant_nats;
+        if let Some(m) = &s.main {
+            let s_lin = m.d2_gradient.dot(&q) + m.d2_offset;
+            if s_lin <= 0.0 {
+                return f64::NEG_INFINITY;
+            }
+            value += m.surrogate(s_lin.ln().min(m.peak(a)), a);
+        }
+        if let Some(e) = &s.eve {
+            let r = (q - self.eve_estimate).norm() + self.eve_radius;
+            let v_true = r * r + self.altitude * self.altitude;
+            value += e.surrogate(e.least_log(v_true).max(e.peak(a)), a);
+        }
+        value
+    }
+
+    /// The surrogate of the smooth objective (bits/s/Hz) as a function of the jammer route.
+    pub fn objective(&self, route: &[Vec2]) -> f64 {
+        let sum: f64 = (0..self.slots.len())
+            .map(|n| self.slot_value(n, route[n]))
+            .sum();
+        sum / (self.slots.len() as f64 * std::f64::consts::LN_2)
+    }
+
+    /// The conic program and its route block.
+    pub fn problem(&self) -> (ConicProblem, VarBlock) {
+        let n_slots = self.slots.len();
+        let free = || self.slots.iter().skip(1);
+        let n_main = free().filter(|s| s.main.is_some()).count();
+        let n_eve = free().filter(|s| s.eve.is_some()).count();
+        let mut p = ConicProblem::with_capacity(
+            2 * n_slots + 4 * n_main + 5 * n_eve,
+            8 * n_slots + 10 * n_main + 17 * n_eve,
+            12 * n_slots + 14 * n_main + 22 * n_eve,
+        );
+        let q = self.route.add_block(&mut p);
+        let w = p.add_block("w", n_main);
+        let t1 = p.add_block("t_main", n_main);
+        let h1 = p.add_block("h_main", 2 * n_main);
+        let v = p.add_block("v", n_eve);
+        let rho = p.add_block("rho", n_eve);
+        let t2 = p.add_block("t_eve", n_eve);
+        let h2 = p.add_block("h_eve", 2 * n_eve);
+        self.route.add(&mut p, q);
+        let a = self.half_alpha;
+        let (mut i, mut j) = (0, 0);
+        for n in 1..n_slots {
+            let sl = &self.slots[n];
+            let (x, y) = slot_vars(q, n);
+            p.minimize_constant(-sl.constant_nats);
+            if let Some(m) = &sl.main {
+                let (wi, ti) = (w.at(i), t1.at(i));
+                let wk = m.expansion_log_d2;
+                let x1 = m.z1() - a * wk;
+                let slope = a * sigmoid(x1);
+                // -(surrogate) = a' s1 w + t - (ln(1+a) + sp(x1) + a' s1 w^k).
+                p.minimize_linear(wi, slope);
+                p.minimize_linear(ti, 1.0);
+                p.minimize_constant(-(m.snr.ln_1p() + softplus(x1) + slope * wk));
+                // e^w <= S_lin(q).
+                let g = m.d2_gradient;
+                p.exp_le(
+                    Affine::new(&[(wi, 1.0)], 0.0),
+                    Affine::new(&[(x, g.x), (y, g.y)], m.d2_offset),
+                );
+                // t >= ln(1 + e^(z2 - a' w)).
+                p.log_sum_exp2_le(
+                    Affine::constant(0.0),
+                    Affine::new(&[(wi, -a)], m.z2()),
+                    ti,
+                    [h1.at(2 * i), h1.at(2 * i + 1)],
+                );
+                i += 1;
+            }
+            if let Some(e) = &sl.eve {
+                let (vj, rj, tj) = (v.at(j), rho.at(j), t2.at(j));
+                let vk = e.expansion_log_d2;
+                let x4 = e.z4() - a * vk;
+                let slope = a * sigmoid(x4);
+                // -(surrogate) = t + a' s4 v + ln(1+c) - sp(x4) - a' s4 v^k.
+                p.minimize_linear(tj, 1.0);
+                p.minimize_linear(vj, slope);
+                p.minimize_constant(e.snr.ln_1p() - softplus(x4) - slope * vk);
+                // rho >= ||q - w_E_hat||.
+                let we = self.eve_estimate;
+                p.soc(
+                    Affine::new(&[(rj, 1.0)], 0.0),
+                    &[
+                        Affine::new(&[(x, 1.0)], -we.x),
+                        Affine::new(&[(y, 1.0)], -we.y),
+                    ],
+                );
+                // (rho + R_E)^2 + H^2 <= L(v) = e^(v^k) (1 + v - v^k), as the rotated cone
+                // ||(2 (rho + R_E), 2H, L - 1)|| <= L + 1.
+                let ek = vk.exp();
+                let l0 = ek * (1.0 - vk);
+                p.soc(
+                    Affine::new(&[(vj, ek)], l0 + 1.0),
+                    &[
+                        Affine::new(&[(rj, 2.0)], 2.0 * self.eve_radius),
+                        Affine::constant(2.0 * self.altitude),
+                        Affine::new(&[(vj, ek)], l0 - 1.0),
+                    ],
+                );
+                // t >= ln(1 + e^(z3 - a' v)).
+                p.log_sum_exp2_le(
+                    Affine::constant(0.0),
+                    Affine::new(&[(vj, -a)], e.z3()),
+                    tj,
+                    [h2.at(2 * j), h2.at(2 * j + 1)],
+                );
+                j += 1;
+            }
+        }
+        (p, q)
+    }
+
+    /// Build and solve the conic program.
+    pub fn solve(&self, settings: &ConicSettings) -> TrajectorySolve {
+        let (p, q) = self.problem();
+        let solution = p.solve(settings);
+        let route = if solution.x.len() == p.variables() {
+            read_route(q, self.route.start, self.slots.len(), |v| solution.value(v))
+        } else {
+            Vec::new()
+        };
+        TrajectorySolve {
+            route,
+            solver_surrogate_nats: -solution.objective,
+            problem_summary: p.summary(),
+            solution,
+        }
+    }
+}

@@ -1,0 +1,261 @@
+//! The source trajectory block of Algorithm 1 (the paper's P9 for FUJ/GJT, P11 for WoJ), with
+//! MODEL.md's corrections, solved as one conic program with Clarabel. docs/derivation.md has
+//! the derivation; in short, with the powers, zeta and the jammer route fixed, slot n
+//! contributes (nats)
+//!
+//! ```text
+//! ln(1 + A_n T^(-alpha/2)) - ln(1 + B_n U^(-alpha/2)),
+//! T = ||q - w_D||^2 + H^2,  U = ([||q - w_E_hat|| - R_E]_+)^2 + H^2,
+//! ```
+//!
+//! and the surrogate, a global lower bound tight at the current route q^k, is
+//! - main term: convex and decreasing in T, replaced by its tangent in T at `T^k`,
+//!   `ln(1 + A (T^k)^(-a)) - kappa_n (T - T^k)`, `kappa_n >= 0` — a concave quadratic in q;
+//! - eavesdropper term: `-ln(1 + B U^(-a))` increases with U, so any `U' <= U` bounds it
+//!   below. `psi(q) = ([||q - w_E_hat|| - R_E]_+)^2` is convex, so its tangent at q^k is
+//!   below it: `U' = L(q) = H^2 + psi(q^k) + grad psi(q^k)'(q - q^k)`. In the log-variable
+//!   `u` with `e^u <= L(q)` (an exponential cone) the term is `-ln(1 + e^(ln B - a u))`, a
+//!   negated log-sum-exp: an epigraph variable `s >= log(e^0 + e^(ln B - a u))` (two more
+//!   exponential cones) makes it exact.
+//!
+//! Constraints: the route cones of [`super::trajectory`], with EH (C15) as a disc about D:
+//! `C_n T^(-a) + D_n >= Psi_H` is `T <= (C_n / (Psi_H - D_n))^(2/alpha)`.
+
+use super::conic::{Affine, ConicProblem, ConicSettings, ConicSolution, VarBlock};
+use super::trajectory::{
+    eh_disc_radius, read_route, slot_vars, RouteConstraints, Separation, EH_ROUNDING_MW,
+};
+use crate::design::Design;
+use crate::link::{LinkModel, Scheme};
+use crate::mission::{Mission, Vec2};
+
+/// The per-slot data of the surrogate.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SourceSlot {
+    /// `A_n`: main-link SINR per unit of `T^(-alpha/2)`.
+    pub main_per_gain: f64,
+    /// `T^k`, the squared distance to D at the expansion point.
+    pub expansion_d2: f64,
+    /// `ln(1 + A_n (T^k)^(-a))` (nats).
+    pub main_at_expansion: f64,
+    /// `kappa_n = -d/dT ln(1 + A T^(-a))` at `T^k` (>= 0).
+    pub main_slope: f64,
+    /// `B_n`: worst-case eavesdropper SINR per unit of `U^(-alpha/2)`.
+    pub eve_per_gain: f64,
+    /// The tangent of psi at the expansion point: `psi(q^k)` and its gradient.
+    pub psi_at_expansion: f64,
+    pub psi_gradient: Vec2,
+    pub expansion: Vec2,
+}
+
+impl SourceSlot {
+    /// `L(q)`, the linearised lower bound of `U(q)`.
+    pub fn eve_distance_bound(&self, q: Vec2, altitude: f64) -> f64 {
+        altitude * altitude + self.psi_at_expansion + self.psi_gradient.dot(&(q - self.expansion))
+    }
+}
+
+/// The surrogate of the q_S block at an expansion point.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SourceTrajectorySurrogate {
+    pub scheme: Scheme,
+    pub slots: Vec<SourceSlot>,
+    pub route: RouteConstraints,
+    /// `a = alpha / 2`.
+    pub half_alpha: f64,
+    pub altitude: f64,
+    pub destination: Vec2,
+}
+
+/// What a trajectory block's solve returned.
+#[derive(Debug, Clone)]
+pub struct TrajectorySolve {
+    /// The new route (slot 0 is the launch site); meaningful when the solution is usable.
+    pub route: Vec<Vec2>,
+    /// The surrogate's value at the solution according to Clarabel (nats, over the free slots).
+    pub solver_surrogate_nats: f64,
+    pub solution: ConicSolution,
+    /// [`ConicProblem::summary`] of the program solved.
+    pub problem_summary: String,
+}
+
+impl SourceTrajectorySurrogate {
+    /// The surrogate of `design`'s q_S block, expanded at `design.q_s`.
+    pub fn new(mission: &Mission, scheme: Scheme, design: &Design) -> SourceTrajectorySurrogate {
+        let link = LinkModel::new(mission);
+        let a = 0.5 * link.path_loss_exponent;
+        let h = link.altitude;
+        let zone = mission.geometry.zone_radius;
+        let n0 = link.noise_mw;
+        let mut slots = Vec::with_capacity(design.slots());
+        let mut radius = Vec::with_capacity(design.slots());
+        for n in 0..design.slots() {
+            let s = design.slot(n);
+            let h_jd = link.gain_to_destination(s.q_j);
+            let (r_s, r_j) = link.worst_case_eve_distances(s.q_s, s.q_j);
+            let h_je = link.mean_gain_for_squared_distance(link.squared_distance_at(r_j));
+            let (jam_d, jam_e) = match scheme {
+                Scheme::Gjt => (s.zeta * s.p_j * h_jd, s.p_j * h_je),
+                Scheme::Fuj => (0.0, s.p_j * h_je),
+                Scheme::Woj => (0.0, 0.0),
+            };
+            let main_per_gain = s.zeta * s.p_s * link.beta_bar / (jam_d + n0);
+            let eve_per_gain = s.p_s * link.beta_bar / (jam_e + n0);
+            let t = link.squared_distance_at((s.q_s - link.destination).norm());
+            let ta = t.powf(a);
+            let main_at_expansion = (main_per_gain / ta).ln_1p();
+            let main_slope = a * main_per_gain / (t * (ta + main_per_gain));
+            let off = s.q_s - link.eve_estimate;
+            let rho = off.norm();
+            let (psi, grad) = if rho > link.eve_radius {
+                (r_s * r_s, off * (2.0 * r_s / rho))
+            } else {
+                (0.0, Vec2::zeros())
+            };
+            slots.push(SourceSlot {
+                main_per_gain,
+                expansion_d2: t,
+                main_at_expansion,
+                main_slope,
+                eve_per_gain,
+                psi_at_expansion: psi,
+                psi_gradient: grad,
+                expansion: s.q_s,
+            });
+            // EH: D + C g_SD >= Psi_H with D the harvest without the source's signal and C
+            // the harvest per unit of g_SD = T^(-a).
+            let rest = link.harvested_from_gains(scheme, s.p_s, s.p_j, s.zeta, 0.0, h_jd);
+            let per_gain =
+                link.harvested_from_gains(scheme, s.p_s, s.p_j, s.zeta, link.beta_bar, h_jd) - rest;
+            let eh = eh_disc_radius(
+                link.eh_threshold_mw,
+                rest,
+                per_gain,
+                link.path_loss_exponent,
+                h,
+                (s.q_s - link.destination).norm(),
+                link.harvested_power(scheme, &s) >= link.eh_threshold_mw - EH_ROUNDING_MW,
+            );
+            radius.push(eh.min(zone));
+        }
+        let separation = scheme.has_jammer().then(|| Separation {
+            other: design.q_j.clone(),
+            expansion: design.q_s.clone(),
+            safety: mission.geometry.safety_distance,
+        });
+        SourceTrajectorySurrogate {
+            scheme,
+            slots,
+            route: RouteConstraints {
+                start: mission.source.start,
+                end: mission.source.end,
+                step: mission.step(),
+                center: link.destination,
+                radius,
+                separation,
+            },
+            half_alpha: a,
+            altitude: h,
+            destination: link.destination,
+        }
+    }
+
+    /// Slot n's surrogate at position q (nats); `-inf` where `L(q) <= 0` (outside its domain).
+    pub fn slot_value(&self, n: usize, q: Vec2) -> f64 {
+        let s = &self.slots[n];
+        let t = (q - self.destination).norm_squared() + self.altitude * self.altitude;
+        let main = s.main_at_expansion - s.main_slope * (t - s.expansion_d2);
+        if s.eve_per_gain <= 0.0 {
+            return main;
+        }
+        let l = s.eve_distance_bound(q, self.altitude);
+        if l <= 0.0 {
+            return f64::NEG_INFINITY;
+        }
+        main - (s.eve_per_gain * l.powf(-self.half_alpha)).ln_1p()
+    }
+
+    /// The surrogate of the smooth objective `(1/N) sum (I_M - I_E_max)` (bits/s/Hz) as a
+    /// function of the source route, everything else fixed.
+    pub fn objective(&self, route: &[Vec2]) -> f64 {
+        let sum: f64 = (0..self.slots.len())
+            .map(|n| self.slot_value(n, route[n]))
+            .sum();
+        sum / (self.slots.len() as f64 * std::f64::consts::LN_2)
+    }
+
+    /// The conic program: maximise the surrogate over the route (as a minimisation of its
+    /// negative over the free slots 1..N-1), and the route block.
+    pub fn problem(&self) -> (ConicProblem, VarBlock) {
+        let n_slots = self.slots.len();
+        let active = (1..n_slots)
+            .filter(|&n| self.slots[n].eve_per_gain > 0.0)
+            .count();
+        let mut p = ConicProblem::with_capacity(
+            2 * n_slots + 4 * active,
+            8 * n_slots + 10 * active,
+            12 * n_slots + 14 * active,
+        );
+        let q = self.route.add_block(&mut p);
+        let u = p.add_block("u", active);
+        let s = p.add_block("s", active);
+        let h = p.add_block("h", 2 * active);
+        self.route.add(&mut p, q);
+        let (a, hh) = (self.half_alpha, self.altitude * self.altitude);
+        let w = self.destination;
+        let mut k = 0;
+        for n in 1..n_slots {
+            let sl = &self.slots[n];
+            let (x, y) = slot_vars(q, n);
+            // -(main surrogate) = kappa ||q - w_D||^2 + kappa (H^2 - T^k) - main(T^k).
+            let kappa = sl.main_slope;
+            if kappa > 0.0 {
+                p.minimize_square(x, kappa);
+                p.minimize_square(y, kappa);
+                p.minimize_linear(x, -2.0 * kappa * w.x);
+                p.minimize_linear(y, -2.0 * kappa * w.y);
+            }
+            p.minimize_constant(
+                kappa * (w.norm_squared() + hh - sl.expansion_d2) - sl.main_at_expansion,
+            );
+            if sl.eve_per_gain <= 0.0 {
+                continue;
+            }
+            let (uk, sk) = (u.at(k), s.at(k));
+            // e^u <= L(q) = g'q + (H^2 + psi^k - g'q^k).
+            let g = sl.psi_gradient;
+            let c = hh + sl.psi_at_expansion - g.dot(&sl.expansion);
+            p.exp_le(
+                Affine::new(&[(uk, 1.0)], 0.0),
+                Affine::new(&[(x, g.x), (y, g.y)], c),
+            );
+            // s >= log(e^0 + e^(ln B - a u)) = ln(1 + B e^(-a u)).
+            p.log_sum_exp2_le(
+                Affine::constant(0.0),
+                Affine::new(&[(uk, -a)], sl.eve_per_gain.ln()),
+                sk,
+                [h.at(2 * k), h.at(2 * k + 1)],
+            );
+            p.minimize_linear(sk, 1.0);
+            k += 1;
+        }
+        (p, q)
+    }
+
+    /// Build and solve the conic program.
+    pub fn solve(&self, settings: &ConicSettings) -> TrajectorySolve {
+        let (p, q) = self.problem();
+        let solution = p.solve(settings);
+        let route = if solution.x.len() == p.variables() {
+            read_route(q, self.route.start, self.slots.len(), |v| solution.value(v))
+        } else {
+            Vec::new()
+        };
+        TrajectorySolve {
+            route,
+            solver_surrogate_nats: -solution.objective,
+            problem_summary: p.summary(),
+            solution,
+        }
+    }
+}
