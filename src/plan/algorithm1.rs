@@ -104,8 +104,41 @@ pub enum InitialPsr {
 }
 
 /// The baseline route and average powers with the given initial zeta.
+///
+/// Algorithm 1 needs a feasible start. Where the average source power cannot meet EH even with
+/// zeta = 0 (e.g. WoJ far from D with alpha = 3), the source power is levelled instead:
+/// `P_S[n] = max(lb_n, c)` with `lb_n` the least power that meets EH at zeta = 0 and `c` the
+/// level that spends the budget. When the baseline meets EH everywhere, `c = P_bar_S` and the
+/// powers are the averages unchanged.
 pub fn initial_design(mission: &Mission, scheme: Scheme, psr: InitialPsr) -> Design {
     let mut design = baseline(mission, scheme);
+    let link = LinkModel::new(mission);
+    let zero_psr = Design {
+        zeta: vec![0.0; design.slots()],
+        ..design.clone()
+    };
+    let lower: Vec<f64> = (0..design.slots())
+        .map(|n| super::power::SourcePowerSlot::new(&link, scheme, &zero_psr, n).lower_mw)
+        .collect();
+    let average = mission.source.average_power_mw;
+    let budget = average * design.slots() as f64;
+    if lower.iter().any(|&l| l > average)
+        && lower.iter().all(|&l| l <= mission.source.peak_power_mw)
+        && lower.iter().sum::<f64>() <= budget
+    {
+        let spend = |c: f64| lower.iter().map(|&l| l.max(c)).sum::<f64>();
+        let (mut lo, mut hi) = (0.0, average);
+        for _ in 0..200 {
+            let mid = 0.5 * (lo + hi);
+            if spend(mid) > budget {
+                hi = mid;
+            } else {
+                lo = mid;
+            }
+        }
+        design.p_s_mw = lower.iter().map(|&l| l.max(lo)).collect();
+        design.set_eh_tight_psr(&link, scheme);
+    }
     if let InitialPsr::ScaledTight(f) = psr {
         for z in &mut design.zeta {
             *z *= f;

@@ -1,0 +1,10 @@
+//! The planner: Algorithm 1 and its blocks (src/plan/). Property tests over random feasible
+//! designs of several missions, an independent solver for the conic blocks, the loop and the
+//! `uavsim plan` command.
+
+mod algorithm;
+mod cli;
+mod common;
+mod independent;
+mod power;
+mod surrogates;
