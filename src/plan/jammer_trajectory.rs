@@ -28,7 +28,7 @@ use super::conic::{Affine, ConicProblem, ConicSettings, VarBlock};
 use super::source_trajectory::TrajectorySolve;
 use super::trajectory::{
     eh_disc_radius, read_route, sigmoid, slot_vars, softplus, RouteConstraints, Separation,
-    EH_ROUNDING_MW,
+    CURRENT_SLACK, NEGLIGIBLE_NATS,
 };
 use crate::design::Design;
 use crate::link::{LinkModel, Scheme};
@@ -151,7 +151,14 @@ impl JammerTrajectorySurrogate {
             let jam_e = s.p_j * link.beta_bar / n0;
             let mut constant_nats = 0.0;
             let d2 = link.squared_distance_at((s.q_j - link.destination).norm());
-            let main = if snr_d > 0.0 && jam_d > 0.0 {
+            // The main term lies in [ln(1 + a / (b H^-alpha + 1)), ln(1 + a)] (S >= H^2), the
+            // eavesdropper's in [-ln(1 + c), -ln(1 + c / (d V_min^-alpha/2 + 1))] with
+            // V_min = R_E^2 + H^2; a negligible range becomes its least value.
+            let main_low = (snr_d / (jam_d * (h * h).powf(-a) + 1.0)).ln_1p();
+            let v_min = link.squared_distance_at(link.eve_radius);
+            let eve_high = -(snr_e / (jam_e * v_min.powf(-a) + 1.0)).ln_1p();
+            let main = if snr_d > 0.0 && jam_d > 0.0 && snr_d.ln_1p() - main_low >= NEGLIGIBLE_NATS
+            {
                 let e = s.q_j - link.destination;
                 Some(JammerMainTerm {
                     snr: snr_d,
@@ -161,11 +168,11 @@ impl JammerTrajectorySurrogate {
                     d2_offset: d2 - 2.0 * e.dot(&s.q_j),
                 })
             } else {
-                // b = 0: ln(1 + a); a = 0: 0.
-                constant_nats += snr_d.ln_1p();
+                // b = 0: ln(1 + a); a = 0: 0; else the least value.
+                constant_nats += main_low;
                 None
             };
-            let eve = if snr_e > 0.0 && jam_e > 0.0 {
+            let eve = if snr_e > 0.0 && jam_e > 0.0 && eve_high + snr_e.ln_1p() >= NEGLIGIBLE_NATS {
                 Some(JammerEveTerm {
                     snr: snr_e,
                     jam_per_gain: jam_e,
@@ -190,25 +197,27 @@ impl JammerTrajectorySurrogate {
                 link.path_loss_exponent,
                 h,
                 (s.q_j - link.destination).norm(),
-                link.harvested_power(scheme, &s) >= link.eh_threshold_mw - EH_ROUNDING_MW,
+                link.harvested_power(scheme, &s) >= link.eh_threshold_mw - CURRENT_SLACK,
             );
-            radius.push(eh.min(zone));
+            radius.push(eh);
         }
         JammerTrajectorySurrogate {
             scheme,
             slots,
-            route: RouteConstraints {
-                start: mission.jammer.start,
-                end: mission.jammer.end,
-                step: mission.step(),
-                center: link.destination,
-                radius,
-                separation: Some(Separation {
+            route: RouteConstraints::new(
+                mission.jammer.start,
+                mission.jammer.end,
+                mission.step(),
+                link.destination,
+                zone,
+                &radius,
+                design.q_j.clone(),
+                Some(Separation {
                     other: design.q_s.clone(),
                     expansion: design.q_j.clone(),
                     safety: mission.geometry.safety_distance,
                 }),
-            },
+            ),
             half_alpha: a,
             altitude: h,
             eve_estimate: link.eve_estimate,

@@ -21,6 +21,7 @@
 //! `c d / ((dP+1)(dP+1+c)) = nu - A^_n`, clipped to `[lb_n, P_hat_J]` with the EH bound
 //! `lb_n = [(Psi_H - E_n) / F_n]_+`; bisection on `nu` meets the budget.
 
+use super::trajectory::EH_ROUNDING_MW;
 use crate::design::Design;
 use crate::link::{LinkModel, Scheme};
 use crate::mission::Mission;
@@ -209,10 +210,14 @@ impl JammerPowerSlot {
 }
 
 /// `[(Psi_H - rest) / per_mw]_+`: the least power that keeps EH, given the rest of the
-/// harvested power. Infinite when the power does not reach D and EH fails without it.
+/// harvested power. Infinite when the power does not reach D and EH fails without it. A
+/// deficit at rounding level ([`EH_ROUNDING_MW`], typically right after the zeta block made EH
+/// tight with this UAV's help not needed) counts as none: otherwise the quotient of two
+/// rounding errors becomes a meaningless power of order 1e-17 mW that later blocks would have
+/// to carry as a badly scaled term.
 fn eh_lower_bound(threshold_mw: f64, rest_mw: f64, per_mw: f64) -> f64 {
     let deficit = threshold_mw - rest_mw;
-    if deficit <= 0.0 {
+    if deficit <= EH_ROUNDING_MW {
         0.0
     } else if per_mw > 0.0 {
         deficit / per_mw

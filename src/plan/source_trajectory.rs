@@ -23,7 +23,8 @@
 
 use super::conic::{Affine, ConicProblem, ConicSettings, ConicSolution, VarBlock};
 use super::trajectory::{
-    eh_disc_radius, read_route, slot_vars, RouteConstraints, Separation, EH_ROUNDING_MW,
+    eh_disc_radius, read_route, slot_vars, RouteConstraints, Separation, CURRENT_SLACK,
+    NEGLIGIBLE_NATS,
 };
 use crate::design::Design;
 use crate::link::{LinkModel, Scheme};
@@ -42,6 +43,8 @@ pub struct SourceSlot {
     pub main_slope: f64,
     /// `B_n`: worst-case eavesdropper SINR per unit of `U^(-alpha/2)`.
     pub eve_per_gain: f64,
+    /// The constant that replaces negligible terms (see [`NEGLIGIBLE_NATS`]), nats.
+    pub constant_nats: f64,
     /// The tangent of psi at the expansion point: `psi(q^k)` and its gradient.
     pub psi_at_expansion: f64,
     pub psi_gradient: Vec2,
@@ -99,8 +102,19 @@ impl SourceTrajectorySurrogate {
                 Scheme::Fuj => (0.0, s.p_j * h_je),
                 Scheme::Woj => (0.0, 0.0),
             };
-            let main_per_gain = s.zeta * s.p_s * link.beta_bar / (jam_d + n0);
-            let eve_per_gain = s.p_s * link.beta_bar / (jam_e + n0);
+            let mut main_per_gain = s.zeta * s.p_s * link.beta_bar / (jam_d + n0);
+            let mut eve_per_gain = s.p_s * link.beta_bar / (jam_e + n0);
+            // T, U >= H^2: the main term lies in (0, ln(1 + A H^-alpha)], the eavesdropper's in
+            // [-ln(1 + B H^-alpha), 0). Negligible ranges become their least value.
+            let h_alpha = (h * h).powf(-a);
+            let mut constant_nats = 0.0;
+            if (main_per_gain * h_alpha).ln_1p() < NEGLIGIBLE_NATS {
+                main_per_gain = 0.0;
+            }
+            if (eve_per_gain * h_alpha).ln_1p() < NEGLIGIBLE_NATS {
+                constant_nats -= (eve_per_gain * h_alpha).ln_1p();
+                eve_per_gain = 0.0;
+            }
             let t = link.squared_distance_at((s.q_s - link.destination).norm());
             let ta = t.powf(a);
             let main_at_expansion = (main_per_gain / ta).ln_1p();
@@ -118,6 +132,7 @@ impl SourceTrajectorySurrogate {
                 main_at_expansion,
                 main_slope,
                 eve_per_gain,
+                constant_nats,
                 psi_at_expansion: psi,
                 psi_gradient: grad,
                 expansion: s.q_s,
@@ -134,9 +149,9 @@ impl SourceTrajectorySurrogate {
                 link.path_loss_exponent,
                 h,
                 (s.q_s - link.destination).norm(),
-                link.harvested_power(scheme, &s) >= link.eh_threshold_mw - EH_ROUNDING_MW,
+                link.harvested_power(scheme, &s) >= link.eh_threshold_mw - CURRENT_SLACK,
             );
-            radius.push(eh.min(zone));
+            radius.push(eh);
         }
         let separation = scheme.has_jammer().then(|| Separation {
             other: design.q_j.clone(),
@@ -146,14 +161,16 @@ impl SourceTrajectorySurrogate {
         SourceTrajectorySurrogate {
             scheme,
             slots,
-            route: RouteConstraints {
-                start: mission.source.start,
-                end: mission.source.end,
-                step: mission.step(),
-                center: link.destination,
-                radius,
+            route: RouteConstraints::new(
+                mission.source.start,
+                mission.source.end,
+                mission.step(),
+                link.destination,
+                zone,
+                &radius,
+                design.q_s.clone(),
                 separation,
-            },
+            ),
             half_alpha: a,
             altitude: h,
             destination: link.destination,
@@ -164,7 +181,7 @@ impl SourceTrajectorySurrogate {
     pub fn slot_value(&self, n: usize, q: Vec2) -> f64 {
         let s = &self.slots[n];
         let t = (q - self.destination).norm_squared() + self.altitude * self.altitude;
-        let main = s.main_at_expansion - s.main_slope * (t - s.expansion_d2);
+        let main = s.constant_nats + s.main_at_expansion - s.main_slope * (t - s.expansion_d2);
         if s.eve_per_gain <= 0.0 {
             return main;
         }
@@ -216,7 +233,9 @@ impl SourceTrajectorySurrogate {
                 p.minimize_linear(y, -2.0 * kappa * w.y);
             }
             p.minimize_constant(
-                kappa * (w.norm_squared() + hh - sl.expansion_d2) - sl.main_at_expansion,
+                kappa * (w.norm_squared() + hh - sl.expansion_d2)
+                    - sl.main_at_expansion
+                    - sl.constant_nats,
             );
             if sl.eve_per_gain <= 0.0 {
                 continue;

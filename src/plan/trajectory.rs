@@ -8,10 +8,25 @@
 //! - the flying zone and, where it binds, energy harvesting: both say "stay within a disc about
 //!   w_D" (C12/C13 with radius R_tilde; C15 with the other variables fixed is
 //!   `d2_XD <= (F / (Psi_H - E))^(2/alpha)`), so one second-order cone with the smaller radius;
+//! - **pinned slots**: with EH tight the feasible set can be a single point in some slots,
+//!   which an interior-point solver handles badly (no interior: slow, `InsufficientProgress`,
+//!   `NumericalError`). A slot is pinned when its disc has radius below [`PINNED_RADIUS`]
+//!   (EH tight right above D), or when it must lie within `d_tilde` of a pinned neighbour
+//!   (the launch site, the landing site, or a pinned slot) and within its disc, and the two
+//!   discs only touch (lens thinner than [`PINNED_LENS`]): the approach and departure legs of
+//!   the EH-tight baseline. A pinned slot stays at its current position (two equalities); its
+//!   own disc, separation and the moves between two pinned slots hold there already and are
+//!   left out;
 //! - the safety distance C11, `||q - q_other|| >= D_tilde`, non-convex: `||q - o||^2` is convex
 //!   in q, so its tangent at the current route q^k is a global under-estimator and
 //!   `||q^k - o||^2 + 2 (q^k - o)'(q - q^k) >= D_tilde^2` is an inner approximation (a
 //!   half-plane), tight at q^k. The other UAV's route `o` is fixed in the block.
+//!
+//! The current iterate always satisfies the block's constraints: where it breaks one by at
+//! most [`CURRENT_SLACK`] (the audit tolerance; an earlier conic solve may leave speed or
+//! EH a few 1e-9 over), that constraint is relaxed to the iterate's own value. Otherwise the
+//! next solve could be infeasible outright (with EH tight the discs and the speed limits leave
+//! a single point) and fail.
 
 use super::conic::{Affine, ConicProblem, Var, VarBlock};
 use crate::mission::Vec2;
@@ -31,18 +46,22 @@ pub fn sigmoid(x: f64) -> f64 {
     }
 }
 
-/// Harvested power (mW) by which a design may miss Psi_H through rounding alone; see
-/// [`eh_disc_radius`].
+/// Harvested power (mW) by which a design may miss Psi_H through rounding alone.
 pub const EH_ROUNDING_MW: f64 = 1e-15;
+
+/// How far (length units for positions, mW for EH) the current iterate may break a route
+/// constraint and still have the block's constraint relaxed to admit it: the planner's audit
+/// tolerance.
+pub const CURRENT_SLACK: f64 = 1e-7;
 
 /// The radius of the disc about D that keeps `E + F d2^(-alpha/2) >= Psi_H`, for
 /// `d2 = r^2 + H^2`: `sqrt((F / (Psi_H - E))^(2/alpha) - H^2)`; infinite when `E >= Psi_H` or
 /// when the UAV's power does not reach D (`F = 0`: its position does not change EH).
 ///
 /// `current` is the UAV's present distance to D and `current_ok` whether the present design
-/// meets EH in this slot up to [`EH_ROUNDING_MW`]: then the disc is never smaller than the
-/// present distance. (When the UAV contributes little and `Psi_H - E` is at rounding level,
-/// the quotient is noise and could otherwise exclude the present, feasible, position.)
+/// meets EH in this slot up to [`CURRENT_SLACK`]: then the disc is never smaller than the
+/// present distance (see the module docs; also, when the UAV contributes little and
+/// `Psi_H - E` is at rounding level, the quotient is noise).
 pub fn eh_disc_radius(
     threshold_mw: f64,
     rest_mw: f64,
@@ -65,6 +84,18 @@ pub fn eh_disc_radius(
     }
 }
 
+/// A slot term whose whole range over the flying zone is below this (nats) is replaced by its
+/// least value, a constant: a global lower bound tight to within this at the expansion point,
+/// and no badly scaled cones (the coefficients of such terms are of order 1e-15).
+pub const NEGLIGIBLE_NATS: f64 = 1e-12;
+
+/// A disc this small pins its slot (length units); see the module docs.
+pub const PINNED_RADIUS: f64 = 1e-7;
+
+/// A slot whose disc and the reach of an already pinned neighbour overlap in a lens thinner
+/// than this (length units) is pinned too; see the module docs.
+pub const PINNED_LENS: f64 = 1e-8;
+
 /// The safety-distance data of a block: the other UAV's fixed route and the expansion point.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Separation {
@@ -74,11 +105,16 @@ pub struct Separation {
 }
 
 impl Separation {
-    /// The linearised C11 of slot n as `g'q + c >= 0`: `(g, c)`.
+    /// The linearised C11 of slot n as `g'q + c >= 0`: `(g, c)`; relaxed to pass through the
+    /// expansion point when that breaks C11 by at most [`CURRENT_SLACK`].
     pub fn half_plane(&self, n: usize) -> (Vec2, f64) {
         let e = self.expansion[n] - self.other[n];
         let g = 2.0 * e;
-        let c = e.norm_squared() - g.dot(&self.expansion[n]) - self.safety * self.safety;
+        let at = e.norm_squared() - self.safety * self.safety;
+        let mut c = at - g.dot(&self.expansion[n]);
+        if at < 0.0 && e.norm() >= self.safety - CURRENT_SLACK {
+            c -= at;
+        }
         (g, c)
     }
 }
@@ -88,12 +124,18 @@ impl Separation {
 pub struct RouteConstraints {
     pub start: Vec2,
     pub end: Vec2,
-    /// Largest move per slot d_tilde.
-    pub step: f64,
+    /// Per move: the bound on move n (q[n] to q[n+1] for n < N-1, the landing move from
+    /// q[N-1] for n = N-1): d_tilde, relaxed to the current move where that exceeds it by at
+    /// most [`CURRENT_SLACK`].
+    pub move_bound: Vec<f64>,
     /// The destination w_D (centre of the zone and of the EH discs).
     pub center: Vec2,
-    /// Per slot: `min(R_tilde, EH radius)`.
+    /// Per slot: `min(R_tilde, EH radius)` (each relaxed to the current distance as above).
     pub radius: Vec<f64>,
+    /// The current route (where a pinned slot stays).
+    pub current: Vec<Vec2>,
+    /// Per slot: whether it is pinned (slot 0, the launch site, always is).
+    pub pinned: Vec<bool>,
     /// Linearised C11 (FUJ, GJT); `None` in WoJ.
     pub separation: Option<Separation>,
 }
@@ -118,7 +160,83 @@ pub fn read_route(q: VarBlock, start: Vec2, slots: usize, value: impl Fn(Var) ->
         .collect()
 }
 
+/// Which slots are pinned (see the module docs): slot 0; discs below [`PINNED_RADIUS`]; then,
+/// forward from the launch site and backward from the landing site, each slot whose disc
+/// touches the reach `d` of its pinned neighbour only in a lens thinner than [`PINNED_LENS`].
+fn pinned_slots(
+    current: &[Vec2],
+    end: Vec2,
+    center: Vec2,
+    radius: &[f64],
+    move_bound: &[f64],
+) -> Vec<bool> {
+    let n = current.len();
+    let mut pinned: Vec<bool> = radius.iter().map(|&r| r < PINNED_RADIUS).collect();
+    pinned[0] = true;
+    let touches = |anchor: Vec2, reach: f64, k: usize| {
+        (anchor - center).norm() >= radius[k] + reach - PINNED_LENS
+    };
+    for k in 1..n {
+        if pinned[k - 1] && touches(current[k - 1], move_bound[k - 1], k) {
+            pinned[k] = true;
+        }
+    }
+    if n >= 2 && touches(end, move_bound[n - 1], n - 1) {
+        pinned[n - 1] = true;
+    }
+    for k in (1..n.saturating_sub(1)).rev() {
+        if pinned[k + 1] && touches(current[k + 1], move_bound[k], k) {
+            pinned[k] = true;
+        }
+    }
+    pinned
+}
+
 impl RouteConstraints {
+    /// The constraints of a route whose current value is `current`: launch `start`, landing
+    /// `end`, largest move `step`, zone radius `zone` about `center`, and per-slot EH disc
+    /// radii `eh_radius` (already relaxed by [`eh_disc_radius`]).
+    #[allow(clippy::too_many_arguments)]
+    pub fn new(
+        start: Vec2,
+        end: Vec2,
+        step: f64,
+        center: Vec2,
+        zone: f64,
+        eh_radius: &[f64],
+        current: Vec<Vec2>,
+        separation: Option<Separation>,
+    ) -> RouteConstraints {
+        let n = current.len();
+        let relax = |bound: f64, now: f64| {
+            if now > bound && now <= bound + CURRENT_SLACK {
+                now
+            } else {
+                bound
+            }
+        };
+        let move_bound: Vec<f64> = (0..n)
+            .map(|k| {
+                let to = if k + 1 < n { current[k + 1] } else { end };
+                relax(step, (to - current[k]).norm())
+            })
+            .collect();
+        let radius: Vec<f64> = (0..n)
+            .map(|k| relax(zone, (current[k] - center).norm()).min(eh_radius[k]))
+            .collect();
+        let pinned = pinned_slots(&current, end, center, &radius, &move_bound);
+        RouteConstraints {
+            start,
+            end,
+            move_bound,
+            center,
+            radius,
+            current,
+            pinned,
+            separation,
+        }
+    }
+
     pub fn slots(&self) -> usize {
         self.radius.len()
     }
@@ -128,10 +246,13 @@ impl RouteConstraints {
         let n_slots = self.slots();
         // Speed: ||q[n+1] - q[n]|| <= d for n = 0..N-2, then landing.
         for n in 0..n_slots.saturating_sub(1) {
+            if self.pinned[n] && self.pinned[n + 1] {
+                continue;
+            }
             let (x1, y1) = slot_vars(q, n + 1);
             if n == 0 {
                 p.soc(
-                    Affine::constant(self.step),
+                    Affine::constant(self.move_bound[0]),
                     &[
                         Affine::new(&[(x1, 1.0)], -self.start.x),
                         Affine::new(&[(y1, 1.0)], -self.start.y),
@@ -140,7 +261,7 @@ impl RouteConstraints {
             } else {
                 let (x0, y0) = slot_vars(q, n);
                 p.soc(
-                    Affine::constant(self.step),
+                    Affine::constant(self.move_bound[n]),
                     &[
                         Affine::new(&[(x1, 1.0), (x0, -1.0)], 0.0),
                         Affine::new(&[(y1, 1.0), (y0, -1.0)], 0.0),
@@ -148,10 +269,10 @@ impl RouteConstraints {
                 );
             }
         }
-        if n_slots >= 2 {
+        if n_slots >= 2 && !self.pinned[n_slots - 1] {
             let (x, y) = slot_vars(q, n_slots - 1);
             p.soc(
-                Affine::constant(self.step),
+                Affine::constant(self.move_bound[n_slots - 1]),
                 &[
                     Affine::new(&[(x, -1.0)], self.end.x),
                     Affine::new(&[(y, -1.0)], self.end.y),
@@ -160,13 +281,21 @@ impl RouteConstraints {
         }
         for n in 1..n_slots {
             let (x, y) = slot_vars(q, n);
-            p.soc(
-                Affine::constant(self.radius[n]),
-                &[
-                    Affine::new(&[(x, 1.0)], -self.center.x),
-                    Affine::new(&[(y, 1.0)], -self.center.y),
-                ],
-            );
+            if self.pinned[n] {
+                let at = self.current[n];
+                p.zero(Affine::new(&[(x, 1.0)], -at.x));
+                p.zero(Affine::new(&[(y, 1.0)], -at.y));
+                continue;
+            }
+            if self.radius[n].is_finite() {
+                p.soc(
+                    Affine::constant(self.radius[n]),
+                    &[
+                        Affine::new(&[(x, 1.0)], -self.center.x),
+                        Affine::new(&[(y, 1.0)], -self.center.y),
+                    ],
+                );
+            }
             if let Some(sep) = &self.separation {
                 let (g, c) = sep.half_plane(n);
                 p.nonneg(Affine::new(&[(x, g.x), (y, g.y)], c));
@@ -174,7 +303,7 @@ impl RouteConstraints {
         }
     }
 
-    /// The route block: 2 variables per free slot.
+    /// The route block: 2 variables per slot after the launch site (pinned ones included).
     pub fn add_block(&self, p: &mut ConicProblem) -> VarBlock {
         p.add_block("q", 2 * self.slots().saturating_sub(1))
     }
@@ -184,10 +313,10 @@ impl RouteConstraints {
     pub fn violation(&self, route: &[Vec2]) -> f64 {
         let n_slots = self.slots();
         let mut worst = (route[0] - self.start).norm();
-        for pair in route.windows(2) {
-            worst = worst.max((pair[1] - pair[0]).norm() - self.step);
+        for (n, pair) in route.windows(2).enumerate() {
+            worst = worst.max((pair[1] - pair[0]).norm() - self.move_bound[n]);
         }
-        worst = worst.max((self.end - route[n_slots - 1]).norm() - self.step);
+        worst = worst.max((self.end - route[n_slots - 1]).norm() - self.move_bound[n_slots - 1]);
         for (n, q) in route.iter().enumerate().skip(1) {
             worst = worst.max((q - self.center).norm() - self.radius[n]);
             if let Some(sep) = &self.separation {

@@ -196,13 +196,13 @@ fn half_plane(n: usize, i: usize, g: Vec2, c: f64) -> Fun {
 /// The route constraints of a block as smooth barriers on the position variables `pos(n)`.
 fn route_barriers(n: usize, route: &RouteConstraints, pos: &dyn Fn(usize) -> usize) -> Vec<Fun> {
     let slots = route.slots();
-    let d2 = route.step * route.step;
+    let d2 = |k: usize| route.move_bound[k].powi(2);
     let mut out = Vec::new();
-    out.push(disc(n, pos(1), None, route.start, d2));
+    out.push(disc(n, pos(1), None, route.start, d2(0)));
     for k in 1..slots - 1 {
-        out.push(disc(n, pos(k + 1), Some(pos(k)), Vec2::zeros(), d2));
+        out.push(disc(n, pos(k + 1), Some(pos(k)), Vec2::zeros(), d2(k)));
     }
-    out.push(disc(n, pos(slots - 1), None, route.end, d2));
+    out.push(disc(n, pos(slots - 1), None, route.end, d2(slots - 1)));
     for k in 1..slots {
         if route.radius[k].is_finite() {
             out.push(disc(n, pos(k), None, route.center, route.radius[k].powi(2)));
