@@ -101,8 +101,11 @@ fn run(cli: Cli) -> Result<()> {
                 Some(s) => vec![s],
                 None => Scheme::ALL.to_vec(),
             };
+            // The schemes are independent: plan them in parallel (results in scheme order, the
+            // same whatever the thread count).
+            use rayon::prelude::*;
             let plans = schemes
-                .iter()
+                .par_iter()
                 .map(|&s| uavsim::plan::plan_scheme(&m, s, method))
                 .collect::<Result<Vec<_>>>()?;
             let file = PlanFile::new(m, plans);

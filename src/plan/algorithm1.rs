@@ -151,11 +151,22 @@ pub fn initial_design(mission: &Mission, scheme: Scheme, psr: InitialPsr) -> Des
 pub struct BlockResult {
     /// The candidate design, when the block produced one.
     pub candidate: Option<Design>,
-    /// "closed-form" or the Clarabel status.
+    /// "closed-form", "pinned" or the Clarabel status.
     pub status: String,
     /// Whether a solver failed to give a usable solution.
     pub failed: bool,
     pub note: String,
+}
+
+/// Every slot of the route is pinned (see [`super::trajectory`]): the block's feasible set is
+/// the current route, so it is the block's solution and no solver runs.
+fn pinned(design: &Design) -> BlockResult {
+    BlockResult {
+        candidate: Some(design.clone()),
+        status: "pinned".into(),
+        failed: false,
+        note: "every slot pinned: the feasible set is the current route".into(),
+    }
 }
 
 fn conic_result(design: &Design, solve: TrajectorySolve, source: bool) -> BlockResult {
@@ -227,12 +238,18 @@ pub fn run_block(
             })
         }
         Block::SourceTrajectory => {
-            let solve = SourceTrajectorySurrogate::new(mission, scheme, design).solve(conic);
-            conic_result(design, solve, true)
+            let surrogate = SourceTrajectorySurrogate::new(mission, scheme, design);
+            if surrogate.route.pinned.iter().all(|&p| p) {
+                return pinned(design);
+            }
+            conic_result(design, surrogate.solve(conic), true)
         }
         Block::JammerTrajectory => {
-            let solve = JammerTrajectorySurrogate::new(mission, scheme, design).solve(conic);
-            conic_result(design, solve, false)
+            let surrogate = JammerTrajectorySurrogate::new(mission, scheme, design);
+            if surrogate.route.pinned.iter().all(|&p| p) {
+                return pinned(design);
+            }
+            conic_result(design, surrogate.solve(conic), false)
         }
     }
 }

@@ -46,7 +46,9 @@ pub struct HistoryEntry {
     pub asr_bps_hz: f64,
     /// The smooth objective after the block (of the kept iterate), bits/s/Hz.
     pub objective_bps_hz: f64,
-    /// "closed-form", or the Clarabel status ("Solved", "AlmostSolved", "MaxIterations", ...).
+    /// "closed-form" (P_S, P_J, zeta), "pinned" (a trajectory block whose every slot is pinned,
+    /// so its feasible set is the current route and no solver runs), or the Clarabel status
+    /// ("Solved", "AlmostSolved", "MaxIterations", ...).
     pub solver_status: String,
     pub seconds: f64,
     /// Whether the block's result was kept (a result that lowers the objective or breaks the
