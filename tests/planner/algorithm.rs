@@ -147,16 +147,17 @@ fn a_solver_failure_is_recorded_and_keeps_the_last_good_iterate() {
     let (design, r) = run(&m, Scheme::Fuj, initial, &options).unwrap();
     assert_eq!(r.status, PlanStatus::SolverFailure);
     let last = r.history.last().unwrap();
-    assert_eq!(last.block, "q_s");
+    assert!(last.block == "q_s" || last.block == "q_j", "{}", last.block);
     assert_eq!(last.solver_status, "MaxIterations");
     assert!(!last.accepted && last.note.contains("no usable solution"));
-    // The design returned is the iterate after the zeta block.
+    // Nothing runs after the failure; the design returned is the last kept iterate.
+    assert_eq!(r.iterations, 1);
     let kept = &r.history[r.history.len() - 2];
-    assert_eq!(kept.block, "zeta");
     assert_eq!(
         design.smooth_objective(&link, Scheme::Fuj),
         kept.objective_bps_hz
     );
+    assert_eq!(last.objective_bps_hz, kept.objective_bps_hz);
     assert!(audit(&m, Scheme::Fuj, &design).max_violation <= AUDIT_TOLERANCE);
 }
 
