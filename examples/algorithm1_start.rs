@@ -5,13 +5,44 @@
 //! ```
 //!
 //! For each scheme of the mission (the paper's unless overridden), runs Algorithm 1 from the
-//! baseline route and average powers with zeta = the EH-tight value, 0, and half the tight
-//! value, with the paper's stopping rule and also with tolerance 0 for 10 iterations (to see
-//! whether it moves after the first), and prints the iteration history as markdown.
+//! baseline route and average powers with zeta = the EH-tight value (the paper's initial
+//! point), 0, and 1/4, 1/2, 3/4 of the tight value: once with the paper's stopping rule and
+//! once with tolerance 0 for 10 iterations (does it move after the first?). Prints markdown:
+//! a summary table, the per-iteration objective of the tolerance-0 runs, and the block-by-block
+//! history of the paper-rule runs from the EH-tight and the half-tight zeta.
 
 use uavsim::mission::{Mission, Override};
 use uavsim::plan::algorithm1::{initial_design, run, InitialPsr, Options};
+use uavsim::plan::{HistoryEntry, PlannerRun};
 use uavsim::{LinkModel, Scheme};
+
+/// The kept iterate's (objective, ASR) at the end of iteration `k`.
+fn end_of(history: &[HistoryEntry], k: usize) -> (f64, f64) {
+    history
+        .iter()
+        .rev()
+        .find(|h| h.iteration <= k)
+        .map(|h| (h.objective_bps_hz, h.asr_bps_hz))
+        .unwrap()
+}
+
+fn print_history(planner: &PlannerRun) {
+    println!("```text");
+    println!("it block  ASR        smooth obj   status        accepted  note");
+    for h in &planner.history {
+        println!(
+            "{:>2} {:<5} {:>10.6} {:>12.8} {:<13} {:<9} {}",
+            h.iteration,
+            h.block,
+            h.asr_bps_hz,
+            h.objective_bps_hz,
+            h.solver_status,
+            h.accepted,
+            h.note
+        );
+    }
+    println!("```\n");
+}
 
 fn main() -> anyhow::Result<()> {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -30,61 +61,55 @@ fn main() -> anyhow::Result<()> {
     let starts = [
         ("EH-tight", InitialPsr::EhTight),
         ("0", InitialPsr::ScaledTight(0.0)),
+        ("tight/4", InitialPsr::ScaledTight(0.25)),
         ("tight/2", InitialPsr::ScaledTight(0.5)),
+        ("3 tight/4", InitialPsr::ScaledTight(0.75)),
     ];
+    let paper = Options::from_mission(&mission);
+    let long = Options {
+        tolerance: 0.0,
+        max_iterations: 10,
+        ..paper
+    };
     for scheme in Scheme::ALL {
         println!("### {scheme}\n");
+        println!("Paper rule (tolerance {}): start, after iteration 1, final; then tolerance 0 for 10 iterations.\n", paper.tolerance);
         println!(
-            "| initial zeta | stop rule | status | iterations | initial ASR | final ASR | initial obj | final obj | seconds |"
+            "| initial zeta | ASR / obj at start | after it. 1 | final (paper rule) | status, iterations | seconds | after 10 it. (tol 0) |"
         );
-        println!("|---|---|---|---|---|---|---|---|---|");
-        let mut histories = Vec::new();
+        println!("|---|---|---|---|---|---|---|");
+        let mut runs = Vec::new();
         for (name, psr) in starts {
             let initial = initial_design(&mission, scheme, psr);
-            let asr0 = initial.asr(&link, scheme);
-            let obj0 = initial.smooth_objective(&link, scheme);
-            for (rule, options) in [
-                ("paper (tol 1e-2)", Options::from_mission(&mission)),
-                (
-                    "tol 0, 10 it.",
-                    Options {
-                        tolerance: 0.0,
-                        max_iterations: 10,
-                        ..Options::from_mission(&mission)
-                    },
-                ),
-            ] {
-                let (design, planner) = run(&mission, scheme, initial.clone(), &options)?;
-                println!(
-                    "| {name} | {rule} | {:?} | {} | {asr0:.4} | {:.4} | {obj0:.4} | {:.4} | {:.3} |",
-                    planner.status,
-                    planner.iterations,
-                    design.asr(&link, scheme),
-                    design.smooth_objective(&link, scheme),
-                    planner.plan_seconds
-                );
-                if rule.starts_with("tol 0") {
-                    histories.push((name, planner));
-                }
-            }
+            let (a0, o0) = (
+                initial.asr(&link, scheme),
+                initial.smooth_objective(&link, scheme),
+            );
+            let (_, r) = run(&mission, scheme, initial.clone(), &paper)?;
+            let (_, r10) = run(&mission, scheme, initial, &long)?;
+            let (o1, a1) = end_of(&r.history, 1);
+            let (of, af) = end_of(&r.history, r.iterations);
+            let (o10, a10) = end_of(&r10.history, r10.iterations);
+            println!(
+                "| {name} | {a0:.4} / {o0:.4} | {a1:.4} / {o1:.4} | {af:.4} / {of:.4} | {:?}, {} | {:.3} | {a10:.4} / {o10:.4} |",
+                r.status, r.iterations, r.plan_seconds
+            );
+            runs.push((name, r, r10));
         }
-        println!();
-        for (name, planner) in histories {
-            println!("History from zeta = {name} (tolerance 0): iteration, block, ASR, smooth objective, status, accepted, note\n");
-            println!("```text");
-            for h in &planner.history {
-                println!(
-                    "{:>2} {:<5} {:>10.6} {:>12.8} {:<12} {:<5} {}",
-                    h.iteration,
-                    h.block,
-                    h.asr_bps_hz,
-                    h.objective_bps_hz,
-                    h.solver_status,
-                    h.accepted,
-                    h.note
-                );
+        println!("\nSmooth objective at the end of each iteration, tolerance 0:\n");
+        println!("```text");
+        for (name, _, r10) in &runs {
+            let line: Vec<String> = (0..=r10.iterations)
+                .map(|k| format!("{:.6}", end_of(&r10.history, k).0))
+                .collect();
+            println!("{name:>9}: {}", line.join(" "));
+        }
+        println!("```\n");
+        for (name, r, _) in &runs {
+            if *name == "EH-tight" || *name == "tight/2" {
+                println!("Block history from zeta = {name} (paper rule):\n");
+                print_history(r);
             }
-            println!("```\n");
         }
     }
     Ok(())

@@ -298,11 +298,16 @@ impl ConicProblem {
         self.exp_cone(x, Affine::constant(1.0), z);
     }
 
-    /// `t >= log(exp(a_1) + exp(a_2))` for affine `a_1`, `a_2`, with two helper variables
-    /// `h = (h_1, h_2)`: `exp(a_i - t) <= h_i`, `h_1 + h_2 <= 1`.
-    pub fn log_sum_exp2_le(&mut self, a1: Affine, a2: Affine, t: Var, h: [Var; 2]) {
-        for (a, hv) in [(a1, h[0]), (a2, h[1])] {
-            // a - t as one expression: copy the terms onto the stack (at most 4 terms).
+    /// `t >= log(exp(a_1) + exp(a_2))` for affine `a_1`, `a_2` (at most 4 terms each), with one
+    /// helper variable `h`: `exp(a_1 - t) <= 1 - h` and `exp(a_2 - t) <= h` (two exponential
+    /// cones; adding them gives `exp(a_1 - t) + exp(a_2 - t) <= 1`, and conversely `h` can be
+    /// taken as `exp(a_2 - t)`).
+    pub fn log_sum_exp2_le(&mut self, a1: Affine, a2: Affine, t: Var, h: Var) {
+        for (a, z) in [
+            (a1, Affine::new(&[(h, -1.0)], 1.0)),
+            (a2, Affine::new(&[(h, 1.0)], 0.0)),
+        ] {
+            // a - t as one expression: copy the terms onto the stack.
             let mut terms = [(t, 0.0); 5];
             let k = a.terms.len();
             assert!(
@@ -311,12 +316,8 @@ impl ConicProblem {
             );
             terms[..k].copy_from_slice(a.terms);
             terms[k] = (t, -1.0);
-            self.exp_le(
-                Affine::new(&terms[..=k], a.constant),
-                Affine::new(&[(hv, 1.0)], 0.0),
-            );
+            self.exp_le(Affine::new(&terms[..=k], a.constant), z);
         }
-        self.nonneg(Affine::new(&[(h[0], -1.0), (h[1], -1.0)], 1.0));
     }
 
     /// A one-line description: variable blocks and cone counts.
@@ -438,16 +439,11 @@ mod tests {
     fn log_sum_exp_epigraph_is_tight() {
         // minimize t s.t. t >= log(exp(1) + exp(x)), x = 2 (zero cone).
         let mut p = ConicProblem::new();
-        let v = p.add_block("v", 4);
-        let (x, t, h1, h2) = (v.at(0), v.at(1), v.at(2), v.at(3));
+        let v = p.add_block("v", 3);
+        let (x, t, h) = (v.at(0), v.at(1), v.at(2));
         p.minimize_linear(t, 1.0);
         p.zero(Affine::new(&[(x, 1.0)], -2.0));
-        p.log_sum_exp2_le(
-            Affine::constant(1.0),
-            Affine::new(&[(x, 1.0)], 0.0),
-            t,
-            [h1, h2],
-        );
+        p.log_sum_exp2_le(Affine::constant(1.0), Affine::new(&[(x, 1.0)], 0.0), t, h);
         let s = p.solve(&ConicSettings::default());
         assert_eq!(s.status, SolverStatus::Solved);
         let want = (1f64.exp() + 2f64.exp()).ln();

@@ -261,18 +261,18 @@ impl JammerTrajectorySurrogate {
         let n_main = free().filter(|s| s.main.is_some()).count();
         let n_eve = free().filter(|s| s.eve.is_some()).count();
         let mut p = ConicProblem::with_capacity(
-            2 * n_slots + 4 * n_main + 5 * n_eve,
-            8 * n_slots + 10 * n_main + 17 * n_eve,
+            2 * n_slots + 3 * n_main + 4 * n_eve,
+            8 * n_slots + 9 * n_main + 13 * n_eve,
             12 * n_slots + 14 * n_main + 22 * n_eve,
         );
         let q = self.route.add_block(&mut p);
         let w = p.add_block("w", n_main);
         let t1 = p.add_block("t_main", n_main);
-        let h1 = p.add_block("h_main", 2 * n_main);
+        let h1 = p.add_block("h_main", n_main);
         let v = p.add_block("v", n_eve);
         let rho = p.add_block("rho", n_eve);
         let t2 = p.add_block("t_eve", n_eve);
-        let h2 = p.add_block("h_eve", 2 * n_eve);
+        let h2 = p.add_block("h_eve", n_eve);
         self.route.add(&mut p, q);
         let a = self.half_alpha;
         let (mut i, mut j) = (0, 0);
@@ -300,7 +300,7 @@ impl JammerTrajectorySurrogate {
                     Affine::constant(0.0),
                     Affine::new(&[(wi, -a)], m.z2()),
                     ti,
-                    [h1.at(2 * i), h1.at(2 * i + 1)],
+                    h1.at(i),
                 );
                 i += 1;
             }
@@ -339,7 +339,7 @@ impl JammerTrajectorySurrogate {
                     Affine::constant(0.0),
                     Affine::new(&[(vj, -a)], e.z3()),
                     tj,
-                    [h2.at(2 * j), h2.at(2 * j + 1)],
+                    h2.at(j),
                 );
                 j += 1;
             }

@@ -209,14 +209,14 @@ impl SourceTrajectorySurrogate {
             .filter(|&n| self.slots[n].eve_per_gain > 0.0)
             .count();
         let mut p = ConicProblem::with_capacity(
-            2 * n_slots + 4 * active,
-            8 * n_slots + 10 * active,
+            2 * n_slots + 3 * active,
+            8 * n_slots + 9 * active,
             12 * n_slots + 14 * active,
         );
         let q = self.route.add_block(&mut p);
         let u = p.add_block("u", active);
         let s = p.add_block("s", active);
-        let h = p.add_block("h", 2 * active);
+        let h = p.add_block("h", active);
         self.route.add(&mut p, q);
         let (a, hh) = (self.half_alpha, self.altitude * self.altitude);
         let w = self.destination;
@@ -253,7 +253,7 @@ impl SourceTrajectorySurrogate {
                 Affine::constant(0.0),
                 Affine::new(&[(uk, -a)], sl.eve_per_gain.ln()),
                 sk,
-                [h.at(2 * k), h.at(2 * k + 1)],
+                h.at(k),
             );
             p.minimize_linear(sk, 1.0);
             k += 1;
