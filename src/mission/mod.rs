@@ -164,7 +164,8 @@ pub struct ChannelConfig {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct PlannerConfig {
     pub method: Method,
-    /// Stop when the true ASR rises by less than this over an iteration (bits/s/Hz).
+    /// Stop when the objective the planner maximises rises by less than this over an iteration
+    /// (bits/s/Hz); for the paper method (Algorithm 1) the smooth objective.
     pub tolerance: f64,
     pub max_iterations: usize,
 }

@@ -244,3 +244,33 @@ fn source_power_block_keeps_the_audit_and_the_objective() {
         }
     }
 }
+
+#[test]
+fn psr_block_is_eh_tight_and_does_not_lower_the_objective() {
+    for (name, m) in missions() {
+        let link = LinkModel::new(&m);
+        for scheme in Scheme::ALL {
+            for k in 0..SAMPLES {
+                let d = random_design(&m, scheme, &mut rng(15, k));
+                let after = Design {
+                    zeta: uavsim::plan::psr::psr_block(&link, scheme, &d),
+                    ..d.clone()
+                };
+                let a = audit(&m, scheme, &after);
+                assert!(a.max_violation <= 1e-12, "{name} {scheme}: {:?}", a.worst());
+                // Tight: zeta cannot grow in any slot without breaking EH.
+                for s in after.slot_iter() {
+                    let h = link.harvested_power(scheme, &s);
+                    assert!(s.zeta == 0.0 || (h - link.eh_threshold_mw).abs() < 1e-12);
+                }
+                for (z0, z1) in d.zeta.iter().zip(&after.zeta) {
+                    assert!(
+                        z1 >= z0,
+                        "{name} {scheme}: the tight zeta is the largest feasible"
+                    );
+                }
+                assert!(after.smooth_objective(&link, scheme) >= d.smooth_objective(&link, scheme));
+            }
+        }
+    }
+}
