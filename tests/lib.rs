@@ -1,3 +1,5 @@
-//! The integration tests: one binary, one folder per domain.
+//! uavsim's integration tests: one binary, one folder per domain.
 
+mod foundation;
+mod hardening;
 mod planner;
