@@ -2,4 +2,5 @@
 
 mod foundation;
 mod hardening;
+mod planner;
 mod sweep;
