@@ -4,11 +4,10 @@ use super::*;
 fn shards_then_merge_equal_the_unsharded_run_byte_for_byte() {
     let dir = scratch("shards");
     // Five points over three shards (2 + 2 + 1 points), awkward decimals on purpose.
-    let sweep = write(
-        &dir,
-        "s.toml",
-        &small_sweep("shards", 7, "[0.1, 0.2, 0.3, 0.35, 0.45]"),
-    );
+    // The paper method (Algorithm 1 with Clarabel) must be as reproducible as the baseline.
+    let text = small_sweep("shards", 7, "[0.1, 0.2, 0.3, 0.35, 0.45]")
+        .replace("method = \"baseline\"", "method = \"paper\"");
+    let sweep = write(&dir, "s.toml", &text);
     let whole = dir.join("whole");
     uavsim_ok(
         &["sweep", s(&sweep), "--out", s(&whole)],
@@ -63,6 +62,11 @@ fn shards_then_merge_equal_the_unsharded_run_byte_for_byte() {
     assert_eq!(keys, sorted);
     assert_eq!(rows[0][1], "geometry.eve_radius");
     assert_eq!(rows[4][1], "0.2");
+    let status = rows[0].iter().position(|c| c == "planner_status").unwrap();
+    assert!(
+        rows[1..].iter().all(|r| r[status] == "converged"),
+        "{rows:?}"
+    );
     // The part manifests name their shard; the merged one is whole.
     let part0 = String::from_utf8(read(&parts[0].join("manifest.json"))).unwrap();
     assert!(part0.contains("\"count\": 3"));
