@@ -22,14 +22,20 @@
 //! - [`audit`]: C1-C15 violations of a design.
 //! - [`plan`]: baseline and planners.
 //! - [`report`]: what `uavsim check` prints.
+//! - [`channel`]: the simulator's LoS/NLoS and fading channel, `beta0` calibration.
+//! - [`fly`]: flying a design slot by slot at a true eavesdropper.
+//! - [`montecarlo`]: Monte Carlo over eavesdroppers and channel draws, and its summary.
 
 pub mod audit;
+pub mod channel;
 pub mod design;
 pub mod error;
 pub mod flight;
+pub mod fly;
 pub mod io;
 pub mod link;
 pub mod mission;
+pub mod montecarlo;
 pub mod plan;
 pub mod report;
 

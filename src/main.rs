@@ -3,8 +3,13 @@
 use anyhow::{Context, Result};
 use clap::{Args, Parser, Subcommand};
 use std::path::{Path, PathBuf};
+use uavsim::channel::ChannelMode;
+use uavsim::error::InputError;
 use uavsim::error::{exit_code, exit_code_for};
-use uavsim::mission::{Mission, Override};
+use uavsim::link::Scheme;
+use uavsim::mission::{Mission, Override, MAX_RUNS};
+use uavsim::montecarlo::{self, Options};
+use uavsim::plan::{plan_scheme, PlanFile};
 
 #[derive(Parser)]
 #[command(
@@ -38,6 +43,44 @@ impl MissionArgs {
     }
 }
 
+/// Monte Carlo options shared by `fly` and `plan-and-fly`.
+#[derive(Args)]
+struct FlyArgs {
+    /// Monte Carlo runs (true eavesdropper positions); default: the mission's simulation.runs.
+    #[arg(long, value_name = "N")]
+    runs: Option<u64>,
+    /// Seed of every random draw; default: the mission's simulation.seed.
+    #[arg(long, value_name = "S")]
+    seed: Option<u64>,
+    /// Channel: `stochastic` (LoS/NLoS, excess loss, fading) or `average` (the mean channel).
+    #[arg(long, value_name = "MODE", default_value = "stochastic",
+          value_parser = ["stochastic", "average"])]
+    channel: String,
+}
+
+impl FlyArgs {
+    fn options(&self, m: &Mission) -> Result<Options> {
+        let mut o = Options::from_mission(m);
+        if let Some(runs) = self.runs {
+            if runs == 0 || runs > MAX_RUNS as u64 {
+                return Err(InputError::new(
+                    "command line",
+                    "--runs",
+                    runs.to_string(),
+                    format!("must be a whole number from 1 to {MAX_RUNS}"),
+                )
+                .into());
+            }
+            o.runs = runs as usize;
+        }
+        if let Some(seed) = self.seed {
+            o.seed = seed;
+        }
+        o.mode = ChannelMode::parse(&self.channel).expect("clap checked the channel mode");
+        Ok(o)
+    }
+}
+
 #[derive(Subcommand)]
 enum Command {
     /// Validate a mission; print derived quantities, feasibility margins and the baseline.
@@ -48,6 +91,34 @@ enum Command {
         #[arg(long, value_name = "FILE")]
         json: Option<PathBuf>,
     },
+    /// Fly a plan file's schemes under the simulated channel (Monte Carlo) and print a table.
+    Fly {
+        /// Plan file (JSON, docs/plan-format.md).
+        plan: PathBuf,
+        #[command(flatten)]
+        fly: FlyArgs,
+        /// Write the summary (docs/summary-format.md).
+        #[arg(long, value_name = "SUMMARY.json")]
+        json: Option<PathBuf>,
+        /// Write one row per scheme and run.
+        #[arg(long, value_name = "PER_RUN.csv")]
+        csv: Option<PathBuf>,
+    },
+    /// Plan all three schemes with the mission's method, fly them, print a table and write
+    /// DIR/<mission>.plan.json and DIR/<mission>.summary.json.
+    PlanAndFly {
+        #[command(flatten)]
+        mission: MissionArgs,
+        #[command(flatten)]
+        fly: FlyArgs,
+        /// Output directory.
+        #[arg(long, value_name = "DIR", default_value = "recordings")]
+        out: PathBuf,
+    },
+}
+
+fn write_bytes(path: &Path, bytes: &[u8]) -> Result<()> {
+    uavsim::io::write_atomic(path, bytes).with_context(|| format!("writing {}", path.display()))
 }
 
 fn write_json(path: &Path, value: &impl serde::Serialize) -> Result<()> {
@@ -65,6 +136,47 @@ fn run(cli: Cli) -> Result<()> {
             if let Some(path) = json {
                 write_json(&path, &report)?;
             }
+        }
+        Command::Fly {
+            plan,
+            fly,
+            json,
+            csv,
+        } => {
+            let file = PlanFile::read(&plan)?;
+            let options = fly.options(&file.mission)?;
+            let mc = montecarlo::simulate(&file.mission, &file.schemes, options, true);
+            print!("{}", mc.summary.to_text());
+            if let Some(path) = json {
+                write_bytes(&path, mc.summary.to_json().as_bytes())?;
+            }
+            if let Some(path) = csv {
+                write_bytes(&path, &mc.per_run_csv()?)?;
+            }
+        }
+        Command::PlanAndFly { mission, fly, out } => {
+            let m = mission.load()?;
+            let options = fly.options(&m)?;
+            let plans = Scheme::ALL
+                .iter()
+                .map(|&s| {
+                    plan_scheme(&m, s, m.planner.method).with_context(|| {
+                        format!("planning {s} with the {} method", m.planner.method)
+                    })
+                })
+                .collect::<Result<Vec<_>>>()?;
+            let file = PlanFile::new(m, plans);
+            let plan_path = out.join(format!("{}.plan.json", file.mission.name));
+            write_json(&plan_path, &file)?;
+            let mc = montecarlo::simulate(&file.mission, &file.schemes, options, true);
+            print!("{}", mc.summary.to_text());
+            let summary_path = out.join(format!("{}.summary.json", file.mission.name));
+            write_bytes(&summary_path, mc.summary.to_json().as_bytes())?;
+            println!(
+                "wrote {} and {}",
+                plan_path.display(),
+                summary_path.display()
+            );
         }
     }
     Ok(())

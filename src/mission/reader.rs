@@ -155,7 +155,7 @@ impl<'a> Section<'a> {
 
     fn finish(self) -> Result<(), InputError> {
         if let Some((key, value)) = self.table.iter().next() {
-            let full = self.full(&key);
+            let full = self.full(key);
             return Err(self.ctx.err(
                 &full,
                 value.to_string(),

@@ -1,0 +1,100 @@
+//! Monte Carlo throughput: slot evaluations per second (one slot of one run of one scheme:
+//! four link draws, I_M, I_E, E_H) on the paper mission with the baseline plans, with 1 and 2
+//! rayon threads, median of several repetitions.
+//!
+//! `cargo bench --no-default-features --bench montecarlo` (UAVSIM_BENCH_RUNS sets the runs per
+//! scheme, default 20000; UAVSIM_BENCH_REPS the repetitions, default 5).
+
+use std::time::Instant;
+use uavsim::channel::{Channel, ChannelMode};
+use uavsim::fly::Flight;
+use uavsim::link::Scheme;
+use uavsim::mission::{Mission, Override};
+use uavsim::montecarlo::{simulate_flights, Options};
+use uavsim::plan::{plan_scheme, Method};
+
+fn env_or(name: &str, default: usize) -> usize {
+    std::env::var(name)
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(default)
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        0.5 * (v[n / 2 - 1] + v[n / 2])
+    }
+}
+
+fn main() {
+    let runs = env_or("UAVSIM_BENCH_RUNS", 20_000);
+    let reps = env_or("UAVSIM_BENCH_REPS", 5);
+    let m = Mission::load(
+        None,
+        &[Override::parse("planner.method=\"baseline\"").unwrap()],
+    )
+    .unwrap();
+    let plans: Vec<_> = Scheme::ALL
+        .iter()
+        .map(|&s| plan_scheme(&m, s, Method::Baseline).unwrap())
+        .collect();
+
+    let mut cal = Vec::new();
+    for _ in 0..reps {
+        let t = Instant::now();
+        std::hint::black_box(Channel::new(&m, ChannelMode::Stochastic));
+        cal.push(t.elapsed().as_secs_f64());
+    }
+    println!(
+        "beta0 calibration ({} samples): median {:.2} ms",
+        uavsim::channel::CALIBRATION_SAMPLES,
+        1e3 * median(cal)
+    );
+
+    println!(
+        "| channel | threads | runs x schemes x slots | median time (s) | slot evaluations/s |"
+    );
+    println!("|---|---|---|---|---|");
+    for mode in [ChannelMode::Stochastic, ChannelMode::Average] {
+        let channel = Channel::new(&m, mode);
+        let flights: Vec<_> = plans
+            .iter()
+            .map(|p| (Some(p.method), Flight::from_plan(&m, p, channel)))
+            .collect();
+        let evaluations = (runs * flights.len() * m.time.slots) as f64;
+        let options = Options {
+            runs,
+            seed: 1,
+            mode,
+        };
+        for threads in [1, 2] {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            // One warm-up, then the timed repetitions.
+            pool.install(|| simulate_flights(&m, &flights, options, false));
+            let times: Vec<f64> = (0..reps)
+                .map(|_| {
+                    let t = Instant::now();
+                    std::hint::black_box(
+                        pool.install(|| simulate_flights(&m, &flights, options, false)),
+                    );
+                    t.elapsed().as_secs_f64()
+                })
+                .collect();
+            let t = median(times);
+            println!(
+                "| {} | {threads} | {runs} x {} x {} | {t:.3} | {:.3e} |",
+                mode,
+                flights.len(),
+                m.time.slots,
+                evaluations / t
+            );
+        }
+    }
+}

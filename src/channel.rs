@@ -1,0 +1,257 @@
+//! The simulator's channel (MODEL.md section 7): probabilistic LoS/NLoS from the elevation
+//! angle, NLoS excess loss, small-scale fading and the calibration of `beta0`.
+//!
+//! For a UAV at squared 3-D distance `d2 = r^2 + H^2` from a ground node:
+//! - elevation `theta = asin(H / d)` in degrees, `P_LoS = 1 / (1 + a exp(-b (theta - a)))`
+//!   (Al-Hourani et al.; `a`, `b` from the mission's `[channel]`, presets resolved there);
+//! - the link is LoS with probability `P_LoS`, else NLoS with excess loss `kappa <= 1`;
+//! - small-scale power `|g|^2` of unit mean: Rician with factor `K` on LoS links
+//!   (`g = sqrt(K/(K+1)) + sqrt(1/(K+1)) CN(0, 1)`), Rayleigh on NLoS links
+//!   (`|g|^2 ~ Exp(1)`), or none (`|g|^2 = 1`);
+//! - realised power gain `beta0 * (1 if LoS else kappa) * d2^(-alpha/2) * |g|^2`.
+//!
+//! `beta0` is calibrated once per mission so that the mean large-scale gain at unit distance
+//! over the area of interest equals the planner's `beta_bar`:
+//! `beta0 * E[P_LoS + kappa (1 - P_LoS)] = beta_bar`, the expectation over a UAV uniform in the
+//! permitted zone (radius R_tilde around D) at altitude H above a ground node at D. The
+//! expectation is a seeded Monte Carlo mean over [`CALIBRATION_SAMPLES`] positions (the paper's
+//! "averaged over 1e5 channel realisations"), drawn from the mission's seed on the reserved
+//! stream [`CALIBRATION_STREAM`], so `beta0` is a property of the mission.
+//!
+//! [`ChannelMode::Average`] is the deterministic mean channel: `kappa = 1`, no fading,
+//! `beta0 = beta_bar`, every link reported LoS; its gains are exactly the link model's mean
+//! gains, which is what the robustness guarantee is checked against.
+
+use crate::mission::{db_to_linear, Mission, SmallScale};
+use rand::rngs::ChaCha8Rng;
+use rand::{Rng, RngExt, SeedableRng};
+use rand_distr::{Exp1, StandardNormal, UnitDisc};
+use serde::{Deserialize, Serialize};
+
+/// Number of positions in the Monte Carlo mean that calibrates `beta0` (the paper's 1e5).
+pub const CALIBRATION_SAMPLES: usize = 100_000;
+
+/// The ChaCha8 stream of the mission seed reserved for the `beta0` calibration; Monte Carlo
+/// runs use the streams `0..runs`, which never reach it.
+pub const CALIBRATION_STREAM: u64 = u64::MAX;
+
+/// How the simulator draws channels.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ChannelMode {
+    /// Probabilistic LoS/NLoS with excess loss and small-scale fading (the default).
+    Stochastic,
+    /// The mean channel: `kappa = 1`, no fading, `beta0 = beta_bar`.
+    Average,
+}
+
+impl ChannelMode {
+    pub const ALL: [ChannelMode; 2] = [ChannelMode::Stochastic, ChannelMode::Average];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            ChannelMode::Stochastic => "stochastic",
+            ChannelMode::Average => "average",
+        }
+    }
+
+    pub fn parse(s: &str) -> Option<ChannelMode> {
+        ChannelMode::ALL.into_iter().find(|m| m.name() == s)
+    }
+}
+
+impl std::fmt::Display for ChannelMode {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// Elevation angle `asin(H / d)` in degrees of a UAV at altitude `altitude` and 3-D distance
+/// `distance` from a ground node.
+pub fn elevation_deg(altitude: f64, distance: f64) -> f64 {
+    (altitude / distance).min(1.0).asin().to_degrees()
+}
+
+/// Al-Hourani's LoS probability `1 / (1 + a exp(-b (theta - a)))`, theta in degrees.
+pub fn los_probability(los_a: f64, los_b: f64, theta_deg: f64) -> f64 {
+    1.0 / (1.0 + los_a * (-los_b * (theta_deg - los_a)).exp())
+}
+
+/// The result of the `beta0` calibration.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Calibration {
+    /// Calibrated gain at unit distance `beta0 = beta_bar / mean_excess_factor`.
+    pub beta0: f64,
+    /// Monte Carlo mean of `P_LoS + kappa (1 - P_LoS)` over the area of interest.
+    pub mean_excess_factor: f64,
+    /// Standard error of that mean.
+    pub mean_excess_factor_std_error: f64,
+    pub samples: usize,
+    /// The seed the positions were drawn from (stream [`CALIBRATION_STREAM`]).
+    pub seed: u64,
+}
+
+/// Calibrate `beta0` for `mission` with `samples` positions drawn from `seed`.
+pub fn calibrate(mission: &Mission, samples: usize, seed: u64) -> Calibration {
+    let c = &mission.channel;
+    let kappa = mission.nlos_kappa();
+    let h = mission.geometry.altitude;
+    let radius = mission.geometry.zone_radius;
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    rng.set_stream(CALIBRATION_STREAM);
+    let (mut sum, mut sum_sq) = (0.0, 0.0);
+    for _ in 0..samples {
+        let [x, y]: [f64; 2] = rng.sample(UnitDisc);
+        let r = radius * x.hypot(y);
+        let theta = elevation_deg(h, r.hypot(h));
+        let p = los_probability(c.los_a, c.los_b, theta);
+        let f = p + kappa * (1.0 - p);
+        sum += f;
+        sum_sq += f * f;
+    }
+    let n = samples as f64;
+    let mean = sum / n;
+    let var = ((sum_sq - n * mean * mean) / (n - 1.0)).max(0.0);
+    Calibration {
+        beta0: mission.beta_bar() / mean,
+        mean_excess_factor: mean,
+        mean_excess_factor_std_error: (var / n).sqrt(),
+        samples,
+        seed,
+    }
+}
+
+/// One realised link: its power gain and whether it was LoS.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LinkDraw {
+    pub gain: f64,
+    pub los: bool,
+}
+
+/// The channel of one mission in one mode: everything needed to draw realised gains.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Channel {
+    pub mode: ChannelMode,
+    pub altitude: f64,
+    pub path_loss_exponent: f64,
+    pub los_a: f64,
+    pub los_b: f64,
+    /// NLoS excess loss (linear); 1 in average mode.
+    pub kappa: f64,
+    /// Rician factor K (linear).
+    pub rician_k: f64,
+    /// Small-scale fading; `None` in average mode.
+    pub small_scale: SmallScale,
+    /// Gain at unit distance: calibrated in stochastic mode, `beta_bar` in average mode.
+    pub beta0: f64,
+    /// The calibration (stochastic mode only).
+    pub calibration: Option<Calibration>,
+    /// Rician LoS amplitude `sqrt(K/(K+1))` and per-component scatter deviation
+    /// `sqrt(1/(2(K+1)))`.
+    rician_los_amplitude: f64,
+    rician_scatter_std: f64,
+}
+
+impl Channel {
+    /// The channel of `mission` in `mode`; stochastic mode calibrates `beta0` with
+    /// [`CALIBRATION_SAMPLES`] positions from the mission's seed.
+    pub fn new(mission: &Mission, mode: ChannelMode) -> Channel {
+        let c = &mission.channel;
+        let rician_k = db_to_linear(c.rician_k_db);
+        let (kappa, small_scale, beta0, calibration) = match mode {
+            ChannelMode::Stochastic => {
+                let cal = calibrate(mission, CALIBRATION_SAMPLES, mission.simulation.seed);
+                (mission.nlos_kappa(), c.small_scale, cal.beta0, Some(cal))
+            }
+            ChannelMode::Average => (1.0, SmallScale::None, mission.beta_bar(), None),
+        };
+        Channel {
+            mode,
+            altitude: mission.geometry.altitude,
+            path_loss_exponent: mission.link.path_loss_exponent,
+            los_a: c.los_a,
+            los_b: c.los_b,
+            kappa,
+            rician_k,
+            small_scale,
+            beta0,
+            calibration,
+            rician_los_amplitude: (rician_k / (rician_k + 1.0)).sqrt(),
+            rician_scatter_std: (0.5 / (rician_k + 1.0)).sqrt(),
+        }
+    }
+
+    /// Distance-dependent part of the gain, `d2^(-alpha/2)` (as in the link model).
+    pub fn path_gain(&self, d2: f64) -> f64 {
+        d2.powf(-0.5 * self.path_loss_exponent)
+    }
+
+    /// `P_LoS` of a link of squared 3-D distance `d2`; 1 in average mode.
+    pub fn los_probability_at(&self, d2: f64) -> f64 {
+        match self.mode {
+            ChannelMode::Average => 1.0,
+            ChannelMode::Stochastic => los_probability(
+                self.los_a,
+                self.los_b,
+                elevation_deg(self.altitude, d2.sqrt()),
+            ),
+        }
+    }
+
+    /// Draw LoS (true) with probability `p_los` (one uniform draw); no draw in average mode.
+    pub fn draw_los<R: Rng + ?Sized>(&self, p_los: f64, rng: &mut R) -> bool {
+        match self.mode {
+            ChannelMode::Average => true,
+            ChannelMode::Stochastic => rng.random::<f64>() < p_los,
+        }
+    }
+
+    /// Draw the small-scale power `|g|^2` (unit mean) of a LoS or NLoS link.
+    pub fn draw_fading_power<R: Rng + ?Sized>(&self, los: bool, rng: &mut R) -> f64 {
+        match self.small_scale {
+            SmallScale::None => 1.0,
+            SmallScale::Rician if los => {
+                let x: f64 = rng.sample(StandardNormal);
+                let y: f64 = rng.sample(StandardNormal);
+                let re = self.rician_los_amplitude + self.rician_scatter_std * x;
+                let im = self.rician_scatter_std * y;
+                re * re + im * im
+            }
+            SmallScale::Rician => rng.sample(Exp1),
+        }
+    }
+
+    /// The realised gain `beta0 * (1 if LoS else kappa) * path_gain * |g|^2`.
+    pub fn gain(&self, los: bool, path_gain: f64, fading_power: f64) -> f64 {
+        let excess = if los { 1.0 } else { self.kappa };
+        self.beta0 * excess * path_gain * fading_power
+    }
+
+    /// Draw one link with LoS probability `p_los` and distance part `path_gain`.
+    pub fn draw_link<R: Rng + ?Sized>(&self, p_los: f64, path_gain: f64, rng: &mut R) -> LinkDraw {
+        let los = self.draw_los(p_los, rng);
+        let fading = self.draw_fading_power(los, rng);
+        LinkDraw {
+            gain: self.gain(los, path_gain, fading),
+            los,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn los_probability_at_theta_equal_a_is_one_over_one_plus_a() {
+        let (a, b) = (9.61, 0.16);
+        assert!((los_probability(a, b, a) - 1.0 / (1.0 + a)).abs() < 1e-15);
+        assert!(los_probability(a, b, 90.0) > los_probability(a, b, 30.0));
+    }
+
+    #[test]
+    fn elevation_is_ninety_degrees_overhead() {
+        assert!((elevation_deg(1.5, 1.5) - 90.0).abs() < 1e-12);
+        assert!((elevation_deg(1.0, 2.0) - 30.0).abs() < 1e-12);
+    }
+}

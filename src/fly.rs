@@ -1,0 +1,243 @@
+//! The fly-through (MODEL.md section 7): replay a planned design slot by slot under realised
+//! channels at a true eavesdropper position.
+//!
+//! In slot n the four links S-D, J-D, S-E, J-E are drawn from the [`Channel`] (LoS state,
+//! excess loss, small-scale fading) and the realised rates come from the link model's
+//! `*_from_gains` forms, never re-derived here:
+//! `I_M = main_rate_from_gains(h_SD, h_JD)`, `I_E = eve_rate_from_gains(h_SE, h_JE)`,
+//! `E_H = harvested_from_gains(h_SD, h_JD)`.
+//!
+//! **Who transmits.** The source sends confidential data in slot n only when the *planned*
+//! secrecy rate `[I_M - I_E_max]_+` of the design (recomputed with the link model, equal to the
+//! plan file's `isr_bps_hz`) is > 0 (MODEL.md section 4): the planner has no information about
+//! the realised channel, so it cannot decide otherwise. In the other slots the source still
+//! radiates P_S (it feeds the harvester) and the slot counts 0. The realised secrecy rate of a
+//! transmitting slot is `[I_M - I_E]_+`; a transmitting slot with `I_E >= I_M` is a secrecy
+//! outage.
+//!
+//! **Random stream.** Run `r` of seed `s` draws from ChaCha8 seeded with `s` on stream `r`
+//! ([`run_rng`]): first the true eavesdropper (uniform in the disc of radius R_E around
+//! w_E_hat, [`draw_eve_position`]), then per slot the links in the order S-D, J-D, S-E, J-E
+//! (each a LoS uniform, then its fading draws). All four links are drawn in every scheme (in
+//! WoJ the silent jammer's links have no effect), so every scheme's run `r` shares its
+//! eavesdropper position (common random numbers across schemes).
+//!
+//! The per-slot geometry that does not depend on the run (the S-D and J-D distances, path
+//! gains and LoS probabilities, and who transmits) is computed once in [`Flight::new`].
+
+use crate::channel::{Channel, LinkDraw};
+use crate::design::Design;
+use crate::flight::{FlownRun, FlownSlot, LinkLos};
+use crate::link::{LinkModel, Scheme, SlotDesign};
+use crate::mission::{Mission, Vec2};
+use crate::plan::SchemePlan;
+use rand::rngs::ChaCha8Rng;
+use rand::{Rng, RngExt, SeedableRng};
+use rand_distr::UnitDisc;
+
+/// The random stream of Monte Carlo run `run` of `seed`: ChaCha8 seeded with `seed`, stream
+/// `run`. It depends on nothing else, so results do not depend on the thread count.
+pub fn run_rng(seed: u64, run: usize) -> ChaCha8Rng {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    rng.set_stream(run as u64);
+    rng
+}
+
+/// A true eavesdropper position uniform in the disc of radius R_E around w_E_hat.
+pub fn draw_eve_position<R: Rng + ?Sized>(link: &LinkModel, rng: &mut R) -> Vec2 {
+    let [x, y]: [f64; 2] = rng.sample(UnitDisc);
+    link.eve_estimate + Vec2::new(x, y) * link.eve_radius
+}
+
+/// Realised power gains of the four links in one slot, with their LoS states.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SlotGains {
+    pub source_destination: f64,
+    pub jammer_destination: f64,
+    pub source_eve: f64,
+    pub jammer_eve: f64,
+    pub los: LinkLos,
+}
+
+/// One slot's realised record from its design and realised gains.
+pub fn evaluate_slot(
+    link: &LinkModel,
+    scheme: Scheme,
+    slot: usize,
+    s: &SlotDesign,
+    gains: &SlotGains,
+    transmitting: bool,
+) -> FlownSlot {
+    let main = link.main_rate_from_gains(
+        scheme,
+        s.p_s,
+        s.p_j,
+        s.zeta,
+        gains.source_destination,
+        gains.jammer_destination,
+    );
+    let eve = link.eve_rate_from_gains(scheme, s.p_s, s.p_j, gains.source_eve, gains.jammer_eve);
+    let harvested = link.harvested_from_gains(
+        scheme,
+        s.p_s,
+        s.p_j,
+        s.zeta,
+        gains.source_destination,
+        gains.jammer_destination,
+    );
+    FlownSlot {
+        slot,
+        main_bps_hz: main,
+        eve_bps_hz: eve,
+        secrecy_bps_hz: if transmitting {
+            (main - eve).max(0.0)
+        } else {
+            0.0
+        },
+        harvested_mw: harvested,
+        los: gains.los,
+        transmitting,
+    }
+}
+
+/// The run-independent part of one slot.
+#[derive(Debug, Clone, Copy)]
+struct SlotGeometry {
+    design: SlotDesign,
+    path_sd: f64,
+    path_jd: f64,
+    p_los_sd: f64,
+    p_los_jd: f64,
+    transmitting: bool,
+}
+
+/// A design ready to be flown on a channel: the per-slot geometry precomputed.
+#[derive(Debug, Clone)]
+pub struct Flight {
+    pub scheme: Scheme,
+    pub link: LinkModel,
+    pub channel: Channel,
+    /// Slot length dt (s).
+    pub slot_s: f64,
+    /// The planned true ASR `(1/N) sum [I_M - I_E_max]_+` (bits/s/Hz).
+    pub planned_asr_bps_hz: f64,
+    /// The planned average harvested power (mW).
+    pub planned_average_harvested_mw: f64,
+    slots: Vec<SlotGeometry>,
+}
+
+impl Flight {
+    /// Prepare `design` of `scheme` on `mission` for flights on `channel`.
+    pub fn new(mission: &Mission, scheme: Scheme, design: &Design, channel: Channel) -> Flight {
+        let link = LinkModel::new(mission);
+        let slots: Vec<SlotGeometry> = design
+            .slot_iter()
+            .map(|s| {
+                let d2_sd = link.squared_distance_at((s.q_s - link.destination).norm());
+                let d2_jd = link.squared_distance_at((s.q_j - link.destination).norm());
+                SlotGeometry {
+                    design: s,
+                    path_sd: channel.path_gain(d2_sd),
+                    path_jd: channel.path_gain(d2_jd),
+                    p_los_sd: channel.los_probability_at(d2_sd),
+                    p_los_jd: channel.los_probability_at(d2_jd),
+                    transmitting: link.secrecy_rate(scheme, &s) > 0.0,
+                }
+            })
+            .collect();
+        Flight {
+            scheme,
+            link,
+            channel,
+            slot_s: mission.slot_s(),
+            planned_asr_bps_hz: design.asr(&link, scheme),
+            planned_average_harvested_mw: crate::link::average(
+                design.slot_iter().map(|s| link.harvested_power(scheme, &s)),
+            ),
+            slots,
+        }
+    }
+
+    /// [`Flight::new`] for a planner's result.
+    pub fn from_plan(mission: &Mission, plan: &SchemePlan, channel: Channel) -> Flight {
+        Flight::new(mission, plan.scheme, &plan.design, channel)
+    }
+
+    /// Number of slots N.
+    pub fn slots(&self) -> usize {
+        self.slots.len()
+    }
+
+    /// Number of slots in which the source sends confidential data.
+    pub fn transmitting_slots(&self) -> usize {
+        self.slots.iter().filter(|g| g.transmitting).count()
+    }
+
+    /// Whether the source sends confidential data in slot `n`.
+    pub fn transmitting(&self, n: usize) -> bool {
+        self.slots[n].transmitting
+    }
+
+    /// Fly every slot with the eavesdropper at `eve`, drawing from `rng`, and hand each slot's
+    /// record to `visit` (no allocation).
+    pub fn fly_with<R: Rng + ?Sized>(
+        &self,
+        eve: Vec2,
+        rng: &mut R,
+        mut visit: impl FnMut(FlownSlot),
+    ) {
+        let ch = &self.channel;
+        for (n, g) in self.slots.iter().enumerate() {
+            let s = &g.design;
+            let d2_se = self.link.squared_distance_at((s.q_s - eve).norm());
+            let d2_je = self.link.squared_distance_at((s.q_j - eve).norm());
+            let sd = ch.draw_link(g.p_los_sd, g.path_sd, rng);
+            let jd = ch.draw_link(g.p_los_jd, g.path_jd, rng);
+            let se = ch.draw_link(ch.los_probability_at(d2_se), ch.path_gain(d2_se), rng);
+            let je = ch.draw_link(ch.los_probability_at(d2_je), ch.path_gain(d2_je), rng);
+            let gains = gains_of(sd, jd, se, je);
+            visit(evaluate_slot(
+                &self.link,
+                self.scheme,
+                n,
+                s,
+                &gains,
+                g.transmitting,
+            ));
+        }
+    }
+
+    /// Every slot's record with the eavesdropper at `eve`.
+    pub fn fly<R: Rng + ?Sized>(&self, eve: Vec2, rng: &mut R) -> Vec<FlownSlot> {
+        let mut out = Vec::with_capacity(self.slots());
+        self.fly_with(eve, rng, |s| out.push(s));
+        out
+    }
+
+    /// Monte Carlo run `run` of `seed`, slot by slot: the same draws as the Monte Carlo.
+    pub fn flown_run(&self, seed: u64, run: usize) -> FlownRun {
+        let mut rng = run_rng(seed, run);
+        let eve = draw_eve_position(&self.link, &mut rng);
+        FlownRun {
+            scheme: self.scheme,
+            run,
+            eve_position: eve,
+            slots: self.fly(eve, &mut rng),
+        }
+    }
+}
+
+fn gains_of(sd: LinkDraw, jd: LinkDraw, se: LinkDraw, je: LinkDraw) -> SlotGains {
+    SlotGains {
+        source_destination: sd.gain,
+        jammer_destination: jd.gain,
+        source_eve: se.gain,
+        jammer_eve: je.gain,
+        los: LinkLos {
+            source_destination: sd.los,
+            jammer_destination: jd.los,
+            source_eve: se.los,
+            jammer_eve: je.los,
+        },
+    }
+}

@@ -1,0 +1,487 @@
+//! Monte Carlo over flights (MODEL.md section 7): `runs` runs per scheme, each with a true
+//! eavesdropper uniform in the disc and fresh channel draws in every slot.
+//!
+//! Per run (N slots, `T_x` of them transmitting, see [`crate::fly`]):
+//! - realised ASR `(1/N) sum_n S[n]`, `S[n] = [I_M - I_E]_+` in transmitting slots, else 0;
+//! - secrecy outage probability `#{transmitting n: I_E >= I_M} / T_x` (undefined when
+//!   `T_x = 0`; `T_x` depends only on the plan, so it is then undefined for every run);
+//! - EH outage probability `#{n: E_H[n] < Psi_H} / N`;
+//! - average harvested power `(1/N) sum E_H[n]` (mW) and harvested energy
+//!   `dt sum E_H[n]` (mJ).
+//!
+//! Over runs, per quantity: the mean, the standard deviation, the 95% confidence interval of
+//! the mean `mean +- 1.96 sd / sqrt(runs)` and percentiles (linear interpolation between order
+//! statistics). Runs execute in parallel with rayon; run `r` draws only from
+//! [`crate::fly::run_rng`]`(seed, r)` and the results are reduced in run order, so the output is
+//! the same bytes for any thread count. The summary holds no wall-clock values
+//! (docs/summary-format.md).
+
+use crate::channel::{Calibration, Channel, ChannelMode};
+use crate::fly::{draw_eve_position, run_rng, Flight};
+use crate::link::Scheme;
+use crate::mission::{Environment, Mission, SmallScale};
+use crate::plan::{Method, SchemePlan};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use std::fmt::Write as _;
+use std::io::IsTerminal;
+
+/// The summary file's format name and version.
+pub const SUMMARY_FORMAT: &str = "uavsim-summary";
+pub const SUMMARY_FORMAT_VERSION: u32 = 1;
+
+/// Show a progress bar only for at least this many slot evaluations (about a second's work).
+pub const PROGRESS_MIN_SLOT_EVALUATIONS: u64 = 5_000_000;
+
+/// What to simulate.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Options {
+    pub runs: usize,
+    pub seed: u64,
+    pub mode: ChannelMode,
+}
+
+impl Options {
+    /// Runs and seed from the mission's `[simulation]`, stochastic channel.
+    pub fn from_mission(m: &Mission) -> Options {
+        Options {
+            runs: m.simulation.runs,
+            seed: m.simulation.seed,
+            mode: ChannelMode::Stochastic,
+        }
+    }
+}
+
+/// The outcome of one run.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct RunOutcome {
+    pub run: usize,
+    pub eve_x: f64,
+    pub eve_y: f64,
+    pub asr_bps_hz: f64,
+    /// `None` when the plan transmits in no slot.
+    pub secrecy_outage_probability: Option<f64>,
+    pub eh_outage_probability: f64,
+    pub average_harvested_mw: f64,
+    pub harvested_energy_mj: f64,
+}
+
+/// Fly run `run` of `seed` and reduce it to its outcome (no allocation).
+pub fn run_outcome(flight: &Flight, seed: u64, run: usize) -> RunOutcome {
+    let mut rng = run_rng(seed, run);
+    let eve = draw_eve_position(&flight.link, &mut rng);
+    let psi = flight.link.eh_threshold_mw;
+    let (mut secrecy_sum, mut harvested_sum) = (0.0, 0.0);
+    let (mut transmitting, mut secrecy_outages, mut eh_outages) = (0usize, 0usize, 0usize);
+    flight.fly_with(eve, &mut rng, |s| {
+        secrecy_sum += s.secrecy_bps_hz;
+        harvested_sum += s.harvested_mw;
+        if s.transmitting {
+            transmitting += 1;
+            if s.eve_bps_hz >= s.main_bps_hz {
+                secrecy_outages += 1;
+            }
+        }
+        if s.harvested_mw < psi {
+            eh_outages += 1;
+        }
+    });
+    let n = flight.slots() as f64;
+    RunOutcome {
+        run,
+        eve_x: eve.x,
+        eve_y: eve.y,
+        asr_bps_hz: secrecy_sum / n,
+        secrecy_outage_probability: (transmitting > 0)
+            .then(|| secrecy_outages as f64 / transmitting as f64),
+        eh_outage_probability: eh_outages as f64 / n,
+        average_harvested_mw: harvested_sum / n,
+        harvested_energy_mj: harvested_sum * flight.slot_s,
+    }
+}
+
+/// All runs `0..runs` of one flight, in parallel on the current rayon pool, in run order.
+pub fn run_flight(
+    flight: &Flight,
+    runs: usize,
+    seed: u64,
+    progress: &ProgressBar,
+) -> Vec<RunOutcome> {
+    (0..runs)
+        .into_par_iter()
+        .map(|r| {
+            let o = run_outcome(flight, seed, r);
+            progress.inc(1);
+            o
+        })
+        .collect()
+}
+
+/// Percentiles of a sample.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Percentiles {
+    pub p05: f64,
+    pub p25: f64,
+    pub p50: f64,
+    pub p75: f64,
+    pub p95: f64,
+}
+
+/// A quantity over runs.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Distribution {
+    pub mean: f64,
+    /// Sample standard deviation (0 for a single run).
+    pub std: f64,
+    /// 95% confidence interval of the mean, `mean +- 1.96 std / sqrt(runs)`.
+    pub ci95: [f64; 2],
+    pub min: f64,
+    pub max: f64,
+    pub percentiles: Percentiles,
+}
+
+/// The `p`-quantile (0..1) of sorted values, linear between order statistics.
+fn quantile(sorted: &[f64], p: f64) -> f64 {
+    let h = (sorted.len() - 1) as f64 * p;
+    let lo = h.floor() as usize;
+    let hi = (lo + 1).min(sorted.len() - 1);
+    sorted[lo] + (h - lo as f64) * (sorted[hi] - sorted[lo])
+}
+
+impl Distribution {
+    /// The distribution of `values` (in a fixed order: the result is deterministic); `None`
+    /// for an empty sample.
+    pub fn of(values: &[f64]) -> Option<Distribution> {
+        if values.is_empty() {
+            return None;
+        }
+        let n = values.len() as f64;
+        let mean = values.iter().sum::<f64>() / n;
+        let std = if values.len() > 1 {
+            (values.iter().map(|v| (v - mean) * (v - mean)).sum::<f64>() / (n - 1.0)).sqrt()
+        } else {
+            0.0
+        };
+        let half = 1.96 * std / n.sqrt();
+        let mut sorted = values.to_vec();
+        sorted.sort_by(f64::total_cmp);
+        Some(Distribution {
+            mean,
+            std,
+            ci95: [mean - half, mean + half],
+            min: sorted[0],
+            max: sorted[sorted.len() - 1],
+            percentiles: Percentiles {
+                p05: quantile(&sorted, 0.05),
+                p25: quantile(&sorted, 0.25),
+                p50: quantile(&sorted, 0.50),
+                p75: quantile(&sorted, 0.75),
+                p95: quantile(&sorted, 0.95),
+            },
+        })
+    }
+}
+
+/// The per-run quantities' distributions of one scheme.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Distributions {
+    pub asr_bps_hz: Distribution,
+    /// `None` when the plan transmits in no slot.
+    pub secrecy_outage_probability: Option<Distribution>,
+    pub eh_outage_probability: Distribution,
+    pub average_harvested_mw: Distribution,
+    pub harvested_energy_mj: Distribution,
+}
+
+/// One scheme's line of the summary.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SchemeSummary {
+    pub scheme: Scheme,
+    /// The planner that made the plan, when known.
+    pub method: Option<Method>,
+    /// Planned worst-case-bound ASR `(1/N) sum [I_M - I_E_max]_+` (bits/s/Hz).
+    pub planned_asr_bps_hz: f64,
+    pub realised_asr_mean_bps_hz: f64,
+    pub realised_asr_ci95_bps_hz: [f64; 2],
+    pub realised_asr_std_bps_hz: f64,
+    pub realised_asr_percentiles_bps_hz: Percentiles,
+    /// Mean over runs of the per-run secrecy outage probability; `None` when the plan
+    /// transmits in no slot.
+    pub secrecy_outage_probability: Option<f64>,
+    /// Mean over runs of the per-run EH outage probability.
+    pub eh_outage_probability: f64,
+    /// Mean over runs of the average harvested power (mW).
+    pub average_harvested_mw: f64,
+    /// The plan's average harvested power under the mean channel (mW).
+    pub planned_average_harvested_mw: f64,
+    /// Mean over runs of the energy harvested over the mission (mJ).
+    pub harvested_energy_mj: f64,
+    pub slots: usize,
+    /// Slots in which the source sends confidential data (planned secrecy rate > 0).
+    pub transmitting_slots: usize,
+    pub distributions: Distributions,
+}
+
+/// The channel the runs were flown on.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ChannelSummary {
+    pub mode: ChannelMode,
+    pub environment: Environment,
+    pub los_a: f64,
+    pub los_b: f64,
+    /// NLoS excess loss used (linear; 1 in average mode).
+    pub kappa: f64,
+    pub rician_k_db: f64,
+    /// Small-scale fading used (`none` in average mode).
+    pub small_scale: SmallScale,
+    pub beta_bar: f64,
+    pub beta0: f64,
+    /// The `beta0` calibration (stochastic mode only).
+    pub calibration: Option<Calibration>,
+}
+
+/// The summary file (docs/summary-format.md).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Summary {
+    pub format: String,
+    pub format_version: u32,
+    pub mission: String,
+    pub channel_mode: ChannelMode,
+    pub runs: usize,
+    pub seed: u64,
+    pub channel: ChannelSummary,
+    pub schemes: Vec<SchemeSummary>,
+}
+
+/// A whole Monte Carlo: the summary and every run's outcome per scheme.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MonteCarlo {
+    pub summary: Summary,
+    pub runs: Vec<(Scheme, Vec<RunOutcome>)>,
+}
+
+/// Summarise one scheme's runs.
+pub fn summarise_scheme(
+    flight: &Flight,
+    method: Option<Method>,
+    outcomes: &[RunOutcome],
+) -> SchemeSummary {
+    let col = |f: fn(&RunOutcome) -> f64| -> Distribution {
+        Distribution::of(&outcomes.iter().map(f).collect::<Vec<_>>()).expect("at least one run")
+    };
+    let asr = col(|o| o.asr_bps_hz);
+    let outage: Vec<f64> = outcomes
+        .iter()
+        .filter_map(|o| o.secrecy_outage_probability)
+        .collect();
+    let outage = Distribution::of(&outage);
+    let eh = col(|o| o.eh_outage_probability);
+    let harvested = col(|o| o.average_harvested_mw);
+    let energy = col(|o| o.harvested_energy_mj);
+    SchemeSummary {
+        scheme: flight.scheme,
+        method,
+        planned_asr_bps_hz: flight.planned_asr_bps_hz,
+        realised_asr_mean_bps_hz: asr.mean,
+        realised_asr_ci95_bps_hz: asr.ci95,
+        realised_asr_std_bps_hz: asr.std,
+        realised_asr_percentiles_bps_hz: asr.percentiles,
+        secrecy_outage_probability: outage.map(|d| d.mean),
+        eh_outage_probability: eh.mean,
+        average_harvested_mw: harvested.mean,
+        planned_average_harvested_mw: flight.planned_average_harvested_mw,
+        harvested_energy_mj: energy.mean,
+        slots: flight.slots(),
+        transmitting_slots: flight.transmitting_slots(),
+        distributions: Distributions {
+            asr_bps_hz: asr,
+            secrecy_outage_probability: outage,
+            eh_outage_probability: eh,
+            average_harvested_mw: harvested,
+            harvested_energy_mj: energy,
+        },
+    }
+}
+
+/// A progress bar on stderr for `runs` runs of `slot_evaluations` slot evaluations in all;
+/// hidden when stderr is not a terminal or the work is small.
+pub fn progress_bar(runs: u64, slot_evaluations: u64) -> ProgressBar {
+    if !std::io::stderr().is_terminal() || slot_evaluations < PROGRESS_MIN_SLOT_EVALUATIONS {
+        return ProgressBar::hidden();
+    }
+    let bar = ProgressBar::with_draw_target(Some(runs), ProgressDrawTarget::stderr());
+    if let Ok(style) =
+        ProgressStyle::with_template("{prefix} [{bar:40}] {pos}/{len} runs, {eta} left")
+    {
+        bar.set_style(style.progress_chars("=> "));
+    }
+    bar.set_prefix("fly");
+    bar
+}
+
+/// Fly every plan `options.runs` times on `mission`'s channel in `options.mode`; `progress`
+/// asks for a progress bar on stderr (shown only for long runs on a terminal).
+pub fn simulate(
+    mission: &Mission,
+    plans: &[SchemePlan],
+    options: Options,
+    progress: bool,
+) -> MonteCarlo {
+    let channel = Channel::new(mission, options.mode);
+    let flights: Vec<(Option<Method>, Flight)> = plans
+        .iter()
+        .map(|p| (Some(p.method), Flight::from_plan(mission, p, channel)))
+        .collect();
+    simulate_flights(mission, &flights, options, progress)
+}
+
+/// [`simulate`] for prepared flights (all on the same channel).
+pub fn simulate_flights(
+    mission: &Mission,
+    flights: &[(Option<Method>, Flight)],
+    options: Options,
+    progress: bool,
+) -> MonteCarlo {
+    let runs = options.runs.max(1);
+    let total_runs = (runs * flights.len()) as u64;
+    let evaluations: u64 = flights.iter().map(|(_, f)| (runs * f.slots()) as u64).sum();
+    let bar = if progress {
+        progress_bar(total_runs, evaluations)
+    } else {
+        ProgressBar::hidden()
+    };
+    let mut all = Vec::with_capacity(flights.len());
+    let mut schemes = Vec::with_capacity(flights.len());
+    for (method, flight) in flights {
+        let outcomes = run_flight(flight, runs, options.seed, &bar);
+        schemes.push(summarise_scheme(flight, *method, &outcomes));
+        all.push((flight.scheme, outcomes));
+    }
+    bar.finish_and_clear();
+    let channel = flights
+        .first()
+        .map(|(_, f)| f.channel)
+        .unwrap_or_else(|| Channel::new(mission, options.mode));
+    MonteCarlo {
+        summary: Summary {
+            format: SUMMARY_FORMAT.into(),
+            format_version: SUMMARY_FORMAT_VERSION,
+            mission: mission.name.clone(),
+            channel_mode: options.mode,
+            runs,
+            seed: options.seed,
+            channel: ChannelSummary {
+                mode: channel.mode,
+                environment: mission.channel.environment,
+                los_a: channel.los_a,
+                los_b: channel.los_b,
+                kappa: channel.kappa,
+                rician_k_db: mission.channel.rician_k_db,
+                small_scale: channel.small_scale,
+                beta_bar: mission.beta_bar(),
+                beta0: channel.beta0,
+                calibration: channel.calibration,
+            },
+            schemes,
+        },
+        runs: all,
+    }
+}
+
+impl Summary {
+    /// The summary as pretty JSON with a final newline.
+    pub fn to_json(&self) -> String {
+        serde_json::to_string_pretty(self).expect("a summary serializes") + "\n"
+    }
+
+    /// The table `fly` and `plan-and-fly` print.
+    pub fn to_text(&self) -> String {
+        let mut s = String::new();
+        let _ = writeln!(
+            s,
+            "mission {:?}: {} runs, seed {}, {} channel (beta0 = {:.6}, beta_bar = {:.6})",
+            self.mission,
+            self.runs,
+            self.seed,
+            self.channel_mode,
+            self.channel.beta0,
+            self.channel.beta_bar
+        );
+        let _ = writeln!(
+            s,
+            "{:<6} {:>9} {:>10} {:>21} {:>9} {:>9} {:>11} {:>11}",
+            "scheme",
+            "planned",
+            "realised",
+            "95% CI of mean",
+            "sec.out",
+            "EH out",
+            "E_H (mW)",
+            "planned E_H"
+        );
+        for r in &self.schemes {
+            let outage = r
+                .secrecy_outage_probability
+                .map(|p| format!("{p:.4}"))
+                .unwrap_or_else(|| "-".into());
+            let _ = writeln!(
+                s,
+                "{:<6} {:>9.4} {:>10.4} {:>21} {:>9} {:>9.4} {:>11.5} {:>11.5}",
+                r.scheme.name(),
+                r.planned_asr_bps_hz,
+                r.realised_asr_mean_bps_hz,
+                format!(
+                    "[{:.4}, {:.4}]",
+                    r.realised_asr_ci95_bps_hz[0], r.realised_asr_ci95_bps_hz[1]
+                ),
+                outage,
+                r.eh_outage_probability,
+                r.average_harvested_mw,
+                r.planned_average_harvested_mw
+            );
+        }
+        let _ = writeln!(
+            s,
+            "ASR in bits/s/Hz; planned = worst-case-bound ASR under the mean channel; sec.out = \
+             secrecy outage probability over transmitting slots; EH out = share of slots below Psi_H"
+        );
+        s
+    }
+}
+
+impl MonteCarlo {
+    /// Every run's outcome as CSV (one row per scheme and run).
+    pub fn per_run_csv(&self) -> anyhow::Result<Vec<u8>> {
+        let mut w = csv::Writer::from_writer(Vec::new());
+        w.write_record([
+            "scheme",
+            "run",
+            "eve_x",
+            "eve_y",
+            "asr_bps_hz",
+            "secrecy_outage_probability",
+            "eh_outage_probability",
+            "average_harvested_mw",
+            "harvested_energy_mj",
+        ])?;
+        for (scheme, outcomes) in &self.runs {
+            for o in outcomes {
+                w.write_record([
+                    scheme.name().to_string(),
+                    o.run.to_string(),
+                    o.eve_x.to_string(),
+                    o.eve_y.to_string(),
+                    o.asr_bps_hz.to_string(),
+                    o.secrecy_outage_probability
+                        .map(|p| p.to_string())
+                        .unwrap_or_default(),
+                    o.eh_outage_probability.to_string(),
+                    o.average_harvested_mw.to_string(),
+                    o.harvested_energy_mj.to_string(),
+                ])?;
+            }
+        }
+        w.into_inner().map_err(|e| anyhow::anyhow!("{e}"))
+    }
+}

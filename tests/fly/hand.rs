@@ -1,0 +1,142 @@
+//! Fly-through values computed by hand (numbers from the formulas of MODEL.md section 4,
+//! evaluated separately with N0 = 1e-4 mW, eta = 0.7, Psi_H = 0.01 mW, alpha = 2.5, H = 1.5).
+
+use super::mission_with;
+use rand::rngs::ChaCha8Rng;
+use rand::SeedableRng;
+use uavsim::channel::{Channel, ChannelMode};
+use uavsim::flight::LinkLos;
+use uavsim::fly::{evaluate_slot, Flight, SlotGains};
+use uavsim::link::{LinkModel, Scheme, SlotDesign};
+use uavsim::mission::Vec2;
+use uavsim::plan::{plan_scheme, Method};
+
+fn close(a: f64, b: f64) -> bool {
+    (a - b).abs() <= 1e-12 * (1.0 + b.abs())
+}
+
+#[test]
+fn one_slot_from_realised_gains() {
+    let m = mission_with(&[]);
+    let link = LinkModel::new(&m);
+    let s = SlotDesign {
+        p_s: 1.0,
+        p_j: 0.5,
+        zeta: 0.6,
+        q_s: Vec2::new(0.0, 0.0),
+        q_j: Vec2::new(1.0, 0.0),
+    };
+    let los = LinkLos {
+        source_destination: true,
+        jammer_destination: false,
+        source_eve: true,
+        jammer_eve: false,
+    };
+    let gains = SlotGains {
+        source_destination: 0.02,
+        jammer_destination: 0.01,
+        source_eve: 0.03,
+        jammer_eve: 0.005,
+        los,
+    };
+    // GJT: I_M = log2(1 + 0.6*0.02 / (0.6*0.5*0.01 + 1e-4)), I_E = log2(1 + 0.03 / (0.5*0.005
+    // + 1e-4)) > I_M: a secrecy outage, the slot counts 0.
+    let f = evaluate_slot(&link, Scheme::Gjt, 4, &s, &gains, true);
+    assert_eq!(f.slot, 4);
+    assert!(
+        close(f.main_bps_hz, 2.2842084289382036),
+        "{}",
+        f.main_bps_hz
+    );
+    assert!(close(f.eve_bps_hz, 3.6482884360899854), "{}", f.eve_bps_hz);
+    assert_eq!(f.secrecy_bps_hz, 0.0);
+    // E_H = 0.7 * 0.4 * (0.02 + 0.5*0.01 + 1e-4).
+    assert!(close(f.harvested_mw, 0.007028), "{}", f.harvested_mw);
+    assert_eq!(f.los, los);
+    // FUJ: the jamming is cancelled at D: I_M = log2(1 + 0.6*0.02/1e-4) = log2(121).
+    let f = evaluate_slot(&link, Scheme::Fuj, 0, &s, &gains, true);
+    assert!(close(f.main_bps_hz, 6.918863237274595));
+    assert!(
+        close(f.secrecy_bps_hz, 3.270574801184609),
+        "{}",
+        f.secrecy_bps_hz
+    );
+    assert!(close(f.harvested_mw, 0.007028));
+    // Not transmitting: the same rates, secrecy 0.
+    let f = evaluate_slot(&link, Scheme::Fuj, 0, &s, &gains, false);
+    assert_eq!(f.secrecy_bps_hz, 0.0);
+    assert!(!f.transmitting);
+    // WoJ: the jammer is silent (its power is ignored): I_E = log2(1 + 0.03/1e-4),
+    // E_H = 0.28 * (0.02 + 1e-4).
+    let f = evaluate_slot(&link, Scheme::Woj, 0, &s, &gains, true);
+    assert!(close(f.eve_bps_hz, 8.233619676759702));
+    assert!(close(f.harvested_mw, 0.005628));
+}
+
+#[test]
+fn realised_gain_is_beta0_excess_path_fading() {
+    let m = mission_with(&[]);
+    let ch = Channel::new(&m, ChannelMode::Stochastic);
+    let d2: f64 = 15.25;
+    let path = ch.path_gain(d2);
+    assert!(close(path, 15.25f64.powf(-1.25)));
+    assert!(close(ch.gain(true, path, 0.8), ch.beta0 * path * 0.8));
+    // kappa = -20 dB on the paper mission.
+    assert!(close(
+        ch.gain(false, path, 0.8),
+        ch.beta0 * 0.01 * path * 0.8
+    ));
+}
+
+#[test]
+fn first_baseline_slot_under_the_average_channel() {
+    // FUJ baseline, slot 1: S at (-3, 2), J at (-3, -2), P_S = P_J = 0.5, d2_SD = d2_JD =
+    // 9 + 4 + 2.25 = 15.25, g = 15.25^-1.25 = 0.033182774475066436, zeta = 1 - 0.01 /
+    // (0.7 (0.5 g + 0.5 g + 1e-4)) = 0.5707775415052513. E at w_E_hat = (1.875, 0):
+    // d2_SE = d2_JE = 4.875^2 + 4 + 2.25 = 30.015625.
+    let m = mission_with(&["planner.method=\"baseline\""]);
+    let plan = plan_scheme(&m, Scheme::Fuj, Method::Baseline).unwrap();
+    assert!(close(plan.design.zeta[0], 0.5707775415052513));
+    let flight = Flight::from_plan(&m, &plan, Channel::new(&m, ChannelMode::Average));
+    let mut rng = ChaCha8Rng::seed_from_u64(0);
+    let slots = flight.fly(m.geometry.eve_estimate, &mut rng);
+    let f = slots[0];
+    // I_M = log2(1 + zeta 0.5 g / 1e-4), I_E = log2(1 + 0.5 g_E / (0.5 g_E + 1e-4)).
+    assert!(close(f.main_bps_hz, 6.580445695635281), "{}", f.main_bps_hz);
+    assert!(close(f.eve_bps_hz, 0.9899698437812193), "{}", f.eve_bps_hz);
+    assert!(f.transmitting);
+    assert!(
+        close(f.secrecy_bps_hz, 5.590475851854062),
+        "{}",
+        f.secrecy_bps_hz
+    );
+    // EH tight: exactly Psi_H.
+    assert!(close(f.harvested_mw, 0.01), "{}", f.harvested_mw);
+}
+
+#[test]
+fn stochastic_channel_without_loss_or_fading_is_the_average_channel() {
+    // kappa = 0 dB and no fading: LoS draws change nothing, beta0 = beta_bar.
+    let m = mission_with(&[
+        "planner.method=\"baseline\"",
+        "channel.nlos_excess_db=0.0",
+        "channel.small_scale=\"none\"",
+    ]);
+    for scheme in Scheme::ALL {
+        let plan = plan_scheme(&m, scheme, Method::Baseline).unwrap();
+        let sto = Flight::from_plan(&m, &plan, Channel::new(&m, ChannelMode::Stochastic));
+        let avg = Flight::from_plan(&m, &plan, Channel::new(&m, ChannelMode::Average));
+        let a = sto.flown_run(11, 3);
+        let b = avg.flown_run(11, 3);
+        assert_eq!(a.eve_position, b.eve_position);
+        let mut nlos = 0;
+        for (x, y) in a.slots.iter().zip(&b.slots) {
+            assert!(close(x.main_bps_hz, y.main_bps_hz));
+            assert!(close(x.eve_bps_hz, y.eve_bps_hz));
+            assert!(close(x.harvested_mw, y.harvested_mw));
+            nlos += (!x.los.source_destination) as usize + (!x.los.source_eve) as usize;
+        }
+        // The stochastic run did draw NLoS links.
+        assert!(nlos > 0);
+    }
+}
