@@ -5,7 +5,9 @@
 //! - realised ASR `(1/N) sum_n S[n]`, `S[n] = [I_M - I_E]_+` in transmitting slots, else 0;
 //! - secrecy outage probability `#{transmitting n: I_E >= I_M} / T_x` (undefined when
 //!   `T_x = 0`; `T_x` depends only on the plan, so it is then undefined for every run);
-//! - EH outage probability `#{n: E_H[n] < Psi_H} / N`;
+//! - EH outage probability `#{n: E_H[n] < Psi_H (1 - EH_OUTAGE_RELATIVE_TOLERANCE)} / N`
+//!   (a plan makes EH tight, so `E_H = Psi_H` up to rounding in many slots: without the
+//!   tolerance the mean channel would show rounding noise as outages);
 //! - average harvested power `(1/N) sum E_H[n]` (mW) and harvested energy
 //!   `dt sum E_H[n]` (mJ).
 //!
@@ -33,6 +35,10 @@ pub const SUMMARY_FORMAT_VERSION: u32 = 1;
 
 /// Show a progress bar only for at least this many slot evaluations (about a second's work).
 pub const PROGRESS_MIN_SLOT_EVALUATIONS: u64 = 5_000_000;
+
+/// Relative shortfall below Psi_H that counts as an EH outage (rounding of an EH-tight plan
+/// is not an outage).
+pub const EH_OUTAGE_RELATIVE_TOLERANCE: f64 = 1e-9;
 
 /// What to simulate.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -71,7 +77,7 @@ pub struct RunOutcome {
 pub fn run_outcome(flight: &Flight, seed: u64, run: usize) -> RunOutcome {
     let mut rng = run_rng(seed, run);
     let eve = draw_eve_position(&flight.link, &mut rng);
-    let psi = flight.link.eh_threshold_mw;
+    let psi = flight.link.eh_threshold_mw * (1.0 - EH_OUTAGE_RELATIVE_TOLERANCE);
     let (mut secrecy_sum, mut harvested_sum) = (0.0, 0.0);
     let (mut transmitting, mut secrecy_outages, mut eh_outages) = (0usize, 0usize, 0usize);
     flight.fly_with(eve, &mut rng, |s| {

@@ -7,7 +7,7 @@ use std::process::Command;
 use uavsim::channel::{Channel, ChannelMode};
 use uavsim::fly::Flight;
 use uavsim::link::Scheme;
-use uavsim::montecarlo::{run_outcome, simulate, Options};
+use uavsim::montecarlo::{run_outcome, simulate, Options, EH_OUTAGE_RELATIVE_TOLERANCE};
 use uavsim::plan::{plan_scheme, Method};
 
 fn scratch(name: &str) -> PathBuf {
@@ -169,7 +169,7 @@ fn monte_carlo_outcome_is_the_reduction_of_the_flown_run() {
                 o.secrecy_outage_probability,
                 (tx > 0).then(|| out as f64 / tx as f64)
             );
-            let psi = flight.link.eh_threshold_mw;
+            let psi = flight.link.eh_threshold_mw * (1.0 - EH_OUTAGE_RELATIVE_TOLERANCE);
             let eh = f.slots.iter().filter(|s| s.harvested_mw < psi).count();
             assert_eq!(o.eh_outage_probability, eh as f64 / n);
             // Different runs draw different eavesdroppers.

@@ -161,3 +161,36 @@ fn average_channel_never_falls_below_the_planned_worst_case_rate() {
         "realised > planned in only {strict} of {checks}"
     );
 }
+
+#[test]
+fn average_channel_monte_carlo_has_no_outages_and_beats_the_plan_in_every_run() {
+    use uavsim::montecarlo::{simulate, Options};
+    let m = mission_with(&["planner.method=\"baseline\""]);
+    let plans: Vec<_> = Scheme::ALL
+        .iter()
+        .map(|&s| plan_scheme(&m, s, Method::Baseline).unwrap())
+        .collect();
+    let options = Options {
+        runs: 500,
+        seed: 4,
+        mode: ChannelMode::Average,
+    };
+    let mc = simulate(&m, &plans, options, false);
+    for (plan, (s, (scheme, runs))) in plans.iter().zip(mc.summary.schemes.iter().zip(&mc.runs)) {
+        assert_eq!(*scheme, plan.scheme);
+        // The baseline plans are feasible and EH-tight: the mean channel harvests Psi_H.
+        assert!(plan.audit.passes(1e-9), "{scheme} baseline infeasible");
+        assert_eq!(s.eh_outage_probability, 0.0, "{scheme}");
+        assert_eq!(s.secrecy_outage_probability, Some(0.0), "{scheme}");
+        for o in runs {
+            assert!(
+                o.asr_bps_hz >= plan.asr_bps_hz - 1e-12,
+                "{scheme} run {}",
+                o.run
+            );
+        }
+        assert!(s.realised_asr_mean_bps_hz > plan.asr_bps_hz);
+        assert!(s.realised_asr_ci95_bps_hz[0] <= s.realised_asr_mean_bps_hz);
+        assert!(s.realised_asr_ci95_bps_hz[1] >= s.realised_asr_mean_bps_hz);
+    }
+}
