@@ -1,3 +1,4 @@
-//! The integration tests: one binary, one folder per domain.
+//! uavsim's integration tests: one binary, one folder per domain.
 
 mod fly;
+mod foundation;
