@@ -20,6 +20,17 @@ fn env_or(name: &str, default: usize) -> usize {
         .unwrap_or(default)
 }
 
+/// CPU time of all threads of this process so far (s), from /proc/self/task/*/schedstat
+/// (Linux); `None` elsewhere. Load-independent where wall time is not: the machine is shared.
+fn cpu_seconds() -> Option<f64> {
+    let mut ns = 0u64;
+    for task in std::fs::read_dir("/proc/self/task").ok()? {
+        let text = std::fs::read_to_string(task.ok()?.path().join("schedstat")).ok()?;
+        ns += text.split_whitespace().next()?.parse::<u64>().ok()?;
+    }
+    Some(ns as f64 * 1e-9)
+}
+
 fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(f64::total_cmp);
     let n = v.len();
@@ -56,9 +67,10 @@ fn main() {
     );
 
     println!(
-        "| channel | threads | runs x schemes x slots | median time (s) | slot evaluations/s |"
+        "| channel | threads | runs x schemes x slots | median wall time (s) \
+         | slot evaluations/s (wall) | slot evaluations per CPU-second |"
     );
-    println!("|---|---|---|---|---|");
+    println!("|---|---|---|---|---|---|");
     for mode in [ChannelMode::Stochastic, ChannelMode::Average] {
         let channel = Channel::new(&m, mode);
         let flights: Vec<_> = plans
@@ -78,22 +90,30 @@ fn main() {
                 .unwrap();
             // One warm-up, then the timed repetitions.
             pool.install(|| simulate_flights(&m, &flights, options, false));
-            let times: Vec<f64> = (0..reps)
+            let (times, cpu): (Vec<f64>, Vec<f64>) = (0..reps)
                 .map(|_| {
+                    let c = cpu_seconds();
                     let t = Instant::now();
                     std::hint::black_box(
                         pool.install(|| simulate_flights(&m, &flights, options, false)),
                     );
-                    t.elapsed().as_secs_f64()
+                    let wall = t.elapsed().as_secs_f64();
+                    let cpu = match (c, cpu_seconds()) {
+                        (Some(a), Some(b)) => b - a,
+                        _ => f64::NAN,
+                    };
+                    (wall, cpu)
                 })
-                .collect();
+                .unzip();
             let t = median(times);
+            let c = median(cpu);
             println!(
-                "| {} | {threads} | {runs} x {} x {} | {t:.3} | {:.3e} |",
+                "| {} | {threads} | {runs} x {} x {} | {t:.3} | {:.3e} | {:.3e} |",
                 mode,
                 flights.len(),
                 m.time.slots,
-                evaluations / t
+                evaluations / t,
+                evaluations / c
             );
         }
     }
