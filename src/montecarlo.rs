@@ -342,7 +342,8 @@ pub fn simulate(
     simulate_flights(mission, &flights, options, progress)
 }
 
-/// [`simulate`] for prepared flights (all on the same channel).
+/// [`simulate`] for prepared flights (all on the same channel); `options.runs` below 1 counts
+/// as 1.
 pub fn simulate_flights(
     mission: &Mission,
     flights: &[(Option<Method>, Flight)],

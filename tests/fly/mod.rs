@@ -5,6 +5,7 @@ mod determinism;
 mod draws;
 mod hand;
 mod robustness;
+mod stochastic;
 
 use uavsim::mission::{Mission, Override};
 
