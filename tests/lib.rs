@@ -2,3 +2,4 @@
 
 mod fly;
 mod foundation;
+mod hardening;
