@@ -6,10 +6,10 @@ use std::path::{Path, PathBuf};
 use uavsim::channel::ChannelMode;
 use uavsim::error::InputError;
 use uavsim::error::{exit_code, exit_code_for};
-use uavsim::link::Scheme;
 use uavsim::mission::{Mission, Override, MAX_RUNS};
 use uavsim::montecarlo::{self, Options};
-use uavsim::plan::{plan_scheme, PlanFile};
+use uavsim::plan::{Method, PlanFile, PlanStatus, SchemePlan};
+use uavsim::Scheme;
 
 #[derive(Parser)]
 #[command(
@@ -91,6 +91,22 @@ enum Command {
         #[arg(long, value_name = "FILE")]
         json: Option<PathBuf>,
     },
+    /// Plan a mission: one plan per scheme, printed as a table and written as a plan file
+    /// (JSON, docs/plan-format.md).
+    Plan {
+        #[command(flatten)]
+        mission: MissionArgs,
+        /// Which scheme to plan.
+        #[arg(long, default_value = "all", ignore_case = true,
+              value_parser = ["fuj", "gjt", "woj", "all"])]
+        scheme: String,
+        /// The planner; default: the mission's `planner.method`.
+        #[arg(long, value_parser = clap::builder::PossibleValuesParser::new(Method::names()))]
+        method: Option<String>,
+        /// Write the plan file here.
+        #[arg(short = 'o', long = "output", value_name = "PLAN.json")]
+        output: Option<PathBuf>,
+    },
     /// Fly a plan file's schemes under the simulated channel (Monte Carlo) and print a table.
     Fly {
         /// Plan file (JSON, docs/plan-format.md).
@@ -121,6 +137,29 @@ fn write_bytes(path: &Path, bytes: &[u8]) -> Result<()> {
     uavsim::io::write_atomic(path, bytes).with_context(|| format!("writing {}", path.display()))
 }
 
+/// Plan `schemes` with `method`. The schemes are independent: they are planned in parallel
+/// (results in scheme order, the same whatever the thread count). Warns on stderr about a
+/// scheme whose solver failed.
+fn plan_schemes(m: &Mission, schemes: &[Scheme], method: Method) -> Result<Vec<SchemePlan>> {
+    use rayon::prelude::*;
+    let plans = schemes
+        .par_iter()
+        .map(|&s| {
+            uavsim::plan::plan_scheme(m, s, method)
+                .with_context(|| format!("planning {s} with the {method} method"))
+        })
+        .collect::<Result<Vec<_>>>()?;
+    for p in &plans {
+        if p.status == PlanStatus::SolverFailure {
+            eprintln!(
+                "warning: {}: a solver failed; the plan holds the last good iterate (see its history)",
+                p.scheme
+            );
+        }
+    }
+    Ok(plans)
+}
+
 fn write_json(path: &Path, value: &impl serde::Serialize) -> Result<()> {
     let text = serde_json::to_string_pretty(value)? + "\n";
     uavsim::io::write_atomic(path, text.as_bytes())
@@ -135,6 +174,31 @@ fn run(cli: Cli) -> Result<()> {
             print!("{}", report.to_text());
             if let Some(path) = json {
                 write_json(&path, &report)?;
+            }
+        }
+        Command::Plan {
+            mission,
+            scheme,
+            method,
+            output,
+        } => {
+            let m = mission.load()?;
+            let method = match method {
+                Some(name) => {
+                    Method::parse(&name).with_context(|| format!("unknown --method {name}"))?
+                }
+                None => m.planner.method,
+            };
+            let schemes = match Scheme::parse(&scheme) {
+                Some(s) => vec![s],
+                None => Scheme::ALL.to_vec(),
+            };
+            let plans = plan_schemes(&m, &schemes, method)?;
+            let file = PlanFile::new(m, plans);
+            print!("{}", uavsim::plan::summary_table(&file.schemes));
+            if let Some(path) = output {
+                write_json(&path, &file)?;
+                println!("wrote {}", path.display());
             }
         }
         Command::Fly {
@@ -157,14 +221,8 @@ fn run(cli: Cli) -> Result<()> {
         Command::PlanAndFly { mission, fly, out } => {
             let m = mission.load()?;
             let options = fly.options(&m)?;
-            let plans = Scheme::ALL
-                .iter()
-                .map(|&s| {
-                    plan_scheme(&m, s, m.planner.method).with_context(|| {
-                        format!("planning {s} with the {} method", m.planner.method)
-                    })
-                })
-                .collect::<Result<Vec<_>>>()?;
+            let method = m.planner.method;
+            let plans = plan_schemes(&m, &Scheme::ALL, method)?;
             let file = PlanFile::new(m, plans);
             let plan_path = out.join(format!("{}.plan.json", file.mission.name));
             write_json(&plan_path, &file)?;

@@ -3,3 +3,4 @@
 mod fly;
 mod foundation;
 mod hardening;
+mod planner;

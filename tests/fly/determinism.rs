@@ -177,3 +177,33 @@ fn monte_carlo_outcome_is_the_reduction_of_the_flown_run() {
         }
     }
 }
+
+#[test]
+fn plan_and_fly_works_with_the_default_method() {
+    let dir = scratch("default");
+    uavsim(
+        &[
+            "plan-and-fly",
+            "--runs",
+            "50",
+            "--out",
+            dir.to_str().unwrap(),
+        ],
+        "2",
+    );
+    let plan = uavsim::plan::PlanFile::read(&dir.join("paper.plan.json")).unwrap();
+    assert_eq!(plan.schemes.len(), 3);
+    let summary: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.join("paper.summary.json")).unwrap()).unwrap();
+    let m = uavsim::mission::Mission::paper();
+    for (p, s) in plan
+        .schemes
+        .iter()
+        .zip(summary["schemes"].as_array().unwrap())
+    {
+        assert_eq!(p.method, m.planner.method);
+        assert_eq!(s["method"], m.planner.method.name());
+        assert_eq!(s["planned_asr_bps_hz"].as_f64().unwrap(), p.asr_bps_hz);
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
