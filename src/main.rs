@@ -3,9 +3,12 @@
 use anyhow::{Context, Result};
 use clap::{Args, Parser, Subcommand};
 use std::path::{Path, PathBuf};
+use uavsim::channel::ChannelMode;
+use uavsim::error::InputError;
 use uavsim::error::{exit_code, exit_code_for};
-use uavsim::mission::{Mission, Override};
-use uavsim::plan::{Method, PlanFile, PlanStatus};
+use uavsim::mission::{Mission, Override, MAX_RUNS};
+use uavsim::montecarlo::{self, Options};
+use uavsim::plan::{Method, PlanFile, PlanStatus, SchemePlan};
 use uavsim::Scheme;
 
 #[derive(Parser)]
@@ -40,6 +43,44 @@ impl MissionArgs {
     }
 }
 
+/// Monte Carlo options shared by `fly` and `plan-and-fly`.
+#[derive(Args)]
+struct FlyArgs {
+    /// Monte Carlo runs (true eavesdropper positions); default: the mission's simulation.runs.
+    #[arg(long, value_name = "N")]
+    runs: Option<u64>,
+    /// Seed of every random draw; default: the mission's simulation.seed.
+    #[arg(long, value_name = "S")]
+    seed: Option<u64>,
+    /// Channel: `stochastic` (LoS/NLoS, excess loss, fading) or `average` (the mean channel).
+    #[arg(long, value_name = "MODE", default_value = "stochastic",
+          value_parser = ["stochastic", "average"])]
+    channel: String,
+}
+
+impl FlyArgs {
+    fn options(&self, m: &Mission) -> Result<Options> {
+        let mut o = Options::from_mission(m);
+        if let Some(runs) = self.runs {
+            if runs == 0 || runs > MAX_RUNS as u64 {
+                return Err(InputError::new(
+                    "command line",
+                    "--runs",
+                    runs.to_string(),
+                    format!("must be a whole number from 1 to {MAX_RUNS}"),
+                )
+                .into());
+            }
+            o.runs = runs as usize;
+        }
+        if let Some(seed) = self.seed {
+            o.seed = seed;
+        }
+        o.mode = ChannelMode::parse(&self.channel).expect("clap checked the channel mode");
+        Ok(o)
+    }
+}
+
 #[derive(Subcommand)]
 enum Command {
     /// Validate a mission; print derived quantities, feasibility margins and the baseline.
@@ -66,6 +107,30 @@ enum Command {
         #[arg(short = 'o', long = "output", value_name = "PLAN.json")]
         output: Option<PathBuf>,
     },
+    /// Fly a plan file's schemes under the simulated channel (Monte Carlo) and print a table.
+    Fly {
+        /// Plan file (JSON, docs/plan-format.md).
+        plan: PathBuf,
+        #[command(flatten)]
+        fly: FlyArgs,
+        /// Write the summary (docs/summary-format.md).
+        #[arg(long, value_name = "SUMMARY.json")]
+        json: Option<PathBuf>,
+        /// Write one row per scheme and run.
+        #[arg(long, value_name = "PER_RUN.csv")]
+        csv: Option<PathBuf>,
+    },
+    /// Plan all three schemes with the mission's method, fly them, print a table and write
+    /// DIR/<mission>.plan.json and DIR/<mission>.summary.json.
+    PlanAndFly {
+        #[command(flatten)]
+        mission: MissionArgs,
+        #[command(flatten)]
+        fly: FlyArgs,
+        /// Output directory.
+        #[arg(long, value_name = "DIR", default_value = "recordings")]
+        out: PathBuf,
+    },
     /// Run a parameter sweep (docs/sweep-format.md): plan and fly every point, write
     /// results.csv, manifest.json, timings.csv and the plots into the output directory.
     Sweep {
@@ -90,6 +155,33 @@ enum Command {
         #[arg(long, value_name = "DIR")]
         out: PathBuf,
     },
+}
+
+fn write_bytes(path: &Path, bytes: &[u8]) -> Result<()> {
+    uavsim::io::write_atomic(path, bytes).with_context(|| format!("writing {}", path.display()))
+}
+
+/// Plan `schemes` with `method`. The schemes are independent: they are planned in parallel
+/// (results in scheme order, the same whatever the thread count). Warns on stderr about a
+/// scheme whose solver failed.
+fn plan_schemes(m: &Mission, schemes: &[Scheme], method: Method) -> Result<Vec<SchemePlan>> {
+    use rayon::prelude::*;
+    let plans = schemes
+        .par_iter()
+        .map(|&s| {
+            uavsim::plan::plan_scheme(m, s, method)
+                .with_context(|| format!("planning {s} with the {method} method"))
+        })
+        .collect::<Result<Vec<_>>>()?;
+    for p in &plans {
+        if p.status == PlanStatus::SolverFailure {
+            eprintln!(
+                "warning: {}: a solver failed; the plan holds the last good iterate (see its history)",
+                p.scheme
+            );
+        }
+    }
+    Ok(plans)
 }
 
 fn write_json(path: &Path, value: &impl serde::Serialize) -> Result<()> {
@@ -125,27 +217,48 @@ fn run(cli: Cli) -> Result<()> {
                 Some(s) => vec![s],
                 None => Scheme::ALL.to_vec(),
             };
-            // The schemes are independent: plan them in parallel (results in scheme order, the
-            // same whatever the thread count).
-            use rayon::prelude::*;
-            let plans = schemes
-                .par_iter()
-                .map(|&s| uavsim::plan::plan_scheme(&m, s, method))
-                .collect::<Result<Vec<_>>>()?;
+            let plans = plan_schemes(&m, &schemes, method)?;
             let file = PlanFile::new(m, plans);
             print!("{}", uavsim::plan::summary_table(&file.schemes));
-            for p in &file.schemes {
-                if p.status == PlanStatus::SolverFailure {
-                    eprintln!(
-                        "warning: {}: a solver failed; the plan holds the last good iterate (see its history)",
-                        p.scheme
-                    );
-                }
-            }
             if let Some(path) = output {
                 write_json(&path, &file)?;
                 println!("wrote {}", path.display());
             }
+        }
+        Command::Fly {
+            plan,
+            fly,
+            json,
+            csv,
+        } => {
+            let file = PlanFile::read(&plan)?;
+            let options = fly.options(&file.mission)?;
+            let mc = montecarlo::simulate(&file.mission, &file.schemes, options, true);
+            print!("{}", mc.summary.to_text());
+            if let Some(path) = json {
+                write_bytes(&path, mc.summary.to_json().as_bytes())?;
+            }
+            if let Some(path) = csv {
+                write_bytes(&path, &mc.per_run_csv()?)?;
+            }
+        }
+        Command::PlanAndFly { mission, fly, out } => {
+            let m = mission.load()?;
+            let options = fly.options(&m)?;
+            let method = m.planner.method;
+            let plans = plan_schemes(&m, &Scheme::ALL, method)?;
+            let file = PlanFile::new(m, plans);
+            let plan_path = out.join(format!("{}.plan.json", file.mission.name));
+            write_json(&plan_path, &file)?;
+            let mc = montecarlo::simulate(&file.mission, &file.schemes, options, true);
+            print!("{}", mc.summary.to_text());
+            let summary_path = out.join(format!("{}.summary.json", file.mission.name));
+            write_bytes(&summary_path, mc.summary.to_json().as_bytes())?;
+            println!(
+                "wrote {} and {}",
+                plan_path.display(),
+                summary_path.display()
+            );
         }
         Command::Sweep {
             sweep,
