@@ -1,5 +1,7 @@
 //! Evaluating one point: plan each scheme with the sweep's method ([`plan_scheme`]), fly the
-//! plan (Monte Carlo), and turn the outcome into its rows of results.csv and timings.csv.
+//! plan `runs` times on the point's channel ([`crate::montecarlo`]: the channel is calibrated
+//! once per point from the point seed, run `r` draws from the stream of (point seed, r)), and
+//! turn the outcome into its rows of results.csv and timings.csv.
 //!
 //! A point never fails the sweep: an invalid mission, a planner error or a panic inside the
 //! planner or simulator becomes a row with `outcome = error` and the message in `error`.
@@ -8,9 +10,13 @@
 
 use super::grid::Point;
 use super::spec::SweepSpec;
+use crate::channel::Channel;
+use crate::fly::Flight;
 use crate::link::{average, Scheme};
 use crate::mission::Mission;
+use crate::montecarlo::{run_flight, summarise_scheme};
 use crate::plan::{plan_scheme, Method, SchemePlan};
+use indicatif::ProgressBar;
 use serde::{Deserialize, Serialize};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::time::Instant;
@@ -82,7 +88,8 @@ pub fn column_from_end<'a>(row: &'a [String], column: &str) -> Option<&'a str> {
 pub struct Realised {
     pub asr_mean_bps_hz: f64,
     pub asr_ci95_bps_hz: (f64, f64),
-    pub secrecy_outage_probability: f64,
+    /// `None` when the plan transmits in no slot (the probability is undefined).
+    pub secrecy_outage_probability: Option<f64>,
     pub eh_outage_probability: f64,
     pub average_harvested_mw: f64,
 }
@@ -114,14 +121,32 @@ fn guarded<T>(what: &str, f: impl FnOnce() -> anyhow::Result<T>) -> Result<T, St
     }
 }
 
-/// Fly `plan` on `mission` with the mission's runs and seed. The simulator (issue 5) is not on
-/// this branch yet: until it lands no realised summary is produced and the realised columns
-/// stay empty.
-fn fly(_mission: &Mission, _plan: &SchemePlan) -> Option<anyhow::Result<Realised>> {
-    None
+/// Fly `plan` on `mission` (its `simulation.runs` and `simulation.seed`) over `channel`.
+fn fly(mission: &Mission, plan: &SchemePlan, channel: Channel) -> Realised {
+    let flight = Flight::from_plan(mission, plan, channel);
+    let outcomes = run_flight(
+        &flight,
+        mission.simulation.runs,
+        mission.simulation.seed,
+        &ProgressBar::hidden(),
+    );
+    let s = summarise_scheme(&flight, Some(plan.method), &outcomes);
+    Realised {
+        asr_mean_bps_hz: s.realised_asr_mean_bps_hz,
+        asr_ci95_bps_hz: (s.realised_asr_ci95_bps_hz[0], s.realised_asr_ci95_bps_hz[1]),
+        secrecy_outage_probability: s.secrecy_outage_probability,
+        eh_outage_probability: s.eh_outage_probability,
+        average_harvested_mw: s.average_harvested_mw,
+    }
 }
 
-fn evaluate_scheme(mission: &Mission, scheme: Scheme, method: Method) -> SchemeOutcome {
+/// Plan and fly one scheme; `channel` is the point's channel (or why it could not be made).
+fn evaluate_scheme(
+    mission: &Mission,
+    scheme: Scheme,
+    method: Method,
+    channel: &Result<Channel, String>,
+) -> SchemeOutcome {
     let started = Instant::now();
     let plan = guarded("planner", || plan_scheme(mission, scheme, method));
     let plan_seconds = started.elapsed().as_secs_f64();
@@ -133,20 +158,40 @@ fn evaluate_scheme(mission: &Mission, scheme: Scheme, method: Method) -> SchemeO
         plan_seconds,
         fly_seconds: 0.0,
     };
-    match plan {
-        Err(e) => out.error = Some(e),
-        Ok(plan) => {
+    match (plan, channel) {
+        (Err(e), _) => out.error = Some(e),
+        (Ok(plan), Err(e)) => {
+            out.error = Some(e.clone());
+            out.plan = Some(plan);
+        }
+        (Ok(plan), Ok(channel)) => {
             let started = Instant::now();
-            let realised = guarded("simulator", || fly(mission, &plan).transpose());
-            out.fly_seconds = started.elapsed().as_secs_f64();
-            match realised {
-                Ok(r) => out.realised = r,
+            match guarded("simulator", || Ok(fly(mission, &plan, *channel))) {
+                Ok(r) => out.realised = Some(r),
                 Err(e) => out.error = Some(e),
             }
+            out.fly_seconds = started.elapsed().as_secs_f64();
             out.plan = Some(plan);
         }
     }
     out
+}
+
+/// The outcomes of every scheme at a valid point: the channel is calibrated once (its time
+/// is counted in the first scheme's `fly_seconds`), then each scheme is planned and flown.
+fn evaluate_mission(spec: &SweepSpec, mission: &Mission) -> Vec<SchemeOutcome> {
+    let started = Instant::now();
+    let channel = guarded("channel", || Ok(Channel::new(mission, spec.channel)));
+    let calibration_seconds = started.elapsed().as_secs_f64();
+    let mut outcomes: Vec<SchemeOutcome> = spec
+        .schemes
+        .iter()
+        .map(|&scheme| evaluate_scheme(mission, scheme, mission.planner.method, &channel))
+        .collect();
+    if let Some(first) = outcomes.first_mut() {
+        first.fly_seconds += calibration_seconds;
+    }
+    outcomes
 }
 
 /// A number for a CSV cell: the shortest text that parses back to the same `f64`, in
@@ -166,21 +211,21 @@ fn one_line(s: &str) -> String {
 
 /// Evaluate a point: every scheme of the sweep, in scheme order.
 pub fn evaluate(spec: &SweepSpec, point: &Point) -> PointRecord {
-    let outcomes: Vec<SchemeOutcome> = spec
-        .schemes
-        .iter()
-        .map(|&scheme| match &point.mission {
-            Err(e) => SchemeOutcome {
+    let outcomes: Vec<SchemeOutcome> = match &point.mission {
+        Err(e) => spec
+            .schemes
+            .iter()
+            .map(|&scheme| SchemeOutcome {
                 scheme,
                 plan: None,
                 realised: None,
                 error: Some(format!("invalid mission: {e}")),
                 plan_seconds: 0.0,
                 fly_seconds: 0.0,
-            },
-            Ok(m) => evaluate_scheme(m, scheme, m.planner.method),
-        })
-        .collect();
+            })
+            .collect(),
+        Ok(m) => evaluate_mission(spec, m),
+    };
     let method = point
         .mission
         .as_ref()
@@ -221,7 +266,7 @@ pub fn evaluate(spec: &SweepSpec, point: &Point) -> PointRecord {
                     row.push(num(r.asr_mean_bps_hz));
                     row.push(num(r.asr_ci95_bps_hz.0));
                     row.push(num(r.asr_ci95_bps_hz.1));
-                    row.push(num(r.secrecy_outage_probability));
+                    row.push(r.secrecy_outage_probability.map(num).unwrap_or_default());
                     row.push(num(r.eh_outage_probability));
                     row.push(num(r.average_harvested_mw));
                 }

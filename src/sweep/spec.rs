@@ -6,6 +6,7 @@
 //! (a path relative to the sweep file, or the embedded paper mission) is validated by the
 //! mission rules; each point's mission is validated again when the grid is built.
 
+use crate::channel::ChannelMode;
 use crate::error::InputError;
 use crate::link::Scheme;
 use crate::mission::{Mission, Override, EMBEDDED_ORIGIN, PAPER_MISSION_TOML};
@@ -18,7 +19,7 @@ use toml::Value;
 pub const MAX_POINTS: usize = 100_000;
 
 /// The top-level keys of a sweep file.
-const TOP_KEYS: [&str; 11] = [
+const TOP_KEYS: [&str; 12] = [
     "name",
     "description",
     "mission",
@@ -28,6 +29,7 @@ const TOP_KEYS: [&str; 11] = [
     "runs",
     "seed",
     "streams",
+    "channel",
     "parameter",
     "plot",
 ];
@@ -98,6 +100,8 @@ pub struct SweepSpec {
     pub runs: usize,
     pub seed: u64,
     pub streams: Streams,
+    /// The simulator's channel: stochastic (LoS/NLoS and fading) or the average channel.
+    pub channel: ChannelMode,
     /// Outermost first: the last parameter varies fastest (docs/sweep-format.md).
     pub parameters: Vec<Parameter>,
     pub plots: Vec<PlotSpec>,
@@ -394,6 +398,19 @@ impl Sweep {
                 ))
             }
         };
+        let channel = match r.string("channel")? {
+            None => ChannelMode::Stochastic,
+            Some(c) => ChannelMode::parse(&c).ok_or_else(|| {
+                r.err(
+                    "channel",
+                    format!("{c:?}"),
+                    format!(
+                        "must be one of {}",
+                        ChannelMode::ALL.map(ChannelMode::name).join(", ")
+                    ),
+                )
+            })?,
+        };
 
         // Parameters.
         let parameters_raw = match r.take("parameter") {
@@ -617,6 +634,7 @@ impl Sweep {
                 runs,
                 seed,
                 streams,
+                channel,
                 parameters,
                 plots,
             },

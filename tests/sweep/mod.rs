@@ -4,6 +4,7 @@
 mod bad_input;
 mod cluster;
 mod failing;
+mod realised;
 mod resume;
 mod shards;
 
