@@ -16,7 +16,7 @@
 
 use super::spec::{Streams, Sweep};
 use crate::error::InputError;
-use crate::mission::{Mission, Override};
+use crate::mission::{Mission, Override, EMBEDDED_ORIGIN};
 use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 use toml::Value;
@@ -107,7 +107,21 @@ pub fn points(sweep: &Sweep) -> Vec<Point> {
     let spec = &sweep.spec;
     let counts: Vec<usize> = spec.parameters.iter().map(|p| p.values.len()).collect();
     let total = sweep.point_count();
-    let mut fixed = sweep.base.set.clone();
+    // Messages of a point must not depend on where the sweep runs (they go into results.csv
+    // and the sweep hash): name the `set` entries and the base mission as the sweep file
+    // writes them, not by their paths on this machine.
+    let mut fixed: Vec<Override> = sweep
+        .base
+        .set
+        .iter()
+        .zip(&spec.set)
+        .enumerate()
+        .map(|(i, (o, text))| Override {
+            text: format!("{text} (sweep {} set[{i}])", spec.name),
+            ..o.clone()
+        })
+        .collect();
+    let base_name = spec.mission.as_deref().unwrap_or(EMBEDDED_ORIGIN);
     fixed.push(Override {
         key: "planner.method".into(),
         value: Value::String(spec.method.name().into()),
@@ -141,10 +155,7 @@ pub fn points(sweep: &Sweep) -> Vec<Point> {
                 value: Value::Integer(seed as i64),
                 text: format!("simulation.seed={seed}"),
             });
-            let origin = format!(
-                "sweep {} point {index} (base {})",
-                spec.name, sweep.base.origin
-            );
+            let origin = format!("sweep {} point {index} (base {})", spec.name, base_name);
             let mission = Mission::from_table(sweep.base.table.clone(), &origin, &overrides);
             Point {
                 index,

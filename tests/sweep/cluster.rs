@@ -94,11 +94,7 @@ fn the_slurm_script_submits_an_array_and_a_dependent_merge_that_reproduce_the_sw
     let whole = dir.join("whole");
     uavsim_ok(&["sweep", s(&sweep), "--out", s(&whole)], &[]);
     for f in ["results.csv", "manifest.json", "asr-vs-eve-radius.svg"] {
-        assert_eq!(
-            read(&whole.join(f)),
-            read(&out.join("merged").join(f)),
-            "{f} differs"
-        );
+        assert_same_file(&whole.join(f), &out.join("merged").join(f));
     }
 
     // Bad shard counts are refused before anything is submitted.

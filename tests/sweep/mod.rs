@@ -90,3 +90,32 @@ pub fn csv_rows(path: &Path) -> Vec<Vec<String>> {
         .map(|rec| rec.unwrap().iter().map(str::to_string).collect())
         .collect()
 }
+
+/// Assert two files have the same bytes; on a difference, show the first differing line.
+pub fn assert_same_file(a: &Path, b: &Path) {
+    let (x, y) = (read(a), read(b));
+    if x == y {
+        return;
+    }
+    let (xs, ys) = (String::from_utf8_lossy(&x), String::from_utf8_lossy(&y));
+    let line = xs
+        .lines()
+        .zip(ys.lines())
+        .enumerate()
+        .find(|(_, (l, r))| l != r);
+    match line {
+        Some((i, (l, r))) => panic!(
+            "{} and {} differ at line {}:\n  {l}\n  {r}",
+            a.display(),
+            b.display(),
+            i + 1
+        ),
+        None => panic!(
+            "{} ({} bytes) and {} ({} bytes) differ",
+            a.display(),
+            x.len(),
+            b.display(),
+            y.len()
+        ),
+    }
+}

@@ -69,7 +69,7 @@ fn kill_during_a_sweep_then_resume_equals_an_uninterrupted_run() {
         "{stdout}"
     );
     for f in ["results.csv", "manifest.json", "asr-vs-eve-radius.svg"] {
-        assert_eq!(read(&clean.join(f)), read(&out.join(f)), "{f} differs");
+        assert_same_file(&clean.join(f), &out.join(f));
     }
     // The journal is whole again: header + 8 points, every line complete.
     assert_eq!(journal_lines(&journal), 9);

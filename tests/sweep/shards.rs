@@ -48,7 +48,7 @@ fn shards_then_merge_equal_the_unsharded_run_byte_for_byte() {
         "asr-vs-eve-radius.svg",
         "asr-vs-eve-radius.png",
     ] {
-        assert_eq!(read(&whole.join(f)), read(&merged.join(f)), "{f} differs");
+        assert_same_file(&whole.join(f), &merged.join(f));
     }
     // The whole run: one row per point and scheme, sorted by point then scheme.
     let rows = csv_rows(&whole.join("results.csv"));
