@@ -232,6 +232,10 @@ fn run(cli: Cli) -> Result<()> {
             csv,
         } => {
             let file = PlanFile::read(&plan)?;
+            file.check_feasible(
+                &plan.display().to_string(),
+                uavsim::plan::FLY_AUDIT_TOLERANCE,
+            )?;
             let options = fly.options(&file.mission)?;
             let mc = montecarlo::simulate(&file.mission, &file.schemes, options, true);
             print!("{}", mc.summary.to_text());

@@ -34,6 +34,8 @@ use std::path::Path;
 /// The plan file's format name and version; readers refuse other values.
 pub const PLAN_FORMAT: &str = "uavsim-plan";
 pub const PLAN_FORMAT_VERSION: u32 = 1;
+/// `uavsim fly` refuses a plan whose re-audited design breaks C1-C15 by more than this.
+pub const FLY_AUDIT_TOLERANCE: f64 = 1e-6;
 
 /// One step of a planner's history: a block (or a whole iteration) and what it did.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -236,6 +238,33 @@ impl PlanFile {
             mission,
             schemes,
         }
+    }
+
+    /// Re-audit every scheme's design against its mission (the file's own `audit` field is not
+    /// trusted) and refuse a plan that breaks C1-C15 by more than `tolerance`, naming the
+    /// scheme, the constraint, the slot and the amount.
+    pub fn check_feasible(&self, origin: &str, tolerance: f64) -> Result<(), InputError> {
+        for (i, s) in self.schemes.iter().enumerate() {
+            let a = audit(&self.mission, s.scheme, &s.design);
+            if !a.passes(tolerance) {
+                let worst = a.worst().expect("an audit lists 15 constraints");
+                return Err(InputError::new(
+                    origin,
+                    format!("schemes[{i}] ({})", s.scheme),
+                    format!(
+                        "{} violated by {:.3e} at slot {:?}",
+                        worst.id,
+                        worst.violation,
+                        worst.worst_slot.map(|n| n + 1)
+                    ),
+                    format!(
+                        "a plan to fly must satisfy C1-C15 within {tolerance:e} ({})",
+                        worst.description
+                    ),
+                ));
+            }
+        }
+        Ok(())
     }
 
     /// Read and check a plan file: format and version, the mission re-validated by the mission
