@@ -208,7 +208,7 @@ def rates(P: Params, scheme: str, pt: dict):
 def violations(P: Params, scheme: str, pt: dict) -> dict:
     """Max violation of each constraint C1-C15 (0 = satisfied), in the constraint's units
     (mW for C1-C4 and C15, length for C5-C13, zeta for C14)."""
-    pos = lambda x: float(max(np.max(x), 0.0)) if np.size(x) else 0.0
+    pos = lambda x: float(max(np.max(x), 0.0)) + 0.0 if np.size(x) else 0.0
     nrm = lambda v: np.linalg.norm(v, axis=-1)
     ps, z, qs = pt["p_s"], pt["zeta"], pt["q_s"]
     v = {}
@@ -255,3 +255,26 @@ def evaluate(P: Params, scheme: str, pt: dict) -> dict:
         violations=viol,
         max_violation=float(max(viol.values())),
     )
+
+
+def repair_eh(P: Params, scheme: str, pt: dict, margin=1e-6) -> dict:
+    """Raise P_S (up to its peak, then P_J) in slots where even zeta = 0 cannot meet EH,
+    so that an initial point has a finite reduced-form zeta. Budgets may then be exceeded;
+    the solver restores them."""
+    pt = {k: (None if v is None else np.array(v, float, copy=True)) for k, v in pt.items()}
+    need = P.psi / P.eta * (1.0 + margin)
+    gsd = gain(P, np.sum((pt["q_s"] - P.wD) ** 2, axis=1) + P.H ** 2)
+    C = eh_input(P, scheme, pt["p_s"], pt["p_j"], pt["q_s"], pt["q_j"])
+    short = C < need
+    if np.any(short):
+        add = (need - C[short]) / (P.beta * gsd[short])
+        pt["p_s"][short] = np.minimum(pt["p_s"][short] + add, P.s_phat)
+        if scheme != "WoJ":
+            C = eh_input(P, scheme, pt["p_s"], pt["p_j"], pt["q_s"], pt["q_j"])
+            gjd = gain(P, np.sum((pt["q_j"] - P.wD) ** 2, axis=1) + P.H ** 2)
+            short = C < need
+            add = (need - C[short]) / (P.beta * gjd[short])
+            pt["p_j"][short] = np.minimum(pt["p_j"][short] + add, P.j_phat)
+    pt["zeta"] = np.minimum(pt["zeta"], tight_zeta(P, scheme, pt["p_s"], pt["p_j"],
+                                                   pt["q_s"], pt["q_j"]))
+    return pt

@@ -18,9 +18,10 @@ import time
 
 import numpy as np
 
+sys.dont_write_bytecode = True  # leave no __pycache__ in the repo
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from model import (LN2, SCHEMES, ZETA_MAX, Params, baseline_path, baseline_point,  # noqa: E402
-                   canon_scheme, evaluate, load_mission, tight_zeta)
+                   canon_scheme, evaluate, load_mission, repair_eh, tight_zeta)
 
 FEAS_TOL = 1e-6  # a point violating any constraint by more than this is rejected
 
@@ -81,7 +82,9 @@ class Problem:
             dje = ca.sqrt((qjx - P.wE[0]) ** 2 + (qjy - P.wE[1]) ** 2 + eps)
             gje = ((dje + P.RE) ** 2 + H2) ** (-a2)
             C = C + pj * P.beta * gjd
-        z = (1 - P.psi / (P.eta * C)) if reduced else blocks["zeta"]
+        # Reduced: zeta from tight EH; fmax keeps trial points outside C15 finite (inside
+        # C15 it is inactive, except at zeta = 0 exactly).
+        z = ca.fmax(1 - P.psi / (P.eta * C), 0) if reduced else blocks["zeta"]
         if self.jam:
             if scheme == "GJT":
                 jd = z * gJ * gjd
@@ -148,7 +151,7 @@ class Problem:
         self.base_opts = {
             "print_level": 0,
             "sb": "yes",
-            "max_iter": 1000,
+            "max_iter": 500,
             "tol": 1e-9,
             "acceptable_tol": 1e-6,
             "acceptable_iter": 10,
@@ -158,12 +161,14 @@ class Problem:
         self.base_opts.update(ipopt_opts or {})
         self.nlp = {"x": x, "p": p, "f": -obj, "g": self.g}
         self.solver = ca.nlpsol("p1_" + scheme, "ipopt", self.nlp,
-                                {"print_time": False, "ipopt": self.base_opts})
-        warm = dict(self.base_opts, warm_start_init_point="yes", mu_init=1e-6,
+                                {"print_time": False, "show_eval_warnings": False,
+                                 "ipopt": self.base_opts})
+        warm = dict(self.base_opts, warm_start_init_point="yes", mu_init=1e-6, max_iter=300,
                     warm_start_bound_push=1e-9, warm_start_mult_bound_push=1e-9,
                     warm_start_slack_bound_push=1e-9)
         self.warm_solver = ca.nlpsol("p1w_" + scheme, "ipopt", self.nlp,
-                                     {"print_time": False, "ipopt": warm})
+                                     {"print_time": False, "show_eval_warnings": False,
+                                      "ipopt": warm})
         self.zeta_fn = ca.Function("zeta", [x], [z]) if reduced else None
 
     # ---------------------------------------------------------------- packing
@@ -270,6 +275,9 @@ def make_starts(P: Params, scheme: str, K: int, seed: int):
     cands = [
         # the source hovers on the far side of D from Eve, the jammer beyond Eve
         hover("hover-S-0.8e-J+0.6e", P.wD - 0.8 * e, P.wE + 0.6 * e),
+        # quiet jammer: the source alone powers the harvester (GJT's jammer hurts D)
+        None if scheme == "WoJ" else
+        with_tight("quiet-jammer", base["q_s"], base["q_j"], pj=np.full(N, 0.05 * P.j_pbar)),
         ("baseline-zeta0.5", dict(base, zeta=0.5 * base["zeta"])),
         hover("hover-S-0.5e-J+0.3e", P.wD - 0.5 * e, P.wE + 0.3 * e),
         with_tight("straight", sline(P.s_start, P.s_end),
@@ -307,100 +315,219 @@ def jsonable(pt: dict, scheme: str) -> dict:
 
 
 EPS_COARSE, EPS_FINE = 1e-4, 1e-6  # smoothing of ||q - w_E_hat|| (see Problem)
+TX_TOL = 1e-9  # a slot "transmits" (counts in the ASR) when its secrecy rate exceeds this
 
 
-def solve_scheme(P: Params, scheme: str, K: int, seed: int, verbose=True, softplus=True):
-    t0 = time.time()
-    probs = {False: Problem(P, scheme, reduced=False), True: Problem(P, scheme, reduced=True)}
-    N = P.N
-    ones, zeros = np.ones(N), np.zeros(N)
-    base = baseline_point(P, scheme)
-    base_ev = evaluate(P, scheme, base)
-    best = dict(asr=-np.inf)
-    best_smooth = -np.inf
-    per_start = []
-    nsolves = 0
+class Search:
+    """Multi-start search for the best true ASR of one scheme."""
 
-    def consider(prob, x, stage, rec, status):
-        nonlocal best, best_smooth
+    def __init__(self, P: Params, scheme: str, verbose=True):
+        self.P, self.scheme, self.verbose = P, scheme, verbose
+        self.probs = {False: Problem(P, scheme, reduced=False),
+                      True: Problem(P, scheme, reduced=True)}
+        self.N = P.N
+        self.best = dict(asr=-np.inf)
+        self.best_smooth = -np.inf
+        self.nsolves = 0
+
+    # ------------------------------------------------------------ bookkeeping
+    def consider(self, prob, x, stage, rec, status):
         pt = prob.unpack(x)
-        ev = evaluate(P, scheme, pt)
+        ev = evaluate(self.P, self.scheme, pt)
         feas = ev["max_violation"] <= FEAS_TOL
         if feas:
-            best_smooth = max(best_smooth, ev["smooth"])
+            self.best_smooth = max(self.best_smooth, ev["smooth"])
             if ev["asr"] > rec["best_asr"]:
-                rec["best_asr"], rec["best_stage"] = ev["asr"], stage
-            if ev["asr"] > best["asr"]:
-                best = dict(asr=ev["asr"], smooth=ev["smooth"], pt=pt, ev=ev,
-                            start=rec["start"], stage=stage)
+                rec.update(best_asr=ev["asr"], best_stage=stage, best_x=x.copy(),
+                           best_duals=prob.last_duals, best_prob=prob)
+            if ev["asr"] > self.best["asr"]:
+                self.best = dict(asr=ev["asr"], smooth=ev["smooth"], pt=pt, ev=ev,
+                                 start=rec["start"], stage=stage)
         rec["stages"].append(dict(stage=stage, status=status, asr=ev["asr"],
                                   smooth=ev["smooth"], max_violation=ev["max_violation"],
                                   feasible=bool(feas)))
         return pt, ev, feas
 
-    def run(prob, x, w_lin, w_sp, stage, rec, tau=1.0, cold=False):
-        """Coarse-eps cold solve then fine-eps warm polish (cold=True), or a warm solve."""
-        nonlocal nsolves
-        warm = None if cold else rec["duals"]
-        if cold:
+    def run(self, prob, x, w_lin, w_sp, stage, rec, tau=1.0, cold=False, duals=None):
+        """cold: coarse-eps solve then fine-eps warm polish; else one warm solve
+        from the given duals (default: the last solve's of this start)."""
+        warm = duals if duals is not None else rec.get("duals")
+        if cold or warm is None:
             x, status, _ = prob.solve(x, w_lin, w_sp, tau=tau, eps=EPS_COARSE)
-            nsolves += 1
+            self.nsolves += 1
             warm = prob.last_duals
         x, status, _ = prob.solve(x, w_lin, w_sp, tau=tau, eps=EPS_FINE, warm=warm)
-        nsolves += 1
+        self.nsolves += 1
         rec["duals"] = prob.last_duals
-        pt, ev, feas = consider(prob, x, stage, rec, status)
-        return x, ev
+        pt, ev, feas = self.consider(prob, x, stage, rec, status)
+        return x, ev, feas
 
-    def active_set(prob, x, ev, rec, tag):
-        """Drop slots with negative secrecy rate from the objective, re-solve, repeat."""
-        act = ev["slot_rate"] > 0
-        seen = set()
+    # ------------------------------------------------------------ phases
+    def active_set(self, prob, x, ev, rec, tag, w_used=None):
+        """Drop slots with negative secrecy rate from the objective (they keep their
+        constraints, notably EH), re-solve, repeat until the set is stable.
+        w_used: the linear weights x was solved with (skip if already consistent)."""
+        zeros = np.zeros(self.N)
+        act = ev["slot_rate"] > TX_TOL
+        if w_used is not None and np.array_equal(act, np.asarray(w_used) > 0):
+            return x, ev
+        seen = {act.tobytes()}
         for it in range(8):
-            seen.add(act.tobytes())
-            x, ev = run(prob, x, act.astype(float), zeros, f"{tag}-active{it}", rec)
-            new = ev["slot_rate"] > 0
+            x, ev, _ = self.run(prob, x, act.astype(float), zeros, f"{tag}-active{it}", rec)
+            new = ev["slot_rate"] > TX_TOL
             if np.array_equal(new, act) or new.tobytes() in seen:
                 break
+            seen.add(new.tobytes())
             act = new
         return x, ev
 
-    for name, st, red in make_starts(P, scheme, K, seed):
-        prob = probs[red]
-        ts = time.time()
-        name = f"{name}/{'reduced' if red else 'full'}"
-        rec = dict(start=name, best_asr=-np.inf, best_stage=None, stages=[], duals=None)
-        x0 = prob.pack(st)
-        consider(prob, x0, "initial", rec, "-")
-        # 1) smooth (P1) objective, then active-set refinement of the true ASR
-        xs, evs = run(prob, x0, ones, zeros, "smooth", rec, cold=True)
-        xa, eva = active_set(prob, xs, evs, rec, "smooth")
-        # 2) softplus continuation of the true ASR (warm, from the active-set point),
-        #    then active set again
-        if softplus:
-            xp = xa
-            for tau in (0.1, 0.03, 0.01):
-                xp, evp = run(prob, xp, zeros, ones, f"softplus{tau:g}", rec, tau=tau)
-            active_set(prob, xp, evp, rec, "softplus")
-        rec["seconds"] = time.time() - ts
-        del rec["duals"]
-        per_start.append(rec)
-        if verbose:
-            print(f"  [{scheme}] start {name:26s} best true ASR {rec['best_asr']:.4f} "
-                  f"(stage {rec['best_stage']}, {rec['seconds']:.1f}s)", flush=True)
+    def softplus(self, prob, x, rec, tag):
+        """Softplus approximation of [.]_+ with decreasing temperature (bits/s/Hz)."""
+        zeros, ones = np.zeros(self.N), np.ones(self.N)
+        ev = None
+        for tau in (0.1, 0.03, 0.01):
+            x, ev, _ = self.run(prob, x, zeros, ones, f"{tag}-softplus{tau:g}", rec, tau=tau)
+        return self.active_set(prob, x, ev, rec, f"{tag}-softplus")
 
-    secs = time.time() - t0
+    def _modified(self, pt, F, to_tx, tx):
+        """Point with slots F switched to the mode (transmitting or silent) of their
+        nearest slot of that mode: powers copied from it, zeta made tight."""
+        P = self.P
+        q = {k: (None if v is None else v.copy()) for k, v in pt.items()}
+        src = np.setdiff1d(np.nonzero(tx == to_tx)[0], F)
+        if src.size == 0:
+            return None
+        for n in F:
+            m = src[np.argmin(np.abs(src - n))]
+            q["p_s"][n] = pt["p_s"][m]
+            if self.scheme != "WoJ":
+                q["p_j"][n] = pt["p_j"][m]
+        for k, pb in (("p_s", P.s_pbar), ("p_j", P.j_pbar)):
+            if q[k].mean() > pb:
+                q[k] *= pb / q[k].mean()
+        q["zeta"] = tight_zeta(P, self.scheme, q["p_s"], q["p_j"], q["q_s"], q["q_j"])
+        return repair_eh(P, self.scheme, q)
+
+    def mode_search(self, prob, x, duals, rec, deadline, max_rounds=40):
+        """Local search over which slots transmit: move each boundary between runs of
+        transmitting and silent slots by 32, 16, 8, 4, 2, 1 slots (powers copied from the
+        neighbouring run), warm re-solve, active set; keep the first improvement.
+        Stops at `deadline` (time.time() value)."""
+        N = self.N
+        zeros = np.zeros(N)
+        pt = prob.unpack(x)
+        ev = evaluate(self.P, self.scheme, pt)
+        cur = ev["asr"]
+        rec["mode_search_stopped"] = "converged"
+        for rnd in range(max_rounds):
+            tx = ev["slot_rate"] > TX_TOL
+            bnds = np.nonzero(tx[1:] != tx[:-1])[0]
+            improved = False
+            trials = []
+            for k in (32, 16, 8, 4, 2, 1):
+                for b in bnds:  # boundary between slots b and b+1
+                    left = np.arange(max(b - k + 1, 0), b + 1)
+                    right = np.arange(b + 1, min(b + k + 1, N))
+                    # grow the transmitting run into the silent side, then shrink it
+                    trials.append((right, True) if tx[b] else (left, True))
+                    trials.append((left, False) if tx[b] else (right, False))
+            for F, to_tx in trials:
+                if time.time() > deadline:
+                    rec["mode_search_stopped"] = "time limit"
+                    return x, ev
+                q = self._modified(pt, F, to_tx, tx)
+                if q is None:
+                    continue
+                w = tx.astype(float)
+                w[F] = 1.0 if to_tx else 0.0
+                xt, evt, feas = self.run(prob, prob.pack(q), w, zeros,
+                                         f"mode{rnd}-{'grow' if to_tx else 'shrink'}{len(F)}",
+                                         rec, duals=duals)
+                xt, evt = self.active_set(prob, xt, evt, rec, f"mode{rnd}", w_used=w)
+                if evt["max_violation"] <= FEAS_TOL and evt["asr"] > cur + 1e-7:
+                    x, ev, cur, duals = xt, evt, evt["asr"], rec["duals"]
+                    pt = prob.unpack(x)
+                    improved = True
+                    break
+            if not improved:
+                break
+        return x, ev
+
+    # ------------------------------------------------------------ driver
+    def solve(self, K: int, seed: int, refine: int = 2, mode_seconds: float = 90.0,
+              softplus=True):
+        N = self.N
+        ones, zeros = np.ones(N), np.zeros(N)
+        per_start = []
+        for name, st, red in make_starts(self.P, self.scheme, K, seed):
+            prob = self.probs[red]
+            ts = time.time()
+            rec = dict(start=f"{name}/{'reduced' if red else 'full'}", best_asr=-np.inf,
+                       best_stage=None, stages=[], duals=None)
+            x0 = prob.pack(repair_eh(self.P, self.scheme, st))
+            prob.last_duals = None
+            self.consider(prob, x0, "initial", rec, "-")
+            # 1) smooth (P1) objective, then active-set refinement of the true ASR
+            xs, evs, _ = self.run(prob, x0, ones, zeros, "smooth", rec, cold=True)
+            xa, eva = self.active_set(prob, xs, evs, rec, "smooth", w_used=ones)
+            # 2) softplus continuation, only if some slot's secrecy rate is negative
+            if softplus and np.any(eva["slot_rate"] < -TX_TOL):
+                self.softplus(prob, xa, rec, "smooth")
+            rec["seconds"] = time.time() - ts
+            per_start.append(rec)
+            if self.verbose:
+                print(f"  [{self.scheme}] start {rec['start']:30s} best true ASR "
+                      f"{rec['best_asr']:.4f} ({rec['best_stage']}, {rec['seconds']:.1f}s)",
+                      flush=True)
+        # 3) mode search from the best distinct start results, sharing one time budget
+        done = []
+        deadline = time.time() + mode_seconds
+        for rec in sorted([r for r in per_start if r.get("best_x") is not None],
+                          key=lambda r: -r["best_asr"]):
+            if len(done) >= refine:
+                break
+            if any(abs(rec["best_asr"] - d) < 1e-6 for d in done):
+                continue
+            done.append(rec["best_asr"])
+            ts = time.time()
+            before = rec["best_asr"]
+            if time.time() > deadline:
+                break
+            self.mode_search(rec["best_prob"], rec["best_x"], rec["best_duals"], rec,
+                             deadline)
+            rec["mode_search_seconds"] = time.time() - ts
+            if self.verbose:
+                print(f"  [{self.scheme}] mode search from {rec['start']:22s} "
+                      f"{before:.4f} -> {rec['best_asr']:.4f} ({rec['best_stage']}, "
+                      f"{rec['mode_search_seconds']:.1f}s, {rec['mode_search_stopped']})",
+                      flush=True)
+        for r in per_start:
+            for k in ("duals", "best_x", "best_duals", "best_prob"):
+                r.pop(k, None)
+        return per_start
+
+
+def solve_scheme(P: Params, scheme: str, K: int, seed: int, refine: int = 2,
+                 mode_seconds: float = 90.0, verbose=True):
+    t0, c0 = time.time(), time.process_time()
+    S = Search(P, scheme, verbose)
+    base = baseline_point(P, scheme)
+    base_ev = evaluate(P, scheme, base)
+    per_start = S.solve(K, seed, refine, mode_seconds)
+    best = S.best
     out = dict(scheme=scheme,
                baseline_asr_bps_hz=base_ev["asr"],
                baseline_smooth_objective_bps_hz=base_ev["smooth"],
-               seconds=secs, solves=nsolves, starts=len(per_start))
+               seconds=time.time() - t0, cpu_seconds=time.process_time() - c0,
+               solves=S.nsolves, starts=len(per_start))
     if np.isfinite(best["asr"]):
         out.update(best_asr_bps_hz=best["asr"],
-                   best_smooth_objective_bps_hz=best_smooth,
+                   best_smooth_objective_bps_hz=S.best_smooth,
                    best_point_smooth_objective_bps_hz=best["smooth"],
                    best_start=best["start"], best_stage=best["stage"],
                    max_violation=best["ev"]["max_violation"],
                    violations=best["ev"]["violations"],
+                   transmitting_slots=int(np.sum(best["ev"]["slot_rate"] > TX_TOL)),
                    asr_bps_hz=best["asr"])
         out.update(jsonable(best["pt"], scheme))
     else:
@@ -418,7 +545,8 @@ def run_solve(args):
     results = []
     for s in schemes:
         print(f"solving {s}: N={P.N}, {args.starts} starts", flush=True)
-        results.append(solve_scheme(P, s, args.starts, args.seed))
+        results.append(solve_scheme(P, s, args.starts, args.seed, args.refine,
+                                    args.mode_seconds))
     print()
     print(f"{'scheme':6s} {'baseline':>9s} {'best ASR':>9s} {'smooth*':>9s} {'maxviol':>9s} "
           f"{'secs':>7s}  best start/stage")
@@ -472,8 +600,8 @@ def run_evaluate(args):
                if claimed is not None else float("nan"))
         print(f"{scheme}: recomputed ASR {ev['asr']:.9f} bits/s/Hz (plan says "
               f"{claimed if claimed is not None else 'nothing'}; rel. diff {rel:.2e}), "
-              f"smooth objective {ev['smooth']:.9f}, slots with negative rate "
-              f"{int(np.sum(ev['slot_rate'] < 0))}/{N}")
+              f"smooth objective {ev['smooth']:.9f}, slots with rate <= 0 "
+              f"{int(np.sum(ev['slot_rate'] <= TX_TOL))}/{N}")
         print("   " + "  ".join(f"{k}={v:.2e}" for k, v in ev["violations"].items()))
         bad = [k for k, v in ev["violations"].items() if v > FEAS_TOL]
         if bad:
@@ -495,7 +623,11 @@ def main(argv=None):
                     help="override a mission key; VALUE is TOML (repeatable)")
     ap.add_argument("--scheme", default="all", choices=["fuj", "gjt", "woj", "all"],
                     type=str.lower)
-    ap.add_argument("--starts", type=int, default=8, help="initial points per scheme")
+    ap.add_argument("--starts", type=int, default=6, help="initial points per scheme")
+    ap.add_argument("--refine", type=int, default=2,
+                    help="run the mode search from this many best distinct starts")
+    ap.add_argument("--mode-seconds", type=float, default=90.0,
+                    help="time budget (s) of the mode search per scheme")
     ap.add_argument("--seed", type=int, default=12345, help="numpy seed for random starts")
     ap.add_argument("--json", metavar="OUT.json", help="write results here")
     ap.add_argument("--evaluate", metavar="PLAN.json", help="evaluate a plan file instead")
