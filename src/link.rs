@@ -99,6 +99,17 @@ pub struct SlotRates {
     pub harvested_mw: f64,
 }
 
+/// The mean gains of one slot's positions (see [`LinkModel::slot_gains`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SlotGains {
+    pub h_sd: f64,
+    pub h_jd: f64,
+    /// Source to the worst-case eavesdropper (nearest point of the disc).
+    pub h_se: f64,
+    /// Jammer to the worst-case eavesdropper (farthest point of the disc).
+    pub h_je: f64,
+}
+
 /// The constants of the link model, taken from a mission.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LinkModel {
@@ -271,6 +282,40 @@ impl LinkModel {
     pub fn eh_tight_psr(&self, scheme: Scheme, s: &SlotDesign) -> f64 {
         let c = self.received_power(scheme, s);
         (1.0 - self.eh_threshold_mw / (self.eh_efficiency * c)).max(0.0)
+    }
+
+    /// The four mean gains of a slot's positions: `(h_SD, h_JD, h_SE, h_JE)` with the
+    /// eavesdropper gains at the worst-case distances `r_S`, `r_J`.
+    pub fn slot_gains(&self, q_s: Vec2, q_j: Vec2) -> SlotGains {
+        let (r_s, r_j) = self.worst_case_eve_distances(q_s, q_j);
+        SlotGains {
+            h_sd: self.gain_to_destination(q_s),
+            h_jd: self.gain_to_destination(q_j),
+            h_se: self.mean_gain_for_squared_distance(self.squared_distance_at(r_s)),
+            h_je: self.mean_gain_for_squared_distance(self.squared_distance_at(r_j)),
+        }
+    }
+
+    /// The slot's secrecy rate with zeta eliminated (EH held tight, the optimal zeta for the
+    /// given powers and positions): `(I_M(zeta*) - I_E_max, zeta*)` with
+    /// `zeta* = [1 - Psi_H / (eta C)]_+`. The smooth value (may be negative); `[.]_+` is the
+    /// caller's. Returns `None` when EH cannot be met (`eta C < Psi_H`).
+    pub fn eh_tight_secrecy_from_gains(
+        &self,
+        scheme: Scheme,
+        p_s: f64,
+        p_j: f64,
+        g: &SlotGains,
+    ) -> Option<(f64, f64)> {
+        let received =
+            self.harvested_from_gains(scheme, p_s, p_j, 0.0, g.h_sd, g.h_jd) / self.eh_efficiency;
+        if self.eh_efficiency * received < self.eh_threshold_mw {
+            return None;
+        }
+        let zeta = (1.0 - self.eh_threshold_mw / (self.eh_efficiency * received)).max(0.0);
+        let main = self.main_rate_from_gains(scheme, p_s, p_j, zeta, g.h_sd, g.h_jd);
+        let eve = self.eve_rate_from_gains(scheme, p_s, p_j, g.h_se, g.h_je);
+        Some((main - eve, zeta))
     }
 
     /// Smooth secrecy rate `I_M - I_E_max` (bits/s/Hz).

@@ -10,17 +10,22 @@ pub enum Method {
     /// The paper's Algorithm 1: BCD over P_S, P_J, zeta, q_S, q_J with one SCA surrogate per
     /// block per iteration.
     Paper,
+    /// Block ascent on the true ASR with zeta eliminated (EH-tight): joint power grid with
+    /// dualised budgets, Algorithm 1's trajectory blocks expanded with EH slack, several
+    /// starts (`eh_aware`).
+    EhAware,
 }
 
 impl Method {
     /// The method used when a mission does not name one.
     pub const DEFAULT: Method = Method::Paper;
-    pub const ALL: [Method; 2] = [Method::Baseline, Method::Paper];
+    pub const ALL: [Method; 3] = [Method::Baseline, Method::Paper, Method::EhAware];
 
     pub fn name(self) -> &'static str {
         match self {
             Method::Baseline => "baseline",
             Method::Paper => "paper",
+            Method::EhAware => "eh-aware",
         }
     }
 

@@ -13,6 +13,7 @@
 pub mod algorithm1;
 pub mod baseline;
 pub mod conic;
+pub mod eh_aware;
 pub mod jammer_trajectory;
 mod method;
 pub mod power;
@@ -184,6 +185,7 @@ pub fn plan_scheme(
             (design, run)
         }
         Method::Paper => algorithm1::plan(mission, scheme)?,
+        Method::EhAware => eh_aware::plan(mission, scheme)?,
     };
     Ok(SchemePlan::from_design(
         mission, scheme, method, design, run,

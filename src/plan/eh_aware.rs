@@ -1,0 +1,517 @@
+//! The `eh-aware` planner: block ascent on the **true** ASR `(1/N) sum [I_M - I_E_max]_+` with
+//! the PSR eliminated, so that the energy-harvesting constraint stops pinning the blocks
+//! (docs/planner.md, "eh-aware"; docs/derivation.md, "zeta eliminated").
+//!
+//! - zeta is never a block: for any powers and positions the optimal zeta is the EH-tight
+//!   `zeta* = [1 - Psi_H / (eta C)]_+` (`I_M` increases with zeta), so every design it holds has
+//!   `zeta = zeta*` and EH becomes `eta C >= Psi_H`.
+//! - **Power step** (`p_eh`): per slot, `(P_S, P_J) -> [I_M(zeta*) - I_E_max]_+` on a grid of the
+//!   box `[0, P_hat_S] x [0, P_hat_J]` cut by EH (for each `P_J` the source powers run from the
+//!   EH bound `lb(P_J)` to the peak, so the energy-only corner — secrecy 0, least power that
+//!   feeds D — is always a candidate). The budgets are dualised: per slot the candidate that
+//!   maximises `value - lambda P_S - mu P_J`, `lambda` by bisection on the source budget for
+//!   each `mu`, `mu` by bisection on the jammer budget; the feasible side of each bracket is
+//!   kept. A fine one-dimensional pass per power (the other fixed) then refines. The problem
+//!   is not concave, so the step is a heuristic: it is accepted only when it raises the ASR.
+//! - **Trajectory steps** (`q_s`, `q_j`): Algorithm 1's conic blocks (Clarabel), expanded at
+//!   the current design with zeta lowered to `f zeta*` (`f` in [`EH_SLACK_FACTORS`]) so that the
+//!   EH discs leave room to move, then zeta re-tightened on the new route; the best of the
+//!   factors is kept if it raises the true ASR and passes the audit.
+//! - **Starts**: the baseline (EH-tight) and Algorithm 1's result; the best end point is
+//!   returned. Every accepted step passes the audit (<= [`AUDIT_TOLERANCE`]) and raises the
+//!   true ASR, so within a start the history's ASR never decreases.
+
+use super::algorithm1::{self, run_block, Block, AUDIT_TOLERANCE};
+use super::conic::ConicSettings;
+use super::{HistoryEntry, PlanStatus, PlannerRun};
+use crate::audit::audit;
+use crate::design::Design;
+use crate::link::{LinkModel, Scheme, SlotGains};
+use crate::mission::Mission;
+use std::time::Instant;
+
+/// The zeta factors tried in the trajectory steps (expansion at `f zeta*`).
+pub const EH_SLACK_FACTORS: [f64; 3] = [0.95, 0.8, 0.5];
+/// Grid points per power axis in the joint (P_S, P_J) step.
+pub const JOINT_GRID: usize = 33;
+/// Grid points in the one-dimensional refinement passes.
+pub const FINE_GRID: usize = 801;
+/// A step is accepted when it raises the ASR by more than this (bits/s/Hz).
+pub const MIN_GAIN_BPS_HZ: f64 = 1e-9;
+/// The run stops when an iteration raises the ASR by less than this (bits/s/Hz).
+pub const STOP_GAIN_BPS_HZ: f64 = 1e-6;
+/// Outer iterations per start.
+pub const MAX_ITERATIONS: usize = 30;
+/// Bisection steps on each multiplier.
+const BISECTION_STEPS: usize = 60;
+
+/// One candidate power pair of a slot and its value `[I_M(zeta*) - I_E_max]_+` (bits/s/Hz).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PowerCandidate {
+    pub p_s_mw: f64,
+    pub p_j_mw: f64,
+    pub value_bps_hz: f64,
+}
+
+/// The slot value with zeta eliminated, `[I_M(zeta*) - I_E_max]_+`, or `None` when EH fails.
+pub fn slot_value(
+    link: &LinkModel,
+    scheme: Scheme,
+    p_s: f64,
+    p_j: f64,
+    g: &SlotGains,
+) -> Option<f64> {
+    link.eh_tight_secrecy_from_gains(scheme, p_s, p_j, g)
+        .map(|(v, _)| v.max(0.0))
+}
+
+/// The least source power that meets EH with the jammer at `p_j` (zeta = 0).
+fn source_eh_bound(link: &LinkModel, scheme: Scheme, p_j: f64, g: &SlotGains) -> f64 {
+    let jam = if scheme.has_jammer() {
+        p_j * g.h_jd
+    } else {
+        0.0
+    };
+    let need = link.eh_threshold_mw / link.eh_efficiency - link.noise_mw - jam;
+    // A relative margin so that the EH-tight zeta is >= 0 after rounding.
+    (need / g.h_sd).max(0.0) * (1.0 + 1e-12)
+}
+
+/// The least jammer power that meets EH with the source at `p_s` (zeta = 0).
+fn jammer_eh_bound(link: &LinkModel, p_s: f64, g: &SlotGains) -> f64 {
+    let need = link.eh_threshold_mw / link.eh_efficiency - link.noise_mw - p_s * g.h_sd;
+    (need / g.h_jd).max(0.0) * (1.0 + 1e-12)
+}
+
+fn push_valued(
+    out: &mut Vec<PowerCandidate>,
+    link: &LinkModel,
+    scheme: Scheme,
+    p_s: f64,
+    p_j: f64,
+    g: &SlotGains,
+) {
+    if let Some(v) = slot_value(link, scheme, p_s, p_j, g) {
+        out.push(PowerCandidate {
+            p_s_mw: p_s,
+            p_j_mw: p_j,
+            value_bps_hz: v,
+        });
+    }
+}
+
+/// Per slot, the index of the candidate that maximises `value - lambda P_S - mu P_J`.
+fn best_responses(cands: &[Vec<PowerCandidate>], lambda: f64, mu: f64) -> Vec<usize> {
+    cands
+        .iter()
+        .map(|c| {
+            let mut best = 0;
+            let mut best_v = f64::NEG_INFINITY;
+            for (i, k) in c.iter().enumerate() {
+                let v = k.value_bps_hz - lambda * k.p_s_mw - mu * k.p_j_mw;
+                if v > best_v {
+                    best_v = v;
+                    best = i;
+                }
+            }
+            best
+        })
+        .collect()
+}
+
+fn spend(cands: &[Vec<PowerCandidate>], pick: &[usize]) -> (f64, f64) {
+    pick.iter().enumerate().fold((0.0, 0.0), |(s, j), (n, &i)| {
+        (s + cands[n][i].p_s_mw, j + cands[n][i].p_j_mw)
+    })
+}
+
+/// The source multiplier for a given `mu`: the smallest `lambda` (to bisection accuracy) whose
+/// best responses spend at most `budget_s`; `None` when no `lambda` does.
+fn source_multiplier(cands: &[Vec<PowerCandidate>], mu: f64, budget_s: f64) -> Option<f64> {
+    let fits = |l: f64| spend(cands, &best_responses(cands, l, mu)).0 <= budget_s;
+    if fits(0.0) {
+        return Some(0.0);
+    }
+    let mut hi = 1.0;
+    let mut tries = 0;
+    while !fits(hi) {
+        hi *= 4.0;
+        tries += 1;
+        if tries > 40 {
+            return None;
+        }
+    }
+    let mut lo = 0.0;
+    for _ in 0..BISECTION_STEPS {
+        let mid = 0.5 * (lo + hi);
+        if fits(mid) {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+    }
+    Some(hi)
+}
+
+/// Choose one candidate per slot: dual decomposition of the two budgets with nested bisection
+/// (`lambda` inner, `mu` outer). Returns the choice, which meets both budgets, or `None`.
+pub fn dual_allocate(
+    cands: &[Vec<PowerCandidate>],
+    budget_s_mw: f64,
+    budget_j_mw: f64,
+) -> Option<Vec<usize>> {
+    let jammer_varies = cands
+        .iter()
+        .any(|c| c.iter().any(|k| (k.p_j_mw - c[0].p_j_mw).abs() > 0.0));
+    let at = |mu: f64| -> Option<Vec<usize>> {
+        let l = source_multiplier(cands, mu, budget_s_mw)?;
+        Some(best_responses(cands, l, mu))
+    };
+    let fits_j = |pick: &[usize]| spend(cands, pick).1 <= budget_j_mw;
+    if !jammer_varies {
+        return at(0.0).filter(|p| fits_j(p));
+    }
+    if let Some(p) = at(0.0) {
+        if fits_j(&p) {
+            return Some(p);
+        }
+    }
+    let mut hi = 1.0;
+    let mut tries = 0;
+    let mut best = loop {
+        if let Some(p) = at(hi) {
+            if fits_j(&p) {
+                break p;
+            }
+        }
+        hi *= 4.0;
+        tries += 1;
+        if tries > 40 {
+            return None;
+        }
+    };
+    let mut lo = 0.0;
+    for _ in 0..40 {
+        let mid = 0.5 * (lo + hi);
+        match at(mid) {
+            Some(p) if fits_j(&p) => {
+                hi = mid;
+                best = p;
+            }
+            _ => lo = mid,
+        }
+    }
+    Some(best)
+}
+
+fn apply(
+    design: &Design,
+    cands: &[Vec<PowerCandidate>],
+    pick: &[usize],
+    link: &LinkModel,
+    scheme: Scheme,
+) -> Design {
+    let mut d = design.clone();
+    for (n, &i) in pick.iter().enumerate() {
+        d.p_s_mw[n] = cands[n][i].p_s_mw;
+        d.p_j_mw[n] = cands[n][i].p_j_mw;
+    }
+    d.set_eh_tight_psr(link, scheme);
+    d
+}
+
+/// The power step: the joint grid with dual budgets, then one-dimensional refinements; returns
+/// the best feasible candidate design found (zeta EH-tight), or `None`.
+pub fn power_step(mission: &Mission, scheme: Scheme, design: &Design) -> Option<Design> {
+    let link = LinkModel::new(mission);
+    let n = design.slots();
+    let gains: Vec<SlotGains> = (0..n)
+        .map(|k| link.slot_gains(design.q_s[k], design.q_j[k]))
+        .collect();
+    let peak_s = mission.source.peak_power_mw;
+    let peak_j = if scheme.has_jammer() {
+        mission.jammer.peak_power_mw
+    } else {
+        0.0
+    };
+    let budget_s = mission.source.average_power_mw * n as f64;
+    let budget_j = if scheme.has_jammer() {
+        mission.jammer.average_power_mw * n as f64
+    } else {
+        0.0
+    };
+    let feasible = |d: &Design| {
+        d.p_s_mw.iter().sum::<f64>() <= budget_s
+            && d.p_j_mw.iter().sum::<f64>() <= budget_j.max(0.0)
+            && audit(mission, scheme, d).passes(AUDIT_TOLERANCE)
+    };
+    let mut best: Option<(f64, Design)> = None;
+    let consider = |d: Design, best: &mut Option<(f64, Design)>| {
+        if feasible(&d) {
+            let a = d.asr(&link, scheme);
+            if best.as_ref().is_none_or(|(b, _)| a > *b) {
+                *best = Some((a, d));
+            }
+        }
+    };
+    // Joint grid.
+    let jgrid = if scheme.has_jammer() { JOINT_GRID } else { 1 };
+    let joint: Vec<Vec<PowerCandidate>> = (0..n)
+        .map(|k| {
+            let g = &gains[k];
+            let mut c = Vec::with_capacity(jgrid * JOINT_GRID + 1);
+            for a in 0..jgrid {
+                let p_j = if jgrid > 1 {
+                    peak_j * a as f64 / (jgrid - 1) as f64
+                } else {
+                    0.0
+                };
+                let lb = source_eh_bound(&link, scheme, p_j, g);
+                if lb > peak_s {
+                    continue;
+                }
+                for b in 0..JOINT_GRID {
+                    let p_s = lb + (peak_s - lb) * b as f64 / (JOINT_GRID - 1) as f64;
+                    push_valued(&mut c, &link, scheme, p_s, p_j, g);
+                }
+            }
+            push_valued(&mut c, &link, scheme, design.p_s_mw[k], design.p_j_mw[k], g);
+            c
+        })
+        .collect();
+    let mut current = design.clone();
+    if let Some(pick) = dual_allocate(&joint, budget_s, budget_j) {
+        let d = apply(design, &joint, &pick, &link, scheme);
+        consider(d.clone(), &mut best);
+        current = d;
+    }
+    // One-dimensional refinements from the better of the current design and the joint result.
+    if let Some((_, d)) = &best {
+        if d.asr(&link, scheme) < design.asr(&link, scheme) {
+            current = design.clone();
+        }
+    }
+    for _round in 0..2 {
+        // Source powers, jammer fixed.
+        let src: Vec<Vec<PowerCandidate>> = (0..n)
+            .map(|k| {
+                let g = &gains[k];
+                let p_j = current.p_j_mw[k];
+                let lb = source_eh_bound(&link, scheme, p_j, g);
+                let mut c = Vec::with_capacity(FINE_GRID + 1);
+                if lb <= peak_s {
+                    for b in 0..FINE_GRID {
+                        let p_s = lb + (peak_s - lb) * b as f64 / (FINE_GRID - 1) as f64;
+                        push_valued(&mut c, &link, scheme, p_s, p_j, g);
+                    }
+                }
+                push_valued(&mut c, &link, scheme, current.p_s_mw[k], p_j, g);
+                c
+            })
+            .collect();
+        if let Some(pick) = dual_allocate(&src, budget_s, budget_j) {
+            let d = apply(&current, &src, &pick, &link, scheme);
+            if feasible(&d) && d.asr(&link, scheme) > current.asr(&link, scheme) {
+                current = d.clone();
+            }
+            consider(d, &mut best);
+        }
+        if !scheme.has_jammer() {
+            break;
+        }
+        let jam: Vec<Vec<PowerCandidate>> = (0..n)
+            .map(|k| {
+                let g = &gains[k];
+                let p_s = current.p_s_mw[k];
+                let lb = jammer_eh_bound(&link, p_s, g);
+                let mut c = Vec::with_capacity(FINE_GRID + 1);
+                if lb <= peak_j {
+                    for b in 0..FINE_GRID {
+                        let p_j = lb + (peak_j - lb) * b as f64 / (FINE_GRID - 1) as f64;
+                        push_valued(&mut c, &link, scheme, p_s, p_j, g);
+                    }
+                }
+                push_valued(&mut c, &link, scheme, p_s, current.p_j_mw[k], g);
+                c
+            })
+            .collect();
+        if let Some(pick) = dual_allocate(&jam, budget_s, budget_j) {
+            let d = apply(&current, &jam, &pick, &link, scheme);
+            if feasible(&d) && d.asr(&link, scheme) > current.asr(&link, scheme) {
+                current = d.clone();
+            }
+            consider(d, &mut best);
+        }
+    }
+    best.map(|(_, d)| d)
+}
+
+/// A trajectory step: Algorithm 1's block expanded with zeta lowered by each factor of
+/// [`EH_SLACK_FACTORS`], zeta re-tightened on the new route; the best feasible result and the
+/// solver status it came with.
+fn trajectory_step(
+    mission: &Mission,
+    scheme: Scheme,
+    block: Block,
+    design: &Design,
+    conic: &ConicSettings,
+) -> (Option<Design>, String) {
+    let link = LinkModel::new(mission);
+    let mut best: Option<(f64, Design, String)> = None;
+    let mut statuses = Vec::new();
+    for f in EH_SLACK_FACTORS {
+        let mut slack = design.clone();
+        for z in &mut slack.zeta {
+            *z *= f;
+        }
+        let r = run_block(mission, scheme, block, &slack, conic);
+        statuses.push(r.status.clone());
+        let Some(mut cand) = r.candidate else {
+            continue;
+        };
+        cand.zeta = design.zeta.clone();
+        cand.set_eh_tight_psr(&link, scheme);
+        if !audit(mission, scheme, &cand).passes(AUDIT_TOLERANCE) {
+            continue;
+        }
+        let a = cand.asr(&link, scheme);
+        if best.as_ref().is_none_or(|(b, _, _)| a > *b) {
+            best = Some((a, cand, r.status));
+        }
+    }
+    match best {
+        Some((_, d, s)) => (Some(d), s),
+        None => (None, statuses.join(",")),
+    }
+}
+
+/// Run the ascent from one feasible start, appending to `history`; returns the end design and
+/// the iterations used.
+pub fn ascend(
+    mission: &Mission,
+    scheme: Scheme,
+    start: Design,
+    start_name: &str,
+    history: &mut Vec<HistoryEntry>,
+    max_iterations: usize,
+) -> (Design, usize, bool) {
+    let link = LinkModel::new(mission);
+    let conic = ConicSettings::default();
+    let t0 = Instant::now();
+    let mut design = start;
+    design.set_eh_tight_psr(&link, scheme);
+    let mut asr = design.asr(&link, scheme);
+    history.push(HistoryEntry {
+        iteration: 0,
+        block: "init".into(),
+        asr_bps_hz: asr,
+        objective_bps_hz: design.smooth_objective(&link, scheme),
+        solver_status: "closed-form".into(),
+        seconds: t0.elapsed().as_secs_f64(),
+        accepted: true,
+        note: format!("start: {start_name}"),
+    });
+    let blocks: &[&str] = if scheme.has_jammer() {
+        &["p_eh", "q_s", "q_j"]
+    } else {
+        &["p_eh", "q_s"]
+    };
+    let mut iterations = 0;
+    let mut failed = false;
+    for k in 1..=max_iterations {
+        iterations = k;
+        let at_start = asr;
+        for &b in blocks {
+            let t = Instant::now();
+            let (cand, status) = match b {
+                "p_eh" => (
+                    power_step(mission, scheme, &design),
+                    "grid+dual".to_string(),
+                ),
+                "q_s" => trajectory_step(mission, scheme, Block::SourceTrajectory, &design, &conic),
+                _ => trajectory_step(mission, scheme, Block::JammerTrajectory, &design, &conic),
+            };
+            let mut entry = HistoryEntry {
+                iteration: k,
+                block: b.into(),
+                asr_bps_hz: asr,
+                objective_bps_hz: design.smooth_objective(&link, scheme),
+                solver_status: status,
+                seconds: 0.0,
+                accepted: false,
+                note: format!("start: {start_name}"),
+            };
+            match cand {
+                None => {
+                    entry
+                        .note
+                        .push_str("; no feasible candidate, previous iterate kept");
+                    if b != "p_eh" {
+                        failed = failed || entry.solver_status.contains("Failed");
+                    }
+                }
+                Some(c) => {
+                    let a = c.asr(&link, scheme);
+                    let ok = audit(mission, scheme, &c).passes(AUDIT_TOLERANCE);
+                    if ok && a > asr + MIN_GAIN_BPS_HZ {
+                        design = c;
+                        asr = a;
+                        entry.accepted = true;
+                        entry.asr_bps_hz = asr;
+                        entry.objective_bps_hz = design.smooth_objective(&link, scheme);
+                    } else {
+                        entry
+                            .note
+                            .push_str(&format!("; rejected: ASR would be {a:.6}"));
+                    }
+                }
+            }
+            entry.seconds = t.elapsed().as_secs_f64();
+            history.push(entry);
+        }
+        if asr - at_start < STOP_GAIN_BPS_HZ {
+            break;
+        }
+    }
+    (design, iterations, failed)
+}
+
+/// The `eh-aware` method: the ascent from the baseline and from Algorithm 1's result; the best
+/// end point.
+pub fn plan(mission: &Mission, scheme: Scheme) -> anyhow::Result<(Design, PlannerRun)> {
+    let started = Instant::now();
+    let link = LinkModel::new(mission);
+    let mut starts: Vec<(String, Design)> = vec![(
+        "baseline".into(),
+        algorithm1::initial_design(mission, scheme, algorithm1::InitialPsr::EhTight),
+    )];
+    if let Ok((d, _)) = algorithm1::plan(mission, scheme) {
+        starts.push(("paper".into(), d));
+    }
+    let mut history = Vec::new();
+    let mut best: Option<(f64, Design)> = None;
+    let mut iterations = 0;
+    for (name, start) in starts {
+        if !audit(mission, scheme, &start).passes(AUDIT_TOLERANCE) {
+            continue;
+        }
+        let (d, it, _) = ascend(mission, scheme, start, &name, &mut history, MAX_ITERATIONS);
+        iterations += it;
+        let a = d.asr(&link, scheme);
+        if best.as_ref().is_none_or(|(b, _)| a > *b) {
+            best = Some((a, d));
+        }
+    }
+    let Some((_, design)) = best else {
+        anyhow::bail!("{scheme}: eh-aware found no feasible start");
+    };
+    Ok((
+        design,
+        PlannerRun {
+            status: PlanStatus::Converged,
+            history,
+            iterations,
+            plan_seconds: started.elapsed().as_secs_f64(),
+        },
+    ))
+}
