@@ -13,16 +13,21 @@
 //!   each `mu`, `mu` by bisection on the jammer budget; the feasible side of each bracket is
 //!   kept. A fine one-dimensional pass per power (the other fixed) then refines. The problem
 //!   is not concave, so the step is a heuristic: it is accepted only when it raises the ASR.
-//! - **Trajectory steps** (`q_s`, `q_j`): Algorithm 1's conic blocks (Clarabel), expanded at
-//!   the current design with zeta lowered to `f zeta*` (`f` in [`EH_SLACK_FACTORS`]) so that the
+//! - **Trajectory steps** (`q_s`, `q_j`): Algorithm 1's conic surrogates (Clarabel) with the
+//!   energy-only slots dropped from the objective (a lower bound of the true ASR, see
+//!   [`solve_true_surrogate`]), expanded at the current design with zeta lowered to `f zeta*` (`f` in [`EH_SLACK_FACTORS`]) so that the
 //!   EH discs leave room to move, then zeta re-tightened on the new route; the best of the
 //!   factors is kept if it raises the true ASR and passes the audit.
-//! - **Starts**: the baseline (EH-tight) and Algorithm 1's result; the best end point is
+//! - **Starts**: the baseline (EH-tight), Algorithm 1's result (when it moved), and the baseline
+//!   with the source hovering [`HOVER_OFFSETS`] beyond D away from `w_E_hat`; the best end point is
 //!   returned. Every accepted step passes the audit (<= [`AUDIT_TOLERANCE`]) and raises the
 //!   true ASR, so within a start the history's ASR never decreases.
 
-use super::algorithm1::{self, run_block, Block, AUDIT_TOLERANCE};
+use super::algorithm1::{self, Block, AUDIT_TOLERANCE};
+use super::baseline::baseline_route;
 use super::conic::ConicSettings;
+use super::jammer_trajectory::JammerTrajectorySurrogate;
+use super::source_trajectory::SourceTrajectorySurrogate;
 use super::{HistoryEntry, PlanStatus, PlannerRun};
 use crate::audit::audit;
 use crate::design::Design;
@@ -32,6 +37,8 @@ use std::time::Instant;
 
 /// The zeta factors tried in the trajectory steps (expansion at `f zeta*`).
 pub const EH_SLACK_FACTORS: [f64; 3] = [0.95, 0.8, 0.5];
+/// Offsets of the extra hover starts beyond D, away from `w_E_hat` (length units).
+pub const HOVER_OFFSETS: [f64; 1] = [0.3];
 /// Grid points per power axis in the joint (P_S, P_J) step.
 pub const JOINT_GRID: usize = 33;
 /// Grid points in the one-dimensional refinement passes.
@@ -346,6 +353,74 @@ pub fn power_step(mission: &Mission, scheme: Scheme, design: &Design) -> Option<
     best.map(|(_, d)| d)
 }
 
+/// Algorithm 1's trajectory surrogate (source or jammer) of `design`, with every slot whose
+/// secrecy rate is <= 0 at `design` (an energy-only slot) dropped from the objective — its
+/// term replaced by the constant 0 — while its constraints (EH disc, speed, zone, separation)
+/// stay. Since `[x]_+ >= x` and `[x]_+ >= 0`, the sum over the kept slots of Algorithm 1's
+/// per-slot lower bounds is a global lower bound of `N ASR` (true, `[.]_+`) tight at `design`
+/// (docs/derivation.md, "the true-ASR trajectory surrogate"). Returns the route (or `None`) and
+/// the Clarabel status ("pinned" when no slot is free).
+pub fn solve_true_surrogate(
+    mission: &Mission,
+    scheme: Scheme,
+    block: Block,
+    design: &Design,
+    conic: &ConicSettings,
+) -> (Option<Vec<crate::mission::Vec2>>, String) {
+    let link = LinkModel::new(mission);
+    let energy_only: Vec<bool> = design
+        .slot_iter()
+        .map(|s| link.smooth_secrecy_rate(scheme, &s) <= 0.0)
+        .collect();
+    let solve = match block {
+        Block::SourceTrajectory => {
+            let mut sur = SourceTrajectorySurrogate::new(mission, scheme, design);
+            if sur.route.pinned.iter().all(|&p| p) {
+                return (Some(design.q_s.clone()), "pinned".into());
+            }
+            true_asr_source_surrogate(&mut sur, &energy_only);
+            sur.solve(conic)
+        }
+        _ => {
+            let mut sur = JammerTrajectorySurrogate::new(mission, scheme, design);
+            if sur.route.pinned.iter().all(|&p| p) {
+                return (Some(design.q_j.clone()), "pinned".into());
+            }
+            true_asr_jammer_surrogate(&mut sur, &energy_only);
+            sur.solve(conic)
+        }
+    };
+    let status = solve.solution.status.to_string();
+    if !solve.solution.is_usable() || solve.route.len() != design.slots() {
+        return (None, status);
+    }
+    (Some(solve.route), status)
+}
+
+/// Drop the energy-only slots from a source surrogate's objective (constant 0).
+pub fn true_asr_source_surrogate(sur: &mut SourceTrajectorySurrogate, energy_only: &[bool]) {
+    for (s, &off) in sur.slots.iter_mut().zip(energy_only) {
+        if off {
+            s.main_per_gain = 0.0;
+            s.main_at_expansion = 0.0;
+            s.main_slope = 0.0;
+            s.eve_per_gain = 0.0;
+            s.constant_nats = 0.0;
+        }
+    }
+}
+
+/// Drop the energy-only slots from a jammer surrogate's objective (constant 0).
+pub fn true_asr_jammer_surrogate(sur: &mut JammerTrajectorySurrogate, energy_only: &[bool]) {
+    for (s, &off) in sur.slots.iter_mut().zip(energy_only) {
+        if off {
+            s.main = None;
+            s.eve = None;
+            s.constant_nats = 0.0;
+        }
+    }
+}
+
 /// A trajectory step: Algorithm 1's block expanded with zeta lowered by each factor of
 /// [`EH_SLACK_FACTORS`], zeta re-tightened on the new route; the best feasible result and the
 /// solver status it came with.
@@ -364,11 +439,17 @@ fn trajectory_step(
         for z in &mut slack.zeta {
             *z *= f;
         }
-        let r = run_block(mission, scheme, block, &slack, conic);
-        statuses.push(r.status.clone());
-        let Some(mut cand) = r.candidate else {
+        let (route, status) = solve_true_surrogate(mission, scheme, block, &slack, conic);
+        statuses.push(status.clone());
+        let Some(route) = route else {
             continue;
         };
+        let mut cand = design.clone();
+        if block == Block::SourceTrajectory {
+            cand.q_s = route;
+        } else {
+            cand.q_j = route;
+        }
         cand.zeta = design.zeta.clone();
         cand.set_eh_tight_psr(&link, scheme);
         if !audit(mission, scheme, &cand).passes(AUDIT_TOLERANCE) {
@@ -376,7 +457,7 @@ fn trajectory_step(
         }
         let a = cand.asr(&link, scheme);
         if best.as_ref().is_none_or(|(b, _, _)| a > *b) {
-            best = Some((a, cand, r.status));
+            best = Some((a, cand, status));
         }
     }
     match best {
@@ -486,7 +567,28 @@ pub fn plan(mission: &Mission, scheme: Scheme) -> anyhow::Result<(Design, Planne
         algorithm1::initial_design(mission, scheme, algorithm1::InitialPsr::EhTight),
     )];
     if let Ok((d, _)) = algorithm1::plan(mission, scheme) {
-        starts.push(("paper".into(), d));
+        // Algorithm 1 often returns its start (the EH freeze): no need to climb twice.
+        if d.asr(&link, scheme) > starts[0].1.asr(&link, scheme) + MIN_GAIN_BPS_HZ {
+            starts.push(("paper".into(), d));
+        }
+    }
+    // The source hovering a little beyond D, on the side away from the eavesdropper estimate.
+    let g = &mission.geometry;
+    let away = g.destination - g.eve_estimate;
+    if away.norm() > 0.0 {
+        let e = away / away.norm();
+        for offset in HOVER_OFFSETS {
+            let mut d = starts[0].1.clone();
+            d.q_s = baseline_route(
+                mission.source.start,
+                g.destination + e * offset,
+                mission.source.end,
+                mission.time.slots,
+                mission.step(),
+            );
+            d.set_eh_tight_psr(&link, scheme);
+            starts.push((format!("hover S at D + {offset} (away from E)"), d));
+        }
     }
     let mut history = Vec::new();
     let mut best: Option<(f64, Design)> = None;

@@ -5,6 +5,7 @@
 mod algorithm;
 mod cli;
 mod common;
+mod eh_aware;
 mod independent;
 mod power;
 mod surrogates;

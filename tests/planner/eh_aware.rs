@@ -1,0 +1,211 @@
+//! The `eh-aware` method (src/plan/eh_aware.rs): its plans pass the audit and beat both the
+//! baseline and Algorithm 1 on paper.toml and two variants; its history never lowers the true
+//! ASR within a start; zeta is eliminated consistently with the link model; the power step's
+//! dual allocation meets both budgets; and the true-ASR trajectory surrogates (energy-only
+//! slots dropped) are global lower bounds of the true ASR, tight at the expansion point.
+
+use super::common::{mission, missions, perturb, random_design, rng, with_q_j, with_q_s};
+use rand::RngExt;
+use uavsim::plan::algorithm1::Block;
+use uavsim::plan::conic::ConicSettings;
+use uavsim::plan::eh_aware::{
+    dual_allocate, power_step, slot_value, solve_true_surrogate, true_asr_jammer_surrogate,
+    true_asr_source_surrogate, PowerCandidate, MIN_GAIN_BPS_HZ,
+};
+use uavsim::plan::jammer_trajectory::JammerTrajectorySurrogate;
+use uavsim::plan::source_trajectory::SourceTrajectorySurrogate;
+use uavsim::plan::{plan_scheme, Method};
+use uavsim::{audit::audit, Design, LinkModel, Scheme};
+
+/// The audit tolerance the issue asks of every plan.
+const AUDIT: f64 = 1e-6;
+
+fn energy_only(link: &LinkModel, scheme: Scheme, d: &Design) -> Vec<bool> {
+    d.slot_iter()
+        .map(|s| link.smooth_secrecy_rate(scheme, &s) <= 0.0)
+        .collect()
+}
+
+#[test]
+fn eh_aware_beats_baseline_and_paper_on_three_missions() {
+    let cases = [
+        ("paper", mission(&[])),
+        ("eve closer", mission(&["geometry.eve_estimate=[0.8, 0.0]"])),
+        ("wider disc", mission(&["geometry.eve_radius=0.5"])),
+    ];
+    for (name, m) in cases {
+        let link = LinkModel::new(&m);
+        for scheme in Scheme::ALL {
+            let base = plan_scheme(&m, scheme, Method::Baseline).unwrap();
+            let paper = plan_scheme(&m, scheme, Method::Paper).unwrap();
+            let eh = plan_scheme(&m, scheme, Method::EhAware).unwrap();
+            assert_eq!(eh.method, Method::EhAware);
+            assert!(
+                eh.audit.max_violation <= AUDIT,
+                "{name} {scheme}: {:?}",
+                eh.audit.worst()
+            );
+            assert!(
+                eh.asr_bps_hz >= paper.asr_bps_hz,
+                "{name} {scheme}: below paper"
+            );
+            assert!(
+                eh.asr_bps_hz >= base.asr_bps_hz,
+                "{name} {scheme}: below baseline"
+            );
+            // The recorded ASR is the design's.
+            assert!((eh.asr_bps_hz - eh.design.asr(&link, scheme)).abs() < 1e-12);
+            // zeta is EH-tight in every slot (eliminated).
+            for n in 0..eh.design.slots() {
+                let z = link.eh_tight_psr(scheme, &eh.design.slot(n));
+                assert!(
+                    (eh.design.zeta[n] - z).abs() < 1e-9,
+                    "{name} {scheme} slot {n}"
+                );
+            }
+            // History: starts begin with "init"; within a start accepted steps raise the ASR,
+            // rejected ones keep it; the plan's ASR is the best accepted one.
+            let h = &eh.history;
+            assert_eq!(h[0].block, "init");
+            let mut last = h[0].asr_bps_hz;
+            let mut best = last;
+            for e in &h[1..] {
+                if e.block == "init" {
+                    last = e.asr_bps_hz;
+                } else if e.accepted {
+                    assert!(
+                        e.asr_bps_hz > last + 0.5 * MIN_GAIN_BPS_HZ,
+                        "{name} {scheme}: accepted step without gain"
+                    );
+                    last = e.asr_bps_hz;
+                } else {
+                    assert_eq!(e.asr_bps_hz, last, "{name} {scheme}: rejected step moved");
+                    assert!(!e.note.is_empty());
+                }
+                best = best.max(last);
+            }
+            assert!((best - eh.asr_bps_hz).abs() < 1e-12, "{name} {scheme}");
+        }
+    }
+}
+
+#[test]
+fn eliminated_zeta_matches_the_link_model() {
+    for (name, m) in missions() {
+        let link = LinkModel::new(&m);
+        for scheme in Scheme::ALL {
+            let mut r = rng(41, scheme as u64);
+            let d = random_design(&m, scheme, &mut r);
+            for n in 0..d.slots() {
+                let mut s = d.slot(n);
+                let g = link.slot_gains(s.q_s, s.q_j);
+                let (v, z) = link
+                    .eh_tight_secrecy_from_gains(scheme, s.p_s, s.p_j, &g)
+                    .expect("a feasible design meets EH");
+                s.zeta = link.eh_tight_psr(scheme, &s);
+                assert!((z - s.zeta).abs() < 1e-15, "{name} {scheme} slot {n}");
+                assert!((v - link.smooth_secrecy_rate(scheme, &s)).abs() < 1e-12);
+                assert!(link.harvested_power(scheme, &s) >= link.eh_threshold_mw * (1.0 - 1e-12));
+                let sv = slot_value(&link, scheme, s.p_s, s.p_j, &g).unwrap();
+                assert_eq!(sv, v.max(0.0));
+            }
+            // Below the EH bound there is no value.
+            let g = link.slot_gains(d.q_s[0], d.q_j[0]);
+            assert!(link
+                .eh_tight_secrecy_from_gains(scheme, 0.0, 0.0, &g)
+                .is_none());
+        }
+    }
+}
+
+#[test]
+fn dual_allocation_meets_the_budgets_and_picks_the_better_slot() {
+    // Two slots, two candidates each: the budget allows one "expensive" pick; the slot where
+    // it is worth more must get it.
+    let c = |p_s, p_j, v| PowerCandidate {
+        p_s_mw: p_s,
+        p_j_mw: p_j,
+        value_bps_hz: v,
+    };
+    let cands = vec![
+        vec![c(0.1, 0.5, 0.0), c(1.0, 0.1, 2.0)],
+        vec![c(0.1, 0.5, 0.0), c(1.0, 0.1, 3.0)],
+    ];
+    let pick = dual_allocate(&cands, 1.2, 1.0).unwrap();
+    assert_eq!(pick, vec![0, 1]);
+    // Budgets that no choice meets.
+    assert!(dual_allocate(&cands, 0.1, 1.0).is_none());
+    // On random designs the power step keeps both budgets, the peaks and EH.
+    for (name, m) in missions() {
+        for scheme in Scheme::ALL {
+            let mut r = rng(42, scheme as u64);
+            let d = random_design(&m, scheme, &mut r);
+            if let Some(p) = power_step(&m, scheme, &d) {
+                let a = audit(&m, scheme, &p);
+                assert!(a.max_violation <= AUDIT, "{name} {scheme}: {:?}", a.worst());
+            }
+        }
+    }
+}
+
+#[test]
+fn true_asr_surrogates_are_lower_bounds_tight_at_the_expansion_point() {
+    for (name, m) in missions() {
+        let link = LinkModel::new(&m);
+        for scheme in Scheme::ALL {
+            for k in 0..3 {
+                let mut r = rng(43, 10 * scheme as u64 + k);
+                let d = random_design(&m, scheme, &mut r);
+                let off = energy_only(&link, scheme, &d);
+                let truth = d.asr(&link, scheme);
+                let mut src = SourceTrajectorySurrogate::new(&m, scheme, &d);
+                true_asr_source_surrogate(&mut src, &off);
+                // Tight up to Algorithm 1's negligible-term rule (terms below 1e-9 nats).
+                let at = src.objective(&d.q_s);
+                assert!(
+                    (at - truth).abs() < 1e-8,
+                    "{name} {scheme}: {at} vs {truth}"
+                );
+                assert!(at <= truth + 1e-12);
+                let mut jam = scheme
+                    .has_jammer()
+                    .then(|| JammerTrajectorySurrogate::new(&m, scheme, &d));
+                if let Some(j) = jam.as_mut() {
+                    true_asr_jammer_surrogate(j, &off);
+                    let at = j.objective(&d.q_j);
+                    assert!(
+                        (at - truth).abs() < 1e-8,
+                        "{name} {scheme} q_j: {at} vs {truth}"
+                    );
+                }
+                for size in [0.01, 0.1, 0.5, 2.0] {
+                    for _ in 0..20 {
+                        let q = perturb(&d.q_s, size, &mut r);
+                        let s = src.objective(&q);
+                        let t = with_q_s(&d, q).asr(&link, scheme);
+                        assert!(s <= t + 1e-12, "{name} {scheme} {size}: {s} > {t}");
+                        if let Some(j) = &jam {
+                            let q = perturb(&d.q_j, size, &mut r);
+                            let s = j.objective(&q);
+                            let t = with_q_j(&d, q).asr(&link, scheme);
+                            assert!(s <= t + 1e-12, "{name} {scheme} q_j {size}: {s} > {t}");
+                        }
+                    }
+                }
+                // The solved step keeps the constraints the surrogate carries.
+                let (route, _) = solve_true_surrogate(
+                    &m,
+                    scheme,
+                    Block::SourceTrajectory,
+                    &d,
+                    &ConicSettings::default(),
+                );
+                if let Some(route) = route {
+                    let c = with_q_s(&d, route);
+                    let a = audit(&m, scheme, &c);
+                    assert!(a.max_violation <= AUDIT, "{name} {scheme}: {:?}", a.worst());
+                }
+            }
+        }
+    }
+}
