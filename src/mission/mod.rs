@@ -165,7 +165,8 @@ pub struct ChannelConfig {
 pub struct PlannerConfig {
     pub method: Method,
     /// Stop when the objective the planner maximises rises by less than this over an iteration
-    /// (bits/s/Hz); for the paper method (Algorithm 1) the smooth objective.
+    /// (bits/s/Hz); for the paper method (Algorithm 1) the smooth objective. `eh-aware` uses its
+    /// own rule (true ASR gain below 1e-6) and `min(max_iterations, 30)` per start.
     pub tolerance: f64,
     pub max_iterations: usize,
 }

@@ -466,8 +466,8 @@ fn trajectory_step(
     }
 }
 
-/// Run the ascent from one feasible start, appending to `history`; returns the end design and
-/// the iterations used.
+/// Run the ascent from one feasible start, appending to `history`; returns the end design, the
+/// iterations used and whether the stopping rule (rather than the cap) ended it.
 pub fn ascend(
     mission: &Mission,
     scheme: Scheme,
@@ -498,7 +498,7 @@ pub fn ascend(
         &["p_eh", "q_s"]
     };
     let mut iterations = 0;
-    let mut failed = false;
+    let mut converged = false;
     for k in 1..=max_iterations {
         iterations = k;
         let at_start = asr;
@@ -527,9 +527,6 @@ pub fn ascend(
                     entry
                         .note
                         .push_str("; no feasible candidate, previous iterate kept");
-                    if b != "p_eh" {
-                        failed = failed || entry.solver_status.contains("Failed");
-                    }
                 }
                 Some(c) => {
                     let a = c.asr(&link, scheme);
@@ -551,10 +548,11 @@ pub fn ascend(
             history.push(entry);
         }
         if asr - at_start < STOP_GAIN_BPS_HZ {
+            converged = true;
             break;
         }
     }
-    (design, iterations, failed)
+    (design, iterations, converged)
 }
 
 /// The `eh-aware` method: the ascent from the baseline and from Algorithm 1's result; the best
@@ -593,12 +591,15 @@ pub fn plan(mission: &Mission, scheme: Scheme) -> anyhow::Result<(Design, Planne
     let mut history = Vec::new();
     let mut best: Option<(f64, Design)> = None;
     let mut iterations = 0;
+    let mut all_converged = true;
     for (name, start) in starts {
         if !audit(mission, scheme, &start).passes(AUDIT_TOLERANCE) {
             continue;
         }
-        let (d, it, _) = ascend(mission, scheme, start, &name, &mut history, MAX_ITERATIONS);
+        let cap = mission.planner.max_iterations.min(MAX_ITERATIONS);
+        let (d, it, conv) = ascend(mission, scheme, start, &name, &mut history, cap);
         iterations += it;
+        all_converged &= conv;
         let a = d.asr(&link, scheme);
         if best.as_ref().is_none_or(|(b, _)| a > *b) {
             best = Some((a, d));
@@ -610,7 +611,11 @@ pub fn plan(mission: &Mission, scheme: Scheme) -> anyhow::Result<(Design, Planne
     Ok((
         design,
         PlannerRun {
-            status: PlanStatus::Converged,
+            status: if all_converged {
+                PlanStatus::Converged
+            } else {
+                PlanStatus::MaxIterations
+            },
             history,
             iterations,
             plan_seconds: started.elapsed().as_secs_f64(),

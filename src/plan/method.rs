@@ -18,7 +18,7 @@ pub enum Method {
 
 impl Method {
     /// The method used when a mission does not name one.
-    pub const DEFAULT: Method = Method::Paper;
+    pub const DEFAULT: Method = Method::EhAware;
     pub const ALL: [Method; 3] = [Method::Baseline, Method::Paper, Method::EhAware];
 
     pub fn name(self) -> &'static str {

@@ -5,7 +5,6 @@
 //! slots dropped) are global lower bounds of the true ASR, tight at the expansion point.
 
 use super::common::{mission, missions, perturb, random_design, rng, with_q_j, with_q_s};
-use rand::RngExt;
 use uavsim::plan::algorithm1::Block;
 use uavsim::plan::conic::ConicSettings;
 use uavsim::plan::eh_aware::{
