@@ -7,6 +7,7 @@
 # Env:   UAVSIM=path/to/uavsim   (default: build with cargo --release --no-default-features)
 #        YARDSTICK=path/to/run.sh (default tools/yardstick/run.sh)
 #        YARDSTICK_ARGS="--mode-seconds 60" (extra yardstick options)
+#        RENDER_ONLY=1            only print the table from the files already in OUT_DIR
 #        YARDSTICK_DIR=dir        reuse <variant>.json yardstick results from an earlier run of
 #                                 the same yardstick instead of running it (the table says so)
 # Prints a markdown table on stdout; plan files and yardstick JSON go to OUT_DIR.
@@ -29,6 +30,7 @@ variants=(
     "alpha3|link.path_loss_exponent=3"
 )
 for v in "${variants[@]}"; do
+    [ -n "${RENDER_ONLY:-}" ] && { name="${v%%|*}"; [ -n "${YARDSTICK_DIR:-}" ] && [ -f "$YARDSTICK_DIR/$name.json" ] && cp "$YARDSTICK_DIR/$name.json" "$out/$name.yardstick.json"; continue; }
     name="${v%%|*}"; set_arg="${v#*|}"
     sets=(); [ -n "$set_arg" ] && sets=(--set "$set_arg")
     for method in baseline paper eh-aware; do
@@ -37,7 +39,9 @@ for v in "${variants[@]}"; do
             -o "$out/$name.$method.json" >&2
     done
     if [ -n "${YARDSTICK_DIR:-}" ]; then
-        cp "$YARDSTICK_DIR/$name.json" "$out/$name.yardstick.json"
+        if [ -f "$YARDSTICK_DIR/$name.json" ]; then
+            cp "$YARDSTICK_DIR/$name.json" "$out/$name.yardstick.json"
+        fi
     elif [ -x "$yardstick" ] || [ -f "$yardstick" ]; then
         echo "== $name yardstick" >&2
         bash "$yardstick" missions/paper.toml "${sets[@]}" --scheme all "${ys_args[@]}" \

@@ -38,7 +38,7 @@ use std::time::Instant;
 /// The zeta factors tried in the trajectory steps (expansion at `f zeta*`).
 pub const EH_SLACK_FACTORS: [f64; 3] = [0.95, 0.8, 0.5];
 /// Offsets of the extra hover starts beyond D, away from `w_E_hat` (length units).
-pub const HOVER_OFFSETS: [f64; 1] = [0.3];
+pub const HOVER_OFFSETS: [f64; 2] = [0.3, 0.6];
 /// Grid points per power axis in the joint (P_S, P_J) step.
 pub const JOINT_GRID: usize = 33;
 /// Grid points in the one-dimensional refinement passes.
