@@ -107,6 +107,57 @@ fn push_valued(
     }
 }
 
+/// Keep only the candidates a linear price can select: within each run of equal `P_J`
+/// (candidates are generated row by row, `P_S` ascending), the upper concave hull of
+/// `(P_S, value)` up to its highest value. For any `lambda, mu >= 0` the maximum of
+/// `value - lambda P_S - mu P_J` over a row is attained at such a vertex, so the dual choice
+/// is unchanged (up to ties) and the allocation is many times cheaper.
+pub fn prune_to_hull(cands: Vec<PowerCandidate>) -> Vec<PowerCandidate> {
+    let mut out = Vec::with_capacity(cands.len());
+    let mut i = 0;
+    while i < cands.len() {
+        let mut j = i;
+        while j < cands.len() && cands[j].p_j_mw == cands[i].p_j_mw {
+            j += 1;
+        }
+        let mut row: Vec<PowerCandidate> = cands[i..j].to_vec();
+        row.sort_by(|a, b| a.p_s_mw.total_cmp(&b.p_s_mw));
+        let mut hull: Vec<PowerCandidate> = Vec::with_capacity(row.len());
+        for c in row {
+            if let Some(last) = hull.last() {
+                if c.p_s_mw == last.p_s_mw {
+                    if c.value_bps_hz > last.value_bps_hz {
+                        hull.pop();
+                    } else {
+                        continue;
+                    }
+                }
+            }
+            while hull.len() >= 2 {
+                let (a, b) = (hull[hull.len() - 2], hull[hull.len() - 1]);
+                // Drop b when it lies on or below the chord from a to c.
+                let cross = (b.p_s_mw - a.p_s_mw) * (c.value_bps_hz - a.value_bps_hz)
+                    - (b.value_bps_hz - a.value_bps_hz) * (c.p_s_mw - a.p_s_mw);
+                if cross >= 0.0 {
+                    hull.pop();
+                } else {
+                    break;
+                }
+            }
+            hull.push(c);
+        }
+        let top = hull
+            .iter()
+            .enumerate()
+            .max_by(|a, b| a.1.value_bps_hz.total_cmp(&b.1.value_bps_hz))
+            .map(|(k, _)| k)
+            .unwrap_or(0);
+        out.extend_from_slice(&hull[..=top.min(hull.len().saturating_sub(1))]);
+        i = j;
+    }
+    out
+}
+
 /// Per slot, the index of the candidate that maximises `value - lambda P_S - mu P_J`.
 fn best_responses(cands: &[Vec<PowerCandidate>], lambda: f64, mu: f64) -> Vec<usize> {
     cands
@@ -283,7 +334,7 @@ pub fn power_step(mission: &Mission, scheme: Scheme, design: &Design) -> Option<
                 }
             }
             push_valued(&mut c, &link, scheme, design.p_s_mw[k], design.p_j_mw[k], g);
-            c
+            prune_to_hull(c)
         })
         .collect();
     let mut current = design.clone();
@@ -313,7 +364,7 @@ pub fn power_step(mission: &Mission, scheme: Scheme, design: &Design) -> Option<
                     }
                 }
                 push_valued(&mut c, &link, scheme, current.p_s_mw[k], p_j, g);
-                c
+                prune_to_hull(c)
             })
             .collect();
         if let Some(pick) = dual_allocate(&src, budget_s, budget_j) {
@@ -339,6 +390,15 @@ pub fn power_step(mission: &Mission, scheme: Scheme, design: &Design) -> Option<
                     }
                 }
                 push_valued(&mut c, &link, scheme, p_s, current.p_j_mw[k], g);
+                let mut c = c;
+                // Here P_S is fixed and P_J varies: swap the roles for the hull, then back.
+                for k in &mut c {
+                    std::mem::swap(&mut k.p_s_mw, &mut k.p_j_mw);
+                }
+                let mut c = prune_to_hull(c);
+                for k in &mut c {
+                    std::mem::swap(&mut k.p_s_mw, &mut k.p_j_mw);
+                }
                 c
             })
             .collect();
