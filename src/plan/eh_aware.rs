@@ -390,7 +390,6 @@ pub fn power_step(mission: &Mission, scheme: Scheme, design: &Design) -> Option<
                     }
                 }
                 push_valued(&mut c, &link, scheme, p_s, current.p_j_mw[k], g);
-                let mut c = c;
                 // Here P_S is fixed and P_J varies: swap the roles for the hull, then back.
                 for k in &mut c {
                     std::mem::swap(&mut k.p_s_mw, &mut k.p_j_mw);

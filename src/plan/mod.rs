@@ -6,6 +6,7 @@
 //!   and [`jammer_trajectory`] (q_J: P14); the trajectory blocks share [`trajectory`] (route
 //!   cones) and [`conic`] (the builder over Clarabel). docs/derivation.md derives every
 //!   surrogate.
+//! - [`eh_aware`]: the `eh-aware` method (the default): true ASR with zeta eliminated.
 //! - [`Method`]: which planner runs; [`plan_scheme`] dispatches.
 //! - [`SchemePlan`] / [`PlanFile`]: what a planner returns and `uavsim plan` writes: the design,
 //!   its true ASR and smooth objective, the iteration history and the audit.
@@ -41,13 +42,14 @@ pub const PLAN_FORMAT_VERSION: u32 = 1;
 pub struct HistoryEntry {
     /// 1-based iteration (0 for the initial point).
     pub iteration: usize,
-    /// Which block ran: "init", "p_s", "p_j", "zeta", "q_s", "q_j", ...
+    /// Which block ran: "init", "p_s", "p_j", "zeta", "q_s", "q_j" (paper); "init", "p_eh",
+    /// "q_s", "q_j" (eh-aware, one "init" per start).
     pub block: String,
     /// True ASR after the block (of the kept iterate), bits/s/Hz.
     pub asr_bps_hz: f64,
     /// The smooth objective after the block (of the kept iterate), bits/s/Hz.
     pub objective_bps_hz: f64,
-    /// "closed-form" (P_S, P_J, zeta), "pinned" (a trajectory block whose every slot is pinned,
+    /// "closed-form" (P_S, P_J, zeta), "grid+dual" (eh-aware's power step), "pinned" (a trajectory block whose every slot is pinned,
     /// so its feasible set is the current route and no solver runs), or the Clarabel status
     /// ("Solved", "AlmostSolved", "MaxIterations", ...).
     pub solver_status: String,

@@ -208,3 +208,27 @@ fn true_asr_surrogates_are_lower_bounds_tight_at_the_expansion_point() {
         }
     }
 }
+
+#[test]
+fn eh_aware_is_the_default_method() {
+    assert_eq!(Method::DEFAULT, Method::EhAware);
+    assert_eq!(uavsim::Mission::paper().planner.method, Method::EhAware);
+    let dir = std::env::temp_dir().join(format!("uavsim-eh-default-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("plan.json");
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_uavsim"))
+        .args(["plan", "--set", "time.slots=20", "--scheme", "woj", "-o"])
+        .arg(&path)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(String::from_utf8_lossy(&out.stdout).contains("eh-aware"));
+    let file = uavsim::plan::PlanFile::read(&path).unwrap();
+    assert_eq!(file.schemes[0].method, Method::EhAware);
+    assert!(file.schemes[0].history.iter().any(|h| h.block == "p_eh"));
+    std::fs::remove_dir_all(&dir).unwrap();
+}
