@@ -6,6 +6,7 @@
 //!   and [`jammer_trajectory`] (q_J: P14); the trajectory blocks share [`trajectory`] (route
 //!   cones) and [`conic`] (the builder over Clarabel). docs/derivation.md derives every
 //!   surrogate.
+//! - [`eh_aware`]: the `eh-aware` method (the default): true ASR with zeta eliminated.
 //! - [`Method`]: which planner runs; [`plan_scheme`] dispatches.
 //! - [`SchemePlan`] / [`PlanFile`]: what a planner returns and `uavsim plan` writes: the design,
 //!   its true ASR and smooth objective, the iteration history and the audit.
@@ -13,6 +14,7 @@
 pub mod algorithm1;
 pub mod baseline;
 pub mod conic;
+pub mod eh_aware;
 pub mod jammer_trajectory;
 mod method;
 pub mod power;
@@ -42,13 +44,14 @@ pub const FLY_AUDIT_TOLERANCE: f64 = 1e-6;
 pub struct HistoryEntry {
     /// 1-based iteration (0 for the initial point).
     pub iteration: usize,
-    /// Which block ran: "init", "p_s", "p_j", "zeta", "q_s", "q_j", ...
+    /// Which block ran: "init", "p_s", "p_j", "zeta", "q_s", "q_j" (paper); "init", "p_eh",
+    /// "q_s", "q_j" (eh-aware, one "init" per start).
     pub block: String,
     /// True ASR after the block (of the kept iterate), bits/s/Hz.
     pub asr_bps_hz: f64,
     /// The smooth objective after the block (of the kept iterate), bits/s/Hz.
     pub objective_bps_hz: f64,
-    /// "closed-form" (P_S, P_J, zeta), "pinned" (a trajectory block whose every slot is pinned,
+    /// "closed-form" (P_S, P_J, zeta), "grid+dual" (eh-aware's power step), "pinned" (a trajectory block whose every slot is pinned,
     /// so its feasible set is the current route and no solver runs), or the Clarabel status
     /// ("Solved", "AlmostSolved", "MaxIterations", ...).
     pub solver_status: String,
@@ -186,6 +189,7 @@ pub fn plan_scheme(
             (design, run)
         }
         Method::Paper => algorithm1::plan(mission, scheme)?,
+        Method::EhAware => eh_aware::plan(mission, scheme)?,
     };
     Ok(SchemePlan::from_design(
         mission, scheme, method, design, run,
