@@ -32,6 +32,14 @@ pub struct FlownSlot {
     pub transmitting: bool,
 }
 
+impl FlownSlot {
+    /// A secrecy outage: the source sent confidential data and the eavesdropper's realised
+    /// rate reached the main link's (`I_E >= I_M`).
+    pub fn secrecy_outage(&self) -> bool {
+        self.transmitting && self.eve_bps_hz >= self.main_bps_hz
+    }
+}
+
 /// One Monte Carlo run of one scheme: a true eavesdropper and every slot.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct FlownRun {

@@ -58,20 +58,25 @@ struct FlyArgs {
     channel: String,
 }
 
+/// A `--runs`-like option: a whole number from 1 to MAX_RUNS.
+fn check_runs(flag: &str, runs: Option<u64>) -> Result<Option<usize>> {
+    match runs {
+        Some(r) if r == 0 || r > MAX_RUNS as u64 => Err(InputError::new(
+            "command line",
+            flag,
+            r.to_string(),
+            format!("must be a whole number from 1 to {MAX_RUNS}"),
+        )
+        .into()),
+        r => Ok(r.map(|r| r as usize)),
+    }
+}
+
 impl FlyArgs {
     fn options(&self, m: &Mission) -> Result<Options> {
         let mut o = Options::from_mission(m);
-        if let Some(runs) = self.runs {
-            if runs == 0 || runs > MAX_RUNS as u64 {
-                return Err(InputError::new(
-                    "command line",
-                    "--runs",
-                    runs.to_string(),
-                    format!("must be a whole number from 1 to {MAX_RUNS}"),
-                )
-                .into());
-            }
-            o.runs = runs as usize;
+        if let Some(runs) = check_runs("--runs", self.runs)? {
+            o.runs = runs;
         }
         if let Some(seed) = self.seed {
             o.seed = seed;
@@ -145,6 +150,33 @@ enum Command {
         /// Continue an interrupted run from the journal in the output directory.
         #[arg(long)]
         resume: bool,
+    },
+    /// Draw every figure of the paper for a mission (SVG and PNG) and write measurements.json
+    /// with the numbers behind docs/results.md.
+    Figures {
+        #[command(flatten)]
+        mission: MissionArgs,
+        /// The planner; default: the mission's `planner.method`.
+        #[arg(long, value_parser = clap::builder::PossibleValuesParser::new(Method::names()))]
+        method: Option<String>,
+        /// Output directory.
+        #[arg(long, value_name = "DIR", default_value = "recordings/figures")]
+        out: PathBuf,
+        /// Monte Carlo runs per scheme; default: the mission's simulation.runs.
+        #[arg(long, value_name = "N")]
+        runs: Option<u64>,
+        /// Seed of every random draw; default: the mission's simulation.seed.
+        #[arg(long, value_name = "S")]
+        seed: Option<u64>,
+        /// Monte Carlo runs per sweep point; default: --runs.
+        #[arg(long, value_name = "N")]
+        sweep_runs: Option<u64>,
+        /// Keep only this many evenly spaced values of each swept parameter (at least 2).
+        #[arg(long, value_name = "K", value_parser = clap::value_parser!(u64).range(2..))]
+        sweep_points: Option<u64>,
+        /// Leave out the sweep figures.
+        #[arg(long)]
+        no_sweeps: bool,
     },
     /// Merge the output directories of a sweep's shards into the output of the whole sweep.
     Merge {
@@ -300,6 +332,42 @@ fn run(cli: Cli) -> Result<()> {
             for path in &r.written {
                 println!("wrote {}", path.display());
             }
+        }
+        Command::Figures {
+            mission,
+            method,
+            out,
+            runs,
+            seed,
+            sweep_runs,
+            sweep_points,
+            no_sweeps,
+        } => {
+            let m = mission.load()?;
+            let method = match method {
+                Some(name) => {
+                    Method::parse(&name).with_context(|| format!("unknown --method {name}"))?
+                }
+                None => m.planner.method,
+            };
+            let runs = check_runs("--runs", runs)?.unwrap_or(m.simulation.runs);
+            let sweep_runs = check_runs("--sweep-runs", sweep_runs)?.unwrap_or(runs);
+            let opts = uavsim::figures::set::Options {
+                out,
+                runs,
+                seed: seed.unwrap_or(m.simulation.seed),
+                sweeps: (!no_sweeps).then_some(uavsim::figures::set::SweepOptions {
+                    runs: sweep_runs,
+                    points: sweep_points.map(|k| k as usize),
+                }),
+            };
+            let r = uavsim::figures::set::make(&m, method, &opts)?;
+            print!("{}", r.measurements.to_text());
+            println!(
+                "wrote {} files into {}",
+                r.written.len(),
+                opts.out.display()
+            );
         }
         Command::Merge { parts, out } => {
             let r = uavsim::sweep::merge(&parts, &out)?;

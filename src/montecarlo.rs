@@ -85,9 +85,9 @@ pub fn run_outcome(flight: &Flight, seed: u64, run: usize) -> RunOutcome {
         harvested_sum += s.harvested_mw;
         if s.transmitting {
             transmitting += 1;
-            if s.eve_bps_hz >= s.main_bps_hz {
-                secrecy_outages += 1;
-            }
+        }
+        if s.secrecy_outage() {
+            secrecy_outages += 1;
         }
         if s.harvested_mw < psi {
             eh_outages += 1;
@@ -121,6 +121,40 @@ pub fn run_flight(
             progress.inc(1);
             o
         })
+        .collect()
+}
+
+/// The secrecy outage probability of every slot over runs `0..runs` of one flight: for a slot
+/// in which the source transmits, the share of runs whose slot is a secrecy outage
+/// ([`crate::flight::FlownSlot::secrecy_outage`]); `None` for a slot that does not transmit.
+/// Run `r` makes the same draws as in [`run_outcome`] (the stream of ([`run_rng`]`(seed, r)`),
+/// and the counts are integers, so the result does not depend on the thread count.
+pub fn slot_secrecy_outage(flight: &Flight, runs: usize, seed: u64) -> Vec<Option<f64>> {
+    let n = flight.slots();
+    let counts = (0..runs)
+        .into_par_iter()
+        .map(|r| {
+            let mut rng = run_rng(seed, r);
+            let eve = draw_eve_position(&flight.link, &mut rng);
+            let mut outages = vec![0u64; n];
+            flight.fly_with(eve, &mut rng, |s| {
+                if s.secrecy_outage() {
+                    outages[s.slot] += 1;
+                }
+            });
+            outages
+        })
+        .reduce(
+            || vec![0u64; n],
+            |mut a, b| {
+                a.iter_mut().zip(b).for_each(|(x, y)| *x += y);
+                a
+            },
+        );
+    counts
+        .into_iter()
+        .enumerate()
+        .map(|(k, c)| (flight.transmitting(k) && runs > 0).then(|| c as f64 / runs as f64))
         .collect()
 }
 

@@ -39,8 +39,20 @@ pub fn scheme_colour(scheme: Scheme) -> RGBColor {
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum LineKind {
+    /// Solid line with a dot at every point.
     Solid,
+    /// Dashed line with a triangle at every point.
     Dashed,
+    /// Solid line, no markers (long series, histogram steps).
+    Line,
+    /// Dashed line, no markers.
+    DashedLine,
+}
+
+impl LineKind {
+    fn dashed(self) -> bool {
+        matches!(self, LineKind::Dashed | LineKind::DashedLine)
+    }
 }
 
 /// One curve of a chart.
@@ -144,11 +156,11 @@ impl LineChart {
             let colour = c.colour;
             let style = colour.stroke_width(2);
             let kind = c.line;
-            let series = match kind {
-                LineKind::Solid => chart
+            let series = match kind.dashed() {
+                false => chart
                     .draw_series(LineSeries::new(c.points.iter().copied(), style))
                     .map_err(e)?,
-                LineKind::Dashed => chart
+                true => chart
                     .draw_series(DashedLineSeries::new(
                         c.points.iter().copied(),
                         10,
@@ -159,22 +171,28 @@ impl LineChart {
             };
             series.label(&c.label).legend(move |(x, y)| {
                 let s = colour.stroke_width(2);
-                match kind {
-                    LineKind::Solid => PathElement::new(vec![(x, y), (x + 24, y)], s),
-                    LineKind::Dashed => PathElement::new(vec![(x, y), (x + 9, y)], s),
+                if kind.dashed() {
+                    PathElement::new(vec![(x, y), (x + 9, y)], s)
+                } else {
+                    PathElement::new(vec![(x, y), (x + 24, y)], s)
                 }
             });
             match kind {
-                LineKind::Solid => chart
-                    .draw_series(c.points.iter().map(|&p| Circle::new(p, 4, colour.filled())))
-                    .map_err(e)?,
-                LineKind::Dashed => chart
-                    .draw_series(
-                        c.points
-                            .iter()
-                            .map(|&p| TriangleMarker::new(p, 5, colour.stroke_width(1))),
-                    )
-                    .map_err(e)?,
+                LineKind::Solid => {
+                    chart
+                        .draw_series(c.points.iter().map(|&p| Circle::new(p, 4, colour.filled())))
+                        .map_err(e)?;
+                }
+                LineKind::Dashed => {
+                    chart
+                        .draw_series(
+                            c.points
+                                .iter()
+                                .map(|&p| TriangleMarker::new(p, 5, colour.stroke_width(1))),
+                        )
+                        .map_err(e)?;
+                }
+                LineKind::Line | LineKind::DashedLine => {}
             };
             if !c.intervals.is_empty() {
                 chart
@@ -206,36 +224,278 @@ impl LineChart {
     /// Draw the chart as `<stem>.svg` and `<stem>.png`, each written atomically; returns both
     /// paths.
     pub fn write(&self, stem: &Path) -> Result<[PathBuf; 2]> {
-        register_fonts();
-        let svg_path = stem.with_extension("svg");
-        let png_path = stem.with_extension("png");
-        let mut svg = String::new();
-        {
-            let root = SVGBackend::with_string(&mut svg, FIGURE_SIZE).into_drawing_area();
-            self.draw_on(&root)?;
+        write_figure(self, stem)
+    }
+}
+
+impl Figure for LineChart {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<()>
+    where
+        DB::ErrorType: 'static,
+    {
+        self.draw_on(root)
+    }
+}
+
+/// Anything drawn on a plotters drawing area: a figure written as SVG and PNG.
+pub trait Figure {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<()>
+    where
+        DB::ErrorType: 'static;
+}
+
+/// Draw `figure` as `<stem>.svg` and `<stem>.png`, each written atomically; returns both paths.
+pub fn write_figure<F: Figure>(figure: &F, stem: &Path) -> Result<[PathBuf; 2]> {
+    register_fonts();
+    let svg_path = stem.with_extension("svg");
+    let png_path = stem.with_extension("png");
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, FIGURE_SIZE).into_drawing_area();
+        figure.draw(&root)?;
+    }
+    crate::io::write_atomic(&svg_path, svg.as_bytes())
+        .with_context(|| format!("writing {}", svg_path.display()))?;
+    // The bitmap backend writes the file itself and picks the encoder by extension: draw
+    // into a temporary .png beside the target, then rename it over the target.
+    let name = png_path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "figure.png".into());
+    let tmp = png_path.with_file_name(format!(".{name}.tmp-{}.png", std::process::id()));
+    let drawn = (|| -> Result<()> {
+        let root = BitMapBackend::new(&tmp, FIGURE_SIZE).into_drawing_area();
+        figure.draw(&root)?;
+        drop(root);
+        std::fs::File::open(&tmp)?.sync_all()?;
+        std::fs::rename(&tmp, &png_path)?;
+        Ok(())
+    })();
+    if drawn.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    drawn.with_context(|| format!("writing {}", png_path.display()))?;
+    Ok([svg_path, png_path])
+}
+
+/// One element of a [`MapChart`] (positions in the mission's length units).
+#[derive(Debug, Clone)]
+pub enum MapItem {
+    /// A flown route, drawn as a line with a dot per slot and a bigger dot at its start.
+    Route {
+        label: String,
+        colour: RGBColor,
+        dashed: bool,
+        points: Vec<(f64, f64)>,
+    },
+    /// A named ground point (drawn as a cross).
+    Marker {
+        label: String,
+        colour: RGBColor,
+        point: (f64, f64),
+    },
+    /// A circle (outline), e.g. the eavesdropper's uncertainty disc or the flying zone.
+    Circle {
+        label: String,
+        colour: RGBColor,
+        dashed: bool,
+        centre: (f64, f64),
+        radius: f64,
+    },
+    /// Small dots, e.g. sampled true eavesdroppers.
+    Scatter {
+        label: String,
+        colour: RGBColor,
+        points: Vec<(f64, f64)>,
+    },
+}
+
+/// A top view (x-y plane) with equal scales on both axes.
+#[derive(Debug, Clone)]
+pub struct MapChart {
+    pub title: String,
+    pub x_label: String,
+    pub y_label: String,
+    pub items: Vec<MapItem>,
+}
+
+/// Points of a circle outline (closed).
+fn circle_points(centre: (f64, f64), radius: f64) -> Vec<(f64, f64)> {
+    (0..=120)
+        .map(|k| {
+            let a = k as f64 / 120.0 * std::f64::consts::TAU;
+            (centre.0 + radius * a.cos(), centre.1 + radius * a.sin())
+        })
+        .collect()
+}
+
+impl MapChart {
+    /// Equal-scale ranges holding every item, with room for the legend on the right.
+    fn ranges(&self) -> ((f64, f64), (f64, f64)) {
+        let mut xs = Vec::new();
+        let mut ys = Vec::new();
+        for item in &self.items {
+            let pts: Vec<(f64, f64)> = match item {
+                MapItem::Route { points, .. } | MapItem::Scatter { points, .. } => points.clone(),
+                MapItem::Marker { point, .. } => vec![*point],
+                MapItem::Circle { centre, radius, .. } => vec![
+                    (centre.0 - radius, centre.1 - radius),
+                    (centre.0 + radius, centre.1 + radius),
+                ],
+            };
+            for (x, y) in pts
+                .into_iter()
+                .filter(|p| p.0.is_finite() && p.1.is_finite())
+            {
+                xs.push(x);
+                ys.push(y);
+            }
         }
-        crate::io::write_atomic(&svg_path, svg.as_bytes())
-            .with_context(|| format!("writing {}", svg_path.display()))?;
-        // The bitmap backend writes the file itself and picks the encoder by extension: draw
-        // into a temporary .png beside the target, then rename it over the target.
-        let name = png_path
-            .file_name()
-            .map(|n| n.to_string_lossy().into_owned())
-            .unwrap_or_else(|| "figure.png".into());
-        let tmp = png_path.with_file_name(format!(".{name}.tmp-{}.png", std::process::id()));
-        let drawn = (|| -> Result<()> {
-            let root = BitMapBackend::new(&tmp, FIGURE_SIZE).into_drawing_area();
-            self.draw_on(&root)?;
-            drop(root);
-            std::fs::File::open(&tmp)?.sync_all()?;
-            std::fs::rename(&tmp, &png_path)?;
-            Ok(())
-        })();
-        if drawn.is_err() {
-            let _ = std::fs::remove_file(&tmp);
+        let lo_hi = |v: &[f64]| {
+            v.iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
+                    (a.min(x), b.max(x))
+                })
+        };
+        let (x0, x1) = padded_pair(lo_hi(&xs));
+        let (y0, y1) = padded_pair(lo_hi(&ys));
+        // Plot area is about 620 x 480 pixels with the legend band of 260 on the right:
+        // widen the x range for the legend, then equalise the scales.
+        let (w_px, h_px, legend_px) = (800.0, 480.0, 260.0);
+        let x1 = x1 + (x1 - x0) * legend_px / (w_px - legend_px);
+        let (sx, sy) = ((x1 - x0) / w_px, (y1 - y0) / h_px);
+        let s = sx.max(sy);
+        let (cx, cy) = (0.5 * (x0 + x1), 0.5 * (y0 + y1));
+        (
+            (cx - 0.5 * s * w_px, cx + 0.5 * s * w_px),
+            (cy - 0.5 * s * h_px, cy + 0.5 * s * h_px),
+        )
+    }
+}
+
+fn padded_pair((lo, hi): (f64, f64)) -> (f64, f64) {
+    padded(lo, hi)
+}
+
+impl Figure for MapChart {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<()>
+    where
+        DB::ErrorType: 'static,
+    {
+        let e = |e: DrawingAreaErrorKind<DB::ErrorType>| anyhow!("drawing failed: {e:?}");
+        root.fill(&WHITE).map_err(e)?;
+        let ((x0, x1), (y0, y1)) = self.ranges();
+        let mut chart = ChartBuilder::on(root)
+            .caption(&self.title, ("sans-serif", 24))
+            .margin(20)
+            .x_label_area_size(55)
+            .y_label_area_size(80)
+            .build_cartesian_2d(x0..x1, y0..y1)
+            .map_err(e)?;
+        chart
+            .configure_mesh()
+            .x_desc(&self.x_label)
+            .y_desc(&self.y_label)
+            .label_style(("sans-serif", 16))
+            .axis_desc_style(("sans-serif", 18))
+            .light_line_style(RGBColor(235, 235, 235))
+            .draw()
+            .map_err(e)?;
+        for item in &self.items {
+            match item {
+                MapItem::Route {
+                    label,
+                    colour,
+                    dashed,
+                    points,
+                } => {
+                    let (colour, dashed) = (*colour, *dashed);
+                    let style = colour.stroke_width(2);
+                    let series = if dashed {
+                        chart
+                            .draw_series(DashedLineSeries::new(points.iter().copied(), 8, 5, style))
+                            .map_err(e)?
+                    } else {
+                        chart
+                            .draw_series(LineSeries::new(points.iter().copied(), style))
+                            .map_err(e)?
+                    };
+                    series.label(label).legend(move |(x, y)| {
+                        PathElement::new(
+                            vec![(x, y), (x + if dashed { 9 } else { 24 }, y)],
+                            colour.stroke_width(2),
+                        )
+                    });
+                    chart
+                        .draw_series(points.iter().map(|&p| Circle::new(p, 2, colour.filled())))
+                        .map_err(e)?;
+                    if let Some(&start) = points.first() {
+                        chart
+                            .draw_series(std::iter::once(Circle::new(start, 6, colour.filled())))
+                            .map_err(e)?;
+                    }
+                }
+                MapItem::Marker {
+                    label,
+                    colour,
+                    point,
+                } => {
+                    let colour = *colour;
+                    chart
+                        .draw_series(std::iter::once(Cross::new(
+                            *point,
+                            8,
+                            colour.stroke_width(3),
+                        )))
+                        .map_err(e)?
+                        .label(label)
+                        .legend(move |(x, y)| Cross::new((x + 12, y), 6, colour.stroke_width(3)));
+                }
+                MapItem::Circle {
+                    label,
+                    colour,
+                    dashed,
+                    centre,
+                    radius,
+                } => {
+                    let (colour, dashed) = (*colour, *dashed);
+                    let pts = circle_points(*centre, *radius);
+                    let style = colour.stroke_width(2);
+                    let series = if dashed {
+                        chart
+                            .draw_series(DashedLineSeries::new(pts, 6, 4, style))
+                            .map_err(e)?
+                    } else {
+                        chart.draw_series(LineSeries::new(pts, style)).map_err(e)?
+                    };
+                    series.label(label).legend(move |(x, y)| {
+                        PathElement::new(vec![(x, y), (x + 24, y)], colour.stroke_width(2))
+                    });
+                }
+                MapItem::Scatter {
+                    label,
+                    colour,
+                    points,
+                } => {
+                    let colour = *colour;
+                    chart
+                        .draw_series(points.iter().map(|&p| Circle::new(p, 2, colour.filled())))
+                        .map_err(e)?
+                        .label(label)
+                        .legend(move |(x, y)| Circle::new((x + 12, y), 3, colour.filled()));
+                }
+            }
         }
-        drawn.with_context(|| format!("writing {}", png_path.display()))?;
-        Ok([svg_path, png_path])
+        chart
+            .configure_series_labels()
+            .label_font(("sans-serif", 14))
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .position(SeriesLabelPosition::UpperRight)
+            .draw()
+            .map_err(e)?;
+        root.present().map_err(e)?;
+        Ok(())
     }
 }
 
