@@ -152,9 +152,24 @@ impl LineChart {
             .light_line_style(RGBColor(235, 235, 235))
             .draw()
             .map_err(e)?;
-        for c in &self.curves {
+        for (i, c) in self.curves.iter().enumerate() {
             let colour = c.colour;
-            let style = colour.stroke_width(2);
+            // Marker-less lines are layered: a curve is drawn 3 px wider for every colour
+            // that is drawn after it, so curves that coincide (e.g. every scheme at peak
+            // power) all stay visible.
+            let width = match c.line {
+                LineKind::Line | LineKind::DashedLine => {
+                    let mut later: Vec<RGBColor> = Vec::new();
+                    for d in &self.curves[i + 1..] {
+                        if d.colour != colour && !later.contains(&d.colour) {
+                            later.push(d.colour);
+                        }
+                    }
+                    2 + 3 * later.len() as u32
+                }
+                LineKind::Solid | LineKind::Dashed => 2,
+            };
+            let style = colour.stroke_width(width);
             let kind = c.line;
             let series = match kind.dashed() {
                 false => chart
