@@ -271,25 +271,28 @@ pub fn write_figure<F: Figure>(figure: &F, stem: &Path) -> Result<[PathBuf; 2]> 
     }
     crate::io::write_atomic(&svg_path, svg.as_bytes())
         .with_context(|| format!("writing {}", svg_path.display()))?;
-    // The bitmap backend writes the file itself and picks the encoder by extension: draw
-    // into a temporary .png beside the target, then rename it over the target.
-    let name = png_path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "figure.png".into());
-    let tmp = png_path.with_file_name(format!(".{name}.tmp-{}.png", std::process::id()));
-    let drawn = (|| -> Result<()> {
-        let root = BitMapBackend::new(&tmp, FIGURE_SIZE).into_drawing_area();
+    // Draw into an RGB buffer and encode it with the best zlib compression and adaptive
+    // filtering (about half the size of the bitmap backend's own encoder).
+    let (w, h) = FIGURE_SIZE;
+    let mut rgb = vec![0u8; (w * h * 3) as usize];
+    {
+        let root = BitMapBackend::with_buffer(&mut rgb, FIGURE_SIZE).into_drawing_area();
         figure.draw(&root)?;
-        drop(root);
-        std::fs::File::open(&tmp)?.sync_all()?;
-        std::fs::rename(&tmp, &png_path)?;
-        Ok(())
-    })();
-    if drawn.is_err() {
-        let _ = std::fs::remove_file(&tmp);
     }
-    drawn.with_context(|| format!("writing {}", png_path.display()))?;
+    let mut bytes = Vec::new();
+    {
+        let mut enc = png::Encoder::new(&mut bytes, w, h);
+        enc.set_color(png::ColorType::Rgb);
+        enc.set_depth(png::BitDepth::Eight);
+        enc.set_compression(png::Compression::Best);
+        enc.set_filter(png::FilterType::Paeth);
+        enc.set_adaptive_filter(png::AdaptiveFilterType::Adaptive);
+        let mut writer = enc.write_header()?;
+        writer.write_image_data(&rgb)?;
+        writer.finish()?;
+    }
+    crate::io::write_atomic(&png_path, &bytes)
+        .with_context(|| format!("writing {}", png_path.display()))?;
     Ok([svg_path, png_path])
 }
 
