@@ -189,6 +189,16 @@ fn figures_follow_the_method_and_rerun_in_place() {
     let m = read();
     assert_eq!(m["method"], "paper");
     assert_eq!(m["sweeps"].as_array().unwrap().len(), 2);
+    for s in m["schemes"].as_array().unwrap() {
+        // Algorithm 1 ran (its history has at least one iteration), not the baseline.
+        assert_ne!(s["planner_status"], "not-optimised");
+        assert!(s["iterations"].as_u64().unwrap() >= 1);
+    }
+    let manifest = std::fs::read_to_string(dir.join("sweeps/eve-radius/manifest.json")).unwrap();
+    assert!(
+        manifest.contains("\"method\": \"paper\""),
+        "the sweep ran with --method"
+    );
     let svg = std::fs::read_to_string(dir.join("isr-vs-time.svg")).unwrap();
     assert!(svg.contains("paper method"));
 }
