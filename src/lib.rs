@@ -21,6 +21,7 @@
 //! - [`design`]: the decision variables of all slots and their objectives.
 //! - [`audit`]: C1-C15 violations of a design.
 //! - [`plan`]: baseline and planners.
+//! - [`record`]: recordings of plans and flown runs (MCAP for Foxglove, Rerun `.rrd`).
 //! - [`report`]: what `uavsim check` prints.
 
 pub mod audit;
@@ -31,6 +32,7 @@ pub mod io;
 pub mod link;
 pub mod mission;
 pub mod plan;
+pub mod record;
 pub mod report;
 
 pub use design::Design;

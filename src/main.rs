@@ -48,6 +48,21 @@ enum Command {
         #[arg(long, value_name = "FILE")]
         json: Option<PathBuf>,
     },
+    /// Record a plan file (and flown runs) as DIR/<name>.mcap (Foxglove) and DIR/<name>.rrd
+    /// (Rerun, when built with the `rerun` feature); see docs/viewing.md.
+    Record {
+        /// The plan file (JSON).
+        plan: PathBuf,
+        /// Flown runs to record with the plan (a JSON list of flown runs).
+        #[arg(long, value_name = "FILE")]
+        runs: Option<PathBuf>,
+        /// Output directory.
+        #[arg(long, value_name = "DIR", default_value = "recordings")]
+        out: PathBuf,
+        /// File base name; the mission name when left out.
+        #[arg(long)]
+        name: Option<String>,
+    },
 }
 
 fn write_json(path: &Path, value: &impl serde::Serialize) -> Result<()> {
@@ -64,6 +79,23 @@ fn run(cli: Cli) -> Result<()> {
             print!("{}", report.to_text());
             if let Some(path) = json {
                 write_json(&path, &report)?;
+            }
+        }
+        Command::Record {
+            plan,
+            runs,
+            out,
+            name,
+        } => {
+            let plan = uavsim::plan::PlanFile::read(&plan)?;
+            let runs = match runs {
+                Some(path) => uavsim::record::read_runs(&path)?,
+                None => Vec::new(),
+            };
+            let name = name.unwrap_or_else(|| plan.mission.name.clone());
+            let formats = uavsim::record::Format::all();
+            for path in uavsim::record::write_recordings(&out, &name, &plan, &runs, &formats)? {
+                println!("wrote {}", path.display());
             }
         }
     }

@@ -1,0 +1,3 @@
+//! uavsim's integration tests: one binary, one folder per domain.
+
+mod record;
