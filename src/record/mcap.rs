@@ -141,7 +141,12 @@ fn label(x: f64, y: f64, z: f64, text: String) -> TextPrimitive {
     }
 }
 
-fn line(points: &[[f64; 3]], kind: line_primitive::Type, thickness: f64, c: [f64; 4]) -> LinePrimitive {
+fn line(
+    points: &[[f64; 3]],
+    kind: line_primitive::Type,
+    thickness: f64,
+    c: [f64; 4],
+) -> LinePrimitive {
     LinePrimitive {
         r#type: kind as i32,
         pose: pose_at(0.0, 0.0, 0.0),
@@ -263,10 +268,10 @@ impl McapSink {
         w.last_slot = Some(slot);
         let (d, e) = (w.destination, w.eve_estimate);
         let mut destination = entity("destination", time_ns);
-        destination.spheres.push(sphere(d.x, d.y, 0.0, NODE_DIAMETER, colors::DESTINATION));
         destination
-            .texts
-            .push(label(d.x, d.y, 0.15, "D".into()));
+            .spheres
+            .push(sphere(d.x, d.y, 0.0, NODE_DIAMETER, colors::DESTINATION));
+        destination.texts.push(label(d.x, d.y, 0.15, "D".into()));
         let mut disc = entity("eve_estimate_disc", time_ns);
         disc.cylinders.push(CylinderPrimitive {
             pose: pose_at(e.x, e.y, 0.0),
@@ -279,9 +284,15 @@ impl McapSink {
             &super::circle_points(e, w.eve_radius, 0.0, super::CIRCLE_SEGMENTS),
             line_primitive::Type::LineStrip,
             2.0,
-            [colors::EVE_ESTIMATE[0], colors::EVE_ESTIMATE[1], colors::EVE_ESTIMATE[2], 1.0],
+            [
+                colors::EVE_ESTIMATE[0],
+                colors::EVE_ESTIMATE[1],
+                colors::EVE_ESTIMATE[2],
+                1.0,
+            ],
         ));
-        disc.texts.push(label(e.x, e.y, 0.15, "E (estimate)".into()));
+        disc.texts
+            .push(label(e.x, e.y, 0.15, "E (estimate)".into()));
         let mut zone = entity("zone", time_ns);
         zone.lines.push(line(
             &super::circle_points(d, w.zone_radius, 0.0, super::CIRCLE_SEGMENTS),
@@ -310,7 +321,10 @@ impl Sink for McapSink {
         meta.insert("mission".to_string(), mission.name.clone());
         meta.insert("seed".to_string(), mission.simulation.seed.to_string());
         meta.insert("slots".to_string(), mission.time.slots.to_string());
-        meta.insert("duration_s".to_string(), mission.time.duration_s.to_string());
+        meta.insert(
+            "duration_s".to_string(),
+            mission.time.duration_s.to_string(),
+        );
         meta.insert("recording_id".to_string(), m.recording_id.clone());
         for s in &m.schemes {
             let name = s.scheme().name();
@@ -389,41 +403,66 @@ impl Sink for McapSink {
 
         // UAVs, routes, planned links.
         let mut source = entity("source", r.time_ns);
-        source
-            .spheres
-            .push(sphere(r.q_s.x, r.q_s.y, altitude, UAV_DIAMETER, colors::SOURCE));
-        source
-            .texts
-            .push(label(r.q_s.x, r.q_s.y, altitude + 0.2, format!("S ({name})")));
+        source.spheres.push(sphere(
+            r.q_s.x,
+            r.q_s.y,
+            altitude,
+            UAV_DIAMETER,
+            colors::SOURCE,
+        ));
+        source.texts.push(label(
+            r.q_s.x,
+            r.q_s.y,
+            altitude + 0.2,
+            format!("S ({name})"),
+        ));
         let mut route_s = entity("source_route", r.time_ns);
         route_s.lines.push(line(
             &route_points(&scene.source_route, altitude),
             line_primitive::Type::LineStrip,
             1.0,
-            [colors::SOURCE[0], colors::SOURCE[1], colors::SOURCE[2], 0.35],
+            [
+                colors::SOURCE[0],
+                colors::SOURCE[1],
+                colors::SOURCE[2],
+                0.35,
+            ],
         ));
         let mut entities = vec![source, route_s];
         if jammer {
             let mut j = entity("jammer", r.time_ns);
-            j.spheres
-                .push(sphere(r.q_j.x, r.q_j.y, altitude, UAV_DIAMETER, colors::JAMMER));
-            j.texts
-                .push(label(r.q_j.x, r.q_j.y, altitude + 0.2, format!("J ({name})")));
+            j.spheres.push(sphere(
+                r.q_j.x,
+                r.q_j.y,
+                altitude,
+                UAV_DIAMETER,
+                colors::JAMMER,
+            ));
+            j.texts.push(label(
+                r.q_j.x,
+                r.q_j.y,
+                altitude + 0.2,
+                format!("J ({name})"),
+            ));
             let mut route_j = entity("jammer_route", r.time_ns);
             route_j.lines.push(line(
                 &route_points(&scene.jammer_route, altitude),
                 line_primitive::Type::LineStrip,
                 1.0,
-                [colors::JAMMER[0], colors::JAMMER[1], colors::JAMMER[2], 0.35],
+                [
+                    colors::JAMMER[0],
+                    colors::JAMMER[1],
+                    colors::JAMMER[2],
+                    0.35,
+                ],
             ));
             entities.push(j);
             entities.push(route_j);
         }
-        for (link, from, to, _) in super::links(r.scheme, altitude, r.q_s, r.q_j, destination, None)
-        {
-            let mut e = entity(&format!("link_{link}"), r.time_ns);
+        for link in super::links(r.scheme, altitude, r.q_s, r.q_j, destination, None) {
+            let mut e = entity(&format!("link_{}", link.name), r.time_ns);
             e.lines.push(line(
-                &[from, to],
+                &[link.from, link.to],
                 line_primitive::Type::LineStrip,
                 2.0,
                 colors::LINK_PLANNED,
@@ -473,7 +512,11 @@ impl Sink for McapSink {
                 entities,
             },
         )?;
-        self.write_foxglove(&format!("/{name}/plan/source_trail"), r.time_ns, &source_trail)?;
+        self.write_foxglove(
+            &format!("/{name}/plan/source_trail"),
+            r.time_ns,
+            &source_trail,
+        )?;
         if let Some(t) = jammer_trail {
             self.write_foxglove(&format!("/{name}/plan/jammer_trail"), r.time_ns, &t)?;
         }
@@ -494,7 +537,7 @@ impl Sink for McapSink {
         eve.texts
             .push(label(w.x, w.y, 0.15, format!("E (run {})", r.run)));
         let mut entities = vec![eve];
-        for (link, from, to, los) in super::links(
+        for link in super::links(
             r.scheme,
             altitude,
             r.q_s,
@@ -502,12 +545,12 @@ impl Sink for McapSink {
             destination,
             Some((w, f.los)),
         ) {
-            let mut e = entity(&format!("link_{link}"), r.time_ns);
+            let mut e = entity(&format!("link_{}", link.name), r.time_ns);
             e.lines.push(line(
-                &[from, to],
+                &[link.from, link.to],
                 line_primitive::Type::LineStrip,
                 2.0,
-                colors::link(los.unwrap_or(false)),
+                colors::link(link.los.unwrap_or(false)),
             ));
             entities.push(e);
         }

@@ -175,7 +175,11 @@ pub fn check_runs(plan: &PlanFile, runs: &[FlownRun]) -> Result<(), crate::Input
     for (i, r) in runs.iter().enumerate() {
         let what = format!("{} run {}", r.scheme, r.run);
         if !plan.schemes.iter().any(|s| s.scheme == r.scheme) {
-            return Err(bad(i, what, "its scheme has no plan in the plan file".into()));
+            return Err(bad(
+                i,
+                what,
+                "its scheme has no plan in the plan file".into(),
+            ));
         }
         if !seen.insert((r.scheme, r.run)) {
             return Err(bad(i, what, "each (scheme, run) may be given once".into()));
@@ -184,7 +188,10 @@ pub fn check_runs(plan: &PlanFile, runs: &[FlownRun]) -> Result<(), crate::Input
             return Err(bad(
                 i,
                 what,
-                format!("a run holds slots 0..{n} in order ({} given)", r.slots.len()),
+                format!(
+                    "a run holds slots 0..{n} in order ({} given)",
+                    r.slots.len()
+                ),
             ));
         }
     }
@@ -420,9 +427,18 @@ pub fn circle_points(center: Vec2, radius: f64, z: f64, segments: usize) -> Vec<
 /// Segments used for circles.
 pub const CIRCLE_SEGMENTS: usize = 64;
 
-/// The links drawn for a slot: (name, from, to, LoS) where LoS is `None` for planned links.
-/// Points are 3-D: UAVs at the altitude H, ground nodes at 0. The jammer's links appear only
-/// in schemes where it transmits.
+/// A link drawn in a scene: its name, end points (3-D: UAVs at the altitude H, ground nodes
+/// at 0) and LoS state (`None` for planned links: the plan assumes the mean channel).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DrawnLink {
+    pub name: &'static str,
+    pub from: [f64; 3],
+    pub to: [f64; 3],
+    pub los: Option<bool>,
+}
+
+/// The links drawn for a slot: S-D (and J-D when the jammer transmits) for the plan; with a
+/// true eavesdropper also S-E (and J-E), with their LoS states.
 pub fn links(
     scheme: Scheme,
     altitude: f64,
@@ -430,33 +446,41 @@ pub fn links(
     q_j: Vec2,
     destination: Vec2,
     eve: Option<(Vec2, crate::flight::LinkLos)>,
-) -> Vec<(&'static str, [f64; 3], [f64; 3], Option<bool>)> {
+) -> Vec<DrawnLink> {
     let up = |q: Vec2| [q.x, q.y, altitude];
     let ground = |w: Vec2| [w.x, w.y, 0.0];
     let mut out = Vec::new();
+    let mut push = |name, from, to, los| {
+        out.push(DrawnLink {
+            name,
+            from,
+            to,
+            los,
+        })
+    };
     match eve {
         None => {
-            out.push(("source_destination", up(q_s), ground(destination), None));
+            push("source_destination", up(q_s), ground(destination), None);
             if scheme.has_jammer() {
-                out.push(("jammer_destination", up(q_j), ground(destination), None));
+                push("jammer_destination", up(q_j), ground(destination), None);
             }
         }
         Some((w_e, los)) => {
-            out.push((
+            push(
                 "source_destination",
                 up(q_s),
                 ground(destination),
                 Some(los.source_destination),
-            ));
-            out.push(("source_eve", up(q_s), ground(w_e), Some(los.source_eve)));
+            );
+            push("source_eve", up(q_s), ground(w_e), Some(los.source_eve));
             if scheme.has_jammer() {
-                out.push((
+                push(
                     "jammer_destination",
                     up(q_j),
                     ground(destination),
                     Some(los.jammer_destination),
-                ));
-                out.push(("jammer_eve", up(q_j), ground(w_e), Some(los.jammer_eve)));
+                );
+                push("jammer_eve", up(q_j), ground(w_e), Some(los.jammer_eve));
             }
         }
     }
@@ -488,9 +512,10 @@ mod tests {
             Ok(())
         }
         fn flown_slot(&mut self, r: &FlownSlotRecord) -> Result<()> {
-            self.events
-                .borrow_mut()
-                .push(format!("run {} {} {} {}", r.scheme, r.run, r.flown.slot, r.time_ns));
+            self.events.borrow_mut().push(format!(
+                "run {} {} {} {}",
+                r.scheme, r.run, r.flown.slot, r.time_ns
+            ));
             Ok(())
         }
         fn finish(self: Box<Self>) -> Result<()> {

@@ -25,11 +25,11 @@ use super::colors;
 use super::{FlownSlotRecord, MissionRecord, PlannedSlotRecord, Sink};
 use crate::link::Scheme;
 use crate::mission::Vec2;
-use anyhow::{Context, Result};
 use ::rerun::blueprint::{
     Blueprint, BlueprintActivation, ContainerLike, Horizontal, Spatial3DView, TimePanel,
     TimeSeriesView, Vertical,
 };
+use anyhow::{Context, Result};
 use std::collections::BTreeMap;
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
@@ -51,7 +51,12 @@ pub const PLAN_SERIES: [(&str, &str); 7] = [
     ("harvested_mw", "harvested power (mW)"),
 ];
 /// The flown quantities plotted per run.
-pub const RUN_SERIES: [&str; 4] = ["main_bps_hz", "eve_bps_hz", "secrecy_bps_hz", "harvested_mw"];
+pub const RUN_SERIES: [&str; 4] = [
+    "main_bps_hz",
+    "eve_bps_hz",
+    "secrecy_bps_hz",
+    "harvested_mw",
+];
 
 const UAV_RADIUS: f32 = 0.075;
 const NODE_RADIUS: f32 = 0.06;
@@ -287,7 +292,7 @@ impl Sink for RerunSink {
         let links = super::links(r.scheme, h, r.q_s, r.q_j, destination, None);
         rec.log(
             format!("world/{name}/links"),
-            &::rerun::LineStrips3D::new(links.iter().map(|(_, a, b, _)| [f3(*a), f3(*b)]))
+            &::rerun::LineStrips3D::new(links.iter().map(|l| [f3(l.from), f3(l.to)]))
                 .with_radii([0.5 * LINE_RADIUS])
                 .with_colors([color(colors::LINK_PLANNED)]),
         )?;
@@ -325,14 +330,14 @@ impl Sink for RerunSink {
         );
         rec.log(
             format!("world/{name}/run/{}/links", r.run),
-            &::rerun::LineStrips3D::new(links.iter().map(|(_, a, b, _)| [f3(*a), f3(*b)]))
+            &::rerun::LineStrips3D::new(links.iter().map(|l| [f3(l.from), f3(l.to)]))
                 .with_radii([0.5 * LINE_RADIUS])
                 .with_colors(
                     links
                         .iter()
-                        .map(|(_, _, _, los)| color(colors::link(los.unwrap_or(false)))),
+                        .map(|l| color(colors::link(l.los.unwrap_or(false)))),
                 )
-                .with_labels(links.iter().map(|(n, _, _, _)| *n)),
+                .with_labels(links.iter().map(|l| l.name)),
         )?;
         let values = [
             f.main_bps_hz,

@@ -60,7 +60,11 @@ pub fn mean_channel_runs(plan: &PlanFile, runs_per_scheme: usize) -> Vec<FlownRu
                         slot: n,
                         main_bps_hz: main,
                         eve_bps_hz: eve,
-                        secrecy_bps_hz: if transmitting { (main - eve).max(0.0) } else { 0.0 },
+                        secrecy_bps_hz: if transmitting {
+                            (main - eve).max(0.0)
+                        } else {
+                            0.0
+                        },
                         harvested_mw: link.harvested_power(s.scheme, &d),
                         los: LinkLos {
                             source_destination: rng.random_bool(0.5),

@@ -1,26 +1,300 @@
 //! Recorders: MCAP and Rerun files of the paper mission, checked by the readers users rely on
-//! (tools/check_recordings), deterministic and atomic.
+//! (tools/check_recordings: Foxglove's `mcap` library against the official Foxglove schemas,
+//! rerun-sdk 0.36.3), deterministic and atomic.
+//!
+//! The checker is required: when it cannot run (no python3, no network for its first
+//! install) these tests fail, they do not skip.
 
 pub mod fixture;
 
-use std::path::PathBuf;
-use uavsim::record::{write_recordings, Format};
+use anyhow::Result;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use uavsim::flight::FlownRun;
+use uavsim::plan::PlanFile;
+use uavsim::record::{
+    write_recordings, write_recordings_with, FlownSlotRecord, Format, MissionRecord,
+    PlannedSlotRecord, Sink,
+};
+
+const REPO: &str = env!("CARGO_MANIFEST_DIR");
 
 fn scratch(name: &str) -> PathBuf {
-    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("record").join(name);
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR"))
+        .join("record")
+        .join(name);
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
     dir
 }
 
+/// The inputs of a recording, written beside it for the checker.
+struct Inputs {
+    plan: PlanFile,
+    runs: Vec<FlownRun>,
+    plan_path: PathBuf,
+    runs_path: PathBuf,
+}
+
+fn paper_inputs(dir: &Path, runs_per_scheme: usize) -> Inputs {
+    let mission = fixture::paper_mission(&[]);
+    let plan = fixture::baseline_plan(&mission);
+    let runs = fixture::mean_channel_runs(&plan, runs_per_scheme);
+    let plan_path = dir.join("plan.json");
+    let runs_path = dir.join("runs.json");
+    std::fs::write(&plan_path, serde_json::to_string_pretty(&plan).unwrap()).unwrap();
+    std::fs::write(&runs_path, serde_json::to_string(&runs).unwrap()).unwrap();
+    Inputs {
+        plan,
+        runs,
+        plan_path,
+        runs_path,
+    }
+}
+
+fn recording(dir: &Path, ext: &str) -> PathBuf {
+    dir.join(format!("paper.{ext}"))
+}
+
+/// Run tools/check_recordings/run.sh; returns (success, stdout + stderr).
+fn run_checker(args: &[&std::ffi::OsStr]) -> (bool, String) {
+    let script = Path::new(REPO).join("tools/check_recordings/run.sh");
+    let out = Command::new("bash")
+        .arg(&script)
+        .args(args)
+        .output()
+        .unwrap_or_else(|e| panic!("cannot run {}: {e}", script.display()));
+    let text =
+        String::from_utf8_lossy(&out.stdout).into_owned() + &String::from_utf8_lossy(&out.stderr);
+    (out.status.success(), text)
+}
+
+fn checker_args(dir: &Path, plan: &Path, runs: &Path) -> Vec<std::ffi::OsString> {
+    let mut args: Vec<std::ffi::OsString> = vec![
+        "--plan".into(),
+        plan.into(),
+        "--runs".into(),
+        runs.into(),
+        "--mcap".into(),
+        recording(dir, "mcap").into(),
+        "--layout".into(),
+        Path::new(REPO).join("tools/foxglove-layout.json").into(),
+    ];
+    if cfg!(feature = "rerun") {
+        args.push("--rrd".into());
+        args.push(recording(dir, "rrd").into());
+    }
+    args
+}
+
+fn check(dir: &Path, plan: &Path, runs: &Path) -> (bool, String) {
+    let args = checker_args(dir, plan, runs);
+    let refs: Vec<&std::ffi::OsStr> = args.iter().map(|a| a.as_os_str()).collect();
+    run_checker(&refs)
+}
+
+fn digest(output: &str, which: &str) -> String {
+    let key = format!("{which} content digest: ");
+    output
+        .lines()
+        .find_map(|l| l.strip_prefix(&key))
+        .unwrap_or_else(|| panic!("no {which} digest in the checker output:\n{output}"))
+        .trim()
+        .to_string()
+}
+
 #[test]
-fn explore() {
-    let dir = scratch("explore");
-    let m = fixture::paper_mission(&[]);
-    let plan = fixture::baseline_plan(&m);
-    let runs = fixture::mean_channel_runs(&plan, 3);
-    std::fs::write(dir.join("plan.json"), serde_json::to_string_pretty(&plan).unwrap()).unwrap();
-    std::fs::write(dir.join("runs.json"), serde_json::to_string(&runs).unwrap()).unwrap();
-    let out = write_recordings(&dir, "paper", &plan, &runs, &Format::all()).unwrap();
-    eprintln!("{out:?}");
+fn recordings_pass_the_checker_and_repeat_exactly() {
+    let a = scratch("repeat-a");
+    let b = scratch("repeat-b");
+    let inputs_a = paper_inputs(&a, 3);
+    let inputs_b = paper_inputs(&b, 3);
+    let formats = Format::all();
+    let written = write_recordings(&a, "paper", &inputs_a.plan, &inputs_a.runs, &formats).unwrap();
+    assert_eq!(written.len(), formats.len());
+    write_recordings(&b, "paper", &inputs_b.plan, &inputs_b.runs, &formats).unwrap();
+
+    let (ok_a, out_a) = check(&a, &inputs_a.plan_path, &inputs_a.runs_path);
+    assert!(ok_a, "the checker rejected the recordings:\n{out_a}");
+    assert!(out_a.contains(" 0 failed"), "{out_a}");
+    let (ok_b, out_b) = check(&b, &inputs_b.plan_path, &inputs_b.runs_path);
+    assert!(ok_b, "the checker rejected the second recordings:\n{out_b}");
+
+    // Same inputs: byte-identical MCAP files, and the same decoded contents of both formats.
+    let mcap_a = std::fs::read(recording(&a, "mcap")).unwrap();
+    let mcap_b = std::fs::read(recording(&b, "mcap")).unwrap();
+    assert!(mcap_a == mcap_b, "the MCAP files differ");
+    assert_eq!(digest(&out_a, "mcap"), digest(&out_b, "mcap"));
+    if cfg!(feature = "rerun") {
+        assert_eq!(digest(&out_a, "rrd"), digest(&out_b, "rrd"));
+    }
+}
+
+#[test]
+fn the_checker_rejects_recordings_that_disagree_with_the_plan() {
+    let dir = scratch("disagree");
+    let inputs = paper_inputs(&dir, 1);
+    write_recordings(&dir, "paper", &inputs.plan, &inputs.runs, &Format::all()).unwrap();
+
+    // A plan that differs from the recorded one in a single P_S value.
+    let mut other = inputs.plan.clone();
+    other.schemes[1].design.p_s_mw[10] *= 1.0 + 1e-9;
+    let other_plan = dir.join("other-plan.json");
+    std::fs::write(&other_plan, serde_json::to_string(&other).unwrap()).unwrap();
+    let (ok, out) = check(&dir, &other_plan, &inputs.runs_path);
+    assert!(
+        !ok,
+        "the checker accepted a plan that was not recorded:\n{out}"
+    );
+    assert!(out.contains("p_s_mw"), "{out}");
+    if cfg!(feature = "rerun") {
+        assert!(out.contains("rrd /plots/p_s_mw/plan/GJT n=10"), "{out}");
+    }
+
+    // Runs that differ from the recorded ones in one LoS state.
+    let mut runs = inputs.runs.clone();
+    let los = &mut runs[2].slots[5].los.source_eve;
+    *los = !*los;
+    let other_runs = dir.join("other-runs.json");
+    std::fs::write(&other_runs, serde_json::to_string(&runs).unwrap()).unwrap();
+    let (ok, out) = check(&dir, &inputs.plan_path, &other_runs);
+    assert!(
+        !ok,
+        "the checker accepted runs that were not recorded:\n{out}"
+    );
+    assert!(out.contains("LoS source_eve"), "{out}");
+}
+
+/// A sink that fails at a given slot, to interrupt a recording half-way.
+struct FailAt(usize);
+
+impl Sink for FailAt {
+    fn begin(&mut self, _: &MissionRecord) -> Result<()> {
+        Ok(())
+    }
+    fn planned_slot(&mut self, r: &PlannedSlotRecord) -> Result<()> {
+        if r.slot == self.0 {
+            anyhow::bail!("interrupted at slot {}", r.slot);
+        }
+        Ok(())
+    }
+    fn flown_slot(&mut self, _: &FlownSlotRecord) -> Result<()> {
+        Ok(())
+    }
+    fn finish(self: Box<Self>) -> Result<()> {
+        Ok(())
+    }
+}
+
+fn files_in(dir: &Path) -> Vec<String> {
+    let mut names: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    names
+}
+
+#[test]
+fn an_error_leaves_no_file_under_a_final_name() {
+    let dir = scratch("atomic");
+    let inputs = paper_inputs(&dir, 2);
+    let formats = Format::all();
+    let out = dir.join("out");
+
+    // Interrupted half-way: nothing appears, not even a temporary file.
+    let err = write_recordings_with(
+        &out,
+        "paper",
+        &inputs.plan,
+        &inputs.runs,
+        &formats,
+        vec![Box::new(FailAt(50))],
+    )
+    .unwrap_err();
+    assert!(
+        format!("{err:#}").contains("interrupted at slot 50"),
+        "{err:#}"
+    );
+    assert_eq!(files_in(&out), Vec::<String>::new());
+
+    // A complete recording, then an interrupted one over it: the first stays whole.
+    let written = write_recordings(&out, "paper", &inputs.plan, &inputs.runs, &formats).unwrap();
+    let before: Vec<Vec<u8>> = written.iter().map(|p| std::fs::read(p).unwrap()).collect();
+    let names = files_in(&out);
+    assert_eq!(names.len(), formats.len());
+    write_recordings_with(
+        &out,
+        "paper",
+        &inputs.plan,
+        &inputs.runs[..1],
+        &formats,
+        vec![Box::new(FailAt(99))],
+    )
+    .unwrap_err();
+    assert_eq!(files_in(&out), names);
+    for (p, b) in written.iter().zip(&before) {
+        assert!(&std::fs::read(p).unwrap() == b, "{} changed", p.display());
+    }
+
+    // Runs that do not fit the plan are refused before any file is opened.
+    let mut bad = inputs.runs.clone();
+    bad[0].slots.truncate(10);
+    let fresh = dir.join("fresh");
+    let err = write_recordings(&fresh, "paper", &inputs.plan, &bad, &formats).unwrap_err();
+    assert!(
+        err.downcast_ref::<uavsim::InputError>().is_some(),
+        "{err:#}"
+    );
+    assert!(!fresh.exists() || files_in(&fresh).is_empty());
+}
+
+#[test]
+fn the_record_command_writes_both_files_and_refuses_bad_runs() {
+    let dir = scratch("command");
+    let inputs = paper_inputs(&dir, 1);
+    let out = dir.join("out");
+    let status = Command::new(env!("CARGO_BIN_EXE_uavsim"))
+        .arg("record")
+        .arg(&inputs.plan_path)
+        .arg("--runs")
+        .arg(&inputs.runs_path)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(status.status.success(), "{status:?}");
+    let stdout = String::from_utf8_lossy(&status.stdout);
+    for f in Format::all() {
+        let path = out.join(format!("paper.{}", f.extension()));
+        assert!(path.is_file(), "{} missing", path.display());
+        assert!(stdout.contains(&path.display().to_string()), "{stdout}");
+    }
+    // The MCAP of the command is the library's.
+    let lib = dir.join("lib");
+    write_recordings(&lib, "paper", &inputs.plan, &inputs.runs, &[Format::Mcap]).unwrap();
+    assert!(
+        std::fs::read(lib.join("paper.mcap")).unwrap()
+            == std::fs::read(out.join("paper.mcap")).unwrap()
+    );
+
+    // A runs file whose runs do not fit the plan: bad input (exit 2), nothing written.
+    let mut runs = inputs.runs.clone();
+    runs[0].slots.pop();
+    let bad = dir.join("bad-runs.json");
+    std::fs::write(&bad, serde_json::to_string(&runs).unwrap()).unwrap();
+    let out2 = dir.join("out2");
+    let status = Command::new(env!("CARGO_BIN_EXE_uavsim"))
+        .arg("record")
+        .arg(&inputs.plan_path)
+        .arg("--runs")
+        .arg(&bad)
+        .arg("--out")
+        .arg(&out2)
+        .output()
+        .unwrap();
+    assert_eq!(status.status.code(), Some(2), "{status:?}");
+    let stderr = String::from_utf8_lossy(&status.stderr);
+    assert!(stderr.contains("runs[0]"), "{stderr}");
+    assert!(!out2.exists() || files_in(&out2).is_empty());
 }

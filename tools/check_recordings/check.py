@@ -538,6 +538,56 @@ def check_layout(c: Checker, layout_path: Path, mcap_info: dict) -> None:
                 c.check(ok, f"layout {pid}: {path['value']} is a recorded field")
 
 
+def check_rerun_import(c: Checker, exp: Expected, mcap_path: Path, mcap_info: dict) -> None:
+    """Rerun imports the same MCAP: `rerun mcap convert` succeeds, every topic becomes an
+    entity, Foxglove FrameTransforms become Transform3D rows, and the uavsim protobuf messages
+    decode to the plan's values."""
+    import subprocess
+    import tempfile
+
+    import rrd_reader
+
+    rerun_cli = Path(sys.executable).parent / "rerun"
+    with tempfile.TemporaryDirectory() as tmp:
+        out = Path(tmp) / "imported.rrd"
+        proc = subprocess.run(
+            [str(rerun_cli), "mcap", "convert", str(mcap_path), "-o", str(out),
+             "--timeline-type", "duration", "--application-id", "uavsim-mcap-import"],
+            capture_output=True, text=True)
+        if not c.check(proc.returncode == 0 and out.is_file(),
+                       f"rerun mcap convert failed: {proc.stderr[-2000:]}"):
+            return
+        from rerun.experimental import RrdReader
+
+        reader = RrdReader(out)
+        entities = set()
+        transforms = 0
+        planned = defaultdict(dict)
+        for chunk in reader.stream().to_chunks():
+            entities.add(chunk.entity_path)
+            for entity, static, times, comps in rrd_reader.rows_of(chunk):
+                if static:
+                    continue
+                if entity == "/tf" and "Transform3D:translation" in comps:
+                    transforms += len(comps["Transform3D:translation"])
+                msg = comps.get("uavsim.PlannedSlot:message")
+                if msg:
+                    for m in msg:
+                        planned[entity.split("/")[1]][m.get("slot") or 0] = m
+        print(f"rerun mcap convert: {len(entities)} entities")
+    missing = set(mcap_info.get("topics", {})) - entities
+    c.check(not missing, f"Rerun's MCAP import lacks entities {sorted(missing)}")
+    want_tf = exp.N * sum(2 if HAS_JAMMER[n] else 1 for n in exp.schemes)
+    c.check(transforms == want_tf, f"Rerun's MCAP import: {transforms} Transform3D rows, expected {want_tf}")
+    for name, s in exp.schemes.items():
+        got = planned.get(name, {})
+        c.check(sorted(got) == list(range(exp.N)), f"Rerun's MCAP import: {name} planned slots")
+        for n, m in got.items():
+            c.close(f"Rerun's MCAP import {name} n={n} secrecy", m.get("secrecy_bps_hz") or 0.0,
+                    s["plan"]["isr_bps_hz"][n])
+            c.close(f"Rerun's MCAP import {name} n={n} p_s_mw", m.get("p_s_mw") or 0.0, s["pt"]["p_s"][n])
+
+
 # ----------------------------------------------------------------------------- RRD
 def check_rrd(c: Checker, exp: Expected, path: Path, mcap_info: dict | None) -> dict:
     import rrd_reader
@@ -638,6 +688,8 @@ def main(argv=None) -> int:
     ap.add_argument("--runs", type=Path, help="the recorded runs (JSON list of flown runs)")
     ap.add_argument("--mcap", type=Path)
     ap.add_argument("--rrd", type=Path)
+    ap.add_argument("--no-rerun-import", action="store_true",
+                    help="skip converting the MCAP with `rerun mcap convert`")
     ap.add_argument("--layout", type=Path, help="a Foxglove layout to check against the MCAP")
     ap.add_argument("--json-schemas", type=Path,
                     default=Path(os.environ.get("FOXGLOVE_JSON_SCHEMAS", "")),
@@ -655,6 +707,8 @@ def main(argv=None) -> int:
         print(f"mcap content digest: {mcap_info.get('digest', '-')}")
         if args.layout is not None:
             check_layout(c, args.layout, mcap_info)
+        if not args.no_rerun_import:
+            check_rerun_import(c, exp, args.mcap, mcap_info)
     if args.rrd is not None:
         rrd_info = check_rrd(c, exp, args.rrd, mcap_info)
         print(f"rrd content digest: {rrd_info['digest']}")
