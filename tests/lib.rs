@@ -1,3 +1,5 @@
 //! uavsim's integration tests: one binary, one folder per domain.
 
+mod foundation;
+mod hardening;
 mod record;
