@@ -28,7 +28,10 @@ fn main() {
         "paper mission, N = {}, 3 schemes; median of 5 writes",
         mission.time.slots
     );
-    println!("{:>18} {:>8} {:>12} {:>10}", "runs per scheme", "format", "bytes", "write ms");
+    println!(
+        "{:>18} {:>8} {:>12} {:>10}",
+        "runs per scheme", "format", "bytes", "write ms"
+    );
     for k in ks {
         let runs = fixture::mean_channel_runs(&plan, k);
         for format in Format::all() {

@@ -65,10 +65,17 @@ const LINE_RADIUS: f32 = 0.01;
 /// The Rerun sink; see the module docs for its entities.
 pub struct RerunSink {
     path: PathBuf,
-    stream: Option<(::rerun::RecordingStream, ::rerun::MemorySinkStorage)>,
+    stream: Option<(::rerun::RecordingStream, ::rerun::sink::MemorySinkStorage)>,
     altitude: f64,
     destination: Vec2,
-    trails: BTreeMap<Scheme, (Vec<[f32; 3]>, Vec<[f32; 3]>)>,
+    trails: BTreeMap<Scheme, Trails>,
+}
+
+/// The positions flown so far by the source and the jammer of one scheme.
+#[derive(Default)]
+struct Trails {
+    source: Vec<[f32; 3]>,
+    jammer: Vec<[f32; 3]>,
 }
 
 fn color(c: [f64; 4]) -> ::rerun::Color {
@@ -242,7 +249,7 @@ impl Sink for RerunSink {
                     )?;
                 }
             }
-            self.trails.insert(s.scheme(), (Vec::new(), Vec::new()));
+            self.trails.insert(s.scheme(), Trails::default());
         }
         self.stream = Some((rec, storage));
         Ok(())
@@ -256,9 +263,9 @@ impl Sink for RerunSink {
             .trails
             .get_mut(&r.scheme)
             .with_context(|| format!("{name} was not announced in begin()"))?;
-        trails.0.push(p3(r.q_s, h));
-        trails.1.push(p3(r.q_j, h));
-        let (source_trail, jammer_trail) = (trails.0.clone(), trails.1.clone());
+        trails.source.push(p3(r.q_s, h));
+        trails.jammer.push(p3(r.q_j, h));
+        let (source_trail, jammer_trail) = (trails.source.clone(), trails.jammer.clone());
         let rec = self.rec()?;
         set_slot_time(rec, r.slot, r.time_ns);
         rec.log(

@@ -601,6 +601,9 @@ def check_rrd(c: Checker, exp: Expected, path: Path, mcap_info: dict | None) -> 
     c.check(rec.recording_id.startswith(rid_prefix), f"recording id {rec.recording_id!r}")
     if mcap_info and mcap_info.get("recording_id"):
         c.check(rec.recording_id == mcap_info["recording_id"], "recording id = the MCAP's")
+    # ViewDir codes: Up 1, Down 2, Right 3, Left 4, Forward 5, Back 6; Z-up is (Right, Forward, Up).
+    c.check(rec.view_coordinates.get("/world") == [[3, 5, 1]],
+            f"rrd world is right-handed Z-up ({rec.view_coordinates.get('/world')})")
     c.check("log_time" not in rec.timelines, f"no wall-clock log_time timeline ({sorted(rec.timelines)})")
     c.check({"mission_time", "slot"} <= rec.timelines, f"mission_time and slot timelines ({sorted(rec.timelines)})")
     c.check(rec.has_3d_view and rec.time_series_views >= 1,

@@ -81,6 +81,7 @@ class Recording:
     strip_colors: dict = field(default_factory=lambda: defaultdict(dict))
     static_points: dict = field(default_factory=dict)
     static_strips: dict = field(default_factory=dict)
+    view_coordinates: dict = field(default_factory=dict)
     digest: str = ""
     rows: int = 0
 
@@ -108,6 +109,9 @@ def read(path: Path) -> Recording:
                 prev = rec.slot_times.setdefault(slot, times["mission_time"])
                 if prev != times["mission_time"]:
                     rec.slot_times[slot] = None  # disagreement, reported by check.py
+            for name, value in comps.items():
+                if name.startswith("ViewCoordinates:"):
+                    rec.view_coordinates[entity] = value
             if "Scalars:scalars" in comps and slot is not None:
                 values = comps["Scalars:scalars"]
                 rec.scalars[entity][slot] = values[0] if len(values) == 1 else float("nan")
