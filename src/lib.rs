@@ -23,14 +23,20 @@
 //! - [`plan`]: baseline and planners.
 //! - [`record`]: recordings of plans and flown runs (MCAP for Foxglove, Rerun `.rrd`).
 //! - [`report`]: what `uavsim check` prints.
+//! - [`channel`]: the simulator's LoS/NLoS and fading channel, `beta0` calibration.
+//! - [`fly`]: flying a design slot by slot at a true eavesdropper.
+//! - [`montecarlo`]: Monte Carlo over eavesdroppers and channel draws, and its summary.
 
 pub mod audit;
+pub mod channel;
 pub mod design;
 pub mod error;
 pub mod flight;
+pub mod fly;
 pub mod io;
 pub mod link;
 pub mod mission;
+pub mod montecarlo;
 pub mod plan;
 pub mod record;
 pub mod report;

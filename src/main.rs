@@ -3,8 +3,13 @@
 use anyhow::{Context, Result};
 use clap::{Args, Parser, Subcommand};
 use std::path::{Path, PathBuf};
+use uavsim::channel::ChannelMode;
+use uavsim::error::InputError;
 use uavsim::error::{exit_code, exit_code_for};
-use uavsim::mission::{Mission, Override};
+use uavsim::mission::{Mission, Override, MAX_RUNS};
+use uavsim::montecarlo::{self, Options};
+use uavsim::plan::{Method, PlanFile, PlanStatus, SchemePlan};
+use uavsim::Scheme;
 
 #[derive(Parser)]
 #[command(
@@ -38,6 +43,44 @@ impl MissionArgs {
     }
 }
 
+/// Monte Carlo options shared by `fly` and `plan-and-fly`.
+#[derive(Args)]
+struct FlyArgs {
+    /// Monte Carlo runs (true eavesdropper positions); default: the mission's simulation.runs.
+    #[arg(long, value_name = "N")]
+    runs: Option<u64>,
+    /// Seed of every random draw; default: the mission's simulation.seed.
+    #[arg(long, value_name = "S")]
+    seed: Option<u64>,
+    /// Channel: `stochastic` (LoS/NLoS, excess loss, fading) or `average` (the mean channel).
+    #[arg(long, value_name = "MODE", default_value = "stochastic",
+          value_parser = ["stochastic", "average"])]
+    channel: String,
+}
+
+impl FlyArgs {
+    fn options(&self, m: &Mission) -> Result<Options> {
+        let mut o = Options::from_mission(m);
+        if let Some(runs) = self.runs {
+            if runs == 0 || runs > MAX_RUNS as u64 {
+                return Err(InputError::new(
+                    "command line",
+                    "--runs",
+                    runs.to_string(),
+                    format!("must be a whole number from 1 to {MAX_RUNS}"),
+                )
+                .into());
+            }
+            o.runs = runs as usize;
+        }
+        if let Some(seed) = self.seed {
+            o.seed = seed;
+        }
+        o.mode = ChannelMode::parse(&self.channel).expect("clap checked the channel mode");
+        Ok(o)
+    }
+}
+
 #[derive(Subcommand)]
 enum Command {
     /// Validate a mission; print derived quantities, feasibility margins and the baseline.
@@ -47,6 +90,50 @@ enum Command {
         /// Also write the report as JSON.
         #[arg(long, value_name = "FILE")]
         json: Option<PathBuf>,
+    },
+    /// Plan a mission: one plan per scheme, printed as a table and written as a plan file
+    /// (JSON, docs/plan-format.md).
+    Plan {
+        #[command(flatten)]
+        mission: MissionArgs,
+        /// Which scheme to plan.
+        #[arg(long, default_value = "all", ignore_case = true,
+              value_parser = ["fuj", "gjt", "woj", "all"])]
+        scheme: String,
+        /// The planner; default: the mission's `planner.method`.
+        #[arg(long, value_parser = clap::builder::PossibleValuesParser::new(Method::names()))]
+        method: Option<String>,
+        /// Write the plan file here.
+        #[arg(short = 'o', long = "output", value_name = "PLAN.json")]
+        output: Option<PathBuf>,
+    },
+    /// Fly a plan file's schemes under the simulated channel (Monte Carlo) and print a table.
+    Fly {
+        /// Plan file (JSON, docs/plan-format.md).
+        plan: PathBuf,
+        #[command(flatten)]
+        fly: FlyArgs,
+        /// Write the summary (docs/summary-format.md).
+        #[arg(long, value_name = "SUMMARY.json")]
+        json: Option<PathBuf>,
+        /// Write one row per scheme and run.
+        #[arg(long, value_name = "PER_RUN.csv")]
+        csv: Option<PathBuf>,
+    },
+    /// Plan all three schemes with the mission's method, fly them, print a table and write
+    /// DIR/<mission>.plan.json and DIR/<mission>.summary.json.
+    PlanAndFly {
+        #[command(flatten)]
+        mission: MissionArgs,
+        #[command(flatten)]
+        fly: FlyArgs,
+        /// Output directory.
+        #[arg(long, value_name = "DIR", default_value = "recordings")]
+        out: PathBuf,
+        /// Monte Carlo runs per scheme to record in DIR/<mission>.mcap and .rrd (runs
+        /// 0..K of the Monte Carlo; at most --runs); default: 3, or --runs if smaller.
+        #[arg(long, value_name = "K")]
+        record_runs: Option<usize>,
     },
     /// Record a plan file (and flown runs) as DIR/<name>.mcap (Foxglove) and DIR/<name>.rrd
     /// (Rerun, when built with the `rerun` feature); see docs/viewing.md.
@@ -65,6 +152,52 @@ enum Command {
     },
 }
 
+fn write_bytes(path: &Path, bytes: &[u8]) -> Result<()> {
+    uavsim::io::write_atomic(path, bytes).with_context(|| format!("writing {}", path.display()))
+}
+
+/// Plan `schemes` with `method`. The schemes are independent: they are planned in parallel
+/// (results in scheme order, the same whatever the thread count). Warns on stderr about a
+/// scheme whose solver failed.
+fn plan_schemes(m: &Mission, schemes: &[Scheme], method: Method) -> Result<Vec<SchemePlan>> {
+    use rayon::prelude::*;
+    let plans = schemes
+        .par_iter()
+        .map(|&s| {
+            uavsim::plan::plan_scheme(m, s, method)
+                .with_context(|| format!("planning {s} with the {method} method"))
+        })
+        .collect::<Result<Vec<_>>>()?;
+    for p in &plans {
+        if p.status == PlanStatus::SolverFailure {
+            eprintln!(
+                "warning: {}: a solver failed; the plan holds the last good iterate (see its history)",
+                p.scheme
+            );
+        }
+    }
+    Ok(plans)
+}
+
+/// Runs per scheme that plan-and-fly records: `--record-runs K` (at most the Monte Carlo's
+/// runs), by default [`DEFAULT_RECORD_RUNS`] or fewer when fewer runs are flown.
+fn record_runs_per_scheme(asked: Option<usize>, runs: usize) -> Result<usize> {
+    match asked {
+        None => Ok(DEFAULT_RECORD_RUNS.min(runs)),
+        Some(k) if k <= runs => Ok(k),
+        Some(k) => Err(InputError::new(
+            "command line",
+            "--record-runs",
+            k.to_string(),
+            format!("at most the Monte Carlo's runs ({runs})"),
+        )
+        .into()),
+    }
+}
+
+/// Monte Carlo runs per scheme recorded by plan-and-fly when `--record-runs` is not given.
+const DEFAULT_RECORD_RUNS: usize = 3;
+
 fn write_json(path: &Path, value: &impl serde::Serialize) -> Result<()> {
     let text = serde_json::to_string_pretty(value)? + "\n";
     uavsim::io::write_atomic(path, text.as_bytes())
@@ -79,6 +212,79 @@ fn run(cli: Cli) -> Result<()> {
             print!("{}", report.to_text());
             if let Some(path) = json {
                 write_json(&path, &report)?;
+            }
+        }
+        Command::Plan {
+            mission,
+            scheme,
+            method,
+            output,
+        } => {
+            let m = mission.load()?;
+            let method = match method {
+                Some(name) => {
+                    Method::parse(&name).with_context(|| format!("unknown --method {name}"))?
+                }
+                None => m.planner.method,
+            };
+            let schemes = match Scheme::parse(&scheme) {
+                Some(s) => vec![s],
+                None => Scheme::ALL.to_vec(),
+            };
+            let plans = plan_schemes(&m, &schemes, method)?;
+            let file = PlanFile::new(m, plans);
+            print!("{}", uavsim::plan::summary_table(&file.schemes));
+            if let Some(path) = output {
+                write_json(&path, &file)?;
+                println!("wrote {}", path.display());
+            }
+        }
+        Command::Fly {
+            plan,
+            fly,
+            json,
+            csv,
+        } => {
+            let file = PlanFile::read(&plan)?;
+            let options = fly.options(&file.mission)?;
+            let mc = montecarlo::simulate(&file.mission, &file.schemes, options, true);
+            print!("{}", mc.summary.to_text());
+            if let Some(path) = json {
+                write_bytes(&path, mc.summary.to_json().as_bytes())?;
+            }
+            if let Some(path) = csv {
+                write_bytes(&path, &mc.per_run_csv()?)?;
+            }
+        }
+        Command::PlanAndFly {
+            mission,
+            fly,
+            out,
+            record_runs,
+        } => {
+            let m = mission.load()?;
+            let options = fly.options(&m)?;
+            let method = m.planner.method;
+            let plans = plan_schemes(&m, &Scheme::ALL, method)?;
+            let file = PlanFile::new(m, plans);
+            let plan_path = out.join(format!("{}.plan.json", file.mission.name));
+            write_json(&plan_path, &file)?;
+            let mc = montecarlo::simulate(&file.mission, &file.schemes, options, true);
+            print!("{}", mc.summary.to_text());
+            let summary_path = out.join(format!("{}.summary.json", file.mission.name));
+            write_bytes(&summary_path, mc.summary.to_json().as_bytes())?;
+            println!(
+                "wrote {} and {}",
+                plan_path.display(),
+                summary_path.display()
+            );
+            let k = record_runs_per_scheme(record_runs, options.runs)?;
+            let runs = uavsim::record::sampled_runs(&file, &options, k);
+            let formats = uavsim::record::Format::all();
+            let written =
+                uavsim::record::write_recordings(&out, &file.mission.name, &file, &runs, &formats)?;
+            for path in written {
+                println!("wrote {} ({k} runs per scheme)", path.display());
             }
         }
         Command::Record {

@@ -1,5 +1,7 @@
 //! uavsim's integration tests: one binary, one folder per domain.
 
+mod fly;
 mod foundation;
 mod hardening;
+mod planner;
 mod record;

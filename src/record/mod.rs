@@ -283,6 +283,27 @@ pub fn record(plan: &PlanFile, runs: &[FlownRun], sinks: Vec<Box<dyn Sink>>) -> 
     Ok(())
 }
 
+/// The first `runs_per_scheme` Monte Carlo runs of every scheme of `plan`, flown slot by slot
+/// with the simulator ([`crate::fly::Flight::flown_run`]): the same draws as runs
+/// `0..runs_per_scheme` of [`crate::montecarlo::simulate`] with `options`, so a recording
+/// shows runs that the summary counts.
+pub fn sampled_runs(
+    plan: &PlanFile,
+    options: &crate::montecarlo::Options,
+    runs_per_scheme: usize,
+) -> Vec<FlownRun> {
+    let channel = crate::channel::Channel::new(&plan.mission, options.mode);
+    plan.schemes
+        .iter()
+        .flat_map(|s| {
+            let flight = crate::fly::Flight::from_plan(&plan.mission, s, channel);
+            (0..runs_per_scheme)
+                .map(|r| flight.flown_run(options.seed, r))
+                .collect::<Vec<_>>()
+        })
+        .collect()
+}
+
 /// Read a JSON list of flown runs (as `uavsim plan-and-fly` records them).
 pub fn read_runs(path: &Path) -> Result<Vec<FlownRun>, crate::InputError> {
     let origin = path.display().to_string();

@@ -298,3 +298,58 @@ fn the_record_command_writes_both_files_and_refuses_bad_runs() {
     assert!(stderr.contains("runs[0]"), "{stderr}");
     assert!(!out2.exists() || files_in(&out2).is_empty());
 }
+
+#[test]
+fn plan_and_fly_records_its_monte_carlo_runs() {
+    use uavsim::channel::Channel;
+    use uavsim::fly::Flight;
+    use uavsim::montecarlo::{run_outcome, Options};
+
+    let dir = scratch("plan-and-fly");
+    let out = Command::new(env!("CARGO_BIN_EXE_uavsim"))
+        .args(["plan-and-fly", "--set", "planner.method=\"baseline\""])
+        .args(["--runs", "20", "--record-runs", "2", "--seed", "7", "--out"])
+        .arg(&dir)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{out:?}");
+    let plan_path = dir.join("paper.plan.json");
+    let plan = PlanFile::read(&plan_path).unwrap();
+    for f in Format::all() {
+        assert!(recording(&dir, f.extension()).is_file());
+    }
+
+    // The recorded runs are runs 0 and 1 of the Monte Carlo (seed 7, stochastic channel).
+    let options = Options {
+        runs: 20,
+        seed: 7,
+        mode: uavsim::channel::ChannelMode::Stochastic,
+    };
+    let runs = uavsim::record::sampled_runs(&plan, &options, 2);
+    assert_eq!(runs.len(), 6);
+    let channel = Channel::new(&plan.mission, options.mode);
+    for r in &runs {
+        let s = plan.schemes.iter().find(|s| s.scheme == r.scheme).unwrap();
+        let o = run_outcome(&Flight::from_plan(&plan.mission, s, channel), 7, r.run);
+        assert_eq!((o.eve_x, o.eve_y), (r.eve_position.x, r.eve_position.y));
+        let asr = r.slots.iter().map(|s| s.secrecy_bps_hz).sum::<f64>() / r.slots.len() as f64;
+        approx::assert_relative_eq!(asr, o.asr_bps_hz, max_relative = 1e-12);
+    }
+    let runs_path = dir.join("runs.json");
+    std::fs::write(&runs_path, serde_json::to_string(&runs).unwrap()).unwrap();
+    let (ok, text) = check(&dir, &plan_path, &runs_path);
+    assert!(
+        ok,
+        "the checker rejected plan-and-fly's recordings:\n{text}"
+    );
+
+    // More recorded runs than flown ones: bad input.
+    let out = Command::new(env!("CARGO_BIN_EXE_uavsim"))
+        .args(["plan-and-fly", "--set", "planner.method=\"baseline\""])
+        .args(["--runs", "2", "--record-runs", "3", "--out"])
+        .arg(dir.join("bad"))
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2), "{out:?}");
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--record-runs"));
+}
