@@ -46,8 +46,8 @@ fn main() {
         mission.time.slots
     );
     println!(
-        "{:>18} {:>8} {:>12} {:>10}",
-        "runs per scheme", "format", "bytes", "write ms"
+        "{:>16} {:>11} {:>7} {:>12} {:>9} {:>8}",
+        "runs per scheme", "runs in all", "format", "bytes", "wall ms", "CPU ms"
     );
     for k in ks {
         let runs = fixture::mean_channel_runs(&plan, k);
