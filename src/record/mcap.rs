@@ -48,7 +48,7 @@ pub struct McapSink {
     path: PathBuf,
     writer: mcap::Writer<BufWriter<File>>,
     channels: BTreeMap<String, Channel>,
-    schemas: BTreeMap<&'static str, u16>,
+    schemas: BTreeMap<String, u16>,
     /// Per scheme: altitude, destination, routes, positions flown so far.
     scenes: BTreeMap<Scheme, SchemeScene>,
     world: Option<WorldScene>,
@@ -192,24 +192,18 @@ impl McapSink {
         })
     }
 
-    fn schema_id(&mut self, name: &'static str, encoding: &str, data: &[u8]) -> Result<u16> {
+    fn schema_id(&mut self, name: &str, encoding: &str, data: &[u8]) -> Result<u16> {
         if let Some(id) = self.schemas.get(name) {
             return Ok(*id);
         }
         let id = self.writer.add_schema(name, encoding, data)?;
-        self.schemas.insert(name, id);
+        self.schemas.insert(name.to_string(), id);
         Ok(id)
     }
 
     fn add_foxglove_channel<T: Encode>(&mut self, topic: &str) -> Result<()> {
         let schema = T::get_schema().context("a Foxglove message type has a schema")?;
-        let name: &'static str = match schema.name.as_str() {
-            "foxglove.SceneUpdate" => "foxglove.SceneUpdate",
-            "foxglove.FrameTransforms" => "foxglove.FrameTransforms",
-            "foxglove.PosesInFrame" => "foxglove.PosesInFrame",
-            other => anyhow::bail!("unexpected Foxglove schema {other}"),
-        };
-        let schema_id = self.schema_id(name, &schema.encoding, &schema.data)?;
+        let schema_id = self.schema_id(&schema.name, &schema.encoding, &schema.data)?;
         self.add_channel(schema_id, topic, &T::get_message_encoding())
     }
 
