@@ -26,11 +26,14 @@
 //! - [`channel`]: the simulator's LoS/NLoS and fading channel, `beta0` calibration.
 //! - [`fly`]: flying a design slot by slot at a true eavesdropper.
 //! - [`montecarlo`]: Monte Carlo over eavesdroppers and channel draws, and its summary.
+//! - [`sweep`]: parameter sweeps (grid, shards, journal and resume, merge).
+//! - [`figures`]: plotting helpers (SVG and PNG).
 
 pub mod audit;
 pub mod channel;
 pub mod design;
 pub mod error;
+pub mod figures;
 pub mod flight;
 pub mod fly;
 pub mod io;
@@ -40,6 +43,7 @@ pub mod montecarlo;
 pub mod plan;
 pub mod record;
 pub mod report;
+pub mod sweep;
 
 pub use design::Design;
 pub use error::InputError;

@@ -5,3 +5,4 @@ mod foundation;
 mod hardening;
 mod planner;
 mod record;
+mod sweep;

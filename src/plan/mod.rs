@@ -6,6 +6,7 @@
 //!   and [`jammer_trajectory`] (q_J: P14); the trajectory blocks share [`trajectory`] (route
 //!   cones) and [`conic`] (the builder over Clarabel). docs/derivation.md derives every
 //!   surrogate.
+//! - [`eh_aware`]: the `eh-aware` method (the default): true ASR with zeta eliminated.
 //! - [`Method`]: which planner runs; [`plan_scheme`] dispatches.
 //! - [`SchemePlan`] / [`PlanFile`]: what a planner returns and `uavsim plan` writes: the design,
 //!   its true ASR and smooth objective, the iteration history and the audit.
@@ -13,6 +14,7 @@
 pub mod algorithm1;
 pub mod baseline;
 pub mod conic;
+pub mod eh_aware;
 pub mod jammer_trajectory;
 mod method;
 pub mod power;
@@ -34,19 +36,22 @@ use std::path::Path;
 /// The plan file's format name and version; readers refuse other values.
 pub const PLAN_FORMAT: &str = "uavsim-plan";
 pub const PLAN_FORMAT_VERSION: u32 = 1;
+/// `uavsim fly` refuses a plan whose re-audited design breaks C1-C15 by more than this.
+pub const FLY_AUDIT_TOLERANCE: f64 = 1e-6;
 
 /// One step of a planner's history: a block (or a whole iteration) and what it did.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct HistoryEntry {
     /// 1-based iteration (0 for the initial point).
     pub iteration: usize,
-    /// Which block ran: "init", "p_s", "p_j", "zeta", "q_s", "q_j", ...
+    /// Which block ran: "init", "p_s", "p_j", "zeta", "q_s", "q_j" (paper); "init", "p_eh",
+    /// "q_s", "q_j" (eh-aware, one "init" per start).
     pub block: String,
     /// True ASR after the block (of the kept iterate), bits/s/Hz.
     pub asr_bps_hz: f64,
     /// The smooth objective after the block (of the kept iterate), bits/s/Hz.
     pub objective_bps_hz: f64,
-    /// "closed-form" (P_S, P_J, zeta), "pinned" (a trajectory block whose every slot is pinned,
+    /// "closed-form" (P_S, P_J, zeta), "grid+dual" (eh-aware's power step), "pinned" (a trajectory block whose every slot is pinned,
     /// so its feasible set is the current route and no solver runs), or the Clarabel status
     /// ("Solved", "AlmostSolved", "MaxIterations", ...).
     pub solver_status: String,
@@ -184,6 +189,7 @@ pub fn plan_scheme(
             (design, run)
         }
         Method::Paper => algorithm1::plan(mission, scheme)?,
+        Method::EhAware => eh_aware::plan(mission, scheme)?,
     };
     Ok(SchemePlan::from_design(
         mission, scheme, method, design, run,
@@ -236,6 +242,33 @@ impl PlanFile {
             mission,
             schemes,
         }
+    }
+
+    /// Re-audit every scheme's design against its mission (the file's own `audit` field is not
+    /// trusted) and refuse a plan that breaks C1-C15 by more than `tolerance`, naming the
+    /// scheme, the constraint, the slot and the amount.
+    pub fn check_feasible(&self, origin: &str, tolerance: f64) -> Result<(), InputError> {
+        for (i, s) in self.schemes.iter().enumerate() {
+            let a = audit(&self.mission, s.scheme, &s.design);
+            if !a.passes(tolerance) {
+                let worst = a.worst().expect("an audit lists 15 constraints");
+                return Err(InputError::new(
+                    origin,
+                    format!("schemes[{i}] ({})", s.scheme),
+                    format!(
+                        "{} violated by {:.3e} at slot {:?}",
+                        worst.id,
+                        worst.violation,
+                        worst.worst_slot.map(|n| n + 1)
+                    ),
+                    format!(
+                        "a plan to fly must satisfy C1-C15 within {tolerance:e} ({})",
+                        worst.description
+                    ),
+                ));
+            }
+        }
+        Ok(())
     }
 
     /// Read and check a plan file: format and version, the mission re-validated by the mission
