@@ -292,6 +292,7 @@ fn run(cli: Cli) -> Result<()> {
         } => {
             let m = mission.load()?;
             let options = fly.options(&m)?;
+            let k = record_runs_per_scheme(record_runs, options.runs)?;
             let method = m.planner.method;
             let plans = plan_schemes(&m, &Scheme::ALL, method)?;
             let file = PlanFile::new(m, plans);
@@ -306,7 +307,6 @@ fn run(cli: Cli) -> Result<()> {
                 plan_path.display(),
                 summary_path.display()
             );
-            let k = record_runs_per_scheme(record_runs, options.runs)?;
             let runs = uavsim::record::sampled_runs(&file, &options, k);
             let formats = uavsim::record::Format::all();
             let written =

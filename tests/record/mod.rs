@@ -352,4 +352,6 @@ fn plan_and_fly_records_its_monte_carlo_runs() {
         .unwrap();
     assert_eq!(out.status.code(), Some(2), "{out:?}");
     assert!(String::from_utf8_lossy(&out.stderr).contains("--record-runs"));
+    // Refused before any work: no plan, summary or recording.
+    assert!(!dir.join("bad").exists());
 }
