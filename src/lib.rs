@@ -21,6 +21,7 @@
 //! - [`design`]: the decision variables of all slots and their objectives.
 //! - [`audit`]: C1-C15 violations of a design.
 //! - [`plan`]: baseline and planners.
+//! - [`record`]: recordings of plans and flown runs (MCAP for Foxglove, Rerun `.rrd`).
 //! - [`report`]: what `uavsim check` prints.
 //! - [`channel`]: the simulator's LoS/NLoS and fading channel, `beta0` calibration.
 //! - [`fly`]: flying a design slot by slot at a true eavesdropper.
@@ -40,6 +41,7 @@ pub mod link;
 pub mod mission;
 pub mod montecarlo;
 pub mod plan;
+pub mod record;
 pub mod report;
 pub mod sweep;
 

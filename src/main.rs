@@ -135,6 +135,25 @@ enum Command {
         /// Output directory.
         #[arg(long, value_name = "DIR", default_value = "recordings")]
         out: PathBuf,
+        /// Monte Carlo runs per scheme to record in DIR/<mission>.mcap and .rrd (runs
+        /// 0..K of the Monte Carlo; at most --runs); default: 3, or --runs if smaller.
+        #[arg(long, value_name = "K")]
+        record_runs: Option<usize>,
+    },
+    /// Record a plan file (and flown runs) as DIR/<name>.mcap (Foxglove) and DIR/<name>.rrd
+    /// (Rerun, when built with the `rerun` feature); see docs/viewing.md.
+    Record {
+        /// The plan file (JSON).
+        plan: PathBuf,
+        /// Flown runs to record with the plan (a JSON list of flown runs).
+        #[arg(long, value_name = "FILE")]
+        runs: Option<PathBuf>,
+        /// Output directory.
+        #[arg(long, value_name = "DIR", default_value = "recordings")]
+        out: PathBuf,
+        /// File base name; the mission name when left out.
+        #[arg(long)]
+        name: Option<String>,
     },
     /// Run a parameter sweep (docs/sweep-format.md): plan and fly every point, write
     /// results.csv, manifest.json, timings.csv and the plots into the output directory.
@@ -216,6 +235,25 @@ fn plan_schemes(m: &Mission, schemes: &[Scheme], method: Method) -> Result<Vec<S
     Ok(plans)
 }
 
+/// Runs per scheme that plan-and-fly records: `--record-runs K` (at most the Monte Carlo's
+/// runs), by default [`DEFAULT_RECORD_RUNS`] or fewer when fewer runs are flown.
+fn record_runs_per_scheme(asked: Option<usize>, runs: usize) -> Result<usize> {
+    match asked {
+        None => Ok(DEFAULT_RECORD_RUNS.min(runs)),
+        Some(k) if k <= runs => Ok(k),
+        Some(k) => Err(InputError::new(
+            "command line",
+            "--record-runs",
+            k.to_string(),
+            format!("at most the Monte Carlo's runs ({runs})"),
+        )
+        .into()),
+    }
+}
+
+/// Monte Carlo runs per scheme recorded by plan-and-fly when `--record-runs` is not given.
+const DEFAULT_RECORD_RUNS: usize = 3;
+
 fn write_json(path: &Path, value: &impl serde::Serialize) -> Result<()> {
     let text = serde_json::to_string_pretty(value)? + "\n";
     uavsim::io::write_atomic(path, text.as_bytes())
@@ -278,9 +316,15 @@ fn run(cli: Cli) -> Result<()> {
                 write_bytes(&path, &mc.per_run_csv()?)?;
             }
         }
-        Command::PlanAndFly { mission, fly, out } => {
+        Command::PlanAndFly {
+            mission,
+            fly,
+            out,
+            record_runs,
+        } => {
             let m = mission.load()?;
             let options = fly.options(&m)?;
+            let k = record_runs_per_scheme(record_runs, options.runs)?;
             let method = m.planner.method;
             let plans = plan_schemes(&m, &Scheme::ALL, method)?;
             let file = PlanFile::new(m, plans);
@@ -295,6 +339,30 @@ fn run(cli: Cli) -> Result<()> {
                 plan_path.display(),
                 summary_path.display()
             );
+            let runs = uavsim::record::sampled_runs(&file, &options, k);
+            let formats = uavsim::record::Format::all();
+            let written =
+                uavsim::record::write_recordings(&out, &file.mission.name, &file, &runs, &formats)?;
+            for path in written {
+                println!("wrote {} ({k} runs per scheme)", path.display());
+            }
+        }
+        Command::Record {
+            plan,
+            runs,
+            out,
+            name,
+        } => {
+            let plan = uavsim::plan::PlanFile::read(&plan)?;
+            let runs = match runs {
+                Some(path) => uavsim::record::read_runs(&path)?,
+                None => Vec::new(),
+            };
+            let name = name.unwrap_or_else(|| plan.mission.name.clone());
+            let formats = uavsim::record::Format::all();
+            for path in uavsim::record::write_recordings(&out, &name, &plan, &runs, &formats)? {
+                println!("wrote {}", path.display());
+            }
         }
         Command::Sweep {
             sweep,

@@ -5,4 +5,5 @@ mod fly;
 mod foundation;
 mod hardening;
 mod planner;
+mod record;
 mod sweep;
