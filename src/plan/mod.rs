@@ -275,40 +275,8 @@ impl PlanFile {
     /// rules, every per-slot array of length N.
     pub fn read(path: &Path) -> Result<PlanFile, InputError> {
         let origin = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| {
-            InputError::new(
-                &origin,
-                "(file)",
-                "(unreadable)",
-                format!("cannot read the plan file: {e}"),
-            )
-        })?;
-        let value: serde_json::Value = serde_json::from_str(&text).map_err(|e| {
-            InputError::new(&origin, "(JSON)", "(text)", format!("not valid JSON: {e}"))
-        })?;
-        let format = value
-            .get("format")
-            .and_then(|v| v.as_str())
-            .unwrap_or("(missing)");
-        if format != PLAN_FORMAT {
-            return Err(InputError::new(
-                &origin,
-                "format",
-                format,
-                format!("a plan file has format \"{PLAN_FORMAT}\""),
-            ));
-        }
-        let version = value.get("format_version").and_then(|v| v.as_u64());
-        if version != Some(PLAN_FORMAT_VERSION as u64) {
-            return Err(InputError::new(
-                &origin,
-                "format_version",
-                version
-                    .map(|v| v.to_string())
-                    .unwrap_or_else(|| "(missing)".into()),
-                format!("this uavsim reads plan format version {PLAN_FORMAT_VERSION}"),
-            ));
-        }
+        let value =
+            crate::io::read_versioned_json(path, "plan file", PLAN_FORMAT, PLAN_FORMAT_VERSION)?;
         let mission_value = value.get("mission").cloned().ok_or_else(|| {
             InputError::new(
                 &origin,

@@ -82,38 +82,12 @@ impl Manifest {
     /// Read and check a manifest: format, version, and that its hash matches its content.
     pub fn read(path: &Path) -> Result<Manifest, InputError> {
         let origin = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| {
-            InputError::new(
-                &origin,
-                "(file)",
-                "(unreadable)",
-                format!("cannot read the sweep manifest: {e}"),
-            )
-        })?;
-        let value: serde_json::Value = serde_json::from_str(&text).map_err(|e| {
-            InputError::new(&origin, "(JSON)", "(text)", format!("not valid JSON: {e}"))
-        })?;
-        let format = value
-            .get("format")
-            .and_then(|v| v.as_str())
-            .unwrap_or("(missing)");
-        if format != MANIFEST_FORMAT {
-            return Err(InputError::new(
-                &origin,
-                "format",
-                format,
-                format!("a sweep manifest has format \"{MANIFEST_FORMAT}\""),
-            ));
-        }
-        let version = value.get("format_version").and_then(|v| v.as_u64());
-        if version != Some(MANIFEST_FORMAT_VERSION as u64) {
-            return Err(InputError::new(
-                &origin,
-                "format_version",
-                version.map_or("(missing)".into(), |v| v.to_string()),
-                format!("this uavsim reads sweep manifest version {MANIFEST_FORMAT_VERSION}"),
-            ));
-        }
+        let value = crate::io::read_versioned_json(
+            path,
+            "sweep manifest",
+            MANIFEST_FORMAT,
+            MANIFEST_FORMAT_VERSION,
+        )?;
         let m: Manifest = serde_json::from_value(value).map_err(|e| {
             InputError::new(
                 &origin,
