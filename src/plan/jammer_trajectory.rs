@@ -27,8 +27,8 @@
 use super::conic::{Affine, ConicProblem, ConicSettings, VarBlock};
 use super::source_trajectory::TrajectorySolve;
 use super::trajectory::{
-    eh_disc_radius, read_route, sigmoid, slot_vars, softplus, RouteConstraints, Separation,
-    CURRENT_SLACK, NEGLIGIBLE_NATS,
+    eh_disc_radius, sigmoid, slot_vars, softplus, RouteConstraints, Separation, CURRENT_SLACK,
+    NEGLIGIBLE_NATS,
 };
 use crate::design::Design;
 use crate::link::{LinkModel, Scheme};
@@ -350,17 +350,6 @@ impl JammerTrajectorySurrogate {
     /// Build and solve the conic program.
     pub fn solve(&self, settings: &ConicSettings) -> TrajectorySolve {
         let (p, q) = self.problem();
-        let solution = p.solve(settings);
-        let route = if solution.x.len() == p.variables() {
-            read_route(q, self.route.start, self.slots.len(), |v| solution.value(v))
-        } else {
-            Vec::new()
-        };
-        TrajectorySolve {
-            route,
-            solver_surrogate_nats: -solution.objective,
-            problem_summary: p.summary(),
-            solution,
-        }
+        TrajectorySolve::of(&p, q, self.route.start, self.slots.len(), settings)
     }
 }

@@ -82,6 +82,31 @@ pub struct TrajectorySolve {
     pub problem_summary: String,
 }
 
+impl TrajectorySolve {
+    /// Solve a trajectory program whose route variables are `q` and read the route back
+    /// (empty when the solver returned no usable point).
+    pub fn of(
+        p: &ConicProblem,
+        q: VarBlock,
+        start: Vec2,
+        slots: usize,
+        settings: &ConicSettings,
+    ) -> TrajectorySolve {
+        let solution = p.solve(settings);
+        let route = if solution.x.len() == p.variables() {
+            read_route(q, start, slots, |v| solution.value(v))
+        } else {
+            Vec::new()
+        };
+        TrajectorySolve {
+            route,
+            solver_surrogate_nats: -solution.objective,
+            problem_summary: p.summary(),
+            solution,
+        }
+    }
+}
+
 impl SourceTrajectorySurrogate {
     /// The surrogate of `design`'s q_S block, expanded at `design.q_s`.
     pub fn new(mission: &Mission, scheme: Scheme, design: &Design) -> SourceTrajectorySurrogate {
@@ -264,17 +289,6 @@ impl SourceTrajectorySurrogate {
     /// Build and solve the conic program.
     pub fn solve(&self, settings: &ConicSettings) -> TrajectorySolve {
         let (p, q) = self.problem();
-        let solution = p.solve(settings);
-        let route = if solution.x.len() == p.variables() {
-            read_route(q, self.route.start, self.slots.len(), |v| solution.value(v))
-        } else {
-            Vec::new()
-        };
-        TrajectorySolve {
-            route,
-            solver_surrogate_nats: -solution.objective,
-            problem_summary: p.summary(),
-            solution,
-        }
+        TrajectorySolve::of(&p, q, self.route.start, self.slots.len(), settings)
     }
 }
