@@ -16,7 +16,8 @@
 //!   `e >= 0` ([`ConicProblem::nonneg`]), `||(x_1, ..., x_k)|| <= t` ([`ConicProblem::soc`]),
 //!   `y exp(x / y) <= z` ([`ConicProblem::exp_cone`], Clarabel's ordering `s = (x, y, z)`), and
 //!   the common case `exp(x) <= z` ([`ConicProblem::exp_le`]);
-//! - the objective is linear plus an optional separable quadratic (`w x^2`, `w >= 0`).
+//! - the objective is linear plus an optional convex quadratic (`w x^2`, `w >= 0`, or a
+//!   positive semidefinite form over a few variables).
 //!
 //! A member `e = c + sum a_j x_j` of a cone becomes the row `-a` of `A` with `b = c` (so that
 //! `s = b - A x = e`). Rows are appended as sparse triplets; consecutive zero or nonnegative
@@ -242,6 +243,23 @@ impl ConicProblem {
         self.p.push(v.0, v.0, 2.0 * weight);
     }
 
+    /// Add `(1/2) x_v' M x_v` to the objective (minimised), for distinct variables `vars` and a
+    /// symmetric positive semidefinite `M` (`k x k`, row-major, `k = vars.len()`). Only the
+    /// upper triangle is passed to Clarabel, as it requires.
+    pub fn minimize_quadratic_form(&mut self, vars: &[Var], m: &[f64]) {
+        let k = vars.len();
+        debug_assert_eq!(m.len(), k * k);
+        for i in 0..k {
+            for j in i..k {
+                let v = m[i * k + j];
+                if v != 0.0 {
+                    let (a, b) = (vars[i].0.min(vars[j].0), vars[i].0.max(vars[j].0));
+                    self.p.push(a, b, v);
+                }
+            }
+        }
+    }
+
     fn push_row(&mut self, e: &Affine) -> usize {
         let r = self.b.len();
         for &(v, a) in e.terms {
@@ -449,6 +467,22 @@ mod tests {
         let want = (1f64.exp() + 2f64.exp()).ln();
         assert!((s.value(t) - want).abs() < 1e-7, "{} vs {want}", s.value(t));
         assert!(p.summary().contains("2 exponential"), "{}", p.summary());
+    }
+
+    #[test]
+    fn quadratic_form_matches_its_minimiser() {
+        // minimize (1/2) x'Mx - c'x with M = [[2, 1], [1, 3]]: x = M^-1 c; the variables are
+        // passed in reverse order, so the upper triangle must be taken by index, not position.
+        let mut p = ConicProblem::new();
+        let v = p.add_block("v", 2);
+        let (x, y) = (v.at(0), v.at(1));
+        p.minimize_quadratic_form(&[y, x], &[3.0, 1.0, 1.0, 2.0]);
+        p.minimize_linear(x, -1.0);
+        p.minimize_linear(y, -2.0);
+        let s = p.solve(&ConicSettings::default());
+        assert_eq!(s.status, SolverStatus::Solved);
+        // M^-1 = [[3, -1], [-1, 2]] / 5: x = (3 - 2)/5, y = (-1 + 4)/5.
+        assert!((s.value(x) - 0.2).abs() < 1e-7 && (s.value(y) - 0.6).abs() < 1e-7);
     }
 
     #[test]

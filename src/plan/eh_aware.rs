@@ -27,6 +27,7 @@ use super::algorithm1::{self, Block, AUDIT_TOLERANCE};
 use super::baseline::baseline_route;
 use super::conic::ConicSettings;
 use super::jammer_trajectory::JammerTrajectorySurrogate;
+use super::joint::{ActiveSet, PolishSettings};
 use super::source_trajectory::SourceTrajectorySurrogate;
 use super::{HistoryEntry, PlanStatus, PlannerRun};
 use crate::audit::audit;
@@ -49,6 +50,8 @@ pub const MIN_GAIN_BPS_HZ: f64 = 1e-9;
 pub const STOP_GAIN_BPS_HZ: f64 = 1e-6;
 /// Outer iterations per start.
 pub const MAX_ITERATIONS: usize = 30;
+/// Joint trust-region steps after the block ascent of each start.
+pub const JOINT_STEPS: usize = 200;
 /// Bisection steps on each multiplier.
 const BISECTION_STEPS: usize = 60;
 
@@ -525,6 +528,16 @@ fn trajectory_step(
     }
 }
 
+/// The joint polish's settings in this method.
+pub fn polish_settings() -> PolishSettings {
+    PolishSettings {
+        max_steps: JOINT_STEPS,
+        min_gain: MIN_GAIN_BPS_HZ,
+        stop_gain: STOP_GAIN_BPS_HZ * 1e-3,
+        audit_tolerance: AUDIT_TOLERANCE,
+    }
+}
+
 /// Run the ascent from one feasible start, appending to `history`; returns the end design, the
 /// iterations used and whether the stopping rule (rather than the cap) ended it.
 pub fn ascend(
@@ -606,6 +619,22 @@ pub fn ascend(
             entry.seconds = t.elapsed().as_secs_f64();
             history.push(entry);
         }
+        // The joint trust-region loop: all powers and both routes at once (its steps are
+        // accepted only when they raise the ASR and pass the audit).
+        let note = format!("start: {start_name}");
+        let (polished, _) = super::joint::polish(
+            mission,
+            scheme,
+            design.clone(),
+            &ActiveSet::Transmitting,
+            &polish_settings(),
+            Some((history, k, &note)),
+        );
+        let a = polished.asr(&link, scheme);
+        if a > asr {
+            design = polished;
+            asr = a;
+        }
         if asr - at_start < STOP_GAIN_BPS_HZ {
             converged = true;
             break;
@@ -667,6 +696,15 @@ pub fn plan(mission: &Mission, scheme: Scheme) -> anyhow::Result<(Design, Planne
     let Some((_, design)) = best else {
         anyhow::bail!("{scheme}: eh-aware found no feasible start");
     };
+    let design = super::mode_search::mode_search(
+        mission,
+        scheme,
+        design,
+        iterations + 1,
+        &mut history,
+        MIN_GAIN_BPS_HZ,
+        AUDIT_TOLERANCE,
+    );
     Ok((
         design,
         PlannerRun {

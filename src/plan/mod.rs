@@ -16,7 +16,9 @@ pub mod baseline;
 pub mod conic;
 pub mod eh_aware;
 pub mod jammer_trajectory;
+pub mod joint;
 mod method;
+pub mod mode_search;
 pub mod power;
 pub mod psr;
 pub mod source_trajectory;
@@ -45,7 +47,8 @@ pub struct HistoryEntry {
     /// 1-based iteration (0 for the initial point).
     pub iteration: usize,
     /// Which block ran: "init", "p_s", "p_j", "zeta", "q_s", "q_j" (paper); "init", "p_eh",
-    /// "q_s", "q_j" (eh-aware, one "init" per start).
+    /// "q_s", "q_j", "joint" (eh-aware, one "init" per start), then "init" and "mode" (the
+    /// mode search from the best end point).
     pub block: String,
     /// True ASR after the block (of the kept iterate), bits/s/Hz.
     pub asr_bps_hz: f64,

@@ -7,5 +7,6 @@ mod cli;
 mod common;
 mod eh_aware;
 mod independent;
+mod joint;
 mod power;
 mod surrogates;

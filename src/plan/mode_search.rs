@@ -1,0 +1,295 @@
+//! The mode search of the `eh-aware` method: move the boundaries between transmitting and
+//! energy-only runs of slots.
+//!
+//! A slot is *transmitting* when its secrecy rate is > 0 and *energy-only* otherwise (it counts
+//! 0 in the ASR and only feeds the harvester). A local method never switches a slot's mode by
+//! itself: between the two lies a region where the slot's rate is negative, which the true
+//! ASR does not reward. The search tries, at every boundary between a transmitting and an
+//! energy-only run, to move the boundary by `k` slots either way ([`shift_sizes`]):
+//!
+//! 1. the moved slots copy their powers from the nearest slot of the mode they join; EH is
+//!    repaired (the source power raised to its EH bound where needed) and the budgets are
+//!    repaired (the excess taken from every slot's power above its EH bound, in proportion);
+//! 2. the joint trust-region loop ([`super::joint::polish`]) maximises the smooth rate summed
+//!    over the new pattern's transmitting slots, then the true ASR;
+//! 3. the trial replaces the plan when its true ASR is higher (by more than
+//!    [`super::eh_aware::MIN_GAIN_BPS_HZ`]) and it passes the audit; the search then starts
+//!    over from it, until no move helps or [`MAX_ROUNDS`] rounds have run.
+
+use super::joint::{polish, ActiveSet};
+use super::{HistoryEntry, PlanStatus};
+use crate::audit::audit;
+use crate::design::Design;
+use crate::link::{LinkModel, Scheme};
+use crate::mission::Mission;
+use std::time::Instant;
+
+/// Rounds of the search (each accepts at most one move).
+pub const MAX_ROUNDS: usize = 12;
+
+/// Which slots transmit (secrecy rate > 0).
+pub fn transmitting(link: &LinkModel, scheme: Scheme, design: &Design) -> Vec<bool> {
+    design
+        .slot_iter()
+        .map(|s| link.smooth_secrecy_rate(scheme, &s) > 0.0)
+        .collect()
+}
+
+/// The boundaries of a pattern: every `b` with `mode[b - 1] != mode[b]`.
+pub fn boundaries(mode: &[bool]) -> Vec<usize> {
+    (1..mode.len())
+        .filter(|&b| mode[b - 1] != mode[b])
+        .collect()
+}
+
+/// The boundary shifts tried: 1, 2, 4, ... slots, up to a tenth of the mission (at least 1).
+pub fn shift_sizes(slots: usize) -> Vec<usize> {
+    let cap = (slots / 10).max(1);
+    std::iter::successors(Some(1usize), |k| Some(k * 2))
+        .take_while(|&k| k <= cap)
+        .collect()
+}
+
+/// The least source power that meets EH with the jammer at `p_j` (zeta = 0), or 0.
+fn source_eh_bound(link: &LinkModel, scheme: Scheme, p_j: f64, h_sd: f64, h_jd: f64) -> f64 {
+    let jam = if scheme.has_jammer() { p_j * h_jd } else { 0.0 };
+    let need = link.eh_threshold_mw / link.eh_efficiency - link.noise_mw - jam;
+    (need / h_sd).max(0.0) * (1.0 + 1e-12)
+}
+
+/// The least jammer power that meets EH with the source at `p_s` (zeta = 0), or 0.
+fn jammer_eh_bound(link: &LinkModel, p_s: f64, h_sd: f64, h_jd: f64) -> f64 {
+    let need = link.eh_threshold_mw / link.eh_efficiency - link.noise_mw - p_s * h_sd;
+    (need / h_jd).max(0.0) * (1.0 + 1e-12)
+}
+
+/// Lower `powers` so that they sum to at most `budget`, taking the excess from each slot's
+/// power above its bound in proportion; `false` when even the bounds exceed the budget.
+fn fit_budget(powers: &mut [f64], bounds: &[f64], budget: f64) -> bool {
+    let total: f64 = powers.iter().sum();
+    let excess = total - budget;
+    if excess <= 0.0 {
+        return true;
+    }
+    let room: f64 = powers
+        .iter()
+        .zip(bounds)
+        .map(|(p, b)| (p - b).max(0.0))
+        .sum();
+    if room <= excess {
+        return false;
+    }
+    // A hair more than the excess, so that rounding cannot leave the sum above the budget.
+    let f = (excess * (1.0 + 1e-12)) / room;
+    for (p, b) in powers.iter_mut().zip(bounds) {
+        let r = (*p - b).max(0.0);
+        *p -= f * r;
+    }
+    true
+}
+
+/// `design` with the slots `moved` switched to the mode `to_transmitting`: powers copied from
+/// `from` (the nearest slot of that mode), EH and budgets repaired, zeta EH-tight. `None` when
+/// the budgets cannot be met.
+pub fn switch_slots(
+    mission: &Mission,
+    scheme: Scheme,
+    design: &Design,
+    moved: &[usize],
+    from: usize,
+) -> Option<Design> {
+    let link = LinkModel::new(mission);
+    let n = design.slots();
+    let mut d = design.clone();
+    let gains: Vec<(f64, f64)> = (0..n)
+        .map(|k| {
+            (
+                link.gain_to_destination(d.q_s[k]),
+                link.gain_to_destination(d.q_j[k]),
+            )
+        })
+        .collect();
+    for &m in moved {
+        d.p_s_mw[m] = design.p_s_mw[from];
+        if scheme.has_jammer() {
+            d.p_j_mw[m] = design.p_j_mw[from];
+        }
+        let (h_sd, h_jd) = gains[m];
+        let lb = source_eh_bound(&link, scheme, d.p_j_mw[m], h_sd, h_jd);
+        d.p_s_mw[m] = d.p_s_mw[m]
+            .max(lb)
+            .min(mission.source.peak_power_mw.max(lb));
+    }
+    if scheme.has_jammer() {
+        let bounds: Vec<f64> = (0..n)
+            .map(|k| jammer_eh_bound(&link, d.p_s_mw[k], gains[k].0, gains[k].1))
+            .collect();
+        if !fit_budget(
+            &mut d.p_j_mw,
+            &bounds,
+            mission.jammer.average_power_mw * n as f64,
+        ) {
+            return None;
+        }
+    }
+    let bounds: Vec<f64> = (0..n)
+        .map(|k| source_eh_bound(&link, scheme, d.p_j_mw[k], gains[k].0, gains[k].1))
+        .collect();
+    if !fit_budget(
+        &mut d.p_s_mw,
+        &bounds,
+        mission.source.average_power_mw * n as f64,
+    ) {
+        return None;
+    }
+    d.set_eh_tight_psr(&link, scheme);
+    Some(d)
+}
+
+/// One trial move: the slots moved and the slot they copy from.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ModeMove {
+    pub moved: Vec<usize>,
+    pub from: usize,
+    pub to_transmitting: bool,
+}
+
+/// Every move of every boundary of `mode` by every size of [`shift_sizes`].
+pub fn moves(mode: &[bool]) -> Vec<ModeMove> {
+    let n = mode.len();
+    let mut out = Vec::new();
+    for b in boundaries(mode) {
+        for k in shift_sizes(n) {
+            // The run left of b is mode[b-1], right of it mode[b]. Growing the left run moves
+            // slots b.. into it; growing the right run moves slots ..b-1 into it.
+            let right: Vec<usize> = (b..(b + k).min(n)).collect();
+            let left: Vec<usize> = (b.saturating_sub(k)..b).collect();
+            out.push(ModeMove {
+                moved: right,
+                from: b - 1,
+                to_transmitting: mode[b - 1],
+            });
+            out.push(ModeMove {
+                moved: left,
+                from: b,
+                to_transmitting: mode[b],
+            });
+        }
+    }
+    out
+}
+
+/// The search from `design` (feasible, zeta EH-tight): returns the best design found. It opens
+/// the history with an "init" entry (the design it starts from); every trial is recorded as
+/// block "mode" (accepted when it became the plan).
+pub fn mode_search(
+    mission: &Mission,
+    scheme: Scheme,
+    design: Design,
+    iteration: usize,
+    history: &mut Vec<HistoryEntry>,
+    min_gain: f64,
+    audit_tolerance: f64,
+) -> Design {
+    let link = LinkModel::new(mission);
+    let settings = super::eh_aware::polish_settings();
+    let mut best = design;
+    let mut best_asr = best.asr(&link, scheme);
+    // The search starts from the best end point: like a start, it opens with "init".
+    history.push(HistoryEntry {
+        iteration,
+        block: "init".into(),
+        asr_bps_hz: best_asr,
+        objective_bps_hz: best.smooth_objective(&link, scheme),
+        solver_status: "closed-form".into(),
+        seconds: 0.0,
+        accepted: true,
+        note: "start: the best end point, for the mode search".into(),
+    });
+    for round in 0..MAX_ROUNDS {
+        let mode = transmitting(&link, scheme, &best);
+        let mut improved = false;
+        for mv in moves(&mode) {
+            let t = Instant::now();
+            let what = format!(
+                "round {}: slots {}..={} to {} (powers of slot {})",
+                round + 1,
+                mv.moved.first().copied().unwrap_or(0),
+                mv.moved.last().copied().unwrap_or(0),
+                if mv.to_transmitting {
+                    "transmitting"
+                } else {
+                    "energy-only"
+                },
+                mv.from
+            );
+            let mut entry = HistoryEntry {
+                iteration,
+                block: "mode".into(),
+                asr_bps_hz: best_asr,
+                objective_bps_hz: best.smooth_objective(&link, scheme),
+                solver_status: "joint".into(),
+                seconds: 0.0,
+                accepted: false,
+                note: what,
+            };
+            let Some(start) = switch_slots(mission, scheme, &best, &mv.moved, mv.from) else {
+                entry.note.push_str("; budgets cannot be met");
+                history.push(entry);
+                continue;
+            };
+            if !audit(mission, scheme, &start).passes(audit_tolerance) {
+                entry.note.push_str("; switched design breaks the audit");
+                history.push(entry);
+                continue;
+            }
+            let mut pattern = mode.clone();
+            for &m in &mv.moved {
+                pattern[m] = mv.to_transmitting;
+            }
+            let (trial, _) = polish(
+                mission,
+                scheme,
+                start,
+                &ActiveSet::Slots(pattern),
+                &settings,
+                None,
+            );
+            let (trial, status) = polish(
+                mission,
+                scheme,
+                trial,
+                &ActiveSet::Transmitting,
+                &settings,
+                None,
+            );
+            let a = trial.asr(&link, scheme);
+            let ok = audit(mission, scheme, &trial).passes(audit_tolerance);
+            entry.seconds = t.elapsed().as_secs_f64();
+            if ok && a > best_asr + min_gain {
+                best = trial;
+                best_asr = a;
+                entry.accepted = true;
+                entry.asr_bps_hz = a;
+                entry.objective_bps_hz = best.smooth_objective(&link, scheme);
+                history.push(entry);
+                improved = true;
+                break;
+            }
+            entry.note.push_str(&format!(
+                "; rejected: ASR would be {a:.6}{}{}",
+                if ok { "" } else { ", audit fails" },
+                if status == PlanStatus::Converged {
+                    ""
+                } else {
+                    " (polish hit its step cap)"
+                }
+            ));
+            history.push(entry);
+        }
+        if !improved {
+            break;
+        }
+    }
+    best
+}

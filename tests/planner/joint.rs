@@ -1,0 +1,201 @@
+//! The joint trust-region step and the mode search of `eh-aware` (src/plan/joint.rs,
+//! src/plan/mode_search.rs): the EH surrogate is a global lower bound of the received power,
+//! tight at the expansion point; every candidate of the joint program passes the audit (the
+//! constraints are conservative) on random designs of five missions; the finite-difference
+//! model returns a quadratic's gradient and concave part; the loop never lowers the ASR and
+//! escapes the EH freeze of the baseline; a solver failure is reported; and mode switches keep
+//! budgets and EH.
+
+use super::common::{mission, missions, random_design, rng};
+use rand::RngExt;
+use uavsim::audit::audit;
+use uavsim::plan::algorithm1::{initial_design, InitialPsr, AUDIT_TOLERANCE};
+use uavsim::plan::conic::ConicSettings;
+use uavsim::plan::eh_aware::polish_settings;
+use uavsim::plan::joint::{concave_model, joint_step, polish, ActiveSet, ReceivedTermBound};
+use uavsim::plan::mode_search::{moves, switch_slots, transmitting};
+use uavsim::{Design, LinkModel, Scheme};
+
+/// A random design with zeta EH-tight (as every design of `eh-aware` is).
+fn tight_random_design(m: &uavsim::mission::Mission, scheme: Scheme, seed: u64) -> Design {
+    let mut r = rng(seed, scheme as u64);
+    let mut d = random_design(m, scheme, &mut r);
+    d.set_eh_tight_psr(&LinkModel::new(m), scheme);
+    d
+}
+
+#[test]
+fn received_term_bound_is_a_global_lower_bound_tight_at_the_expansion_point() {
+    let mut checked = 0;
+    for (name, m) in missions() {
+        let link = LinkModel::new(&m);
+        let h2 = m.geometry.altitude.powi(2);
+        let mut r = rng(71, 0);
+        for _ in 0..2000 {
+            let p0 = r.random_range(1e-4..2.0);
+            let u0 = h2 + r.random_range(0.0..14.0);
+            let b = ReceivedTermBound::new(&link, p0, u0);
+            // Tight at the expansion point.
+            let at = p0 * link.mean_gain_for_squared_distance(u0);
+            assert!((b.value(1.0, u0) - at).abs() <= 1e-12 * at, "{name}");
+            // Below the true term everywhere (powers from 1e-3 to 100 times, any distance).
+            let ratio = 10f64.powf(r.random_range(-3.0..2.0));
+            let u = h2 + r.random_range(0.0..14.0);
+            let truth = p0 * ratio * link.mean_gain_for_squared_distance(u);
+            assert!(
+                b.value(ratio, u) <= truth * (1.0 + 1e-12) + 1e-18,
+                "{name}: bound {} above {truth} at ratio {ratio}, u {u} (p0 {p0}, u0 {u0})",
+                b.value(ratio, u)
+            );
+            checked += 1;
+        }
+    }
+    assert_eq!(checked, 10_000);
+}
+
+#[test]
+fn concave_model_returns_a_quadratics_gradient_and_concave_part() {
+    // f(x) = c'x + (1/2) x'Hx with H indefinite: eigenvalues -2 and +1 (vectors (1,1)/sqrt2,
+    // (1,-1)/sqrt2); the model must return c and the part with eigenvalue -2 only.
+    let c = [0.3, -0.7];
+    let h = [[-0.5, -1.5], [-1.5, -0.5]];
+    let f = |x: &[f64]| {
+        Some(
+            c[0] * x[0]
+                + c[1] * x[1]
+                + 0.5
+                    * (h[0][0] * x[0] * x[0] + 2.0 * h[0][1] * x[0] * x[1] + h[1][1] * x[1] * x[1]),
+        )
+    };
+    let (g, m) = concave_model(f, 2).unwrap();
+    assert!(
+        (g[0] - c[0]).abs() < 1e-8 && (g[1] - c[1]).abs() < 1e-8,
+        "{g:?}"
+    );
+    // -2 * (1,1)(1,1)'/2 = [[-1, -1], [-1, -1]].
+    for i in 0..2 {
+        for j in 0..2 {
+            assert!((m[(i, j)] + 1.0).abs() < 1e-5, "{m}");
+        }
+    }
+    // EH failing at a stencil point gives no model.
+    assert!(concave_model(|x: &[f64]| (x[0] < 1e-5).then_some(0.0), 1).is_none());
+}
+
+#[test]
+fn joint_candidates_pass_the_audit_on_random_designs() {
+    let conic = ConicSettings::default();
+    let mut solved = 0;
+    for (name, m) in missions() {
+        for scheme in Scheme::ALL {
+            for (seed, rho) in [(81, 0.05), (82, 0.5), (83, 4.0)] {
+                let d = tight_random_design(&m, scheme, seed);
+                let step = joint_step(&m, scheme, &d, &ActiveSet::Transmitting, rho, &conic);
+                let cand = step.candidate.unwrap_or_else(|| {
+                    panic!("{name} {scheme} rho {rho}: not solved ({})", step.status)
+                });
+                solved += 1;
+                let a = audit(&m, scheme, &cand);
+                assert!(
+                    a.passes(AUDIT_TOLERANCE),
+                    "{name} {scheme} rho {rho}: {:?}",
+                    a.worst()
+                );
+                // The zero step is feasible, so the model's optimum predicts no loss.
+                assert!(step.predicted_gain_bps_hz >= -1e-9, "{name} {scheme}");
+                // Routes start at the launch sites.
+                assert_eq!(cand.q_s[0], d.q_s[0]);
+                assert_eq!(cand.q_j[0], d.q_j[0]);
+            }
+        }
+    }
+    assert_eq!(solved, 45);
+}
+
+#[test]
+fn polish_never_lowers_the_asr_and_escapes_the_eh_freeze() {
+    // The baseline is a fixed point of Algorithm 1 (docs/planner.md); the joint loop must move
+    // it, every accepted step must gain and pass the audit, rejected ones keep the iterate.
+    let m = mission(&["time.slots=40"]);
+    let link = LinkModel::new(&m);
+    for scheme in Scheme::ALL {
+        let start = initial_design(&m, scheme, InitialPsr::EhTight);
+        let a0 = start.asr(&link, scheme);
+        let mut history = Vec::new();
+        let (end, _) = polish(
+            &m,
+            scheme,
+            start,
+            &ActiveSet::Transmitting,
+            &polish_settings(),
+            Some((&mut history, 1, "start: baseline")),
+        );
+        assert!(audit(&m, scheme, &end).passes(AUDIT_TOLERANCE), "{scheme}");
+        let a1 = end.asr(&link, scheme);
+        assert!(a1 > a0 + 1e-3, "{scheme}: {a0} -> {a1}");
+        let mut last = a0;
+        for e in &history {
+            assert_eq!(e.block, "joint");
+            if e.accepted {
+                assert!(e.asr_bps_hz > last, "{scheme}: accepted without gain");
+            } else {
+                assert_eq!(e.asr_bps_hz, last, "{scheme}: rejected step moved");
+                assert!(!e.note.is_empty());
+            }
+            last = e.asr_bps_hz;
+        }
+        assert_eq!(last, a1);
+    }
+}
+
+#[test]
+fn a_failed_joint_solve_is_reported_not_used() {
+    let m = mission(&["time.slots=30"]);
+    let d = tight_random_design(&m, Scheme::Gjt, 91);
+    let capped = ConicSettings {
+        max_iter: 1,
+        ..ConicSettings::default()
+    };
+    let step = joint_step(&m, Scheme::Gjt, &d, &ActiveSet::Transmitting, 1.0, &capped);
+    assert!(step.candidate.is_none());
+    assert_eq!(step.status, "MaxIterations");
+}
+
+#[test]
+fn mode_switches_keep_budgets_and_eh() {
+    // The moves of a pattern: each boundary, both ways, sizes 1, 2, ... up to N/10.
+    let pattern = [
+        false, false, true, true, true, true, false, false, false, false,
+    ];
+    let mv = moves(&pattern);
+    // Boundaries at 2 and 6, one size (N/10 = 1), two directions.
+    assert_eq!(mv.len(), 4);
+    assert_eq!(mv[0].moved, vec![2]);
+    assert!(!mv[0].to_transmitting && mv[0].from == 1);
+    assert_eq!(mv[1].moved, vec![1]);
+    assert!(mv[1].to_transmitting && mv[1].from == 2);
+    // On random designs every switch that succeeds passes the audit.
+    let mut switched = 0;
+    for (name, m) in missions() {
+        let link = LinkModel::new(&m);
+        for scheme in Scheme::ALL {
+            let d = tight_random_design(&m, scheme, 93);
+            let mode = transmitting(&link, scheme, &d);
+            let mut r = rng(94, scheme as u64);
+            for _ in 0..5 {
+                let n = d.slots();
+                let k = r.random_range(1..6usize);
+                let at = r.random_range(0..n - k);
+                let moved: Vec<usize> = (at..at + k).collect();
+                let from = if at > 0 { at - 1 } else { at + k };
+                if let Some(s) = switch_slots(&m, scheme, &d, &moved, from) {
+                    let a = audit(&m, scheme, &s);
+                    assert!(a.passes(1e-9), "{name} {scheme}: {:?}", a.worst());
+                    switched += 1;
+                }
+            }
+            assert_eq!(mode.len(), d.slots());
+        }
+    }
+    assert!(switched >= 50, "{switched}");
+}
