@@ -1,8 +1,9 @@
-//! The `eh-aware` planner: block ascent on the **true** ASR `(1/N) sum [I_M - I_E_max]_+` with
-//! the PSR eliminated, so that the energy-harvesting constraint stops pinning the blocks
-//! (docs/planner.md, "eh-aware"; docs/derivation.md, "zeta eliminated").
+//! The `eh-aware` planner: ascent on the **true** ASR `(1/N) sum [I_M - I_E_max]_+` with the
+//! PSR eliminated, so that the energy-harvesting constraint stops pinning the variables
+//! (docs/planner.md, "eh-aware"; docs/derivation.md, "zeta eliminated" and "the joint
+//! trust-region step").
 //!
-//! - zeta is never a block: for any powers and positions the optimal zeta is the EH-tight
+//! - zeta is never a variable: for any powers and positions the optimal zeta is the EH-tight
 //!   `zeta* = [1 - Psi_H / (eta C)]_+` (`I_M` increases with zeta), so every design it holds has
 //!   `zeta = zeta*` and EH becomes `eta C >= Psi_H`.
 //! - **Power step** (`p_eh`): per slot, `(P_S, P_J) -> [I_M(zeta*) - I_E_max]_+` on a grid of the
@@ -10,25 +11,23 @@
 //!   EH bound `lb(P_J)` to the peak, so the energy-only corner — secrecy 0, least power that
 //!   feeds D — is always a candidate). The budgets are dualised: per slot the candidate that
 //!   maximises `value - lambda P_S - mu P_J`, `lambda` by bisection on the source budget for
-//!   each `mu`, `mu` by bisection on the jammer budget; the feasible side of each bracket is
-//!   kept. A fine one-dimensional pass per power (the other fixed) then refines. The problem
-//!   is not concave, so the step is a heuristic: it is accepted only when it raises the ASR.
-//! - **Trajectory steps** (`q_s`, `q_j`): Algorithm 1's conic surrogates (Clarabel) with the
-//!   energy-only slots dropped from the objective (a lower bound of the true ASR, see
-//!   [`solve_true_surrogate`]), expanded at the current design with zeta lowered to `f zeta*` (`f` in [`EH_SLACK_FACTORS`]) so that the
-//!   EH discs leave room to move, then zeta re-tightened on the new route; the best of the
-//!   factors is kept if it raises the true ASR and passes the audit.
+//!   each `mu` (over each slot's upper hull of `(P_S, value - mu P_J)`), `mu` by bisection on
+//!   the jammer budget; the feasible side of each bracket is kept. A fine one-dimensional pass
+//!   per power (the other fixed) then refines. This step chooses each slot's mode
+//!   (transmitting or energy-only) and moves budget between slots far; the problem is not
+//!   concave, so it is a heuristic, accepted only when it raises the ASR.
+//! - **Joint step** (`joint`, [`super::joint`]): every power and both routes at once, one
+//!   Clarabel program per trust-region step with conservative constraints.
 //! - **Starts**: the baseline (EH-tight), Algorithm 1's result (when it moved), and the baseline
-//!   with the source hovering [`HOVER_OFFSETS`] beyond D away from `w_E_hat`; the best end point is
-//!   returned. Every accepted step passes the audit (<= [`AUDIT_TOLERANCE`]) and raises the
-//!   true ASR, so within a start the history's ASR never decreases.
+//!   with the source hovering [`HOVER_OFFSETS`] beyond D away from `w_E_hat`; the best end
+//!   point then goes through the **mode search** ([`super::mode_search`]), which moves the
+//!   boundaries between transmitting and energy-only runs. Every accepted step passes the
+//!   audit (<= [`AUDIT_TOLERANCE`]) and raises the true ASR, so within a start the history's
+//!   ASR never decreases.
 
-use super::algorithm1::{self, Block, AUDIT_TOLERANCE};
+use super::algorithm1::{self, AUDIT_TOLERANCE};
 use super::baseline::baseline_route;
-use super::conic::ConicSettings;
-use super::jammer_trajectory::JammerTrajectorySurrogate;
-use super::joint::{ActiveSet, PolishSettings};
-use super::source_trajectory::SourceTrajectorySurrogate;
+use super::joint::{polish, ActiveSet, PolishSettings};
 use super::{HistoryEntry, PlanStatus, PlannerRun};
 use crate::audit::audit;
 use crate::design::Design;
@@ -36,8 +35,6 @@ use crate::link::{LinkModel, Scheme, SlotGains};
 use crate::mission::Mission;
 use std::time::Instant;
 
-/// The zeta factors tried in the trajectory steps (expansion at `f zeta*`).
-pub const EH_SLACK_FACTORS: [f64; 3] = [0.95, 0.8, 0.5];
 /// Offsets of the extra hover starts beyond D, away from `w_E_hat` (length units).
 pub const HOVER_OFFSETS: [f64; 2] = [0.3, 0.6];
 /// Grid points per power axis in the joint (P_S, P_J) step.
@@ -110,11 +107,56 @@ fn push_valued(
     }
 }
 
+/// The indices of the upper concave hull of the points `(x, y)`, from the least `x` up to the
+/// highest `y`, in ascending `x` (of equal `x`, the highest `y`). For any price `lambda >= 0`
+/// the maximum of `y - lambda x` over the points is attained at one of them.
+pub fn upper_hull(points: &[(f64, f64)]) -> Vec<usize> {
+    let mut order: Vec<usize> = (0..points.len()).collect();
+    order.sort_by(|&a, &b| points[a].0.total_cmp(&points[b].0));
+    upper_hull_in_order(points, &order)
+}
+
+/// [`upper_hull`] of the points visited in `order`, which must be ascending in `x`.
+fn upper_hull_in_order(points: &[(f64, f64)], order: &[usize]) -> Vec<usize> {
+    let mut hull: Vec<usize> = Vec::with_capacity(order.len());
+    for &c in order {
+        let (cx, cy) = points[c];
+        if let Some(&last) = hull.last() {
+            if points[last].0 == cx {
+                if cy > points[last].1 {
+                    hull.pop();
+                } else {
+                    continue;
+                }
+            }
+        }
+        while hull.len() >= 2 {
+            let (a, b) = (points[hull[hull.len() - 2]], points[hull[hull.len() - 1]]);
+            // Drop b when it lies on or below the chord from a to c.
+            let cross = (b.0 - a.0) * (cy - a.1) - (b.1 - a.1) * (cx - a.0);
+            if cross >= 0.0 {
+                hull.pop();
+            } else {
+                break;
+            }
+        }
+        hull.push(c);
+    }
+    let top = hull
+        .iter()
+        .enumerate()
+        .max_by(|a, b| points[*a.1].1.total_cmp(&points[*b.1].1))
+        .map(|(k, _)| k)
+        .unwrap_or(0);
+    hull.truncate((top + 1).min(hull.len()));
+    hull
+}
+
 /// Keep only the candidates a linear price can select: within each run of equal `P_J`
-/// (candidates are generated row by row, `P_S` ascending), the upper concave hull of
-/// `(P_S, value)` up to its highest value. For any `lambda, mu >= 0` the maximum of
-/// `value - lambda P_S - mu P_J` over a row is attained at such a vertex, so the dual choice
-/// is unchanged (up to ties) and the allocation is many times cheaper.
+/// (candidates are generated row by row), the [`upper_hull`] of `(P_S, value)`. For any
+/// `lambda, mu >= 0` the maximum of `value - lambda P_S - mu P_J` over a row is attained at
+/// such a vertex, so the dual choice is unchanged (up to ties) and the allocation is many
+/// times cheaper.
 pub fn prune_to_hull(cands: Vec<PowerCandidate>) -> Vec<PowerCandidate> {
     let mut out = Vec::with_capacity(cands.len());
     let mut i = 0;
@@ -123,39 +165,9 @@ pub fn prune_to_hull(cands: Vec<PowerCandidate>) -> Vec<PowerCandidate> {
         while j < cands.len() && cands[j].p_j_mw == cands[i].p_j_mw {
             j += 1;
         }
-        let mut row: Vec<PowerCandidate> = cands[i..j].to_vec();
-        row.sort_by(|a, b| a.p_s_mw.total_cmp(&b.p_s_mw));
-        let mut hull: Vec<PowerCandidate> = Vec::with_capacity(row.len());
-        for c in row {
-            if let Some(last) = hull.last() {
-                if c.p_s_mw == last.p_s_mw {
-                    if c.value_bps_hz > last.value_bps_hz {
-                        hull.pop();
-                    } else {
-                        continue;
-                    }
-                }
-            }
-            while hull.len() >= 2 {
-                let (a, b) = (hull[hull.len() - 2], hull[hull.len() - 1]);
-                // Drop b when it lies on or below the chord from a to c.
-                let cross = (b.p_s_mw - a.p_s_mw) * (c.value_bps_hz - a.value_bps_hz)
-                    - (b.value_bps_hz - a.value_bps_hz) * (c.p_s_mw - a.p_s_mw);
-                if cross >= 0.0 {
-                    hull.pop();
-                } else {
-                    break;
-                }
-            }
-            hull.push(c);
-        }
-        let top = hull
-            .iter()
-            .enumerate()
-            .max_by(|a, b| a.1.value_bps_hz.total_cmp(&b.1.value_bps_hz))
-            .map(|(k, _)| k)
-            .unwrap_or(0);
-        out.extend_from_slice(&hull[..=top.min(hull.len().saturating_sub(1))]);
+        let row = &cands[i..j];
+        let pts: Vec<(f64, f64)> = row.iter().map(|c| (c.p_s_mw, c.value_bps_hz)).collect();
+        out.extend(upper_hull(&pts).into_iter().map(|k| row[k]));
         i = j;
     }
     out
@@ -224,9 +236,41 @@ pub fn dual_allocate(
     let jammer_varies = cands
         .iter()
         .any(|c| c.iter().any(|k| (k.p_j_mw - c[0].p_j_mw).abs() > 0.0));
+    // For a given mu, the best response to (lambda, mu) of a slot lies on the upper hull of
+    // (P_S, value - mu P_J) over all its candidates: reduce each slot to that hull, find lambda
+    // on the reduced lists, and map the picks back.
+    // The order by P_S does not depend on mu: sort once.
+    let orders: Vec<Vec<usize>> = cands
+        .iter()
+        .map(|c| {
+            let mut o: Vec<usize> = (0..c.len()).collect();
+            o.sort_by(|&a, &b| c[a].p_s_mw.total_cmp(&c[b].p_s_mw));
+            o
+        })
+        .collect();
     let at = |mu: f64| -> Option<Vec<usize>> {
-        let l = source_multiplier(cands, mu, budget_s_mw)?;
-        Some(best_responses(cands, l, mu))
+        let mut reduced = Vec::with_capacity(cands.len());
+        let mut index = Vec::with_capacity(cands.len());
+        for (c, order) in cands.iter().zip(&orders) {
+            let pts: Vec<(f64, f64)> = c
+                .iter()
+                .map(|k| (k.p_s_mw, k.value_bps_hz - mu * k.p_j_mw))
+                .collect();
+            let hull = upper_hull_in_order(&pts, order);
+            reduced.push(
+                hull.iter()
+                    .map(|&i| PowerCandidate {
+                        p_s_mw: c[i].p_s_mw,
+                        p_j_mw: 0.0,
+                        value_bps_hz: pts[i].1,
+                    })
+                    .collect::<Vec<_>>(),
+            );
+            index.push(hull);
+        }
+        let l = source_multiplier(&reduced, 0.0, budget_s_mw)?;
+        let pick = best_responses(&reduced, l, 0.0);
+        Some(pick.iter().enumerate().map(|(n, &i)| index[n][i]).collect())
     };
     let fits_j = |pick: &[usize]| spend(cands, pick).1 <= budget_j_mw;
     if !jammer_varies {
@@ -415,131 +459,20 @@ pub fn power_step(mission: &Mission, scheme: Scheme, design: &Design) -> Option<
     best.map(|(_, d)| d)
 }
 
-/// Algorithm 1's trajectory surrogate (source or jammer) of `design`, with every slot whose
-/// secrecy rate is <= 0 at `design` (an energy-only slot) dropped from the objective — its
-/// term replaced by the constant 0 — while its constraints (EH disc, speed, zone, separation)
-/// stay. Since `[x]_+ >= x` and `[x]_+ >= 0`, the sum over the kept slots of Algorithm 1's
-/// per-slot lower bounds is a global lower bound of `N ASR` (true, `[.]_+`) tight at `design`
-/// (docs/derivation.md, "the true-ASR trajectory surrogate"). Returns the route (or `None`) and
-/// the Clarabel status ("pinned" when no slot is free).
-pub fn solve_true_surrogate(
-    mission: &Mission,
-    scheme: Scheme,
-    block: Block,
-    design: &Design,
-    conic: &ConicSettings,
-) -> (Option<Vec<crate::mission::Vec2>>, String) {
-    let link = LinkModel::new(mission);
-    let energy_only: Vec<bool> = design
-        .slot_iter()
-        .map(|s| link.smooth_secrecy_rate(scheme, &s) <= 0.0)
-        .collect();
-    let solve = match block {
-        Block::SourceTrajectory => {
-            let mut sur = SourceTrajectorySurrogate::new(mission, scheme, design);
-            if sur.route.pinned.iter().all(|&p| p) {
-                return (Some(design.q_s.clone()), "pinned".into());
-            }
-            true_asr_source_surrogate(&mut sur, &energy_only);
-            sur.solve(conic)
-        }
-        _ => {
-            let mut sur = JammerTrajectorySurrogate::new(mission, scheme, design);
-            if sur.route.pinned.iter().all(|&p| p) {
-                return (Some(design.q_j.clone()), "pinned".into());
-            }
-            true_asr_jammer_surrogate(&mut sur, &energy_only);
-            sur.solve(conic)
-        }
-    };
-    let status = solve.solution.status.to_string();
-    if !solve.solution.is_usable() || solve.route.len() != design.slots() {
-        return (None, status);
-    }
-    (Some(solve.route), status)
-}
-
-/// Drop the energy-only slots from a source surrogate's objective (constant 0).
-pub fn true_asr_source_surrogate(sur: &mut SourceTrajectorySurrogate, energy_only: &[bool]) {
-    for (s, &off) in sur.slots.iter_mut().zip(energy_only) {
-        if off {
-            s.main_per_gain = 0.0;
-            s.main_at_expansion = 0.0;
-            s.main_slope = 0.0;
-            s.eve_per_gain = 0.0;
-            s.constant_nats = 0.0;
-        }
-    }
-}
-
-/// Drop the energy-only slots from a jammer surrogate's objective (constant 0).
-pub fn true_asr_jammer_surrogate(sur: &mut JammerTrajectorySurrogate, energy_only: &[bool]) {
-    for (s, &off) in sur.slots.iter_mut().zip(energy_only) {
-        if off {
-            s.main = None;
-            s.eve = None;
-            s.constant_nats = 0.0;
-        }
-    }
-}
-
-/// A trajectory step: Algorithm 1's block expanded with zeta lowered by each factor of
-/// [`EH_SLACK_FACTORS`], zeta re-tightened on the new route; the best feasible result and the
-/// solver status it came with.
-fn trajectory_step(
-    mission: &Mission,
-    scheme: Scheme,
-    block: Block,
-    design: &Design,
-    conic: &ConicSettings,
-) -> (Option<Design>, String) {
-    let link = LinkModel::new(mission);
-    let mut best: Option<(f64, Design, String)> = None;
-    let mut statuses = Vec::new();
-    for f in EH_SLACK_FACTORS {
-        let mut slack = design.clone();
-        for z in &mut slack.zeta {
-            *z *= f;
-        }
-        let (route, status) = solve_true_surrogate(mission, scheme, block, &slack, conic);
-        statuses.push(status.clone());
-        let Some(route) = route else {
-            continue;
-        };
-        let mut cand = design.clone();
-        if block == Block::SourceTrajectory {
-            cand.q_s = route;
-        } else {
-            cand.q_j = route;
-        }
-        cand.zeta = design.zeta.clone();
-        cand.set_eh_tight_psr(&link, scheme);
-        if !audit(mission, scheme, &cand).passes(AUDIT_TOLERANCE) {
-            continue;
-        }
-        let a = cand.asr(&link, scheme);
-        if best.as_ref().is_none_or(|(b, _, _)| a > *b) {
-            best = Some((a, cand, status));
-        }
-    }
-    match best {
-        Some((_, d, s)) => (Some(d), s),
-        None => (None, statuses.join(",")),
-    }
-}
-
 /// The joint polish's settings in this method.
 pub fn polish_settings() -> PolishSettings {
     PolishSettings {
         max_steps: JOINT_STEPS,
         min_gain: MIN_GAIN_BPS_HZ,
-        stop_gain: STOP_GAIN_BPS_HZ * 1e-3,
+        stop_gain: STOP_GAIN_BPS_HZ * 0.1,
         audit_tolerance: AUDIT_TOLERANCE,
     }
 }
 
-/// Run the ascent from one feasible start, appending to `history`; returns the end design, the
-/// iterations used and whether the stopping rule (rather than the cap) ended it.
+/// Run the ascent from one feasible start, appending to `history`: per iteration the power
+/// step (`p_eh`: per-slot modes and both budgets at fixed routes), then the joint trust-region
+/// loop (`joint`: all powers and both routes at once). Returns the end design, the iterations
+/// used and whether the stopping rule (rather than the cap) ended it.
 pub fn ascend(
     mission: &Mission,
     scheme: Scheme,
@@ -549,8 +482,8 @@ pub fn ascend(
     max_iterations: usize,
 ) -> (Design, usize, bool) {
     let link = LinkModel::new(mission);
-    let conic = ConicSettings::default();
     let t0 = Instant::now();
+    let note = format!("start: {start_name}");
     let mut design = start;
     design.set_eh_tight_psr(&link, scheme);
     let mut asr = design.asr(&link, scheme);
@@ -562,67 +495,48 @@ pub fn ascend(
         solver_status: "closed-form".into(),
         seconds: t0.elapsed().as_secs_f64(),
         accepted: true,
-        note: format!("start: {start_name}"),
+        note: note.clone(),
     });
-    let blocks: &[&str] = if scheme.has_jammer() {
-        &["p_eh", "q_s", "q_j"]
-    } else {
-        &["p_eh", "q_s"]
-    };
     let mut iterations = 0;
     let mut converged = false;
     for k in 1..=max_iterations {
         iterations = k;
         let at_start = asr;
-        for &b in blocks {
-            let t = Instant::now();
-            let (cand, status) = match b {
-                "p_eh" => (
-                    power_step(mission, scheme, &design),
-                    "grid+dual".to_string(),
-                ),
-                "q_s" => trajectory_step(mission, scheme, Block::SourceTrajectory, &design, &conic),
-                _ => trajectory_step(mission, scheme, Block::JammerTrajectory, &design, &conic),
-            };
-            let mut entry = HistoryEntry {
-                iteration: k,
-                block: b.into(),
-                asr_bps_hz: asr,
-                objective_bps_hz: design.smooth_objective(&link, scheme),
-                solver_status: status,
-                seconds: 0.0,
-                accepted: false,
-                note: format!("start: {start_name}"),
-            };
-            match cand {
-                None => {
+        let t = Instant::now();
+        let mut entry = HistoryEntry {
+            iteration: k,
+            block: "p_eh".into(),
+            asr_bps_hz: asr,
+            objective_bps_hz: design.smooth_objective(&link, scheme),
+            solver_status: "grid+dual".into(),
+            seconds: 0.0,
+            accepted: false,
+            note: note.clone(),
+        };
+        match power_step(mission, scheme, &design) {
+            None => entry
+                .note
+                .push_str("; no feasible candidate, previous iterate kept"),
+            Some(c) => {
+                let a = c.asr(&link, scheme);
+                let ok = audit(mission, scheme, &c).passes(AUDIT_TOLERANCE);
+                if ok && a > asr + MIN_GAIN_BPS_HZ {
+                    design = c;
+                    asr = a;
+                    entry.accepted = true;
+                    entry.asr_bps_hz = asr;
+                    entry.objective_bps_hz = design.smooth_objective(&link, scheme);
+                } else {
                     entry
                         .note
-                        .push_str("; no feasible candidate, previous iterate kept");
-                }
-                Some(c) => {
-                    let a = c.asr(&link, scheme);
-                    let ok = audit(mission, scheme, &c).passes(AUDIT_TOLERANCE);
-                    if ok && a > asr + MIN_GAIN_BPS_HZ {
-                        design = c;
-                        asr = a;
-                        entry.accepted = true;
-                        entry.asr_bps_hz = asr;
-                        entry.objective_bps_hz = design.smooth_objective(&link, scheme);
-                    } else {
-                        entry
-                            .note
-                            .push_str(&format!("; rejected: ASR would be {a:.6}"));
-                    }
+                        .push_str(&format!("; rejected: ASR would be {a:.6}"));
                 }
             }
-            entry.seconds = t.elapsed().as_secs_f64();
-            history.push(entry);
         }
-        // The joint trust-region loop: all powers and both routes at once (its steps are
-        // accepted only when they raise the ASR and pass the audit).
-        let note = format!("start: {start_name}");
-        let (polished, _) = super::joint::polish(
+        entry.seconds = t.elapsed().as_secs_f64();
+        history.push(entry);
+        // The joint loop accepts a step only when it raises the ASR and passes the audit.
+        let (polished, _) = polish(
             mission,
             scheme,
             design.clone(),

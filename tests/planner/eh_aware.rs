@@ -1,29 +1,19 @@
 //! The `eh-aware` method (src/plan/eh_aware.rs): its plans pass the audit and beat both the
 //! baseline and Algorithm 1 on paper.toml and two variants; its history never lowers the true
 //! ASR within a start; zeta is eliminated consistently with the link model; the power step's
-//! dual allocation meets both budgets; and the true-ASR trajectory surrogates (energy-only
-//! slots dropped) are global lower bounds of the true ASR, tight at the expansion point.
+//! dual allocation meets both budgets, and its hull reduction keeps every price's maximiser.
+//! The joint step and the mode search are tested in `joint.rs`.
 
-use super::common::{mission, missions, perturb, random_design, rng, with_q_j, with_q_s};
-use uavsim::plan::algorithm1::Block;
-use uavsim::plan::conic::ConicSettings;
+use super::common::{mission, missions, random_design, rng};
+use rand::RngExt;
 use uavsim::plan::eh_aware::{
-    dual_allocate, power_step, slot_value, solve_true_surrogate, true_asr_jammer_surrogate,
-    true_asr_source_surrogate, PowerCandidate, MIN_GAIN_BPS_HZ,
+    dual_allocate, power_step, slot_value, upper_hull, PowerCandidate, MIN_GAIN_BPS_HZ,
 };
-use uavsim::plan::jammer_trajectory::JammerTrajectorySurrogate;
-use uavsim::plan::source_trajectory::SourceTrajectorySurrogate;
 use uavsim::plan::{plan_scheme, Method};
-use uavsim::{audit::audit, Design, LinkModel, Scheme};
+use uavsim::{audit::audit, LinkModel, Scheme};
 
 /// The audit tolerance the issue asks of every plan.
 const AUDIT: f64 = 1e-6;
-
-fn energy_only(link: &LinkModel, scheme: Scheme, d: &Design) -> Vec<bool> {
-    d.slot_iter()
-        .map(|s| link.smooth_secrecy_rate(scheme, &s) <= 0.0)
-        .collect()
-}
 
 #[test]
 fn eh_aware_beats_baseline_and_paper_on_three_missions() {
@@ -148,63 +138,34 @@ fn dual_allocation_meets_the_budgets_and_picks_the_better_slot() {
 }
 
 #[test]
-fn true_asr_surrogates_are_lower_bounds_tight_at_the_expansion_point() {
-    for (name, m) in missions() {
-        let link = LinkModel::new(&m);
-        for scheme in Scheme::ALL {
-            for k in 0..3 {
-                let mut r = rng(43, 10 * scheme as u64 + k);
-                let d = random_design(&m, scheme, &mut r);
-                let off = energy_only(&link, scheme, &d);
-                let truth = d.asr(&link, scheme);
-                let mut src = SourceTrajectorySurrogate::new(&m, scheme, &d);
-                true_asr_source_surrogate(&mut src, &off);
-                // Tight up to Algorithm 1's negligible-term rule (terms below 1e-9 nats).
-                let at = src.objective(&d.q_s);
-                assert!(
-                    (at - truth).abs() < 1e-8,
-                    "{name} {scheme}: {at} vs {truth}"
-                );
-                assert!(at <= truth + 1e-12);
-                let mut jam = scheme
-                    .has_jammer()
-                    .then(|| JammerTrajectorySurrogate::new(&m, scheme, &d));
-                if let Some(j) = jam.as_mut() {
-                    true_asr_jammer_surrogate(j, &off);
-                    let at = j.objective(&d.q_j);
-                    assert!(
-                        (at - truth).abs() < 1e-8,
-                        "{name} {scheme} q_j: {at} vs {truth}"
-                    );
-                }
-                for size in [0.01, 0.1, 0.5, 2.0] {
-                    for _ in 0..20 {
-                        let q = perturb(&d.q_s, size, &mut r);
-                        let s = src.objective(&q);
-                        let t = with_q_s(&d, q).asr(&link, scheme);
-                        assert!(s <= t + 1e-12, "{name} {scheme} {size}: {s} > {t}");
-                        if let Some(j) = &jam {
-                            let q = perturb(&d.q_j, size, &mut r);
-                            let s = j.objective(&q);
-                            let t = with_q_j(&d, q).asr(&link, scheme);
-                            assert!(s <= t + 1e-12, "{name} {scheme} q_j {size}: {s} > {t}");
-                        }
-                    }
-                }
-                // The solved step keeps the constraints the surrogate carries.
-                let (route, _) = solve_true_surrogate(
-                    &m,
-                    scheme,
-                    Block::SourceTrajectory,
-                    &d,
-                    &ConicSettings::default(),
-                );
-                if let Some(route) = route {
-                    let c = with_q_s(&d, route);
-                    let a = audit(&m, scheme, &c);
-                    assert!(a.max_violation <= AUDIT, "{name} {scheme}: {:?}", a.worst());
-                }
-            }
+fn upper_hull_keeps_every_price_maximiser() {
+    // For any price lambda >= 0, max over the hull of y - lambda x equals max over all points.
+    let mut r = rng(44, 0);
+    for _ in 0..500 {
+        let k = r.random_range(1..40usize);
+        let pts: Vec<(f64, f64)> = (0..k)
+            .map(|_| {
+                // Some repeated x values, as on a grid.
+                let x = (r.random_range(0..12u32) as f64) * 0.25;
+                (x, r.random_range(-2.0..3.0))
+            })
+            .collect();
+        let hull = upper_hull(&pts);
+        assert!(!hull.is_empty());
+        assert!(hull.windows(2).all(|w| pts[w[0]].0 < pts[w[1]].0));
+        for lambda in [0.0, 0.01, 0.3, 1.0, 4.0, 100.0] {
+            let all = pts
+                .iter()
+                .map(|p| p.1 - lambda * p.0)
+                .fold(f64::NEG_INFINITY, f64::max);
+            let on_hull = hull
+                .iter()
+                .map(|&i| pts[i].1 - lambda * pts[i].0)
+                .fold(f64::NEG_INFINITY, f64::max);
+            assert!(
+                (all - on_hull).abs() < 1e-12,
+                "{lambda}: {all} vs {on_hull}"
+            );
         }
     }
 }
