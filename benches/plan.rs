@@ -1,13 +1,14 @@
-//! Planner benchmark: a whole plan per scheme at N = 100 and N = 400, several repetitions,
-//! medians (docs/performance.md, "Planner").
+//! Planner benchmark: a whole plan per scheme and method, several repetitions, medians
+//! (docs/performance.md, "Planner").
 //!
 //! ```text
-//! cargo bench --no-default-features --bench plan [-- REPETITIONS]
+//! cargo bench --no-default-features --bench plan [-- REPETITIONS [EH_AWARE_REPETITIONS]]
 //! ```
 //!
-//! Two workloads per scheme and N: `plan` is `uavsim plan --method paper` (Algorithm 1 from the
-//! paper's initial point, the EH-tight baseline, with the mission's stopping rule); `tight/2` is
-//! Algorithm 1 from the baseline with half the EH-tight zeta, where the blocks have work to do.
+//! Workloads per scheme and N (100, 300): `baseline`, `paper` and `eh-aware` are `uavsim plan
+//! --method ...` for one scheme (one thread); `tight/2` is Algorithm 1 from the baseline with
+//! half the EH-tight zeta, where its blocks have work to do. `eh-aware` takes seconds, so it has
+//! its own (smaller) repetition count, 3 by default.
 
 use std::time::Instant;
 use uavsim::mission::{Mission, Override};
@@ -26,34 +27,40 @@ fn median(mut v: Vec<f64>) -> f64 {
 }
 
 fn main() {
-    let reps: usize = std::env::args()
+    let counts: Vec<usize> = std::env::args()
         .skip(1)
-        .find_map(|a| a.parse().ok())
-        .unwrap_or(5);
-    println!("planner benchmark: {reps} repetitions, medians (seconds)");
+        .filter_map(|a| a.parse().ok())
+        .collect();
+    let reps = counts.first().copied().unwrap_or(5);
+    let eh_reps = counts.get(1).copied().unwrap_or(3);
     println!(
-        "{:<8} {:>5} {:<8} {:>10} {:>10} {:>10} {:>6} {:>8}",
+        "planner benchmark: {reps} repetitions ({eh_reps} for eh-aware), medians (seconds)"
+    );
+    println!(
+        "{:<9} {:>5} {:<8} {:>10} {:>10} {:>10} {:>6} {:>8}",
         "workload", "N", "scheme", "median s", "min s", "max s", "iters", "ASR"
     );
-    for slots in [100usize, 400] {
+    for slots in [100usize, 300] {
         let m = Mission::load(
             None,
             &[Override::parse(&format!("time.slots={slots}")).unwrap()],
         )
         .unwrap();
         for scheme in Scheme::ALL {
-            for workload in ["plan", "tight/2"] {
-                let mut times = Vec::with_capacity(reps);
+            for workload in ["baseline", "paper", "tight/2", "eh-aware"] {
+                let n = if workload == "eh-aware" { eh_reps } else { reps };
+                let mut times = Vec::with_capacity(n);
                 let mut last = (0, 0.0);
-                for _ in 0..reps {
+                for _ in 0..n {
                     let t = Instant::now();
-                    if workload == "plan" {
-                        let p = plan_scheme(&m, scheme, Method::Paper).unwrap();
-                        last = (p.iterations, p.asr_bps_hz);
-                    } else {
+                    if workload == "tight/2" {
                         let init = initial_design(&m, scheme, InitialPsr::ScaledTight(0.5));
                         let (d, r) = run(&m, scheme, init, &Options::from_mission(&m)).unwrap();
                         last = (r.iterations, d.asr(&uavsim::LinkModel::new(&m), scheme));
+                    } else {
+                        let method = Method::parse(workload).unwrap();
+                        let p = plan_scheme(&m, scheme, method).unwrap();
+                        last = (p.iterations, p.asr_bps_hz);
                     }
                     times.push(t.elapsed().as_secs_f64());
                 }
@@ -62,7 +69,7 @@ fn main() {
                     times.iter().cloned().fold(0.0, f64::max),
                 );
                 println!(
-                    "{:<8} {:>5} {:<8} {:>10.4} {:>10.4} {:>10.4} {:>6} {:>8.4}",
+                    "{:<9} {:>5} {:<8} {:>10.4} {:>10.4} {:>10.4} {:>6} {:>8.4}",
                     workload,
                     slots,
                     scheme.name(),

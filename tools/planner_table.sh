@@ -22,17 +22,20 @@ if [ -z "${UAVSIM:-}" ]; then
 fi
 yardstick="${YARDSTICK:-tools/yardstick/run.sh}"
 read -r -a ys_args <<< "${YARDSTICK_ARGS:---mode-seconds 60}"
+# name|override|extra yardstick options (N = 300 with the two baseline starts only: with six
+# starts the yardstick takes hours there).
 variants=(
-    "paper|"
-    "eve_close|geometry.eve_estimate=[0.8,0.0]"
-    "n300|time.slots=300"
-    "radius05|geometry.eve_radius=0.5"
-    "alpha3|link.path_loss_exponent=3"
+    "paper||"
+    "eve_close|geometry.eve_estimate=[0.8,0.0]|"
+    "n300|time.slots=300|--starts 2"
+    "radius05|geometry.eve_radius=0.5|"
+    "alpha3|link.path_loss_exponent=3|"
 )
 for v in "${variants[@]}"; do
     [ -n "${RENDER_ONLY:-}" ] && { name="${v%%|*}"; [ -n "${YARDSTICK_DIR:-}" ] && [ -f "$YARDSTICK_DIR/$name.json" ] && cp "$YARDSTICK_DIR/$name.json" "$out/$name.yardstick.json"; continue; }
-    name="${v%%|*}"; set_arg="${v#*|}"
+    IFS='|' read -r name set_arg extra <<< "$v"
     sets=(); [ -n "$set_arg" ] && sets=(--set "$set_arg")
+    read -r -a extra_args <<< "$extra"
     for method in baseline paper eh-aware; do
         echo "== $name $method" >&2
         "$UAVSIM" plan missions/paper.toml "${sets[@]}" --method "$method" \
@@ -45,7 +48,7 @@ for v in "${variants[@]}"; do
     elif [ -x "$yardstick" ] || [ -f "$yardstick" ]; then
         echo "== $name yardstick" >&2
         bash "$yardstick" missions/paper.toml "${sets[@]}" --scheme all "${ys_args[@]}" \
-            --json "$out/$name.yardstick.json" >&2
+            "${extra_args[@]}" --json "$out/$name.yardstick.json" >&2
     fi
 done
 python3 - "$out" "${YARDSTICK_DIR:-}" <<'PY'
@@ -53,7 +56,7 @@ import json, os, sys
 out, reused = sys.argv[1], sys.argv[2]
 rows = [("paper", "paper.toml"), ("eve_close", "eve at [0.8, 0]"), ("n300", "N = 300"),
         ("radius05", "R_E = 0.5"), ("alpha3", "alpha = 3")]
-print("| mission | scheme | baseline | `paper` (it., s) | `eh-aware` (it., s) | yardstick (s) | eh-aware vs yardstick |")
+print("| mission | scheme | baseline | `paper` (it., s) | `eh-aware` (it., s) | yardstick (wall s, CPU s) | eh-aware vs yardstick |")
 print("|---|---|---|---|---|---|---|")
 for key, label in rows:
     plans = {}
@@ -73,7 +76,8 @@ for key, label in rows:
         if scheme in ys:
             y = ys[scheme]
             rel = 100.0 * (eh["asr_bps_hz"] / y["best_asr_bps_hz"] - 1.0)
-            ycell, rcell = f"{y['best_asr_bps_hz']:.4f} ({y['seconds']:.0f})", f"{rel:+.2f} %"
+            ycell = f"{y['best_asr_bps_hz']:.4f} ({y['seconds']:.0f}, {y.get('cpu_seconds', float('nan')):.0f})"
+            rcell = f"{rel:+.2f} %"
         else:
             ycell, rcell = "(not run)", ""
         print(f"| {label} | {scheme} | {b:.4f} | {cell(pa)} | {cell(eh)} | {ycell} | {rcell} |")
