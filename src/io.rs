@@ -1,9 +1,18 @@
 //! File output that never leaves a truncated file under its final name: write to a temporary
-//! file in the same directory, flush and sync it, then rename it over the target.
+//! file `.NAME.tmp-PID` in the same directory, flush and sync it, then rename it over the
+//! target.
+//!
+//! Temporary files of an interrupted process: this process's are registered while they exist
+//! ([`Temporary`]), and [`remove_temporaries_on_interrupt`] (installed by the `uavsim` binary)
+//! removes them on SIGINT, SIGTERM or SIGHUP before exiting with [`INTERRUPTED_EXIT_CODE`].
+//! SIGKILL cannot be caught: the temporaries of a killed process stay until the next write to
+//! the same final name, which removes those of processes no longer alive
+//! ([`remove_stale_temporaries`], Linux's `/proc`; elsewhere they stay, hidden and unread).
 
 use std::fs;
 use std::io::Write;
 use std::path::{Path, PathBuf};
+use std::sync::{Mutex, MutexGuard};
 
 /// The temporary name used while `path` is being written.
 pub fn temporary_path(path: &Path) -> PathBuf {
@@ -14,22 +23,135 @@ pub fn temporary_path(path: &Path) -> PathBuf {
     path.with_file_name(format!(".{name}.tmp-{}", std::process::id()))
 }
 
+/// The exit code of a process interrupted by SIGINT, SIGTERM or SIGHUP (128 + SIGINT).
+pub const INTERRUPTED_EXIT_CODE: i32 = 130;
+
+/// This process's temporary files that exist now. Created and removed under the lock, so the
+/// interrupt handler (which keeps the lock until the process exits) sees every one.
+static IN_PROGRESS: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
+
+fn in_progress() -> MutexGuard<'static, Vec<PathBuf>> {
+    IN_PROGRESS.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+/// A temporary file beside a final path, registered for removal on interruption. Dropping it
+/// removes the file unless [`Temporary::persist`] renamed it into place.
+#[derive(Debug)]
+pub struct Temporary {
+    path: PathBuf,
+}
+
+impl Temporary {
+    /// Create the (empty) temporary file for `final_path`, creating its directory, and register
+    /// it. Stale temporaries of `final_path` left by dead processes are removed first.
+    pub fn create(final_path: &Path) -> std::io::Result<(Temporary, fs::File)> {
+        if let Some(dir) = final_path.parent().filter(|d| !d.as_os_str().is_empty()) {
+            fs::create_dir_all(dir)?;
+        }
+        remove_stale_temporaries(final_path);
+        let path = temporary_path(final_path);
+        let mut list = in_progress();
+        let file = fs::File::create(&path)?;
+        list.push(path.clone());
+        Ok((Temporary { path }, file))
+    }
+
+    /// The temporary file's path (to write it by name).
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// Rename the finished file to `final_path`.
+    pub fn persist(self, final_path: &Path) -> std::io::Result<()> {
+        fs::rename(&self.path, final_path)
+    }
+}
+
+impl Drop for Temporary {
+    fn drop(&mut self) {
+        let mut list = in_progress();
+        // After a successful persist the file is gone already and this fails harmlessly.
+        let _ = fs::remove_file(&self.path);
+        list.retain(|p| p != &self.path);
+    }
+}
+
+/// Install the handler of SIGINT, SIGTERM and SIGHUP: remove this process's temporary files
+/// and exit with [`INTERRUPTED_EXIT_CODE`]. Files already under their final names are whole
+/// (they were renamed complete); nothing else is cleaned up (a sweep's journal is kept for
+/// `--resume`). Call once, early in `main`.
+pub fn remove_temporaries_on_interrupt() -> Result<(), ctrlc::Error> {
+    ctrlc::set_handler(|| {
+        // Keep the lock until exit: no new temporary file can appear after the removal.
+        let list = in_progress();
+        for p in list.iter() {
+            let _ = fs::remove_file(p);
+        }
+        let _ = writeln!(
+            std::io::stderr(),
+            "interrupted: temporary files removed, no output left half-written"
+        );
+        std::process::exit(INTERRUPTED_EXIT_CODE);
+    })
+}
+
+/// Remove the temporary files `.NAME.tmp-PID` of `final_path` left by processes that are no
+/// longer alive (killed with SIGKILL, say), and return their paths. Needs `/proc` to tell a
+/// live process from a dead one; without it (not Linux) nothing is removed. The temporaries of
+/// live processes, this one included, are left alone.
+pub fn remove_stale_temporaries(final_path: &Path) -> Vec<PathBuf> {
+    let (Some(dir), Some(name)) = (final_path.parent(), final_path.file_name()) else {
+        return Vec::new();
+    };
+    let dir = if dir.as_os_str().is_empty() {
+        Path::new(".")
+    } else {
+        dir
+    };
+    let proc_fs = Path::new("/proc");
+    if !proc_fs.join("self").exists() {
+        return Vec::new();
+    }
+    let prefix = format!(".{}.tmp-", name.to_string_lossy());
+    let Ok(entries) = fs::read_dir(dir) else {
+        return Vec::new();
+    };
+    let mut removed = Vec::new();
+    for entry in entries.flatten() {
+        let file_name = entry.file_name();
+        let Some(pid) = file_name
+            .to_str()
+            .and_then(|n| n.strip_prefix(&prefix))
+            .filter(|p| !p.is_empty() && p.bytes().all(|b| b.is_ascii_digit()))
+        else {
+            continue;
+        };
+        if pid == std::process::id().to_string() || proc_fs.join(pid).exists() {
+            continue;
+        }
+        let path = entry.path();
+        if fs::remove_file(&path).is_ok() {
+            removed.push(path);
+        }
+    }
+    removed.sort();
+    removed
+}
+
 /// Write `bytes` to `path` atomically (temporary file, sync, rename).
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
-    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-        fs::create_dir_all(dir)?;
-    }
-    let tmp = temporary_path(path);
-    let result = (|| {
-        let mut f = fs::File::create(&tmp)?;
-        f.write_all(bytes)?;
-        f.sync_all()?;
-        fs::rename(&tmp, path)
-    })();
-    if result.is_err() {
-        let _ = fs::remove_file(&tmp);
-    }
-    result
+    let (tmp, mut f) = Temporary::create(path)?;
+    f.write_all(bytes)?;
+    f.sync_all()?;
+    drop(f);
+    tmp.persist(path)
+}
+
+/// Write `value` as pretty-printed JSON with a final newline, atomically.
+pub fn write_json(path: &Path, value: &impl serde::Serialize) -> anyhow::Result<()> {
+    use anyhow::Context;
+    let text = serde_json::to_string_pretty(value)? + "\n";
+    write_atomic(path, text.as_bytes()).with_context(|| format!("writing {}", path.display()))
 }
 
 /// Read a JSON file that names its format and version (`"format"`, `"format_version"`), as

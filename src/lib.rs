@@ -21,11 +21,13 @@
 //! - [`design`]: the decision variables of all slots and their objectives.
 //! - [`audit`]: C1-C15 violations of a design.
 //! - [`plan`]: baseline and planners.
+//! - [`plan_and_fly`]: the `plan-and-fly` pipeline and its resume.
 //! - [`record`]: recordings of plans and flown runs (MCAP for Foxglove, Rerun `.rrd`).
 //! - [`report`]: what `uavsim check` prints.
 //! - [`channel`]: the simulator's LoS/NLoS and fading channel, `beta0` calibration.
 //! - [`fly`]: flying a design slot by slot at a true eavesdropper.
 //! - [`montecarlo`]: Monte Carlo over eavesdroppers and channel draws, and its summary.
+//! - [`io`]: atomic file output, temporary files on interruption.
 //! - [`sweep`]: parameter sweeps (grid, shards, journal and resume, merge).
 //! - [`figures`]: plotting helpers (SVG and PNG).
 
@@ -41,6 +43,7 @@ pub mod link;
 pub mod mission;
 pub mod montecarlo;
 pub mod plan;
+pub mod plan_and_fly;
 pub mod record;
 pub mod report;
 pub mod sweep;

@@ -8,7 +8,8 @@ use uavsim::error::InputError;
 use uavsim::error::{exit_code, exit_code_for};
 use uavsim::mission::{Mission, Override, MAX_RUNS};
 use uavsim::montecarlo::{self, Options};
-use uavsim::plan::{Method, PlanFile, PlanStatus, SchemePlan};
+use uavsim::plan::{Method, PlanFile};
+use uavsim::plan_and_fly;
 use uavsim::Scheme;
 
 #[derive(Parser)]
@@ -139,6 +140,11 @@ enum Command {
         /// 0..K of the Monte Carlo; at most --runs); default: 3, or --runs if smaller.
         #[arg(long, value_name = "K")]
         record_runs: Option<usize>,
+        /// Continue an interrupted run: reuse DIR/<mission>.plan.json when it was planned for
+        /// this mission and method and passes the checks of `fly` (else plan, saying why),
+        /// then fly and record as usual.
+        #[arg(long)]
+        resume: bool,
     },
     /// Record a plan file (and flown runs) as DIR/<name>.mcap (Foxglove) and DIR/<name>.rrd
     /// (Rerun, when built with the `rerun` feature); see docs/viewing.md.
@@ -212,34 +218,11 @@ fn write_bytes(path: &Path, bytes: &[u8]) -> Result<()> {
     uavsim::io::write_atomic(path, bytes).with_context(|| format!("writing {}", path.display()))
 }
 
-/// Plan `schemes` with `method`. The schemes are independent: they are planned in parallel
-/// (results in scheme order, the same whatever the thread count). Warns on stderr about a
-/// scheme whose solver failed.
-fn plan_schemes(m: &Mission, schemes: &[Scheme], method: Method) -> Result<Vec<SchemePlan>> {
-    use rayon::prelude::*;
-    let plans = schemes
-        .par_iter()
-        .map(|&s| {
-            uavsim::plan::plan_scheme(m, s, method)
-                .with_context(|| format!("planning {s} with the {method} method"))
-        })
-        .collect::<Result<Vec<_>>>()?;
-    for p in &plans {
-        if p.status == PlanStatus::SolverFailure {
-            eprintln!(
-                "warning: {}: a solver failed; the plan holds the last good iterate (see its history)",
-                p.scheme
-            );
-        }
-    }
-    Ok(plans)
-}
-
 /// Runs per scheme that plan-and-fly records: `--record-runs K` (at most the Monte Carlo's
-/// runs), by default [`DEFAULT_RECORD_RUNS`] or fewer when fewer runs are flown.
+/// runs), by default [`plan_and_fly::DEFAULT_RECORD_RUNS`] or fewer when fewer runs are flown.
 fn record_runs_per_scheme(asked: Option<usize>, runs: usize) -> Result<usize> {
     match asked {
-        None => Ok(DEFAULT_RECORD_RUNS.min(runs)),
+        None => Ok(plan_and_fly::DEFAULT_RECORD_RUNS.min(runs)),
         Some(k) if k <= runs => Ok(k),
         Some(k) => Err(InputError::new(
             "command line",
@@ -251,15 +234,6 @@ fn record_runs_per_scheme(asked: Option<usize>, runs: usize) -> Result<usize> {
     }
 }
 
-/// Monte Carlo runs per scheme recorded by plan-and-fly when `--record-runs` is not given.
-const DEFAULT_RECORD_RUNS: usize = 3;
-
-fn write_json(path: &Path, value: &impl serde::Serialize) -> Result<()> {
-    let text = serde_json::to_string_pretty(value)? + "\n";
-    uavsim::io::write_atomic(path, text.as_bytes())
-        .with_context(|| format!("writing {}", path.display()))
-}
-
 fn run(cli: Cli) -> Result<()> {
     match cli.command {
         Command::Check { mission, json } => {
@@ -267,7 +241,7 @@ fn run(cli: Cli) -> Result<()> {
             let report = uavsim::report::check_report(&m);
             print!("{}", report.to_text());
             if let Some(path) = json {
-                write_json(&path, &report)?;
+                uavsim::io::write_json(&path, &report)?;
             }
         }
         Command::Plan {
@@ -287,11 +261,11 @@ fn run(cli: Cli) -> Result<()> {
                 Some(s) => vec![s],
                 None => Scheme::ALL.to_vec(),
             };
-            let plans = plan_schemes(&m, &schemes, method)?;
+            let plans = uavsim::plan::plan_schemes(&m, &schemes, method)?;
             let file = PlanFile::new(m, plans);
             print!("{}", uavsim::plan::summary_table(&file.schemes));
             if let Some(path) = output {
-                write_json(&path, &file)?;
+                uavsim::io::write_json(&path, &file)?;
                 println!("wrote {}", path.display());
             }
         }
@@ -321,29 +295,27 @@ fn run(cli: Cli) -> Result<()> {
             fly,
             out,
             record_runs,
+            resume,
         } => {
             let m = mission.load()?;
             let options = fly.options(&m)?;
             let k = record_runs_per_scheme(record_runs, options.runs)?;
-            let method = m.planner.method;
-            let plans = plan_schemes(&m, &Scheme::ALL, method)?;
-            let file = PlanFile::new(m, plans);
-            let plan_path = out.join(format!("{}.plan.json", file.mission.name));
-            write_json(&plan_path, &file)?;
-            let mc = montecarlo::simulate(&file.mission, &file.schemes, options, true);
+            let outputs = plan_and_fly::Outputs::new(&out, &m.name);
+            for p in outputs.remove_stale_temporaries() {
+                eprintln!(
+                    "removed {}, the temporary file of an interrupted run",
+                    p.display()
+                );
+            }
+            let file = plan_and_fly::plan(m, &outputs, resume)?;
+            let mc = plan_and_fly::fly(&file, &outputs, options)?;
             print!("{}", mc.summary.to_text());
-            let summary_path = out.join(format!("{}.summary.json", file.mission.name));
-            write_bytes(&summary_path, mc.summary.to_json().as_bytes())?;
             println!(
                 "wrote {} and {}",
-                plan_path.display(),
-                summary_path.display()
+                outputs.plan.display(),
+                outputs.summary.display()
             );
-            let runs = uavsim::record::sampled_runs(&file, &options, k);
-            let formats = uavsim::record::Format::all();
-            let written =
-                uavsim::record::write_recordings(&out, &file.mission.name, &file, &runs, &formats)?;
-            for path in written {
+            for path in plan_and_fly::record(&file, &outputs, &options, k)? {
                 println!("wrote {} ({k} runs per scheme)", path.display());
             }
         }
@@ -456,6 +428,10 @@ fn run(cli: Cli) -> Result<()> {
 }
 
 fn main() {
+    // Ctrl-C (and SIGTERM, SIGHUP): remove this process's temporary files, exit 130.
+    if let Err(e) = uavsim::io::remove_temporaries_on_interrupt() {
+        eprintln!("warning: cannot install the interrupt handler: {e}");
+    }
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
         Err(e) => {

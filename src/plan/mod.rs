@@ -196,6 +196,39 @@ pub fn plan_scheme(
     ))
 }
 
+/// Plan `schemes` with `method`. The schemes are independent: they are planned in parallel
+/// (results in scheme order, the same whatever the thread count). Warns on stderr about a
+/// scheme whose solver failed.
+pub fn plan_schemes(
+    mission: &Mission,
+    schemes: &[Scheme],
+    method: Method,
+) -> anyhow::Result<Vec<SchemePlan>> {
+    use anyhow::Context;
+    use rayon::prelude::*;
+    let plans = schemes
+        .par_iter()
+        .map(|&s| {
+            plan_scheme(mission, s, method)
+                .with_context(|| format!("planning {s} with the {method} method"))
+        })
+        .collect::<anyhow::Result<Vec<_>>>()?;
+    warn_solver_failures(&plans);
+    Ok(plans)
+}
+
+/// Warn on stderr about each plan whose solver failed (it holds the last good iterate).
+pub fn warn_solver_failures(plans: &[SchemePlan]) {
+    for p in plans {
+        if p.status == PlanStatus::SolverFailure {
+            eprintln!(
+                "warning: {}: a solver failed; the plan holds the last good iterate (see its history)",
+                p.scheme
+            );
+        }
+    }
+}
+
 /// The summary table `uavsim plan` prints: one row per scheme.
 pub fn summary_table(plans: &[SchemePlan]) -> String {
     use std::fmt::Write as _;
@@ -242,6 +275,19 @@ impl PlanFile {
             mission,
             schemes,
         }
+    }
+
+    /// This plan file with its wall-clock fields (each scheme's `plan_seconds` and its
+    /// history's `seconds`) set to 0: what two runs of the same planning have in common.
+    pub fn without_wall_clock(&self) -> PlanFile {
+        let mut file = self.clone();
+        for s in &mut file.schemes {
+            s.plan_seconds = 0.0;
+            for h in &mut s.history {
+                h.seconds = 0.0;
+            }
+        }
+        file
     }
 
     /// Re-audit every scheme's design against its mission (the file's own `audit` field is not
@@ -294,12 +340,14 @@ impl PlanFile {
             )
         })?;
         let mission = Mission::from_table(table, &format!("{origin} (mission)"), &[])?;
-        let file: PlanFile = serde_json::from_value(value).map_err(|e| {
+        let file: PlanFile = serde_path_to_error::deserialize(value.clone()).map_err(|e| {
+            // The path stops at the scheme for the design's fields (flattened into it).
+            let path = e.path().to_string();
             InputError::new(
                 &origin,
-                "(plan)",
-                "(object)",
-                format!("not a plan file: {e}"),
+                if path == "." { "(plan)".into() } else { path },
+                value_at(&value, e.path()),
+                format!("not a plan file: {}", e.inner()),
             )
         })?;
         for (i, s) in file.schemes.iter().enumerate() {
@@ -318,5 +366,37 @@ impl PlanFile {
             }
         }
         Ok(PlanFile { mission, ..file })
+    }
+}
+
+/// The value at a deserializer's error path, as an [`InputError`] shows it: a short JSON text
+/// for a number, string or boolean, else `(object)`, `(array)` or `(missing)`.
+fn value_at(root: &serde_json::Value, path: &serde_path_to_error::Path) -> String {
+    use serde_json::Value;
+    use serde_path_to_error::Segment;
+    let mut v = root;
+    for segment in path.iter() {
+        let next = match segment {
+            Segment::Seq { index } => v.get(*index),
+            Segment::Map { key } => v.get(key.as_str()),
+            Segment::Enum { .. } => Some(v),
+            Segment::Unknown => None,
+        };
+        match next {
+            Some(n) => v = n,
+            None => return "(missing)".into(),
+        }
+    }
+    match v {
+        Value::Object(_) => "(object)".into(),
+        Value::Array(_) => "(array)".into(),
+        other => {
+            let text = other.to_string();
+            if text.chars().count() > 60 {
+                text.chars().take(57).collect::<String>() + "..."
+            } else {
+                text
+            }
+        }
     }
 }

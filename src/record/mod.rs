@@ -133,11 +133,17 @@ pub fn slot_time_ns(mission: &Mission, n: usize) -> u64 {
 }
 
 /// The fixed recording identifier: `uavsim-<mission name>-seed<seed>-<hash>`, the hash (FNV-1a,
-/// 64 bit) taken over the plan file's JSON and the recorded runs so that different plans of
-/// one mission name get different ids while the same inputs always get the same one.
+/// 64 bit) taken over the plan file's JSON less its wall-clock planning times
+/// ([`PlanFile::without_wall_clock`]) and the recorded runs, so that different plans of one
+/// mission name get different ids while the same inputs (two runs of the same command, say)
+/// always get the same one.
 pub fn recording_id(plan: &PlanFile, runs: &[FlownRun]) -> String {
     let mut hash = Fnv1a::new();
-    hash.write(serde_json::to_string(plan).unwrap_or_default().as_bytes());
+    hash.write(
+        serde_json::to_string(&plan.without_wall_clock())
+            .unwrap_or_default()
+            .as_bytes(),
+    );
     hash.write(serde_json::to_string(runs).unwrap_or_default().as_bytes());
     format!(
         "uavsim-{}-seed{}-{:016x}",
@@ -368,42 +374,39 @@ pub fn write_recordings_with(
     }
     check_runs(plan, runs)?;
     std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
-    let targets: Vec<(Format, PathBuf, PathBuf)> = formats
-        .iter()
-        .map(|&f| {
-            let path = dir.join(format!("{name}.{}", f.extension()));
-            let tmp = crate::io::temporary_path(&path);
-            (f, path, tmp)
-        })
-        .collect();
-    let remove_temporaries = || {
-        for (_, _, tmp) in &targets {
-            let _ = std::fs::remove_file(tmp);
-        }
-    };
+    // The temporary files exist (empty) and are registered before any sink opens them, so an
+    // interruption removes them; dropping them (on an error) removes them too.
+    let mut targets: Vec<(Format, PathBuf, crate::io::Temporary)> = Vec::new();
+    for &f in formats {
+        let path = dir.join(format!("{name}.{}", f.extension()));
+        let (tmp, _) = crate::io::Temporary::create(&path)
+            .with_context(|| format!("creating a temporary file for {}", path.display()))?;
+        targets.push((f, path, tmp));
+    }
     let written = (|| {
         let mut sinks = targets
             .iter()
-            .map(|(f, _, tmp)| open_sink(*f, tmp))
+            .map(|(f, _, tmp)| open_sink(*f, tmp.path()))
             .collect::<Result<Vec<_>>>()?;
         sinks.extend(extra);
         record(plan, runs, sinks)
     })();
     if let Err(e) = written {
-        remove_temporaries();
         return Err(e.context(format!("writing recordings of {name} in {}", dir.display())));
     }
-    for (i, (_, path, tmp)) in targets.iter().enumerate() {
-        if let Err(e) = std::fs::rename(tmp, path) {
-            // Keep the set whole: take back the files already renamed in this call.
-            for (_, done, _) in &targets[..i] {
-                let _ = std::fs::remove_file(done);
+    let mut done: Vec<PathBuf> = Vec::new();
+    for (_, path, tmp) in targets {
+        if let Err(e) = tmp.persist(&path) {
+            // Keep the set whole: take back the files already renamed in this call (the
+            // remaining temporaries are removed as they drop).
+            for p in &done {
+                let _ = std::fs::remove_file(p);
             }
-            remove_temporaries();
             return Err(anyhow::Error::new(e).context(format!("renaming to {}", path.display())));
         }
+        done.push(path);
     }
-    Ok(targets.into_iter().map(|(_, path, _)| path).collect())
+    Ok(done)
 }
 
 /// Colours shared by the sinks (RGBA in 0..1).
@@ -673,5 +676,13 @@ mod tests {
         assert_eq!(id, recording_id(&plan.clone(), &runs.clone()));
         assert!(id.starts_with("uavsim-paper-seed1-"), "{id}");
         assert_ne!(id, recording_id(&plan, &[]));
+        // Wall-clock planning times are not inputs: two runs of one command share the id.
+        let mut timed = plan.clone();
+        timed.schemes[0].plan_seconds += 1.5;
+        timed.schemes[0].history[0].seconds += 0.25;
+        assert_eq!(id, recording_id(&timed, &runs));
+        let mut other = plan.clone();
+        other.schemes[0].design.p_s_mw[0] *= 1.0 + 1e-12;
+        assert_ne!(id, recording_id(&other, &runs));
     }
 }

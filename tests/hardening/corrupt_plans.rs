@@ -8,6 +8,7 @@ fn uavsim() -> Command {
     Command::new(env!("CARGO_BIN_EXE_uavsim"))
 }
 
+/// `uavsim fly PATH`: its exit code and stderr. A refusal must name the file.
 fn fly(path: &Path) -> (Option<i32>, String) {
     let out = uavsim()
         .arg("fly")
@@ -15,10 +16,11 @@ fn fly(path: &Path) -> (Option<i32>, String) {
         .args(["--runs", "5"])
         .output()
         .unwrap();
-    (
-        out.status.code(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
+    let err = String::from_utf8_lossy(&out.stderr).into_owned();
+    if !out.status.success() {
+        assert!(err.contains(&path.display().to_string()), "{err}");
+    }
+    (out.status.code(), err)
 }
 
 #[test]
@@ -57,6 +59,13 @@ fn fly_refuses_corrupt_and_infeasible_plans() {
     assert_eq!(code, Some(2), "{err}");
     assert!(err.contains("not valid JSON"), "{err}");
 
+    // An empty file.
+    let p = dir.join("empty.json");
+    std::fs::write(&p, "").unwrap();
+    let (code, err) = fly(&p);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("(JSON)") && err.contains("EOF"), "{err}");
+
     // Another format version.
     let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
     v["format_version"] = 99.into();
@@ -64,7 +73,42 @@ fn fly_refuses_corrupt_and_infeasible_plans() {
     std::fs::write(&p, v.to_string()).unwrap();
     let (code, err) = fly(&p);
     assert_eq!(code, Some(2), "{err}");
-    assert!(err.contains("format_version = 99"), "{err}");
+    assert!(
+        err.contains("format_version = 99") && err.contains("reads plan file version 1"),
+        "{err}"
+    );
+
+    // Another kind of file (a summary given for a plan).
+    let p = dir.join("summary.json");
+    std::fs::write(&p, r#"{"format": "uavsim-summary", "format_version": 1}"#).unwrap();
+    let (code, err) = fly(&p);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(
+        err.contains("format = uavsim-summary") && err.contains("has format \"uavsim-plan\""),
+        "{err}"
+    );
+
+    // A value of the wrong type, and an unknown status: the path of the field is named.
+    let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    v["schemes"][1]["history"][0]["seconds"] = "soon".into();
+    let p = dir.join("type.json");
+    std::fs::write(&p, v.to_string()).unwrap();
+    let (code, err) = fly(&p);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(
+        err.contains("schemes[1].history[0].seconds = \"soon\"") && err.contains("invalid type"),
+        "{err}"
+    );
+    let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    v["schemes"][2]["status"] = "great".into();
+    let p = dir.join("status.json");
+    std::fs::write(&p, v.to_string()).unwrap();
+    let (code, err) = fly(&p);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(
+        err.contains("schemes[2].status = \"great\"") && err.contains("unknown variant `great`"),
+        "{err}"
+    );
 
     // A mission inside the plan that breaks a rule.
     let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();

@@ -1,4 +1,8 @@
-//! Hardening: malformed input never panics and always gets a clear error.
+//! Hardening: malformed input never panics and always gets a clear error; interrupted runs
+//! leave no partial file and resume to the same files.
 
+mod corrupt_parts;
 mod corrupt_plans;
+mod interrupt;
 mod mission_fuzz;
+mod resume_plan;

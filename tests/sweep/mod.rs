@@ -1,5 +1,6 @@
-//! Sweeps through the binary: shards + merge == unsharded, kill + resume == uninterrupted,
-//! failing points become error rows, merge refuses foreign parts, bad sweep files exit 2.
+//! Sweeps through the binary: shards + merge == unsharded, kill -9 or SIGINT + resume ==
+//! uninterrupted, failing points become error rows, merge refuses foreign parts, bad sweep
+//! files exit 2.
 
 mod bad_input;
 mod cluster;
@@ -58,6 +59,29 @@ pub fn uavsim(args: &[&str], env: &[(&str, &str)]) -> Output {
         c.env(k, v);
     }
     c.output().unwrap()
+}
+
+/// Send `signal` (`libc::SIGINT`, `libc::SIGKILL`, ...) to a child process.
+pub fn send_signal(child: &std::process::Child, signal: i32) {
+    // SAFETY: kill(2) on the pid of our own child; it has not been waited for, so the pid is
+    // still its own.
+    let r = unsafe { libc::kill(child.id() as libc::pid_t, signal) };
+    assert_eq!(r, 0, "kill({}, {signal}) failed", child.id());
+}
+
+/// The hidden temporary files (`.NAME.tmp-PID`, uavsim::io) in `dir`.
+pub fn temporaries(dir: &Path) -> Vec<String> {
+    let mut names: Vec<String> = std::fs::read_dir(dir)
+        .map(|entries| {
+            entries
+                .flatten()
+                .map(|e| e.file_name().to_string_lossy().into_owned())
+                .filter(|n| n.starts_with('.') && n.contains(".tmp-"))
+                .collect()
+        })
+        .unwrap_or_default();
+    names.sort();
+    names
 }
 
 /// Run and require success.

@@ -9,19 +9,20 @@ fn journal_lines(path: &Path) -> usize {
         .unwrap_or(0)
 }
 
-#[test]
-fn kill_during_a_sweep_then_resume_equals_an_uninterrupted_run() {
-    let dir = scratch("resume");
+/// Interrupt a sweep with `signal` once three of its eight points are journaled, then
+/// `--resume` it: the same bytes as an uninterrupted run, nothing half-written left behind.
+fn interrupt_then_resume_equals_an_uninterrupted_run(name: &str, signal: i32) {
+    let dir = scratch(name);
     let sweep = write(
         &dir,
         "s.toml",
-        &small_sweep("resume", 3, "[0.1, 0.15, 0.2, 0.25, 0.3, 0.35, 0.4, 0.45]"),
+        &small_sweep(name, 3, "[0.1, 0.15, 0.2, 0.25, 0.3, 0.35, 0.4, 0.45]"),
     );
     let clean = dir.join("clean");
     uavsim_ok(&["sweep", s(&sweep), "--out", s(&clean)], &[]);
 
-    // One thread, 200 ms per point: kill -9 once three points are journaled.
-    let out = dir.join("killed");
+    // One thread, 200 ms per point: interrupt once three points are journaled.
+    let out = dir.join("interrupted");
     let mut child = Command::new(BIN)
         .args(["sweep", s(&sweep), "--out", s(&out)])
         .env("RAYON_NUM_THREADS", "1")
@@ -36,20 +37,28 @@ fn kill_during_a_sweep_then_resume_equals_an_uninterrupted_run() {
         assert!(started.elapsed() < Duration::from_secs(60), "no progress");
         assert!(
             child.try_wait().unwrap().is_none(),
-            "the sweep ended before it was killed"
+            "the sweep ended before it was interrupted"
         );
         std::thread::sleep(Duration::from_millis(10));
     }
-    child.kill().unwrap(); // SIGKILL
-    child.wait().unwrap();
+    send_signal(&child, signal);
+    let status = child.wait().unwrap();
+    if signal == libc::SIGINT {
+        // The handler removes the temporary files and exits 130.
+        assert_eq!(status.code(), Some(130), "{status:?}");
+        assert_eq!(temporaries(&out), Vec::<String>::new());
+    } else {
+        use std::os::unix::process::ExitStatusExt;
+        assert_eq!(status.signal(), Some(signal), "{status:?}");
+    }
     let done = journal_lines(&journal) - 1;
     assert!((3..8).contains(&done), "{done} points journaled");
     assert!(
         !out.join("results.csv").exists(),
-        "the killed run must not have finished"
+        "the interrupted run must not have finished"
     );
 
-    // A write cut short by the kill: half a line at the end of the journal.
+    // A write cut short by the interruption: half a line at the end of the journal.
     let mut f = std::fs::OpenOptions::new()
         .append(true)
         .open(&journal)
@@ -74,6 +83,7 @@ fn kill_during_a_sweep_then_resume_equals_an_uninterrupted_run() {
     // The journal is whole again: header + 8 points, every line complete.
     assert_eq!(journal_lines(&journal), 9);
     assert!(read(&journal).ends_with(b"\n"));
+    assert_eq!(temporaries(&out), Vec::<String>::new());
 
     // Resuming a finished sweep evaluates nothing and writes the same bytes.
     let r = uavsim_ok(&["sweep", s(&sweep), "--out", s(&out), "--resume"], &[]);
@@ -82,6 +92,16 @@ fn kill_during_a_sweep_then_resume_equals_an_uninterrupted_run() {
         read(&clean.join("results.csv")),
         read(&out.join("results.csv"))
     );
+}
+
+#[test]
+fn kill_during_a_sweep_then_resume_equals_an_uninterrupted_run() {
+    interrupt_then_resume_equals_an_uninterrupted_run("resume", libc::SIGKILL);
+}
+
+#[test]
+fn sigint_during_a_sweep_then_resume_equals_an_uninterrupted_run() {
+    interrupt_then_resume_equals_an_uninterrupted_run("resume-sigint", libc::SIGINT);
 }
 
 #[test]

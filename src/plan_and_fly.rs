@@ -1,0 +1,193 @@
+//! `uavsim plan-and-fly`: plan the three schemes with the mission's `planner.method`, fly them
+//! in a Monte Carlo, record the first K runs of each scheme. Its files in the output directory
+//! DIR ([`Outputs`]), written in this order, each atomically ([`crate::io`]):
+//! `<mission>.plan.json`, `<mission>.summary.json`, then `<mission>.mcap` and `<mission>.rrd`
+//! as a set.
+//!
+//! Resume ([`plan`] with `resume`): planning is the costly step, and an interrupted run may have
+//! left its plan file. That file is reused, and the planning skipped, when [`reusable_plan`]
+//! accepts it: it reads as a plan file ([`PlanFile::read`]), was planned for the same resolved
+//! mission (mission file and every `--set`, hence the same method), holds FUJ, GJT and WoJ in
+//! that order, each planned with that method, and passes the feasibility check `fly` applies.
+//! Otherwise the run plans as usual and says why on stderr. Flying and recording are always
+//! redone: they depend only on the plan, the mission, the runs and the seed, so a resumed run
+//! writes the same summary and recordings as an uninterrupted one.
+
+use crate::io;
+use crate::link::Scheme;
+use crate::mission::Mission;
+use crate::montecarlo::{self, MonteCarlo, Options};
+use crate::plan::{plan_schemes, warn_solver_failures, PlanFile, FLY_AUDIT_TOLERANCE};
+use crate::record::{self, Format};
+use anyhow::Result;
+use std::path::{Path, PathBuf};
+
+/// Monte Carlo runs per scheme recorded when `--record-runs` is not given (or fewer, when fewer
+/// runs are flown).
+pub const DEFAULT_RECORD_RUNS: usize = 3;
+
+/// The final paths of one plan-and-fly run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Outputs {
+    pub dir: PathBuf,
+    /// The mission's name: the base name of every file.
+    pub name: String,
+    pub plan: PathBuf,
+    pub summary: PathBuf,
+}
+
+impl Outputs {
+    pub fn new(dir: &Path, name: &str) -> Outputs {
+        Outputs {
+            dir: dir.to_path_buf(),
+            name: name.to_string(),
+            plan: dir.join(format!("{name}.plan.json")),
+            summary: dir.join(format!("{name}.summary.json")),
+        }
+    }
+
+    /// The recordings' paths, one per format this build writes.
+    pub fn recordings(&self) -> Vec<PathBuf> {
+        Format::all()
+            .iter()
+            .map(|f| self.dir.join(format!("{}.{}", self.name, f.extension())))
+            .collect()
+    }
+
+    /// Every final path: plan, summary, recordings.
+    pub fn all(&self) -> Vec<PathBuf> {
+        let mut all = vec![self.plan.clone(), self.summary.clone()];
+        all.extend(self.recordings());
+        all
+    }
+
+    /// Remove the temporary files of these outputs left by dead (killed) processes
+    /// ([`io::remove_stale_temporaries`]); returns what was removed.
+    pub fn remove_stale_temporaries(&self) -> Vec<PathBuf> {
+        self.all()
+            .iter()
+            .flat_map(|p| io::remove_stale_temporaries(p))
+            .collect()
+    }
+}
+
+/// The plan file at `path` when a plan-and-fly run of `mission` may reuse it (see the module
+/// docs), else why not, in words.
+pub fn reusable_plan(path: &Path, mission: &Mission) -> Result<PlanFile, String> {
+    if !path.exists() {
+        return Err(format!("no plan file at {}", path.display()));
+    }
+    let file = PlanFile::read(path).map_err(|e| format!("cannot reuse it: {e}"))?;
+    if file.mission != *mission {
+        let here = serde_json::to_value(mission).unwrap_or_default();
+        let there = serde_json::to_value(&file.mission).unwrap_or_default();
+        let diff = match first_difference(&here, &there, "") {
+            Some((key, now, then)) => format!(": {key} is {then} there, {now} here"),
+            None => String::new(),
+        };
+        return Err(format!(
+            "{} was planned for another mission{diff}",
+            path.display()
+        ));
+    }
+    let schemes: Vec<Scheme> = file.schemes.iter().map(|s| s.scheme).collect();
+    if schemes != Scheme::ALL {
+        let names: Vec<&str> = schemes.iter().map(|s| s.name()).collect();
+        return Err(format!(
+            "{} holds the schemes [{}], plan-and-fly plans FUJ, GJT, WoJ",
+            path.display(),
+            names.join(", ")
+        ));
+    }
+    let method = mission.planner.method;
+    if let Some(s) = file.schemes.iter().find(|s| s.method != method) {
+        return Err(format!(
+            "{}: {} was planned with the {} method, the mission asks for {method}",
+            path.display(),
+            s.scheme,
+            s.method
+        ));
+    }
+    file.check_feasible(&path.display().to_string(), FLY_AUDIT_TOLERANCE)
+        .map_err(|e| format!("cannot reuse it: {e}"))?;
+    Ok(file)
+}
+
+/// The first key (dotted) where two JSON values differ, with both values (`a`'s first).
+fn first_difference(
+    a: &serde_json::Value,
+    b: &serde_json::Value,
+    prefix: &str,
+) -> Option<(String, String, String)> {
+    use serde_json::Value;
+    match (a, b) {
+        (Value::Object(x), Value::Object(y)) => {
+            let mut keys: Vec<&String> = x.keys().chain(y.keys()).collect();
+            keys.sort();
+            keys.dedup();
+            keys.into_iter().find_map(|k| {
+                let key = if prefix.is_empty() {
+                    k.clone()
+                } else {
+                    format!("{prefix}.{k}")
+                };
+                match (x.get(k), y.get(k)) {
+                    (Some(u), Some(v)) => first_difference(u, v, &key),
+                    (u, v) => Some((key, shown(u), shown(v))),
+                }
+            })
+        }
+        _ if a == b => None,
+        _ => Some((prefix.to_string(), a.to_string(), b.to_string())),
+    }
+}
+
+fn shown(v: Option<&serde_json::Value>) -> String {
+    v.map_or("(missing)".into(), |v| v.to_string())
+}
+
+/// Plan the three schemes of `mission` and write the plan file; with `resume`, reuse the plan
+/// file already there when [`reusable_plan`] accepts it (it is then left as it is). Says on
+/// stderr what it did with an existing plan file.
+pub fn plan(mission: Mission, outputs: &Outputs, resume: bool) -> Result<PlanFile> {
+    if resume {
+        match reusable_plan(&outputs.plan, &mission) {
+            Ok(file) => {
+                eprintln!(
+                    "resume: reusing {} (planned for this mission with the {} method), not planning again",
+                    outputs.plan.display(),
+                    mission.planner.method
+                );
+                warn_solver_failures(&file.schemes);
+                return Ok(file);
+            }
+            Err(why) => eprintln!("resume: planning: {why}"),
+        }
+    }
+    let method = mission.planner.method;
+    let plans = plan_schemes(&mission, &Scheme::ALL, method)?;
+    let file = PlanFile::new(mission, plans);
+    io::write_json(&outputs.plan, &file)?;
+    Ok(file)
+}
+
+/// Fly every scheme of `file` (a progress bar on stderr) and write the summary.
+pub fn fly(file: &PlanFile, outputs: &Outputs, options: Options) -> Result<MonteCarlo> {
+    use anyhow::Context;
+    let mc = montecarlo::simulate(&file.mission, &file.schemes, options, true);
+    io::write_atomic(&outputs.summary, mc.summary.to_json().as_bytes())
+        .with_context(|| format!("writing {}", outputs.summary.display()))?;
+    Ok(mc)
+}
+
+/// Record the plans and Monte Carlo runs `0..runs_per_scheme` of each scheme (the same draws as
+/// the summary's) in every format; returns the paths written.
+pub fn record(
+    file: &PlanFile,
+    outputs: &Outputs,
+    options: &Options,
+    runs_per_scheme: usize,
+) -> Result<Vec<PathBuf>> {
+    let runs = record::sampled_runs(file, options, runs_per_scheme);
+    record::write_recordings(&outputs.dir, &outputs.name, file, &runs, &Format::all())
+}
