@@ -280,6 +280,7 @@ fn run(cli: Cli) -> Result<()> {
                 &plan.display().to_string(),
                 uavsim::plan::FLY_AUDIT_TOLERANCE,
             )?;
+            uavsim::plan::warn_solver_failures(&file.schemes);
             let options = fly.options(&file.mission)?;
             let mc = montecarlo::simulate(&file.mission, &file.schemes, options, true);
             print!("{}", mc.summary.to_text());

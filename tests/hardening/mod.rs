@@ -6,3 +6,4 @@ mod corrupt_plans;
 mod interrupt;
 mod mission_fuzz;
 mod resume_plan;
+mod solver_failure;
