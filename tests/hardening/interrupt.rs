@@ -8,8 +8,10 @@
 //!   (and named) by the next run;
 //! - the resumed run reuses a finished plan file (bytes unchanged) or plans when there is none,
 //!   and its plan (up to wall-clock planning times), summary and MCAP equal an uninterrupted
-//!   run's byte for byte. The .rrd is checked for structure only: Rerun's row and chunk ids are
-//!   time-based, so its bytes differ between any two runs (docs/viewing.md).
+//!   run's byte for byte. Rerun's row and chunk ids are time-based, so .rrd bytes differ
+//!   between any two runs (docs/viewing.md): on the real path the resumed .rrd passes
+//!   tools/check_recordings against its plan with the same content digest as the uninterrupted
+//!   one; elsewhere it is checked for structure.
 
 use crate::sweep::{read, s, send_signal, temporaries, uavsim_ok, BIN};
 use std::os::unix::process::ExitStatusExt;
@@ -358,6 +360,26 @@ fn plan_and_fly_interrupted_while_planning_and_flying_resumes_to_the_same_files(
     let (line, _) =
         check_interrupted_then_resume("plan written", &out, &clean, &[], libc::SIGKILL, &run);
     report.push(line);
+    if cfg!(feature = "rerun") {
+        // The Rerun recording's contents, with the checker the record tests use.
+        let rrd_digest = |o: &Outputs| {
+            let rrd = o.dir.join("paper.rrd");
+            let args: Vec<&std::ffi::OsStr> = vec![
+                "--plan".as_ref(),
+                o.plan.as_os_str(),
+                "--rrd".as_ref(),
+                rrd.as_os_str(),
+            ];
+            let (ok, text) = crate::record::run_checker(&args);
+            assert!(ok, "the checker rejected {}:\n{text}", rrd.display());
+            crate::record::digest(&text, "rrd")
+        };
+        assert_eq!(
+            rrd_digest(&out),
+            rrd_digest(&clean),
+            "the .rrd contents differ"
+        );
+    }
     eprintln!(
         "plan-and-fly (paper mission, eh-aware): planning took {planning:?}; SIGINT and SIGKILL at {at:?} (planning), then:\n{}",
         report.join("\n")

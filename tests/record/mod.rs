@@ -57,7 +57,7 @@ fn recording(dir: &Path, ext: &str) -> PathBuf {
 }
 
 /// Run tools/check_recordings/run.sh; returns (success, stdout + stderr).
-fn run_checker(args: &[&std::ffi::OsStr]) -> (bool, String) {
+pub fn run_checker(args: &[&std::ffi::OsStr]) -> (bool, String) {
     let script = Path::new(REPO).join("tools/check_recordings/run.sh");
     let out = Command::new("bash")
         .arg(&script)
@@ -93,7 +93,8 @@ fn check(dir: &Path, plan: &Path, runs: &Path) -> (bool, String) {
     run_checker(&refs)
 }
 
-fn digest(output: &str, which: &str) -> String {
+/// The content digest (`mcap` or `rrd`) the checker printed.
+pub fn digest(output: &str, which: &str) -> String {
     let key = format!("{which} content digest: ");
     output
         .lines()
