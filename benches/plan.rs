@@ -33,9 +33,7 @@ fn main() {
         .collect();
     let reps = counts.first().copied().unwrap_or(5);
     let eh_reps = counts.get(1).copied().unwrap_or(3);
-    println!(
-        "planner benchmark: {reps} repetitions ({eh_reps} for eh-aware), medians (seconds)"
-    );
+    println!("planner benchmark: {reps} repetitions ({eh_reps} for eh-aware), medians (seconds)");
     println!(
         "{:<9} {:>5} {:<8} {:>10} {:>10} {:>10} {:>6} {:>8}",
         "workload", "N", "scheme", "median s", "min s", "max s", "iters", "ASR"
@@ -48,7 +46,11 @@ fn main() {
         .unwrap();
         for scheme in Scheme::ALL {
             for workload in ["baseline", "paper", "tight/2", "eh-aware"] {
-                let n = if workload == "eh-aware" { eh_reps } else { reps };
+                let n = if workload == "eh-aware" {
+                    eh_reps
+                } else {
+                    reps
+                };
                 let mut times = Vec::with_capacity(n);
                 let mut last = (0, 0.0);
                 for _ in 0..n {
