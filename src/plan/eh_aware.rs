@@ -466,13 +466,16 @@ pub fn polish_settings() -> PolishSettings {
         min_gain: MIN_GAIN_BPS_HZ,
         stop_gain: STOP_GAIN_BPS_HZ * 0.1,
         audit_tolerance: AUDIT_TOLERANCE,
+        conic: super::conic::ConicSettings::default(),
     }
 }
 
 /// Run the ascent from one feasible start, appending to `history`: per iteration the power
 /// step (`p_eh`: per-slot modes and both budgets at fixed routes), then the joint trust-region
 /// loop (`joint`: all powers and both routes at once). Returns the end design, the iterations
-/// used and whether the stopping rule (rather than the cap) ended it.
+/// used and how it ended: `Converged` (the stopping rule), `MaxIterations` (the cap) or
+/// `SolverFailure` (a joint loop ended on Clarabel failures; the design is the last good
+/// iterate).
 pub fn ascend(
     mission: &Mission,
     scheme: Scheme,
@@ -480,7 +483,7 @@ pub fn ascend(
     start_name: &str,
     history: &mut Vec<HistoryEntry>,
     max_iterations: usize,
-) -> (Design, usize, bool) {
+) -> (Design, usize, PlanStatus) {
     let link = LinkModel::new(mission);
     let t0 = Instant::now();
     let note = format!("start: {start_name}");
@@ -499,6 +502,7 @@ pub fn ascend(
     });
     let mut iterations = 0;
     let mut converged = false;
+    let mut solver_failed = false;
     for k in 1..=max_iterations {
         iterations = k;
         let at_start = asr;
@@ -536,7 +540,7 @@ pub fn ascend(
         entry.seconds = t.elapsed().as_secs_f64();
         history.push(entry);
         // The joint loop accepts a step only when it raises the ASR and passes the audit.
-        let (polished, _) = polish(
+        let (polished, status) = polish(
             mission,
             scheme,
             design.clone(),
@@ -544,6 +548,7 @@ pub fn ascend(
             &polish_settings(),
             Some((history, k, &note)),
         );
+        solver_failed |= status == PlanStatus::SolverFailure;
         let a = polished.asr(&link, scheme);
         if a > asr {
             design = polished;
@@ -554,7 +559,14 @@ pub fn ascend(
             break;
         }
     }
-    (design, iterations, converged)
+    let status = if solver_failed {
+        PlanStatus::SolverFailure
+    } else if converged {
+        PlanStatus::Converged
+    } else {
+        PlanStatus::MaxIterations
+    };
+    (design, iterations, status)
 }
 
 /// The `eh-aware` method: the ascent from the baseline and from Algorithm 1's result; the best
@@ -593,15 +605,25 @@ pub fn plan(mission: &Mission, scheme: Scheme) -> anyhow::Result<(Design, Planne
     let mut history = Vec::new();
     let mut best: Option<(f64, Design)> = None;
     let mut iterations = 0;
-    let mut all_converged = true;
+    // The plan's status: solver-failure if any start's joint loop ended on Clarabel failures
+    // (its history says where), else max-iterations if any start hit the cap.
+    let mut status = PlanStatus::Converged;
     for (name, start) in starts {
         if !audit(mission, scheme, &start).passes(AUDIT_TOLERANCE) {
             continue;
         }
         let cap = mission.planner.max_iterations.min(MAX_ITERATIONS);
-        let (d, it, conv) = ascend(mission, scheme, start, &name, &mut history, cap);
+        let (d, it, ended) = ascend(mission, scheme, start, &name, &mut history, cap);
         iterations += it;
-        all_converged &= conv;
+        status = match (status, ended) {
+            (PlanStatus::SolverFailure, _) | (_, PlanStatus::SolverFailure) => {
+                PlanStatus::SolverFailure
+            }
+            (PlanStatus::MaxIterations, _) | (_, PlanStatus::MaxIterations) => {
+                PlanStatus::MaxIterations
+            }
+            _ => PlanStatus::Converged,
+        };
         let a = d.asr(&link, scheme);
         if best.as_ref().is_none_or(|(b, _)| a > *b) {
             best = Some((a, d));
@@ -622,11 +644,7 @@ pub fn plan(mission: &Mission, scheme: Scheme) -> anyhow::Result<(Design, Planne
     Ok((
         design,
         PlannerRun {
-            status: if all_converged {
-                PlanStatus::Converged
-            } else {
-                PlanStatus::MaxIterations
-            },
+            status,
             history,
             iterations,
             plan_seconds: started.elapsed().as_secs_f64(),

@@ -205,6 +205,8 @@ pub struct PolishSettings {
     /// The loop stops when the model predicts less than this (bits/s/Hz).
     pub stop_gain: f64,
     pub audit_tolerance: f64,
+    /// Clarabel's settings for every joint solve.
+    pub conic: ConicSettings,
 }
 
 /// The concave lower bound of one received-power term `P g(u)`, `g(u) = beta_bar u^(-a)`,
@@ -522,7 +524,9 @@ pub fn joint_step(
 /// The trust-region loop from `design` (feasible, zeta EH-tight), maximising `active`'s
 /// objective: at most `settings.max_steps` joint steps, each recorded in `history` (when
 /// given) as block "joint"; returns the end design and whether the loop converged (trust
-/// region below [`RHO_MIN`] or predicted gain below `stop_gain`).
+/// region below [`RHO_MIN`] or predicted gain below `stop_gain`), or `SolverFailure` when the
+/// trust region collapsed on solves that gave no usable solution (the design is then the last
+/// good iterate).
 pub fn polish(
     mission: &Mission,
     scheme: Scheme,
@@ -532,13 +536,13 @@ pub fn polish(
     mut history: Option<(&mut Vec<HistoryEntry>, usize, &str)>,
 ) -> (Design, PlanStatus) {
     let link = LinkModel::new(mission);
-    let conic = ConicSettings::default();
     let mut design = design;
     let mut value = active.objective(&link, scheme, &design);
     let mut rho = RHO_START;
     for _ in 0..settings.max_steps {
         let t = Instant::now();
-        let step = joint_step(mission, scheme, &design, active, rho, &conic);
+        let step = joint_step(mission, scheme, &design, active, rho, &settings.conic);
+        let failed = step.candidate.is_none();
         let predicted = step.predicted_gain_bps_hz;
         let mut accepted = false;
         let mut note = format!("trust radius {rho:.3e}");
@@ -581,7 +585,10 @@ pub fn polish(
                 note: format!("{start_note}; {note}"),
             });
         }
-        if rho < RHO_MIN || (predicted >= 0.0 && predicted < settings.stop_gain) {
+        if rho < RHO_MIN && failed {
+            return (design, PlanStatus::SolverFailure);
+        }
+        if rho < RHO_MIN || (!failed && predicted >= 0.0 && predicted < settings.stop_gain) {
             return (design, PlanStatus::Converged);
         }
     }

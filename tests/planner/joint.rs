@@ -12,8 +12,11 @@ use uavsim::audit::audit;
 use uavsim::plan::algorithm1::{initial_design, InitialPsr, AUDIT_TOLERANCE};
 use uavsim::plan::conic::ConicSettings;
 use uavsim::plan::eh_aware::polish_settings;
-use uavsim::plan::joint::{concave_model, joint_step, polish, ActiveSet, ReceivedTermBound};
+use uavsim::plan::joint::{
+    concave_model, joint_step, polish, ActiveSet, PolishSettings, ReceivedTermBound,
+};
 use uavsim::plan::mode_search::{moves, switch_slots, transmitting};
+use uavsim::plan::PlanStatus;
 use uavsim::{Design, LinkModel, Scheme};
 
 /// A random design with zeta EH-tight (as every design of `eh-aware` is).
@@ -159,6 +162,36 @@ fn a_failed_joint_solve_is_reported_not_used() {
     let step = joint_step(&m, Scheme::Gjt, &d, &ActiveSet::Transmitting, 1.0, &capped);
     assert!(step.candidate.is_none());
     assert_eq!(step.status, "MaxIterations");
+}
+
+#[test]
+fn a_joint_loop_whose_solver_always_fails_reports_it_and_keeps_its_start() {
+    let m = mission(&["time.slots=30"]);
+    let start = tight_random_design(&m, Scheme::Fuj, 92);
+    let settings = PolishSettings {
+        conic: ConicSettings {
+            max_iter: 1,
+            ..ConicSettings::default()
+        },
+        ..polish_settings()
+    };
+    let mut history = Vec::new();
+    let (end, status) = polish(
+        &m,
+        Scheme::Fuj,
+        start.clone(),
+        &ActiveSet::Transmitting,
+        &settings,
+        Some((&mut history, 1, "start: random")),
+    );
+    assert_eq!(status, PlanStatus::SolverFailure);
+    assert_eq!(end, start);
+    assert!(!history.is_empty());
+    for e in &history {
+        assert!(!e.accepted);
+        assert_eq!(e.solver_status, "MaxIterations");
+        assert!(e.note.contains("no solution"), "{}", e.note);
+    }
 }
 
 #[test]
