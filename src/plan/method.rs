@@ -10,9 +10,10 @@ pub enum Method {
     /// The paper's Algorithm 1: BCD over P_S, P_J, zeta, q_S, q_J with one SCA surrogate per
     /// block per iteration.
     Paper,
-    /// Block ascent on the true ASR with zeta eliminated (EH-tight): joint power grid with
-    /// dualised budgets, Algorithm 1's trajectory blocks expanded with EH slack, several
-    /// starts (`eh_aware`).
+    /// Ascent on the true ASR with zeta eliminated (EH-tight): a power step (per-slot grid,
+    /// dualised budgets), a joint trust-region step over all powers and both routes
+    /// (Clarabel), several starts, then a search over the boundaries between transmitting and
+    /// energy-only slots (`eh_aware`, `joint`, `mode_search`).
     EhAware,
 }
 

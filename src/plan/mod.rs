@@ -6,7 +6,9 @@
 //!   and [`jammer_trajectory`] (q_J: P14); the trajectory blocks share [`trajectory`] (route
 //!   cones) and [`conic`] (the builder over Clarabel). docs/derivation.md derives every
 //!   surrogate.
-//! - [`eh_aware`]: the `eh-aware` method (the default): true ASR with zeta eliminated.
+//! - [`eh_aware`]: the `eh-aware` method (the default): true ASR with zeta eliminated; its
+//!   [`joint`] trust-region step (all powers and both routes in one Clarabel program) and its
+//!   [`mode_search`] over the boundaries between transmitting and energy-only slots.
 //! - [`Method`]: which planner runs; [`plan_scheme`] dispatches.
 //! - [`SchemePlan`] / [`PlanFile`]: what a planner returns and `uavsim plan` writes: the design,
 //!   its true ASR and smooth objective, the iteration history and the audit.
@@ -47,8 +49,8 @@ pub struct HistoryEntry {
     /// 1-based iteration (0 for the initial point).
     pub iteration: usize,
     /// Which block ran: "init", "p_s", "p_j", "zeta", "q_s", "q_j" (paper); "init", "p_eh",
-    /// "q_s", "q_j", "joint" (eh-aware, one "init" per start), then "init" and "mode" (the
-    /// mode search from the best end point).
+    /// "joint" (eh-aware, one "init" per start), then "init" and "mode" (the mode search from
+    /// the best end point).
     pub block: String,
     /// True ASR after the block (of the kept iterate), bits/s/Hz.
     pub asr_bps_hz: f64,
