@@ -277,6 +277,12 @@ impl LinkModel {
         self.harvested_power(scheme, &SlotDesign { zeta: 0.0, ..*s }) / self.eh_efficiency
     }
 
+    /// The received power the UAVs must deliver to D for EH with zeta = 0:
+    /// `Psi_H / eta - N0` (mW), i.e. EH holds iff `P_S h_SD + P_J h_JD >= ` this.
+    pub fn eh_power_needed_mw(&self) -> f64 {
+        self.eh_threshold_mw / self.eh_efficiency - self.noise_mw
+    }
+
     /// The PSR that makes EH tight, `[1 - Psi_H / (eta C)]_+` (the closed form of P6): the
     /// largest zeta that still harvests Psi_H, since I_M increases with zeta.
     pub fn eh_tight_psr(&self, scheme: Scheme, s: &SlotDesign) -> f64 {

@@ -73,20 +73,20 @@ pub fn slot_value(
 }
 
 /// The least source power that meets EH with the jammer at `p_j` (zeta = 0).
-fn source_eh_bound(link: &LinkModel, scheme: Scheme, p_j: f64, g: &SlotGains) -> f64 {
+pub(crate) fn source_eh_bound(link: &LinkModel, scheme: Scheme, p_j: f64, g: &SlotGains) -> f64 {
     let jam = if scheme.has_jammer() {
         p_j * g.h_jd
     } else {
         0.0
     };
-    let need = link.eh_threshold_mw / link.eh_efficiency - link.noise_mw - jam;
+    let need = link.eh_power_needed_mw() - jam;
     // A relative margin so that the EH-tight zeta is >= 0 after rounding.
     (need / g.h_sd).max(0.0) * (1.0 + 1e-12)
 }
 
 /// The least jammer power that meets EH with the source at `p_s` (zeta = 0).
-fn jammer_eh_bound(link: &LinkModel, p_s: f64, g: &SlotGains) -> f64 {
-    let need = link.eh_threshold_mw / link.eh_efficiency - link.noise_mw - p_s * g.h_sd;
+pub(crate) fn jammer_eh_bound(link: &LinkModel, p_s: f64, g: &SlotGains) -> f64 {
+    let need = link.eh_power_needed_mw() - p_s * g.h_sd;
     (need / g.h_jd).max(0.0) * (1.0 + 1e-12)
 }
 

@@ -423,8 +423,8 @@ pub fn joint_step(
         }
     }
     // EH through the concave lower bound of each received-power term.
+    let need_mw = link.eh_power_needed_mw();
     let h2 = link.altitude * link.altitude;
-    let need_mw = link.eh_threshold_mw / link.eh_efficiency - link.noise_mw;
     // (slot, power variable, position variable, bound)
     let mut eh_terms: Vec<(usize, usize, usize, ReceivedTermBound)> = Vec::new();
     for (n, sp) in points.iter().enumerate() {

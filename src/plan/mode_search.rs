@@ -16,11 +16,12 @@
 //!    [`super::eh_aware::MIN_GAIN_BPS_HZ`]) and it passes the audit; the search then starts
 //!    over from it, until no move helps or [`MAX_ROUNDS`] rounds have run.
 
+use super::eh_aware::{jammer_eh_bound, source_eh_bound};
 use super::joint::{polish, ActiveSet};
 use super::{HistoryEntry, PlanStatus};
 use crate::audit::audit;
 use crate::design::Design;
-use crate::link::{LinkModel, Scheme};
+use crate::link::{LinkModel, Scheme, SlotGains};
 use crate::mission::Mission;
 use std::time::Instant;
 
@@ -48,19 +49,6 @@ pub fn shift_sizes(slots: usize) -> Vec<usize> {
     std::iter::successors(Some(1usize), |k| Some(k * 2))
         .take_while(|&k| k <= cap)
         .collect()
-}
-
-/// The least source power that meets EH with the jammer at `p_j` (zeta = 0), or 0.
-fn source_eh_bound(link: &LinkModel, scheme: Scheme, p_j: f64, h_sd: f64, h_jd: f64) -> f64 {
-    let jam = if scheme.has_jammer() { p_j * h_jd } else { 0.0 };
-    let need = link.eh_threshold_mw / link.eh_efficiency - link.noise_mw - jam;
-    (need / h_sd).max(0.0) * (1.0 + 1e-12)
-}
-
-/// The least jammer power that meets EH with the source at `p_s` (zeta = 0), or 0.
-fn jammer_eh_bound(link: &LinkModel, p_s: f64, h_sd: f64, h_jd: f64) -> f64 {
-    let need = link.eh_threshold_mw / link.eh_efficiency - link.noise_mw - p_s * h_sd;
-    (need / h_jd).max(0.0) * (1.0 + 1e-12)
 }
 
 /// Lower `powers` so that they sum to at most `budget`, taking the excess from each slot's
@@ -101,28 +89,22 @@ pub fn switch_slots(
     let link = LinkModel::new(mission);
     let n = design.slots();
     let mut d = design.clone();
-    let gains: Vec<(f64, f64)> = (0..n)
-        .map(|k| {
-            (
-                link.gain_to_destination(d.q_s[k]),
-                link.gain_to_destination(d.q_j[k]),
-            )
-        })
+    let gains: Vec<SlotGains> = (0..n)
+        .map(|k| link.slot_gains(d.q_s[k], d.q_j[k]))
         .collect();
     for &m in moved {
         d.p_s_mw[m] = design.p_s_mw[from];
         if scheme.has_jammer() {
             d.p_j_mw[m] = design.p_j_mw[from];
         }
-        let (h_sd, h_jd) = gains[m];
-        let lb = source_eh_bound(&link, scheme, d.p_j_mw[m], h_sd, h_jd);
+        let lb = source_eh_bound(&link, scheme, d.p_j_mw[m], &gains[m]);
         d.p_s_mw[m] = d.p_s_mw[m]
             .max(lb)
             .min(mission.source.peak_power_mw.max(lb));
     }
     if scheme.has_jammer() {
         let bounds: Vec<f64> = (0..n)
-            .map(|k| jammer_eh_bound(&link, d.p_s_mw[k], gains[k].0, gains[k].1))
+            .map(|k| jammer_eh_bound(&link, d.p_s_mw[k], &gains[k]))
             .collect();
         if !fit_budget(
             &mut d.p_j_mw,
@@ -133,7 +115,7 @@ pub fn switch_slots(
         }
     }
     let bounds: Vec<f64> = (0..n)
-        .map(|k| source_eh_bound(&link, scheme, d.p_j_mw[k], gains[k].0, gains[k].1))
+        .map(|k| source_eh_bound(&link, scheme, d.p_j_mw[k], &gains[k]))
         .collect();
     if !fit_budget(
         &mut d.p_s_mw,
