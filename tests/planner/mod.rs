@@ -10,3 +10,4 @@ mod independent;
 mod joint;
 mod power;
 mod surrogates;
+mod yardstick;
