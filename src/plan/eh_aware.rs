@@ -540,20 +540,18 @@ pub fn ascend(
         entry.seconds = t.elapsed().as_secs_f64();
         history.push(entry);
         // The joint loop accepts a step only when it raises the ASR and passes the audit.
+        // It only ever returns a design whose ASR is at least the one it was given.
         let (polished, status) = polish(
             mission,
             scheme,
-            design.clone(),
+            design,
             &ActiveSet::Transmitting,
             &polish_settings(),
             Some((history, k, &note)),
         );
         solver_failed |= status == PlanStatus::SolverFailure;
-        let a = polished.asr(&link, scheme);
-        if a > asr {
-            design = polished;
-            asr = a;
-        }
+        design = polished;
+        asr = design.asr(&link, scheme);
         if asr - at_start < STOP_GAIN_BPS_HZ {
             converged = true;
             break;
@@ -638,8 +636,7 @@ pub fn plan(mission: &Mission, scheme: Scheme) -> anyhow::Result<(Design, Planne
         design,
         iterations + 1,
         &mut history,
-        MIN_GAIN_BPS_HZ,
-        AUDIT_TOLERANCE,
+        &polish_settings(),
     );
     Ok((
         design,

@@ -444,6 +444,8 @@ pub fn joint_step(
     let aux = p.add_block("eh", 2 * eh_terms.len());
     let mut by_slot: Vec<Vec<(Var, f64)>> = vec![Vec::new(); n_slots];
     let mut constant = vec![0.0; n_slots];
+    // Per slot, the bound's value at the current point: the sum of its terms' V0.
+    let mut current = vec![0.0; n_slots];
     for (m, &(n, pi, qi, bound)) in eh_terms.iter().enumerate() {
         let (t, w) = (aux.at(2 * m), aux.at(2 * m + 1));
         let sp = &points[n];
@@ -467,11 +469,11 @@ pub fn joint_step(
         by_slot[n].push((t, ct));
         by_slot[n].push((w, cw));
         constant[n] += c;
+        current[n] += bound.v0;
     }
     for n in 0..n_slots {
         // Relaxed to the current value where the design meets EH only to rounding.
-        let current: f64 = eh_terms.iter().filter(|e| e.0 == n).map(|e| e.3.v0).sum();
-        let rhs = need_mw.min(current);
+        let rhs = need_mw.min(current[n]);
         if by_slot[n].is_empty() {
             continue;
         }

@@ -17,7 +17,7 @@
 //!    over from it, until no move helps or [`MAX_ROUNDS`] rounds have run.
 
 use super::eh_aware::{jammer_eh_bound, source_eh_bound};
-use super::joint::{polish, ActiveSet};
+use super::joint::{polish, ActiveSet, PolishSettings};
 use super::{HistoryEntry, PlanStatus};
 use crate::audit::audit;
 use crate::design::Design;
@@ -161,7 +161,9 @@ pub fn moves(mode: &[bool]) -> Vec<ModeMove> {
     out
 }
 
-/// The search from `design` (feasible, zeta EH-tight): returns the best design found. It opens
+/// The search from `design` (feasible, zeta EH-tight) with the joint loop's `settings` (whose
+/// `min_gain` and `audit_tolerance` also decide whether a trial is kept): returns the best
+/// design found. It opens
 /// the history with an "init" entry (the design it starts from); every trial is recorded as
 /// block "mode" (accepted when it became the plan).
 pub fn mode_search(
@@ -170,11 +172,10 @@ pub fn mode_search(
     design: Design,
     iteration: usize,
     history: &mut Vec<HistoryEntry>,
-    min_gain: f64,
-    audit_tolerance: f64,
+    settings: &PolishSettings,
 ) -> Design {
     let link = LinkModel::new(mission);
-    let settings = super::eh_aware::polish_settings();
+    let (min_gain, audit_tolerance) = (settings.min_gain, settings.audit_tolerance);
     let mut best = design;
     let mut best_asr = best.asr(&link, scheme);
     // The search starts from the best end point: like a start, it opens with "init".
@@ -234,7 +235,7 @@ pub fn mode_search(
                 scheme,
                 start,
                 &ActiveSet::Slots(pattern),
-                &settings,
+                settings,
                 None,
             );
             let (trial, status) = polish(
@@ -242,7 +243,7 @@ pub fn mode_search(
                 scheme,
                 trial,
                 &ActiveSet::Transmitting,
-                &settings,
+                settings,
                 None,
             );
             let a = trial.asr(&link, scheme);

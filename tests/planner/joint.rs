@@ -15,7 +15,7 @@ use uavsim::plan::eh_aware::polish_settings;
 use uavsim::plan::joint::{
     concave_model, joint_step, polish, ActiveSet, PolishSettings, ReceivedTermBound,
 };
-use uavsim::plan::mode_search::{moves, switch_slots, transmitting};
+use uavsim::plan::mode_search::{moves, switch_slots};
 use uavsim::plan::PlanStatus;
 use uavsim::{Design, LinkModel, Scheme};
 
@@ -210,10 +210,8 @@ fn mode_switches_keep_budgets_and_eh() {
     // On random designs every switch that succeeds passes the audit.
     let mut switched = 0;
     for (name, m) in missions() {
-        let link = LinkModel::new(&m);
         for scheme in Scheme::ALL {
             let d = tight_random_design(&m, scheme, 93);
-            let mode = transmitting(&link, scheme, &d);
             let mut r = rng(94, scheme as u64);
             for _ in 0..5 {
                 let n = d.slots();
@@ -227,7 +225,6 @@ fn mode_switches_keep_budgets_and_eh() {
                     switched += 1;
                 }
             }
-            assert_eq!(mode.len(), d.slots());
         }
     }
     assert!(switched >= 50, "{switched}");
