@@ -1,4 +1,4 @@
-//! The constraint audit: the violation of each of C1-C15 (MODEL.md section 5) for any design,
+//! The constraint audit: the violation of each of C1-C15 (docs/model.md section 5) for any design,
 //! in natural units (mW for powers, length units for positions, 1 for zeta), with the slot
 //! where it is worst. A feasible design has `max_violation == 0` (up to solver tolerance).
 //!

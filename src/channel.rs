@@ -1,4 +1,4 @@
-//! The simulator's channel (MODEL.md section 7): probabilistic LoS/NLoS from the elevation
+//! The simulator's channel (docs/model.md section 7): probabilistic LoS/NLoS from the elevation
 //! angle, NLoS excess loss, small-scale fading and the calibration of `beta0`.
 //!
 //! For a UAV at squared 3-D distance `d2 = r^2 + H^2` from a ground node:

@@ -1,4 +1,4 @@
-//! The fly-through (MODEL.md section 7): replay a planned design slot by slot under realised
+//! The fly-through (docs/model.md section 7): replay a planned design slot by slot under realised
 //! channels at a true eavesdropper position.
 //!
 //! In slot n the four links S-D, J-D, S-E, J-E are drawn from the [`Channel`] (LoS state,
@@ -9,7 +9,7 @@
 //!
 //! **Who transmits.** The source sends confidential data in slot n only when the *planned*
 //! secrecy rate `[I_M - I_E_max]_+` of the design (recomputed with the link model, equal to the
-//! plan file's `isr_bps_hz`) is > 0 (MODEL.md section 4): the planner has no information about
+//! plan file's `isr_bps_hz`) is > 0 (docs/model.md section 4): the planner has no information about
 //! the realised channel, so it cannot decide otherwise. In the other slots the source still
 //! radiates P_S (it feeds the harvester) and the slot counts 0. The realised secrecy rate of a
 //! transmitting slot is `[I_M - I_E]_+`; a transmitting slot with `I_E >= I_M` is a secrecy

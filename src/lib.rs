@@ -12,7 +12,7 @@
 //! ```
 //!
 //! subject to power budgets and peaks, speed, start and landing, safety distance, flying zone
-//! and energy harvesting `E_H[n] >= Psi_H` (C1-C15, MODEL.md).
+//! and energy harvesting `E_H[n] >= Psi_H` (C1-C15, docs/model.md).
 //!
 //! Module map:
 //! - [`mission`]: mission files, overrides, validation.

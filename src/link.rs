@@ -1,4 +1,4 @@
-//! The link model (MODEL.md section 4): the one place where rates, the worst-case
+//! The link model (docs/model.md section 4): the one place where rates, the worst-case
 //! eavesdropper bound, secrecy rates and harvested power are computed. The planner, the
 //! simulator, the recorders and the figures all call these functions.
 //!
@@ -370,7 +370,7 @@ impl LinkModel {
     }
 
     /// The largest zone radius at which EH is reachable with zeta = 0 and total peak power
-    /// `peak_total_mw` at the zone edge (MODEL.md section 2, corrected):
+    /// `peak_total_mw` at the zone edge (docs/model.md section 2, corrected):
     /// `sqrt((eta P beta_bar / (Psi_H - eta N0))^(2/alpha) - H^2)`. `None` when EH cannot be
     /// reached even right above D; infinity when the noise alone suffices.
     pub fn eh_zone_radius_bound(&self, peak_total_mw: f64) -> Option<f64> {

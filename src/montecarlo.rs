@@ -1,4 +1,4 @@
-//! Monte Carlo over flights (MODEL.md section 7): `runs` runs per scheme, each with a true
+//! Monte Carlo over flights (docs/model.md section 7): `runs` runs per scheme, each with a true
 //! eavesdropper uniform in the disc and fresh channel draws in every slot.
 //!
 //! Per run (N slots, `T_x` of them transmitting, see [`crate::fly`]):

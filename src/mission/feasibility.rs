@@ -1,10 +1,10 @@
 //! Step 3 of loading a mission: reject missions that cannot be feasible whatever the planner
-//! does, with the key and the margin by which they fail (MODEL.md sections 2 and 5).
+//! does, with the key and the margin by which they fail (docs/model.md sections 2 and 5).
 //!
 //! Checked, in this order: start and landing sites inside the zone (C12-C13), landing reachable
 //! at max speed in the mission time (C5-C10), the UAVs apart by the safety distance at the
 //! start and able to be at the landing (C11), and the corrected zone-edge EH bound with both UAVs
-//! at peak power (C15, MODEL.md section 2; with the launch sites inside the zone it also covers
+//! at peak power (C15, docs/model.md section 2; with the launch sites inside the zone it also covers
 //! slot 1, which is fixed there). WoJ's own bound (source power only) is reported by `uavsim check` and enforced when
 //! WoJ is planned.
 
@@ -90,7 +90,7 @@ pub fn check(m: &Mission, origin: &str) -> Result<(), InputError> {
                 "geometry.zone_radius",
                 zone.to_string(),
                 format!(
-                    "energy harvesting is unreachable at the zone edge: with both UAVs at peak power ({peak_total} mW) and zeta = 0 it needs zone_radius <= {r_max:.4} (MODEL.md section 2)"
+                    "energy harvesting is unreachable at the zone edge: with both UAVs at peak power ({peak_total} mW) and zeta = 0 it needs zone_radius <= {r_max:.4} (docs/model.md section 2)"
                 ),
             ))
         }

@@ -240,7 +240,7 @@ impl Override {
 }
 
 impl Mission {
-    /// The embedded paper mission (MODEL.md section 3).
+    /// The embedded paper mission (docs/model.md section 3).
     pub fn paper() -> Mission {
         Mission::from_toml_str(PAPER_MISSION_TOML, EMBEDDED_ORIGIN, &[])
             .expect("the embedded paper mission is valid")

@@ -1,4 +1,4 @@
-//! The baseline scheme (MODEL.md section 6), the planner's initial point: the source flies at
+//! The baseline scheme (docs/model.md section 6), the planner's initial point: the source flies at
 //! full step toward D and the jammer toward w_E_hat, each hovers there and leaves just in time
 //! for its N-th move to land exactly on its landing site; when time is too short to reach the
 //! hover point, the UAV turns midway, at the point from which the rest of the time takes it

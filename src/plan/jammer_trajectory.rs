@@ -1,4 +1,4 @@
-//! The jammer trajectory block of Algorithm 1 (the paper's P14, FUJ and GJT), with MODEL.md's
+//! The jammer trajectory block of Algorithm 1 (the paper's P14, FUJ and GJT), with docs/model.md's
 //! corrections, solved as one conic program with Clarabel. docs/derivation.md has the
 //! derivation. With powers, zeta and the source route fixed, slot n contributes (nats)
 //!
@@ -22,7 +22,7 @@
 //!   `sp(z4 - a' v)` is replaced by its tangent at `v^k`, the concave `-sp(z3 - a' v)` kept.
 //!
 //! Constraints: the route cones of [`super::trajectory`]; EH (C15) bounds the true distance,
-//! `||q - w_D||^2 + H^2 <= (F / (Psi_H - E))^(2/alpha)` (MODEL.md correction iii).
+//! `||q - w_D||^2 + H^2 <= (F / (Psi_H - E))^(2/alpha)` (docs/model.md correction iii).
 
 use super::conic::{Affine, ConicProblem, ConicSettings, VarBlock};
 use super::source_trajectory::TrajectorySolve;

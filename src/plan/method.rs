@@ -5,7 +5,7 @@ use serde::{Deserialize, Serialize};
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Method {
-    /// No optimisation: the baseline scheme of MODEL.md section 6.
+    /// No optimisation: the baseline scheme of docs/model.md section 6.
     Baseline,
     /// The paper's Algorithm 1: BCD over P_S, P_J, zeta, q_S, q_J with one SCA surrogate per
     /// block per iteration.

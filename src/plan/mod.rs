@@ -1,6 +1,6 @@
 //! The planner: from a mission to a plan per scheme, and the plan file (docs/plan-format.md).
 //!
-//! - [`baseline`]: the initial point of MODEL.md section 6 (also the `baseline` method).
+//! - [`baseline`]: the initial point of docs/model.md section 6 (also the `baseline` method).
 //! - [`algorithm1`]: the paper's Algorithm 1 (the `paper` method), built from the blocks
 //!   [`power`] (P_S: P2, P_J: P3/P4), [`psr`] (zeta: P6), [`source_trajectory`] (q_S: P9/P11)
 //!   and [`jammer_trajectory`] (q_J: P14); the trajectory blocks share [`trajectory`] (route
@@ -146,7 +146,7 @@ impl SchemePlan {
 
 /// Plan one scheme with `method`.
 ///
-/// WoJ needs its own EH bound (the source alone powers D, MODEL.md section 2): a mission whose
+/// WoJ needs its own EH bound (the source alone powers D, docs/model.md section 2): a mission whose
 /// zone is too wide for it is refused here with an [`InputError`].
 pub fn plan_scheme(
     mission: &Mission,
@@ -164,7 +164,7 @@ pub fn plan_scheme(
                 "geometry.zone_radius",
                 zone.to_string(),
                 format!(
-                    "WoJ cannot harvest at the zone edge: with the source alone at peak power ({} mW) and zeta = 0 it needs zone_radius <= {} (MODEL.md section 2)",
+                    "WoJ cannot harvest at the zone edge: with the source alone at peak power ({} mW) and zeta = 0 it needs zone_radius <= {} (docs/model.md section 2)",
                     mission.source.peak_power_mw,
                     bound.map(|r| format!("{r:.4}")).unwrap_or_else(|| "(unreachable)".into())
                 ),

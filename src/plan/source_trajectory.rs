@@ -1,5 +1,5 @@
 //! The source trajectory block of Algorithm 1 (the paper's P9 for FUJ/GJT, P11 for WoJ), with
-//! MODEL.md's corrections, solved as one conic program with Clarabel. docs/derivation.md has
+//! docs/model.md's corrections, solved as one conic program with Clarabel. docs/derivation.md has
 //! the derivation; in short, with the powers, zeta and the jammer route fixed, slot n
 //! contributes (nats)
 //!

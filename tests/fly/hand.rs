@@ -1,4 +1,4 @@
-//! Fly-through values computed by hand (numbers from the formulas of MODEL.md section 4,
+//! Fly-through values computed by hand (numbers from the formulas of docs/model.md section 4,
 //! evaluated separately with N0 = 1e-4 mW, eta = 0.7, Psi_H = 0.01 mW, alpha = 2.5, H = 1.5).
 
 use super::mission_with;

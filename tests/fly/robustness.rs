@@ -1,4 +1,4 @@
-//! The robustness guarantee (MODEL.md section 7): under the average channel, in every slot, the
+//! The robustness guarantee (docs/model.md section 7): under the average channel, in every slot, the
 //! realised secrecy rate at any true eavesdropper in the disc is at least the planned
 //! worst-case-bound rate.
 

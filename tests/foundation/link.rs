@@ -1,6 +1,6 @@
 //! Link-model values against an independent calculation.
 //!
-//! The expected numbers were computed separately in Python (plain `math`, written from MODEL.md
+//! The expected numbers were computed separately in Python (plain `math`, written from docs/model.md
 //! section 4, not from this crate) for the paper mission's constants: H = 1.5, alpha = 2.5,
 //! N0 = 1e-4 mW, beta_bar = 1, eta = 0.7, Psi_H = 0.01 mW, w_D = (0, 0), w_E_hat = (1.875, 0),
 //! R_E = 0.3. Working for case 1 (q_S = (0.5, 0.5), q_J = (1.5, -0.5), P_S = 1.2, P_J = 0.8,
@@ -125,7 +125,7 @@ fn source_inside_the_disc_is_clipped_to_zero_distance() {
 
 #[test]
 fn zone_edge_eh_bound_matches_model_md() {
-    // MODEL.md section 2: 9.43 with both UAVs at peak (4 mW), 7.08 for WoJ (2 mW);
+    // docs/model.md section 2: 9.43 with both UAVs at peak (4 mW), 7.08 for WoJ (2 mW);
     // sqrt((0.7 P / (0.01 - 0.7e-4))^(0.8) - 2.25) computed independently: 9.43324789817, 7.08176650615.
     let l = link();
     close(l.eh_zone_radius_bound(4.0).unwrap(), 9.433247898169343);
@@ -136,7 +136,7 @@ fn zone_edge_eh_bound_matches_model_md() {
 
 #[test]
 fn baseline_asr_matches_model_md_cross_check() {
-    // MODEL.md section 6: an independent implementation gives FUJ 8.446, GJT 0.469, WoJ 0.718.
+    // docs/model.md section 6: an independent implementation gives FUJ 8.446, GJT 0.469, WoJ 0.718.
     // We get 8.4462, 0.4686, 0.71749: WoJ's 0.718 looks like 0.7175 rounded twice, hence 1e-3.
     let m = Mission::paper();
     let l = LinkModel::new(&m);

@@ -1,5 +1,5 @@
 //! The loop of Algorithm 1: monotone accepted objective, audit, history bookkeeping, the
-//! fixed point at the EH-tight baseline (MODEL.md section 6), the dependence on the initial
+//! fixed point at the EH-tight baseline (docs/model.md section 6), the dependence on the initial
 //! zeta, and the solver-failure path.
 
 use super::common::mission;
@@ -52,7 +52,7 @@ fn paper_mission_plans_are_feasible_and_frozen_at_the_baseline() {
         );
         assert!(plan.smooth_objective_bps_hz >= base.smooth_objective_bps_hz - ROUNDING_TOLERANCE);
         check_history(scheme, &plan.history, plan.iterations);
-        // MODEL.md: from the EH-tight zeta the baseline is a fixed point. What moves is the
+        // docs/model.md: from the EH-tight zeta the baseline is a fixed point. What moves is the
         // solver's feasibility tolerance (docs/planner.md): routes by < 1e-3, ASR by < 1e-4.
         let moved = plan
             .design
@@ -75,12 +75,12 @@ fn paper_mission_plans_are_feasible_and_frozen_at_the_baseline() {
 
 #[test]
 fn baseline_reproduces_the_model_cross_check() {
-    // MODEL.md section 6: FUJ 8.446, GJT 0.469, WoJ 0.718 bits/s/Hz (ours: WoJ 0.71749).
+    // docs/model.md section 6: FUJ 8.446, GJT 0.469, WoJ 0.717 bits/s/Hz (ours: WoJ 0.71749).
     let m = mission(&[]);
     for (scheme, want) in [
         (Scheme::Fuj, 8.446),
         (Scheme::Gjt, 0.469),
-        (Scheme::Woj, 0.718),
+        (Scheme::Woj, 0.717),
     ] {
         let p = plan_scheme(&m, scheme, Method::Baseline).unwrap();
         assert!(
@@ -163,7 +163,7 @@ fn a_solver_failure_is_recorded_and_keeps_the_last_good_iterate() {
 
 #[test]
 fn woj_with_a_zone_too_wide_for_the_source_alone_is_refused() {
-    // 8.0 is inside the two-UAV bound (9.43) but outside WoJ's (7.08): MODEL.md section 2.
+    // 8.0 is inside the two-UAV bound (9.43) but outside WoJ's (7.08): docs/model.md section 2.
     let m = mission(&["geometry.zone_radius=8.0"]);
     let err = plan_scheme(&m, Scheme::Woj, Method::Paper).unwrap_err();
     assert!(err.downcast_ref::<uavsim::InputError>().is_some(), "{err}");

@@ -41,7 +41,7 @@ import numpy as np
 
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parent / "yardstick"))
-import model as yardstick  # noqa: E402  (the independent numpy model of MODEL.md)
+import model as yardstick  # noqa: E402  (the independent numpy model of docs/model.md)
 
 SCHEMES = ("FUJ", "GJT", "WoJ")
 HAS_JAMMER = {"FUJ": True, "GJT": True, "WoJ": False}

@@ -1,6 +1,6 @@
 """Exact (numpy) model of the uavsim mission: parameters, baseline, rates, constraints.
 
-Everything here follows shared/MODEL.md sections 2-6 (which override the paper).
+Everything here follows docs/model.md sections 2-6 (which override the paper).
 Independent of the Rust code: it is the yardstick's own reading of the model.
 """
 from __future__ import annotations
@@ -100,7 +100,7 @@ def canon_scheme(name: str) -> str:
 
 # ----------------------------------------------------------------------------- baseline
 def baseline_path(start, end, h, N, d):
-    """Positions q[1..N] (array N x 2) of MODEL.md section 6's baseline.
+    """Positions q[1..N] (array N x 2) of docs/model.md section 6's baseline.
 
     p_1 = start, p_{N+1} = end; fly at full step d toward hover point h, hover, leave so that
     the N-th move (from q[N]) lands exactly on `end`; turn midway if time is short.

@@ -5,7 +5,7 @@
                  [--starts K] [--seed S] --json OUT.json
     yardstick.py --evaluate PLAN.json [--check]
 
-See README.md beside this file. The model is shared/MODEL.md (sections 2-6).
+See README.md beside this file. The model is docs/model.md (sections 2-6).
 """
 from __future__ import annotations
 
@@ -33,7 +33,7 @@ class Problem:
         obj = (1/N) sum_n [ w_lin[n] * R_n + w_sp[n] * tau * softplus(R_n / tau) ]
 
     with R_n the slot's secrecy rate (bits/s/Hz, the paper's smooth R~_sec[n] with the
-    clipped worst case of MODEL.md). w_lin = 1, w_sp = 0 is (P1)'s smooth objective;
+    clipped worst case of docs/model.md). w_lin = 1, w_sp = 0 is (P1)'s smooth objective;
     w_lin = indicator of an active set gives the active-set objective; w_sp = 1 the
     softplus approximation of the true ASR. eps smooths ||q_X - w_E_hat|| at 0.
 
