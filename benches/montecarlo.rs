@@ -7,11 +7,13 @@
 
 use std::time::Instant;
 use uavsim::channel::{Channel, ChannelMode};
-use uavsim::fly::Flight;
 use uavsim::link::Scheme;
+use uavsim::mission::Method;
 use uavsim::mission::{Mission, Override};
-use uavsim::montecarlo::{simulate_flights, Options};
-use uavsim::plan::{plan_scheme, Method};
+use uavsim::plan::plan_scheme;
+use uavsim::sim::flight::Flight;
+use uavsim::sim::montecarlo::simulate_flights;
+use uavsim::sim::montecarlo::MonteCarloOptions;
 
 fn env_or(name: &str, default: usize) -> usize {
     std::env::var(name)
@@ -49,7 +51,7 @@ fn main() {
         &[Override::parse("planner.method=\"baseline\"").unwrap()],
     )
     .unwrap();
-    let plans: Vec<_> = Scheme::ALL
+    let plans: Vec<_> = Scheme::all()
         .iter()
         .map(|&s| plan_scheme(&m, s, Method::Baseline).unwrap())
         .collect();
@@ -75,10 +77,15 @@ fn main() {
         let channel = Channel::new(&m, mode);
         let flights: Vec<_> = plans
             .iter()
-            .map(|p| (Some(p.method), Flight::from_plan(&m, p, channel)))
+            .map(|p| {
+                (
+                    Some(p.method),
+                    Flight::new(&m, p.scheme, &p.design, channel),
+                )
+            })
             .collect();
         let evaluations = (runs * flights.len() * m.time.slots) as f64;
-        let options = Options {
+        let options = MonteCarloOptions {
             runs,
             seed: 1,
             mode,

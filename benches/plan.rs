@@ -11,9 +11,10 @@
 //! its own (smaller) repetition count, 3 by default.
 
 use std::time::Instant;
+use uavsim::mission::Method;
 use uavsim::mission::{Mission, Override};
-use uavsim::plan::algorithm1::{initial_design, run, InitialPsr, Options};
-use uavsim::plan::{plan_scheme, Method};
+use uavsim::plan::paper::{initial_design, run, Algorithm1Options, InitialPsr};
+use uavsim::plan::plan_scheme;
 use uavsim::Scheme;
 
 fn median(mut v: Vec<f64>) -> f64 {
@@ -44,7 +45,7 @@ fn main() {
             &[Override::parse(&format!("time.slots={slots}")).unwrap()],
         )
         .unwrap();
-        for scheme in Scheme::ALL {
+        for &scheme in Scheme::all() {
             for workload in ["baseline", "paper", "tight/2", "eh-aware"] {
                 let n = if workload == "eh-aware" {
                     eh_reps
@@ -57,8 +58,9 @@ fn main() {
                     let t = Instant::now();
                     if workload == "tight/2" {
                         let init = initial_design(&m, scheme, InitialPsr::ScaledTight(0.5));
-                        let (d, r) = run(&m, scheme, init, &Options::from_mission(&m)).unwrap();
-                        last = (r.iterations, d.asr(&uavsim::LinkModel::new(&m), scheme));
+                        let (d, r) =
+                            run(&m, scheme, init, &Algorithm1Options::from_mission(&m)).unwrap();
+                        last = (r.iterations, d.asr(&m.link_model(), scheme));
                     } else {
                         let method = Method::parse(workload).unwrap();
                         let p = plan_scheme(&m, scheme, method).unwrap();

@@ -12,9 +12,9 @@
 //! history of the paper-rule runs from the EH-tight and the half-tight zeta.
 
 use uavsim::mission::{Mission, Override};
-use uavsim::plan::algorithm1::{initial_design, run, InitialPsr, Options};
+use uavsim::plan::paper::{initial_design, run, Algorithm1Options, InitialPsr};
 use uavsim::plan::{HistoryEntry, PlannerRun};
-use uavsim::{LinkModel, Scheme};
+use uavsim::Scheme;
 
 /// The kept iterate's (objective, ASR) at the end of iteration `k`.
 fn end_of(history: &[HistoryEntry], k: usize) -> (f64, f64) {
@@ -57,7 +57,7 @@ fn main() -> anyhow::Result<()> {
         }
     }
     let mission = Mission::load(None, &overrides)?;
-    let link = LinkModel::new(&mission);
+    let link = mission.link_model();
     let starts = [
         ("EH-tight", InitialPsr::EhTight),
         ("0", InitialPsr::ScaledTight(0.0)),
@@ -65,13 +65,13 @@ fn main() -> anyhow::Result<()> {
         ("tight/2", InitialPsr::ScaledTight(0.5)),
         ("3 tight/4", InitialPsr::ScaledTight(0.75)),
     ];
-    let paper = Options::from_mission(&mission);
-    let long = Options {
+    let paper = Algorithm1Options::from_mission(&mission);
+    let long = Algorithm1Options {
         tolerance: 0.0,
         max_iterations: 10,
         ..paper
     };
-    for scheme in Scheme::ALL {
+    for &scheme in Scheme::all() {
         println!("### {scheme}\n");
         println!("Paper rule (tolerance {}): start, after iteration 1, final; then tolerance 0 for 10 iterations.\n", paper.tolerance);
         println!(

@@ -5,8 +5,9 @@
 //! In WoJ the jammer is absent: C3 and C4 require `P_J = 0`, and C8-C11 and C13 do not apply.
 
 use crate::design::Design;
-use crate::link::{LinkModel, Scheme};
-use crate::mission::{Mission, Vec2};
+use crate::geom::Vec2;
+use crate::link::Scheme;
+use crate::mission::Mission;
 use serde::{Deserialize, Serialize};
 
 /// The violation of one constraint.
@@ -61,7 +62,7 @@ fn worst_over(n: usize, f: impl Fn(usize) -> f64) -> (f64, Option<usize>) {
 
 /// Audit `design` against C1-C15 of `mission` for `scheme`.
 pub fn audit(mission: &Mission, scheme: Scheme, design: &Design) -> Audit {
-    let link = LinkModel::new(mission);
+    let link = mission.link_model();
     let n = design.slots();
     let d = mission.step();
     let mut out = Vec::with_capacity(15);

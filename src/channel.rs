@@ -23,6 +23,8 @@
 //! gains, which is what the robustness guarantee is checked against.
 
 use crate::mission::{db_to_linear, Mission, SmallScale};
+use crate::named::display_by_name;
+use clap::ValueEnum;
 use rand::rngs::ChaCha8Rng;
 use rand::{Rng, RngExt, SeedableRng};
 use rand_distr::{Exp1, StandardNormal, UnitDisc};
@@ -36,8 +38,9 @@ pub const CALIBRATION_SAMPLES: usize = 100_000;
 pub const CALIBRATION_STREAM: u64 = u64::MAX;
 
 /// How the simulator draws channels.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, ValueEnum)]
 #[serde(rename_all = "kebab-case")]
+#[value(rename_all = "kebab-case")]
 pub enum ChannelMode {
     /// Probabilistic LoS/NLoS with excess loss and small-scale fading (the default).
     Stochastic,
@@ -45,26 +48,7 @@ pub enum ChannelMode {
     Average,
 }
 
-impl ChannelMode {
-    pub const ALL: [ChannelMode; 2] = [ChannelMode::Stochastic, ChannelMode::Average];
-
-    pub fn name(self) -> &'static str {
-        match self {
-            ChannelMode::Stochastic => "stochastic",
-            ChannelMode::Average => "average",
-        }
-    }
-
-    pub fn parse(s: &str) -> Option<ChannelMode> {
-        ChannelMode::ALL.into_iter().find(|m| m.name() == s)
-    }
-}
-
-impl std::fmt::Display for ChannelMode {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(self.name())
-    }
-}
+display_by_name!(ChannelMode);
 
 /// Elevation angle `asin(H / d)` in degrees of a UAV at altitude `altitude` and 3-D distance
 /// `distance` from a ground node.

@@ -6,8 +6,8 @@
 //! one step of the landing site. In WoJ the jammer is silent (`P_J = 0`); its route is carried
 //! so that every design has the same shape, and no constraint or rate looks at it.
 
+use crate::geom::{vec2_list_serde, Vec2};
 use crate::link::{average, LinkModel, Scheme, SlotDesign, SlotRates};
-use crate::mission::{vec2_list_serde, Vec2};
 use serde::{Deserialize, Serialize};
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

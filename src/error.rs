@@ -4,10 +4,9 @@
 //! value came from, the key, the value and the rule it breaks, and maps to exit code 2.
 //! Everything else is an [`anyhow::Error`] with context and maps to exit code 1.
 
-use std::fmt;
-
 /// A value that breaks a rule of the input format.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{origin}: {key} = {value}: {rule}")]
 pub struct InputError {
     /// Where the value came from: a file path, `--set section.key=VALUE`, or `<embedded paper mission>`.
     pub origin: String,
@@ -42,18 +41,6 @@ impl InputError {
         }
     }
 }
-
-impl fmt::Display for InputError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(
-            f,
-            "{}: {} = {}: {}",
-            self.origin, self.key, self.value, self.rule
-        )
-    }
-}
-
-impl std::error::Error for InputError {}
 
 /// Exit codes of the `uavsim` binary (documented in the README).
 pub mod exit_code {

@@ -14,38 +14,54 @@
 //! subject to power budgets and peaks, speed, start and landing, safety distance, flying zone
 //! and energy harvesting `E_H[n] >= Psi_H` (C1-C15, docs/model.md).
 //!
-//! Module map:
-//! - [`mission`]: mission files, overrides, validation.
-//! - [`link`]: rates, worst-case eavesdropper bound, secrecy rate, harvested power — the single
-//!   source of truth for every formula.
-//! - [`design`]: the decision variables of all slots and their objectives.
-//! - [`audit`]: C1-C15 violations of a design.
-//! - [`plan`]: baseline and planners.
-//! - [`plan_and_fly`]: the `plan-and-fly` pipeline and its resume.
-//! - [`record`]: recordings of plans and flown runs (MCAP for Foxglove, Rerun `.rrd`).
-//! - [`report`]: what `uavsim check` prints.
-//! - [`channel`]: the simulator's LoS/NLoS and fading channel, `beta0` calibration.
-//! - [`fly`]: flying a design slot by slot at a true eavesdropper.
-//! - [`montecarlo`]: Monte Carlo over eavesdroppers and channel draws, and its summary.
-//! - [`io`]: atomic file output, temporary files on interruption.
-//! - [`sweep`]: parameter sweeps (grid, shards, journal and resume, merge).
-//! - [`figures`]: plotting helpers (SVG and PNG).
+//! The model, with every correction to the paper, is docs/model.md.
+//!
+//! # The tree, bottom layer first
+//!
+//! Each module uses only modules above it in this list (a test, `tests/foundation/layout.rs`,
+//! checks that no two top-level modules import each other, directly or not).
+//!
+//! ```text
+//! src/
+//!   error.rs, named.rs, geom.rs   InputError and exit codes; enum names; Vec2 and its serde
+//!   io.rs                         atomic output files, temporaries removed on interruption
+//!   input.rs                      the typed TOML reader shared by mission and sweep files
+//!   link.rs                       rates, worst-case bound, secrecy, harvested power: every formula
+//!   mission/                      mission file, --set overrides, validation, the planner method
+//!   channel.rs                    the simulator's LoS/NLoS and fading channel, beta0
+//!   design.rs, audit.rs           the decision variables of all slots; C1-C15
+//!   plan/                         the planners and the plan file
+//!     baseline.rs                   the initial point (also the `baseline` method)
+//!     paper/                        Algorithm 1 and its blocks (power, trajectories)
+//!     eh_aware/                     power step, joint trust-region step, mode search
+//!     conic.rs, route.rs            the Clarabel builder; route constraints as cones
+//!     executor.rs, history.rs       audit / accept / record of every step; typed history
+//!     multiplier.rs                 budget-multiplier bisection
+//!   sim/                          the simulator: flight (fly-through), Monte Carlo and summary
+//!   report.rs                     what `uavsim check` prints
+//!   record/                       recordings: the record stream and its MCAP and Rerun sinks
+//!   sweep/                        sweeps: grid, shards, journal and resume, merge, plots
+//!   figures/                      the paper's figures and measurements.json
+//!   plan_and_fly.rs               the `plan-and-fly` pipeline and its resume
+//!   main.rs                       the command line: parse, dispatch, exit codes
+//! ```
 
 pub mod audit;
 pub mod channel;
 pub mod design;
 pub mod error;
 pub mod figures;
-pub mod flight;
-pub mod fly;
+pub mod geom;
+pub mod input;
 pub mod io;
 pub mod link;
 pub mod mission;
-pub mod montecarlo;
+pub mod named;
 pub mod plan;
 pub mod plan_and_fly;
 pub mod record;
 pub mod report;
+pub mod sim;
 pub mod sweep;
 
 pub use design::Design;

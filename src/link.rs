@@ -15,43 +15,36 @@
 //! Rates are in bits/s/Hz. The `*_from_gains` forms take realised power gains, so the
 //! simulator computes its realised rates with the same formulas.
 
-use crate::mission::{Mission, Vec2};
+use crate::geom::Vec2;
+use crate::named::display_by_name;
+use clap::ValueEnum;
 use serde::{Deserialize, Serialize};
 
-/// The three transmission schemes.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+/// The three transmission schemes, named as in the paper ("FUJ", "GJT", "WoJ").
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize, ValueEnum,
+)]
 pub enum Scheme {
     /// Jamming known a priori at D and cancelled there.
     #[serde(rename = "FUJ")]
+    #[value(name = "FUJ")]
     Fuj,
     /// Jamming unknown at D: it interferes with the main link.
     #[serde(rename = "GJT")]
+    #[value(name = "GJT")]
     Gjt,
     /// No jammer (`P_J = 0`).
     #[serde(rename = "WoJ")]
+    #[value(name = "WoJ")]
     Woj,
 }
 
+display_by_name!(Scheme);
+
 impl Scheme {
-    pub const ALL: [Scheme; 3] = [Scheme::Fuj, Scheme::Gjt, Scheme::Woj];
-
-    /// The paper's name: "FUJ", "GJT" or "WoJ".
-    pub fn name(self) -> &'static str {
-        match self {
-            Scheme::Fuj => "FUJ",
-            Scheme::Gjt => "GJT",
-            Scheme::Woj => "WoJ",
-        }
-    }
-
-    /// Parse a scheme name, case-insensitively.
-    pub fn parse(s: &str) -> Option<Scheme> {
-        match s.to_ascii_lowercase().as_str() {
-            "fuj" => Some(Scheme::Fuj),
-            "gjt" => Some(Scheme::Gjt),
-            "woj" => Some(Scheme::Woj),
-            _ => None,
-        }
+    /// FUJ, GJT and WoJ, in this order.
+    pub fn all() -> &'static [Scheme] {
+        Scheme::value_variants()
     }
 
     /// Whether the jammer takes part (transmits) in this scheme.
@@ -62,12 +55,6 @@ impl Scheme {
     /// Whether the jamming interferes at the destination.
     pub fn jamming_hits_destination(self) -> bool {
         matches!(self, Scheme::Gjt)
-    }
-}
-
-impl std::fmt::Display for Scheme {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(self.name())
     }
 }
 
@@ -128,26 +115,15 @@ pub struct LinkModel {
     pub eve_radius: f64,
 }
 
+/// Harvested power (mW) by which a design may miss Psi_H through rounding alone.
+pub const EH_ROUNDING_MW: f64 = 1e-15;
+
 /// `log2(1 + x)`, accurate for small x.
 pub fn log2_1p(x: f64) -> f64 {
     x.ln_1p() / std::f64::consts::LN_2
 }
 
 impl LinkModel {
-    pub fn new(m: &Mission) -> LinkModel {
-        LinkModel {
-            altitude: m.geometry.altitude,
-            path_loss_exponent: m.link.path_loss_exponent,
-            beta_bar: m.beta_bar(),
-            noise_mw: m.noise_mw(),
-            eh_efficiency: m.link.eh_efficiency,
-            eh_threshold_mw: m.eh_threshold_mw(),
-            destination: m.geometry.destination,
-            eve_estimate: m.geometry.eve_estimate,
-            eve_radius: m.geometry.eve_radius,
-        }
-    }
-
     /// Squared 3-D distance from a UAV at horizontal position `q` to a ground point at
     /// horizontal distance `r`: `r^2 + H^2`.
     pub fn squared_distance_at(&self, r: f64) -> f64 {
@@ -177,6 +153,25 @@ impl LinkModel {
         (r_s, r_j)
     }
 
+    /// The jamming power at D's decoder (after the splitter), `zeta P_J h_JD`: only in GJT,
+    /// where the jamming is unknown at D; 0 in FUJ (cancelled) and WoJ (no jammer).
+    pub fn destination_jamming_mw(&self, scheme: Scheme, p_j: f64, zeta: f64, h_jd: f64) -> f64 {
+        if scheme.jamming_hits_destination() {
+            zeta * p_j * h_jd
+        } else {
+            0.0
+        }
+    }
+
+    /// The jamming power at the eavesdropper, `P_J h_JE`: in every scheme with a jammer.
+    pub fn eve_jamming_mw(&self, scheme: Scheme, p_j: f64, h_je: f64) -> f64 {
+        if scheme.has_jammer() {
+            p_j * h_je
+        } else {
+            0.0
+        }
+    }
+
     /// Main-link rate from power gains (mean or realised): GJT counts the jamming as
     /// interference, FUJ and WoJ do not.
     pub fn main_rate_from_gains(
@@ -188,11 +183,7 @@ impl LinkModel {
         h_sd: f64,
         h_jd: f64,
     ) -> f64 {
-        let interference = if scheme.jamming_hits_destination() {
-            zeta * p_j * h_jd
-        } else {
-            0.0
-        };
+        let interference = self.destination_jamming_mw(scheme, p_j, zeta, h_jd);
         log2_1p(zeta * p_s * h_sd / (interference + self.noise_mw))
     }
 
@@ -206,7 +197,7 @@ impl LinkModel {
         h_se: f64,
         h_je: f64,
     ) -> f64 {
-        let jam = if scheme.has_jammer() { p_j * h_je } else { 0.0 };
+        let jam = self.eve_jamming_mw(scheme, p_j, h_je);
         log2_1p(p_s * h_se / (jam + self.noise_mw))
     }
 
@@ -274,7 +265,13 @@ impl LinkModel {
 
     /// Received power at D before splitting, `P_S h_SD + P_J h_JD + N0` (the paper's C_n of P6).
     pub fn received_power(&self, scheme: Scheme, s: &SlotDesign) -> f64 {
-        self.harvested_power(scheme, &SlotDesign { zeta: 0.0, ..*s }) / self.eh_efficiency
+        self.received_power_from_gains(
+            scheme,
+            s.p_s,
+            s.p_j,
+            self.gain_to_destination(s.q_s),
+            self.gain_to_destination(s.q_j),
+        )
     }
 
     /// The received power the UAVs must deliver to D for EH with zeta = 0:
@@ -286,8 +283,24 @@ impl LinkModel {
     /// The PSR that makes EH tight, `[1 - Psi_H / (eta C)]_+` (the closed form of P6): the
     /// largest zeta that still harvests Psi_H, since I_M increases with zeta.
     pub fn eh_tight_psr(&self, scheme: Scheme, s: &SlotDesign) -> f64 {
-        let c = self.received_power(scheme, s);
-        (1.0 - self.eh_threshold_mw / (self.eh_efficiency * c)).max(0.0)
+        self.eh_tight_psr_for_received(self.received_power(scheme, s))
+    }
+
+    /// [`LinkModel::eh_tight_psr`] for a received power `C` (mW) before splitting.
+    pub fn eh_tight_psr_for_received(&self, received_mw: f64) -> f64 {
+        (1.0 - self.eh_threshold_mw / (self.eh_efficiency * received_mw)).max(0.0)
+    }
+
+    /// The received power at D before splitting from power gains, `P_S h_SD + P_J h_JD + N0`.
+    pub fn received_power_from_gains(
+        &self,
+        scheme: Scheme,
+        p_s: f64,
+        p_j: f64,
+        h_sd: f64,
+        h_jd: f64,
+    ) -> f64 {
+        self.harvested_from_gains(scheme, p_s, p_j, 0.0, h_sd, h_jd) / self.eh_efficiency
     }
 
     /// The four mean gains of a slot's positions: `(h_SD, h_JD, h_SE, h_JE)` with the
@@ -313,12 +326,11 @@ impl LinkModel {
         p_j: f64,
         g: &SlotGains,
     ) -> Option<(f64, f64)> {
-        let received =
-            self.harvested_from_gains(scheme, p_s, p_j, 0.0, g.h_sd, g.h_jd) / self.eh_efficiency;
+        let received = self.received_power_from_gains(scheme, p_s, p_j, g.h_sd, g.h_jd);
         if self.eh_efficiency * received < self.eh_threshold_mw {
             return None;
         }
-        let zeta = (1.0 - self.eh_threshold_mw / (self.eh_efficiency * received)).max(0.0);
+        let zeta = self.eh_tight_psr_for_received(received);
         let main = self.main_rate_from_gains(scheme, p_s, p_j, zeta, g.h_sd, g.h_jd);
         let eve = self.eve_rate_from_gains(scheme, p_s, p_j, g.h_se, g.h_je);
         Some((main - eve, zeta))
@@ -378,10 +390,31 @@ impl LinkModel {
         if deficit <= 0.0 {
             return Some(f64::INFINITY);
         }
-        let d2 = (self.eh_efficiency * peak_total_mw * self.beta_bar / deficit)
-            .powf(2.0 / self.path_loss_exponent);
+        self.eh_reach_radius(self.eh_efficiency * peak_total_mw * self.beta_bar, deficit)
+    }
+
+    /// The horizontal radius about D within which a UAV closes a harvesting deficit: with
+    /// `per_gain_mw` harvested per unit of `d2^(-alpha/2)`, `d2 = r^2 + H^2`, it is
+    /// `sqrt((per_gain / deficit)^(2/alpha) - H^2)`; `None` when even right above D it falls
+    /// short.
+    pub fn eh_reach_radius(&self, per_gain_mw: f64, deficit_mw: f64) -> Option<f64> {
+        let d2 = (per_gain_mw / deficit_mw).powf(2.0 / self.path_loss_exponent);
         let r2 = d2 - self.altitude * self.altitude;
         (r2 >= 0.0).then(|| r2.sqrt())
+    }
+
+    /// The least power of one UAV that closes a harvesting deficit `deficit_mw` when each mW
+    /// of its power adds `per_mw`: `deficit / per_mw`; 0 when there is no deficit beyond
+    /// rounding ([`EH_ROUNDING_MW`]: the quotient of two rounding errors would be a
+    /// meaningless power of order 1e-17 mW); infinite when its power does not reach D.
+    pub fn least_power_for_eh(deficit_mw: f64, per_mw: f64) -> f64 {
+        if deficit_mw <= EH_ROUNDING_MW {
+            0.0
+        } else if per_mw > 0.0 {
+            deficit_mw / per_mw
+        } else {
+            f64::INFINITY
+        }
     }
 }
 

@@ -1,15 +1,18 @@
 //! The `uavsim` command line: parse, dispatch, map errors to exit codes (see the README).
 
 use anyhow::{Context, Result};
-use clap::{Args, Parser, Subcommand};
+use clap::{Args, Parser, Subcommand, ValueEnum};
 use std::path::{Path, PathBuf};
 use uavsim::channel::ChannelMode;
 use uavsim::error::InputError;
 use uavsim::error::{exit_code, exit_code_for};
-use uavsim::mission::{Mission, Override, MAX_RUNS};
-use uavsim::montecarlo::{self, Options};
-use uavsim::plan::{Method, PlanFile};
+use uavsim::input::check_runs;
+use uavsim::mission::Method;
+use uavsim::mission::{Mission, Override};
+use uavsim::plan::PlanFile;
 use uavsim::plan_and_fly;
+use uavsim::sim::montecarlo::MonteCarloOptions;
+use uavsim::sim::montecarlo::{self};
 use uavsim::Scheme;
 
 #[derive(Parser)]
@@ -54,36 +57,48 @@ struct FlyArgs {
     #[arg(long, value_name = "S")]
     seed: Option<u64>,
     /// Channel: `stochastic` (LoS/NLoS, excess loss, fading) or `average` (the mean channel).
-    #[arg(long, value_name = "MODE", default_value = "stochastic",
-          value_parser = ["stochastic", "average"])]
-    channel: String,
+    #[arg(long, value_name = "MODE", value_enum, default_value_t = ChannelMode::Stochastic)]
+    channel: ChannelMode,
 }
 
-/// A `--runs`-like option: a whole number from 1 to MAX_RUNS.
-fn check_runs(flag: &str, runs: Option<u64>) -> Result<Option<usize>> {
-    match runs {
-        Some(r) if r == 0 || r > MAX_RUNS as u64 => Err(InputError::new(
-            "command line",
-            flag,
-            r.to_string(),
-            format!("must be a whole number from 1 to {MAX_RUNS}"),
-        )
-        .into()),
-        r => Ok(r.map(|r| r as usize)),
-    }
+/// A `--runs`-like option: a whole number from 1 to `input::MAX_RUNS`.
+fn runs_option(flag: &str, runs: Option<u64>) -> Result<Option<usize>> {
+    Ok(runs
+        .map(|r| check_runs("command line", flag, r))
+        .transpose()?)
 }
 
 impl FlyArgs {
-    fn options(&self, m: &Mission) -> Result<Options> {
-        let mut o = Options::from_mission(m);
-        if let Some(runs) = check_runs("--runs", self.runs)? {
+    fn options(&self, m: &Mission) -> Result<MonteCarloOptions> {
+        let mut o = MonteCarloOptions::from_mission(m);
+        if let Some(runs) = runs_option("--runs", self.runs)? {
             o.runs = runs;
         }
         if let Some(seed) = self.seed {
             o.seed = seed;
         }
-        o.mode = ChannelMode::parse(&self.channel).expect("clap checked the channel mode");
+        o.mode = self.channel;
         Ok(o)
+    }
+}
+
+/// `--scheme`: one scheme or all three.
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum SchemeChoice {
+    Fuj,
+    Gjt,
+    Woj,
+    All,
+}
+
+impl SchemeChoice {
+    fn schemes(self) -> Vec<Scheme> {
+        match self {
+            SchemeChoice::Fuj => vec![Scheme::Fuj],
+            SchemeChoice::Gjt => vec![Scheme::Gjt],
+            SchemeChoice::Woj => vec![Scheme::Woj],
+            SchemeChoice::All => Scheme::all().to_vec(),
+        }
     }
 }
 
@@ -103,12 +118,11 @@ enum Command {
         #[command(flatten)]
         mission: MissionArgs,
         /// Which scheme to plan.
-        #[arg(long, default_value = "all", ignore_case = true,
-              value_parser = ["fuj", "gjt", "woj", "all"])]
-        scheme: String,
+        #[arg(long, value_enum, default_value_t = SchemeChoice::All, ignore_case = true)]
+        scheme: SchemeChoice,
         /// The planner; default: the mission's `planner.method`.
-        #[arg(long, value_parser = clap::builder::PossibleValuesParser::new(Method::names()))]
-        method: Option<String>,
+        #[arg(long, value_enum)]
+        method: Option<Method>,
         /// Write the plan file here.
         #[arg(short = 'o', long = "output", value_name = "PLAN.json")]
         output: Option<PathBuf>,
@@ -182,8 +196,8 @@ enum Command {
         #[command(flatten)]
         mission: MissionArgs,
         /// The planner; default: the mission's `planner.method`.
-        #[arg(long, value_parser = clap::builder::PossibleValuesParser::new(Method::names()))]
-        method: Option<String>,
+        #[arg(long, value_enum)]
+        method: Option<Method>,
         /// Output directory.
         #[arg(long, value_name = "DIR", default_value = "recordings/figures")]
         out: PathBuf,
@@ -236,148 +250,38 @@ fn record_runs_per_scheme(asked: Option<usize>, runs: usize) -> Result<usize> {
 
 fn run(cli: Cli) -> Result<()> {
     match cli.command {
-        Command::Check { mission, json } => {
-            let m = mission.load()?;
-            let report = uavsim::report::check_report(&m);
-            print!("{}", report.to_text());
-            if let Some(path) = json {
-                uavsim::io::write_json(&path, &report)?;
-            }
-        }
+        Command::Check { mission, json } => check(&mission, json.as_deref()),
         Command::Plan {
             mission,
             scheme,
             method,
             output,
-        } => {
-            let m = mission.load()?;
-            let method = match method {
-                Some(name) => {
-                    Method::parse(&name).with_context(|| format!("unknown --method {name}"))?
-                }
-                None => m.planner.method,
-            };
-            let schemes = match Scheme::parse(&scheme) {
-                Some(s) => vec![s],
-                None => Scheme::ALL.to_vec(),
-            };
-            let plans = uavsim::plan::plan_schemes(&m, &schemes, method)?;
-            let file = PlanFile::new(m, plans);
-            print!("{}", uavsim::plan::summary_table(&file.schemes));
-            if let Some(path) = output {
-                uavsim::io::write_json(&path, &file)?;
-                println!("wrote {}", path.display());
-            }
-        }
+        } => plan(&mission, scheme, method, output.as_deref()),
         Command::Fly {
             plan,
             fly,
             json,
             csv,
-        } => {
-            let file = PlanFile::read(&plan)?;
-            file.check_feasible(
-                &plan.display().to_string(),
-                uavsim::plan::FLY_AUDIT_TOLERANCE,
-            )?;
-            uavsim::plan::warn_solver_failures(&file.schemes);
-            let options = fly.options(&file.mission)?;
-            let mc = montecarlo::simulate(&file.mission, &file.schemes, options, true);
-            print!("{}", mc.summary.to_text());
-            if let Some(path) = json {
-                write_bytes(&path, mc.summary.to_json().as_bytes())?;
-            }
-            if let Some(path) = csv {
-                write_bytes(&path, &mc.per_run_csv()?)?;
-            }
-        }
+        } => fly_plan(&plan, &fly, json.as_deref(), csv.as_deref()),
         Command::PlanAndFly {
             mission,
             fly,
             out,
             record_runs,
             resume,
-        } => {
-            let m = mission.load()?;
-            let options = fly.options(&m)?;
-            let k = record_runs_per_scheme(record_runs, options.runs)?;
-            let outputs = plan_and_fly::Outputs::new(&out, &m.name);
-            for p in outputs.remove_stale_temporaries() {
-                eprintln!(
-                    "removed {}, the temporary file of an interrupted run",
-                    p.display()
-                );
-            }
-            let file = plan_and_fly::plan(m, &outputs, resume)?;
-            let mc = plan_and_fly::fly(&file, &outputs, options)?;
-            print!("{}", mc.summary.to_text());
-            println!(
-                "wrote {} and {}",
-                outputs.plan.display(),
-                outputs.summary.display()
-            );
-            for path in plan_and_fly::record(&file, &outputs, &options, k)? {
-                println!("wrote {} ({k} runs per scheme)", path.display());
-            }
-        }
+        } => plan_and_fly_cmd(&mission, &fly, &out, record_runs, resume),
         Command::Record {
             plan,
             runs,
             out,
             name,
-        } => {
-            let plan = uavsim::plan::PlanFile::read(&plan)?;
-            let runs = match runs {
-                Some(path) => uavsim::record::read_runs(&path)?,
-                None => Vec::new(),
-            };
-            let name = name.unwrap_or_else(|| plan.mission.name.clone());
-            let formats = uavsim::record::Format::all();
-            for path in uavsim::record::write_recordings(&out, &name, &plan, &runs, &formats)? {
-                println!("wrote {}", path.display());
-            }
-        }
+        } => record(&plan, runs.as_deref(), &out, name),
         Command::Sweep {
             sweep,
             shard,
             out,
             resume,
-        } => {
-            let spec = uavsim::sweep::Sweep::load(&sweep)?;
-            let shard = match shard {
-                Some(s) => uavsim::sweep::Shard::parse(&s)?,
-                None => uavsim::sweep::Shard::WHOLE,
-            };
-            let out = out.unwrap_or_else(|| {
-                let base = Path::new("recordings/sweeps").join(&spec.spec.name);
-                if shard.is_whole() {
-                    base
-                } else {
-                    base.join("parts").join(shard.index.to_string())
-                }
-            });
-            let opts = uavsim::sweep::RunOptions {
-                shard,
-                out,
-                resume,
-                progress: true,
-            };
-            let r = uavsim::sweep::run(&spec, &opts)?;
-            println!(
-                "sweep {} shard {}: {} of {} points ({} evaluated, {} from the journal), {} rows, {} failed",
-                spec.spec.name,
-                shard,
-                r.points_in_shard,
-                r.points_total,
-                r.evaluated,
-                r.resumed,
-                r.rows,
-                r.failed_rows
-            );
-            for path in &r.written {
-                println!("wrote {}", path.display());
-            }
-        }
+        } => run_sweep(&sweep, shard.as_deref(), out, resume),
         Command::Figures {
             mission,
             method,
@@ -389,41 +293,171 @@ fn run(cli: Cli) -> Result<()> {
             no_sweeps,
         } => {
             let m = mission.load()?;
-            let method = match method {
-                Some(name) => {
-                    Method::parse(&name).with_context(|| format!("unknown --method {name}"))?
-                }
-                None => m.planner.method,
-            };
-            let runs = check_runs("--runs", runs)?.unwrap_or(m.simulation.runs);
-            let sweep_runs = check_runs("--sweep-runs", sweep_runs)?.unwrap_or(runs);
+            let runs = runs_option("--runs", runs)?.unwrap_or(m.simulation.runs);
             let opts = uavsim::figures::set::Options {
                 out,
                 runs,
                 seed: seed.unwrap_or(m.simulation.seed),
                 sweeps: (!no_sweeps).then_some(uavsim::figures::set::SweepOptions {
-                    runs: sweep_runs,
+                    runs: runs_option("--sweep-runs", sweep_runs)?.unwrap_or(runs),
                     points: sweep_points.map(|k| k as usize),
                 }),
             };
-            let r = uavsim::figures::set::make(&m, method, &opts)?;
-            print!("{}", r.measurements.to_text());
-            println!(
-                "wrote {} files into {}",
-                r.written.len(),
-                opts.out.display()
-            );
+            figures(&m, method.unwrap_or(m.planner.method), &opts)
         }
-        Command::Merge { parts, out } => {
-            let r = uavsim::sweep::merge(&parts, &out)?;
-            println!(
-                "merged {} parts: {} points, {} rows",
-                r.parts, r.points_total, r.rows
-            );
-            for path in &r.written {
-                println!("wrote {}", path.display());
-            }
+        Command::Merge { parts, out } => merge(&parts, &out),
+    }
+}
+
+fn check(mission: &MissionArgs, json: Option<&Path>) -> Result<()> {
+    let m = mission.load()?;
+    let report = uavsim::report::check_report(&m);
+    print!("{}", report.to_text());
+    if let Some(path) = json {
+        uavsim::io::write_json(path, &report)?;
+    }
+    Ok(())
+}
+
+fn plan(
+    mission: &MissionArgs,
+    scheme: SchemeChoice,
+    method: Option<Method>,
+    output: Option<&Path>,
+) -> Result<()> {
+    let m = mission.load()?;
+    let method = method.unwrap_or(m.planner.method);
+    let plans = uavsim::plan::plan_schemes(&m, &scheme.schemes(), method)?;
+    let file = PlanFile::new(m, plans);
+    print!("{}", uavsim::plan::summary_table(&file.schemes));
+    if let Some(path) = output {
+        uavsim::io::write_json(path, &file)?;
+        println!("wrote {}", path.display());
+    }
+    Ok(())
+}
+
+fn fly_plan(plan: &Path, fly: &FlyArgs, json: Option<&Path>, csv: Option<&Path>) -> Result<()> {
+    let file = PlanFile::read(plan)?;
+    file.check_feasible(
+        &plan.display().to_string(),
+        uavsim::plan::FLY_AUDIT_TOLERANCE,
+    )?;
+    uavsim::plan::warn_solver_failures(&file.schemes);
+    let options = fly.options(&file.mission)?;
+    let mc = montecarlo::simulate(&file.mission, &file.schemes, options, true);
+    print!("{}", mc.summary.to_text());
+    if let Some(path) = json {
+        write_bytes(path, mc.summary.to_json().as_bytes())?;
+    }
+    if let Some(path) = csv {
+        write_bytes(path, &mc.per_run_csv()?)?;
+    }
+    Ok(())
+}
+
+fn plan_and_fly_cmd(
+    mission: &MissionArgs,
+    fly: &FlyArgs,
+    out: &Path,
+    record_runs: Option<usize>,
+    resume: bool,
+) -> Result<()> {
+    let m = mission.load()?;
+    let options = fly.options(&m)?;
+    let k = record_runs_per_scheme(record_runs, options.runs)?;
+    let outputs = plan_and_fly::Outputs::new(out, &m.name);
+    for p in outputs.remove_stale_temporaries() {
+        eprintln!(
+            "removed {}, the temporary file of an interrupted run",
+            p.display()
+        );
+    }
+    let file = plan_and_fly::plan(m, &outputs, resume)?;
+    let mc = plan_and_fly::fly(&file, &outputs, options)?;
+    print!("{}", mc.summary.to_text());
+    println!(
+        "wrote {} and {}",
+        outputs.plan.display(),
+        outputs.summary.display()
+    );
+    for path in plan_and_fly::record(&file, &outputs, &options, k)? {
+        println!("wrote {} ({k} runs per scheme)", path.display());
+    }
+    Ok(())
+}
+
+fn record(plan: &Path, runs: Option<&Path>, out: &Path, name: Option<String>) -> Result<()> {
+    let plan = PlanFile::read(plan)?;
+    let runs = match runs {
+        Some(path) => uavsim::record::read_runs(path)?,
+        None => Vec::new(),
+    };
+    let name = name.unwrap_or_else(|| plan.mission.name.clone());
+    let formats = uavsim::record::Format::all();
+    for path in uavsim::record::write_recordings(out, &name, &plan, &runs, &formats)? {
+        println!("wrote {}", path.display());
+    }
+    Ok(())
+}
+
+fn run_sweep(sweep: &Path, shard: Option<&str>, out: Option<PathBuf>, resume: bool) -> Result<()> {
+    let spec = uavsim::sweep::Sweep::load(sweep)?;
+    let shard = match shard {
+        Some(s) => uavsim::sweep::Shard::parse(s)?,
+        None => uavsim::sweep::Shard::WHOLE,
+    };
+    let out = out.unwrap_or_else(|| {
+        let base = Path::new("recordings/sweeps").join(&spec.spec.name);
+        if shard.is_whole() {
+            base
+        } else {
+            base.join("parts").join(shard.index.to_string())
         }
+    });
+    let opts = uavsim::sweep::RunOptions {
+        shard,
+        out,
+        resume,
+        progress: true,
+    };
+    let r = uavsim::sweep::run(&spec, &opts)?;
+    println!(
+        "sweep {} shard {}: {} of {} points ({} evaluated, {} from the journal), {} rows, {} failed",
+        spec.spec.name,
+        shard,
+        r.points_in_shard,
+        r.points_total,
+        r.evaluated,
+        r.resumed,
+        r.rows,
+        r.failed_rows
+    );
+    for path in &r.written {
+        println!("wrote {}", path.display());
+    }
+    Ok(())
+}
+
+fn figures(m: &Mission, method: Method, opts: &uavsim::figures::set::Options) -> Result<()> {
+    let r = uavsim::figures::set::make(m, method, opts)?;
+    print!("{}", r.measurements.to_text());
+    println!(
+        "wrote {} files into {}",
+        r.written.len(),
+        opts.out.display()
+    );
+    Ok(())
+}
+
+fn merge(parts: &[PathBuf], out: &Path) -> Result<()> {
+    let r = uavsim::sweep::merge(parts, out)?;
+    println!(
+        "merged {} parts: {} points, {} rows",
+        r.parts, r.points_total, r.rows
+    );
+    for path in &r.written {
+        println!("wrote {}", path.display());
     }
     Ok(())
 }

@@ -16,9 +16,10 @@
 use crate::io;
 use crate::link::Scheme;
 use crate::mission::Mission;
-use crate::montecarlo::{self, MonteCarlo, Options};
 use crate::plan::{plan_schemes, warn_solver_failures, PlanFile, FLY_AUDIT_TOLERANCE};
 use crate::record::{self, Format};
+use crate::sim::montecarlo::MonteCarloOptions;
+use crate::sim::montecarlo::{self, MonteCarlo};
 use anyhow::Result;
 use std::path::{Path, PathBuf};
 
@@ -91,7 +92,7 @@ pub fn reusable_plan(path: &Path, mission: &Mission) -> Result<PlanFile, String>
         ));
     }
     let schemes: Vec<Scheme> = file.schemes.iter().map(|s| s.scheme).collect();
-    if schemes != Scheme::ALL {
+    if schemes != Scheme::all() {
         let names: Vec<&str> = schemes.iter().map(|s| s.name()).collect();
         return Err(format!(
             "{} holds the schemes [{}], plan-and-fly plans FUJ, GJT, WoJ",
@@ -165,14 +166,14 @@ pub fn plan(mission: Mission, outputs: &Outputs, resume: bool) -> Result<PlanFil
         }
     }
     let method = mission.planner.method;
-    let plans = plan_schemes(&mission, &Scheme::ALL, method)?;
+    let plans = plan_schemes(&mission, Scheme::all(), method)?;
     let file = PlanFile::new(mission, plans);
     io::write_json(&outputs.plan, &file)?;
     Ok(file)
 }
 
 /// Fly every scheme of `file` (a progress bar on stderr) and write the summary.
-pub fn fly(file: &PlanFile, outputs: &Outputs, options: Options) -> Result<MonteCarlo> {
+pub fn fly(file: &PlanFile, outputs: &Outputs, options: MonteCarloOptions) -> Result<MonteCarlo> {
     use anyhow::Context;
     let mc = montecarlo::simulate(&file.mission, &file.schemes, options, true);
     io::write_atomic(&outputs.summary, mc.summary.to_json().as_bytes())
@@ -185,7 +186,7 @@ pub fn fly(file: &PlanFile, outputs: &Outputs, options: Options) -> Result<Monte
 pub fn record(
     file: &PlanFile,
     outputs: &Outputs,
-    options: &Options,
+    options: &MonteCarloOptions,
     runs_per_scheme: usize,
 ) -> Result<Vec<PathBuf>> {
     let runs = record::sampled_runs(file, options, runs_per_scheme);

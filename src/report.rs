@@ -2,7 +2,7 @@
 //! baseline's ASR and audit per scheme, as a serializable report and a text table.
 
 use crate::audit::{audit, Audit};
-use crate::link::{LinkModel, Scheme};
+use crate::link::Scheme;
 use crate::mission::Mission;
 use crate::plan::baseline;
 use serde::Serialize;
@@ -58,17 +58,22 @@ pub struct CheckReport {
 }
 
 pub fn check_report(m: &Mission) -> CheckReport {
-    let link = LinkModel::new(m);
+    let link = m.link_model();
     let n = m.time.slots as f64;
     let both = m.source.peak_power_mw + m.jammer.peak_power_mw;
     let bound = |p| link.eh_zone_radius_bound(p).unwrap_or(f64::NEG_INFINITY);
     let reach = n * m.step();
+    // Slot 1 (the launch sites) with zeta = 0 and the source at peak: the jammer's power
+    // `p_j` counts as in every scheme with a jammer (0 for WoJ).
     let slot1 = |p_j: f64| {
-        link.eh_efficiency
-            * (m.source.peak_power_mw * link.gain_to_destination(m.source.start)
-                + p_j * link.gain_to_destination(m.jammer.start)
-                + link.noise_mw)
-            - link.eh_threshold_mw
+        link.harvested_from_gains(
+            Scheme::Fuj,
+            m.source.peak_power_mw,
+            p_j,
+            0.0,
+            link.gain_to_destination(m.source.start),
+            link.gain_to_destination(m.jammer.start),
+        ) - link.eh_threshold_mw
     };
     let margins = Margins {
         eh_zone_radius_bound: bound(both),
@@ -83,9 +88,9 @@ pub fn check_report(m: &Mission) -> CheckReport {
         slot1_eh_margin_mw: slot1(m.jammer.peak_power_mw),
         slot1_eh_margin_woj_mw: slot1(0.0),
     };
-    let baseline = Scheme::ALL
-        .into_iter()
-        .map(|scheme| {
+    let baseline = Scheme::all()
+        .iter()
+        .map(|&scheme| {
             let design = baseline(m, scheme);
             BaselineRow {
                 scheme,

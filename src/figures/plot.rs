@@ -547,7 +547,7 @@ mod tests {
             x_label: "x (units)".into(),
             y_label: "y (units)".into(),
             y_from_zero: true,
-            curves: Scheme::ALL
+            curves: Scheme::all()
                 .iter()
                 .enumerate()
                 .map(|(k, &s)| Curve {

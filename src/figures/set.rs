@@ -14,9 +14,10 @@
 use super::plot::{scheme_colour, write_figure, Curve, LineChart, LineKind, MapChart, MapItem};
 use crate::channel::ChannelMode;
 use crate::link::{LinkModel, Scheme};
+use crate::mission::Method;
 use crate::mission::Mission;
-use crate::montecarlo::{self, MonteCarlo};
-use crate::plan::{plan_scheme, Method, PlanStatus, SchemePlan};
+use crate::plan::{plan_scheme, PlanStatus, SchemePlan};
+use crate::sim::montecarlo::{self, MonteCarlo};
 use crate::sweep::spec::BaseMission;
 use crate::sweep::{RunOptions, Shard, Sweep};
 use anyhow::{Context, Result};
@@ -153,7 +154,7 @@ const TIME_LABEL: &str = "time t (s)";
 
 /// Plan every scheme with `method` (in parallel, results in scheme order).
 fn plan_all(m: &Mission, method: Method) -> Result<Vec<SchemePlan>> {
-    Scheme::ALL
+    Scheme::all()
         .par_iter()
         .map(|&s| {
             plan_scheme(m, s, method)
@@ -175,14 +176,14 @@ pub fn make(mission: &Mission, method: Method, opts: &Options) -> Result<Report>
     let mc = montecarlo::simulate(
         mission,
         &plans,
-        montecarlo::Options {
+        montecarlo::MonteCarloOptions {
             runs: opts.runs,
             seed: opts.seed,
             mode: ChannelMode::Stochastic,
         },
         false,
     );
-    let link = LinkModel::new(mission);
+    let link = mission.link_model();
     let times = slot_times(mission);
     let tag = format!("{method} method");
     let mut written = Vec::new();
@@ -335,9 +336,10 @@ pub fn make(mission: &Mission, method: Method, opts: &Options) -> Result<Report>
     let outage_curves = plans
         .iter()
         .map(|p| {
-            let flight = crate::fly::Flight::from_plan(
+            let flight = crate::sim::flight::Flight::new(
                 mission,
-                p,
+                p.scheme,
+                &p.design,
                 crate::channel::Channel::new(mission, ChannelMode::Stochastic),
             );
             let outage = montecarlo::slot_secrecy_outage(&flight, mc.summary.runs, opts.seed);
@@ -513,7 +515,7 @@ const ZONE_COLOUR: RGBColor = RGBColor(190, 190, 190);
 
 fn trajectory_map(m: &Mission, p: &SchemePlan, mc: &MonteCarlo, tag: &str) -> MapChart {
     let colour = scheme_colour(p.scheme);
-    let xy = |v: &crate::mission::Vec2| (v.x, v.y);
+    let xy = |v: &crate::geom::Vec2| (v.x, v.y);
     let mut items = vec![MapItem::Route {
         label: "S (source), start = big dot".into(),
         colour,

@@ -10,7 +10,6 @@
 
 use super::Mission;
 use crate::error::InputError;
-use crate::link::LinkModel;
 
 pub fn check(m: &Mission, origin: &str) -> Result<(), InputError> {
     let err = |key: &str, value: String, rule: String| InputError::new(origin, key, value, rule);
@@ -73,7 +72,7 @@ pub fn check(m: &Mission, origin: &str) -> Result<(), InputError> {
         ));
     }
 
-    let link = LinkModel::new(m);
+    let link = m.link_model();
     let peak_total = m.source.peak_power_mw + m.jammer.peak_power_mw;
     match link.eh_zone_radius_bound(peak_total) {
         None => {

@@ -11,15 +11,19 @@
 //! paper's normalised length unit, time in seconds. `beta_bar = gamma0 * N0`.
 
 pub mod feasibility;
+mod method;
 mod reader;
 
+pub use method::Method;
+
 use crate::error::InputError;
-use crate::plan::Method;
+use crate::link::LinkModel;
+use crate::named::display_by_name;
+use clap::ValueEnum;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
-/// A horizontal position or displacement (x, y) in the normalised length unit.
-pub type Vec2 = nalgebra::Vector2<f64>;
+use crate::geom::{vec2_serde, Vec2};
 
 /// The paper's mission, embedded so that every command works without a file.
 pub const PAPER_MISSION_TOML: &str = include_str!("../../missions/paper.toml");
@@ -28,8 +32,6 @@ pub const EMBEDDED_ORIGIN: &str = "<embedded paper mission>";
 
 /// Largest number of slots a mission may ask for (memory and solve time grow with it).
 pub const MAX_SLOTS: usize = 10_000;
-/// Largest number of Monte Carlo runs a mission may ask for.
-pub const MAX_RUNS: usize = 10_000_000;
 
 /// A resolved, validated mission. Construct it with [`Mission::load`], [`Mission::from_toml_str`]
 /// or [`Mission::paper`]; every value in it has passed the rules of docs/mission-format.md.
@@ -102,8 +104,9 @@ pub struct LinkConfig {
 }
 
 /// Propagation environment presets of Al-Hourani et al. for the probabilistic LoS model.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, ValueEnum)]
 #[serde(rename_all = "kebab-case")]
+#[value(rename_all = "kebab-case")]
 pub enum Environment {
     Suburban,
     Urban,
@@ -112,22 +115,11 @@ pub enum Environment {
     Custom,
 }
 
+display_by_name!(Environment, SmallScale);
+
 impl Environment {
-    pub const NAMES: [&'static str; 5] =
-        ["suburban", "urban", "dense-urban", "high-rise", "custom"];
-
-    pub fn parse(s: &str) -> Option<Self> {
-        Some(match s {
-            "suburban" => Environment::Suburban,
-            "urban" => Environment::Urban,
-            "dense-urban" => Environment::DenseUrban,
-            "high-rise" => Environment::HighRise,
-            "custom" => Environment::Custom,
-            _ => return None,
-        })
-    }
-
-    /// The preset's `(a, b)` of `P_LoS = 1 / (1 + a exp(-b (theta - a)))`, theta in degrees.
+    /// The preset's `(a, b)` of `P_LoS = 1 / (1 + a exp(-b (theta - a)))`, theta in degrees
+    /// (docs/model.md, section 7).
     pub fn los_parameters(self) -> Option<(f64, f64)> {
         match self {
             Environment::Suburban => Some((4.88, 0.43)),
@@ -140,8 +132,9 @@ impl Environment {
 }
 
 /// Small-scale fading model of the simulator.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, ValueEnum)]
 #[serde(rename_all = "kebab-case")]
+#[value(rename_all = "kebab-case")]
 pub enum SmallScale {
     /// No small-scale fading: |g|^2 = 1.
     None,
@@ -280,15 +273,7 @@ impl Mission {
         origin: &str,
         overrides: &[Override],
     ) -> Result<Mission, InputError> {
-        let table: toml::Table = toml::from_str(text).map_err(|e| {
-            InputError::new(
-                origin,
-                "(TOML syntax)",
-                "(text)",
-                e.to_string().trim().replace('\n', " | "),
-            )
-        })?;
-        Mission::from_table(table, origin, overrides)
+        Mission::from_table(crate::input::parse_table(text, origin)?, origin, overrides)
     }
 
     /// Validate a mission given as a TOML table (also how a plan file's `mission` is re-read).
@@ -305,6 +290,22 @@ impl Mission {
     /// The mission as a TOML table with every key (defaults filled in).
     pub fn to_table(&self) -> toml::Table {
         toml::Table::try_from(self).expect("a mission serializes to TOML")
+    }
+
+    /// The link model of this mission: the constants every rate and harvested power uses
+    /// (docs/model.md, sections 2 and 4).
+    pub fn link_model(&self) -> LinkModel {
+        LinkModel {
+            altitude: self.geometry.altitude,
+            path_loss_exponent: self.link.path_loss_exponent,
+            beta_bar: self.beta_bar(),
+            noise_mw: self.noise_mw(),
+            eh_efficiency: self.link.eh_efficiency,
+            eh_threshold_mw: self.eh_threshold_mw(),
+            destination: self.geometry.destination,
+            eve_estimate: self.geometry.eve_estimate,
+            eve_radius: self.geometry.eve_radius,
+        }
     }
 
     /// Slot length dt = T / N (s).
@@ -344,37 +345,4 @@ pub fn dbm_to_mw(dbm: f64) -> f64 {
 
 pub fn db_to_linear(db: f64) -> f64 {
     10f64.powf(db / 10.0)
-}
-
-/// Serialize a [`Vec2`] as `[x, y]`.
-pub mod vec2_serde {
-    use super::Vec2;
-    use serde::{Deserialize, Deserializer, Serialize, Serializer};
-
-    pub fn serialize<S: Serializer>(v: &Vec2, s: S) -> Result<S::Ok, S::Error> {
-        [v.x, v.y].serialize(s)
-    }
-
-    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Vec2, D::Error> {
-        let [x, y] = <[f64; 2]>::deserialize(d)?;
-        Ok(Vec2::new(x, y))
-    }
-}
-
-/// Serialize a `Vec<Vec2>` as `[[x, y], ...]`.
-pub mod vec2_list_serde {
-    use super::Vec2;
-    use serde::{Deserialize, Deserializer, Serialize, Serializer};
-
-    pub fn serialize<S: Serializer>(v: &[Vec2], s: S) -> Result<S::Ok, S::Error> {
-        v.iter()
-            .map(|p| [p.x, p.y])
-            .collect::<Vec<_>>()
-            .serialize(s)
-    }
-
-    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<Vec2>, D::Error> {
-        let v = Vec::<[f64; 2]>::deserialize(d)?;
-        Ok(v.into_iter().map(|[x, y]| Vec2::new(x, y)).collect())
-    }
 }

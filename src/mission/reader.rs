@@ -2,201 +2,27 @@
 //! (after the `--set` overrides), reject unknown keys, fill documented defaults.
 
 use super::*;
+use crate::input::{
+    above_up_to, is_file_safe, non_negative, positive, within, TableReader, FILE_SAFE_RULE,
+    MAX_RUNS,
+};
 use std::collections::HashMap;
 use toml::Value;
+
+/// The documentation page named in messages.
+const DOCS: &str = "docs/mission-format.md";
 
 /// Sections that must be present, with all their keys.
 const REQUIRED_SECTIONS: [&str; 5] = ["time", "geometry", "source", "jammer", "link"];
 /// Sections that may be left out (defaults in docs/mission-format.md).
 const OPTIONAL_SECTIONS: [&str; 3] = ["channel", "planner", "simulation"];
 
-struct Ctx<'a> {
-    file_origin: &'a str,
-    /// Full key -> the `--set` that wrote it.
-    set_origin: HashMap<String, String>,
-}
-
-impl Ctx<'_> {
-    fn origin(&self, key: &str) -> String {
-        self.set_origin
-            .get(key)
-            .cloned()
-            .unwrap_or_else(|| self.file_origin.to_string())
-    }
-
-    fn err(&self, key: &str, value: impl Into<String>, rule: impl Into<String>) -> InputError {
-        InputError::new(self.origin(key), key, value, rule)
-    }
-}
-
-/// A section being read: keys are removed as they are read, what is left is unknown.
-struct Section<'a> {
-    name: &'static str,
-    table: toml::Table,
-    ctx: &'a Ctx<'a>,
-}
-
-impl<'a> Section<'a> {
-    fn full(&self, key: &str) -> String {
-        if self.name.is_empty() {
-            key.to_string()
-        } else {
-            format!("{}.{}", self.name, key)
-        }
-    }
-
-    fn take(&mut self, key: &str, required: bool) -> Result<Option<Value>, InputError> {
-        match self.table.remove(key) {
-            Some(v) => Ok(Some(v)),
-            None if required => Err(self.ctx.err(
-                &self.full(key),
-                "(missing)",
-                "this key is required (see docs/mission-format.md)",
-            )),
-            None => Ok(None),
-        }
-    }
-
-    /// A finite real number (integers accepted) that passes `check`.
-    fn real(
-        &mut self,
-        key: &str,
-        default: Option<f64>,
-        check: impl Fn(f64) -> Result<(), String>,
-    ) -> Result<f64, InputError> {
-        let full = self.full(key);
-        let Some(v) = self.take(key, default.is_none())? else {
-            return Ok(default.expect("default present when key is optional"));
-        };
-        let x = match &v {
-            Value::Float(x) => *x,
-            Value::Integer(i) => *i as f64,
-            other => {
-                return Err(self.ctx.err(&full, other.to_string(), "must be a number"));
-            }
-        };
-        if !x.is_finite() {
-            return Err(self
-                .ctx
-                .err(&full, v.to_string(), "must be a finite number"));
-        }
-        check(x).map_err(|rule| self.ctx.err(&full, v.to_string(), rule))?;
-        Ok(x)
-    }
-
-    /// A non-negative integer in `[lo, hi]`.
-    fn integer(
-        &mut self,
-        key: &str,
-        default: Option<u64>,
-        lo: u64,
-        hi: u64,
-    ) -> Result<u64, InputError> {
-        let full = self.full(key);
-        let Some(v) = self.take(key, default.is_none())? else {
-            return Ok(default.expect("default present when key is optional"));
-        };
-        let Value::Integer(i) = v else {
-            return Err(self.ctx.err(&full, v.to_string(), "must be a whole number"));
-        };
-        if i < lo as i64 || (i as u64) > hi {
-            return Err(self.ctx.err(
-                &full,
-                i.to_string(),
-                format!("must be a whole number from {lo} to {hi}"),
-            ));
-        }
-        Ok(i as u64)
-    }
-
-    /// A point `[x, y]` of finite numbers.
-    fn point(&mut self, key: &str, default: Option<Vec2>) -> Result<Vec2, InputError> {
-        let full = self.full(key);
-        let Some(v) = self.take(key, default.is_none())? else {
-            return Ok(default.expect("default present when key is optional"));
-        };
-        let bad = || {
-            self.ctx.err(
-                &full,
-                v.to_string(),
-                "must be a point [x, y] of two finite numbers",
-            )
-        };
-        let Value::Array(items) = &v else {
-            return Err(bad());
-        };
-        if items.len() != 2 {
-            return Err(bad());
-        }
-        let mut xy = [0.0; 2];
-        for (slot, item) in xy.iter_mut().zip(items) {
-            *slot = match item {
-                Value::Float(x) if x.is_finite() => *x,
-                Value::Integer(i) => *i as f64,
-                _ => return Err(bad()),
-            };
-        }
-        Ok(Vec2::new(xy[0], xy[1]))
-    }
-
-    fn string(&mut self, key: &str, default: Option<&str>) -> Result<(String, String), InputError> {
-        let full = self.full(key);
-        let Some(v) = self.take(key, default.is_none())? else {
-            let d = default
-                .expect("default present when key is optional")
-                .to_string();
-            return Ok((d.clone(), d));
-        };
-        match v {
-            Value::String(s) => Ok((s, full)),
-            other => Err(self.ctx.err(&full, other.to_string(), "must be a string")),
-        }
-    }
-
-    fn finish(self) -> Result<(), InputError> {
-        if let Some((key, value)) = self.table.iter().next() {
-            let full = self.full(key);
-            return Err(self.ctx.err(
-                &full,
-                value.to_string(),
-                "unknown key (see docs/mission-format.md for the keys of each section)",
-            ));
-        }
-        Ok(())
-    }
-}
-
-fn positive(x: f64) -> Result<(), String> {
-    if x > 0.0 {
-        Ok(())
-    } else {
-        Err("must be > 0".into())
-    }
-}
-
-fn non_negative(x: f64) -> Result<(), String> {
-    if x >= 0.0 {
-        Ok(())
-    } else {
-        Err("must be >= 0".into())
-    }
-}
-
-fn within(lo: f64, hi: f64) -> impl Fn(f64) -> Result<(), String> {
-    move |x| {
-        if (lo..=hi).contains(&x) {
-            Ok(())
-        } else {
-            Err(format!("must be in [{lo}, {hi}]"))
-        }
-    }
-}
-
+/// Apply the overrides to `table`; returns, per full key, the `--set` that wrote it.
 fn apply_overrides(
     table: &mut toml::Table,
     overrides: &[Override],
-    ctx: &mut Ctx,
-) -> Result<(), InputError> {
+) -> Result<HashMap<String, String>, InputError> {
+    let mut set_origin = HashMap::new();
     for o in overrides {
         let origin = format!("--set {}", o.text);
         let parts: Vec<&str> = o.key.split('.').map(str::trim).collect();
@@ -227,9 +53,9 @@ fn apply_overrides(
                 ))
             }
         }
-        ctx.set_origin.insert(parts.join("."), origin);
+        set_origin.insert(parts.join("."), origin);
     }
-    Ok(())
+    Ok(set_origin)
 }
 
 pub(super) fn read_mission(
@@ -237,73 +63,87 @@ pub(super) fn read_mission(
     origin: &str,
     overrides: &[Override],
 ) -> Result<Mission, InputError> {
-    let mut ctx = Ctx {
-        file_origin: origin,
-        set_origin: HashMap::new(),
+    let set_origin = apply_overrides(&mut table, overrides)?;
+    let origins = |key: &str| {
+        set_origin
+            .get(key)
+            .cloned()
+            .unwrap_or_else(|| origin.to_string())
     };
-    apply_overrides(&mut table, overrides, &mut ctx)?;
-    let ctx = ctx;
+    let mut top = TableReader::new(table, "", &origins, DOCS);
+    let mut sections = split_sections(&mut top)?;
+    let name = read_name(&mut top)?;
+    top.finish()?;
+    let mut section = |key: &str| {
+        TableReader::new(
+            sections.remove(key).unwrap_or_default(),
+            key,
+            &origins,
+            DOCS,
+        )
+    };
+    Ok(Mission {
+        time: read_time(section("time"))?,
+        geometry: read_geometry(section("geometry"))?,
+        source: read_uav(section("source"))?,
+        jammer: read_uav(section("jammer"))?,
+        link: read_link(section("link"))?,
+        channel: read_channel(section("channel"))?,
+        planner: read_planner(section("planner"))?,
+        simulation: read_simulation(section("simulation"))?,
+        name,
+    })
+}
 
-    // Split off the sections; the top level keeps `name` only.
-    let mut sections: HashMap<&'static str, toml::Table> = HashMap::new();
+/// Split off the sections; the top level keeps `name` only. A missing optional section is an
+/// empty table (every key defaulted).
+fn split_sections(top: &mut TableReader) -> Result<HashMap<&'static str, toml::Table>, InputError> {
+    let mut sections = HashMap::new();
     for name in REQUIRED_SECTIONS.iter().chain(OPTIONAL_SECTIONS.iter()) {
-        match table.remove(*name) {
+        match top.take(name) {
             Some(Value::Table(t)) => {
-                sections.insert(name, t);
+                sections.insert(*name, t);
             }
             Some(other) => {
-                return Err(ctx.err(
+                return Err(top.err(
                     name,
                     other.to_string(),
                     "must be a section ([name] with keys)",
                 ));
             }
             None if REQUIRED_SECTIONS.contains(name) => {
-                return Err(ctx.err(
+                return Err(top.err(
                     name,
                     "(missing)",
-                    "this section is required (see docs/mission-format.md)",
+                    format!("this section is required (see {DOCS})"),
                 ));
             }
             None => {
-                sections.insert(name, toml::Table::new());
+                sections.insert(*name, toml::Table::new());
             }
         }
     }
-    let mut section = |name: &'static str| Section {
-        name,
-        table: sections.remove(name).unwrap_or_default(),
-        ctx: &ctx,
-    };
+    Ok(sections)
+}
 
-    let mut top = Section {
-        name: "",
-        table,
-        ctx: &ctx,
-    };
-    let (name, _) = top.string("name", None)?;
-    if name.is_empty()
-        || !name
-            .chars()
-            .all(|c| c.is_ascii_alphanumeric() || matches!(c, '-' | '_' | '.'))
-        || name.starts_with('.')
-    {
-        return Err(ctx.err(
-            "name",
-            format!("{name:?}"),
-            "must be a non-empty file-name-safe word (letters, digits, - _ .), not starting with '.'",
-        ));
+fn read_name(top: &mut TableReader) -> Result<String, InputError> {
+    let name = top.string("name")?;
+    if !is_file_safe(&name) {
+        return Err(top.err("name", format!("{name:?}"), FILE_SAFE_RULE));
     }
-    top.finish()?;
+    Ok(name)
+}
 
-    let mut s = section("time");
+fn read_time(mut s: TableReader) -> Result<Time, InputError> {
     let time = Time {
         duration_s: s.real("duration_s", None, positive)?,
         slots: s.integer("slots", None, 2, MAX_SLOTS as u64)? as usize,
     };
     s.finish()?;
+    Ok(time)
+}
 
-    let mut s = section("geometry");
+fn read_geometry(mut s: TableReader) -> Result<Geometry, InputError> {
     let geometry = Geometry {
         altitude: s.real("altitude", None, positive)?,
         zone_radius: s.real("zone_radius", None, positive)?,
@@ -314,138 +154,104 @@ pub(super) fn read_mission(
         max_speed: s.real("max_speed", None, positive)?,
     };
     s.finish()?;
+    Ok(geometry)
+}
 
-    let mut read_uav = |name: &'static str| -> Result<Uav, InputError> {
-        let mut s = section(name);
-        let uav = Uav {
-            start: s.point("start", None)?,
-            end: s.point("end", None)?,
-            average_power_mw: s.real("average_power_mw", None, positive)?,
-            peak_power_mw: s.real("peak_power_mw", None, positive)?,
-        };
-        s.finish()?;
-        if uav.peak_power_mw < uav.average_power_mw {
-            let key = format!("{name}.peak_power_mw");
-            return Err(ctx.err(
-                &key,
-                uav.peak_power_mw.to_string(),
-                format!(
-                    "the peak power must be >= the average power ({name}.average_power_mw = {})",
-                    uav.average_power_mw
-                ),
-            ));
-        }
-        Ok(uav)
+fn read_uav(mut s: TableReader) -> Result<Uav, InputError> {
+    let uav = Uav {
+        start: s.point("start", None)?,
+        end: s.point("end", None)?,
+        average_power_mw: s.real("average_power_mw", None, positive)?,
+        peak_power_mw: s.real("peak_power_mw", None, positive)?,
     };
-    let source = read_uav("source")?;
-    let jammer = read_uav("jammer")?;
+    if uav.peak_power_mw < uav.average_power_mw {
+        return Err(s.err(
+            "peak_power_mw",
+            uav.peak_power_mw.to_string(),
+            format!(
+                "the peak power must be >= the average power ({} = {})",
+                s.full("average_power_mw"),
+                uav.average_power_mw
+            ),
+        ));
+    }
+    s.finish()?;
+    Ok(uav)
+}
 
-    let mut s = section("link");
+fn read_link(mut s: TableReader) -> Result<LinkConfig, InputError> {
     let link = LinkConfig {
         noise_dbm: s.real("noise_dbm", None, within(-200.0, 100.0))?,
         gamma0_db: s.real("gamma0_db", None, within(-100.0, 200.0))?,
         path_loss_exponent: s.real("path_loss_exponent", None, within(2.0, 6.0))?,
         eh_threshold_dbm: s.real("eh_threshold_dbm", None, within(-200.0, 100.0))?,
-        eh_efficiency: s.real("eh_efficiency", None, |x| {
-            if x > 0.0 && x <= 1.0 {
-                Ok(())
-            } else {
-                Err("must be in (0, 1]".into())
-            }
-        })?,
+        eh_efficiency: s.real("eh_efficiency", None, above_up_to(0.0, 1.0))?,
     };
     s.finish()?;
+    Ok(link)
+}
 
-    let mut s = section("channel");
-    let (env_name, env_key) = s.string("environment", Some("urban"))?;
-    let environment = Environment::parse(&env_name).ok_or_else(|| {
-        ctx.err(
-            &env_key,
-            format!("{env_name:?}"),
-            format!("must be one of {}", Environment::NAMES.join(", ")),
-        )
-    })?;
-    let (los_a, los_b) = match environment.los_parameters() {
-        Some((a, b)) => {
-            // A preset fixes a and b; restating them is allowed, contradicting them is not.
-            let given_a = s.real("los_a", Some(a), positive)?;
-            let given_b = s.real("los_b", Some(b), positive)?;
-            for (key, given, preset) in [("los_a", given_a, a), ("los_b", given_b, b)] {
-                if (given - preset).abs() > 1e-12 {
-                    return Err(ctx.err(
-                        &format!("channel.{key}"),
-                        given.to_string(),
-                        format!(
-                            "the {env_name} preset has {key} = {preset}; set channel.environment = \"custom\" to choose your own"
-                        ),
-                    ));
-                }
-            }
-            (a, b)
-        }
-        None => (
+/// The LoS parameters: a preset fixes `a` and `b` (restating them is allowed, contradicting
+/// them is not); `custom` needs both.
+fn read_los_parameters(
+    s: &mut TableReader,
+    environment: Environment,
+) -> Result<(f64, f64), InputError> {
+    let Some((a, b)) = environment.los_parameters() else {
+        return Ok((
             s.real("los_a", None, positive)?,
             s.real("los_b", None, positive)?,
-        ),
+        ));
     };
-    let nlos_excess_db = s.real("nlos_excess_db", Some(20.0), within(0.0, 100.0))?;
-    let rician_k_db = s.real("rician_k_db", Some(10.0), within(-50.0, 50.0))?;
-    let (ss, ss_key) = s.string("small_scale", Some("rician"))?;
-    let small_scale = match ss.as_str() {
-        "none" => SmallScale::None,
-        "rician" => SmallScale::Rician,
-        _ => {
-            return Err(ctx.err(&ss_key, format!("{ss:?}"), "must be one of none, rician"));
+    let given_a = s.real("los_a", Some(a), positive)?;
+    let given_b = s.real("los_b", Some(b), positive)?;
+    for (key, given, preset) in [("los_a", given_a, a), ("los_b", given_b, b)] {
+        if (given - preset).abs() > LOS_PRESET_TOLERANCE {
+            return Err(s.err(
+                key,
+                given.to_string(),
+                format!(
+                    "the {environment} preset has {key} = {preset}; set channel.environment = \"custom\" to choose your own"
+                ),
+            ));
         }
-    };
-    s.finish()?;
+    }
+    Ok((a, b))
+}
+
+/// How far a restated preset LoS parameter may differ from the preset.
+const LOS_PRESET_TOLERANCE: f64 = 1e-12;
+
+fn read_channel(mut s: TableReader) -> Result<ChannelConfig, InputError> {
+    let environment = s.choice("environment", Environment::Urban)?;
+    let (los_a, los_b) = read_los_parameters(&mut s, environment)?;
     let channel = ChannelConfig {
         environment,
         los_a,
         los_b,
-        nlos_excess_db,
-        rician_k_db,
-        small_scale,
+        nlos_excess_db: s.real("nlos_excess_db", Some(20.0), within(0.0, 100.0))?,
+        rician_k_db: s.real("rician_k_db", Some(10.0), within(-50.0, 50.0))?,
+        small_scale: s.choice("small_scale", SmallScale::Rician)?,
     };
+    s.finish()?;
+    Ok(channel)
+}
 
-    let mut s = section("planner");
-    let (method_name, method_key) = s.string("method", Some(Method::DEFAULT.name()))?;
-    let method = Method::parse(&method_name).ok_or_else(|| {
-        ctx.err(
-            &method_key,
-            format!("{method_name:?}"),
-            format!("must be one of {}", Method::names().join(", ")),
-        )
-    })?;
+fn read_planner(mut s: TableReader) -> Result<PlannerConfig, InputError> {
     let planner = PlannerConfig {
-        method,
-        tolerance: s.real("tolerance", Some(1e-2), |x| {
-            if x > 0.0 && x <= 1e3 {
-                Ok(())
-            } else {
-                Err("must be in (0, 1000]".into())
-            }
-        })?,
+        method: s.choice("method", Method::DEFAULT)?,
+        tolerance: s.real("tolerance", Some(1e-2), above_up_to(0.0, 1e3))?,
         max_iterations: s.integer("max_iterations", Some(50), 1, 10_000)? as usize,
     };
     s.finish()?;
+    Ok(planner)
+}
 
-    let mut s = section("simulation");
+fn read_simulation(mut s: TableReader) -> Result<SimulationConfig, InputError> {
     let simulation = SimulationConfig {
         runs: s.integer("runs", Some(1000), 1, MAX_RUNS as u64)? as usize,
         seed: s.integer("seed", Some(1), 0, i64::MAX as u64)?,
     };
     s.finish()?;
-
-    Ok(Mission {
-        name,
-        time,
-        geometry,
-        source,
-        jammer,
-        link,
-        channel,
-        planner,
-        simulation,
-    })
+    Ok(simulation)
 }

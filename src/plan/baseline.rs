@@ -5,8 +5,9 @@
 //! straight to the landing site. Powers are the averages (WoJ: P_J = 0) and zeta makes EH tight.
 
 use crate::design::Design;
-use crate::link::{LinkModel, Scheme};
-use crate::mission::{Mission, Vec2};
+use crate::geom::Vec2;
+use crate::link::Scheme;
+use crate::mission::Mission;
 
 /// Positions q[1..N] of a UAV from `start` that aims at `hover`, with the N-th move landing on
 /// `end`, moving at most `step` per slot.
@@ -82,6 +83,6 @@ pub fn baseline(mission: &Mission, scheme: Scheme) -> Design {
         q_s,
         q_j,
     };
-    design.set_eh_tight_psr(&LinkModel::new(mission), scheme);
+    design.set_eh_tight_psr(&mission.link_model(), scheme);
     design
 }

@@ -22,8 +22,8 @@
 use super::colors;
 use super::proto::{self, ProtoMessage};
 use super::{FlownSlotRecord, MissionRecord, PlannedSlotRecord, Sink};
+use crate::geom::Vec2;
 use crate::link::Scheme;
-use crate::mission::Vec2;
 use anyhow::{Context, Result};
 use foxglove::messages::{
     line_primitive, Color, CubePrimitive, CylinderPrimitive, Duration, FrameTransform,

@@ -20,10 +20,11 @@ pub mod proto;
 #[cfg(feature = "rerun")]
 pub mod rerun;
 
-use crate::flight::{FlownRun, FlownSlot};
+use crate::geom::Vec2;
 use crate::link::{LinkModel, Scheme, SlotRates};
-use crate::mission::{Mission, Vec2};
+use crate::mission::Mission;
 use crate::plan::{PlanFile, SchemePlan};
+use crate::sim::flight::{FlownRun, FlownSlot};
 use anyhow::{Context, Result};
 use std::path::{Path, PathBuf};
 
@@ -220,7 +221,7 @@ pub fn check_runs(plan: &PlanFile, runs: &[FlownRun]) -> Result<(), crate::Input
 pub fn record(plan: &PlanFile, runs: &[FlownRun], sinks: Vec<Box<dyn Sink>>) -> Result<()> {
     check_runs(plan, runs)?;
     let mission = &plan.mission;
-    let link = LinkModel::new(mission);
+    let link = mission.link_model();
     let per_scheme: Vec<(&SchemePlan, Vec<&FlownRun>)> = plan
         .schemes
         .iter()
@@ -290,19 +291,20 @@ pub fn record(plan: &PlanFile, runs: &[FlownRun], sinks: Vec<Box<dyn Sink>>) -> 
 }
 
 /// The first `runs_per_scheme` Monte Carlo runs of every scheme of `plan`, flown slot by slot
-/// with the simulator ([`crate::fly::Flight::flown_run`]): the same draws as runs
-/// `0..runs_per_scheme` of [`crate::montecarlo::simulate`] with `options`, so a recording
+/// with the simulator ([`crate::sim::flight::Flight::flown_run`]): the same draws as runs
+/// `0..runs_per_scheme` of [`crate::sim::montecarlo::simulate`] with `options`, so a recording
 /// shows runs that the summary counts.
 pub fn sampled_runs(
     plan: &PlanFile,
-    options: &crate::montecarlo::Options,
+    options: &crate::sim::montecarlo::MonteCarloOptions,
     runs_per_scheme: usize,
 ) -> Vec<FlownRun> {
     let channel = crate::channel::Channel::new(&plan.mission, options.mode);
     plan.schemes
         .iter()
         .flat_map(|s| {
-            let flight = crate::fly::Flight::from_plan(&plan.mission, s, channel);
+            let flight =
+                crate::sim::flight::Flight::new(&plan.mission, s.scheme, &s.design, channel);
             (0..runs_per_scheme)
                 .map(|r| flight.flown_run(options.seed, r))
                 .collect::<Vec<_>>()
@@ -469,7 +471,7 @@ pub fn links(
     q_s: Vec2,
     q_j: Vec2,
     destination: Vec2,
-    eve: Option<(Vec2, crate::flight::LinkLos)>,
+    eve: Option<(Vec2, crate::sim::flight::LinkLos)>,
 ) -> Vec<DrawnLink> {
     let up = |q: Vec2| [q.x, q.y, altitude];
     let ground = |w: Vec2| [w.x, w.y, 0.0];
@@ -514,8 +516,9 @@ pub fn links(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::flight::LinkLos;
-    use crate::plan::{plan_scheme, Method};
+    use crate::mission::Method;
+    use crate::plan::plan_scheme;
+    use crate::sim::flight::LinkLos;
 
     /// Records what the stream delivers.
     #[derive(Default)]
@@ -643,7 +646,7 @@ mod tests {
             }
         }
         let plan = short_plan();
-        let link = LinkModel::new(&plan.mission);
+        let link = plan.mission.link_model();
         record(&plan, &[], vec![Box::new(Check(link, Vec::new()))]).unwrap();
         // And the plan's own per-slot series agree with the link model's.
         for s in &plan.schemes {

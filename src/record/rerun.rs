@@ -23,8 +23,8 @@
 
 use super::colors;
 use super::{FlownSlotRecord, MissionRecord, PlannedSlotRecord, Sink};
+use crate::geom::Vec2;
 use crate::link::Scheme;
-use crate::mission::Vec2;
 use ::rerun::blueprint::{
     Blueprint, BlueprintActivation, ContainerLike, Horizontal, Spatial3DView, TimePanel,
     TimeSeriesView, Vertical,

@@ -1,5 +1,5 @@
 //! Evaluating one point: plan each scheme with the sweep's method ([`plan_scheme`]), fly the
-//! plan `runs` times on the point's channel ([`crate::montecarlo`]: the channel is calibrated
+//! plan `runs` times on the point's channel ([`crate::sim::montecarlo`]: the channel is calibrated
 //! once per point from the point seed, run `r` draws from the stream of (point seed, r)), and
 //! turn the outcome into its rows of results.csv and timings.csv.
 //!
@@ -11,11 +11,12 @@
 use super::grid::Point;
 use super::spec::SweepSpec;
 use crate::channel::Channel;
-use crate::fly::Flight;
 use crate::link::{average, Scheme};
+use crate::mission::Method;
 use crate::mission::Mission;
-use crate::montecarlo::{run_flight, summarise_scheme};
-use crate::plan::{plan_scheme, Method, SchemePlan};
+use crate::plan::{plan_scheme, SchemePlan};
+use crate::sim::flight::Flight;
+use crate::sim::montecarlo::{run_flight, summarise_scheme};
 use indicatif::ProgressBar;
 use serde::{Deserialize, Serialize};
 use std::panic::{catch_unwind, AssertUnwindSafe};
@@ -123,7 +124,7 @@ fn guarded<T>(what: &str, f: impl FnOnce() -> anyhow::Result<T>) -> Result<T, St
 
 /// Fly `plan` on `mission` (its `simulation.runs` and `simulation.seed`) over `channel`.
 fn fly(mission: &Mission, plan: &SchemePlan, channel: Channel) -> Realised {
-    let flight = Flight::from_plan(mission, plan, channel);
+    let flight = Flight::new(mission, plan.scheme, &plan.design, channel);
     let outcomes = run_flight(
         &flight,
         mission.simulation.runs,

@@ -58,6 +58,120 @@ fn point_of(row: &[String], origin: &str, i: usize) -> Result<usize, InputError>
     })
 }
 
+/// One part directory, read and checked: its manifest and its points' records.
+struct Part {
+    manifest: Manifest,
+    records: BTreeMap<usize, PointRecord>,
+    /// The results file, for messages.
+    results_origin: String,
+}
+
+/// Read a CSV file of `part` and check its header.
+fn read_checked(
+    part: &Path,
+    file: &str,
+    header: &[String],
+    what: &str,
+) -> Result<Vec<Vec<String>>, InputError> {
+    let path = part.join(file);
+    let (found, rows) = read_csv(&path)?;
+    if found != header {
+        return Err(InputError::new(
+            path.display().to_string(),
+            "(header)",
+            found.join(","),
+            format!("{what} have the columns {}", header.join(",")),
+        ));
+    }
+    Ok(rows)
+}
+
+/// Group a part's result and timing rows by point.
+fn group_by_point(
+    rows: Vec<Vec<String>>,
+    timing_rows: Vec<Vec<String>>,
+    results_origin: &str,
+    timings_origin: &str,
+) -> Result<BTreeMap<usize, PointRecord>, InputError> {
+    let mut records: BTreeMap<usize, PointRecord> = BTreeMap::new();
+    for (i, row) in rows.into_iter().enumerate() {
+        let p = point_of(&row, results_origin, i)?;
+        records
+            .entry(p)
+            .or_insert_with(|| PointRecord {
+                point: p,
+                rows: Vec::new(),
+                timings: Vec::new(),
+            })
+            .rows
+            .push(row);
+    }
+    for (i, row) in timing_rows.into_iter().enumerate() {
+        let p = point_of(&row, timings_origin, i)?;
+        if let Some(r) = records.get_mut(&p) {
+            r.timings.push(row);
+        }
+    }
+    Ok(records)
+}
+
+/// The part must hold exactly its shard's points, each with one row per scheme.
+fn check_shard_complete(part: &Part) -> Result<(), InputError> {
+    let m = &part.manifest;
+    let shard: Shard = m.shard;
+    let schemes = m.sweep.schemes.len();
+    if let Some(p) = part
+        .records
+        .keys()
+        .find(|&&p| !shard.contains(p) || p >= m.points_total)
+    {
+        return Err(InputError::new(
+            &part.results_origin,
+            "point",
+            p.to_string(),
+            format!(
+                "is not a point of this part's shard {shard} (of {} points)",
+                m.points_total
+            ),
+        ));
+    }
+    let missing: Vec<usize> = shard
+        .points(m.points_total)
+        .filter(|p| part.records.get(p).is_none_or(|r| r.rows.len() != schemes))
+        .collect();
+    if !missing.is_empty() {
+        return Err(InputError::new(
+            &part.results_origin,
+            "point",
+            list(&missing),
+            format!(
+                "shard {shard} is unfinished: these points lack their {schemes} rows (rerun the shard with --resume, then merge)"
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// Read and check one part directory.
+fn read_part(part: &Path) -> Result<Part, InputError> {
+    let manifest_path = part.join(MANIFEST_FILE);
+    let manifest = Manifest::read(&manifest_path)?;
+    let header = results_header(&manifest.sweep);
+    let rows = read_checked(part, RESULTS_FILE, &header, "the results of this sweep")?;
+    let timing_header: Vec<String> = TIMING_COLUMNS.iter().map(|s| s.to_string()).collect();
+    let timing_rows = read_checked(part, TIMINGS_FILE, &timing_header, "timings")?;
+    let results_origin = part.join(RESULTS_FILE).display().to_string();
+    let timings_origin = part.join(TIMINGS_FILE).display().to_string();
+    let records = group_by_point(rows, timing_rows, &results_origin, &timings_origin)?;
+    let part = Part {
+        manifest,
+        records,
+        results_origin,
+    };
+    check_shard_complete(&part)?;
+    Ok(part)
+}
+
 /// Merge the part directories into `out`.
 pub fn merge(parts: &[PathBuf], out: &Path) -> Result<MergeReport> {
     if parts.is_empty() {
@@ -83,15 +197,13 @@ pub fn merge(parts: &[PathBuf], out: &Path) -> Result<MergeReport> {
             )
             .into());
         }
-        let manifest_path = part.join(MANIFEST_FILE);
-        let manifest = Manifest::read(&manifest_path)?;
-        let origin = manifest_path.display().to_string();
+        let read = read_part(part)?;
         if let Some((first_path, first_m)) = &first {
-            if manifest.sweep_hash != first_m.sweep_hash {
+            if read.manifest.sweep_hash != first_m.sweep_hash {
                 return Err(InputError::new(
-                    &origin,
+                    part.join(MANIFEST_FILE).display().to_string(),
                     "sweep_hash",
-                    &manifest.sweep_hash,
+                    &read.manifest.sweep_hash,
                     format!(
                         "differs from {}'s sweep hash {}: the parts come from different sweeps (sweep file, base mission or uavsim version); merge only parts of one sweep",
                         first_path.display(),
@@ -101,91 +213,10 @@ pub fn merge(parts: &[PathBuf], out: &Path) -> Result<MergeReport> {
                 .into());
             }
         }
-        let header = results_header(&manifest.sweep);
-        let results_path = part.join(RESULTS_FILE);
-        let results_origin = results_path.display().to_string();
-        let (found_header, rows) = read_csv(&results_path)?;
-        if found_header != header {
-            return Err(InputError::new(
-                &results_origin,
-                "(header)",
-                found_header.join(","),
-                format!(
-                    "the results of this sweep have the columns {}",
-                    header.join(",")
-                ),
-            )
-            .into());
-        }
-        let (timing_header, timing_rows) = read_csv(&part.join(TIMINGS_FILE))?;
-        if timing_header != TIMING_COLUMNS {
-            return Err(InputError::new(
-                part.join(TIMINGS_FILE).display().to_string(),
-                "(header)",
-                timing_header.join(","),
-                format!("timings have the columns {}", TIMING_COLUMNS.join(",")),
-            )
-            .into());
-        }
-        let mut part_records: BTreeMap<usize, PointRecord> = BTreeMap::new();
-        for (i, row) in rows.into_iter().enumerate() {
-            let p = point_of(&row, &results_origin, i)?;
-            part_records
-                .entry(p)
-                .or_insert_with(|| PointRecord {
-                    point: p,
-                    rows: Vec::new(),
-                    timings: Vec::new(),
-                })
-                .rows
-                .push(row);
-        }
-        let timings_origin = part.join(TIMINGS_FILE).display().to_string();
-        for (i, row) in timing_rows.into_iter().enumerate() {
-            let p = point_of(&row, &timings_origin, i)?;
-            if let Some(r) = part_records.get_mut(&p) {
-                r.timings.push(row);
-            }
-        }
-        // The part must hold exactly its shard's points, each with one row per scheme.
-        let shard: Shard = manifest.shard;
-        let expected: Vec<usize> = shard.points(manifest.points_total).collect();
-        let schemes = manifest.sweep.schemes.len();
-        if let Some(p) = part_records
-            .keys()
-            .find(|&&p| !shard.contains(p) || p >= manifest.points_total)
-        {
-            return Err(InputError::new(
-                &results_origin,
-                "point",
-                p.to_string(),
-                format!(
-                    "is not a point of this part's shard {shard} (of {} points)",
-                    manifest.points_total
-                ),
-            )
-            .into());
-        }
-        let missing: Vec<usize> = expected
-            .iter()
-            .copied()
-            .filter(|p| part_records.get(p).is_none_or(|r| r.rows.len() != schemes))
-            .collect();
-        if !missing.is_empty() {
-            return Err(InputError::new(
-                &results_origin,
-                "point",
-                list(&missing),
-                format!(
-                    "shard {shard} is unfinished: these points lack their {schemes} rows (rerun the shard with --resume, then merge)"
-                ),
-            )
-            .into());
-        }
-        for (p, rec) in part_records {
+        for (p, rec) in read.records {
             if let Some(other) = owner.get(&p) {
                 return Err(InputError::new(
-                    &results_origin,
+                    &read.results_origin,
                     "point",
                     p.to_string(),
                     format!(
@@ -199,10 +230,20 @@ pub fn merge(parts: &[PathBuf], out: &Path) -> Result<MergeReport> {
             records.insert(p, rec);
         }
         if first.is_none() {
-            first = Some((part.clone(), manifest));
+            first = Some((part.clone(), read.manifest));
         }
     }
     let (_, manifest) = first.expect("at least one part");
+    write_merged(out, parts.len(), manifest, records)
+}
+
+/// Check that the parts cover every point, and write the merged output.
+fn write_merged(
+    out: &Path,
+    parts: usize,
+    manifest: Manifest,
+    records: BTreeMap<usize, PointRecord>,
+) -> Result<MergeReport> {
     let missing: Vec<usize> = (0..manifest.points_total)
         .filter(|p| !records.contains_key(p))
         .collect();
@@ -230,7 +271,7 @@ pub fn merge(parts: &[PathBuf], out: &Path) -> Result<MergeReport> {
     let written = write_output(out, &merged, &records)
         .with_context(|| format!("writing the merged sweep to {}", out.display()))?;
     Ok(MergeReport {
-        parts: parts.len(),
+        parts,
         points_total: merged.points_total,
         rows,
         sweep_hash: merged.sweep_hash,

@@ -8,45 +8,31 @@
 
 use crate::channel::ChannelMode;
 use crate::error::InputError;
+use crate::input::{parse_table, TableReader, MAX_RUNS};
 use crate::link::Scheme;
-use crate::mission::{Mission, Override, EMBEDDED_ORIGIN, PAPER_MISSION_TOML};
-use crate::plan::Method;
+use crate::mission::{Method, Mission, Override, EMBEDDED_ORIGIN, PAPER_MISSION_TOML};
+use crate::named::{display_by_name, Named};
+use clap::ValueEnum;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 use toml::Value;
 
+/// The documentation page named in messages.
+const DOCS: &str = "docs/sweep-format.md";
+
 /// Largest number of points (product of the parameters' value counts) a sweep may have.
 pub const MAX_POINTS: usize = 100_000;
 
-/// The top-level keys of a sweep file.
-const TOP_KEYS: [&str; 12] = [
-    "name",
-    "description",
-    "mission",
-    "set",
-    "schemes",
-    "method",
-    "runs",
-    "seed",
-    "streams",
-    "channel",
-    "parameter",
-    "plot",
-];
-
 /// How each point's random streams are seeded (docs/sweep-format.md).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, ValueEnum)]
 #[serde(rename_all = "kebab-case")]
+#[value(rename_all = "kebab-case")]
 pub enum Streams {
     /// Each point flies with its own seed, mixed from the sweep seed and the point index.
     PerPoint,
     /// Every point flies with the sweep seed itself (common random numbers: smoother curves,
     /// correlated points).
     Common,
-}
-
-impl Streams {
-    pub const NAMES: [&'static str; 2] = ["per-point", "common"];
 }
 
 /// One swept mission key and its values, in the order given.
@@ -58,8 +44,9 @@ pub struct Parameter {
 }
 
 /// What a plot shows on its y axis.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, ValueEnum)]
 #[serde(rename_all = "kebab-case")]
+#[value(rename_all = "kebab-case")]
 pub enum PlotQuantity {
     /// Planned (worst-case bound) and realised ASR, bits/s/Hz.
     Asr,
@@ -67,9 +54,7 @@ pub enum PlotQuantity {
     Harvested,
 }
 
-impl PlotQuantity {
-    pub const NAMES: [&'static str; 2] = ["asr", "harvested"];
-}
+display_by_name!(Streams, PlotQuantity);
 
 /// One figure drawn from the results, as `<name>.svg` and `<name>.png` next to results.csv.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -127,90 +112,21 @@ pub struct Sweep {
     pub origin: String,
 }
 
-struct Reader<'a> {
-    origin: &'a str,
-    prefix: String,
-    table: toml::Table,
-}
-
-impl Reader<'_> {
-    fn full(&self, key: &str) -> String {
-        if self.prefix.is_empty() {
-            key.to_string()
-        } else {
-            format!("{}.{key}", self.prefix)
-        }
-    }
-
-    fn err(&self, key: &str, value: impl Into<String>, rule: impl Into<String>) -> InputError {
-        InputError::new(self.origin, self.full(key), value, rule)
-    }
-
-    fn take(&mut self, key: &str) -> Option<Value> {
-        self.table.remove(key)
-    }
-
-    fn required(&mut self, key: &str) -> Result<Value, InputError> {
-        self.take(key).ok_or_else(|| {
-            self.err(
-                key,
-                "(missing)",
-                "this key is required (see docs/sweep-format.md)",
-            )
-        })
-    }
-
-    fn string(&mut self, key: &str) -> Result<Option<String>, InputError> {
-        match self.take(key) {
-            None => Ok(None),
-            Some(Value::String(s)) => Ok(Some(s)),
-            Some(v) => Err(self.err(key, v.to_string(), "must be a string")),
-        }
-    }
-
-    fn integer(&mut self, key: &str, lo: u64, hi: u64) -> Result<Option<u64>, InputError> {
-        match self.take(key) {
-            None => Ok(None),
-            Some(Value::Integer(i)) if i >= lo as i64 && (i as u64) <= hi => Ok(Some(i as u64)),
-            Some(v) => Err(self.err(
-                key,
-                v.to_string(),
-                format!("must be a whole number from {lo} to {hi}"),
-            )),
-        }
-    }
-
-    fn array(&mut self, key: &str) -> Result<Option<Vec<Value>>, InputError> {
-        match self.take(key) {
-            None => Ok(None),
-            Some(Value::Array(a)) => Ok(Some(a)),
-            Some(v) => Err(self.err(key, v.to_string(), "must be an array [ ... ]")),
-        }
-    }
-
-    fn finish(self) -> Result<(), InputError> {
-        if let Some((key, value)) = self.table.iter().next() {
-            return Err(self.err(
-                key,
-                value.to_string(),
-                "unknown key (see docs/sweep-format.md for the keys of a sweep file)",
-            ));
-        }
-        Ok(())
-    }
-}
-
-/// Whether `name` is usable as a file name stem.
-fn file_safe(name: &str) -> bool {
-    !name.is_empty()
-        && !name.starts_with('.')
-        && name
-            .chars()
-            .all(|c| c.is_ascii_alphanumeric() || matches!(c, '-' | '_' | '.'))
-}
-
-const FILE_SAFE_RULE: &str =
-    "must be a non-empty file-name-safe word (letters, digits, - _ .), not starting with '.'";
+/// The top-level keys of a sweep file.
+const TOP_KEYS: [&str; 12] = [
+    "name",
+    "description",
+    "mission",
+    "set",
+    "schemes",
+    "method",
+    "runs",
+    "seed",
+    "streams",
+    "channel",
+    "parameter",
+    "plot",
+];
 
 /// The kind of a TOML value, as named in messages.
 fn kind(v: &Value) -> &'static str {
@@ -237,6 +153,355 @@ fn same_type(base: &Value, v: &Value) -> bool {
     }
 }
 
+/// Unknown top-level keys first: a misspelt `[[parameter]]` is named as such.
+fn check_top_keys(r: &TableReader) -> Result<(), InputError> {
+    match r
+        .remaining()
+        .iter()
+        .find(|(k, _)| !TOP_KEYS.contains(&k.as_str()))
+    {
+        Some((key, value)) => Err(r.err(
+            key,
+            value.to_string(),
+            format!(
+                "unknown key (a sweep file has {}; see {DOCS})",
+                TOP_KEYS.join(", ")
+            ),
+        )),
+        None => Ok(()),
+    }
+}
+
+/// The `set` overrides; messages about their keys then name the sweep file:
+/// "--set KEY=VALUE (in FILE set[i])". Returns the parsed overrides and their texts.
+fn read_set(r: &mut TableReader, origin: &str) -> Result<(Vec<Override>, Vec<String>), InputError> {
+    let mut set = Vec::new();
+    let mut set_text = Vec::new();
+    for (i, v) in r
+        .optional_array("set")?
+        .unwrap_or_default()
+        .into_iter()
+        .enumerate()
+    {
+        let Value::String(s) = v else {
+            return Err(r.err(
+                &format!("set[{i}]"),
+                v.to_string(),
+                "must be a string \"section.key=VALUE\"",
+            ));
+        };
+        let mut o = Override::parse(&s).map_err(|e| InputError {
+            origin: format!("{origin} set[{i}]"),
+            ..e
+        })?;
+        o.text = format!("{s} (in {origin} set[{i}])");
+        set.push(o);
+        set_text.push(s);
+    }
+    Ok((set, set_text))
+}
+
+/// The base mission (a path relative to the sweep file's directory `dir`, or the embedded
+/// paper mission) with `set` applied, and its path as written.
+fn read_base_mission(
+    r: &mut TableReader,
+    origin: &str,
+    dir: &Path,
+) -> Result<(Option<String>, BaseMission, Vec<String>), InputError> {
+    let mission_path = r.optional_string("mission")?;
+    let (base_text, base_origin) = match &mission_path {
+        None => (PAPER_MISSION_TOML.to_string(), EMBEDDED_ORIGIN.to_string()),
+        Some(p) => {
+            let full = dir.join(p);
+            let text = std::fs::read_to_string(&full).map_err(|e| {
+                r.err(
+                    "mission",
+                    format!("{p:?}"),
+                    format!(
+                        "cannot read the base mission {} (paths are relative to the sweep file): {e}",
+                        full.display()
+                    ),
+                )
+            })?;
+            (text, full.display().to_string())
+        }
+    };
+    let table = parse_table(&base_text, &base_origin)?;
+    let (set, set_text) = read_set(r, origin)?;
+    let mission = Mission::from_table(table.clone(), &base_origin, &set)?;
+    let base = BaseMission {
+        table,
+        origin: base_origin,
+        set,
+        mission,
+    };
+    Ok((mission_path, base, set_text))
+}
+
+/// The schemes, in their fixed order (all three when absent).
+fn read_schemes(r: &mut TableReader) -> Result<Vec<Scheme>, InputError> {
+    let Some(list) = r.optional_array("schemes")? else {
+        return Ok(Scheme::all().to_vec());
+    };
+    let mut schemes = Vec::new();
+    for (i, v) in list.iter().enumerate() {
+        let key = format!("schemes[{i}]");
+        let s = v
+            .as_str()
+            .and_then(Scheme::from_name_ignore_case)
+            .ok_or_else(|| {
+                r.err(
+                    &key,
+                    v.to_string(),
+                    format!("must be one of {}", Scheme::name_list()),
+                )
+            })?;
+        if schemes.contains(&s) {
+            return Err(r.err(&key, v.to_string(), "each scheme may be named once"));
+        }
+        schemes.push(s);
+    }
+    if schemes.is_empty() {
+        return Err(r.err("schemes", "[]", "name at least one scheme"));
+    }
+    schemes.sort();
+    Ok(schemes)
+}
+
+/// One `[[parameter]]`: its key must be a mission key not fixed elsewhere, its values of the
+/// mission's type at that key.
+fn read_parameter(
+    mut pr: TableReader,
+    canonical: &toml::Table,
+    set: &[Override],
+    earlier: &[Parameter],
+) -> Result<Parameter, InputError> {
+    let key = match pr.required("key")? {
+        Value::String(s) => s,
+        v => return Err(pr.err("key", v.to_string(), "must be a string \"section.key\"")),
+    };
+    let base_value = key
+        .split_once('.')
+        .and_then(|(section, k)| canonical.get(section)?.as_table()?.get(k));
+    let Some(base_value) = base_value else {
+        return Err(pr.err(
+            "key",
+            format!("{key:?}"),
+            "must be a mission key section.key (see docs/mission-format.md)",
+        ));
+    };
+    if key == "simulation.seed" {
+        return Err(pr.err(
+            "key",
+            format!("{key:?}"),
+            "the sweep derives each point's seed from its top-level `seed`; it cannot be a parameter",
+        ));
+    }
+    if earlier.iter().any(|q| q.key == key) {
+        return Err(pr.err("key", format!("{key:?}"), "each key may be swept once"));
+    }
+    if let Some(o) = set.iter().find(|o| o.key == key) {
+        return Err(pr.err(
+            "key",
+            format!("{key:?}"),
+            format!("is also fixed by set = {:?}; keep one of the two", o.text),
+        ));
+    }
+    let values = match pr.required("values")? {
+        Value::Array(a) if !a.is_empty() => a,
+        v => return Err(pr.err("values", v.to_string(), "must be a non-empty array")),
+    };
+    for (j, v) in values.iter().enumerate() {
+        if !same_type(base_value, v) {
+            return Err(pr.err(
+                &format!("values[{j}]"),
+                v.to_string(),
+                format!(
+                    "must be {} like the mission's {key} (e.g. {base_value})",
+                    kind(base_value)
+                ),
+            ));
+        }
+    }
+    pr.finish()?;
+    Ok(Parameter { key, values })
+}
+
+/// The `[[parameter]]` tables, with the grid size bounded by [`MAX_POINTS`].
+fn read_parameters(
+    r: &mut TableReader,
+    canonical: &toml::Table,
+    set: &[Override],
+) -> Result<Vec<Parameter>, InputError> {
+    let raw = match r.take("parameter") {
+        Some(Value::Array(a)) if !a.is_empty() => a,
+        Some(v) => {
+            return Err(r.err(
+                "parameter",
+                v.to_string(),
+                "must be one or more [[parameter]] tables",
+            ))
+        }
+        None => {
+            return Err(r.err(
+                "parameter",
+                "(missing)",
+                "a sweep needs at least one [[parameter]] with a key and values",
+            ))
+        }
+    };
+    let mut parameters: Vec<Parameter> = Vec::new();
+    let mut points: usize = 1;
+    for (i, p) in raw.into_iter().enumerate() {
+        let key = format!("parameter[{i}]");
+        let Value::Table(t) = p else {
+            return Err(r.err(&key, p.to_string(), "must be a table with key and values"));
+        };
+        let parameter = read_parameter(r.nested(&key, t), canonical, set, &parameters)?;
+        points = points.saturating_mul(parameter.values.len());
+        if points > MAX_POINTS {
+            return Err(r.err(
+                &format!("{key}.values"),
+                format!("({} values)", parameter.values.len()),
+                format!("the grid would have more than {MAX_POINTS} points"),
+            ));
+        }
+        parameters.push(parameter);
+    }
+    Ok(parameters)
+}
+
+/// The component of a point-valued x parameter: required for a point `[x, y]`, forbidden for
+/// a number.
+fn read_x_component(
+    pr: &mut TableReader,
+    x: &str,
+    param: &Parameter,
+) -> Result<Option<usize>, InputError> {
+    let arity = match &param.values[0] {
+        Value::Array(a) => Some(a.len()),
+        Value::Float(_) | Value::Integer(_) => None,
+        v => {
+            return Err(pr.err(
+                "x",
+                format!("{x:?}"),
+                format!("a plot's x parameter must be numeric, not {}", kind(v)),
+            ))
+        }
+    };
+    let x_component = pr
+        .optional_integer("x_component", 0, 1)?
+        .map(|c| c as usize);
+    match (arity, x_component) {
+        (Some(_), None) => Err(pr.err(
+            "x_component",
+            "(missing)",
+            format!("{x} is a point [x, y]: say which component to plot (0 or 1)"),
+        )),
+        (None, Some(c)) => Err(pr.err(
+            "x_component",
+            c.to_string(),
+            format!("{x} is a number, so it has no components"),
+        )),
+        (Some(n), Some(c)) if c >= n => Err(pr.err(
+            "x_component",
+            c.to_string(),
+            format!("{x} has {n} components"),
+        )),
+        _ => Ok(x_component),
+    }
+}
+
+/// The plot's x parameter: one of the swept keys, every other parameter with one value.
+fn read_plot_x<'p>(
+    pr: &mut TableReader,
+    parameters: &'p [Parameter],
+) -> Result<(String, &'p Parameter), InputError> {
+    let x = match pr.required("x")? {
+        Value::String(s) => s,
+        v => return Err(pr.err("x", v.to_string(), "must be a parameter key")),
+    };
+    let Some(param) = parameters.iter().find(|q| q.key == x) else {
+        let keys: Vec<&str> = parameters.iter().map(|q| q.key.as_str()).collect();
+        return Err(pr.err(
+            "x",
+            format!("{x:?}"),
+            format!("must be one of the parameter keys: {}", keys.join(", ")),
+        ));
+    };
+    if let Some(other) = parameters.iter().find(|q| q.key != x && q.values.len() > 1) {
+        return Err(pr.err(
+            "x",
+            format!("{x:?}"),
+            format!(
+                "a plot draws one curve per scheme, so every other parameter must have one value ({} has {})",
+                other.key,
+                other.values.len()
+            ),
+        ));
+    }
+    Ok((x, param))
+}
+
+/// One `[[plot]]`.
+fn read_plot(
+    mut pr: TableReader,
+    parameters: &[Parameter],
+    earlier: &[PlotSpec],
+) -> Result<PlotSpec, InputError> {
+    let name = pr.file_safe_name("name")?;
+    if earlier.iter().any(|q| q.name == name) || name == "results" || name == "timings" {
+        return Err(pr.err(
+            "name",
+            format!("{name:?}"),
+            "plot names must be unique and not results or timings",
+        ));
+    }
+    let (x, param) = read_plot_x(&mut pr, parameters)?;
+    let x_component = read_x_component(&mut pr, &x, param)?;
+    let y_name = match pr.required("y")? {
+        Value::String(s) => s,
+        v => v.to_string(),
+    };
+    let y = PlotQuantity::from_name(&y_name).ok_or_else(|| {
+        pr.err(
+            "y",
+            format!("{y_name:?}"),
+            format!("must be one of {}", PlotQuantity::name_list()),
+        )
+    })?;
+    let x_label = pr.optional_string("x_label")?.unwrap_or_else(|| x.clone());
+    let title = pr.optional_string("title")?.unwrap_or_else(|| name.clone());
+    pr.finish()?;
+    Ok(PlotSpec {
+        name,
+        x,
+        x_component,
+        x_label,
+        y,
+        title,
+    })
+}
+
+/// The `[[plot]]` tables (none when absent).
+fn read_plots(r: &mut TableReader, parameters: &[Parameter]) -> Result<Vec<PlotSpec>, InputError> {
+    let raw = match r.take("plot") {
+        None => Vec::new(),
+        Some(Value::Array(a)) => a,
+        Some(v) => return Err(r.err("plot", v.to_string(), "must be [[plot]] tables")),
+    };
+    let mut plots: Vec<PlotSpec> = Vec::new();
+    for (i, p) in raw.into_iter().enumerate() {
+        let key = format!("plot[{i}]");
+        let Value::Table(t) = p else {
+            return Err(r.err(&key, p.to_string(), "must be a table"));
+        };
+        let plot = read_plot(r.nested(&key, t), parameters, &plots)?;
+        plots.push(plot);
+    }
+    Ok(plots)
+}
+
 impl Sweep {
     /// Read and validate a sweep file.
     pub fn load(path: &Path) -> Result<Sweep, InputError> {
@@ -256,373 +521,26 @@ impl Sweep {
     /// Parse and validate a sweep given as text; a relative `mission` path is taken relative
     /// to `dir`.
     pub fn from_toml_str(text: &str, origin: &str, dir: &Path) -> Result<Sweep, InputError> {
-        let table: toml::Table = toml::from_str(text).map_err(|e| {
-            InputError::new(
-                origin,
-                "(TOML syntax)",
-                "(text)",
-                e.to_string().trim().replace('\n', " | "),
-            )
-        })?;
-        let mut r = Reader {
-            origin,
-            prefix: String::new(),
-            table,
-        };
-        // Unknown top-level keys first: a misspelt `[[parameter]]` is named as such.
-        if let Some((key, value)) = r
-            .table
-            .iter()
-            .find(|(k, _)| !TOP_KEYS.contains(&k.as_str()))
-        {
-            return Err(r.err(
-                key,
-                value.to_string(),
-                format!(
-                    "unknown key (a sweep file has {}; see docs/sweep-format.md)",
-                    TOP_KEYS.join(", ")
-                ),
-            ));
-        }
-
-        let name = match r.required("name")? {
-            Value::String(s) if file_safe(&s) => s,
-            v => return Err(r.err("name", v.to_string(), FILE_SAFE_RULE)),
-        };
-        let description = r.string("description")?.unwrap_or_default();
-
-        // The base mission.
-        let mission_path = r.string("mission")?;
-        let (base_text, base_origin) = match &mission_path {
-            None => (PAPER_MISSION_TOML.to_string(), EMBEDDED_ORIGIN.to_string()),
-            Some(p) => {
-                let full = dir.join(p);
-                let text = std::fs::read_to_string(&full).map_err(|e| {
-                    r.err(
-                        "mission",
-                        format!("{p:?}"),
-                        format!(
-                            "cannot read the base mission {} (paths are relative to the sweep file): {e}",
-                            full.display()
-                        ),
-                    )
-                })?;
-                (text, full.display().to_string())
-            }
-        };
-        let base_table: toml::Table = toml::from_str(&base_text).map_err(|e| {
-            InputError::new(
-                &base_origin,
-                "(TOML syntax)",
-                "(text)",
-                e.to_string().trim().replace('\n', " | "),
-            )
-        })?;
-        let mut set = Vec::new();
-        let mut set_text = Vec::new();
-        for (i, v) in r.array("set")?.unwrap_or_default().into_iter().enumerate() {
-            let Value::String(s) = v else {
-                return Err(r.err(
-                    &format!("set[{i}]"),
-                    v.to_string(),
-                    "must be a string \"section.key=VALUE\"",
-                ));
-            };
-            let mut o = Override::parse(&s).map_err(|e| InputError {
-                origin: format!("{origin} set[{i}]"),
-                ..e
-            })?;
-            // Messages about this key then name the sweep file: "--set KEY=VALUE (in FILE set[i])".
-            o.text = format!("{s} (in {origin} set[{i}])");
-            set.push(o);
-            set_text.push(s);
-        }
-        let base_mission = Mission::from_table(base_table.clone(), &base_origin, &set)?;
-        let canonical = base_mission.to_table();
-
-        // Schemes, method, runs, seed, streams.
-        let schemes = match r.array("schemes")? {
-            None => Scheme::ALL.to_vec(),
-            Some(list) => {
-                let mut schemes = Vec::new();
-                for (i, v) in list.iter().enumerate() {
-                    let s = v.as_str().and_then(Scheme::parse).ok_or_else(|| {
-                        r.err(
-                            &format!("schemes[{i}]"),
-                            v.to_string(),
-                            "must be one of \"FUJ\", \"GJT\", \"WoJ\"",
-                        )
-                    })?;
-                    if schemes.contains(&s) {
-                        return Err(r.err(
-                            &format!("schemes[{i}]"),
-                            v.to_string(),
-                            "each scheme may be named once",
-                        ));
-                    }
-                    schemes.push(s);
-                }
-                if schemes.is_empty() {
-                    return Err(r.err("schemes", "[]", "name at least one scheme"));
-                }
-                schemes.sort();
-                schemes
-            }
-        };
-        let method = match r.string("method")? {
-            None => base_mission.planner.method,
-            Some(m) => Method::parse(&m).ok_or_else(|| {
-                r.err(
-                    "method",
-                    format!("{m:?}"),
-                    format!("must be one of {}", Method::names().join(", ")),
-                )
-            })?,
-        };
+        let origins = |_: &str| origin.to_string();
+        let mut r = TableReader::new(parse_table(text, origin)?, "", &origins, DOCS);
+        check_top_keys(&r)?;
+        let name = r.file_safe_name("name")?;
+        let description = r.optional_string("description")?.unwrap_or_default();
+        let (mission_path, base, set_text) = read_base_mission(&mut r, origin, dir)?;
+        let defaults = &base.mission;
+        let schemes = read_schemes(&mut r)?;
+        let method = r.choice("method", defaults.planner.method)?;
         let runs = r
-            .integer("runs", 1, crate::mission::MAX_RUNS as u64)?
-            .map(|v| v as usize)
-            .unwrap_or(base_mission.simulation.runs);
+            .optional_integer("runs", 1, MAX_RUNS as u64)?
+            .map_or(defaults.simulation.runs, |v| v as usize);
         let seed = r
-            .integer("seed", 0, i64::MAX as u64)?
-            .unwrap_or(base_mission.simulation.seed);
-        let streams = match r.string("streams")? {
-            None => Streams::PerPoint,
-            Some(s) if s == "per-point" => Streams::PerPoint,
-            Some(s) if s == "common" => Streams::Common,
-            Some(s) => {
-                return Err(r.err(
-                    "streams",
-                    format!("{s:?}"),
-                    format!("must be one of {}", Streams::NAMES.join(", ")),
-                ))
-            }
-        };
-        let channel = match r.string("channel")? {
-            None => ChannelMode::Stochastic,
-            Some(c) => ChannelMode::parse(&c).ok_or_else(|| {
-                r.err(
-                    "channel",
-                    format!("{c:?}"),
-                    format!(
-                        "must be one of {}",
-                        ChannelMode::ALL.map(ChannelMode::name).join(", ")
-                    ),
-                )
-            })?,
-        };
-
-        // Parameters.
-        let parameters_raw = match r.take("parameter") {
-            Some(Value::Array(a)) if !a.is_empty() => a,
-            Some(v) => {
-                return Err(r.err(
-                    "parameter",
-                    v.to_string(),
-                    "must be one or more [[parameter]] tables",
-                ))
-            }
-            None => {
-                return Err(r.err(
-                    "parameter",
-                    "(missing)",
-                    "a sweep needs at least one [[parameter]] with a key and values",
-                ))
-            }
-        };
-        let mut parameters: Vec<Parameter> = Vec::new();
-        let mut points: usize = 1;
-        for (i, p) in parameters_raw.into_iter().enumerate() {
-            let prefix = format!("parameter[{i}]");
-            let Value::Table(t) = p else {
-                return Err(r.err(
-                    &prefix,
-                    p.to_string(),
-                    "must be a table with key and values",
-                ));
-            };
-            let mut pr = Reader {
-                origin,
-                prefix,
-                table: t,
-            };
-            let key = match pr.required("key")? {
-                Value::String(s) => s,
-                v => return Err(pr.err("key", v.to_string(), "must be a string \"section.key\"")),
-            };
-            let base_value = key
-                .split_once('.')
-                .and_then(|(section, k)| canonical.get(section)?.as_table()?.get(k));
-            let Some(base_value) = base_value else {
-                return Err(pr.err(
-                    "key",
-                    format!("{key:?}"),
-                    "must be a mission key section.key (see docs/mission-format.md)",
-                ));
-            };
-            if key == "simulation.seed" {
-                return Err(pr.err(
-                    "key",
-                    format!("{key:?}"),
-                    "the sweep derives each point's seed from its top-level `seed`; it cannot be a parameter",
-                ));
-            }
-            if parameters.iter().any(|q| q.key == key) {
-                return Err(pr.err("key", format!("{key:?}"), "each key may be swept once"));
-            }
-            if let Some(o) = set.iter().find(|o| o.key == key) {
-                return Err(pr.err(
-                    "key",
-                    format!("{key:?}"),
-                    format!("is also fixed by set = {:?}; keep one of the two", o.text),
-                ));
-            }
-            let values = match pr.required("values")? {
-                Value::Array(a) if !a.is_empty() => a,
-                v => return Err(pr.err("values", v.to_string(), "must be a non-empty array")),
-            };
-            for (j, v) in values.iter().enumerate() {
-                if !same_type(base_value, v) {
-                    return Err(pr.err(
-                        &format!("values[{j}]"),
-                        v.to_string(),
-                        format!(
-                            "must be {} like the mission's {key} (e.g. {base_value})",
-                            kind(base_value)
-                        ),
-                    ));
-                }
-            }
-            pr.finish()?;
-            points = points.saturating_mul(values.len());
-            if points > MAX_POINTS {
-                return Err(r.err(
-                    &format!("parameter[{i}].values"),
-                    format!("({} values)", values.len()),
-                    format!("the grid would have more than {MAX_POINTS} points"),
-                ));
-            }
-            parameters.push(Parameter { key, values });
-        }
-
-        // Plots.
-        let mut plots: Vec<PlotSpec> = Vec::new();
-        let plots_raw = match r.take("plot") {
-            None => Vec::new(),
-            Some(Value::Array(a)) => a,
-            Some(v) => return Err(r.err("plot", v.to_string(), "must be [[plot]] tables")),
-        };
-        for (i, p) in plots_raw.into_iter().enumerate() {
-            let prefix = format!("plot[{i}]");
-            let Value::Table(t) = p else {
-                return Err(r.err(&prefix, p.to_string(), "must be a table"));
-            };
-            let mut pr = Reader {
-                origin,
-                prefix,
-                table: t,
-            };
-            let name = match pr.required("name")? {
-                Value::String(s) if file_safe(&s) => s,
-                v => return Err(pr.err("name", v.to_string(), FILE_SAFE_RULE)),
-            };
-            if plots.iter().any(|q| q.name == name) || name == "results" || name == "timings" {
-                return Err(pr.err(
-                    "name",
-                    format!("{name:?}"),
-                    "plot names must be unique and not results or timings",
-                ));
-            }
-            let x = match pr.required("x")? {
-                Value::String(s) => s,
-                v => return Err(pr.err("x", v.to_string(), "must be a parameter key")),
-            };
-            let Some(param) = parameters.iter().find(|q| q.key == x) else {
-                return Err(pr.err(
-                    "x",
-                    format!("{x:?}"),
-                    format!(
-                        "must be one of the parameter keys: {}",
-                        parameters
-                            .iter()
-                            .map(|q| q.key.as_str())
-                            .collect::<Vec<_>>()
-                            .join(", ")
-                    ),
-                ));
-            };
-            if let Some(other) = parameters.iter().find(|q| q.key != x && q.values.len() > 1) {
-                return Err(pr.err(
-                    "x",
-                    format!("{x:?}"),
-                    format!(
-                        "a plot draws one curve per scheme, so every other parameter must have one value ({} has {})",
-                        other.key,
-                        other.values.len()
-                    ),
-                ));
-            }
-            let arity = match &param.values[0] {
-                Value::Array(a) => Some(a.len()),
-                Value::Float(_) | Value::Integer(_) => None,
-                v => {
-                    return Err(pr.err(
-                        "x",
-                        format!("{x:?}"),
-                        format!("a plot's x parameter must be numeric, not {}", kind(v)),
-                    ))
-                }
-            };
-            let x_component = pr.integer("x_component", 0, 1)?.map(|c| c as usize);
-            match (arity, x_component) {
-                (Some(_), None) => {
-                    return Err(pr.err(
-                        "x_component",
-                        "(missing)",
-                        format!("{x} is a point [x, y]: say which component to plot (0 or 1)"),
-                    ))
-                }
-                (None, Some(c)) => {
-                    return Err(pr.err(
-                        "x_component",
-                        c.to_string(),
-                        format!("{x} is a number, so it has no components"),
-                    ))
-                }
-                (Some(n), Some(c)) if c >= n => {
-                    return Err(pr.err(
-                        "x_component",
-                        c.to_string(),
-                        format!("{x} has {n} components"),
-                    ))
-                }
-                _ => {}
-            }
-            let y = match pr.required("y")? {
-                Value::String(s) if s == "asr" => PlotQuantity::Asr,
-                Value::String(s) if s == "harvested" => PlotQuantity::Harvested,
-                v => {
-                    return Err(pr.err(
-                        "y",
-                        v.to_string(),
-                        format!("must be one of {}", PlotQuantity::NAMES.join(", ")),
-                    ))
-                }
-            };
-            let x_label = pr.string("x_label")?.unwrap_or_else(|| x.clone());
-            let title = pr.string("title")?.unwrap_or_else(|| name.clone());
-            pr.finish()?;
-            plots.push(PlotSpec {
-                name,
-                x,
-                x_component,
-                x_label,
-                y,
-                title,
-            });
-        }
+            .optional_integer("seed", 0, i64::MAX as u64)?
+            .unwrap_or(defaults.simulation.seed);
+        let streams = r.choice("streams", Streams::PerPoint)?;
+        let channel = r.choice("channel", ChannelMode::Stochastic)?;
+        let parameters = read_parameters(&mut r, &defaults.to_table(), &base.set)?;
+        let plots = read_plots(&mut r, &parameters)?;
         r.finish()?;
-
         Ok(Sweep {
             spec: SweepSpec {
                 name,
@@ -638,12 +556,7 @@ impl Sweep {
                 parameters,
                 plots,
             },
-            base: BaseMission {
-                table: base_table,
-                origin: base_origin,
-                set,
-                mission: base_mission,
-            },
+            base,
             origin: origin.to_string(),
         })
     }
@@ -680,7 +593,7 @@ values = [0.1, 0.2]
         assert_eq!(s.spec.method, m.planner.method);
         assert_eq!(s.spec.runs, m.simulation.runs);
         assert_eq!(s.spec.seed, m.simulation.seed);
-        assert_eq!(s.spec.schemes, Scheme::ALL.to_vec());
+        assert_eq!(s.spec.schemes, Scheme::all().to_vec());
         assert_eq!(s.point_count(), 2);
     }
 

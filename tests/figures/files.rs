@@ -146,7 +146,7 @@ fn figures_writes_every_file_decodable_and_not_blank() {
             .unwrap();
     assert_eq!(m["slots"], 20);
     assert_eq!(m["runs"], 40);
-    assert_eq!(m["method"], uavsim::plan::Method::DEFAULT.name());
+    assert_eq!(m["method"], uavsim::mission::Method::DEFAULT.name());
     assert_eq!(m["schemes"].as_array().unwrap().len(), 3);
     let sweeps = m["sweeps"].as_array().unwrap();
     assert_eq!(sweeps.len(), 2);

@@ -1,10 +1,11 @@
 //! The per-slot secrecy outage of `montecarlo::slot_secrecy_outage` against the summary.
 
 use uavsim::channel::{Channel, ChannelMode};
-use uavsim::fly::Flight;
+use uavsim::mission::Method;
 use uavsim::mission::{Mission, Override};
-use uavsim::montecarlo::{self, slot_secrecy_outage};
-use uavsim::plan::{plan_scheme, Method};
+use uavsim::plan::plan_scheme;
+use uavsim::sim::flight::Flight;
+use uavsim::sim::montecarlo::{self, slot_secrecy_outage};
 use uavsim::Scheme;
 
 #[test]
@@ -12,9 +13,14 @@ fn slot_outage_averages_to_the_summary_outage() {
     let m = Mission::load(None, &[Override::parse("time.slots=20").unwrap()]).unwrap();
     let (runs, seed) = (300, 7);
     let mut some_outage = false;
-    for scheme in Scheme::ALL {
+    for &scheme in Scheme::all() {
         let plan = plan_scheme(&m, scheme, Method::Baseline).unwrap();
-        let flight = Flight::from_plan(&m, &plan, Channel::new(&m, ChannelMode::Stochastic));
+        let flight = Flight::new(
+            &m,
+            plan.scheme,
+            &plan.design,
+            Channel::new(&m, ChannelMode::Stochastic),
+        );
         let per_slot = slot_secrecy_outage(&flight, runs, seed);
         assert_eq!(per_slot.len(), 20);
         for (n, p) in per_slot.iter().enumerate() {
@@ -24,7 +30,7 @@ fn slot_outage_averages_to_the_summary_outage() {
         let mc = montecarlo::simulate(
             &m,
             std::slice::from_ref(&plan),
-            montecarlo::Options {
+            montecarlo::MonteCarloOptions {
                 runs,
                 seed,
                 mode: ChannelMode::Stochastic,

@@ -5,10 +5,12 @@ use super::mission_with;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use uavsim::channel::{Channel, ChannelMode};
-use uavsim::fly::Flight;
 use uavsim::link::Scheme;
-use uavsim::montecarlo::{run_outcome, simulate, Options, EH_OUTAGE_RELATIVE_TOLERANCE};
-use uavsim::plan::{plan_scheme, Method};
+use uavsim::mission::Method;
+use uavsim::plan::plan_scheme;
+use uavsim::sim::flight::Flight;
+use uavsim::sim::montecarlo::MonteCarloOptions;
+use uavsim::sim::montecarlo::{run_outcome, simulate, EH_OUTAGE_RELATIVE_TOLERANCE};
 
 fn scratch(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("uavsim-fly-{name}-{}", std::process::id()));
@@ -124,11 +126,11 @@ fn bad_runs_are_rejected_with_exit_code_2() {
 #[test]
 fn in_process_results_are_identical_on_one_and_three_threads() {
     let m = mission_with(&["planner.method=\"baseline\""]);
-    let plans: Vec<_> = Scheme::ALL
+    let plans: Vec<_> = Scheme::all()
         .iter()
         .map(|&s| plan_scheme(&m, s, Method::Baseline).unwrap())
         .collect();
-    let options = Options {
+    let options = MonteCarloOptions {
         runs: 300,
         seed: 9,
         mode: ChannelMode::Stochastic,
@@ -149,9 +151,14 @@ fn in_process_results_are_identical_on_one_and_three_threads() {
 #[test]
 fn monte_carlo_outcome_is_the_reduction_of_the_flown_run() {
     let m = mission_with(&["planner.method=\"baseline\""]);
-    for scheme in Scheme::ALL {
+    for &scheme in Scheme::all() {
         let plan = plan_scheme(&m, scheme, Method::Baseline).unwrap();
-        let flight = Flight::from_plan(&m, &plan, Channel::new(&m, ChannelMode::Stochastic));
+        let flight = Flight::new(
+            &m,
+            plan.scheme,
+            &plan.design,
+            Channel::new(&m, ChannelMode::Stochastic),
+        );
         for run in [0, 1, 17] {
             let o = run_outcome(&flight, 5, run);
             let f = flight.flown_run(5, run);

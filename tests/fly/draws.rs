@@ -7,8 +7,7 @@ use super::{mission_in, mission_with, reference_los_probability};
 use rand::rngs::ChaCha8Rng;
 use rand::SeedableRng;
 use uavsim::channel::{Channel, ChannelMode};
-use uavsim::fly::{draw_eve_position, run_rng};
-use uavsim::link::LinkModel;
+use uavsim::sim::flight::{draw_eve_position, run_rng};
 
 #[test]
 fn los_frequency_matches_p_los_at_fixed_elevations() {
@@ -126,7 +125,7 @@ fn no_small_scale_fading_and_average_mode_give_unit_power() {
 #[test]
 fn eavesdroppers_are_uniform_in_the_disc() {
     let m = mission_with(&[]);
-    let link = LinkModel::new(&m);
+    let link = m.link_model();
     let n = 200_000;
     let (mut inner, mut right, mut upper) = (0, 0, 0);
     for run in 0..n {

@@ -5,11 +5,12 @@ use super::mission_with;
 use rand::rngs::ChaCha8Rng;
 use rand::SeedableRng;
 use uavsim::channel::{Channel, ChannelMode};
-use uavsim::flight::LinkLos;
-use uavsim::fly::{evaluate_slot, Flight, SlotGains};
-use uavsim::link::{LinkModel, Scheme, SlotDesign};
-use uavsim::mission::Vec2;
-use uavsim::plan::{plan_scheme, Method};
+use uavsim::geom::Vec2;
+use uavsim::link::{Scheme, SlotDesign};
+use uavsim::mission::Method;
+use uavsim::plan::plan_scheme;
+use uavsim::sim::flight::LinkLos;
+use uavsim::sim::flight::{evaluate_slot, Flight, RealisedGains};
 
 fn close(a: f64, b: f64) -> bool {
     (a - b).abs() <= 1e-12 * (1.0 + b.abs())
@@ -18,7 +19,7 @@ fn close(a: f64, b: f64) -> bool {
 #[test]
 fn one_slot_from_realised_gains() {
     let m = mission_with(&[]);
-    let link = LinkModel::new(&m);
+    let link = m.link_model();
     let s = SlotDesign {
         p_s: 1.0,
         p_j: 0.5,
@@ -32,7 +33,7 @@ fn one_slot_from_realised_gains() {
         source_eve: true,
         jammer_eve: false,
     };
-    let gains = SlotGains {
+    let gains = RealisedGains {
         source_destination: 0.02,
         jammer_destination: 0.01,
         source_eve: 0.03,
@@ -97,7 +98,12 @@ fn first_baseline_slot_under_the_average_channel() {
     let m = mission_with(&["planner.method=\"baseline\""]);
     let plan = plan_scheme(&m, Scheme::Fuj, Method::Baseline).unwrap();
     assert!(close(plan.design.zeta[0], 0.5707775415052513));
-    let flight = Flight::from_plan(&m, &plan, Channel::new(&m, ChannelMode::Average));
+    let flight = Flight::new(
+        &m,
+        plan.scheme,
+        &plan.design,
+        Channel::new(&m, ChannelMode::Average),
+    );
     let mut rng = ChaCha8Rng::seed_from_u64(0);
     let slots = flight.fly(m.geometry.eve_estimate, &mut rng);
     let f = slots[0];
@@ -122,10 +128,20 @@ fn stochastic_channel_without_loss_or_fading_is_the_average_channel() {
         "channel.nlos_excess_db=0.0",
         "channel.small_scale=\"none\"",
     ]);
-    for scheme in Scheme::ALL {
+    for &scheme in Scheme::all() {
         let plan = plan_scheme(&m, scheme, Method::Baseline).unwrap();
-        let sto = Flight::from_plan(&m, &plan, Channel::new(&m, ChannelMode::Stochastic));
-        let avg = Flight::from_plan(&m, &plan, Channel::new(&m, ChannelMode::Average));
+        let sto = Flight::new(
+            &m,
+            plan.scheme,
+            &plan.design,
+            Channel::new(&m, ChannelMode::Stochastic),
+        );
+        let avg = Flight::new(
+            &m,
+            plan.scheme,
+            &plan.design,
+            Channel::new(&m, ChannelMode::Average),
+        );
         let a = sto.flown_run(11, 3);
         let b = avg.flown_run(11, 3);
         assert_eq!(a.eve_position, b.eve_position);

@@ -7,10 +7,12 @@ use rand::rngs::ChaCha8Rng;
 use rand::{Rng, RngExt, SeedableRng};
 use uavsim::channel::{Channel, ChannelMode};
 use uavsim::design::Design;
-use uavsim::fly::Flight;
+use uavsim::geom::Vec2;
 use uavsim::link::{LinkModel, Scheme};
-use uavsim::mission::{Mission, Vec2};
-use uavsim::plan::{plan_scheme, Method};
+use uavsim::mission::Method;
+use uavsim::mission::Mission;
+use uavsim::plan::plan_scheme;
+use uavsim::sim::flight::Flight;
 
 /// Eavesdropper positions in the disc: the centre, 72 boundary points, per slot the boundary
 /// points nearest to S and farthest from J (the two halves of the worst-case bound), and
@@ -69,7 +71,7 @@ fn jitter(rng: &mut impl Rng) -> Vec2 {
 /// Check the guarantee for one design at every position; returns (slot checks, slots where
 /// the realised rate is strictly above the planned one).
 fn check_design(m: &Mission, scheme: Scheme, design: &Design, eves: &[Vec2]) -> (usize, usize) {
-    let link = LinkModel::new(m);
+    let link = m.link_model();
     let flight = Flight::new(m, scheme, design, Channel::new(m, ChannelMode::Average));
     let mut rng = ChaCha8Rng::seed_from_u64(0);
     let mut untouched = ChaCha8Rng::seed_from_u64(0);
@@ -130,12 +132,17 @@ fn average_channel_never_falls_below_the_planned_worst_case_rate() {
     let mut rng = ChaCha8Rng::seed_from_u64(20240611);
     let (mut checks, mut strict, mut transmitting) = (0, 0, 0);
     for m in &missions {
-        let link = LinkModel::new(m);
-        for scheme in Scheme::ALL {
+        let link = m.link_model();
+        for &scheme in Scheme::all() {
             let plan = plan_scheme(m, scheme, Method::Baseline).unwrap();
             let eves = eve_positions(&link, &plan.design, &mut rng);
             // The plan file's per-slot ISR is the planned rate the simulator uses.
-            let flight = Flight::from_plan(m, &plan, Channel::new(m, ChannelMode::Average));
+            let flight = Flight::new(
+                m,
+                plan.scheme,
+                &plan.design,
+                Channel::new(m, ChannelMode::Average),
+            );
             for (n, isr) in plan.isr_bps_hz.iter().enumerate() {
                 assert_eq!(flight.transmitting(n), *isr > 0.0);
             }
@@ -164,13 +171,14 @@ fn average_channel_never_falls_below_the_planned_worst_case_rate() {
 
 #[test]
 fn average_channel_monte_carlo_has_no_outages_and_beats_the_plan_in_every_run() {
-    use uavsim::montecarlo::{simulate, Options};
+    use uavsim::sim::montecarlo::simulate;
+    use uavsim::sim::montecarlo::MonteCarloOptions;
     let m = mission_with(&["planner.method=\"baseline\""]);
-    let plans: Vec<_> = Scheme::ALL
+    let plans: Vec<_> = Scheme::all()
         .iter()
         .map(|&s| plan_scheme(&m, s, Method::Baseline).unwrap())
         .collect();
-    let options = Options {
+    let options = MonteCarloOptions {
         runs: 500,
         seed: 4,
         mode: ChannelMode::Average,

@@ -5,10 +5,12 @@
 
 use super::{mission_with, reference_los_probability};
 use uavsim::channel::{Channel, ChannelMode};
-use uavsim::fly::{run_rng, Flight};
-use uavsim::link::{LinkModel, Scheme};
-use uavsim::mission::{Mission, Vec2};
-use uavsim::plan::{plan_scheme, Method};
+use uavsim::geom::Vec2;
+use uavsim::link::Scheme;
+use uavsim::mission::Method;
+use uavsim::mission::Mission;
+use uavsim::plan::plan_scheme;
+use uavsim::sim::flight::{run_rng, Flight};
 
 /// Expected realised gain of a link from a UAV at `q` to a ground point `w`.
 fn expected_gain(m: &Mission, beta0: f64, q: Vec2, w: Vec2) -> f64 {
@@ -24,7 +26,7 @@ fn slot_means(
     flight: &Flight,
     eve: Vec2,
     runs: usize,
-    f: impl Fn(&uavsim::flight::FlownSlot) -> f64,
+    f: impl Fn(&uavsim::sim::flight::FlownSlot) -> f64,
 ) -> Vec<(f64, f64)> {
     let n = flight.slots();
     let (mut s1, mut s2) = (vec![0.0; n], vec![0.0; n]);
@@ -48,14 +50,14 @@ fn slot_means(
 #[test]
 fn harvested_power_and_link_gains_average_to_their_expected_values() {
     let m = mission_with(&["planner.method=\"baseline\""]);
-    let link = LinkModel::new(&m);
+    let link = m.link_model();
     let ch = Channel::new(&m, ChannelMode::Stochastic);
     let eve = m.geometry.eve_estimate + Vec2::new(0.0, m.geometry.eve_radius);
     let runs = 4000;
 
     // Harvested power (GJT: S and J both feed D).
     let plan = plan_scheme(&m, Scheme::Gjt, Method::Baseline).unwrap();
-    let flight = Flight::from_plan(&m, &plan, ch);
+    let flight = Flight::new(&m, plan.scheme, &plan.design, ch);
     let d = &plan.design;
     let means = slot_means(&flight, eve, runs, |s| s.harvested_mw);
     for (n, (mean, se)) in means.iter().enumerate() {
@@ -73,7 +75,7 @@ fn harvested_power_and_link_gains_average_to_their_expected_values() {
     // WoJ: I_E = log2(1 + P_S h_SE / N0) and I_M = log2(1 + zeta P_S h_SD / N0) give back the
     // realised S-E (at the true eavesdropper) and S-D gains.
     let plan = plan_scheme(&m, Scheme::Woj, Method::Baseline).unwrap();
-    let flight = Flight::from_plan(&m, &plan, ch);
+    let flight = Flight::new(&m, plan.scheme, &plan.design, ch);
     let d = &plan.design;
     let n0 = link.noise_mw;
     let se_gain = slot_means(&flight, eve, runs, |s| {

@@ -2,7 +2,8 @@
 //! broken on purpose, one per constraint.
 
 use uavsim::audit::audit;
-use uavsim::mission::{Mission, Vec2};
+use uavsim::geom::Vec2;
+use uavsim::mission::Mission;
 use uavsim::plan::baseline;
 use uavsim::{Design, Scheme};
 
@@ -31,7 +32,7 @@ fn baseline_passes_the_audit_for_every_scheme() {
         Mission::paper(),
         super::paper_with(&["time.slots=40", "geometry.max_speed=10.0"]),
     ] {
-        for scheme in Scheme::ALL {
+        for &scheme in Scheme::all() {
             let a = audit(&m, scheme, &baseline(&m, scheme));
             assert_eq!(a.constraints.len(), 15);
             assert!(a.max_violation < 1e-12, "{scheme}: {:?}", a.worst());

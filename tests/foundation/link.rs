@@ -15,11 +15,12 @@
 //!   E_H = 0.7*0.4*(1.2 h_SD + 0.8 h_JD + 1e-4) = 0.126851113616
 //!   tight zeta = 1 - 0.01 / (0.7 (1.2 h_SD + 0.8 h_JD + 1e-4)) = 0.968466969773
 
+use uavsim::geom::Vec2;
 use uavsim::link::{LinkModel, Scheme, SlotDesign};
-use uavsim::mission::{Mission, Vec2};
+use uavsim::mission::Mission;
 
 fn link() -> LinkModel {
-    LinkModel::new(&Mission::paper())
+    Mission::paper().link_model()
 }
 
 fn close(a: f64, b: f64) {
@@ -139,7 +140,7 @@ fn baseline_asr_matches_model_md_cross_check() {
     // docs/model.md section 6: an independent implementation gives FUJ 8.446, GJT 0.469, WoJ 0.718.
     // We get 8.4462, 0.4686, 0.71749: WoJ's 0.718 looks like 0.7175 rounded twice, hence 1e-3.
     let m = Mission::paper();
-    let l = LinkModel::new(&m);
+    let l = m.link_model();
     for (scheme, expected) in [
         (Scheme::Fuj, 8.446),
         (Scheme::Gjt, 0.469),

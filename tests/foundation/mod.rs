@@ -2,7 +2,10 @@
 
 mod audit;
 mod cli;
+mod golden;
+mod layout;
 mod link;
+mod names;
 mod validation;
 
 use uavsim::mission::{Mission, Override};

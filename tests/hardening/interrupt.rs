@@ -97,7 +97,7 @@ fn check_final_files(out: &Outputs) -> Vec<String> {
     }
     if out.summary.exists() {
         let bytes = read(&out.summary);
-        let summary: uavsim::montecarlo::Summary = serde_json::from_slice(&bytes)
+        let summary: uavsim::sim::montecarlo::Summary = serde_json::from_slice(&bytes)
             .unwrap_or_else(|e| panic!("a partial summary under its final name: {e}"));
         assert_eq!(summary.schemes.len(), 3);
         assert!(bytes.ends_with(b"}\n"));

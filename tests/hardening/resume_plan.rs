@@ -3,8 +3,9 @@
 //! every refusal says why, naming the file.
 
 use std::path::Path;
+use uavsim::mission::Method;
 use uavsim::mission::{Mission, Override};
-use uavsim::plan::{plan_schemes, Method, PlanFile};
+use uavsim::plan::{plan_schemes, PlanFile};
 use uavsim::plan_and_fly::reusable_plan;
 use uavsim::Scheme;
 
@@ -31,7 +32,7 @@ fn resume_reuses_only_a_whole_feasible_plan_of_the_same_mission_and_method() {
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
     let m = mission(&[]);
-    let plans = plan_schemes(&m, &Scheme::ALL, Method::Baseline).unwrap();
+    let plans = plan_schemes(&m, Scheme::all(), Method::Baseline).unwrap();
     let file = PlanFile::new(m.clone(), plans);
     let good = dir.join("good.plan.json");
     uavsim::io::write_json(&good, &file).unwrap();

@@ -4,21 +4,23 @@
 //! back, and `uavsim fly` flies it (the design is the last good iterate, its audit passes) but
 //! warns on stderr.
 
+use uavsim::mission::Method;
 use uavsim::mission::{Mission, Override};
-use uavsim::plan::algorithm1::{initial_design, run, InitialPsr, Options};
 use uavsim::plan::conic::ConicSettings;
-use uavsim::plan::{Method, PlanFile, PlanStatus, SchemePlan, FLY_AUDIT_TOLERANCE};
+use uavsim::plan::paper::{initial_design, run, Algorithm1Options, InitialPsr};
+use uavsim::plan::{ConicStatus, StepStatus};
+use uavsim::plan::{PlanFile, PlanStatus, SchemePlan, FLY_AUDIT_TOLERANCE};
 use uavsim::Scheme;
 
 #[test]
 fn a_solver_failure_is_marked_in_the_plan_file_and_flagged_by_fly() {
     let m = Mission::load(None, &[Override::parse("time.slots=30").unwrap()]).unwrap();
-    let options = Options {
+    let options = Algorithm1Options {
         conic: ConicSettings {
             max_iter: 2,
             ..ConicSettings::default()
         },
-        ..Options::from_mission(&m)
+        ..Algorithm1Options::from_mission(&m)
     };
     let initial = initial_design(&m, Scheme::Fuj, InitialPsr::ScaledTight(0.5));
     let (design, r) = run(&m, Scheme::Fuj, initial, &options).unwrap();
@@ -34,7 +36,10 @@ fn a_solver_failure_is_marked_in_the_plan_file_and_flagged_by_fly() {
     let s = &back.schemes[0];
     assert_eq!(s.status, PlanStatus::SolverFailure);
     let last = s.history.last().unwrap();
-    assert_eq!(last.solver_status, "MaxIterations");
+    assert_eq!(
+        last.solver_status,
+        StepStatus::Conic(ConicStatus::MaxIterations)
+    );
     assert!(!last.accepted);
     back.check_feasible("plan", FLY_AUDIT_TOLERANCE).unwrap();
 

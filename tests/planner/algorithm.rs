@@ -4,18 +4,21 @@
 
 use super::common::mission;
 use uavsim::audit::audit;
-use uavsim::plan::algorithm1::{
-    initial_design, run, Block, InitialPsr, Options, AUDIT_TOLERANCE, ROUNDING_TOLERANCE,
-};
+use uavsim::mission::Method;
 use uavsim::plan::conic::ConicSettings;
-use uavsim::plan::{plan_scheme, HistoryEntry, Method, PlanStatus};
-use uavsim::{LinkModel, Scheme};
+use uavsim::plan::paper::{
+    block_sequence, initial_design, run, Algorithm1Options, InitialPsr, ROUNDING_TOLERANCE,
+};
+use uavsim::plan::{plan_scheme, HistoryEntry, PlanStatus};
+use uavsim::plan::{Block, AUDIT_TOLERANCE};
+use uavsim::plan::{ConicStatus, StepStatus};
+use uavsim::Scheme;
 
 /// Every block of every iteration is in the history in order; accepted entries never lower the
 /// objective; rejected ones keep the previous objective and say why.
 fn check_history(scheme: Scheme, history: &[HistoryEntry], iterations: usize) {
-    assert_eq!(history[0].block, "init");
-    let blocks: Vec<&str> = Block::sequence(scheme).iter().map(|b| b.name()).collect();
+    assert_eq!(history[0].block, Block::Init);
+    let blocks = block_sequence(scheme);
     let mut last = history[0].objective_bps_hz;
     for (i, h) in history[1..].iter().enumerate() {
         assert_eq!(h.iteration, i / blocks.len() + 1);
@@ -40,8 +43,8 @@ fn check_history(scheme: Scheme, history: &[HistoryEntry], iterations: usize) {
 #[test]
 fn paper_mission_plans_are_feasible_and_frozen_at_the_baseline() {
     let m = mission(&[]);
-    let link = LinkModel::new(&m);
-    for scheme in Scheme::ALL {
+    let link = m.link_model();
+    for &scheme in Scheme::all() {
         let base = plan_scheme(&m, scheme, Method::Baseline).unwrap();
         let plan = plan_scheme(&m, scheme, Method::Paper).unwrap();
         assert_eq!(plan.status, PlanStatus::Converged);
@@ -95,11 +98,11 @@ fn baseline_reproduces_the_model_cross_check() {
 #[test]
 fn from_half_the_tight_zeta_one_productive_iteration_then_frozen() {
     let m = mission(&[]);
-    let link = LinkModel::new(&m);
-    for scheme in Scheme::ALL {
+    let link = m.link_model();
+    for &scheme in Scheme::all() {
         let initial = initial_design(&m, scheme, InitialPsr::ScaledTight(0.5));
         let before = initial.smooth_objective(&link, scheme);
-        let (design, r) = run(&m, scheme, initial, &Options::from_mission(&m)).unwrap();
+        let (design, r) = run(&m, scheme, initial, &Algorithm1Options::from_mission(&m)).unwrap();
         assert_eq!(r.status, PlanStatus::Converged, "{scheme}");
         check_history(scheme, &r.history, r.iterations);
         let end_of = |k: usize| {
@@ -128,27 +131,34 @@ fn an_infeasible_start_is_refused() {
     let m = mission(&[]);
     let mut d = initial_design(&m, Scheme::Gjt, InitialPsr::EhTight);
     d.p_s_mw[3] = 5.0; // above the peak
-    let err = run(&m, Scheme::Gjt, d, &Options::from_mission(&m)).unwrap_err();
+    let err = run(&m, Scheme::Gjt, d, &Algorithm1Options::from_mission(&m)).unwrap_err();
     assert!(err.to_string().contains("C2"), "{err}");
 }
 
 #[test]
 fn a_solver_failure_is_recorded_and_keeps_the_last_good_iterate() {
     let m = mission(&["time.slots=30"]);
-    let link = LinkModel::new(&m);
-    let options = Options {
+    let link = m.link_model();
+    let options = Algorithm1Options {
         conic: ConicSettings {
             max_iter: 2,
             ..ConicSettings::default()
         },
-        ..Options::from_mission(&m)
+        ..Algorithm1Options::from_mission(&m)
     };
     let initial = initial_design(&m, Scheme::Fuj, InitialPsr::ScaledTight(0.5));
     let (design, r) = run(&m, Scheme::Fuj, initial, &options).unwrap();
     assert_eq!(r.status, PlanStatus::SolverFailure);
     let last = r.history.last().unwrap();
-    assert!(last.block == "q_s" || last.block == "q_j", "{}", last.block);
-    assert_eq!(last.solver_status, "MaxIterations");
+    assert!(
+        last.block == Block::SourceTrajectory || last.block == Block::JammerTrajectory,
+        "{}",
+        last.block
+    );
+    assert_eq!(
+        last.solver_status,
+        StepStatus::Conic(ConicStatus::MaxIterations)
+    );
     assert!(!last.accepted && last.note.contains("no usable solution"));
     // Nothing runs after the failure; the design returned is the last kept iterate.
     assert_eq!(r.iterations, 1);
@@ -179,9 +189,10 @@ fn the_other_missions_plan_feasibly() {
         vec!["time.slots=50"],
     ] {
         let m = mission(&sets);
-        for scheme in Scheme::ALL {
+        for &scheme in Scheme::all() {
             let initial = initial_design(&m, scheme, InitialPsr::ScaledTight(0.5));
-            let (design, r) = run(&m, scheme, initial, &Options::from_mission(&m)).unwrap();
+            let (design, r) =
+                run(&m, scheme, initial, &Algorithm1Options::from_mission(&m)).unwrap();
             assert_ne!(r.status, PlanStatus::SolverFailure, "{sets:?} {scheme}");
             check_history(scheme, &r.history, r.iterations);
             assert!(
@@ -195,7 +206,7 @@ fn the_other_missions_plan_feasibly() {
 #[test]
 fn the_initial_point_is_the_baseline_unless_it_cannot_harvest() {
     let m = mission(&[]);
-    for scheme in Scheme::ALL {
+    for &scheme in Scheme::all() {
         let d = initial_design(&m, scheme, InitialPsr::EhTight);
         assert_eq!(d, uavsim::plan::baseline(&m, scheme), "{scheme}");
     }

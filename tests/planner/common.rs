@@ -3,9 +3,10 @@
 use rand::rngs::ChaCha8Rng;
 use rand::{RngExt, SeedableRng};
 use uavsim::audit::audit;
-use uavsim::mission::{Mission, Override, Vec2};
+use uavsim::geom::Vec2;
+use uavsim::mission::{Mission, Override};
 use uavsim::plan::baseline::baseline_route;
-use uavsim::{Design, LinkModel, Scheme};
+use uavsim::{Design, Scheme};
 
 /// The paper's mission with `--set`-style overrides.
 pub fn mission(sets: &[&str]) -> Mission {
@@ -59,7 +60,7 @@ fn random_powers(rng: &mut ChaCha8Rng, n: usize, average: f64, peak: f64) -> Vec
 /// points (at a random speed up to V_max) and land, random powers within budget and peak, and
 /// zeta a random fraction of its EH-tight value (exactly tight in some slots).
 pub fn random_design(mission: &Mission, scheme: Scheme, rng: &mut ChaCha8Rng) -> Design {
-    let link = LinkModel::new(mission);
+    let link = mission.link_model();
     let n = mission.time.slots;
     let g = &mission.geometry;
     for _attempt in 0..1000 {
@@ -113,7 +114,8 @@ pub fn random_design(mission: &Mission, scheme: Scheme, rng: &mut ChaCha8Rng) ->
             q_s,
             q_j,
         };
-        let tight = uavsim::plan::psr::psr_block(&link, scheme, &design);
+        design.set_eh_tight_psr(&link, scheme);
+        let tight = design.zeta.clone();
         design.zeta = tight
             .iter()
             .map(|&z| {

@@ -6,11 +6,14 @@
 
 use super::common::{mission, missions, random_design, rng};
 use rand::RngExt;
-use uavsim::plan::eh_aware::{
-    dual_allocate, power_step, slot_value, upper_hull, PowerCandidate, MIN_GAIN_BPS_HZ,
+use uavsim::mission::Method;
+use uavsim::plan::eh_aware::power_step::{
+    dual_allocate, eh_tight_slot_value, power_step, upper_hull, PowerCandidate,
 };
-use uavsim::plan::{plan_scheme, Method};
-use uavsim::{audit::audit, LinkModel, Scheme};
+use uavsim::plan::eh_aware::MIN_GAIN_BPS_HZ;
+use uavsim::plan::plan_scheme;
+use uavsim::plan::Block;
+use uavsim::{audit::audit, Scheme};
 
 /// The audit tolerance the issue asks of every plan.
 const AUDIT: f64 = 1e-6;
@@ -23,8 +26,8 @@ fn eh_aware_beats_baseline_and_paper_on_three_missions() {
         ("wider disc", mission(&["geometry.eve_radius=0.5"])),
     ];
     for (name, m) in cases {
-        let link = LinkModel::new(&m);
-        for scheme in Scheme::ALL {
+        let link = m.link_model();
+        for &scheme in Scheme::all() {
             let base = plan_scheme(&m, scheme, Method::Baseline).unwrap();
             let paper = plan_scheme(&m, scheme, Method::Paper).unwrap();
             let eh = plan_scheme(&m, scheme, Method::EhAware).unwrap();
@@ -55,11 +58,11 @@ fn eh_aware_beats_baseline_and_paper_on_three_missions() {
             // History: starts begin with "init"; within a start accepted steps raise the ASR,
             // rejected ones keep it; the plan's ASR is the best accepted one.
             let h = &eh.history;
-            assert_eq!(h[0].block, "init");
+            assert_eq!(h[0].block, Block::Init);
             let mut last = h[0].asr_bps_hz;
             let mut best = last;
             for e in &h[1..] {
-                if e.block == "init" {
+                if e.block == Block::Init {
                     last = e.asr_bps_hz;
                 } else if e.accepted {
                     assert!(
@@ -81,8 +84,8 @@ fn eh_aware_beats_baseline_and_paper_on_three_missions() {
 #[test]
 fn eliminated_zeta_matches_the_link_model() {
     for (name, m) in missions() {
-        let link = LinkModel::new(&m);
-        for scheme in Scheme::ALL {
+        let link = m.link_model();
+        for &scheme in Scheme::all() {
             let mut r = rng(41, scheme as u64);
             let d = random_design(&m, scheme, &mut r);
             for n in 0..d.slots() {
@@ -95,7 +98,7 @@ fn eliminated_zeta_matches_the_link_model() {
                 assert!((z - s.zeta).abs() < 1e-15, "{name} {scheme} slot {n}");
                 assert!((v - link.smooth_secrecy_rate(scheme, &s)).abs() < 1e-12);
                 assert!(link.harvested_power(scheme, &s) >= link.eh_threshold_mw * (1.0 - 1e-12));
-                let sv = slot_value(&link, scheme, s.p_s, s.p_j, &g).unwrap();
+                let sv = eh_tight_slot_value(&link, scheme, s.p_s, s.p_j, &g).unwrap();
                 assert_eq!(sv, v.max(0.0));
             }
             // Below the EH bound there is no value.
@@ -126,7 +129,7 @@ fn dual_allocation_meets_the_budgets_and_picks_the_better_slot() {
     assert!(dual_allocate(&cands, 0.1, 1.0).is_none());
     // On random designs the power step keeps both budgets, the peaks and EH.
     for (name, m) in missions() {
-        for scheme in Scheme::ALL {
+        for &scheme in Scheme::all() {
             let mut r = rng(42, scheme as u64);
             let d = random_design(&m, scheme, &mut r);
             if let Some(p) = power_step(&m, scheme, &d) {
@@ -190,6 +193,9 @@ fn eh_aware_is_the_default_method() {
     assert!(String::from_utf8_lossy(&out.stdout).contains("eh-aware"));
     let file = uavsim::plan::PlanFile::read(&path).unwrap();
     assert_eq!(file.schemes[0].method, Method::EhAware);
-    assert!(file.schemes[0].history.iter().any(|h| h.block == "p_eh"));
+    assert!(file.schemes[0]
+        .history
+        .iter()
+        .any(|h| h.block == Block::PowerStep));
     std::fs::remove_dir_all(&dir).unwrap();
 }

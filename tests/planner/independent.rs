@@ -11,13 +11,13 @@ use super::common::{mission, rng};
 use nalgebra::{DMatrix, DVector};
 use rand::RngExt;
 use uavsim::audit::audit;
-use uavsim::mission::{Mission, Vec2};
+use uavsim::geom::Vec2;
+use uavsim::mission::Mission;
 use uavsim::plan::conic::ConicSettings;
-use uavsim::plan::jammer_trajectory::JammerTrajectorySurrogate;
-use uavsim::plan::psr::psr_block;
-use uavsim::plan::source_trajectory::SourceTrajectorySurrogate;
-use uavsim::plan::trajectory::{sigmoid, softplus, RouteConstraints};
-use uavsim::{Design, LinkModel, Scheme};
+use uavsim::plan::paper::jammer_trajectory::JammerTrajectorySurrogate;
+use uavsim::plan::paper::source_trajectory::SourceTrajectorySurrogate;
+use uavsim::plan::route::{sigmoid, softplus, RouteConstraints};
+use uavsim::{Design, Scheme};
 
 /// Value, gradient and Hessian of a smooth function of a few of the variables (sparse:
 /// unlisted entries are 0; repeated entries add up).
@@ -250,11 +250,9 @@ fn interior_design(m: &Mission, scheme: Scheme, seed: u64) -> Design {
         q_s,
         q_j,
     };
-    let link = LinkModel::new(m);
-    d.zeta = psr_block(&link, scheme, &d)
-        .iter()
-        .map(|z| 0.5 * z)
-        .collect();
+    let link = m.link_model();
+    d.set_eh_tight_psr(&link, scheme);
+    d.zeta = d.zeta.iter().map(|z| 0.5 * z).collect();
     d
 }
 
@@ -271,7 +269,7 @@ fn small_mission() -> Mission {
 #[test]
 fn source_block_agrees_with_a_barrier_method() {
     let m = small_mission();
-    for scheme in Scheme::ALL {
+    for &scheme in Scheme::all() {
         for seed in 0..3 {
             let d = interior_design(&m, scheme, 100 + seed);
             let a = audit(&m, scheme, &d);
@@ -342,8 +340,11 @@ fn source_block_agrees_with_a_barrier_method() {
             let barrier_route: Vec<Vec2> = std::iter::once(d.q_s[0])
                 .chain((1..slots).map(|k| Vec2::new(x[pos(k)], x[pos(k) + 1])))
                 .collect();
-            let value =
-                |route: &[Vec2]| -> f64 { (1..slots).map(|k| sur.slot_value(k, route[k])).sum() };
+            let value = |route: &[Vec2]| -> f64 {
+                (1..slots)
+                    .map(|k| sur.slot_surrogate_nats(k, route[k]))
+                    .sum()
+            };
             let (vb, vc) = (value(&barrier_route), value(&clarabel.route));
             assert!(
                 (problem.objective_value(&x) - vb).abs() < 1e-9,
@@ -495,8 +496,11 @@ fn jammer_block_agrees_with_a_barrier_method() {
             let barrier_route: Vec<Vec2> = std::iter::once(d.q_j[0])
                 .chain((1..slots).map(|k| Vec2::new(x[pos(k)], x[pos(k) + 1])))
                 .collect();
-            let value =
-                |route: &[Vec2]| -> f64 { (1..slots).map(|k| sur.slot_value(k, route[k])).sum() };
+            let value = |route: &[Vec2]| -> f64 {
+                (1..slots)
+                    .map(|k| sur.slot_surrogate_nats(k, route[k]))
+                    .sum()
+            };
             let (vb, vc) = (value(&barrier_route), value(&clarabel.route));
             let gap = barrier_route
                 .iter()

@@ -9,21 +9,23 @@
 use super::common::{mission, missions, random_design, rng};
 use rand::RngExt;
 use uavsim::audit::audit;
-use uavsim::plan::algorithm1::{initial_design, InitialPsr, AUDIT_TOLERANCE};
 use uavsim::plan::conic::ConicSettings;
-use uavsim::plan::eh_aware::polish_settings;
-use uavsim::plan::joint::{
+use uavsim::plan::eh_aware::joint::{
     concave_model, joint_step, polish, ActiveSet, PolishSettings, ReceivedTermBound,
 };
-use uavsim::plan::mode_search::{moves, switch_slots};
+use uavsim::plan::eh_aware::mode_search::{moves, switch_slots};
+use uavsim::plan::eh_aware::polish_settings;
+use uavsim::plan::paper::{initial_design, InitialPsr};
 use uavsim::plan::PlanStatus;
-use uavsim::{Design, LinkModel, Scheme};
+use uavsim::plan::AUDIT_TOLERANCE;
+use uavsim::plan::{Block, ConicStatus, StepStatus};
+use uavsim::{Design, Scheme};
 
 /// A random design with zeta EH-tight (as every design of `eh-aware` is).
 fn tight_random_design(m: &uavsim::mission::Mission, scheme: Scheme, seed: u64) -> Design {
     let mut r = rng(seed, scheme as u64);
     let mut d = random_design(m, scheme, &mut r);
-    d.set_eh_tight_psr(&LinkModel::new(m), scheme);
+    d.set_eh_tight_psr(&m.link_model(), scheme);
     d
 }
 
@@ -31,7 +33,7 @@ fn tight_random_design(m: &uavsim::mission::Mission, scheme: Scheme, seed: u64) 
 fn received_term_bound_is_a_global_lower_bound_tight_at_the_expansion_point() {
     let mut checked = 0;
     for (name, m) in missions() {
-        let link = LinkModel::new(&m);
+        let link = m.link_model();
         let h2 = m.geometry.altitude.powi(2);
         let mut r = rng(71, 0);
         for _ in 0..2000 {
@@ -90,7 +92,7 @@ fn joint_candidates_pass_the_audit_on_random_designs() {
     let conic = ConicSettings::default();
     let mut solved = 0;
     for (name, m) in missions() {
-        for scheme in Scheme::ALL {
+        for &scheme in Scheme::all() {
             for (seed, rho) in [(81, 0.05), (82, 0.5), (83, 4.0)] {
                 let d = tight_random_design(&m, scheme, seed);
                 let step = joint_step(&m, scheme, &d, &ActiveSet::Transmitting, rho, &conic);
@@ -120,8 +122,8 @@ fn polish_never_lowers_the_asr_and_escapes_the_eh_freeze() {
     // The baseline is a fixed point of Algorithm 1 (docs/planner.md); the joint loop must move
     // it, every accepted step must gain and pass the audit, rejected ones keep the iterate.
     let m = mission(&["time.slots=40"]);
-    let link = LinkModel::new(&m);
-    for scheme in Scheme::ALL {
+    let link = m.link_model();
+    for &scheme in Scheme::all() {
         let start = initial_design(&m, scheme, InitialPsr::EhTight);
         let a0 = start.asr(&link, scheme);
         let mut history = Vec::new();
@@ -138,7 +140,7 @@ fn polish_never_lowers_the_asr_and_escapes_the_eh_freeze() {
         assert!(a1 > a0 + 1e-3, "{scheme}: {a0} -> {a1}");
         let mut last = a0;
         for e in &history {
-            assert_eq!(e.block, "joint");
+            assert_eq!(e.block, Block::Joint);
             if e.accepted {
                 assert!(e.asr_bps_hz > last, "{scheme}: accepted without gain");
             } else {
@@ -161,7 +163,7 @@ fn a_failed_joint_solve_is_reported_not_used() {
     };
     let step = joint_step(&m, Scheme::Gjt, &d, &ActiveSet::Transmitting, 1.0, &capped);
     assert!(step.candidate.is_none());
-    assert_eq!(step.status, "MaxIterations");
+    assert_eq!(step.status, StepStatus::Conic(ConicStatus::MaxIterations));
 }
 
 #[test]
@@ -189,7 +191,10 @@ fn a_joint_loop_whose_solver_always_fails_reports_it_and_keeps_its_start() {
     assert!(!history.is_empty());
     for e in &history {
         assert!(!e.accepted);
-        assert_eq!(e.solver_status, "MaxIterations");
+        assert_eq!(
+            e.solver_status,
+            StepStatus::Conic(ConicStatus::MaxIterations)
+        );
         assert!(e.note.contains("no solution"), "{}", e.note);
     }
 }
@@ -210,7 +215,7 @@ fn mode_switches_keep_budgets_and_eh() {
     // On random designs every switch that succeeds passes the audit.
     let mut switched = 0;
     for (name, m) in missions() {
-        for scheme in Scheme::ALL {
+        for &scheme in Scheme::all() {
             let d = tight_random_design(&m, scheme, 93);
             let mut r = rng(94, scheme as u64);
             for _ in 0..5 {

@@ -5,10 +5,10 @@
 use super::common::{missions, random_design, rng};
 use rand::RngExt;
 use uavsim::audit::audit;
-use uavsim::plan::power::{
+use uavsim::plan::paper::power::{
     allocate_source_power, jammer_power_block, source_power_block, SourcePowerSlot,
 };
-use uavsim::{Design, LinkModel, Scheme};
+use uavsim::{Design, Scheme};
 
 const SAMPLES: u64 = 4;
 const GRID: usize = 4001;
@@ -22,7 +22,7 @@ fn source_power_is_globally_optimal_for_p2() {
     for (name, m) in missions() {
         let budget = m.source.average_power_mw * m.time.slots as f64;
         let peak = m.source.peak_power_mw;
-        for scheme in Scheme::ALL {
+        for &scheme in Scheme::all() {
             for k in 0..SAMPLES {
                 let mut r = rng(11, k);
                 let d = random_design(&m, scheme, &mut r);
@@ -89,7 +89,7 @@ fn source_power_beats_a_brute_force_dual_search() {
     let (name, m) = &missions()[0];
     let budget = m.source.average_power_mw * m.time.slots as f64;
     let peak = m.source.peak_power_mw;
-    for scheme in Scheme::ALL {
+    for &scheme in Scheme::all() {
         for k in 0..2 {
             let d = random_design(m, scheme, &mut rng(12, k));
             let (slots, alloc) = source_power_block(m, scheme, &d);
@@ -174,7 +174,7 @@ fn source_power_handles_the_degenerate_slots() {
 #[test]
 fn jammer_surrogate_is_a_tight_lower_bound_and_solved_exactly() {
     for (name, m) in missions() {
-        let link = LinkModel::new(&m);
+        let link = m.link_model();
         let budget = m.jammer.average_power_mw * m.time.slots as f64;
         let peak = m.jammer.peak_power_mw;
         for scheme in [Scheme::Fuj, Scheme::Gjt] {
@@ -225,8 +225,8 @@ fn jammer_surrogate_is_a_tight_lower_bound_and_solved_exactly() {
 #[test]
 fn source_power_block_keeps_the_audit_and_the_objective() {
     for (name, m) in missions() {
-        let link = LinkModel::new(&m);
-        for scheme in Scheme::ALL {
+        let link = m.link_model();
+        for &scheme in Scheme::all() {
             for k in 0..SAMPLES {
                 let d = random_design(&m, scheme, &mut rng(14, k));
                 let (_, alloc) = source_power_block(&m, scheme, &d);
@@ -248,14 +248,12 @@ fn source_power_block_keeps_the_audit_and_the_objective() {
 #[test]
 fn psr_block_is_eh_tight_and_does_not_lower_the_objective() {
     for (name, m) in missions() {
-        let link = LinkModel::new(&m);
-        for scheme in Scheme::ALL {
+        let link = m.link_model();
+        for &scheme in Scheme::all() {
             for k in 0..SAMPLES {
                 let d = random_design(&m, scheme, &mut rng(15, k));
-                let after = Design {
-                    zeta: uavsim::plan::psr::psr_block(&link, scheme, &d),
-                    ..d.clone()
-                };
+                let mut after = d.clone();
+                after.set_eh_tight_psr(&link, scheme);
                 let a = audit(&m, scheme, &after);
                 assert!(a.max_violation <= 1e-12, "{name} {scheme}: {:?}", a.worst());
                 // Tight: zeta cannot grow in any slot without breaking EH.

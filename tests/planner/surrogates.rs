@@ -5,19 +5,19 @@
 use super::common::{missions, perturb, random_design, rng, with_q_j, with_q_s};
 use rand::RngExt;
 use uavsim::audit::audit;
-use uavsim::mission::Vec2;
+use uavsim::geom::Vec2;
 use uavsim::plan::conic::ConicSettings;
-use uavsim::plan::jammer_trajectory::JammerTrajectorySurrogate;
-use uavsim::plan::source_trajectory::SourceTrajectorySurrogate;
-use uavsim::{LinkModel, Scheme};
+use uavsim::plan::paper::jammer_trajectory::JammerTrajectorySurrogate;
+use uavsim::plan::paper::source_trajectory::SourceTrajectorySurrogate;
+use uavsim::Scheme;
 
 const SAMPLES: u64 = 3;
 
 #[test]
 fn source_surrogate_is_a_global_lower_bound_tight_at_the_expansion_point() {
     for (name, m) in missions() {
-        let link = LinkModel::new(&m);
-        for scheme in Scheme::ALL {
+        let link = m.link_model();
+        for &scheme in Scheme::all() {
             for k in 0..SAMPLES {
                 let mut r = rng(21, k);
                 let d = random_design(&m, scheme, &mut r);
@@ -43,7 +43,7 @@ fn source_surrogate_is_a_global_lower_bound_tight_at_the_expansion_point() {
                 for n in 0..d.slots() {
                     for _ in 0..10 {
                         let q = Vec2::new(r.random_range(-4.0..4.0), r.random_range(-4.0..4.0));
-                        let s = sur.slot_value(n, q);
+                        let s = sur.slot_surrogate_nats(n, q);
                         let mut slot = d.slot(n);
                         slot.q_s = q;
                         let t = link.smooth_secrecy_rate(scheme, &slot) * std::f64::consts::LN_2;
@@ -58,7 +58,7 @@ fn source_surrogate_is_a_global_lower_bound_tight_at_the_expansion_point() {
 #[test]
 fn jammer_surrogate_is_a_global_lower_bound_tight_at_the_expansion_point() {
     for (name, m) in missions() {
-        let link = LinkModel::new(&m);
+        let link = m.link_model();
         for scheme in [Scheme::Fuj, Scheme::Gjt] {
             for k in 0..SAMPLES {
                 let mut r = rng(22, k);
@@ -84,7 +84,7 @@ fn jammer_surrogate_is_a_global_lower_bound_tight_at_the_expansion_point() {
                 for n in 0..d.slots() {
                     for _ in 0..10 {
                         let q = Vec2::new(r.random_range(-4.0..4.0), r.random_range(-4.0..4.0));
-                        let s = sur.slot_value(n, q);
+                        let s = sur.slot_surrogate_nats(n, q);
                         let mut slot = d.slot(n);
                         slot.q_j = q;
                         let t = link.smooth_secrecy_rate(scheme, &slot) * std::f64::consts::LN_2;
@@ -101,7 +101,7 @@ fn jammer_surrogate_is_a_global_lower_bound_tight_at_the_expansion_point() {
 #[test]
 fn route_constraints_are_inner_approximations() {
     for (name, m) in missions() {
-        let link = LinkModel::new(&m);
+        let link = m.link_model();
         for scheme in [Scheme::Fuj, Scheme::Gjt, Scheme::Woj] {
             let mut r = rng(23, 0);
             let d = random_design(&m, scheme, &mut r);
@@ -161,8 +161,8 @@ fn route_constraints_are_inner_approximations() {
 fn trajectory_blocks_keep_the_audit_and_do_not_lower_the_objective() {
     let settings = ConicSettings::default();
     for (name, m) in missions() {
-        let link = LinkModel::new(&m);
-        for scheme in Scheme::ALL {
+        let link = m.link_model();
+        for &scheme in Scheme::all() {
             for k in 0..2 {
                 let d = random_design(&m, scheme, &mut rng(24, k));
                 let before = d.smooth_objective(&link, scheme);
@@ -188,7 +188,7 @@ fn trajectory_blocks_keep_the_audit_and_do_not_lower_the_objective() {
                 assert!(s >= before - 1e-8 && t >= s - 1e-12);
                 // Clarabel's objective is the surrogate at its solution (the cones encode it).
                 let reduced: f64 = (1..d.slots())
-                    .map(|n| sur.slot_value(n, solve.route[n]))
+                    .map(|n| sur.slot_surrogate_nats(n, solve.route[n]))
                     .sum();
                 assert!(
                     (reduced - solve.solver_surrogate_nats).abs() < 1e-6 * reduced.abs().max(1.0),
@@ -217,7 +217,7 @@ fn trajectory_blocks_keep_the_audit_and_do_not_lower_the_objective() {
                 let t = after.smooth_objective(&link, scheme);
                 assert!(t >= before - 1e-8, "{name} {scheme} q_J: {t} < {before}");
                 let reduced: f64 = (1..d.slots())
-                    .map(|n| sur.slot_value(n, solve.route[n]))
+                    .map(|n| sur.slot_surrogate_nats(n, solve.route[n]))
                     .sum();
                 assert!(
                     (reduced - solve.solver_surrogate_nats).abs() < 1e-6 * reduced.abs().max(1.0),

@@ -4,8 +4,9 @@
 //! passes the audit. The stored results are tools/yardstick/results/*.json (their README says
 //! how they were made); each names its own overrides, so the missions come from the files.
 
+use uavsim::mission::Method;
 use uavsim::mission::{Mission, Override};
-use uavsim::plan::{plan_schemes, Method};
+use uavsim::plan::plan_schemes;
 use uavsim::Scheme;
 
 const RESULTS: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tools/yardstick/results");
@@ -31,7 +32,7 @@ fn eh_aware_is_within_a_fifth_of_a_percent_of_the_yardstick_or_above() {
             m.time.slots,
             "{path}"
         );
-        let plans = plan_schemes(&m, &Scheme::ALL, Method::EhAware).unwrap();
+        let plans = plan_schemes(&m, Scheme::all(), Method::EhAware).unwrap();
         for plan in plans {
             let y = ys["schemes"]
                 .as_array()

@@ -5,10 +5,12 @@
 
 use rand::rngs::ChaCha8Rng;
 use rand::{RngExt, SeedableRng};
-use uavsim::flight::{FlownRun, FlownSlot, LinkLos};
-use uavsim::link::{LinkModel, Scheme};
-use uavsim::mission::{Mission, Override, Vec2};
-use uavsim::plan::{plan_scheme, Method, PlanFile};
+use uavsim::geom::Vec2;
+use uavsim::link::Scheme;
+use uavsim::mission::Method;
+use uavsim::mission::{Mission, Override};
+use uavsim::plan::{plan_scheme, PlanFile};
+use uavsim::sim::flight::{FlownRun, FlownSlot, LinkLos};
 
 /// The embedded paper mission with `planner.method = "baseline"` and `overrides` on top.
 pub fn paper_mission(overrides: &[&str]) -> Mission {
@@ -19,7 +21,7 @@ pub fn paper_mission(overrides: &[&str]) -> Mission {
 
 /// All three schemes of `mission`, planned with the baseline method.
 pub fn baseline_plan(mission: &Mission) -> PlanFile {
-    let schemes = Scheme::ALL
+    let schemes = Scheme::all()
         .iter()
         .map(|&s| plan_scheme(mission, s, Method::Baseline).unwrap())
         .collect();
@@ -37,7 +39,7 @@ pub fn baseline_plan(mission: &Mission) -> PlanFile {
 /// `runs_per_scheme` runs of every planned scheme (seeded by the mission seed and the run).
 pub fn mean_channel_runs(plan: &PlanFile, runs_per_scheme: usize) -> Vec<FlownRun> {
     let m = &plan.mission;
-    let link = LinkModel::new(m);
+    let link = m.link_model();
     let mut out = Vec::new();
     for s in &plan.schemes {
         for run in 0..runs_per_scheme {

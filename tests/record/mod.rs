@@ -10,12 +10,12 @@ pub mod fixture;
 use anyhow::Result;
 use std::path::{Path, PathBuf};
 use std::process::Command;
-use uavsim::flight::FlownRun;
 use uavsim::plan::PlanFile;
 use uavsim::record::{
     write_recordings, write_recordings_with, FlownSlotRecord, Format, MissionRecord,
     PlannedSlotRecord, Sink,
 };
+use uavsim::sim::flight::FlownRun;
 
 const REPO: &str = env!("CARGO_MANIFEST_DIR");
 
@@ -303,8 +303,9 @@ fn the_record_command_writes_both_files_and_refuses_bad_runs() {
 #[test]
 fn plan_and_fly_records_its_monte_carlo_runs() {
     use uavsim::channel::Channel;
-    use uavsim::fly::Flight;
-    use uavsim::montecarlo::{run_outcome, Options};
+    use uavsim::sim::flight::Flight;
+    use uavsim::sim::montecarlo::run_outcome;
+    use uavsim::sim::montecarlo::MonteCarloOptions;
 
     let dir = scratch("plan-and-fly");
     let out = Command::new(env!("CARGO_BIN_EXE_uavsim"))
@@ -321,7 +322,7 @@ fn plan_and_fly_records_its_monte_carlo_runs() {
     }
 
     // The recorded runs are runs 0 and 1 of the Monte Carlo (seed 7, stochastic channel).
-    let options = Options {
+    let options = MonteCarloOptions {
         runs: 20,
         seed: 7,
         mode: uavsim::channel::ChannelMode::Stochastic,
@@ -331,7 +332,11 @@ fn plan_and_fly_records_its_monte_carlo_runs() {
     let channel = Channel::new(&plan.mission, options.mode);
     for r in &runs {
         let s = plan.schemes.iter().find(|s| s.scheme == r.scheme).unwrap();
-        let o = run_outcome(&Flight::from_plan(&plan.mission, s, channel), 7, r.run);
+        let o = run_outcome(
+            &Flight::new(&plan.mission, s.scheme, &s.design, channel),
+            7,
+            r.run,
+        );
         assert_eq!((o.eve_x, o.eve_y), (r.eve_position.x, r.eve_position.y));
         let asr = r.slots.iter().map(|s| s.secrecy_bps_hz).sum::<f64>() / r.slots.len() as f64;
         approx::assert_relative_eq!(asr, o.asr_bps_hz, max_relative = 1e-12);

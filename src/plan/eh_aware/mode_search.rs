@@ -13,20 +13,24 @@
 //! 2. the joint trust-region loop ([`super::joint::polish`]) maximises the smooth rate summed
 //!    over the new pattern's transmitting slots, then the true ASR;
 //! 3. the trial replaces the plan when its true ASR is higher (by more than
-//!    [`super::eh_aware::MIN_GAIN_BPS_HZ`]) and it passes the audit; the search then starts
+//!    [`super::MIN_GAIN_BPS_HZ`]) and it passes the audit; the search then starts
 //!    over from it, until no move helps or [`MAX_ROUNDS`] rounds have run.
 
-use super::eh_aware::{jammer_eh_bound, source_eh_bound};
 use super::joint::{polish, ActiveSet, PolishSettings};
-use super::{HistoryEntry, PlanStatus};
+use super::power_step::{jammer_eh_bound, source_eh_bound};
+use super::true_asr;
 use crate::audit::audit;
 use crate::design::Design;
 use crate::link::{LinkModel, Scheme, SlotGains};
 use crate::mission::Mission;
+use crate::plan::executor::{AcceptRule, Iterate, Verdict};
+use crate::plan::history::{Block, HistoryEntry, PlanStatus, StepStatus};
 use std::time::Instant;
 
 /// Rounds of the search (each accepts at most one move).
 pub const MAX_ROUNDS: usize = 12;
+/// The relative margin by which a budget repair takes more than the excess.
+const BUDGET_REPAIR_MARGIN: f64 = 1.0 + 1e-12;
 
 /// Which slots transmit (secrecy rate > 0).
 pub fn transmitting(link: &LinkModel, scheme: Scheme, design: &Design) -> Vec<bool> {
@@ -68,7 +72,7 @@ fn fit_budget(powers: &mut [f64], bounds: &[f64], budget: f64) -> bool {
         return false;
     }
     // A hair more than the excess, so that rounding cannot leave the sum above the budget.
-    let f = (excess * (1.0 + 1e-12)) / room;
+    let f = (excess * BUDGET_REPAIR_MARGIN) / room;
     for (p, b) in powers.iter_mut().zip(bounds) {
         let r = (*p - b).max(0.0);
         *p -= f * r;
@@ -86,7 +90,7 @@ pub fn switch_slots(
     moved: &[usize],
     from: usize,
 ) -> Option<Design> {
-    let link = LinkModel::new(mission);
+    let link = mission.link_model();
     let n = design.slots();
     let mut d = design.clone();
     let gains: Vec<SlotGains> = (0..n)
@@ -161,11 +165,58 @@ pub fn moves(mode: &[bool]) -> Vec<ModeMove> {
     out
 }
 
+/// What a trial move is, for its history note.
+fn describe(round: usize, mv: &ModeMove) -> String {
+    format!(
+        "round {}: slots {}..={} to {} (powers of slot {})",
+        round + 1,
+        mv.moved.first().copied().unwrap_or(0),
+        mv.moved.last().copied().unwrap_or(0),
+        if mv.to_transmitting {
+            "transmitting"
+        } else {
+            "energy-only"
+        },
+        mv.from
+    )
+}
+
+/// The trial of `mv` from `best`: the switched design, polished on the new pattern, then on
+/// the true ASR; `Err(why)` when the switched design cannot be made (budgets) or breaks the
+/// audit. The flag says whether the last polish converged.
+fn trial(
+    it: &Iterate,
+    mode: &[bool],
+    mv: &ModeMove,
+    settings: &PolishSettings,
+) -> Result<(Design, bool), &'static str> {
+    let (mission, scheme) = (it.mission, it.scheme);
+    let Some(start) = switch_slots(mission, scheme, &it.design, &mv.moved, mv.from) else {
+        return Err("; budgets cannot be met");
+    };
+    if !audit(mission, scheme, &start).passes(settings.audit_tolerance) {
+        return Err("; switched design breaks the audit");
+    }
+    let mut pattern = mode.to_vec();
+    for &m in &mv.moved {
+        pattern[m] = mv.to_transmitting;
+    }
+    let (d, _) = polish(
+        mission,
+        scheme,
+        start,
+        &ActiveSet::Slots(pattern),
+        settings,
+        None,
+    );
+    let (d, status) = polish(mission, scheme, d, &ActiveSet::Transmitting, settings, None);
+    Ok((d, status == PlanStatus::Converged))
+}
+
 /// The search from `design` (feasible, zeta EH-tight) with the joint loop's `settings` (whose
 /// `min_gain` and `audit_tolerance` also decide whether a trial is kept): returns the best
-/// design found. It opens
-/// the history with an "init" entry (the design it starts from); every trial is recorded as
-/// block "mode" (accepted when it became the plan).
+/// design found. It opens the history with an "init" entry (the design it starts from); every
+/// trial is recorded as block "mode" (accepted when it became the plan).
 pub fn mode_search(
     mission: &Mission,
     scheme: Scheme,
@@ -174,105 +225,83 @@ pub fn mode_search(
     history: &mut Vec<HistoryEntry>,
     settings: &PolishSettings,
 ) -> Design {
-    let link = LinkModel::new(mission);
-    let (min_gain, audit_tolerance) = (settings.min_gain, settings.audit_tolerance);
-    let mut best = design;
-    let mut best_asr = best.asr(&link, scheme);
+    let t0 = Instant::now();
+    let rule = AcceptRule::Improves {
+        min_gain: settings.min_gain,
+    };
+    let mut it = Iterate::new(
+        mission,
+        scheme,
+        design,
+        settings.audit_tolerance,
+        rule,
+        true_asr(scheme),
+    );
     // The search starts from the best end point: like a start, it opens with "init".
-    history.push(HistoryEntry {
+    let note = "start: the best end point, for the mode search".to_string();
+    history.push(it.entry(
         iteration,
-        block: "init".into(),
-        asr_bps_hz: best_asr,
-        objective_bps_hz: best.smooth_objective(&link, scheme),
-        solver_status: "closed-form".into(),
-        seconds: 0.0,
-        accepted: true,
-        note: "start: the best end point, for the mode search".into(),
-    });
+        Block::Init,
+        StepStatus::ClosedForm,
+        t0,
+        true,
+        note,
+    ));
     for round in 0..MAX_ROUNDS {
-        let mode = transmitting(&link, scheme, &best);
+        let mode = transmitting(&it.link, scheme, &it.design);
         let mut improved = false;
         for mv in moves(&mode) {
             let t = Instant::now();
-            let what = format!(
-                "round {}: slots {}..={} to {} (powers of slot {})",
-                round + 1,
-                mv.moved.first().copied().unwrap_or(0),
-                mv.moved.last().copied().unwrap_or(0),
-                if mv.to_transmitting {
-                    "transmitting"
-                } else {
-                    "energy-only"
-                },
-                mv.from
-            );
-            let mut entry = HistoryEntry {
+            let mut note = describe(round, &mv);
+            let (candidate, converged) = match trial(&it, &mode, &mv, settings) {
+                Ok((d, converged)) => (Some(d), converged),
+                Err(why) => {
+                    note.push_str(why);
+                    history.push(it.entry(
+                        iteration,
+                        Block::Mode,
+                        StepStatus::JointLoop,
+                        t,
+                        false,
+                        note,
+                    ));
+                    continue;
+                }
+            };
+            let judged = it.judge(candidate, true_asr(scheme));
+            let accepted = judged.verdict.accepted();
+            if !accepted {
+                note.push_str(&format!(
+                    "; rejected: ASR would be {:.6}{}{}",
+                    judged.value,
+                    if matches!(judged.verdict, Verdict::BreaksAudit(_)) {
+                        ", audit fails"
+                    } else {
+                        ""
+                    },
+                    if converged {
+                        ""
+                    } else {
+                        " (polish hit its step cap)"
+                    }
+                ));
+            }
+            history.push(it.entry(
                 iteration,
-                block: "mode".into(),
-                asr_bps_hz: best_asr,
-                objective_bps_hz: best.smooth_objective(&link, scheme),
-                solver_status: "joint".into(),
-                seconds: 0.0,
-                accepted: false,
-                note: what,
-            };
-            let Some(start) = switch_slots(mission, scheme, &best, &mv.moved, mv.from) else {
-                entry.note.push_str("; budgets cannot be met");
-                history.push(entry);
-                continue;
-            };
-            if !audit(mission, scheme, &start).passes(audit_tolerance) {
-                entry.note.push_str("; switched design breaks the audit");
-                history.push(entry);
-                continue;
-            }
-            let mut pattern = mode.clone();
-            for &m in &mv.moved {
-                pattern[m] = mv.to_transmitting;
-            }
-            let (trial, _) = polish(
-                mission,
-                scheme,
-                start,
-                &ActiveSet::Slots(pattern),
-                settings,
-                None,
-            );
-            let (trial, status) = polish(
-                mission,
-                scheme,
-                trial,
-                &ActiveSet::Transmitting,
-                settings,
-                None,
-            );
-            let a = trial.asr(&link, scheme);
-            let ok = audit(mission, scheme, &trial).passes(audit_tolerance);
-            entry.seconds = t.elapsed().as_secs_f64();
-            if ok && a > best_asr + min_gain {
-                best = trial;
-                best_asr = a;
-                entry.accepted = true;
-                entry.asr_bps_hz = a;
-                entry.objective_bps_hz = best.smooth_objective(&link, scheme);
-                history.push(entry);
+                Block::Mode,
+                StepStatus::JointLoop,
+                t,
+                accepted,
+                note,
+            ));
+            if accepted {
                 improved = true;
                 break;
             }
-            entry.note.push_str(&format!(
-                "; rejected: ASR would be {a:.6}{}{}",
-                if ok { "" } else { ", audit fails" },
-                if status == PlanStatus::Converged {
-                    ""
-                } else {
-                    " (polish hit its step cap)"
-                }
-            ));
-            history.push(entry);
         }
         if !improved {
             break;
         }
     }
-    best
+    it.design
 }

@@ -24,15 +24,16 @@
 //! Constraints: the route cones of [`super::trajectory`]; EH (C15) bounds the true distance,
 //! `||q - w_D||^2 + H^2 <= (F / (Psi_H - E))^(2/alpha)` (docs/model.md correction iii).
 
-use super::conic::{Affine, ConicProblem, ConicSettings, VarBlock};
 use super::source_trajectory::TrajectorySolve;
-use super::trajectory::{
+use crate::design::Design;
+use crate::geom::Vec2;
+use crate::link::{Scheme, SlotGains};
+use crate::mission::Mission;
+use crate::plan::conic::{Affine, ConicProblem, ConicSettings, VarBlock};
+use crate::plan::route::{
     eh_disc_radius, sigmoid, slot_vars, softplus, RouteConstraints, Separation, CURRENT_SLACK,
     NEGLIGIBLE_NATS,
 };
-use crate::design::Design;
-use crate::link::{LinkModel, Scheme};
-use crate::mission::{Mission, Vec2};
 
 /// The main-link term of slot n (GJT, when both `a > 0` and `b > 0`).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -129,7 +130,7 @@ impl JammerTrajectorySurrogate {
     /// The surrogate of `design`'s q_J block (FUJ or GJT), expanded at `design.q_j`.
     pub fn new(mission: &Mission, scheme: Scheme, design: &Design) -> JammerTrajectorySurrogate {
         debug_assert!(scheme.has_jammer());
-        let link = LinkModel::new(mission);
+        let link = mission.link_model();
         let a = 0.5 * link.path_loss_exponent;
         let h = link.altitude;
         let zone = mission.geometry.zone_radius;
@@ -138,9 +139,8 @@ impl JammerTrajectorySurrogate {
         let mut radius = Vec::with_capacity(design.slots());
         for n in 0..design.slots() {
             let s = design.slot(n);
-            let h_sd = link.gain_to_destination(s.q_s);
-            let (r_s, r_j) = link.worst_case_eve_distances(s.q_s, s.q_j);
-            let h_se = link.mean_gain_for_squared_distance(link.squared_distance_at(r_s));
+            let SlotGains { h_sd, h_se, .. } = link.slot_gains(s.q_s, s.q_j);
+            let (_, r_j) = link.worst_case_eve_distances(s.q_s, s.q_j);
             let snr_d = s.zeta * s.p_s * h_sd / n0;
             let jam_d = if scheme.jamming_hits_destination() {
                 s.zeta * s.p_j * link.beta_bar / n0
@@ -191,11 +191,9 @@ impl JammerTrajectorySurrogate {
             let per_gain =
                 link.harvested_from_gains(scheme, s.p_s, s.p_j, s.zeta, h_sd, link.beta_bar) - rest;
             let eh = eh_disc_radius(
-                link.eh_threshold_mw,
+                &link,
                 rest,
                 per_gain,
-                link.path_loss_exponent,
-                h,
                 (s.q_j - link.destination).norm(),
                 link.harvested_power(scheme, &s) >= link.eh_threshold_mw - CURRENT_SLACK,
             );
@@ -227,7 +225,7 @@ impl JammerTrajectorySurrogate {
 
     /// Slot n's surrogate at position q with the best slack values (nats); `-inf` where
     /// `S_lin(q) <= 0`.
-    pub fn slot_value(&self, n: usize, q: Vec2) -> f64 {
+    pub fn slot_surrogate_nats(&self, n: usize, q: Vec2) -> f64 {
         let s = &self.slots[n];
         let a = self.half_alpha;
         let mut value = s.constant_nats;
@@ -249,7 +247,7 @@ impl JammerTrajectorySurrogate {
     /// The surrogate of the smooth objective (bits/s/Hz) as a function of the jammer route.
     pub fn objective(&self, route: &[Vec2]) -> f64 {
         let sum: f64 = (0..self.slots.len())
-            .map(|n| self.slot_value(n, route[n]))
+            .map(|n| self.slot_surrogate_nats(n, route[n]))
             .sum();
         sum / (self.slots.len() as f64 * std::f64::consts::LN_2)
     }

@@ -21,13 +21,15 @@
 //! `c d / ((dP+1)(dP+1+c)) = nu - A^_n`, clipped to `[lb_n, P_hat_J]` with the EH bound
 //! `lb_n = [(Psi_H - E_n) / F_n]_+`; bisection on `nu` meets the budget.
 
-use super::trajectory::EH_ROUNDING_MW;
+use super::super::multiplier::{least_fitting, Bisection};
 use crate::design::Design;
-use crate::link::{LinkModel, Scheme};
+use crate::link::{LinkModel, Scheme, SlotGains};
 use crate::mission::Mission;
 
 /// Bisection steps on a multiplier (halving the bracket; far more than f64 needs).
 const BISECTION_STEPS: usize = 200;
+/// Doublings of the multiplier's upper end before giving up on a bracket.
+const BRACKET_GROWTHS: usize = 200;
 
 /// The per-slot data of the source power block (P2).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -48,17 +50,15 @@ impl SourcePowerSlot {
     /// The coefficients of slot `n` of `design`.
     pub fn new(link: &LinkModel, scheme: Scheme, design: &Design, n: usize) -> SourcePowerSlot {
         let s = design.slot(n);
-        let h_sd = link.gain_to_destination(s.q_s);
-        let h_jd = link.gain_to_destination(s.q_j);
-        let (r_s, r_j) = link.worst_case_eve_distances(s.q_s, s.q_j);
-        let h_se = link.mean_gain_for_squared_distance(link.squared_distance_at(r_s));
-        let h_je = link.mean_gain_for_squared_distance(link.squared_distance_at(r_j));
+        let SlotGains {
+            h_sd,
+            h_jd,
+            h_se,
+            h_je,
+        } = link.slot_gains(s.q_s, s.q_j);
         let n0 = link.noise_mw;
-        let (jam_d, jam_e) = match scheme {
-            Scheme::Gjt => (s.zeta * s.p_j * h_jd, s.p_j * h_je),
-            Scheme::Fuj => (0.0, s.p_j * h_je),
-            Scheme::Woj => (0.0, 0.0),
-        };
+        let jam_d = link.destination_jamming_mw(scheme, s.p_j, s.zeta, h_jd);
+        let jam_e = link.eve_jamming_mw(scheme, s.p_j, h_je);
         let main_per_mw = s.zeta * h_sd / (jam_d + n0);
         let eve_per_mw = h_se / (jam_e + n0);
         let harvest_rest_mw = link.harvested_from_gains(scheme, 0.0, s.p_j, s.zeta, h_sd, h_jd);
@@ -130,11 +130,12 @@ pub struct JammerPowerSlot {
 impl JammerPowerSlot {
     pub fn new(link: &LinkModel, scheme: Scheme, design: &Design, n: usize) -> JammerPowerSlot {
         let s = design.slot(n);
-        let h_sd = link.gain_to_destination(s.q_s);
-        let h_jd = link.gain_to_destination(s.q_j);
-        let (r_s, r_j) = link.worst_case_eve_distances(s.q_s, s.q_j);
-        let h_se = link.mean_gain_for_squared_distance(link.squared_distance_at(r_s));
-        let h_je = link.mean_gain_for_squared_distance(link.squared_distance_at(r_j));
+        let SlotGains {
+            h_sd,
+            h_jd,
+            h_se,
+            h_je,
+        } = link.slot_gains(s.q_s, s.q_j);
         let n0 = link.noise_mw;
         let main_snr = s.zeta * s.p_s * h_sd / n0;
         let main_jam_per_mw = if scheme.jamming_hits_destination() {
@@ -210,20 +211,9 @@ impl JammerPowerSlot {
 }
 
 /// `[(Psi_H - rest) / per_mw]_+`: the least power that keeps EH, given the rest of the
-/// harvested power. Infinite when the power does not reach D and EH fails without it. A
-/// deficit at rounding level ([`EH_ROUNDING_MW`], typically right after the zeta block made EH
-/// tight with this UAV's help not needed) counts as none: otherwise the quotient of two
-/// rounding errors becomes a meaningless power of order 1e-17 mW that later blocks would have
-/// to carry as a badly scaled term.
+/// harvested power ([`LinkModel::least_power_for_eh`]).
 fn eh_lower_bound(threshold_mw: f64, rest_mw: f64, per_mw: f64) -> f64 {
-    let deficit = threshold_mw - rest_mw;
-    if deficit <= EH_ROUNDING_MW {
-        0.0
-    } else if per_mw > 0.0 {
-        deficit / per_mw
-    } else {
-        f64::INFINITY
-    }
+    LinkModel::least_power_for_eh(threshold_mw - rest_mw, per_mw)
 }
 
 /// The result of a budget bisection.
@@ -245,34 +235,17 @@ fn bisect_budget(
     response: impl Fn(usize, f64) -> f64,
 ) -> PowerAllocation {
     let total = |m: f64| (0..slots).map(|n| response(n, m)).sum::<f64>();
-    if total(0.0) <= budget_mw {
-        return PowerAllocation {
-            power_mw: (0..slots).map(|n| response(n, 0.0)).collect(),
-            multiplier: 0.0,
-        };
-    }
-    let mut hi = m_hi.max(f64::MIN_POSITIVE);
-    // Make sure `hi` is on the feasible side (it is, when m_hi is as documented).
-    let mut guard = 0;
-    while total(hi) > budget_mw && guard < 200 {
-        hi *= 2.0;
-        guard += 1;
-    }
-    let mut lo = 0.0;
-    for _ in 0..BISECTION_STEPS {
-        let mid = 0.5 * (lo + hi);
-        if mid <= lo || mid >= hi {
-            break;
-        }
-        if total(mid) > budget_mw {
-            lo = mid;
-        } else {
-            hi = mid;
-        }
-    }
+    let bisection = Bisection {
+        start: m_hi.max(f64::MIN_POSITIVE),
+        growth: 2.0,
+        max_growths: BRACKET_GROWTHS,
+        steps: BISECTION_STEPS,
+    };
+    // No bracket fits only when a response never reaches its lower end: take the lower ends.
+    let multiplier = least_fitting(bisection, |m| total(m) <= budget_mw).unwrap_or(f64::INFINITY);
     PowerAllocation {
-        power_mw: (0..slots).map(|n| response(n, hi)).collect(),
-        multiplier: hi,
+        power_mw: (0..slots).map(|n| response(n, multiplier)).collect(),
+        multiplier,
     }
 }
 
@@ -314,7 +287,7 @@ pub fn source_power_block(
     scheme: Scheme,
     design: &Design,
 ) -> (Vec<SourcePowerSlot>, PowerAllocation) {
-    let link = LinkModel::new(mission);
+    let link = mission.link_model();
     let slots: Vec<SourcePowerSlot> = (0..design.slots())
         .map(|n| SourcePowerSlot::new(&link, scheme, design, n))
         .collect();
@@ -331,7 +304,7 @@ pub fn jammer_power_block(
     design: &Design,
 ) -> (Vec<JammerPowerSlot>, PowerAllocation) {
     debug_assert!(scheme.has_jammer());
-    let link = LinkModel::new(mission);
+    let link = mission.link_model();
     let slots: Vec<JammerPowerSlot> = (0..design.slots())
         .map(|n| JammerPowerSlot::new(&link, scheme, design, n))
         .collect();
@@ -349,8 +322,8 @@ mod tests {
     #[test]
     fn source_coefficients_reproduce_the_link_model() {
         let m = Mission::paper();
-        let link = LinkModel::new(&m);
-        for scheme in Scheme::ALL {
+        let link = m.link_model();
+        for &scheme in Scheme::all() {
             let d = baseline(&m, scheme);
             for n in [0, 17, 50, 99] {
                 let c = SourcePowerSlot::new(&link, scheme, &d, n);
@@ -366,7 +339,7 @@ mod tests {
     #[test]
     fn jammer_coefficients_reproduce_the_link_model() {
         let m = Mission::paper();
-        let link = LinkModel::new(&m);
+        let link = m.link_model();
         for scheme in [Scheme::Fuj, Scheme::Gjt] {
             let d = baseline(&m, scheme);
             for n in [0, 17, 50, 99] {

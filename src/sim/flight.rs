@@ -1,5 +1,6 @@
-//! The fly-through (docs/model.md section 7): replay a planned design slot by slot under realised
-//! channels at a true eavesdropper position.
+//! The fly-through (docs/model.md, section 7): replay a planned design slot by slot under
+//! realised channels at a true eavesdropper position, and the records of a flown run
+//! ([`FlownSlot`], [`FlownRun`]) that the Monte Carlo, the recorders and the figures read.
 //!
 //! In slot n the four links S-D, J-D, S-E, J-E are drawn from the [`Channel`] (LoS state,
 //! excess loss, small-scale fading) and the realised rates come from the link model's
@@ -27,13 +28,59 @@
 
 use crate::channel::{Channel, LinkDraw};
 use crate::design::Design;
-use crate::flight::{FlownRun, FlownSlot, LinkLos};
+use crate::geom::{vec2_serde, Vec2};
 use crate::link::{LinkModel, Scheme, SlotDesign};
-use crate::mission::{Mission, Vec2};
-use crate::plan::SchemePlan;
+use crate::mission::Mission;
 use rand::rngs::ChaCha8Rng;
 use rand::{Rng, RngExt, SeedableRng};
 use rand_distr::UnitDisc;
+use serde::{Deserialize, Serialize};
+
+/// LoS (true) or NLoS (false) of each link in one slot.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct LinkLos {
+    pub source_destination: bool,
+    pub jammer_destination: bool,
+    pub source_eve: bool,
+    pub jammer_eve: bool,
+}
+
+/// What happened in one slot of one flown run.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct FlownSlot {
+    /// 0-based slot index.
+    pub slot: usize,
+    /// Realised main-link rate I_M (bits/s/Hz).
+    pub main_bps_hz: f64,
+    /// Realised eavesdropper rate I_E at the true position (bits/s/Hz).
+    pub eve_bps_hz: f64,
+    /// Realised secrecy rate `[I_M - I_E]_+` when the source transmits, else 0.
+    pub secrecy_bps_hz: f64,
+    /// Realised harvested power (mW).
+    pub harvested_mw: f64,
+    pub los: LinkLos,
+    /// Whether the source sent confidential data in this slot (planned secrecy rate > 0).
+    pub transmitting: bool,
+}
+
+impl FlownSlot {
+    /// A secrecy outage: the source sent confidential data and the eavesdropper's realised
+    /// rate reached the main link's (`I_E >= I_M`).
+    pub fn secrecy_outage(&self) -> bool {
+        self.transmitting && self.eve_bps_hz >= self.main_bps_hz
+    }
+}
+
+/// One Monte Carlo run of one scheme: a true eavesdropper and every slot.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FlownRun {
+    pub scheme: Scheme,
+    /// 0-based run index (its random stream depends only on the seed and this index).
+    pub run: usize,
+    #[serde(with = "vec2_serde")]
+    pub eve_position: Vec2,
+    pub slots: Vec<FlownSlot>,
+}
 
 /// The random stream of Monte Carlo run `run` of `seed`: ChaCha8 seeded with `seed`, stream
 /// `run`. It depends on nothing else, so results do not depend on the thread count.
@@ -51,7 +98,7 @@ pub fn draw_eve_position<R: Rng + ?Sized>(link: &LinkModel, rng: &mut R) -> Vec2
 
 /// Realised power gains of the four links in one slot, with their LoS states.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct SlotGains {
+pub struct RealisedGains {
     pub source_destination: f64,
     pub jammer_destination: f64,
     pub source_eve: f64,
@@ -65,7 +112,7 @@ pub fn evaluate_slot(
     scheme: Scheme,
     slot: usize,
     s: &SlotDesign,
-    gains: &SlotGains,
+    gains: &RealisedGains,
     transmitting: bool,
 ) -> FlownSlot {
     let main = link.main_rate_from_gains(
@@ -129,7 +176,7 @@ pub struct Flight {
 impl Flight {
     /// Prepare `design` of `scheme` on `mission` for flights on `channel`.
     pub fn new(mission: &Mission, scheme: Scheme, design: &Design, channel: Channel) -> Flight {
-        let link = LinkModel::new(mission);
+        let link = mission.link_model();
         let slots: Vec<SlotGeometry> = design
             .slot_iter()
             .map(|s| {
@@ -156,11 +203,6 @@ impl Flight {
             ),
             slots,
         }
-    }
-
-    /// [`Flight::new`] for a planner's result.
-    pub fn from_plan(mission: &Mission, plan: &SchemePlan, channel: Channel) -> Flight {
-        Flight::new(mission, plan.scheme, &plan.design, channel)
     }
 
     /// Number of slots N.
@@ -227,8 +269,8 @@ impl Flight {
     }
 }
 
-fn gains_of(sd: LinkDraw, jd: LinkDraw, se: LinkDraw, je: LinkDraw) -> SlotGains {
-    SlotGains {
+fn gains_of(sd: LinkDraw, jd: LinkDraw, se: LinkDraw, je: LinkDraw) -> RealisedGains {
+    RealisedGains {
         source_destination: sd.gain,
         jammer_destination: jd.gain,
         source_eve: se.gain,

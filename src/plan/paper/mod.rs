@@ -17,76 +17,55 @@
 //! [`run`] takes any feasible initial design, so the dependence on the initial zeta can be
 //! measured ([`InitialPsr`]); [`plan`] starts from the baseline with the EH-tight zeta.
 
+pub mod jammer_trajectory;
+pub mod power;
+pub mod source_trajectory;
+
 use super::conic::ConicSettings;
-use super::jammer_trajectory::JammerTrajectorySurrogate;
-use super::power::{jammer_power_block, source_power_block};
-use super::psr::psr_block;
-use super::source_trajectory::{SourceTrajectorySurrogate, TrajectorySolve};
-use super::{baseline, HistoryEntry, PlanStatus, PlannerRun};
+use super::executor::{AcceptRule, Iterate, Verdict};
+use super::history::{Block, ConicStatus, PlanStatus, StepStatus};
+use super::{baseline, PlannerRun, AUDIT_TOLERANCE};
 use crate::audit::{audit, Audit};
 use crate::design::Design;
 use crate::link::{LinkModel, Scheme};
 use crate::mission::Mission;
+use jammer_trajectory::JammerTrajectorySurrogate;
+use power::{jammer_power_block, source_power_block};
+use source_trajectory::{SourceTrajectorySurrogate, TrajectorySolve};
 use std::time::Instant;
-
-/// A candidate that breaks a constraint by more than this is rejected (natural units).
-pub const AUDIT_TOLERANCE: f64 = 1e-7;
 
 /// A candidate whose smooth objective is lower by at most this (bits/s/Hz) is the same point
 /// up to floating-point rounding (a closed-form block recomputing the current iterate) and is
 /// accepted; any larger decrease is rejected.
 pub const ROUNDING_TOLERANCE: f64 = 1e-12;
 
-/// The blocks of Algorithm 1, in the order they run.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Block {
-    SourcePower,
-    JammerPower,
-    Psr,
-    SourceTrajectory,
-    JammerTrajectory,
-}
-
-impl Block {
-    /// The name used in the history: "p_s", "p_j", "zeta", "q_s", "q_j".
-    pub fn name(self) -> &'static str {
-        match self {
-            Block::SourcePower => "p_s",
-            Block::JammerPower => "p_j",
-            Block::Psr => "zeta",
-            Block::SourceTrajectory => "q_s",
-            Block::JammerTrajectory => "q_j",
-        }
-    }
-
-    /// The blocks a scheme runs (WoJ has no jammer blocks).
-    pub fn sequence(scheme: Scheme) -> &'static [Block] {
-        if scheme.has_jammer() {
-            &[
-                Block::SourcePower,
-                Block::JammerPower,
-                Block::Psr,
-                Block::SourceTrajectory,
-                Block::JammerTrajectory,
-            ]
-        } else {
-            &[Block::SourcePower, Block::Psr, Block::SourceTrajectory]
-        }
+/// The blocks of Algorithm 1 a scheme runs, in order (WoJ has no jammer blocks).
+pub fn block_sequence(scheme: Scheme) -> &'static [Block] {
+    if scheme.has_jammer() {
+        &[
+            Block::SourcePower,
+            Block::JammerPower,
+            Block::Psr,
+            Block::SourceTrajectory,
+            Block::JammerTrajectory,
+        ]
+    } else {
+        &[Block::SourcePower, Block::Psr, Block::SourceTrajectory]
     }
 }
 
 /// Settings of a run.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Options {
+pub struct Algorithm1Options {
     /// Stop when the smooth objective rises by less than this over an iteration (bits/s/Hz).
     pub tolerance: f64,
     pub max_iterations: usize,
     pub conic: ConicSettings,
 }
 
-impl Options {
-    pub fn from_mission(mission: &Mission) -> Options {
-        Options {
+impl Algorithm1Options {
+    pub fn from_mission(mission: &Mission) -> Algorithm1Options {
+        Algorithm1Options {
             tolerance: mission.planner.tolerance,
             max_iterations: mission.planner.max_iterations,
             conic: ConicSettings::default(),
@@ -112,13 +91,13 @@ pub enum InitialPsr {
 /// powers are the averages unchanged.
 pub fn initial_design(mission: &Mission, scheme: Scheme, psr: InitialPsr) -> Design {
     let mut design = baseline(mission, scheme);
-    let link = LinkModel::new(mission);
+    let link = mission.link_model();
     let zero_psr = Design {
         zeta: vec![0.0; design.slots()],
         ..design.clone()
     };
     let lower: Vec<f64> = (0..design.slots())
-        .map(|n| super::power::SourcePowerSlot::new(&link, scheme, &zero_psr, n).lower_mw)
+        .map(|n| power::SourcePowerSlot::new(&link, scheme, &zero_psr, n).lower_mw)
         .collect();
     let average = mission.source.average_power_mw;
     let budget = average * design.slots() as f64;
@@ -151,26 +130,26 @@ pub fn initial_design(mission: &Mission, scheme: Scheme, psr: InitialPsr) -> Des
 pub struct BlockResult {
     /// The candidate design, when the block produced one.
     pub candidate: Option<Design>,
-    /// "closed-form", "pinned" or the Clarabel status.
-    pub status: String,
+    /// Closed form, pinned or the Clarabel status.
+    pub status: StepStatus,
     /// Whether a solver failed to give a usable solution.
     pub failed: bool,
     pub note: String,
 }
 
-/// Every slot of the route is pinned (see [`super::trajectory`]): the block's feasible set is
+/// Every slot of the route is pinned (see [`super::route`]): the block's feasible set is
 /// the current route, so it is the block's solution and no solver runs.
 fn pinned(design: &Design) -> BlockResult {
     BlockResult {
         candidate: Some(design.clone()),
-        status: "pinned".into(),
+        status: StepStatus::Pinned,
         failed: false,
         note: "every slot pinned: the feasible set is the current route".into(),
     }
 }
 
 fn conic_result(design: &Design, solve: TrajectorySolve, source: bool) -> BlockResult {
-    let status = solve.solution.status.to_string();
+    let status = StepStatus::from(solve.solution.status);
     if !solve.solution.is_usable() || solve.route.len() != design.slots() {
         return BlockResult {
             candidate: None,
@@ -185,7 +164,7 @@ fn conic_result(design: &Design, solve: TrajectorySolve, source: bool) -> BlockR
     } else {
         candidate.q_j = solve.route;
     }
-    let note = if status == "Solved" {
+    let note = if status == StepStatus::Conic(ConicStatus::Solved) {
         String::new()
     } else {
         format!(
@@ -211,7 +190,7 @@ pub fn run_block(
 ) -> BlockResult {
     let closed = |candidate: Design| BlockResult {
         candidate: Some(candidate),
-        status: "closed-form".into(),
+        status: StepStatus::ClosedForm,
         failed: false,
         note: String::new(),
     };
@@ -231,11 +210,10 @@ pub fn run_block(
             })
         }
         Block::Psr => {
-            let link = LinkModel::new(mission);
-            closed(Design {
-                zeta: psr_block(&link, scheme, design),
-                ..design.clone()
-            })
+            // P6 in closed form: the EH-tight zeta of every slot (exact, no surrogate).
+            let mut candidate = design.clone();
+            candidate.set_eh_tight_psr(&mission.link_model(), scheme);
+            closed(candidate)
         }
         Block::SourceTrajectory => {
             let surrogate = SourceTrajectorySurrogate::new(mission, scheme, design);
@@ -251,6 +229,7 @@ pub fn run_block(
             }
             conic_result(design, surrogate.solve(conic), false)
         }
+        other => unreachable!("{other:?} is not a block of Algorithm 1"),
     }
 }
 
@@ -269,16 +248,33 @@ fn describe_violation(a: &Audit) -> String {
     }
 }
 
+/// The note of a judged block: the block's own remark, then why its result was not kept.
+fn block_note(remark: String, verdict: &Verdict, value: f64, previous: f64, asr: f64) -> String {
+    let why = match verdict {
+        Verdict::Accepted => return remark,
+        Verdict::NoCandidate => "previous iterate kept".to_string(),
+        Verdict::BreaksAudit(a) => format!("rejected: {}", describe_violation(a)),
+        Verdict::NotBetter => format!(
+            "rejected: lowers the smooth objective by {:.3e} (ASR would be {asr:.6})",
+            previous - value
+        ),
+    };
+    if remark.is_empty() {
+        why
+    } else {
+        format!("{remark}; {why}")
+    }
+}
+
 /// Run Algorithm 1 from a feasible `initial` design. Fails (before iterating) when the
 /// initial design breaks the audit by more than [`AUDIT_TOLERANCE`].
 pub fn run(
     mission: &Mission,
     scheme: Scheme,
     initial: Design,
-    options: &Options,
+    options: &Algorithm1Options,
 ) -> anyhow::Result<(Design, PlannerRun)> {
     let started = Instant::now();
-    let link = LinkModel::new(mission);
     let initial_audit = audit(mission, scheme, &initial);
     if !initial_audit.passes(AUDIT_TOLERANCE) {
         anyhow::bail!(
@@ -286,90 +282,55 @@ pub fn run(
             describe_violation(&initial_audit)
         );
     }
-    let mut design = initial;
-    let mut objective = design.smooth_objective(&link, scheme);
-    let mut asr = design.asr(&link, scheme);
-    let mut history = vec![HistoryEntry {
-        iteration: 0,
-        block: "init".into(),
-        asr_bps_hz: asr,
-        objective_bps_hz: objective,
-        solver_status: "closed-form".into(),
-        seconds: started.elapsed().as_secs_f64(),
-        accepted: true,
-        note: String::new(),
-    }];
+    let smooth = |link: &LinkModel, d: &Design| d.smooth_objective(link, scheme);
+    let rule = AcceptRule::NotWorse {
+        rounding: ROUNDING_TOLERANCE,
+    };
+    let mut it = Iterate::new(mission, scheme, initial, AUDIT_TOLERANCE, rule, smooth);
+    let init = it.entry(
+        0,
+        Block::Init,
+        StepStatus::ClosedForm,
+        started,
+        true,
+        String::new(),
+    );
+    let mut history = vec![init];
     let mut status = PlanStatus::MaxIterations;
     let mut iterations = 0;
     'outer: for k in 1..=options.max_iterations {
         iterations = k;
-        let at_start = objective;
-        for &block in Block::sequence(scheme) {
+        let at_start = it.value;
+        for &block in block_sequence(scheme) {
             let t0 = Instant::now();
-            let result = run_block(mission, scheme, block, &design, &options.conic);
-            let mut entry = HistoryEntry {
-                iteration: k,
-                block: block.name().into(),
-                asr_bps_hz: asr,
-                objective_bps_hz: objective,
-                solver_status: result.status,
-                seconds: 0.0,
-                accepted: false,
-                note: result.note,
-            };
-            let join = |a: &str, b: String| {
-                if a.is_empty() {
-                    b
-                } else {
-                    format!("{a}; {b}")
-                }
-            };
-            match result.candidate {
-                None => {
-                    entry.note = join(&entry.note, "previous iterate kept".into());
-                }
-                Some(candidate) => {
-                    let cand_objective = candidate.smooth_objective(&link, scheme);
-                    let cand_asr = candidate.asr(&link, scheme);
-                    let cand_audit = audit(mission, scheme, &candidate);
-                    if !cand_audit.passes(AUDIT_TOLERANCE) {
-                        entry.note = join(
-                            &entry.note,
-                            format!("rejected: {}", describe_violation(&cand_audit)),
-                        );
-                    } else if cand_objective < objective - ROUNDING_TOLERANCE {
-                        entry.note = join(
-                            &entry.note,
-                            format!(
-                                "rejected: lowers the smooth objective by {:.3e} (ASR would be {:.6})",
-                                objective - cand_objective,
-                                cand_asr
-                            ),
-                        );
-                    } else {
-                        design = candidate;
-                        objective = cand_objective;
-                        asr = cand_asr;
-                        entry.accepted = true;
-                        entry.asr_bps_hz = asr;
-                        entry.objective_bps_hz = objective;
-                    }
-                }
-            }
-            entry.seconds = t0.elapsed().as_secs_f64();
-            history.push(entry);
+            let result = run_block(mission, scheme, block, &it.design, &options.conic);
+            let asr_of = result
+                .candidate
+                .as_ref()
+                .map(|c| c.asr(&it.link, scheme))
+                .unwrap_or(f64::NAN);
+            let judged = it.judge(result.candidate, smooth);
+            let note = block_note(
+                result.note,
+                &judged.verdict,
+                judged.value,
+                judged.previous,
+                asr_of,
+            );
+            let accepted = judged.verdict.accepted();
+            history.push(it.entry(k, block, result.status, t0, accepted, note));
             if result.failed {
                 status = PlanStatus::SolverFailure;
                 break 'outer;
             }
         }
-        if objective - at_start < options.tolerance {
+        if it.value - at_start < options.tolerance {
             status = PlanStatus::Converged;
             break;
         }
     }
     Ok((
-        design,
+        it.design,
         PlannerRun {
             status,
             history,
@@ -386,6 +347,6 @@ pub fn plan(mission: &Mission, scheme: Scheme) -> anyhow::Result<(Design, Planne
         mission,
         scheme,
         initial_design(mission, scheme, InitialPsr::EhTight),
-        &Options::from_mission(mission),
+        &Algorithm1Options::from_mission(mission),
     )
 }

@@ -29,7 +29,9 @@
 //! a single point) and fail.
 
 use super::conic::{Affine, ConicProblem, Var, VarBlock};
-use crate::mission::Vec2;
+use super::AUDIT_TOLERANCE;
+use crate::geom::Vec2;
+use crate::link::LinkModel;
 
 /// `ln(1 + e^x)`, without overflow.
 pub fn softplus(x: f64) -> f64 {
@@ -46,13 +48,10 @@ pub fn sigmoid(x: f64) -> f64 {
     }
 }
 
-/// Harvested power (mW) by which a design may miss Psi_H through rounding alone.
-pub const EH_ROUNDING_MW: f64 = 1e-15;
-
 /// How far (length units for positions, mW for EH) the current iterate may break a route
 /// constraint and still have the block's constraint relaxed to admit it: the planner's audit
 /// tolerance.
-pub const CURRENT_SLACK: f64 = 1e-7;
+pub const CURRENT_SLACK: f64 = AUDIT_TOLERANCE;
 
 /// The radius of the disc about D that keeps `E + F d2^(-alpha/2) >= Psi_H`, for
 /// `d2 = r^2 + H^2`: `sqrt((F / (Psi_H - E))^(2/alpha) - H^2)`; infinite when `E >= Psi_H` or
@@ -63,20 +62,17 @@ pub const CURRENT_SLACK: f64 = 1e-7;
 /// present distance (see the module docs; also, when the UAV contributes little and
 /// `Psi_H - E` is at rounding level, the quotient is noise).
 pub fn eh_disc_radius(
-    threshold_mw: f64,
+    link: &LinkModel,
     rest_mw: f64,
     per_gain_mw: f64,
-    alpha: f64,
-    h: f64,
     current: f64,
     current_ok: bool,
 ) -> f64 {
-    let deficit = threshold_mw - rest_mw;
+    let deficit = link.eh_threshold_mw - rest_mw;
     if deficit <= 0.0 || per_gain_mw <= 0.0 {
         return f64::INFINITY;
     }
-    let d2 = (per_gain_mw / deficit).powf(2.0 / alpha);
-    let r = (d2 - h * h).max(0.0).sqrt();
+    let r = link.eh_reach_radius(per_gain_mw, deficit).unwrap_or(0.0);
     if current_ok {
         r.max(current)
     } else {
@@ -138,6 +134,59 @@ pub struct RouteConstraints {
     pub pinned: Vec<bool>,
     /// Linearised C11 (FUJ, GJT); `None` in WoJ.
     pub separation: Option<Separation>,
+}
+
+/// A slot's position in a route program: `offset + scale (x, y)` in two variables, or fixed
+/// (no variables). An absent offset is exactly zero (the constant terms are then written
+/// without a subtraction, so they are the same bits as the offset-free form).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SlotPosition {
+    vars: Option<(Var, Var, f64)>,
+    offset: Option<Vec2>,
+}
+
+impl SlotPosition {
+    pub fn fixed(at: Vec2) -> SlotPosition {
+        SlotPosition {
+            vars: None,
+            offset: Some(at),
+        }
+    }
+
+    pub fn free(x: Var, y: Var, scale: f64, offset: Option<Vec2>) -> SlotPosition {
+        SlotPosition {
+            vars: Some((x, y, scale)),
+            offset,
+        }
+    }
+}
+
+/// `||a - b|| <= bound` as a second-order cone.
+fn add_distance_le(p: &mut ConicProblem, a: SlotPosition, b: SlotPosition, bound: f64) {
+    let constant = |pick: fn(Vec2) -> f64| match (a.offset, b.offset) {
+        (None, None) => 0.0,
+        (None, Some(b)) => -pick(b),
+        (Some(a), None) => pick(a),
+        (Some(a), Some(b)) => pick(a - b),
+    };
+    let terms = |k: usize| -> Vec<(Var, f64)> {
+        let mut t = Vec::with_capacity(2);
+        if let Some((x, y, s)) = a.vars {
+            t.push((if k == 0 { x } else { y }, s));
+        }
+        if let Some((x, y, s)) = b.vars {
+            t.push((if k == 0 { x } else { y }, -s));
+        }
+        t
+    };
+    let (tx, ty) = (terms(0), terms(1));
+    p.soc(
+        Affine::constant(bound),
+        &[
+            Affine::new(&tx, constant(|v| v.x)),
+            Affine::new(&ty, constant(|v| v.y)),
+        ],
+    );
 }
 
 /// The variables `(x, y)` of slot `n >= 1` in the route block `q` (2 per slot, slots 1..N-1).
@@ -241,43 +290,43 @@ impl RouteConstraints {
         self.radius.len()
     }
 
+    /// Add move `n`'s cone: from slot `n` to slot `n + 1` (or to the landing site after the
+    /// last slot) within its bound, the slots at `pos`.
+    pub fn add_move(&self, p: &mut ConicProblem, n: usize, pos: impl Fn(usize) -> SlotPosition) {
+        let to = if n + 1 < self.slots() {
+            pos(n + 1)
+        } else {
+            SlotPosition::fixed(self.end)
+        };
+        add_distance_le(p, to, pos(n), self.move_bound[n]);
+    }
+
+    /// Add slot `n`'s disc (zone, and EH where it binds) at position `at`, when bounded.
+    pub fn add_disc(&self, p: &mut ConicProblem, n: usize, at: SlotPosition) {
+        if self.radius[n].is_finite() {
+            add_distance_le(p, at, SlotPosition::fixed(self.center), self.radius[n]);
+        }
+    }
+
     /// Add every route constraint on the route block `q` (made by [`RouteConstraints::add_block`]).
     pub fn add(&self, p: &mut ConicProblem, q: VarBlock) {
         let n_slots = self.slots();
+        let pos = |n: usize| {
+            if n == 0 {
+                SlotPosition::fixed(self.start)
+            } else {
+                let (x, y) = slot_vars(q, n);
+                SlotPosition::free(x, y, 1.0, None)
+            }
+        };
         // Speed: ||q[n+1] - q[n]|| <= d for n = 0..N-2, then landing.
         for n in 0..n_slots.saturating_sub(1) {
-            if self.pinned[n] && self.pinned[n + 1] {
-                continue;
-            }
-            let (x1, y1) = slot_vars(q, n + 1);
-            if n == 0 {
-                p.soc(
-                    Affine::constant(self.move_bound[0]),
-                    &[
-                        Affine::new(&[(x1, 1.0)], -self.start.x),
-                        Affine::new(&[(y1, 1.0)], -self.start.y),
-                    ],
-                );
-            } else {
-                let (x0, y0) = slot_vars(q, n);
-                p.soc(
-                    Affine::constant(self.move_bound[n]),
-                    &[
-                        Affine::new(&[(x1, 1.0), (x0, -1.0)], 0.0),
-                        Affine::new(&[(y1, 1.0), (y0, -1.0)], 0.0),
-                    ],
-                );
+            if !(self.pinned[n] && self.pinned[n + 1]) {
+                self.add_move(p, n, pos);
             }
         }
         if n_slots >= 2 && !self.pinned[n_slots - 1] {
-            let (x, y) = slot_vars(q, n_slots - 1);
-            p.soc(
-                Affine::constant(self.move_bound[n_slots - 1]),
-                &[
-                    Affine::new(&[(x, -1.0)], self.end.x),
-                    Affine::new(&[(y, -1.0)], self.end.y),
-                ],
-            );
+            self.add_move(p, n_slots - 1, pos);
         }
         for n in 1..n_slots {
             let (x, y) = slot_vars(q, n);
@@ -287,15 +336,7 @@ impl RouteConstraints {
                 p.zero(Affine::new(&[(y, 1.0)], -at.y));
                 continue;
             }
-            if self.radius[n].is_finite() {
-                p.soc(
-                    Affine::constant(self.radius[n]),
-                    &[
-                        Affine::new(&[(x, 1.0)], -self.center.x),
-                        Affine::new(&[(y, 1.0)], -self.center.y),
-                    ],
-                );
-            }
+            self.add_disc(p, n, pos(n));
             if let Some(sep) = &self.separation {
                 let (g, c) = sep.half_plane(n);
                 p.nonneg(Affine::new(&[(x, g.x), (y, g.y)], c));

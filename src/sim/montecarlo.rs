@@ -14,15 +14,16 @@
 //! Over runs, per quantity: the mean, the standard deviation, the 95% confidence interval of
 //! the mean `mean +- 1.96 sd / sqrt(runs)` and percentiles (linear interpolation between order
 //! statistics). Runs execute in parallel with rayon; run `r` draws only from
-//! [`crate::fly::run_rng`]`(seed, r)` and the results are reduced in run order, so the output is
+//! [`crate::sim::flight::run_rng`]`(seed, r)` and the results are reduced in run order, so the output is
 //! the same bytes for any thread count. The summary holds no wall-clock values
 //! (docs/summary-format.md).
 
 use crate::channel::{Calibration, Channel, ChannelMode};
-use crate::fly::{draw_eve_position, run_rng, Flight};
 use crate::link::Scheme;
+use crate::mission::Method;
 use crate::mission::{Environment, Mission, SmallScale};
-use crate::plan::{Method, SchemePlan};
+use crate::plan::SchemePlan;
+use crate::sim::flight::{draw_eve_position, run_rng, Flight};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -42,16 +43,16 @@ pub const EH_OUTAGE_RELATIVE_TOLERANCE: f64 = 1e-9;
 
 /// What to simulate.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct Options {
+pub struct MonteCarloOptions {
     pub runs: usize,
     pub seed: u64,
     pub mode: ChannelMode,
 }
 
-impl Options {
+impl MonteCarloOptions {
     /// Runs and seed from the mission's `[simulation]`, stochastic channel.
-    pub fn from_mission(m: &Mission) -> Options {
-        Options {
+    pub fn from_mission(m: &Mission) -> MonteCarloOptions {
+        MonteCarloOptions {
             runs: m.simulation.runs,
             seed: m.simulation.seed,
             mode: ChannelMode::Stochastic,
@@ -126,7 +127,7 @@ pub fn run_flight(
 
 /// The secrecy outage probability of every slot over runs `0..runs` of one flight: for a slot
 /// in which the source transmits, the share of runs whose slot is a secrecy outage
-/// ([`crate::flight::FlownSlot::secrecy_outage`]); `None` for a slot that does not transmit.
+/// ([`crate::sim::flight::FlownSlot::secrecy_outage`]); `None` for a slot that does not transmit.
 /// Run `r` makes the same draws as in [`run_outcome`] (the stream of ([`run_rng`]`(seed, r)`),
 /// and the counts are integers, so the result does not depend on the thread count.
 pub fn slot_secrecy_outage(flight: &Flight, runs: usize, seed: u64) -> Vec<Option<f64>> {
@@ -365,13 +366,18 @@ pub fn progress_bar(runs: u64, slot_evaluations: u64) -> ProgressBar {
 pub fn simulate(
     mission: &Mission,
     plans: &[SchemePlan],
-    options: Options,
+    options: MonteCarloOptions,
     progress: bool,
 ) -> MonteCarlo {
     let channel = Channel::new(mission, options.mode);
     let flights: Vec<(Option<Method>, Flight)> = plans
         .iter()
-        .map(|p| (Some(p.method), Flight::from_plan(mission, p, channel)))
+        .map(|p| {
+            (
+                Some(p.method),
+                Flight::new(mission, p.scheme, &p.design, channel),
+            )
+        })
         .collect();
     simulate_flights(mission, &flights, options, progress)
 }
@@ -381,7 +387,7 @@ pub fn simulate(
 pub fn simulate_flights(
     mission: &Mission,
     flights: &[(Option<Method>, Flight)],
-    options: Options,
+    options: MonteCarloOptions,
     progress: bool,
 ) -> MonteCarlo {
     let runs = options.runs.max(1);

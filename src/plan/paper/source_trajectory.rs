@@ -21,14 +21,15 @@
 //! Constraints: the route cones of [`super::trajectory`], with EH (C15) as a disc about D:
 //! `C_n T^(-a) + D_n >= Psi_H` is `T <= (C_n / (Psi_H - D_n))^(2/alpha)`.
 
-use super::conic::{Affine, ConicProblem, ConicSettings, ConicSolution, VarBlock};
-use super::trajectory::{
+use crate::design::Design;
+use crate::geom::Vec2;
+use crate::link::Scheme;
+use crate::mission::Mission;
+use crate::plan::conic::{Affine, ConicProblem, ConicSettings, ConicSolution, VarBlock};
+use crate::plan::route::{
     eh_disc_radius, read_route, slot_vars, RouteConstraints, Separation, CURRENT_SLACK,
     NEGLIGIBLE_NATS,
 };
-use crate::design::Design;
-use crate::link::{LinkModel, Scheme};
-use crate::mission::{Mission, Vec2};
 
 /// The per-slot data of the surrogate.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -110,7 +111,7 @@ impl TrajectorySolve {
 impl SourceTrajectorySurrogate {
     /// The surrogate of `design`'s q_S block, expanded at `design.q_s`.
     pub fn new(mission: &Mission, scheme: Scheme, design: &Design) -> SourceTrajectorySurrogate {
-        let link = LinkModel::new(mission);
+        let link = mission.link_model();
         let a = 0.5 * link.path_loss_exponent;
         let h = link.altitude;
         let zone = mission.geometry.zone_radius;
@@ -119,14 +120,11 @@ impl SourceTrajectorySurrogate {
         let mut radius = Vec::with_capacity(design.slots());
         for n in 0..design.slots() {
             let s = design.slot(n);
-            let h_jd = link.gain_to_destination(s.q_j);
-            let (r_s, r_j) = link.worst_case_eve_distances(s.q_s, s.q_j);
-            let h_je = link.mean_gain_for_squared_distance(link.squared_distance_at(r_j));
-            let (jam_d, jam_e) = match scheme {
-                Scheme::Gjt => (s.zeta * s.p_j * h_jd, s.p_j * h_je),
-                Scheme::Fuj => (0.0, s.p_j * h_je),
-                Scheme::Woj => (0.0, 0.0),
-            };
+            let g = link.slot_gains(s.q_s, s.q_j);
+            let h_jd = g.h_jd;
+            let (r_s, _) = link.worst_case_eve_distances(s.q_s, s.q_j);
+            let jam_d = link.destination_jamming_mw(scheme, s.p_j, s.zeta, h_jd);
+            let jam_e = link.eve_jamming_mw(scheme, s.p_j, g.h_je);
             let mut main_per_gain = s.zeta * s.p_s * link.beta_bar / (jam_d + n0);
             let mut eve_per_gain = s.p_s * link.beta_bar / (jam_e + n0);
             // T, U >= H^2: the main term lies in (0, ln(1 + A H^-alpha)], the eavesdropper's in
@@ -168,11 +166,9 @@ impl SourceTrajectorySurrogate {
             let per_gain =
                 link.harvested_from_gains(scheme, s.p_s, s.p_j, s.zeta, link.beta_bar, h_jd) - rest;
             let eh = eh_disc_radius(
-                link.eh_threshold_mw,
+                &link,
                 rest,
                 per_gain,
-                link.path_loss_exponent,
-                h,
                 (s.q_s - link.destination).norm(),
                 link.harvested_power(scheme, &s) >= link.eh_threshold_mw - CURRENT_SLACK,
             );
@@ -203,7 +199,7 @@ impl SourceTrajectorySurrogate {
     }
 
     /// Slot n's surrogate at position q (nats); `-inf` where `L(q) <= 0` (outside its domain).
-    pub fn slot_value(&self, n: usize, q: Vec2) -> f64 {
+    pub fn slot_surrogate_nats(&self, n: usize, q: Vec2) -> f64 {
         let s = &self.slots[n];
         let t = (q - self.destination).norm_squared() + self.altitude * self.altitude;
         let main = s.constant_nats + s.main_at_expansion - s.main_slope * (t - s.expansion_d2);
@@ -221,7 +217,7 @@ impl SourceTrajectorySurrogate {
     /// function of the source route, everything else fixed.
     pub fn objective(&self, route: &[Vec2]) -> f64 {
         let sum: f64 = (0..self.slots.len())
-            .map(|n| self.slot_value(n, route[n]))
+            .map(|n| self.slot_surrogate_nats(n, route[n]))
             .sum();
         sum / (self.slots.len() as f64 * std::f64::consts::LN_2)
     }

@@ -1,0 +1,670 @@
+//! The joint trust-region step of the `eh-aware` method: all powers and both routes move at
+//! once (docs/derivation.md, "The joint trust-region step").
+//!
+//! Block ascent cannot make a move that needs two blocks at once: a slot that must keep
+//! feeding D can only fly farther from D if its power rises at the same time, and the power
+//! can only rise where another slot's falls. The joint step sees those moves. With zeta
+//! EH-tight (eliminated) and the transmitting slots `A` (secrecy rate > 0) fixed, it solves
+//! one convex program (Clarabel) in the scaled change `delta` of every slot's `(P_S, P_J,
+//! q_S, q_J)`:
+//!
+//! - **objective**: the quadratic model `sum_{n in A} g_n' delta_n + (1/2) delta_n' H_n^- delta_n`
+//!   of `sum_n [I_M(zeta*) - I_E_max]` — gradient and Hessian by central differences of the
+//!   link model's slot value (`LinkModel::eh_tight_secrecy_from_gains`), the Hessian's
+//!   positive eigenvalues dropped so that the model is concave;
+//! - **constraints, all conservative** (every point the program allows is feasible for (P1)
+//!   with zeta*): budgets and peaks (linear), speed, landing and zone (second-order cones,
+//!   exact), the safety distance linearised (`||e||^2 + 2 e'(dq_S - dq_J) >= D^2`, an inner
+//!   approximation because `||.||^2` is convex), and EH through a concave lower bound of each
+//!   received-power term, tight at the current point:
+//!   `P u^(-a) >= V0 (1 + ln(P / P0) - a (u - u0) / u0)` with `u = ||q - w_D||^2 + H^2`,
+//!   `a = alpha / 2`, `V0 = P0 u0^(-a)` (exponential cone for the logarithm, rotated
+//!   second-order cone for `u`);
+//! - **trust region** `|delta_i| <= rho` in scaled units (positions per `d_tilde`, powers per
+//!   `max(P0, POWER_SCALE_FLOOR P_bar)`).
+//!
+//! [`polish`] runs the classical trust-region loop: a step is accepted when the true ASR rises
+//! (by more than [`super::MIN_GAIN_BPS_HZ`]) and the audit passes; `rho` grows after a
+//! step that gained at least 3/4 of the model's prediction and shrinks after a poor or rejected
+//! one. The model need not be a bound: only the acceptance test guards the ASR.
+
+use crate::design::Design;
+use crate::geom::Vec2;
+use crate::link::{LinkModel, Scheme};
+use crate::mission::Mission;
+use crate::plan::conic::{Affine, ConicProblem, ConicSettings, Var, VarBlock};
+use crate::plan::executor::{AcceptRule, Iterate, TrustRegion, Verdict};
+use crate::plan::history::{Block, HistoryEntry, PlanStatus, StepStatus};
+use crate::plan::route::{RouteConstraints, SlotPosition};
+use nalgebra::{DMatrix, SymmetricEigen};
+use std::time::Instant;
+
+/// Central-difference step in scaled units.
+pub const FD_STEP: f64 = 1e-4;
+/// Powers are scaled by `max(P0, POWER_SCALE_FLOOR * P_bar)`.
+pub const POWER_SCALE_FLOOR: f64 = 0.05;
+/// Initial, smallest and largest trust-region radius (scaled units).
+pub const RHO_START: f64 = 0.5;
+pub const RHO_MIN: f64 = 1e-6;
+pub const RHO_MAX: f64 = 4.0;
+/// A received-power term smaller than this share of the EH need is bounded below by 0.
+const NEGLIGIBLE_TERM: f64 = 1e-9;
+
+/// The layout of one slot's scaled variables.
+#[derive(Debug, Clone, Copy)]
+struct Layout {
+    has_jammer: bool,
+}
+
+impl Layout {
+    fn per_slot(self) -> usize {
+        if self.has_jammer {
+            6
+        } else {
+            3
+        }
+    }
+    fn p_s(self) -> usize {
+        0
+    }
+    fn p_j(self) -> Option<usize> {
+        self.has_jammer.then_some(1)
+    }
+    fn q_s(self) -> usize {
+        if self.has_jammer {
+            2
+        } else {
+            1
+        }
+    }
+    fn q_j(self) -> Option<usize> {
+        self.has_jammer.then_some(4)
+    }
+}
+
+/// One slot's point and scales.
+struct SlotPoint {
+    x0: Vec<f64>,
+    scale: Vec<f64>,
+}
+
+fn slot_point(mission: &Mission, layout: Layout, design: &Design, n: usize) -> SlotPoint {
+    let step = mission.step();
+    let floor_s = POWER_SCALE_FLOOR * mission.source.average_power_mw;
+    let floor_j = POWER_SCALE_FLOOR * mission.jammer.average_power_mw;
+    let mut x0 = vec![design.p_s_mw[n]];
+    let mut scale = vec![design.p_s_mw[n].max(floor_s)];
+    if layout.has_jammer {
+        x0.push(design.p_j_mw[n]);
+        scale.push(design.p_j_mw[n].max(floor_j));
+    }
+    x0.extend([design.q_s[n].x, design.q_s[n].y]);
+    scale.extend([step, step]);
+    if layout.has_jammer {
+        x0.extend([design.q_j[n].x, design.q_j[n].y]);
+        scale.extend([step, step]);
+    }
+    SlotPoint { x0, scale }
+}
+
+/// The slot value `I_M(zeta*) - I_E_max` (unclipped) at scaled offset `delta`, or `None` where
+/// EH fails.
+fn value_at_offset(
+    link: &LinkModel,
+    scheme: Scheme,
+    layout: Layout,
+    sp: &SlotPoint,
+    q_j_fixed: Vec2,
+    delta: &[f64],
+) -> Option<f64> {
+    let v = |i: usize| sp.x0[i] + sp.scale[i] * delta[i];
+    let p_s = v(layout.p_s());
+    let p_j = layout.p_j().map_or(0.0, v);
+    let q_s = Vec2::new(v(layout.q_s()), v(layout.q_s() + 1));
+    let q_j = layout
+        .q_j()
+        .map_or(q_j_fixed, |i| Vec2::new(v(i), v(i + 1)));
+    let g = link.slot_gains(q_s, q_j);
+    link.eh_tight_secrecy_from_gains(scheme, p_s, p_j, &g)
+        .map(|(value, _)| value)
+}
+
+/// Gradient and concave part of the Hessian of the slot value at the point (scaled units), by
+/// central differences; `None` when EH fails at a stencil point.
+pub fn concave_model(
+    value: impl Fn(&[f64]) -> Option<f64>,
+    k: usize,
+) -> Option<(Vec<f64>, DMatrix<f64>)> {
+    let h = FD_STEP;
+    let at = |moves: &[(usize, f64)]| {
+        let mut d = vec![0.0; k];
+        for &(i, s) in moves {
+            d[i] += s;
+        }
+        value(&d)
+    };
+    let f0 = at(&[])?;
+    let mut g = vec![0.0; k];
+    let mut hess = DMatrix::zeros(k, k);
+    for i in 0..k {
+        let fp = at(&[(i, h)])?;
+        let fm = at(&[(i, -h)])?;
+        g[i] = (fp - fm) / (2.0 * h);
+        hess[(i, i)] = (fp - 2.0 * f0 + fm) / (h * h);
+        for j in 0..i {
+            let fpp = at(&[(i, h), (j, h)])?;
+            let fpm = at(&[(i, h), (j, -h)])?;
+            let fmp = at(&[(i, -h), (j, h)])?;
+            let fmm = at(&[(i, -h), (j, -h)])?;
+            let c = (fpp - fpm - fmp + fmm) / (4.0 * h * h);
+            hess[(i, j)] = c;
+            hess[(j, i)] = c;
+        }
+    }
+    let eig = SymmetricEigen::new(hess);
+    let clipped = eig.eigenvalues.map(|l| l.min(0.0));
+    let concave =
+        &eig.eigenvectors * DMatrix::from_diagonal(&clipped) * eig.eigenvectors.transpose();
+    Some((g, concave))
+}
+
+/// Which slots the joint step's objective counts.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ActiveSet {
+    /// The slots whose secrecy rate is > 0 at the current point; the loop maximises the true
+    /// ASR.
+    Transmitting,
+    /// The marked slots, whatever their rate; the loop maximises `(1/N) sum_marked (I_M -
+    /// I_E_max)` (the mode search's trial of a transmitting/energy-only pattern).
+    Slots(Vec<bool>),
+}
+
+impl ActiveSet {
+    /// The value the loop maximises (bits/s/Hz).
+    pub fn objective(&self, link: &LinkModel, scheme: Scheme, design: &Design) -> f64 {
+        match self {
+            ActiveSet::Transmitting => design.asr(link, scheme),
+            ActiveSet::Slots(mask) => {
+                design
+                    .slot_iter()
+                    .zip(mask)
+                    .filter(|(_, &m)| m)
+                    .map(|(s, _)| link.smooth_secrecy_rate(scheme, &s))
+                    .sum::<f64>()
+                    / design.slots() as f64
+            }
+        }
+    }
+}
+
+/// The settings of a [`polish`] run.
+#[derive(Debug, Clone)]
+pub struct PolishSettings {
+    pub max_steps: usize,
+    /// A step is accepted when it raises the objective by more than this (bits/s/Hz).
+    pub min_gain: f64,
+    /// The loop stops when the model predicts less than this (bits/s/Hz).
+    pub stop_gain: f64,
+    pub audit_tolerance: f64,
+    /// Clarabel's settings for every joint solve.
+    pub conic: ConicSettings,
+}
+
+/// The concave lower bound of one received-power term `P g(u)`, `g(u) = beta_bar u^(-a)`,
+/// `u = ||q - w_D||^2 + H^2`, expanded at `(P0, u0)`:
+/// `P g(u) >= V0 (1 + ln(P / P0) - a (u - u0) / u0)` with `V0 = P0 g(u0)`.
+///
+/// Proof: `P g(u) = exp(z)` with `z = ln P + ln beta_bar - a ln u`; `exp(z) >= exp(z0) (1 + z -
+/// z0)` (tangent of a convex function), and `1 + z - z0` only decreases when `ln u` is replaced
+/// by its tangent `ln u0 + (u - u0) / u0 >= ln u` (concavity of `ln`). Tight at `(P0, u0)`. In
+/// the program `ln(P / P0)` is a variable `t` under `exp(t) <= P / P0` and `u` a variable `w`
+/// over `||q - w_D||^2 + H^2`; both can only lower the bound, so it stays a lower bound.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ReceivedTermBound {
+    /// `V0 = P0 g(u0)` (mW).
+    pub v0: f64,
+    /// `u0`, the squared distance at the expansion point.
+    pub u0: f64,
+    /// `a = alpha / 2`.
+    pub a: f64,
+}
+
+impl ReceivedTermBound {
+    pub fn new(link: &LinkModel, p0: f64, u0: f64) -> ReceivedTermBound {
+        ReceivedTermBound {
+            v0: p0 * link.mean_gain_for_squared_distance(u0),
+            u0,
+            a: 0.5 * link.path_loss_exponent,
+        }
+    }
+
+    /// The bound as `constant + coef_t t + coef_w w` with `t = ln(P / P0)`, `w = u`.
+    pub fn coefficients(&self) -> (f64, f64, f64) {
+        (
+            self.v0 * (1.0 + self.a),
+            self.v0,
+            -self.a * self.v0 / self.u0,
+        )
+    }
+
+    /// The bound's value at power ratio `P / P0` and squared distance `u` (mW).
+    pub fn value(&self, power_ratio: f64, u: f64) -> f64 {
+        let (c, ct, cw) = self.coefficients();
+        c + ct * power_ratio.ln() + cw * u
+    }
+}
+
+/// The outcome of one joint step.
+pub struct JointStep {
+    /// The candidate design (zeta EH-tight), when the program was solved.
+    pub candidate: Option<Design>,
+    /// The model's predicted gain in the ASR (bits/s/Hz).
+    pub predicted_gain_bps_hz: f64,
+    /// Clarabel's status.
+    pub status: StepStatus,
+}
+
+/// The program of one joint step under construction: the scaled change `delta` of every
+/// slot's variables about the current point.
+struct JointProgram<'a> {
+    mission: &'a Mission,
+    link: LinkModel,
+    scheme: Scheme,
+    design: &'a Design,
+    layout: Layout,
+    points: Vec<SlotPoint>,
+    p: ConicProblem,
+    delta: VarBlock,
+}
+
+/// Per slot, the concave quadratic model (gradient, Hessian) of a slot in the objective.
+type SlotModels = Vec<Option<(Vec<f64>, DMatrix<f64>)>>;
+
+impl<'a> JointProgram<'a> {
+    fn new(mission: &'a Mission, scheme: Scheme, design: &'a Design) -> JointProgram<'a> {
+        let layout = Layout {
+            has_jammer: scheme.has_jammer(),
+        };
+        let n_slots = design.slots();
+        let points = (0..n_slots)
+            .map(|n| slot_point(mission, layout, design, n))
+            .collect();
+        let mut p = ConicProblem::new();
+        let delta = p.add_block("delta", layout.per_slot() * n_slots);
+        JointProgram {
+            mission,
+            link: mission.link_model(),
+            scheme,
+            design,
+            layout,
+            points,
+            p,
+            delta,
+        }
+    }
+
+    fn var(&self, n: usize, i: usize) -> Var {
+        self.delta.at(n * self.layout.per_slot() + i)
+    }
+
+    fn slots(&self) -> usize {
+        self.points.len()
+    }
+
+    /// The objective over the active slots: each slot's concave quadratic model.
+    fn add_objective(&mut self, active: &ActiveSet) -> SlotModels {
+        let k = self.layout.per_slot();
+        let mut models = Vec::with_capacity(self.slots());
+        for n in 0..self.slots() {
+            let sp = &self.points[n];
+            let value = |delta: &[f64]| {
+                value_at_offset(
+                    &self.link,
+                    self.scheme,
+                    self.layout,
+                    sp,
+                    self.design.q_j[n],
+                    delta,
+                )
+            };
+            let in_objective = match active {
+                ActiveSet::Transmitting => value(&vec![0.0; k]).is_some_and(|v| v > 0.0),
+                ActiveSet::Slots(mask) => mask[n],
+            };
+            let model = if in_objective {
+                concave_model(value, k)
+            } else {
+                None
+            };
+            if let Some((g, h)) = &model {
+                let vars: Vec<Var> = (0..k).map(|i| self.var(n, i)).collect();
+                for (i, v) in vars.iter().enumerate() {
+                    self.p.minimize_linear(*v, -g[i]);
+                }
+                let m: Vec<f64> = (0..k)
+                    .flat_map(|i| (0..k).map(move |j| (i, j)))
+                    .map(|(i, j)| -h[(i, j)])
+                    .collect();
+                self.p.minimize_quadratic_form(&vars, &m);
+            }
+            models.push(model);
+        }
+        models
+    }
+
+    /// The trust region `|delta_i| <= rho`, and the launch slot's positions fixed.
+    fn add_trust_region(&mut self, rho: f64) {
+        for n in 0..self.slots() {
+            for i in 0..self.layout.per_slot() {
+                let v = self.var(n, i);
+                let is_position = i >= self.layout.q_s();
+                if n == 0 && is_position {
+                    self.p.zero(Affine::new(&[(v, 1.0)], 0.0));
+                    continue;
+                }
+                self.p.nonneg(Affine::new(&[(v, -1.0)], rho));
+                self.p.nonneg(Affine::new(&[(v, 1.0)], rho));
+            }
+        }
+    }
+
+    /// Powers: `0 <= P <= P_hat` and the budget, each relaxed to the current value if over.
+    fn add_power_limits(&mut self) {
+        let m = self.mission;
+        let mut rows = vec![(
+            self.layout.p_s(),
+            m.source.peak_power_mw,
+            m.source.average_power_mw,
+        )];
+        if let Some(i) = self.layout.p_j() {
+            rows.push((i, m.jammer.peak_power_mw, m.jammer.average_power_mw));
+        }
+        let n_slots = self.slots();
+        for (i, peak, average) in rows {
+            let mut budget_terms = Vec::with_capacity(n_slots);
+            let mut current = 0.0;
+            for n in 0..n_slots {
+                let (x0, s) = (self.points[n].x0[i], self.points[n].scale[i]);
+                let v = self.var(n, i);
+                current += x0;
+                self.p.nonneg(Affine::new(&[(v, s)], x0));
+                self.p.nonneg(Affine::new(&[(v, -s)], peak.max(x0) - x0));
+                budget_terms.push((v, -s));
+            }
+            let budget = (average * n_slots as f64).max(current);
+            self.p.nonneg(Affine::new(&budget_terms, budget - current));
+        }
+    }
+
+    /// Routes: speed, landing and zone, exact (no EH discs: EH is [`Self::add_eh`]).
+    fn add_routes(&mut self) {
+        let m = self.mission;
+        let mut routes = vec![(
+            self.layout.q_s(),
+            m.source.start,
+            m.source.end,
+            &self.design.q_s,
+        )];
+        if let Some(i) = self.layout.q_j() {
+            routes.push((i, m.jammer.start, m.jammer.end, &self.design.q_j));
+        }
+        let n_slots = self.slots();
+        let no_disc = vec![f64::INFINITY; n_slots];
+        let step = m.step();
+        for (i, start, end, route) in routes {
+            let rc = RouteConstraints::new(
+                start,
+                end,
+                step,
+                m.geometry.destination,
+                m.geometry.zone_radius,
+                &no_disc,
+                route.to_vec(),
+                None,
+            );
+            let delta = self.delta;
+            let per_slot = self.layout.per_slot();
+            let pos = |n: usize| {
+                let x = delta.at(n * per_slot + i);
+                let y = delta.at(n * per_slot + i + 1);
+                SlotPosition::free(x, y, step, Some(route[n]))
+            };
+            for n in 0..n_slots {
+                rc.add_move(&mut self.p, n, pos);
+                if n > 0 {
+                    rc.add_disc(&mut self.p, n, pos(n));
+                }
+            }
+        }
+    }
+
+    /// The safety distance, linearised (an inner approximation), relaxed to the current value.
+    fn add_safety(&mut self) {
+        let (Some(j), true) = (self.layout.q_j(), self.scheme.has_jammer()) else {
+            return;
+        };
+        let i = self.layout.q_s();
+        let s = self.mission.step();
+        let safety = self.mission.geometry.safety_distance;
+        for n in 1..self.slots() {
+            let e = self.design.q_s[n] - self.design.q_j[n];
+            let need = (safety * safety).min(e.norm_squared());
+            let terms = [
+                (self.var(n, i), 2.0 * e.x * s),
+                (self.var(n, i + 1), 2.0 * e.y * s),
+                (self.var(n, j), -2.0 * e.x * s),
+                (self.var(n, j + 1), -2.0 * e.y * s),
+            ];
+            self.p.nonneg(Affine::new(&terms, e.norm_squared() - need));
+        }
+    }
+
+    /// The received-power terms EH bounds: `(slot, power variable, position variable, bound)`.
+    fn eh_terms(&self) -> Vec<(usize, usize, usize, ReceivedTermBound)> {
+        let need_mw = self.link.eh_power_needed_mw();
+        let h2 = self.link.altitude * self.link.altitude;
+        let w_d = self.mission.geometry.destination;
+        let mut terms = Vec::new();
+        for (n, sp) in self.points.iter().enumerate() {
+            let mut pairs = vec![(self.layout.p_s(), self.layout.q_s())];
+            if let (Some(pj), Some(qj)) = (self.layout.p_j(), self.layout.q_j()) {
+                pairs.push((pj, qj));
+            }
+            for (pi, qi) in pairs {
+                let q = Vec2::new(sp.x0[qi], sp.x0[qi + 1]);
+                let u0 = (q - w_d).norm_squared() + h2;
+                let bound = ReceivedTermBound::new(&self.link, sp.x0[pi], u0);
+                if bound.v0 > NEGLIGIBLE_TERM * need_mw.max(0.0) && sp.x0[pi] > 0.0 {
+                    terms.push((n, pi, qi, bound));
+                }
+            }
+        }
+        terms
+    }
+
+    /// EH through the concave lower bound of each received-power term.
+    fn add_eh(&mut self) {
+        let need_mw = self.link.eh_power_needed_mw();
+        let h2 = self.link.altitude * self.link.altitude;
+        let w_d = self.mission.geometry.destination;
+        let n_slots = self.slots();
+        let eh_terms = self.eh_terms();
+        let aux = self.p.add_block("eh", 2 * eh_terms.len());
+        let mut by_slot: Vec<Vec<(Var, f64)>> = vec![Vec::new(); n_slots];
+        let mut constant = vec![0.0; n_slots];
+        // Per slot, the bound's value at the current point: the sum of its terms' V0.
+        let mut current = vec![0.0; n_slots];
+        for (m, &(n, pi, qi, bound)) in eh_terms.iter().enumerate() {
+            let (t, w) = (aux.at(2 * m), aux.at(2 * m + 1));
+            let sp = &self.points[n];
+            let (vp, vx, vy) = (self.var(n, pi), self.var(n, qi), self.var(n, qi + 1));
+            // exp(t) <= P / P0 = 1 + (s / P0) delta_P.
+            self.p.exp_le(
+                Affine::new(&[(t, 1.0)], 0.0),
+                Affine::new(&[(vp, sp.scale[pi] / sp.x0[pi])], 1.0),
+            );
+            // w - H^2 >= ||q - w_D||^2 (rotated cone): ||(2 (q - w_D), y - 1)|| <= y + 1.
+            let s = sp.scale[qi];
+            let off = Vec2::new(sp.x0[qi], sp.x0[qi + 1]) - w_d;
+            self.p.soc(
+                Affine::new(&[(w, 1.0)], 1.0 - h2),
+                &[
+                    Affine::new(&[(vx, 2.0 * s)], 2.0 * off.x),
+                    Affine::new(&[(vy, 2.0 * s)], 2.0 * off.y),
+                    Affine::new(&[(w, 1.0)], -1.0 - h2),
+                ],
+            );
+            let (c, ct, cw) = bound.coefficients();
+            by_slot[n].push((t, ct));
+            by_slot[n].push((w, cw));
+            constant[n] += c;
+            current[n] += bound.v0;
+        }
+        for n in 0..n_slots {
+            // Relaxed to the current value where the design meets EH only to rounding.
+            let rhs = need_mw.min(current[n]);
+            if by_slot[n].is_empty() {
+                continue;
+            }
+            self.p.nonneg(Affine::new(&by_slot[n], constant[n] - rhs));
+        }
+    }
+
+    /// Solve, and read the candidate design and the model's predicted gain.
+    fn solve(self, models: &SlotModels, conic: &ConicSettings) -> JointStep {
+        let sol = self.p.solve(conic);
+        let status = StepStatus::from(sol.status);
+        if !sol.is_usable() {
+            return JointStep {
+                candidate: None,
+                predicted_gain_bps_hz: 0.0,
+                status,
+            };
+        }
+        let k = self.layout.per_slot();
+        let delta = |n: usize, i: usize| sol.value(self.var(n, i));
+        let mut predicted = 0.0;
+        for (n, model) in models.iter().enumerate() {
+            if let Some((gr, h)) = model {
+                let dv: Vec<f64> = (0..k).map(|i| delta(n, i)).collect();
+                for i in 0..k {
+                    predicted += gr[i] * dv[i];
+                    for j in 0..k {
+                        predicted += 0.5 * dv[i] * h[(i, j)] * dv[j];
+                    }
+                }
+            }
+        }
+        let layout = self.layout;
+        let mut cand = self.design.clone();
+        for (n, sp) in self.points.iter().enumerate() {
+            let v = |i: usize| sp.x0[i] + sp.scale[i] * delta(n, i);
+            cand.p_s_mw[n] = v(layout.p_s()).max(0.0);
+            if let Some(i) = layout.p_j() {
+                cand.p_j_mw[n] = v(i).max(0.0);
+            }
+            if n > 0 {
+                cand.q_s[n] = Vec2::new(v(layout.q_s()), v(layout.q_s() + 1));
+                if let Some(i) = layout.q_j() {
+                    cand.q_j[n] = Vec2::new(v(i), v(i + 1));
+                }
+            }
+        }
+        cand.set_eh_tight_psr(&self.link, self.scheme);
+        JointStep {
+            candidate: Some(cand),
+            predicted_gain_bps_hz: predicted / self.slots() as f64,
+            status,
+        }
+    }
+}
+
+/// One joint trust-region step of radius `rho` from `design` (zeta EH-tight).
+pub fn joint_step(
+    mission: &Mission,
+    scheme: Scheme,
+    design: &Design,
+    active: &ActiveSet,
+    rho: f64,
+    conic: &ConicSettings,
+) -> JointStep {
+    let mut program = JointProgram::new(mission, scheme, design);
+    let models = program.add_objective(active);
+    program.add_trust_region(rho);
+    program.add_power_limits();
+    program.add_routes();
+    program.add_safety();
+    program.add_eh();
+    program.solve(&models, conic)
+}
+
+/// The note of a joint step that was not kept.
+fn joint_note(rho: f64, verdict: &Verdict, value: f64) -> String {
+    let mut note = format!("trust radius {rho:.3e}");
+    match verdict {
+        Verdict::Accepted => {}
+        Verdict::NoCandidate => note.push_str("; no solution, previous iterate kept"),
+        Verdict::BreaksAudit(_) => note.push_str(&format!(
+            "; rejected: objective would be {value:.6}, audit fails"
+        )),
+        Verdict::NotBetter => note.push_str(&format!("; rejected: objective would be {value:.6}")),
+    }
+    note
+}
+
+/// The trust-region loop from `design` (feasible, zeta EH-tight), maximising `active`'s
+/// objective: at most `settings.max_steps` joint steps, each recorded in `history` (when
+/// given) as block "joint"; returns the end design and whether the loop converged (trust
+/// region below [`RHO_MIN`] or predicted gain below `stop_gain`), or `SolverFailure` when the
+/// trust region collapsed on solves that gave no usable solution (the design is then the last
+/// good iterate).
+pub fn polish(
+    mission: &Mission,
+    scheme: Scheme,
+    design: Design,
+    active: &ActiveSet,
+    settings: &PolishSettings,
+    mut history: Option<(&mut Vec<HistoryEntry>, usize, &str)>,
+) -> (Design, PlanStatus) {
+    let objective = |link: &LinkModel, d: &Design| active.objective(link, scheme, d);
+    let rule = AcceptRule::Improves {
+        min_gain: settings.min_gain,
+    };
+    let mut it = Iterate::new(
+        mission,
+        scheme,
+        design,
+        settings.audit_tolerance,
+        rule,
+        objective,
+    );
+    let mut region = TrustRegion::new(RHO_START, RHO_MAX);
+    for _ in 0..settings.max_steps {
+        let t = Instant::now();
+        let rho = region.rho;
+        let step = joint_step(mission, scheme, &it.design, active, rho, &settings.conic);
+        let failed = step.candidate.is_none();
+        let predicted = step.predicted_gain_bps_hz;
+        let judged = it.judge(step.candidate, objective);
+        if judged.verdict.accepted() {
+            region.accepted(judged.value - judged.previous, predicted);
+        } else {
+            region.rejected();
+        }
+        if let Some((h, iteration, start_note)) = history.as_mut() {
+            let note = format!(
+                "{start_note}; {}",
+                joint_note(rho, &judged.verdict, judged.value)
+            );
+            let accepted = judged.verdict.accepted();
+            h.push(it.entry(*iteration, Block::Joint, step.status, t, accepted, note));
+        }
+        if region.rho < RHO_MIN && failed {
+            return (it.design, PlanStatus::SolverFailure);
+        }
+        if region.rho < RHO_MIN || (!failed && predicted >= 0.0 && predicted < settings.stop_gain) {
+            return (it.design, PlanStatus::Converged);
+        }
+    }
+    (it.design, PlanStatus::MaxIterations)
+}

@@ -1,0 +1,235 @@
+//! The `eh-aware` planner: ascent on the **true** ASR `(1/N) sum [I_M - I_E_max]_+` with the
+//! PSR eliminated, so that the energy-harvesting constraint stops pinning the variables
+//! (docs/planner.md, "eh-aware"; docs/derivation.md, "zeta eliminated" and "the joint
+//! trust-region step").
+//!
+//! - zeta is never a variable: for any powers and positions the optimal zeta is the EH-tight
+//!   `zeta* = [1 - Psi_H / (eta C)]_+` (`I_M` increases with zeta), so every design it holds has
+//!   `zeta = zeta*` and EH becomes `eta C >= Psi_H`.
+//! - **Power step** (`p_eh`, [`power_step`]): per-slot grids of `(P_S, P_J)` with the budgets
+//!   dualised; it chooses each slot's mode (transmitting or energy-only) and moves budget
+//!   between slots far.
+//! - **Joint step** (`joint`, [`joint`]): every power and both routes at once, one
+//!   Clarabel program per trust-region step with conservative constraints.
+//! - **Starts**: the baseline (EH-tight), Algorithm 1's result (when it moved), and the baseline
+//!   with the source hovering [`HOVER_OFFSETS`] beyond D away from `w_E_hat`; the best end
+//!   point then goes through the **mode search** ([`mode_search`]), which moves the
+//!   boundaries between transmitting and energy-only runs. Every accepted step passes the
+//!   audit (<= [`AUDIT_TOLERANCE`]) and raises the true ASR, so within a start the history's
+//!   ASR never decreases.
+
+pub mod joint;
+pub mod mode_search;
+pub mod power_step;
+
+use super::baseline::baseline_route;
+use super::executor::{AcceptRule, Iterate, Verdict};
+use super::history::{Block, HistoryEntry, PlanStatus, StepStatus};
+use super::{paper, PlannerRun, AUDIT_TOLERANCE};
+use crate::audit::audit;
+use crate::design::Design;
+use crate::link::{LinkModel, Scheme};
+use crate::mission::Mission;
+use joint::{polish, ActiveSet, PolishSettings};
+use power_step::power_step;
+use std::time::Instant;
+
+/// Offsets of the extra hover starts beyond D, away from `w_E_hat` (length units).
+pub const HOVER_OFFSETS: [f64; 2] = [0.3, 0.6];
+/// A step is accepted when it raises the ASR by more than this (bits/s/Hz).
+pub const MIN_GAIN_BPS_HZ: f64 = 1e-9;
+/// The run stops when an iteration raises the ASR by less than this (bits/s/Hz).
+pub const STOP_GAIN_BPS_HZ: f64 = 1e-6;
+/// Outer iterations per start.
+pub const MAX_ITERATIONS: usize = 30;
+/// Joint trust-region steps after the block ascent of each start.
+pub const JOINT_STEPS: usize = 200;
+/// The joint loop stops when the model predicts less than this share of
+/// [`STOP_GAIN_BPS_HZ`].
+const JOINT_STOP_SHARE: f64 = 0.1;
+
+/// The joint polish's settings in this method.
+pub fn polish_settings() -> PolishSettings {
+    PolishSettings {
+        max_steps: JOINT_STEPS,
+        min_gain: MIN_GAIN_BPS_HZ,
+        stop_gain: STOP_GAIN_BPS_HZ * JOINT_STOP_SHARE,
+        audit_tolerance: AUDIT_TOLERANCE,
+        conic: super::conic::ConicSettings::default(),
+    }
+}
+
+/// The true ASR, the objective of every accepting step of this method.
+pub fn true_asr(scheme: Scheme) -> impl Fn(&LinkModel, &Design) -> f64 {
+    move |link, d| d.asr(link, scheme)
+}
+
+/// The note of a power step that was not kept.
+fn power_step_note(start_note: &str, verdict: &Verdict, value: f64) -> String {
+    match verdict {
+        Verdict::Accepted => start_note.to_string(),
+        Verdict::NoCandidate => {
+            format!("{start_note}; no feasible candidate, previous iterate kept")
+        }
+        Verdict::BreaksAudit(_) | Verdict::NotBetter => {
+            format!("{start_note}; rejected: ASR would be {value:.6}")
+        }
+    }
+}
+
+/// Run the ascent from one feasible start, appending to `history`: per iteration the power
+/// step (`p_eh`: per-slot modes and both budgets at fixed routes), then the joint trust-region
+/// loop (`joint`: all powers and both routes at once). Returns the end design, the iterations
+/// used and how it ended: `Converged` (the stopping rule), `MaxIterations` (the cap) or
+/// `SolverFailure` (a joint loop ended on Clarabel failures; the design is the last good
+/// iterate).
+pub fn ascend(
+    mission: &Mission,
+    scheme: Scheme,
+    start: Design,
+    start_name: &str,
+    history: &mut Vec<HistoryEntry>,
+    max_iterations: usize,
+) -> (Design, usize, PlanStatus) {
+    let t0 = Instant::now();
+    let note = format!("start: {start_name}");
+    let mut design = start;
+    design.set_eh_tight_psr(&mission.link_model(), scheme);
+    let rule = AcceptRule::Improves {
+        min_gain: MIN_GAIN_BPS_HZ,
+    };
+    let mut it = Iterate::new(
+        mission,
+        scheme,
+        design,
+        AUDIT_TOLERANCE,
+        rule,
+        true_asr(scheme),
+    );
+    history.push(it.entry(
+        0,
+        Block::Init,
+        StepStatus::ClosedForm,
+        t0,
+        true,
+        note.clone(),
+    ));
+    let mut iterations = 0;
+    let mut converged = false;
+    let mut solver_failed = false;
+    for k in 1..=max_iterations {
+        iterations = k;
+        let at_start = it.value;
+        let t = Instant::now();
+        let judged = it.judge(power_step(mission, scheme, &it.design), true_asr(scheme));
+        let entry_note = power_step_note(&note, &judged.verdict, judged.value);
+        let accepted = judged.verdict.accepted();
+        history.push(it.entry(
+            k,
+            Block::PowerStep,
+            StepStatus::GridDual,
+            t,
+            accepted,
+            entry_note,
+        ));
+        // The joint loop accepts a step only when it raises the ASR and passes the audit.
+        // It only ever returns a design whose ASR is at least the one it was given.
+        let (polished, status) = polish(
+            mission,
+            scheme,
+            it.design.clone(),
+            &ActiveSet::Transmitting,
+            &polish_settings(),
+            Some((history, k, &note)),
+        );
+        solver_failed |= status == PlanStatus::SolverFailure;
+        it.value = polished.asr(&it.link, scheme);
+        it.design = polished;
+        if it.value - at_start < STOP_GAIN_BPS_HZ {
+            converged = true;
+            break;
+        }
+    }
+    let status = if solver_failed {
+        PlanStatus::SolverFailure
+    } else if converged {
+        PlanStatus::Converged
+    } else {
+        PlanStatus::MaxIterations
+    };
+    (it.design, iterations, status)
+}
+
+/// The `eh-aware` method: the ascent from the baseline and from Algorithm 1's result; the best
+/// end point.
+pub fn plan(mission: &Mission, scheme: Scheme) -> anyhow::Result<(Design, PlannerRun)> {
+    let started = Instant::now();
+    let link = mission.link_model();
+    let mut starts: Vec<(String, Design)> = vec![(
+        "baseline".into(),
+        paper::initial_design(mission, scheme, paper::InitialPsr::EhTight),
+    )];
+    if let Ok((d, _)) = paper::plan(mission, scheme) {
+        // Algorithm 1 often returns its start (the EH freeze): no need to climb twice.
+        if d.asr(&link, scheme) > starts[0].1.asr(&link, scheme) + MIN_GAIN_BPS_HZ {
+            starts.push(("paper".into(), d));
+        }
+    }
+    // The source hovering a little beyond D, on the side away from the eavesdropper estimate.
+    let g = &mission.geometry;
+    let away = g.destination - g.eve_estimate;
+    if away.norm() > 0.0 {
+        let e = away / away.norm();
+        for offset in HOVER_OFFSETS {
+            let mut d = starts[0].1.clone();
+            d.q_s = baseline_route(
+                mission.source.start,
+                g.destination + e * offset,
+                mission.source.end,
+                mission.time.slots,
+                mission.step(),
+            );
+            d.set_eh_tight_psr(&link, scheme);
+            starts.push((format!("hover S at D + {offset} (away from E)"), d));
+        }
+    }
+    let mut history = Vec::new();
+    let mut best: Option<(f64, Design)> = None;
+    let mut iterations = 0;
+    // The plan's status: solver-failure if any start's joint loop ended on Clarabel failures
+    // (its history says where), else max-iterations if any start hit the cap.
+    let mut status = PlanStatus::Converged;
+    for (name, start) in starts {
+        if !audit(mission, scheme, &start).passes(AUDIT_TOLERANCE) {
+            continue;
+        }
+        let cap = mission.planner.max_iterations.min(MAX_ITERATIONS);
+        let (d, it, ended) = ascend(mission, scheme, start, &name, &mut history, cap);
+        iterations += it;
+        status = status.combine(ended);
+        let a = d.asr(&link, scheme);
+        if best.as_ref().is_none_or(|(b, _)| a > *b) {
+            best = Some((a, d));
+        }
+    }
+    let Some((_, design)) = best else {
+        anyhow::bail!("{scheme}: eh-aware found no feasible start");
+    };
+    let design = mode_search::mode_search(
+        mission,
+        scheme,
+        design,
+        iterations + 1,
+        &mut history,
+        &polish_settings(),
+    );
+    Ok((
+        design,
+        PlannerRun {
+            status,
+            history,
+            iterations,
+            plan_seconds: started.elapsed().as_secs_f64(),
+        },
+    ))
+}
