@@ -101,27 +101,18 @@ pub fn audit(mission: &Mission, scheme: Scheme, design: &Design) -> Audit {
         worst_over(n, |i| (q[i] - w).norm() - r)
     };
 
-    push(
-        "C1",
-        "source average power <= P_bar_S (mW)",
-        budget(&design.p_s_mw, mission.source.average_power_mw),
-    );
-    push(
-        "C2",
-        "0 <= P_S[n] <= P_hat_S (mW)",
-        worst_over(n, peak(&design.p_s_mw, mission.source.peak_power_mw)),
-    );
+    // (average, peak) of one UAV's powers.
+    let powers = |p: &[f64], uav: &crate::mission::Uav| {
+        let average = budget(p, uav.average_power_mw);
+        (average, worst_over(n, peak(p, uav.peak_power_mw)))
+    };
+    let (c1, c2) = powers(&design.p_s_mw, &mission.source);
+    push("C1", "source average power <= P_bar_S (mW)", c1);
+    push("C2", "0 <= P_S[n] <= P_hat_S (mW)", c2);
     if scheme.has_jammer() {
-        push(
-            "C3",
-            "jammer average power <= P_bar_J (mW)",
-            budget(&design.p_j_mw, mission.jammer.average_power_mw),
-        );
-        push(
-            "C4",
-            "0 <= P_J[n] <= P_hat_J (mW)",
-            worst_over(n, peak(&design.p_j_mw, mission.jammer.peak_power_mw)),
-        );
+        let (c3, c4) = powers(&design.p_j_mw, &mission.jammer);
+        push("C3", "jammer average power <= P_bar_J (mW)", c3);
+        push("C4", "0 <= P_J[n] <= P_hat_J (mW)", c4);
     } else {
         push("C3", "WoJ: no jammer power (mW)", (0.0, None));
         push(

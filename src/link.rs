@@ -216,28 +216,24 @@ impl LinkModel {
         self.eh_efficiency * (1.0 - zeta) * (p_s * h_sd + jam + self.noise_mw)
     }
 
-    /// Main-link rate I_M under the mean channel.
-    pub fn main_rate(&self, scheme: Scheme, s: &SlotDesign) -> f64 {
-        self.main_rate_from_gains(
-            scheme,
-            s.p_s,
-            s.p_j,
-            s.zeta,
+    /// The mean gains of both UAVs' links to D, `(h_SD, h_JD)`.
+    pub fn gains_to_destination(&self, s: &SlotDesign) -> (f64, f64) {
+        (
             self.gain_to_destination(s.q_s),
             self.gain_to_destination(s.q_j),
         )
     }
 
+    /// Main-link rate I_M under the mean channel.
+    pub fn main_rate(&self, scheme: Scheme, s: &SlotDesign) -> f64 {
+        let (h_sd, h_jd) = self.gains_to_destination(s);
+        self.main_rate_from_gains(scheme, s.p_s, s.p_j, s.zeta, h_sd, h_jd)
+    }
+
     /// Worst-case bound I_E_max on the eavesdropper's rate over the disc, under the mean channel.
     pub fn worst_case_eve_rate(&self, scheme: Scheme, s: &SlotDesign) -> f64 {
-        let (r_s, r_j) = self.worst_case_eve_distances(s.q_s, s.q_j);
-        self.eve_rate_from_gains(
-            scheme,
-            s.p_s,
-            s.p_j,
-            self.mean_gain_for_squared_distance(self.squared_distance_at(r_s)),
-            self.mean_gain_for_squared_distance(self.squared_distance_at(r_j)),
-        )
+        let g = self.slot_gains(s.q_s, s.q_j);
+        self.eve_rate_from_gains(scheme, s.p_s, s.p_j, g.h_se, g.h_je)
     }
 
     /// The eavesdropper's rate at a given true position, under the mean channel.
@@ -253,25 +249,14 @@ impl LinkModel {
 
     /// Harvested power E_H under the mean channel (mW).
     pub fn harvested_power(&self, scheme: Scheme, s: &SlotDesign) -> f64 {
-        self.harvested_from_gains(
-            scheme,
-            s.p_s,
-            s.p_j,
-            s.zeta,
-            self.gain_to_destination(s.q_s),
-            self.gain_to_destination(s.q_j),
-        )
+        let (h_sd, h_jd) = self.gains_to_destination(s);
+        self.harvested_from_gains(scheme, s.p_s, s.p_j, s.zeta, h_sd, h_jd)
     }
 
     /// Received power at D before splitting, `P_S h_SD + P_J h_JD + N0` (the paper's C_n of P6).
     pub fn received_power(&self, scheme: Scheme, s: &SlotDesign) -> f64 {
-        self.received_power_from_gains(
-            scheme,
-            s.p_s,
-            s.p_j,
-            self.gain_to_destination(s.q_s),
-            self.gain_to_destination(s.q_j),
-        )
+        let (h_sd, h_jd) = self.gains_to_destination(s);
+        self.received_power_from_gains(scheme, s.p_s, s.p_j, h_sd, h_jd)
     }
 
     /// The received power the UAVs must deliver to D for EH with zeta = 0:

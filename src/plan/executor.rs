@@ -33,6 +33,11 @@ pub enum AcceptRule {
 }
 
 impl AcceptRule {
+    /// [`AcceptRule::Improves`] with this least gain.
+    pub const fn improves(min_gain: f64) -> AcceptRule {
+        AcceptRule::Improves { min_gain }
+    }
+
     fn accepts(self, candidate: f64, current: f64) -> bool {
         match self {
             AcceptRule::Improves { min_gain } => candidate > current + min_gain,

@@ -31,7 +31,7 @@
 use super::conic::{Affine, ConicProblem, Var, VarBlock};
 use super::AUDIT_TOLERANCE;
 use crate::geom::Vec2;
-use crate::link::LinkModel;
+use crate::link::{LinkModel, Scheme, SlotDesign};
 
 /// `ln(1 + e^x)`, without overflow.
 pub fn softplus(x: f64) -> f64 {
@@ -78,6 +78,37 @@ pub fn eh_disc_radius(
     } else {
         r
     }
+}
+
+/// Which UAV a trajectory block moves.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Mover {
+    Source,
+    Jammer,
+}
+
+/// The EH disc of slot `s` for the UAV that moves ([`eh_disc_radius`]), everything else of the
+/// slot fixed: the harvest without that UAV's signal and the harvest per unit of its path
+/// gain `d2^(-alpha/2)`, from the link model.
+pub fn slot_eh_disc_radius(link: &LinkModel, scheme: Scheme, s: &SlotDesign, mover: Mover) -> f64 {
+    let (h_sd, h_jd) = link.gains_to_destination(s);
+    let harvest = |g: f64| match mover {
+        Mover::Source => link.harvested_from_gains(scheme, s.p_s, s.p_j, s.zeta, g, h_jd),
+        Mover::Jammer => link.harvested_from_gains(scheme, s.p_s, s.p_j, s.zeta, h_sd, g),
+    };
+    let rest = harvest(0.0);
+    let per_gain = harvest(link.beta_bar) - rest;
+    let q = match mover {
+        Mover::Source => s.q_s,
+        Mover::Jammer => s.q_j,
+    };
+    eh_disc_radius(
+        link,
+        rest,
+        per_gain,
+        (q - link.destination).norm(),
+        link.harvested_power(scheme, s) >= link.eh_threshold_mw - CURRENT_SLACK,
+    )
 }
 
 /// A slot term whose whole range over the flying zone is below this (nats) is replaced by its

@@ -115,23 +115,10 @@ pub fn evaluate_slot(
     gains: &RealisedGains,
     transmitting: bool,
 ) -> FlownSlot {
-    let main = link.main_rate_from_gains(
-        scheme,
-        s.p_s,
-        s.p_j,
-        s.zeta,
-        gains.source_destination,
-        gains.jammer_destination,
-    );
+    let (h_sd, h_jd) = (gains.source_destination, gains.jammer_destination);
+    let main = link.main_rate_from_gains(scheme, s.p_s, s.p_j, s.zeta, h_sd, h_jd);
     let eve = link.eve_rate_from_gains(scheme, s.p_s, s.p_j, gains.source_eve, gains.jammer_eve);
-    let harvested = link.harvested_from_gains(
-        scheme,
-        s.p_s,
-        s.p_j,
-        s.zeta,
-        gains.source_destination,
-        gains.jammer_destination,
-    );
+    let harvested = link.harvested_from_gains(scheme, s.p_s, s.p_j, s.zeta, h_sd, h_jd);
     FlownSlot {
         slot,
         main_bps_hz: main,

@@ -627,17 +627,9 @@ pub fn polish(
     mut history: Option<(&mut Vec<HistoryEntry>, usize, &str)>,
 ) -> (Design, PlanStatus) {
     let objective = |link: &LinkModel, d: &Design| active.objective(link, scheme, d);
-    let rule = AcceptRule::Improves {
-        min_gain: settings.min_gain,
-    };
-    let mut it = Iterate::new(
-        mission,
-        scheme,
-        design,
-        settings.audit_tolerance,
-        rule,
-        objective,
-    );
+    let rule = AcceptRule::improves(settings.min_gain);
+    let tol = settings.audit_tolerance;
+    let mut it = Iterate::new(mission, scheme, design, tol, rule, objective);
     let mut region = TrustRegion::new(RHO_START, RHO_MAX);
     for _ in 0..settings.max_steps {
         let t = Instant::now();

@@ -95,9 +95,7 @@ pub fn ascend(
     let note = format!("start: {start_name}");
     let mut design = start;
     design.set_eh_tight_psr(&mission.link_model(), scheme);
-    let rule = AcceptRule::Improves {
-        min_gain: MIN_GAIN_BPS_HZ,
-    };
+    let rule = AcceptRule::improves(MIN_GAIN_BPS_HZ);
     let mut it = Iterate::new(
         mission,
         scheme,

@@ -226,17 +226,9 @@ pub fn mode_search(
     settings: &PolishSettings,
 ) -> Design {
     let t0 = Instant::now();
-    let rule = AcceptRule::Improves {
-        min_gain: settings.min_gain,
-    };
-    let mut it = Iterate::new(
-        mission,
-        scheme,
-        design,
-        settings.audit_tolerance,
-        rule,
-        true_asr(scheme),
-    );
+    let rule = AcceptRule::improves(settings.min_gain);
+    let tol = settings.audit_tolerance;
+    let mut it = Iterate::new(mission, scheme, design, tol, rule, true_asr(scheme));
     // The search starts from the best end point: like a start, it opens with "init".
     let note = "start: the best end point, for the mode search".to_string();
     history.push(it.entry(

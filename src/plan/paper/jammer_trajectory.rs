@@ -24,14 +24,14 @@
 //! Constraints: the route cones of [`super::trajectory`]; EH (C15) bounds the true distance,
 //! `||q - w_D||^2 + H^2 <= (F / (Psi_H - E))^(2/alpha)` (docs/model.md correction iii).
 
-use super::source_trajectory::TrajectorySolve;
+use super::source_trajectory::{route_objective_bps_hz, TrajectorySolve};
 use crate::design::Design;
 use crate::geom::Vec2;
-use crate::link::{Scheme, SlotGains};
+use crate::link::{LinkModel, Scheme, SlotDesign, SlotGains};
 use crate::mission::Mission;
 use crate::plan::conic::{Affine, ConicProblem, ConicSettings, VarBlock};
 use crate::plan::route::{
-    eh_disc_radius, sigmoid, slot_vars, softplus, RouteConstraints, Separation, CURRENT_SLACK,
+    sigmoid, slot_eh_disc_radius, slot_vars, softplus, Mover, RouteConstraints, Separation,
     NEGLIGIBLE_NATS,
 };
 
@@ -126,79 +126,73 @@ pub struct JammerTrajectorySurrogate {
     pub eve_radius: f64,
 }
 
+/// Slot `s`'s terms of the surrogate, expanded at its jammer position.
+fn jammer_slot(link: &LinkModel, scheme: Scheme, s: &SlotDesign) -> JammerSlot {
+    let a = 0.5 * link.path_loss_exponent;
+    let h = link.altitude;
+    let n0 = link.noise_mw;
+    let SlotGains { h_sd, h_se, .. } = link.slot_gains(s.q_s, s.q_j);
+    let (_, r_j) = link.worst_case_eve_distances(s.q_s, s.q_j);
+    let snr_d = s.zeta * s.p_s * h_sd / n0;
+    // The jamming per unit of path gain at D (GJT only) and at E.
+    let jam_d = link.destination_jamming_mw(scheme, s.p_j, s.zeta, link.beta_bar) / n0;
+    let snr_e = s.p_s * h_se / n0;
+    let jam_e = link.eve_jamming_mw(scheme, s.p_j, link.beta_bar) / n0;
+    let mut constant_nats = 0.0;
+    let d2 = link.squared_distance_at((s.q_j - link.destination).norm());
+    // The main term lies in [ln(1 + a / (b H^-alpha + 1)), ln(1 + a)] (S >= H^2), the
+    // eavesdropper's in [-ln(1 + c), -ln(1 + c / (d V_min^-alpha/2 + 1))] with
+    // V_min = R_E^2 + H^2; a negligible range becomes its least value.
+    let main_low = (snr_d / (jam_d * (h * h).powf(-a) + 1.0)).ln_1p();
+    let v_min = link.squared_distance_at(link.eve_radius);
+    let eve_high = -(snr_e / (jam_e * v_min.powf(-a) + 1.0)).ln_1p();
+    let main = if snr_d > 0.0 && jam_d > 0.0 && snr_d.ln_1p() - main_low >= NEGLIGIBLE_NATS {
+        let e = s.q_j - link.destination;
+        Some(JammerMainTerm {
+            snr: snr_d,
+            jam_per_gain: jam_d,
+            expansion_log_d2: d2.ln(),
+            d2_gradient: 2.0 * e,
+            d2_offset: d2 - 2.0 * e.dot(&s.q_j),
+        })
+    } else {
+        // b = 0: ln(1 + a); a = 0: 0; else the least value.
+        constant_nats += main_low;
+        None
+    };
+    let eve = if snr_e > 0.0 && jam_e > 0.0 && eve_high + snr_e.ln_1p() >= NEGLIGIBLE_NATS {
+        Some(JammerEveTerm {
+            snr: snr_e,
+            jam_per_gain: jam_e,
+            expansion_log_d2: link.squared_distance_at(r_j).ln(),
+        })
+    } else {
+        constant_nats -= snr_e.ln_1p();
+        None
+    };
+    JammerSlot {
+        main,
+        eve,
+        constant_nats,
+    }
+}
+
 impl JammerTrajectorySurrogate {
     /// The surrogate of `design`'s q_J block (FUJ or GJT), expanded at `design.q_j`.
     pub fn new(mission: &Mission, scheme: Scheme, design: &Design) -> JammerTrajectorySurrogate {
         debug_assert!(scheme.has_jammer());
         let link = mission.link_model();
-        let a = 0.5 * link.path_loss_exponent;
-        let h = link.altitude;
+        let slots = design
+            .slot_iter()
+            .map(|s| jammer_slot(&link, scheme, &s))
+            .collect();
+        // EH (C15) bounds the true distance to D (docs/model.md, section 6, correction 3).
+        let radius: Vec<f64> = design
+            .slot_iter()
+            .map(|s| slot_eh_disc_radius(&link, scheme, &s, Mover::Jammer))
+            .collect();
         let zone = mission.geometry.zone_radius;
-        let n0 = link.noise_mw;
-        let mut slots = Vec::with_capacity(design.slots());
-        let mut radius = Vec::with_capacity(design.slots());
-        for n in 0..design.slots() {
-            let s = design.slot(n);
-            let SlotGains { h_sd, h_se, .. } = link.slot_gains(s.q_s, s.q_j);
-            let (_, r_j) = link.worst_case_eve_distances(s.q_s, s.q_j);
-            let snr_d = s.zeta * s.p_s * h_sd / n0;
-            let jam_d = if scheme.jamming_hits_destination() {
-                s.zeta * s.p_j * link.beta_bar / n0
-            } else {
-                0.0
-            };
-            let snr_e = s.p_s * h_se / n0;
-            let jam_e = s.p_j * link.beta_bar / n0;
-            let mut constant_nats = 0.0;
-            let d2 = link.squared_distance_at((s.q_j - link.destination).norm());
-            // The main term lies in [ln(1 + a / (b H^-alpha + 1)), ln(1 + a)] (S >= H^2), the
-            // eavesdropper's in [-ln(1 + c), -ln(1 + c / (d V_min^-alpha/2 + 1))] with
-            // V_min = R_E^2 + H^2; a negligible range becomes its least value.
-            let main_low = (snr_d / (jam_d * (h * h).powf(-a) + 1.0)).ln_1p();
-            let v_min = link.squared_distance_at(link.eve_radius);
-            let eve_high = -(snr_e / (jam_e * v_min.powf(-a) + 1.0)).ln_1p();
-            let main = if snr_d > 0.0 && jam_d > 0.0 && snr_d.ln_1p() - main_low >= NEGLIGIBLE_NATS
-            {
-                let e = s.q_j - link.destination;
-                Some(JammerMainTerm {
-                    snr: snr_d,
-                    jam_per_gain: jam_d,
-                    expansion_log_d2: d2.ln(),
-                    d2_gradient: 2.0 * e,
-                    d2_offset: d2 - 2.0 * e.dot(&s.q_j),
-                })
-            } else {
-                // b = 0: ln(1 + a); a = 0: 0; else the least value.
-                constant_nats += main_low;
-                None
-            };
-            let eve = if snr_e > 0.0 && jam_e > 0.0 && eve_high + snr_e.ln_1p() >= NEGLIGIBLE_NATS {
-                Some(JammerEveTerm {
-                    snr: snr_e,
-                    jam_per_gain: jam_e,
-                    expansion_log_d2: link.squared_distance_at(r_j).ln(),
-                })
-            } else {
-                constant_nats -= snr_e.ln_1p();
-                None
-            };
-            slots.push(JammerSlot {
-                main,
-                eve,
-                constant_nats,
-            });
-            let rest = link.harvested_from_gains(scheme, s.p_s, s.p_j, s.zeta, h_sd, 0.0);
-            let per_gain =
-                link.harvested_from_gains(scheme, s.p_s, s.p_j, s.zeta, h_sd, link.beta_bar) - rest;
-            let eh = eh_disc_radius(
-                &link,
-                rest,
-                per_gain,
-                (s.q_j - link.destination).norm(),
-                link.harvested_power(scheme, &s) >= link.eh_threshold_mw - CURRENT_SLACK,
-            );
-            radius.push(eh);
-        }
+        let (a, h) = (0.5 * link.path_loss_exponent, link.altitude);
         JammerTrajectorySurrogate {
             scheme,
             slots,
@@ -246,10 +240,7 @@ impl JammerTrajectorySurrogate {
 
     /// The surrogate of the smooth objective (bits/s/Hz) as a function of the jammer route.
     pub fn objective(&self, route: &[Vec2]) -> f64 {
-        let sum: f64 = (0..self.slots.len())
-            .map(|n| self.slot_surrogate_nats(n, route[n]))
-            .sum();
-        sum / (self.slots.len() as f64 * std::f64::consts::LN_2)
+        route_objective_bps_hz(self.slots.len(), |n| self.slot_surrogate_nats(n, route[n]))
     }
 
     /// The conic program and its route block.

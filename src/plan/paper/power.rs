@@ -23,7 +23,7 @@
 
 use super::super::multiplier::{least_fitting, Bisection};
 use crate::design::Design;
-use crate::link::{LinkModel, Scheme, SlotGains};
+use crate::link::{LinkModel, Scheme};
 use crate::mission::Mission;
 
 /// Bisection steps on a multiplier (halving the bracket; far more than f64 needs).
@@ -50,12 +50,8 @@ impl SourcePowerSlot {
     /// The coefficients of slot `n` of `design`.
     pub fn new(link: &LinkModel, scheme: Scheme, design: &Design, n: usize) -> SourcePowerSlot {
         let s = design.slot(n);
-        let SlotGains {
-            h_sd,
-            h_jd,
-            h_se,
-            h_je,
-        } = link.slot_gains(s.q_s, s.q_j);
+        let g = link.slot_gains(s.q_s, s.q_j);
+        let (h_sd, h_jd, h_se, h_je) = (g.h_sd, g.h_jd, g.h_se, g.h_je);
         let n0 = link.noise_mw;
         let jam_d = link.destination_jamming_mw(scheme, s.p_j, s.zeta, h_jd);
         let jam_e = link.eve_jamming_mw(scheme, s.p_j, h_je);
@@ -130,12 +126,8 @@ pub struct JammerPowerSlot {
 impl JammerPowerSlot {
     pub fn new(link: &LinkModel, scheme: Scheme, design: &Design, n: usize) -> JammerPowerSlot {
         let s = design.slot(n);
-        let SlotGains {
-            h_sd,
-            h_jd,
-            h_se,
-            h_je,
-        } = link.slot_gains(s.q_s, s.q_j);
+        let g = link.slot_gains(s.q_s, s.q_j);
+        let (h_sd, h_jd, h_se, h_je) = (g.h_sd, g.h_jd, g.h_se, g.h_je);
         let n0 = link.noise_mw;
         let main_snr = s.zeta * s.p_s * h_sd / n0;
         let main_jam_per_mw = if scheme.jamming_hits_destination() {

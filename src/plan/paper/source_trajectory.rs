@@ -23,11 +23,11 @@
 
 use crate::design::Design;
 use crate::geom::Vec2;
-use crate::link::Scheme;
+use crate::link::{LinkModel, Scheme, SlotDesign};
 use crate::mission::Mission;
 use crate::plan::conic::{Affine, ConicProblem, ConicSettings, ConicSolution, VarBlock};
 use crate::plan::route::{
-    eh_disc_radius, read_route, slot_vars, RouteConstraints, Separation, CURRENT_SLACK,
+    read_route, slot_eh_disc_radius, slot_vars, Mover, RouteConstraints, Separation,
     NEGLIGIBLE_NATS,
 };
 
@@ -71,6 +71,13 @@ pub struct SourceTrajectorySurrogate {
     pub destination: Vec2,
 }
 
+/// A trajectory surrogate of the smooth objective, `(1/N) sum_n` of the slots' surrogates
+/// (nats) converted to bits/s/Hz.
+pub fn route_objective_bps_hz(slots: usize, slot_nats: impl Fn(usize) -> f64) -> f64 {
+    let sum: f64 = (0..slots).map(slot_nats).sum();
+    sum / (slots as f64 * std::f64::consts::LN_2)
+}
+
 /// What a trajectory block's solve returned.
 #[derive(Debug, Clone)]
 pub struct TrajectorySolve {
@@ -108,72 +115,64 @@ impl TrajectorySolve {
     }
 }
 
+/// Slot `s`'s terms of the surrogate, expanded at its source position.
+fn source_slot(link: &LinkModel, scheme: Scheme, s: &SlotDesign) -> SourceSlot {
+    let a = 0.5 * link.path_loss_exponent;
+    let h = link.altitude;
+    let n0 = link.noise_mw;
+    let g = link.slot_gains(s.q_s, s.q_j);
+    let (r_s, _) = link.worst_case_eve_distances(s.q_s, s.q_j);
+    let jam_d = link.destination_jamming_mw(scheme, s.p_j, s.zeta, g.h_jd);
+    let jam_e = link.eve_jamming_mw(scheme, s.p_j, g.h_je);
+    let mut main_per_gain = s.zeta * s.p_s * link.beta_bar / (jam_d + n0);
+    let mut eve_per_gain = s.p_s * link.beta_bar / (jam_e + n0);
+    // T, U >= H^2: the main term lies in (0, ln(1 + A H^-alpha)], the eavesdropper's in
+    // [-ln(1 + B H^-alpha), 0). Negligible ranges become their least value.
+    let h_alpha = (h * h).powf(-a);
+    let mut constant_nats = 0.0;
+    if (main_per_gain * h_alpha).ln_1p() < NEGLIGIBLE_NATS {
+        main_per_gain = 0.0;
+    }
+    if (eve_per_gain * h_alpha).ln_1p() < NEGLIGIBLE_NATS {
+        constant_nats -= (eve_per_gain * h_alpha).ln_1p();
+        eve_per_gain = 0.0;
+    }
+    let t = link.squared_distance_at((s.q_s - link.destination).norm());
+    let ta = t.powf(a);
+    let off = s.q_s - link.eve_estimate;
+    let rho = off.norm();
+    let (psi, grad) = if rho > link.eve_radius {
+        (r_s * r_s, off * (2.0 * r_s / rho))
+    } else {
+        (0.0, Vec2::zeros())
+    };
+    SourceSlot {
+        main_per_gain,
+        expansion_d2: t,
+        main_at_expansion: (main_per_gain / ta).ln_1p(),
+        main_slope: a * main_per_gain / (t * (ta + main_per_gain)),
+        eve_per_gain,
+        constant_nats,
+        psi_at_expansion: psi,
+        psi_gradient: grad,
+        expansion: s.q_s,
+    }
+}
+
 impl SourceTrajectorySurrogate {
     /// The surrogate of `design`'s q_S block, expanded at `design.q_s`.
     pub fn new(mission: &Mission, scheme: Scheme, design: &Design) -> SourceTrajectorySurrogate {
         let link = mission.link_model();
-        let a = 0.5 * link.path_loss_exponent;
-        let h = link.altitude;
-        let zone = mission.geometry.zone_radius;
-        let n0 = link.noise_mw;
-        let mut slots = Vec::with_capacity(design.slots());
-        let mut radius = Vec::with_capacity(design.slots());
-        for n in 0..design.slots() {
-            let s = design.slot(n);
-            let g = link.slot_gains(s.q_s, s.q_j);
-            let h_jd = g.h_jd;
-            let (r_s, _) = link.worst_case_eve_distances(s.q_s, s.q_j);
-            let jam_d = link.destination_jamming_mw(scheme, s.p_j, s.zeta, h_jd);
-            let jam_e = link.eve_jamming_mw(scheme, s.p_j, g.h_je);
-            let mut main_per_gain = s.zeta * s.p_s * link.beta_bar / (jam_d + n0);
-            let mut eve_per_gain = s.p_s * link.beta_bar / (jam_e + n0);
-            // T, U >= H^2: the main term lies in (0, ln(1 + A H^-alpha)], the eavesdropper's in
-            // [-ln(1 + B H^-alpha), 0). Negligible ranges become their least value.
-            let h_alpha = (h * h).powf(-a);
-            let mut constant_nats = 0.0;
-            if (main_per_gain * h_alpha).ln_1p() < NEGLIGIBLE_NATS {
-                main_per_gain = 0.0;
-            }
-            if (eve_per_gain * h_alpha).ln_1p() < NEGLIGIBLE_NATS {
-                constant_nats -= (eve_per_gain * h_alpha).ln_1p();
-                eve_per_gain = 0.0;
-            }
-            let t = link.squared_distance_at((s.q_s - link.destination).norm());
-            let ta = t.powf(a);
-            let main_at_expansion = (main_per_gain / ta).ln_1p();
-            let main_slope = a * main_per_gain / (t * (ta + main_per_gain));
-            let off = s.q_s - link.eve_estimate;
-            let rho = off.norm();
-            let (psi, grad) = if rho > link.eve_radius {
-                (r_s * r_s, off * (2.0 * r_s / rho))
-            } else {
-                (0.0, Vec2::zeros())
-            };
-            slots.push(SourceSlot {
-                main_per_gain,
-                expansion_d2: t,
-                main_at_expansion,
-                main_slope,
-                eve_per_gain,
-                constant_nats,
-                psi_at_expansion: psi,
-                psi_gradient: grad,
-                expansion: s.q_s,
-            });
-            // EH: D + C g_SD >= Psi_H with D the harvest without the source's signal and C
-            // the harvest per unit of g_SD = T^(-a).
-            let rest = link.harvested_from_gains(scheme, s.p_s, s.p_j, s.zeta, 0.0, h_jd);
-            let per_gain =
-                link.harvested_from_gains(scheme, s.p_s, s.p_j, s.zeta, link.beta_bar, h_jd) - rest;
-            let eh = eh_disc_radius(
-                &link,
-                rest,
-                per_gain,
-                (s.q_s - link.destination).norm(),
-                link.harvested_power(scheme, &s) >= link.eh_threshold_mw - CURRENT_SLACK,
-            );
-            radius.push(eh);
-        }
+        let slots = design
+            .slot_iter()
+            .map(|s| source_slot(&link, scheme, &s))
+            .collect();
+        // EH (C15) as a disc about D: `D + C g_SD >= Psi_H` with D the harvest without the
+        // source's signal and C the harvest per unit of g_SD = T^(-a).
+        let radius: Vec<f64> = design
+            .slot_iter()
+            .map(|s| slot_eh_disc_radius(&link, scheme, &s, Mover::Source))
+            .collect();
         let separation = scheme.has_jammer().then(|| Separation {
             other: design.q_j.clone(),
             expansion: design.q_s.clone(),
@@ -187,13 +186,13 @@ impl SourceTrajectorySurrogate {
                 mission.source.end,
                 mission.step(),
                 link.destination,
-                zone,
+                mission.geometry.zone_radius,
                 &radius,
                 design.q_s.clone(),
                 separation,
             ),
-            half_alpha: a,
-            altitude: h,
+            half_alpha: 0.5 * link.path_loss_exponent,
+            altitude: link.altitude,
             destination: link.destination,
         }
     }
@@ -216,10 +215,7 @@ impl SourceTrajectorySurrogate {
     /// The surrogate of the smooth objective `(1/N) sum (I_M - I_E_max)` (bits/s/Hz) as a
     /// function of the source route, everything else fixed.
     pub fn objective(&self, route: &[Vec2]) -> f64 {
-        let sum: f64 = (0..self.slots.len())
-            .map(|n| self.slot_surrogate_nats(n, route[n]))
-            .sum();
-        sum / (self.slots.len() as f64 * std::f64::consts::LN_2)
+        route_objective_bps_hz(self.slots.len(), |n| self.slot_surrogate_nats(n, route[n]))
     }
 
     /// The conic program: maximise the surrogate over the route (as a minimisation of its
