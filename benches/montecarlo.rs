@@ -7,6 +7,7 @@
 
 use std::time::Instant;
 use uavsim::channel::{Channel, ChannelMode};
+use uavsim::link::RateModel;
 use uavsim::link::Scheme;
 use uavsim::mission::Method;
 use uavsim::mission::{Mission, Override};
@@ -80,7 +81,14 @@ fn main() {
             .map(|p| {
                 (
                     Some(p.method),
-                    Flight::new(&m, p.scheme, &p.design, channel),
+                    Flight::new(
+                        &m,
+                        p.scheme,
+                        &p.design,
+                        &p.codes(),
+                        RateModel::Adaptive,
+                        channel,
+                    ),
                 )
             })
             .collect();
@@ -89,6 +97,7 @@ fn main() {
             runs,
             seed: 1,
             mode,
+            rates: uavsim::link::RateModel::Fixed,
         };
         for threads in [1, 2] {
             let pool = rayon::ThreadPoolBuilder::new()

@@ -39,7 +39,7 @@ pub enum Scheme {
     Woj,
 }
 
-display_by_name!(Scheme);
+display_by_name!(Scheme, RateModel);
 
 impl Scheme {
     /// FUJ, GJT and WoJ, in this order.
@@ -84,6 +84,39 @@ pub struct SlotRates {
     pub secrecy_bps_hz: f64,
     /// Harvested power E_H (mW).
     pub harvested_mw: f64,
+}
+
+/// How the source sets its rates in flight (docs/model.md, section 9).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, ValueEnum)]
+#[serde(rename_all = "kebab-case")]
+#[value(rename_all = "kebab-case")]
+pub enum RateModel {
+    /// The plan's fixed-rate wiretap code: connection and secrecy outages as a real link has.
+    Fixed,
+    /// The genie reference: rates adapted to the realised channels, `[C_M - C_E]_+`.
+    Adaptive,
+}
+
+/// The fixed-rate wiretap code of one slot (docs/model.md, section 9): codeword rate `R_B` and
+/// secrecy rate `R_S <= R_B` (bits/s/Hz), chosen by the plan before the slot is flown; the
+/// source sends confidential data where `R_S > 0`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct WiretapCode {
+    pub codeword_bps_hz: f64,
+    pub secrecy_bps_hz: f64,
+}
+
+impl WiretapCode {
+    /// Whether the source sends confidential data with this code.
+    pub fn transmits(&self) -> bool {
+        self.secrecy_bps_hz > 0.0
+    }
+
+    /// The eavesdropper rate the code's redundancy absorbs, `R_B - R_S`: a realised
+    /// eavesdropper rate above it is a secrecy outage.
+    pub fn redundancy_bps_hz(&self) -> f64 {
+        self.codeword_bps_hz - self.secrecy_bps_hz
+    }
 }
 
 /// The mean gains of one slot's positions (see [`LinkModel::slot_gains`]).
@@ -341,6 +374,16 @@ impl LinkModel {
             smooth_secrecy_bps_hz: main - eve,
             secrecy_bps_hz: (main - eve).max(0.0),
             harvested_mw: self.harvested_power(scheme, s),
+        }
+    }
+
+    /// The nominal code of a slot, made for the mean channel: `R_B = I_M` and
+    /// `R_S = [I_M - I_E_max]_+` (docs/model.md, section 9).
+    pub fn nominal_code(&self, scheme: Scheme, s: &SlotDesign) -> WiretapCode {
+        let r = self.slot_rates(scheme, s);
+        WiretapCode {
+            codeword_bps_hz: r.main_bps_hz,
+            secrecy_bps_hz: r.secrecy_bps_hz,
         }
     }
 

@@ -7,6 +7,7 @@ use uavsim::channel::ChannelMode;
 use uavsim::error::InputError;
 use uavsim::error::{exit_code, exit_code_for};
 use uavsim::input::check_runs;
+use uavsim::link::RateModel;
 use uavsim::mission::Method;
 use uavsim::mission::{Mission, Override};
 use uavsim::plan::PlanFile;
@@ -59,6 +60,11 @@ struct FlyArgs {
     /// Channel: `stochastic` (LoS/NLoS, excess loss, fading) or `average` (the mean channel).
     #[arg(long, value_name = "MODE", value_enum, default_value_t = ChannelMode::Stochastic)]
     channel: ChannelMode,
+    /// Rates: `fixed` (the plan's wiretap codes: connection and secrecy outages) or
+    /// `adaptive` (the genie reference, rates adapted to the realised channel); default: the
+    /// mission's `simulation.rates`.
+    #[arg(long, value_name = "MODEL", value_enum)]
+    rates: Option<RateModel>,
 }
 
 /// A `--runs`-like option: a whole number from 1 to `input::MAX_RUNS`.
@@ -78,6 +84,9 @@ impl FlyArgs {
             o.seed = seed;
         }
         o.mode = self.channel;
+        if let Some(rates) = self.rates {
+            o.rates = rates;
+        }
         Ok(o)
     }
 }

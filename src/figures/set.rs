@@ -180,6 +180,7 @@ pub fn make(mission: &Mission, method: Method, opts: &Options) -> Result<Report>
             runs: opts.runs,
             seed: opts.seed,
             mode: ChannelMode::Stochastic,
+            rates: mission.simulation.rates,
         },
         false,
     );
@@ -340,6 +341,8 @@ pub fn make(mission: &Mission, method: Method, opts: &Options) -> Result<Report>
                 mission,
                 p.scheme,
                 &p.design,
+                &p.codes(),
+                mission.simulation.rates,
                 crate::channel::Channel::new(mission, ChannelMode::Stochastic),
             );
             let outage = montecarlo::slot_secrecy_outage(&flight, mc.summary.runs, opts.seed);

@@ -17,7 +17,7 @@ mod reader;
 pub use method::Method;
 
 use crate::error::InputError;
-use crate::link::LinkModel;
+use crate::link::{LinkModel, RateModel};
 use crate::named::display_by_name;
 use clap::ValueEnum;
 use serde::{Deserialize, Serialize};
@@ -169,6 +169,9 @@ pub struct SimulationConfig {
     /// Monte Carlo runs (true eavesdropper positions).
     pub runs: usize,
     pub seed: u64,
+    /// How the simulated source sets its rates: the plan's fixed codes (default) or the
+    /// adaptive genie (docs/model.md, section 9).
+    pub rates: RateModel,
 }
 
 /// One `--set section.key=VALUE` override (VALUE in TOML syntax).

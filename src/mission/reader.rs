@@ -251,6 +251,7 @@ fn read_simulation(mut s: TableReader) -> Result<SimulationConfig, InputError> {
     let simulation = SimulationConfig {
         runs: s.integer("runs", Some(1000), 1, MAX_RUNS as u64)? as usize,
         seed: s.integer("seed", Some(1), 0, i64::MAX as u64)?,
+        rates: s.choice("rates", RateModel::Fixed)?,
     };
     s.finish()?;
     Ok(simulation)

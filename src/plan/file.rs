@@ -100,12 +100,16 @@ impl PlanFile {
                 format!("not a plan file: {}", e.inner()),
             )
         })?;
-        for (i, s) in file.schemes.iter().enumerate() {
+        let mut file = file;
+        for (i, s) in file.schemes.iter_mut().enumerate() {
             let n = mission.time.slots;
+            fill_nominal_codes(&mission, s);
             if !s.design.is_consistent()
                 || s.design.slots() != n
                 || s.isr_bps_hz.len() != n
                 || s.harvested_mw.len() != n
+                || s.codeword_rate_bps_hz.len() != n
+                || s.secrecy_rate_bps_hz.len() != n
             {
                 return Err(InputError::new(
                     &origin,
@@ -114,9 +118,44 @@ impl PlanFile {
                     format!("every per-slot array must have time.slots = {n} entries"),
                 ));
             }
+            check_codes(&origin, i, s)?;
         }
         Ok(PlanFile { mission, ..file })
     }
+}
+
+/// A plan file written before plans carried their wiretap codes holds neither code array:
+/// such a plan flies its nominal code (docs/model.md, section 9).
+fn fill_nominal_codes(mission: &Mission, s: &mut SchemePlan) {
+    if s.codeword_rate_bps_hz.is_empty() && s.secrecy_rate_bps_hz.is_empty() {
+        let link = mission.link_model();
+        let codes: Vec<_> = s
+            .design
+            .slot_iter()
+            .map(|d| link.nominal_code(s.scheme, &d))
+            .collect();
+        s.codeword_rate_bps_hz = codes.iter().map(|c| c.codeword_bps_hz).collect();
+        s.secrecy_rate_bps_hz = codes.iter().map(|c| c.secrecy_bps_hz).collect();
+    }
+}
+
+/// Every slot's code must have finite rates with `0 <= R_S <= R_B`.
+fn check_codes(origin: &str, i: usize, s: &SchemePlan) -> Result<(), InputError> {
+    for (n, c) in s.codes().iter().enumerate() {
+        let ok = c.codeword_bps_hz.is_finite()
+            && c.secrecy_bps_hz.is_finite()
+            && c.secrecy_bps_hz >= 0.0
+            && c.secrecy_bps_hz <= c.codeword_bps_hz;
+        if !ok {
+            return Err(InputError::new(
+                origin,
+                format!("schemes[{i}].secrecy_rate_bps_hz[{n}]"),
+                format!("{} (R_B = {})", c.secrecy_bps_hz, c.codeword_bps_hz),
+                "a slot's code needs finite rates with 0 <= R_S <= R_B",
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// The value at a deserializer's error path, as an [`InputError`] shows it: a short JSON text

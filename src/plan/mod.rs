@@ -33,7 +33,7 @@ pub use history::{Block, ConicStatus, HistoryEntry, PlanStatus, StepStatus};
 use crate::audit::{audit, Audit};
 use crate::design::Design;
 use crate::error::InputError;
-use crate::link::Scheme;
+use crate::link::{Scheme, WiretapCode};
 use crate::mission::{Method, Mission};
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
@@ -73,13 +73,33 @@ pub struct SchemePlan {
     pub plan_seconds: f64,
     #[serde(flatten)]
     pub design: Design,
-    /// Planned instantaneous secrecy rate `[I_M - I_E_max]_+` per slot.
+    /// Planned instantaneous secrecy rate `[I_M - I_E_max]_+` per slot (mean channel).
     pub isr_bps_hz: Vec<f64>,
+    /// The fixed-rate wiretap code per slot: codeword rate `R_B` (bits/s/Hz). A nominal plan
+    /// has `R_B = I_M` of the mean channel (docs/model.md, section 9).
+    #[serde(default)]
+    pub codeword_rate_bps_hz: Vec<f64>,
+    /// The code's secrecy rate `R_S` per slot (bits/s/Hz); the source transmits where it is
+    /// > 0. A nominal plan has `R_S = [I_M - I_E_max]_+`.
+    #[serde(default)]
+    pub secrecy_rate_bps_hz: Vec<f64>,
     /// Planned harvested power per slot (mW).
     pub harvested_mw: Vec<f64>,
 }
 
 impl SchemePlan {
+    /// The plan's wiretap code, one per slot.
+    pub fn codes(&self) -> Vec<WiretapCode> {
+        self.codeword_rate_bps_hz
+            .iter()
+            .zip(&self.secrecy_rate_bps_hz)
+            .map(|(&b, &s)| WiretapCode {
+                codeword_bps_hz: b,
+                secrecy_bps_hz: s,
+            })
+            .collect()
+    }
+
     /// Assemble a plan from a final design: computes ASR, smooth objective, per-slot series and
     /// the audit with the link model.
     pub fn from_design(
@@ -102,6 +122,8 @@ impl SchemePlan {
             audit: audit(mission, scheme, &design),
             plan_seconds: run.plan_seconds,
             isr_bps_hz: rates.iter().map(|r| r.secrecy_bps_hz).collect(),
+            codeword_rate_bps_hz: rates.iter().map(|r| r.main_bps_hz).collect(),
+            secrecy_rate_bps_hz: rates.iter().map(|r| r.secrecy_bps_hz).collect(),
             harvested_mw: rates.iter().map(|r| r.harvested_mw).collect(),
             design,
         }

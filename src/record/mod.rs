@@ -303,8 +303,14 @@ pub fn sampled_runs(
     plan.schemes
         .iter()
         .flat_map(|s| {
-            let flight =
-                crate::sim::flight::Flight::new(&plan.mission, s.scheme, &s.design, channel);
+            let flight = crate::sim::flight::Flight::new(
+                &plan.mission,
+                s.scheme,
+                &s.design,
+                &s.codes(),
+                options.rates,
+                channel,
+            );
             (0..runs_per_scheme)
                 .map(|r| flight.flown_run(options.seed, r))
                 .collect::<Vec<_>>()
@@ -588,6 +594,8 @@ mod tests {
                         jammer_eve: false,
                     },
                     transmitting: true,
+                    connection_outage: false,
+                    secrecy_outage: false,
                 })
                 .collect(),
         }

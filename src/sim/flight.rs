@@ -8,13 +8,16 @@
 //! `I_M = main_rate_from_gains(h_SD, h_JD)`, `I_E = eve_rate_from_gains(h_SE, h_JE)`,
 //! `E_H = harvested_from_gains(h_SD, h_JD)`.
 //!
-//! **Who transmits.** The source sends confidential data in slot n only when the *planned*
-//! secrecy rate `[I_M - I_E_max]_+` of the design (recomputed with the link model, equal to the
-//! plan file's `isr_bps_hz`) is > 0 (docs/model.md section 4): the planner has no information about
-//! the realised channel, so it cannot decide otherwise. In the other slots the source still
-//! radiates P_S (it feeds the harvester) and the slot counts 0. The realised secrecy rate of a
-//! transmitting slot is `[I_M - I_E]_+`; a transmitting slot with `I_E >= I_M` is a secrecy
-//! outage.
+//! **Rates** (docs/model.md, section 9). The plan fixes per slot a wiretap code
+//! ([`WiretapCode`]: codeword rate `R_B`, secrecy rate `R_S`) before the slot is flown; the
+//! source sends confidential data in slot n only when `R_S[n] > 0`, and in the other slots still
+//! radiates P_S (it feeds the harvester) while the slot counts 0. With [`RateModel::Fixed`] (the
+//! default, what a real link delivers), a transmitting slot is a *connection outage* when the
+//! realised `C_M < R_B` (D cannot decode), a *secrecy outage* when the realised
+//! `C_E > R_B - R_S` (E learns part of the secret), and delivers `R_S` when neither happens,
+//! else 0. [`RateModel::Adaptive`] is the genie upper reference: the source adapts to the
+//! realised channels of the slot, delivers `[C_M - C_E]_+`, never misses D, and a transmitting
+//! slot with `C_E >= C_M` is a secrecy outage.
 //!
 //! **Random stream.** Run `r` of seed `s` draws from ChaCha8 seeded with `s` on stream `r`
 //! ([`run_rng`]): first the true eavesdropper (uniform in the disc of radius R_E around
@@ -29,7 +32,7 @@
 use crate::channel::{Channel, LinkDraw};
 use crate::design::Design;
 use crate::geom::{vec2_serde, Vec2};
-use crate::link::{LinkModel, Scheme, SlotDesign};
+use crate::link::{LinkModel, RateModel, Scheme, SlotDesign, WiretapCode};
 use crate::mission::Mission;
 use rand::rngs::ChaCha8Rng;
 use rand::{Rng, RngExt, SeedableRng};
@@ -54,21 +57,21 @@ pub struct FlownSlot {
     pub main_bps_hz: f64,
     /// Realised eavesdropper rate I_E at the true position (bits/s/Hz).
     pub eve_bps_hz: f64,
-    /// Realised secrecy rate `[I_M - I_E]_+` when the source transmits, else 0.
+    /// The secrecy rate delivered in this slot under the active rate model: fixed rates `R_S`
+    /// when neither outage happens, else 0; adaptive rates `[I_M - I_E]_+`; 0 when the source
+    /// does not transmit.
     pub secrecy_bps_hz: f64,
     /// Realised harvested power (mW).
     pub harvested_mw: f64,
     pub los: LinkLos,
-    /// Whether the source sent confidential data in this slot (planned secrecy rate > 0).
+    /// Whether the source sent confidential data in this slot (the plan's `R_S > 0`).
     pub transmitting: bool,
-}
-
-impl FlownSlot {
-    /// A secrecy outage: the source sent confidential data and the eavesdropper's realised
-    /// rate reached the main link's (`I_E >= I_M`).
-    pub fn secrecy_outage(&self) -> bool {
-        self.transmitting && self.eve_bps_hz >= self.main_bps_hz
-    }
+    /// A transmitting slot that D could not decode (fixed rates: `I_M < R_B`; never with
+    /// adaptive rates).
+    pub connection_outage: bool,
+    /// A transmitting slot whose secret leaked (fixed rates: `I_E > R_B - R_S`; adaptive
+    /// rates: `I_E >= I_M`).
+    pub secrecy_outage: bool,
 }
 
 /// One Monte Carlo run of one scheme: a true eavesdropper and every slot.
@@ -106,31 +109,45 @@ pub struct RealisedGains {
     pub los: LinkLos,
 }
 
-/// One slot's realised record from its design and realised gains.
+/// One slot's realised record from its design, its realised gains and its code, under the
+/// rate model `rates`.
 pub fn evaluate_slot(
     link: &LinkModel,
     scheme: Scheme,
     slot: usize,
     s: &SlotDesign,
     gains: &RealisedGains,
-    transmitting: bool,
+    code: &WiretapCode,
+    rates: RateModel,
 ) -> FlownSlot {
     let (h_sd, h_jd) = (gains.source_destination, gains.jammer_destination);
     let main = link.main_rate_from_gains(scheme, s.p_s, s.p_j, s.zeta, h_sd, h_jd);
     let eve = link.eve_rate_from_gains(scheme, s.p_s, s.p_j, gains.source_eve, gains.jammer_eve);
     let harvested = link.harvested_from_gains(scheme, s.p_s, s.p_j, s.zeta, h_sd, h_jd);
+    let transmitting = code.transmits();
+    let (connection_outage, secrecy_outage, secrecy) = match rates {
+        RateModel::Fixed => {
+            let connection = main < code.codeword_bps_hz;
+            let leak = eve > code.redundancy_bps_hz();
+            let delivered = if connection || leak {
+                0.0
+            } else {
+                code.secrecy_bps_hz
+            };
+            (connection, leak, delivered)
+        }
+        RateModel::Adaptive => (false, eve >= main, (main - eve).max(0.0)),
+    };
     FlownSlot {
         slot,
         main_bps_hz: main,
         eve_bps_hz: eve,
-        secrecy_bps_hz: if transmitting {
-            (main - eve).max(0.0)
-        } else {
-            0.0
-        },
+        secrecy_bps_hz: if transmitting { secrecy } else { 0.0 },
         harvested_mw: harvested,
         los: gains.los,
         transmitting,
+        connection_outage: transmitting && connection_outage,
+        secrecy_outage: transmitting && secrecy_outage,
     }
 }
 
@@ -142,7 +159,7 @@ struct SlotGeometry {
     path_jd: f64,
     p_los_sd: f64,
     p_los_jd: f64,
-    transmitting: bool,
+    code: WiretapCode,
 }
 
 /// A design ready to be flown on a channel: the per-slot geometry precomputed.
@@ -153,7 +170,10 @@ pub struct Flight {
     pub channel: Channel,
     /// Slot length dt (s).
     pub slot_s: f64,
-    /// The planned true ASR `(1/N) sum [I_M - I_E_max]_+` (bits/s/Hz).
+    /// How the source sets its rates in flight.
+    pub rates: RateModel,
+    /// The planned ASR `(1/N) sum R_S` of the plan's codes (bits/s/Hz); for a nominal plan
+    /// `(1/N) sum [I_M - I_E_max]_+`.
     pub planned_asr_bps_hz: f64,
     /// The planned average harvested power (mW).
     pub planned_average_harvested_mw: f64,
@@ -161,12 +181,22 @@ pub struct Flight {
 }
 
 impl Flight {
-    /// Prepare `design` of `scheme` on `mission` for flights on `channel`.
-    pub fn new(mission: &Mission, scheme: Scheme, design: &Design, channel: Channel) -> Flight {
+    /// Prepare `design` of `scheme` on `mission`, with the wiretap code `codes` (one per slot)
+    /// and the rate model `rates`, for flights on `channel`.
+    pub fn new(
+        mission: &Mission,
+        scheme: Scheme,
+        design: &Design,
+        codes: &[WiretapCode],
+        rates: RateModel,
+        channel: Channel,
+    ) -> Flight {
+        assert_eq!(codes.len(), design.slots(), "one code per slot");
         let link = mission.link_model();
         let slots: Vec<SlotGeometry> = design
             .slot_iter()
-            .map(|s| {
+            .zip(codes)
+            .map(|(s, &code)| {
                 let d2_sd = link.squared_distance_at((s.q_s - link.destination).norm());
                 let d2_jd = link.squared_distance_at((s.q_j - link.destination).norm());
                 SlotGeometry {
@@ -175,7 +205,7 @@ impl Flight {
                     path_jd: channel.path_gain(d2_jd),
                     p_los_sd: channel.los_probability_at(d2_sd),
                     p_los_jd: channel.los_probability_at(d2_jd),
-                    transmitting: link.secrecy_rate(scheme, &s) > 0.0,
+                    code,
                 }
             })
             .collect();
@@ -184,12 +214,30 @@ impl Flight {
             link,
             channel,
             slot_s: mission.slot_s(),
-            planned_asr_bps_hz: design.asr(&link, scheme),
+            rates,
+            planned_asr_bps_hz: crate::link::average(codes.iter().map(|c| c.secrecy_bps_hz)),
             planned_average_harvested_mw: crate::link::average(
                 design.slot_iter().map(|s| link.harvested_power(scheme, &s)),
             ),
             slots,
         }
+    }
+
+    /// [`Flight::new`] with the design's nominal code (made for the mean channel,
+    /// [`LinkModel::nominal_code`]).
+    pub fn nominal(
+        mission: &Mission,
+        scheme: Scheme,
+        design: &Design,
+        rates: RateModel,
+        channel: Channel,
+    ) -> Flight {
+        let link = mission.link_model();
+        let codes: Vec<WiretapCode> = design
+            .slot_iter()
+            .map(|s| link.nominal_code(scheme, &s))
+            .collect();
+        Flight::new(mission, scheme, design, &codes, rates, channel)
     }
 
     /// Number of slots N.
@@ -199,12 +247,12 @@ impl Flight {
 
     /// Number of slots in which the source sends confidential data.
     pub fn transmitting_slots(&self) -> usize {
-        self.slots.iter().filter(|g| g.transmitting).count()
+        self.slots.iter().filter(|g| g.code.transmits()).count()
     }
 
     /// Whether the source sends confidential data in slot `n`.
     pub fn transmitting(&self, n: usize) -> bool {
-        self.slots[n].transmitting
+        self.slots[n].code.transmits()
     }
 
     /// Fly every slot with the eavesdropper at `eve`, drawing from `rng`, and hand each slot's
@@ -225,13 +273,9 @@ impl Flight {
             let se = ch.draw_link(ch.los_probability_at(d2_se), ch.path_gain(d2_se), rng);
             let je = ch.draw_link(ch.los_probability_at(d2_je), ch.path_gain(d2_je), rng);
             let gains = gains_of(sd, jd, se, je);
+            let (link, scheme) = (&self.link, self.scheme);
             visit(evaluate_slot(
-                &self.link,
-                self.scheme,
-                n,
-                s,
-                &gains,
-                g.transmitting,
+                link, scheme, n, s, &gains, &g.code, self.rates,
             ));
         }
     }

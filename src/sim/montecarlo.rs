@@ -19,6 +19,7 @@
 //! (docs/summary-format.md).
 
 use crate::channel::{Calibration, Channel, ChannelMode};
+use crate::link::RateModel;
 use crate::link::Scheme;
 use crate::mission::Method;
 use crate::mission::{Environment, Mission, SmallScale};
@@ -47,6 +48,8 @@ pub struct MonteCarloOptions {
     pub runs: usize,
     pub seed: u64,
     pub mode: ChannelMode,
+    /// How the source sets its rates in flight.
+    pub rates: RateModel,
 }
 
 impl MonteCarloOptions {
@@ -56,6 +59,7 @@ impl MonteCarloOptions {
             runs: m.simulation.runs,
             seed: m.simulation.seed,
             mode: ChannelMode::Stochastic,
+            rates: m.simulation.rates,
         }
     }
 }
@@ -67,7 +71,11 @@ pub struct RunOutcome {
     pub eve_x: f64,
     pub eve_y: f64,
     pub asr_bps_hz: f64,
-    /// `None` when the plan transmits in no slot.
+    /// Share of the transmitting slots that D could not decode; `None` when the plan
+    /// transmits in no slot.
+    pub connection_outage_probability: Option<f64>,
+    /// Share of the transmitting slots whose secret leaked; `None` when the plan transmits in
+    /// no slot.
     pub secrecy_outage_probability: Option<f64>,
     pub eh_outage_probability: f64,
     pub average_harvested_mw: f64,
@@ -80,28 +88,27 @@ pub fn run_outcome(flight: &Flight, seed: u64, run: usize) -> RunOutcome {
     let eve = draw_eve_position(&flight.link, &mut rng);
     let psi = flight.link.eh_threshold_mw * (1.0 - EH_OUTAGE_RELATIVE_TOLERANCE);
     let (mut secrecy_sum, mut harvested_sum) = (0.0, 0.0);
-    let (mut transmitting, mut secrecy_outages, mut eh_outages) = (0usize, 0usize, 0usize);
+    let (mut transmitting, mut eh_outages) = (0usize, 0usize);
+    let (mut connection_outages, mut secrecy_outages) = (0usize, 0usize);
     flight.fly_with(eve, &mut rng, |s| {
         secrecy_sum += s.secrecy_bps_hz;
         harvested_sum += s.harvested_mw;
-        if s.transmitting {
-            transmitting += 1;
-        }
-        if s.secrecy_outage() {
-            secrecy_outages += 1;
-        }
+        transmitting += usize::from(s.transmitting);
+        connection_outages += usize::from(s.connection_outage);
+        secrecy_outages += usize::from(s.secrecy_outage);
         if s.harvested_mw < psi {
             eh_outages += 1;
         }
     });
     let n = flight.slots() as f64;
+    let share = |count: usize| (transmitting > 0).then(|| count as f64 / transmitting as f64);
     RunOutcome {
         run,
         eve_x: eve.x,
         eve_y: eve.y,
         asr_bps_hz: secrecy_sum / n,
-        secrecy_outage_probability: (transmitting > 0)
-            .then(|| secrecy_outages as f64 / transmitting as f64),
+        connection_outage_probability: share(connection_outages),
+        secrecy_outage_probability: share(secrecy_outages),
         eh_outage_probability: eh_outages as f64 / n,
         average_harvested_mw: harvested_sum / n,
         harvested_energy_mj: harvested_sum * flight.slot_s,
@@ -139,7 +146,7 @@ pub fn slot_secrecy_outage(flight: &Flight, runs: usize, seed: u64) -> Vec<Optio
             let eve = draw_eve_position(&flight.link, &mut rng);
             let mut outages = vec![0u64; n];
             flight.fly_with(eve, &mut rng, |s| {
-                if s.secrecy_outage() {
+                if s.secrecy_outage {
                     outages[s.slot] += 1;
                 }
             });
@@ -229,6 +236,8 @@ impl Distribution {
 pub struct Distributions {
     pub asr_bps_hz: Distribution,
     /// `None` when the plan transmits in no slot.
+    pub connection_outage_probability: Option<Distribution>,
+    /// `None` when the plan transmits in no slot.
     pub secrecy_outage_probability: Option<Distribution>,
     pub eh_outage_probability: Distribution,
     pub average_harvested_mw: Distribution,
@@ -241,14 +250,20 @@ pub struct SchemeSummary {
     pub scheme: Scheme,
     /// The planner that made the plan, when known.
     pub method: Option<Method>,
-    /// Planned worst-case-bound ASR `(1/N) sum [I_M - I_E_max]_+` (bits/s/Hz).
+    /// How the source set its rates: the plan's fixed codes, or the adaptive genie.
+    pub rates: RateModel,
+    /// Planned ASR `(1/N) sum R_S` of the plan's codes (bits/s/Hz); for a nominal plan the
+    /// worst-case-bound ASR `(1/N) sum [I_M - I_E_max]_+`.
     pub planned_asr_bps_hz: f64,
     pub realised_asr_mean_bps_hz: f64,
     pub realised_asr_ci95_bps_hz: [f64; 2],
     pub realised_asr_std_bps_hz: f64,
     pub realised_asr_percentiles_bps_hz: Percentiles,
-    /// Mean over runs of the per-run secrecy outage probability; `None` when the plan
-    /// transmits in no slot.
+    /// Share of the transmitting slots over all runs that D could not decode (0 with
+    /// adaptive rates); `None` when the plan transmits in no slot.
+    pub connection_outage_probability: Option<f64>,
+    /// Share of the transmitting slots over all runs whose secret leaked, under the active
+    /// rate model; `None` when the plan transmits in no slot.
     pub secrecy_outage_probability: Option<f64>,
     /// Mean over runs of the per-run EH outage probability.
     pub eh_outage_probability: f64,
@@ -312,23 +327,27 @@ pub fn summarise_scheme(
         Distribution::of(&outcomes.iter().map(f).collect::<Vec<_>>()).expect("at least one run")
     };
     let asr = col(|o| o.asr_bps_hz);
-    let outage: Vec<f64> = outcomes
-        .iter()
-        .filter_map(|o| o.secrecy_outage_probability)
-        .collect();
-    let outage = Distribution::of(&outage);
+    // The plan's transmitting slots are the same in every run, so the mean of the per-run
+    // shares is the share over all runs.
+    let shares = |f: fn(&RunOutcome) -> Option<f64>| {
+        Distribution::of(&outcomes.iter().filter_map(f).collect::<Vec<_>>())
+    };
+    let connection = shares(|o| o.connection_outage_probability);
+    let outage = shares(|o| o.secrecy_outage_probability);
     let eh = col(|o| o.eh_outage_probability);
     let harvested = col(|o| o.average_harvested_mw);
     let energy = col(|o| o.harvested_energy_mj);
     SchemeSummary {
         scheme: flight.scheme,
         method,
+        rates: flight.rates,
         planned_asr_bps_hz: flight.planned_asr_bps_hz,
         realised_asr_mean_bps_hz: asr.mean,
         realised_asr_ci95_bps_hz: asr.ci95,
         realised_asr_std_bps_hz: asr.std,
         realised_asr_percentiles_bps_hz: asr.percentiles,
-        secrecy_outage_probability: outage.map(|d| d.mean),
+        connection_outage_probability: connection.as_ref().map(|d| d.mean),
+        secrecy_outage_probability: outage.as_ref().map(|d| d.mean),
         eh_outage_probability: eh.mean,
         average_harvested_mw: harvested.mean,
         planned_average_harvested_mw: flight.planned_average_harvested_mw,
@@ -337,6 +356,7 @@ pub fn summarise_scheme(
         transmitting_slots: flight.transmitting_slots(),
         distributions: Distributions {
             asr_bps_hz: asr,
+            connection_outage_probability: connection,
             secrecy_outage_probability: outage,
             eh_outage_probability: eh,
             average_harvested_mw: harvested,
@@ -373,10 +393,15 @@ pub fn simulate(
     let flights: Vec<(Option<Method>, Flight)> = plans
         .iter()
         .map(|p| {
-            (
-                Some(p.method),
-                Flight::new(mission, p.scheme, &p.design, channel),
-            )
+            let flight = Flight::new(
+                mission,
+                p.scheme,
+                &p.design,
+                &p.codes(),
+                options.rates,
+                channel,
+            );
+            (Some(p.method), flight)
         })
         .collect();
     simulate_flights(mission, &flights, options, progress)
@@ -457,32 +482,33 @@ impl Summary {
         );
         let _ = writeln!(
             s,
-            "{:<6} {:>9} {:>10} {:>21} {:>9} {:>9} {:>11} {:>11}",
+            "{:<6} {:<8} {:>9} {:>10} {:>21} {:>9} {:>9} {:>9} {:>11} {:>11}",
             "scheme",
+            "rates",
             "planned",
             "realised",
             "95% CI of mean",
+            "conn.out",
             "sec.out",
             "EH out",
             "E_H (mW)",
             "planned E_H"
         );
+        let share = |p: Option<f64>| p.map(|p| format!("{p:.4}")).unwrap_or_else(|| "-".into());
         for r in &self.schemes {
-            let outage = r
-                .secrecy_outage_probability
-                .map(|p| format!("{p:.4}"))
-                .unwrap_or_else(|| "-".into());
             let _ = writeln!(
                 s,
-                "{:<6} {:>9.4} {:>10.4} {:>21} {:>9} {:>9.4} {:>11.5} {:>11.5}",
-                r.scheme.name(),
+                "{:<6} {:<8} {:>9.4} {:>10.4} {:>21} {:>9} {:>9} {:>9.4} {:>11.5} {:>11.5}",
+                r.scheme,
+                r.rates,
                 r.planned_asr_bps_hz,
                 r.realised_asr_mean_bps_hz,
                 format!(
                     "[{:.4}, {:.4}]",
                     r.realised_asr_ci95_bps_hz[0], r.realised_asr_ci95_bps_hz[1]
                 ),
-                outage,
+                share(r.connection_outage_probability),
+                share(r.secrecy_outage_probability),
                 r.eh_outage_probability,
                 r.average_harvested_mw,
                 r.planned_average_harvested_mw
@@ -490,8 +516,10 @@ impl Summary {
         }
         let _ = writeln!(
             s,
-            "ASR in bits/s/Hz; planned = worst-case-bound ASR under the mean channel; sec.out = \
-             secrecy outage probability over transmitting slots; EH out = share of slots below Psi_H"
+            "ASR in bits/s/Hz: planned = (1/N) sum R_S of the plan's codes; realised = the \
+             securely delivered rate (fixed rates) or [I_M - I_E]_+ (adaptive, the genie); \
+             conn.out, sec.out = outage shares of the transmitting slots; EH out = share of \
+             slots below Psi_H"
         );
         s
     }
@@ -507,6 +535,7 @@ impl MonteCarlo {
             "eve_x",
             "eve_y",
             "asr_bps_hz",
+            "connection_outage_probability",
             "secrecy_outage_probability",
             "eh_outage_probability",
             "average_harvested_mw",
@@ -520,6 +549,9 @@ impl MonteCarlo {
                     o.eve_x.to_string(),
                     o.eve_y.to_string(),
                     o.asr_bps_hz.to_string(),
+                    o.connection_outage_probability
+                        .map(|p| p.to_string())
+                        .unwrap_or_default(),
                     o.secrecy_outage_probability
                         .map(|p| p.to_string())
                         .unwrap_or_default(),

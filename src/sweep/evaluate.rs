@@ -23,9 +23,10 @@ use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::time::Instant;
 
 /// The columns of results.csv after `point` and the parameter columns.
-pub const RESULT_COLUMNS: [&str; 18] = [
+pub const RESULT_COLUMNS: [&str; 20] = [
     "scheme",
     "method",
+    "rates",
     "runs",
     "seed",
     "outcome",
@@ -38,6 +39,7 @@ pub const RESULT_COLUMNS: [&str; 18] = [
     "realised_asr_mean_bps_hz",
     "realised_asr_ci95_low_bps_hz",
     "realised_asr_ci95_high_bps_hz",
+    "connection_outage_probability",
     "secrecy_outage_probability",
     "eh_outage_probability",
     "average_harvested_mw",
@@ -90,6 +92,8 @@ pub struct Realised {
     pub asr_mean_bps_hz: f64,
     pub asr_ci95_bps_hz: (f64, f64),
     /// `None` when the plan transmits in no slot (the probability is undefined).
+    pub connection_outage_probability: Option<f64>,
+    /// `None` when the plan transmits in no slot (the probability is undefined).
     pub secrecy_outage_probability: Option<f64>,
     pub eh_outage_probability: f64,
     pub average_harvested_mw: f64,
@@ -122,9 +126,18 @@ fn guarded<T>(what: &str, f: impl FnOnce() -> anyhow::Result<T>) -> Result<T, St
     }
 }
 
-/// Fly `plan` on `mission` (its `simulation.runs` and `simulation.seed`) over `channel`.
+/// Fly `plan` on `mission` (its `simulation.runs`, `simulation.seed` and `simulation.rates`)
+/// over `channel`.
 fn fly(mission: &Mission, plan: &SchemePlan, channel: Channel) -> Realised {
-    let flight = Flight::new(mission, plan.scheme, &plan.design, channel);
+    let rates = mission.simulation.rates;
+    let flight = Flight::new(
+        mission,
+        plan.scheme,
+        &plan.design,
+        &plan.codes(),
+        rates,
+        channel,
+    );
     let outcomes = run_flight(
         &flight,
         mission.simulation.runs,
@@ -135,6 +148,7 @@ fn fly(mission: &Mission, plan: &SchemePlan, channel: Channel) -> Realised {
     Realised {
         asr_mean_bps_hz: s.realised_asr_mean_bps_hz,
         asr_ci95_bps_hz: (s.realised_asr_ci95_bps_hz[0], s.realised_asr_ci95_bps_hz[1]),
+        connection_outage_probability: s.connection_outage_probability,
         secrecy_outage_probability: s.secrecy_outage_probability,
         eh_outage_probability: s.eh_outage_probability,
         average_harvested_mw: s.average_harvested_mw,
@@ -237,6 +251,11 @@ pub fn evaluate(spec: &SweepSpec, point: &Point) -> PointRecord {
         .as_ref()
         .map(|m| m.simulation.runs)
         .unwrap_or(spec.runs);
+    let rates = point
+        .mission
+        .as_ref()
+        .map(|m| m.simulation.rates)
+        .unwrap_or(spec.rates);
     let rows = outcomes
         .iter()
         .map(|o| {
@@ -244,6 +263,7 @@ pub fn evaluate(spec: &SweepSpec, point: &Point) -> PointRecord {
             row.extend(point.values.iter().map(|v| v.to_string()));
             row.push(o.scheme.name().into());
             row.push(method.name().into());
+            row.push(rates.name().into());
             row.push(runs.to_string());
             row.push(point.seed.to_string());
             row.push(if o.error.is_some() { "error" } else { "ok" }.into());
@@ -267,11 +287,12 @@ pub fn evaluate(spec: &SweepSpec, point: &Point) -> PointRecord {
                     row.push(num(r.asr_mean_bps_hz));
                     row.push(num(r.asr_ci95_bps_hz.0));
                     row.push(num(r.asr_ci95_bps_hz.1));
+                    row.push(r.connection_outage_probability.map(num).unwrap_or_default());
                     row.push(r.secrecy_outage_probability.map(num).unwrap_or_default());
                     row.push(num(r.eh_outage_probability));
                     row.push(num(r.average_harvested_mw));
                 }
-                None => row.extend(std::iter::repeat_n(String::new(), 6)),
+                None => row.extend(std::iter::repeat_n(String::new(), 7)),
             }
             row.push(o.error.as_deref().map(one_line).unwrap_or_default());
             row

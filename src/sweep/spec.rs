@@ -9,7 +9,7 @@
 use crate::channel::ChannelMode;
 use crate::error::InputError;
 use crate::input::{parse_table, TableReader, MAX_RUNS};
-use crate::link::Scheme;
+use crate::link::{RateModel, Scheme};
 use crate::mission::{Method, Mission, Override, EMBEDDED_ORIGIN, PAPER_MISSION_TOML};
 use crate::named::{display_by_name, Named};
 use clap::ValueEnum;
@@ -84,6 +84,8 @@ pub struct SweepSpec {
     pub method: Method,
     pub runs: usize,
     pub seed: u64,
+    /// How the simulated source sets its rates: the base mission's `simulation.rates`.
+    pub rates: RateModel,
     pub streams: Streams,
     /// The simulator's channel: stochastic (LoS/NLoS and fading) or the average channel.
     pub channel: ChannelMode,
@@ -551,6 +553,7 @@ impl Sweep {
                 method,
                 runs,
                 seed,
+                rates: base.mission.simulation.rates,
                 streams,
                 channel,
                 parameters,

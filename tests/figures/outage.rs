@@ -1,6 +1,7 @@
 //! The per-slot secrecy outage of `montecarlo::slot_secrecy_outage` against the summary.
 
 use uavsim::channel::{Channel, ChannelMode};
+use uavsim::link::RateModel;
 use uavsim::mission::Method;
 use uavsim::mission::{Mission, Override};
 use uavsim::plan::plan_scheme;
@@ -19,6 +20,8 @@ fn slot_outage_averages_to_the_summary_outage() {
             &m,
             plan.scheme,
             &plan.design,
+            &plan.codes(),
+            RateModel::Adaptive,
             Channel::new(&m, ChannelMode::Stochastic),
         );
         let per_slot = slot_secrecy_outage(&flight, runs, seed);
@@ -34,6 +37,7 @@ fn slot_outage_averages_to_the_summary_outage() {
                 runs,
                 seed,
                 mode: ChannelMode::Stochastic,
+                rates: uavsim::link::RateModel::Fixed,
             },
             false,
         );

@@ -5,6 +5,7 @@ use super::mission_with;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use uavsim::channel::{Channel, ChannelMode};
+use uavsim::link::RateModel;
 use uavsim::link::Scheme;
 use uavsim::mission::Method;
 use uavsim::plan::plan_scheme;
@@ -134,6 +135,7 @@ fn in_process_results_are_identical_on_one_and_three_threads() {
         runs: 300,
         seed: 9,
         mode: ChannelMode::Stochastic,
+        rates: uavsim::link::RateModel::Fixed,
     };
     let run = |threads| {
         rayon::ThreadPoolBuilder::new()
@@ -157,6 +159,8 @@ fn monte_carlo_outcome_is_the_reduction_of_the_flown_run() {
             &m,
             plan.scheme,
             &plan.design,
+            &plan.codes(),
+            RateModel::Adaptive,
             Channel::new(&m, ChannelMode::Stochastic),
         );
         for run in [0, 1, 17] {

@@ -6,11 +6,23 @@ use rand::rngs::ChaCha8Rng;
 use rand::SeedableRng;
 use uavsim::channel::{Channel, ChannelMode};
 use uavsim::geom::Vec2;
-use uavsim::link::{Scheme, SlotDesign};
+use uavsim::link::RateModel;
+use uavsim::link::{Scheme, SlotDesign, WiretapCode};
 use uavsim::mission::Method;
 use uavsim::plan::plan_scheme;
 use uavsim::sim::flight::LinkLos;
 use uavsim::sim::flight::{evaluate_slot, Flight, RealisedGains};
+
+/// A transmitting code (adaptive rates look only at whether the source transmits).
+const ON: WiretapCode = WiretapCode {
+    codeword_bps_hz: 1.0,
+    secrecy_bps_hz: 1.0,
+};
+/// A silent code: the source only feeds the harvester.
+const OFF: WiretapCode = WiretapCode {
+    codeword_bps_hz: 0.0,
+    secrecy_bps_hz: 0.0,
+};
 
 fn close(a: f64, b: f64) -> bool {
     (a - b).abs() <= 1e-12 * (1.0 + b.abs())
@@ -42,7 +54,7 @@ fn one_slot_from_realised_gains() {
     };
     // GJT: I_M = log2(1 + 0.6*0.02 / (0.6*0.5*0.01 + 1e-4)), I_E = log2(1 + 0.03 / (0.5*0.005
     // + 1e-4)) > I_M: a secrecy outage, the slot counts 0.
-    let f = evaluate_slot(&link, Scheme::Gjt, 4, &s, &gains, true);
+    let f = evaluate_slot(&link, Scheme::Gjt, 4, &s, &gains, &ON, RateModel::Adaptive);
     assert_eq!(f.slot, 4);
     assert!(
         close(f.main_bps_hz, 2.2842084289382036),
@@ -55,7 +67,7 @@ fn one_slot_from_realised_gains() {
     assert!(close(f.harvested_mw, 0.007028), "{}", f.harvested_mw);
     assert_eq!(f.los, los);
     // FUJ: the jamming is cancelled at D: I_M = log2(1 + 0.6*0.02/1e-4) = log2(121).
-    let f = evaluate_slot(&link, Scheme::Fuj, 0, &s, &gains, true);
+    let f = evaluate_slot(&link, Scheme::Fuj, 0, &s, &gains, &ON, RateModel::Adaptive);
     assert!(close(f.main_bps_hz, 6.918863237274595));
     assert!(
         close(f.secrecy_bps_hz, 3.270574801184609),
@@ -64,14 +76,79 @@ fn one_slot_from_realised_gains() {
     );
     assert!(close(f.harvested_mw, 0.007028));
     // Not transmitting: the same rates, secrecy 0.
-    let f = evaluate_slot(&link, Scheme::Fuj, 0, &s, &gains, false);
+    let f = evaluate_slot(&link, Scheme::Fuj, 0, &s, &gains, &OFF, RateModel::Adaptive);
     assert_eq!(f.secrecy_bps_hz, 0.0);
     assert!(!f.transmitting);
     // WoJ: the jammer is silent (its power is ignored): I_E = log2(1 + 0.03/1e-4),
     // E_H = 0.28 * (0.02 + 1e-4).
-    let f = evaluate_slot(&link, Scheme::Woj, 0, &s, &gains, true);
+    let f = evaluate_slot(&link, Scheme::Woj, 0, &s, &gains, &ON, RateModel::Adaptive);
     assert!(close(f.eve_bps_hz, 8.233619676759702));
     assert!(close(f.harvested_mw, 0.005628));
+}
+
+#[test]
+fn fixed_rates_deliver_r_s_or_nothing() {
+    // The slot of `one_slot_from_realised_gains`, FUJ: I_M = log2(121) = 6.9189,
+    // I_E = log2(1 + 0.03 / (0.5 * 0.005 + 1e-4)) = 3.6483.
+    let m = mission_with(&[]);
+    let link = m.link_model();
+    let s = SlotDesign {
+        p_s: 1.0,
+        p_j: 0.5,
+        zeta: 0.6,
+        q_s: Vec2::new(0.0, 0.0),
+        q_j: Vec2::new(1.0, 0.0),
+    };
+    let gains = RealisedGains {
+        source_destination: 0.02,
+        jammer_destination: 0.01,
+        source_eve: 0.03,
+        jammer_eve: 0.005,
+        los: LinkLos {
+            source_destination: true,
+            jammer_destination: true,
+            source_eve: true,
+            jammer_eve: true,
+        },
+    };
+    let fly = |r_b: f64, r_s: f64| {
+        let code = WiretapCode {
+            codeword_bps_hz: r_b,
+            secrecy_bps_hz: r_s,
+        };
+        evaluate_slot(&link, Scheme::Fuj, 0, &s, &gains, &code, RateModel::Fixed)
+    };
+    // R_B = 6 <= I_M, redundancy 4 >= I_E: R_S = 2 delivered.
+    let f = fly(6.0, 2.0);
+    assert!(!f.connection_outage && !f.secrecy_outage);
+    assert_eq!(f.secrecy_bps_hz, 2.0);
+    // R_B = 7 > I_M: D cannot decode.
+    let f = fly(7.0, 2.0);
+    assert!(f.connection_outage && !f.secrecy_outage);
+    assert_eq!(f.secrecy_bps_hz, 0.0);
+    // Redundancy 3 < I_E: the secret leaks.
+    let f = fly(6.0, 3.0);
+    assert!(!f.connection_outage && f.secrecy_outage);
+    assert_eq!(f.secrecy_bps_hz, 0.0);
+    // R_S = 0: the source does not transmit, no outage is counted.
+    let f = fly(7.0, 0.0);
+    assert!(!f.transmitting && !f.connection_outage && !f.secrecy_outage);
+    // Adaptive rates never miss D, and leak only when I_E >= I_M.
+    let code = WiretapCode {
+        codeword_bps_hz: 7.0,
+        secrecy_bps_hz: 3.0,
+    };
+    let f = evaluate_slot(
+        &link,
+        Scheme::Fuj,
+        0,
+        &s,
+        &gains,
+        &code,
+        RateModel::Adaptive,
+    );
+    assert!(!f.connection_outage && !f.secrecy_outage);
+    assert!(close(f.secrecy_bps_hz, 3.270574801184609));
 }
 
 #[test]
@@ -102,6 +179,8 @@ fn first_baseline_slot_under_the_average_channel() {
         &m,
         plan.scheme,
         &plan.design,
+        &plan.codes(),
+        RateModel::Adaptive,
         Channel::new(&m, ChannelMode::Average),
     );
     let mut rng = ChaCha8Rng::seed_from_u64(0);
@@ -134,12 +213,16 @@ fn stochastic_channel_without_loss_or_fading_is_the_average_channel() {
             &m,
             plan.scheme,
             &plan.design,
+            &plan.codes(),
+            RateModel::Adaptive,
             Channel::new(&m, ChannelMode::Stochastic),
         );
         let avg = Flight::new(
             &m,
             plan.scheme,
             &plan.design,
+            &plan.codes(),
+            RateModel::Adaptive,
             Channel::new(&m, ChannelMode::Average),
         );
         let a = sto.flown_run(11, 3);

@@ -8,6 +8,7 @@ use rand::{Rng, RngExt, SeedableRng};
 use uavsim::channel::{Channel, ChannelMode};
 use uavsim::design::Design;
 use uavsim::geom::Vec2;
+use uavsim::link::RateModel;
 use uavsim::link::{LinkModel, Scheme};
 use uavsim::mission::Method;
 use uavsim::mission::Mission;
@@ -72,7 +73,13 @@ fn jitter(rng: &mut impl Rng) -> Vec2 {
 /// the realised rate is strictly above the planned one).
 fn check_design(m: &Mission, scheme: Scheme, design: &Design, eves: &[Vec2]) -> (usize, usize) {
     let link = m.link_model();
-    let flight = Flight::new(m, scheme, design, Channel::new(m, ChannelMode::Average));
+    let flight = Flight::nominal(
+        m,
+        scheme,
+        design,
+        RateModel::Adaptive,
+        Channel::new(m, ChannelMode::Average),
+    );
     let mut rng = ChaCha8Rng::seed_from_u64(0);
     let mut untouched = ChaCha8Rng::seed_from_u64(0);
     let (mut checks, mut strict) = (0, 0);
@@ -141,6 +148,8 @@ fn average_channel_never_falls_below_the_planned_worst_case_rate() {
                 m,
                 plan.scheme,
                 &plan.design,
+                &plan.codes(),
+                RateModel::Adaptive,
                 Channel::new(m, ChannelMode::Average),
             );
             for (n, isr) in plan.isr_bps_hz.iter().enumerate() {
@@ -182,6 +191,7 @@ fn average_channel_monte_carlo_has_no_outages_and_beats_the_plan_in_every_run() 
         runs: 500,
         seed: 4,
         mode: ChannelMode::Average,
+        rates: uavsim::link::RateModel::Fixed,
     };
     let mc = simulate(&m, &plans, options, false);
     for (plan, (s, (scheme, runs))) in plans.iter().zip(mc.summary.schemes.iter().zip(&mc.runs)) {

@@ -6,6 +6,7 @@
 use super::{mission_with, reference_los_probability};
 use uavsim::channel::{Channel, ChannelMode};
 use uavsim::geom::Vec2;
+use uavsim::link::RateModel;
 use uavsim::link::Scheme;
 use uavsim::mission::Method;
 use uavsim::mission::Mission;
@@ -57,7 +58,14 @@ fn harvested_power_and_link_gains_average_to_their_expected_values() {
 
     // Harvested power (GJT: S and J both feed D).
     let plan = plan_scheme(&m, Scheme::Gjt, Method::Baseline).unwrap();
-    let flight = Flight::new(&m, plan.scheme, &plan.design, ch);
+    let flight = Flight::new(
+        &m,
+        plan.scheme,
+        &plan.design,
+        &plan.codes(),
+        RateModel::Adaptive,
+        ch,
+    );
     let d = &plan.design;
     let means = slot_means(&flight, eve, runs, |s| s.harvested_mw);
     for (n, (mean, se)) in means.iter().enumerate() {
@@ -75,7 +83,14 @@ fn harvested_power_and_link_gains_average_to_their_expected_values() {
     // WoJ: I_E = log2(1 + P_S h_SE / N0) and I_M = log2(1 + zeta P_S h_SD / N0) give back the
     // realised S-E (at the true eavesdropper) and S-D gains.
     let plan = plan_scheme(&m, Scheme::Woj, Method::Baseline).unwrap();
-    let flight = Flight::new(&m, plan.scheme, &plan.design, ch);
+    let flight = Flight::new(
+        &m,
+        plan.scheme,
+        &plan.design,
+        &plan.codes(),
+        RateModel::Adaptive,
+        ch,
+    );
     let d = &plan.design;
     let n0 = link.noise_mw;
     let se_gain = slot_means(&flight, eve, runs, |s| {

@@ -6,11 +6,11 @@
 use rand::rngs::ChaCha8Rng;
 use rand::{RngExt, SeedableRng};
 use uavsim::geom::Vec2;
-use uavsim::link::Scheme;
+use uavsim::link::{RateModel, Scheme};
 use uavsim::mission::Method;
 use uavsim::mission::{Mission, Override};
 use uavsim::plan::{plan_scheme, PlanFile};
-use uavsim::sim::flight::{FlownRun, FlownSlot, LinkLos};
+use uavsim::sim::flight::{evaluate_slot, FlownRun, LinkLos, RealisedGains};
 
 /// The embedded paper mission with `planner.method = "baseline"` and `overrides` on top.
 pub fn paper_mission(overrides: &[&str]) -> Mission {
@@ -52,30 +52,25 @@ pub fn mean_channel_runs(plan: &PlanFile, runs_per_scheme: usize) -> Vec<FlownRu
             let r = m.geometry.eve_radius * rng.random::<f64>().sqrt();
             let a = std::f64::consts::TAU * rng.random::<f64>();
             let w_e = m.geometry.eve_estimate + Vec2::new(r * a.cos(), r * a.sin());
+            let codes = s.codes();
             let slots = (0..m.time.slots)
                 .map(|n| {
                     let d = s.design.slot(n);
-                    let main = link.main_rate(s.scheme, &d);
-                    let eve = link.eve_rate_at(s.scheme, &d, w_e);
-                    let transmitting = s.isr_bps_hz[n] > 0.0;
-                    FlownSlot {
-                        slot: n,
-                        main_bps_hz: main,
-                        eve_bps_hz: eve,
-                        secrecy_bps_hz: if transmitting {
-                            (main - eve).max(0.0)
-                        } else {
-                            0.0
-                        },
-                        harvested_mw: link.harvested_power(s.scheme, &d),
+                    let (h_sd, h_jd) = link.gains_to_destination(&d);
+                    let gains = RealisedGains {
+                        source_destination: h_sd,
+                        jammer_destination: h_jd,
+                        source_eve: link.mean_gain(d.q_s, w_e),
+                        jammer_eve: link.mean_gain(d.q_j, w_e),
                         los: LinkLos {
                             source_destination: rng.random_bool(0.5),
                             jammer_destination: rng.random_bool(0.5),
                             source_eve: rng.random_bool(0.5),
                             jammer_eve: rng.random_bool(0.5),
                         },
-                        transmitting,
-                    }
+                    };
+                    let fixed = RateModel::Fixed;
+                    evaluate_slot(&link, s.scheme, n, &d, &gains, &codes[n], fixed)
                 })
                 .collect();
             out.push(FlownRun {

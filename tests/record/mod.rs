@@ -10,6 +10,7 @@ pub mod fixture;
 use anyhow::Result;
 use std::path::{Path, PathBuf};
 use std::process::Command;
+use uavsim::link::RateModel;
 use uavsim::plan::PlanFile;
 use uavsim::record::{
     write_recordings, write_recordings_with, FlownSlotRecord, Format, MissionRecord,
@@ -326,6 +327,7 @@ fn plan_and_fly_records_its_monte_carlo_runs() {
         runs: 20,
         seed: 7,
         mode: uavsim::channel::ChannelMode::Stochastic,
+        rates: uavsim::link::RateModel::Fixed,
     };
     let runs = uavsim::record::sampled_runs(&plan, &options, 2);
     assert_eq!(runs.len(), 6);
@@ -333,7 +335,14 @@ fn plan_and_fly_records_its_monte_carlo_runs() {
     for r in &runs {
         let s = plan.schemes.iter().find(|s| s.scheme == r.scheme).unwrap();
         let o = run_outcome(
-            &Flight::new(&plan.mission, s.scheme, &s.design, channel),
+            &Flight::new(
+                &plan.mission,
+                s.scheme,
+                &s.design,
+                &s.codes(),
+                RateModel::Adaptive,
+                channel,
+            ),
             7,
             r.run,
         );
