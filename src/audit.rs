@@ -6,7 +6,7 @@
 
 use crate::design::Design;
 use crate::geom::Vec2;
-use crate::link::Scheme;
+use crate::link::{Scheme, SlotDesign};
 use crate::mission::Mission;
 use serde::{Deserialize, Serialize};
 
@@ -62,6 +62,18 @@ fn worst_over(n: usize, f: impl Fn(usize) -> f64) -> (f64, Option<usize>) {
 
 /// Audit `design` against C1-C15 of `mission` for `scheme`.
 pub fn audit(mission: &Mission, scheme: Scheme, design: &Design) -> Audit {
+    let link = mission.link_model();
+    audit_with_harvest(mission, scheme, design, |s| link.harvested_power(scheme, s))
+}
+
+/// [`audit`] with C15 checking the harvested power `harvested(slot)` (mW): the planners' own
+/// planning gains (`plan::planning`).
+pub fn audit_with_harvest(
+    mission: &Mission,
+    scheme: Scheme,
+    design: &Design,
+    harvested: impl Fn(&SlotDesign) -> f64,
+) -> Audit {
     let link = mission.link_model();
     let n = design.slots();
     let d = mission.step();
@@ -164,9 +176,7 @@ pub fn audit(mission: &Mission, scheme: Scheme, design: &Design) -> Audit {
     push(
         "C15",
         "E_H[n] >= Psi_H (mW)",
-        worst_over(n, |i| {
-            link.eh_threshold_mw - link.harvested_power(scheme, &design.slot(i))
-        }),
+        worst_over(n, |i| link.eh_threshold_mw - harvested(&design.slot(i))),
     );
     let max_violation = out.iter().map(|c| c.violation).fold(0.0, f64::max);
     Audit {

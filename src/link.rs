@@ -119,15 +119,24 @@ impl WiretapCode {
     }
 }
 
-/// The mean gains of one slot's positions (see [`LinkModel::slot_gains`]).
+/// The gains one slot is planned with: the mean gains of its positions
+/// ([`LinkModel::slot_gains`]), or, with outage targets, each link's gain at the quantile its
+/// target allows (`plan::planning`). The main link and the harvester see the same S-D and J-D
+/// links but may be planned at different quantiles, hence their own fields.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SlotGains {
+    /// Source to D, for the main link.
     pub h_sd: f64,
+    /// Jammer to D, for the main link (GJT's interference).
     pub h_jd: f64,
     /// Source to the worst-case eavesdropper (nearest point of the disc).
     pub h_se: f64,
     /// Jammer to the worst-case eavesdropper (farthest point of the disc).
     pub h_je: f64,
+    /// Source to D, for the harvester.
+    pub harvest_sd: f64,
+    /// Jammer to D, for the harvester.
+    pub harvest_jd: f64,
 }
 
 /// The constants of the link model, taken from a mission.
@@ -321,15 +330,18 @@ impl LinkModel {
         self.harvested_from_gains(scheme, p_s, p_j, 0.0, h_sd, h_jd) / self.eh_efficiency
     }
 
-    /// The four mean gains of a slot's positions: `(h_SD, h_JD, h_SE, h_JE)` with the
-    /// eavesdropper gains at the worst-case distances `r_S`, `r_J`.
+    /// The mean gains of a slot's positions: `(h_SD, h_JD, h_SE, h_JE)` with the eavesdropper
+    /// gains at the worst-case distances `r_S`, `r_J` (the harvester sees `h_SD`, `h_JD`).
     pub fn slot_gains(&self, q_s: Vec2, q_j: Vec2) -> SlotGains {
         let (r_s, r_j) = self.worst_case_eve_distances(q_s, q_j);
+        let (h_sd, h_jd) = (self.gain_to_destination(q_s), self.gain_to_destination(q_j));
         SlotGains {
-            h_sd: self.gain_to_destination(q_s),
-            h_jd: self.gain_to_destination(q_j),
+            h_sd,
+            h_jd,
             h_se: self.mean_gain_for_squared_distance(self.squared_distance_at(r_s)),
             h_je: self.mean_gain_for_squared_distance(self.squared_distance_at(r_j)),
+            harvest_sd: h_sd,
+            harvest_jd: h_jd,
         }
     }
 
@@ -344,7 +356,7 @@ impl LinkModel {
         p_j: f64,
         g: &SlotGains,
     ) -> Option<(f64, f64)> {
-        let received = self.received_power_from_gains(scheme, p_s, p_j, g.h_sd, g.h_jd);
+        let received = self.received_power_from_gains(scheme, p_s, p_j, g.harvest_sd, g.harvest_jd);
         if self.eh_efficiency * received < self.eh_threshold_mw {
             return None;
         }

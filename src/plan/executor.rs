@@ -5,7 +5,7 @@
 //! A method (a block of Algorithm 1, eh-aware's power step, a joint trust-region step, a
 //! mode-search trial) only *proposes* a candidate design. [`Iterate::judge`] then
 //! 1. rejects a missing candidate ([`Verdict::NoCandidate`]);
-//! 2. audits it against C1-C15 ([`crate::audit`]) and rejects it when it breaks a constraint
+//! 2. audits it against C1-C15 ([`crate::audit`], EH at the planning gains) and rejects it when it breaks a constraint
 //!    by more than the tolerance ([`Verdict::BreaksAudit`]);
 //! 3. evaluates the method's objective on it and accepts it by the method's [`AcceptRule`]
 //!    ([`Verdict::NotBetter`] otherwise);
@@ -16,10 +16,10 @@
 //! rule. [`TrustRegion`] is the radius bookkeeping of the trust-region loops.
 
 use super::history::{Block, HistoryEntry, StepStatus};
-use crate::audit::{audit, Audit};
+use super::planning::Planning;
+use crate::audit::Audit;
 use crate::design::Design;
 use crate::link::{LinkModel, Scheme};
-use crate::mission::Mission;
 use std::time::Instant;
 
 /// When a candidate that passes the audit replaces the current iterate.
@@ -75,9 +75,9 @@ pub struct Judgement {
 }
 
 /// The current iterate of a planner loop: the design, its objective value, and what judging
-/// needs (mission, scheme, tolerance, rule).
+/// needs (the planning model, scheme, tolerance, rule).
 pub struct Iterate<'m> {
-    pub mission: &'m Mission,
+    pub planning: &'m Planning<'m>,
     pub scheme: Scheme,
     pub link: LinkModel,
     pub audit_tolerance: f64,
@@ -90,17 +90,17 @@ pub struct Iterate<'m> {
 impl<'m> Iterate<'m> {
     /// The iterate `design` of a loop that maximises `objective`.
     pub fn new(
-        mission: &'m Mission,
+        planning: &'m Planning<'m>,
         scheme: Scheme,
         design: Design,
         audit_tolerance: f64,
         rule: AcceptRule,
         objective: impl Fn(&LinkModel, &Design) -> f64,
     ) -> Iterate<'m> {
-        let link = mission.link_model();
+        let link = planning.link;
         let value = objective(&link, &design);
         Iterate {
-            mission,
+            planning,
             scheme,
             link,
             audit_tolerance,
@@ -124,7 +124,7 @@ impl<'m> Iterate<'m> {
                 previous,
             };
         };
-        let a = audit(self.mission, self.scheme, &candidate);
+        let a = self.planning.audit(self.scheme, &candidate);
         let value = objective(&self.link, &candidate);
         let verdict = if !a.passes(self.audit_tolerance) {
             Verdict::BreaksAudit(a)

@@ -24,6 +24,7 @@ mod file;
 pub mod history;
 pub mod multiplier;
 pub mod paper;
+pub mod planning;
 pub mod route;
 
 pub use baseline::baseline;
@@ -181,7 +182,7 @@ pub fn plan_scheme(
             (design, run)
         }
         Method::Paper => paper::plan(mission, scheme)?,
-        Method::EhAware => eh_aware::plan(mission, scheme)?,
+        Method::EhAware => eh_aware::plan(&planning::Planning::nominal(mission), scheme)?,
     };
     Ok(SchemePlan::from_design(
         mission, scheme, method, design, run,

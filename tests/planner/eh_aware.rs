@@ -12,6 +12,7 @@ use uavsim::plan::eh_aware::power_step::{
 };
 use uavsim::plan::eh_aware::MIN_GAIN_BPS_HZ;
 use uavsim::plan::plan_scheme;
+use uavsim::plan::planning::Planning;
 use uavsim::plan::Block;
 use uavsim::{audit::audit, Scheme};
 
@@ -132,7 +133,7 @@ fn dual_allocation_meets_the_budgets_and_picks_the_better_slot() {
         for &scheme in Scheme::all() {
             let mut r = rng(42, scheme as u64);
             let d = random_design(&m, scheme, &mut r);
-            if let Some(p) = power_step(&m, scheme, &d) {
+            if let Some(p) = power_step(&Planning::nominal(&m), scheme, &d) {
                 let a = audit(&m, scheme, &p);
                 assert!(a.max_violation <= AUDIT, "{name} {scheme}: {:?}", a.worst());
             }

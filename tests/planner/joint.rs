@@ -16,6 +16,7 @@ use uavsim::plan::eh_aware::joint::{
 use uavsim::plan::eh_aware::mode_search::{moves, switch_slots};
 use uavsim::plan::eh_aware::polish_settings;
 use uavsim::plan::paper::{initial_design, InitialPsr};
+use uavsim::plan::planning::Planning;
 use uavsim::plan::PlanStatus;
 use uavsim::plan::AUDIT_TOLERANCE;
 use uavsim::plan::{Block, ConicStatus, StepStatus};
@@ -39,7 +40,7 @@ fn received_term_bound_is_a_global_lower_bound_tight_at_the_expansion_point() {
         for _ in 0..2000 {
             let p0 = r.random_range(1e-4..2.0);
             let u0 = h2 + r.random_range(0.0..14.0);
-            let b = ReceivedTermBound::new(&link, p0, u0);
+            let b = ReceivedTermBound::new(&link, p0, u0, link.mean_gain_for_squared_distance(u0));
             // Tight at the expansion point.
             let at = p0 * link.mean_gain_for_squared_distance(u0);
             assert!((b.value(1.0, u0) - at).abs() <= 1e-12 * at, "{name}");
@@ -95,7 +96,14 @@ fn joint_candidates_pass_the_audit_on_random_designs() {
         for &scheme in Scheme::all() {
             for (seed, rho) in [(81, 0.05), (82, 0.5), (83, 4.0)] {
                 let d = tight_random_design(&m, scheme, seed);
-                let step = joint_step(&m, scheme, &d, &ActiveSet::Transmitting, rho, &conic);
+                let step = joint_step(
+                    &Planning::nominal(&m),
+                    scheme,
+                    &d,
+                    &ActiveSet::Transmitting,
+                    rho,
+                    &conic,
+                );
                 let cand = step.candidate.unwrap_or_else(|| {
                     panic!("{name} {scheme} rho {rho}: not solved ({})", step.status)
                 });
@@ -128,7 +136,7 @@ fn polish_never_lowers_the_asr_and_escapes_the_eh_freeze() {
         let a0 = start.asr(&link, scheme);
         let mut history = Vec::new();
         let (end, _) = polish(
-            &m,
+            &Planning::nominal(&m),
             scheme,
             start,
             &ActiveSet::Transmitting,
@@ -161,7 +169,14 @@ fn a_failed_joint_solve_is_reported_not_used() {
         max_iter: 1,
         ..ConicSettings::default()
     };
-    let step = joint_step(&m, Scheme::Gjt, &d, &ActiveSet::Transmitting, 1.0, &capped);
+    let step = joint_step(
+        &Planning::nominal(&m),
+        Scheme::Gjt,
+        &d,
+        &ActiveSet::Transmitting,
+        1.0,
+        &capped,
+    );
     assert!(step.candidate.is_none());
     assert_eq!(step.status, StepStatus::Conic(ConicStatus::MaxIterations));
 }
@@ -179,7 +194,7 @@ fn a_joint_loop_whose_solver_always_fails_reports_it_and_keeps_its_start() {
     };
     let mut history = Vec::new();
     let (end, status) = polish(
-        &m,
+        &Planning::nominal(&m),
         Scheme::Fuj,
         start.clone(),
         &ActiveSet::Transmitting,
@@ -224,7 +239,7 @@ fn mode_switches_keep_budgets_and_eh() {
                 let at = r.random_range(0..n - k);
                 let moved: Vec<usize> = (at..at + k).collect();
                 let from = if at > 0 { at - 1 } else { at + k };
-                if let Some(s) = switch_slots(&m, scheme, &d, &moved, from) {
+                if let Some(s) = switch_slots(&Planning::nominal(&m), scheme, &d, &moved, from) {
                     let a = audit(&m, scheme, &s);
                     assert!(a.passes(1e-9), "{name} {scheme}: {:?}", a.worst());
                     switched += 1;

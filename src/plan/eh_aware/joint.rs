@@ -35,6 +35,7 @@ use crate::mission::Mission;
 use crate::plan::conic::{Affine, ConicProblem, ConicSettings, Var, VarBlock};
 use crate::plan::executor::{AcceptRule, Iterate, TrustRegion, Verdict};
 use crate::plan::history::{Block, HistoryEntry, PlanStatus, StepStatus};
+use crate::plan::planning::Planning;
 use crate::plan::route::{RouteConstraints, SlotPosition};
 use nalgebra::{DMatrix, SymmetricEigen};
 use std::time::Instant;
@@ -110,7 +111,7 @@ fn slot_point(mission: &Mission, layout: Layout, design: &Design, n: usize) -> S
 /// The slot value `I_M(zeta*) - I_E_max` (unclipped) at scaled offset `delta`, or `None` where
 /// EH fails.
 fn value_at_offset(
-    link: &LinkModel,
+    planning: &Planning,
     scheme: Scheme,
     layout: Layout,
     sp: &SlotPoint,
@@ -124,8 +125,10 @@ fn value_at_offset(
     let q_j = layout
         .q_j()
         .map_or(q_j_fixed, |i| Vec2::new(v(i), v(i + 1)));
-    let g = link.slot_gains(q_s, q_j);
-    link.eh_tight_secrecy_from_gains(scheme, p_s, p_j, &g)
+    let g = planning.slot_gains(q_s, q_j);
+    planning
+        .link
+        .eh_tight_secrecy_from_gains(scheme, p_s, p_j, &g)
         .map(|(value, _)| value)
 }
 
@@ -230,9 +233,11 @@ pub struct ReceivedTermBound {
 }
 
 impl ReceivedTermBound {
-    pub fn new(link: &LinkModel, p0: f64, u0: f64) -> ReceivedTermBound {
+    /// The bound of a term whose gain at `u0` is `gain_u0` (the planning gain; for the mean
+    /// channel `beta_bar u0^(-a)`, for which the bound is proved).
+    pub fn new(link: &LinkModel, p0: f64, u0: f64, gain_u0: f64) -> ReceivedTermBound {
         ReceivedTermBound {
-            v0: p0 * link.mean_gain_for_squared_distance(u0),
+            v0: p0 * gain_u0,
             u0,
             a: 0.5 * link.path_loss_exponent,
         }
@@ -267,6 +272,7 @@ pub struct JointStep {
 /// The program of one joint step under construction: the scaled change `delta` of every
 /// slot's variables about the current point.
 struct JointProgram<'a> {
+    planning: &'a Planning<'a>,
     mission: &'a Mission,
     link: LinkModel,
     scheme: Scheme,
@@ -281,7 +287,8 @@ struct JointProgram<'a> {
 type SlotModels = Vec<Option<(Vec<f64>, DMatrix<f64>)>>;
 
 impl<'a> JointProgram<'a> {
-    fn new(mission: &'a Mission, scheme: Scheme, design: &'a Design) -> JointProgram<'a> {
+    fn new(planning: &'a Planning<'a>, scheme: Scheme, design: &'a Design) -> JointProgram<'a> {
+        let mission = planning.mission;
         let layout = Layout {
             has_jammer: scheme.has_jammer(),
         };
@@ -292,8 +299,9 @@ impl<'a> JointProgram<'a> {
         let mut p = ConicProblem::new();
         let delta = p.add_block("delta", layout.per_slot() * n_slots);
         JointProgram {
+            planning,
             mission,
-            link: mission.link_model(),
+            link: planning.link,
             scheme,
             design,
             layout,
@@ -319,7 +327,7 @@ impl<'a> JointProgram<'a> {
             let sp = &self.points[n];
             let value = |delta: &[f64]| {
                 value_at_offset(
-                    &self.link,
+                    self.planning,
                     self.scheme,
                     self.layout,
                     sp,
@@ -473,7 +481,8 @@ impl<'a> JointProgram<'a> {
             for (pi, qi) in pairs {
                 let q = Vec2::new(sp.x0[qi], sp.x0[qi + 1]);
                 let u0 = (q - w_d).norm_squared() + h2;
-                let bound = ReceivedTermBound::new(&self.link, sp.x0[pi], u0);
+                let gain = self.planning.harvest_gain(u0);
+                let bound = ReceivedTermBound::new(&self.link, sp.x0[pi], u0, gain);
                 if bound.v0 > NEGLIGIBLE_TERM * need_mw.max(0.0) && sp.x0[pi] > 0.0 {
                     terms.push((n, pi, qi, bound));
                 }
@@ -570,7 +579,7 @@ impl<'a> JointProgram<'a> {
                 }
             }
         }
-        cand.set_eh_tight_psr(&self.link, self.scheme);
+        self.planning.set_eh_tight_psr(self.scheme, &mut cand);
         JointStep {
             candidate: Some(cand),
             predicted_gain_bps_hz: predicted / self.slots() as f64,
@@ -581,14 +590,14 @@ impl<'a> JointProgram<'a> {
 
 /// One joint trust-region step of radius `rho` from `design` (zeta EH-tight).
 pub fn joint_step(
-    mission: &Mission,
+    planning: &Planning,
     scheme: Scheme,
     design: &Design,
     active: &ActiveSet,
     rho: f64,
     conic: &ConicSettings,
 ) -> JointStep {
-    let mut program = JointProgram::new(mission, scheme, design);
+    let mut program = JointProgram::new(planning, scheme, design);
     let models = program.add_objective(active);
     program.add_trust_region(rho);
     program.add_power_limits();
@@ -619,7 +628,7 @@ fn joint_note(rho: f64, verdict: &Verdict, value: f64) -> String {
 /// trust region collapsed on solves that gave no usable solution (the design is then the last
 /// good iterate).
 pub fn polish(
-    mission: &Mission,
+    planning: &Planning,
     scheme: Scheme,
     design: Design,
     active: &ActiveSet,
@@ -629,12 +638,12 @@ pub fn polish(
     let objective = |link: &LinkModel, d: &Design| active.objective(link, scheme, d);
     let rule = AcceptRule::improves(settings.min_gain);
     let tol = settings.audit_tolerance;
-    let mut it = Iterate::new(mission, scheme, design, tol, rule, objective);
+    let mut it = Iterate::new(planning, scheme, design, tol, rule, objective);
     let mut region = TrustRegion::new(RHO_START, RHO_MAX);
     for _ in 0..settings.max_steps {
         let t = Instant::now();
         let rho = region.rho;
-        let step = joint_step(mission, scheme, &it.design, active, rho, &settings.conic);
+        let step = joint_step(planning, scheme, &it.design, active, rho, &settings.conic);
         let failed = step.candidate.is_none();
         let predicted = step.predicted_gain_bps_hz;
         let judged = it.judge(step.candidate, objective);

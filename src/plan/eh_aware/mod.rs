@@ -25,11 +25,10 @@ pub mod power_step;
 use super::baseline::baseline_route;
 use super::executor::{AcceptRule, Iterate, Verdict};
 use super::history::{Block, HistoryEntry, PlanStatus, StepStatus};
+use super::planning::Planning;
 use super::{paper, PlannerRun, AUDIT_TOLERANCE};
-use crate::audit::audit;
 use crate::design::Design;
 use crate::link::{LinkModel, Scheme};
-use crate::mission::Mission;
 use joint::{polish, ActiveSet, PolishSettings};
 use power_step::power_step;
 use std::time::Instant;
@@ -84,7 +83,7 @@ fn power_step_note(start_note: &str, verdict: &Verdict, value: f64) -> String {
 /// `SolverFailure` (a joint loop ended on Clarabel failures; the design is the last good
 /// iterate).
 pub fn ascend(
-    mission: &Mission,
+    planning: &Planning,
     scheme: Scheme,
     start: Design,
     start_name: &str,
@@ -94,10 +93,10 @@ pub fn ascend(
     let t0 = Instant::now();
     let note = format!("start: {start_name}");
     let mut design = start;
-    design.set_eh_tight_psr(&mission.link_model(), scheme);
+    planning.set_eh_tight_psr(scheme, &mut design);
     let rule = AcceptRule::improves(MIN_GAIN_BPS_HZ);
     let mut it = Iterate::new(
-        mission,
+        planning,
         scheme,
         design,
         AUDIT_TOLERANCE,
@@ -119,7 +118,7 @@ pub fn ascend(
         iterations = k;
         let at_start = it.value;
         let t = Instant::now();
-        let judged = it.judge(power_step(mission, scheme, &it.design), true_asr(scheme));
+        let judged = it.judge(power_step(planning, scheme, &it.design), true_asr(scheme));
         let entry_note = power_step_note(&note, &judged.verdict, judged.value);
         let accepted = judged.verdict.accepted();
         history.push(it.entry(
@@ -133,7 +132,7 @@ pub fn ascend(
         // The joint loop accepts a step only when it raises the ASR and passes the audit.
         // It only ever returns a design whose ASR is at least the one it was given.
         let (polished, status) = polish(
-            mission,
+            planning,
             scheme,
             it.design.clone(),
             &ActiveSet::Transmitting,
@@ -158,11 +157,12 @@ pub fn ascend(
     (it.design, iterations, status)
 }
 
-/// The `eh-aware` method: the ascent from the baseline and from Algorithm 1's result; the best
-/// end point.
-pub fn plan(mission: &Mission, scheme: Scheme) -> anyhow::Result<(Design, PlannerRun)> {
+/// The `eh-aware` method at the gains of `planning`: the ascent from the baseline and from
+/// Algorithm 1's result; the best end point.
+pub fn plan(planning: &Planning, scheme: Scheme) -> anyhow::Result<(Design, PlannerRun)> {
     let started = Instant::now();
-    let link = mission.link_model();
+    let mission = planning.mission;
+    let link = planning.link;
     let mut starts: Vec<(String, Design)> = vec![(
         "baseline".into(),
         paper::initial_design(mission, scheme, paper::InitialPsr::EhTight),
@@ -187,7 +187,7 @@ pub fn plan(mission: &Mission, scheme: Scheme) -> anyhow::Result<(Design, Planne
                 mission.time.slots,
                 mission.step(),
             );
-            d.set_eh_tight_psr(&link, scheme);
+            planning.set_eh_tight_psr(scheme, &mut d);
             starts.push((format!("hover S at D + {offset} (away from E)"), d));
         }
     }
@@ -197,12 +197,13 @@ pub fn plan(mission: &Mission, scheme: Scheme) -> anyhow::Result<(Design, Planne
     // The plan's status: solver-failure if any start's joint loop ended on Clarabel failures
     // (its history says where), else max-iterations if any start hit the cap.
     let mut status = PlanStatus::Converged;
-    for (name, start) in starts {
-        if !audit(mission, scheme, &start).passes(AUDIT_TOLERANCE) {
+    for (name, mut start) in starts {
+        planning.set_eh_tight_psr(scheme, &mut start);
+        if !planning.audit(scheme, &start).passes(AUDIT_TOLERANCE) {
             continue;
         }
         let cap = mission.planner.max_iterations.min(MAX_ITERATIONS);
-        let (d, it, ended) = ascend(mission, scheme, start, &name, &mut history, cap);
+        let (d, it, ended) = ascend(planning, scheme, start, &name, &mut history, cap);
         iterations += it;
         status = status.combine(ended);
         let a = d.asr(&link, scheme);
@@ -214,7 +215,7 @@ pub fn plan(mission: &Mission, scheme: Scheme) -> anyhow::Result<(Design, Planne
         anyhow::bail!("{scheme}: eh-aware found no feasible start");
     };
     let design = mode_search::mode_search(
-        mission,
+        planning,
         scheme,
         design,
         iterations + 1,

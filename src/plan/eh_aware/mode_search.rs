@@ -19,12 +19,11 @@
 use super::joint::{polish, ActiveSet, PolishSettings};
 use super::power_step::{jammer_eh_bound, source_eh_bound};
 use super::true_asr;
-use crate::audit::audit;
 use crate::design::Design;
 use crate::link::{LinkModel, Scheme, SlotGains};
-use crate::mission::Mission;
 use crate::plan::executor::{AcceptRule, Iterate, Verdict};
 use crate::plan::history::{Block, HistoryEntry, PlanStatus, StepStatus};
+use crate::plan::planning::Planning;
 use std::time::Instant;
 
 /// Rounds of the search (each accepts at most one move).
@@ -84,17 +83,17 @@ fn fit_budget(powers: &mut [f64], bounds: &[f64], budget: f64) -> bool {
 /// `from` (the nearest slot of that mode), EH and budgets repaired, zeta EH-tight. `None` when
 /// the budgets cannot be met.
 pub fn switch_slots(
-    mission: &Mission,
+    planning: &Planning,
     scheme: Scheme,
     design: &Design,
     moved: &[usize],
     from: usize,
 ) -> Option<Design> {
-    let link = mission.link_model();
+    let (mission, link) = (planning.mission, planning.link);
     let n = design.slots();
     let mut d = design.clone();
     let gains: Vec<SlotGains> = (0..n)
-        .map(|k| link.slot_gains(d.q_s[k], d.q_j[k]))
+        .map(|k| planning.slot_gains(d.q_s[k], d.q_j[k]))
         .collect();
     for &m in moved {
         d.p_s_mw[m] = design.p_s_mw[from];
@@ -128,7 +127,7 @@ pub fn switch_slots(
     ) {
         return None;
     }
-    d.set_eh_tight_psr(&link, scheme);
+    planning.set_eh_tight_psr(scheme, &mut d);
     Some(d)
 }
 
@@ -190,11 +189,14 @@ fn trial(
     mv: &ModeMove,
     settings: &PolishSettings,
 ) -> Result<(Design, bool), &'static str> {
-    let (mission, scheme) = (it.mission, it.scheme);
-    let Some(start) = switch_slots(mission, scheme, &it.design, &mv.moved, mv.from) else {
+    let (planning, scheme) = (it.planning, it.scheme);
+    let Some(start) = switch_slots(planning, scheme, &it.design, &mv.moved, mv.from) else {
         return Err("; budgets cannot be met");
     };
-    if !audit(mission, scheme, &start).passes(settings.audit_tolerance) {
+    if !planning
+        .audit(scheme, &start)
+        .passes(settings.audit_tolerance)
+    {
         return Err("; switched design breaks the audit");
     }
     let mut pattern = mode.to_vec();
@@ -202,14 +204,21 @@ fn trial(
         pattern[m] = mv.to_transmitting;
     }
     let (d, _) = polish(
-        mission,
+        planning,
         scheme,
         start,
         &ActiveSet::Slots(pattern),
         settings,
         None,
     );
-    let (d, status) = polish(mission, scheme, d, &ActiveSet::Transmitting, settings, None);
+    let (d, status) = polish(
+        planning,
+        scheme,
+        d,
+        &ActiveSet::Transmitting,
+        settings,
+        None,
+    );
     Ok((d, status == PlanStatus::Converged))
 }
 
@@ -218,7 +227,7 @@ fn trial(
 /// design found. It opens the history with an "init" entry (the design it starts from); every
 /// trial is recorded as block "mode" (accepted when it became the plan).
 pub fn mode_search(
-    mission: &Mission,
+    planning: &Planning,
     scheme: Scheme,
     design: Design,
     iteration: usize,
@@ -228,7 +237,7 @@ pub fn mode_search(
     let t0 = Instant::now();
     let rule = AcceptRule::improves(settings.min_gain);
     let tol = settings.audit_tolerance;
-    let mut it = Iterate::new(mission, scheme, design, tol, rule, true_asr(scheme));
+    let mut it = Iterate::new(planning, scheme, design, tol, rule, true_asr(scheme));
     // The search starts from the best end point: like a start, it opens with "init".
     let note = "start: the best end point, for the mode search".to_string();
     history.push(it.entry(

@@ -11,11 +11,10 @@
 //! energy-only) and moves budget between slots far; the problem is not concave, so it is a
 //! heuristic, accepted only when it raises the ASR.
 
-use crate::audit::audit;
 use crate::design::Design;
 use crate::link::{LinkModel, Scheme, SlotGains};
-use crate::mission::Mission;
 use crate::plan::multiplier::{least_fitting, Bisection};
+use crate::plan::planning::Planning;
 use crate::plan::AUDIT_TOLERANCE;
 
 /// Grid points per power axis in the joint (P_S, P_J) step.
@@ -57,16 +56,16 @@ pub fn eh_tight_slot_value(
 /// The least source power that meets EH with the jammer at `p_j` (zeta = 0).
 pub(crate) fn source_eh_bound(link: &LinkModel, scheme: Scheme, p_j: f64, g: &SlotGains) -> f64 {
     let jam = if scheme.has_jammer() {
-        p_j * g.h_jd
+        p_j * g.harvest_jd
     } else {
         0.0
     };
-    LinkModel::least_power_for_eh(link.eh_power_needed_mw() - jam, g.h_sd) * EH_BOUND_MARGIN
+    LinkModel::least_power_for_eh(link.eh_power_needed_mw() - jam, g.harvest_sd) * EH_BOUND_MARGIN
 }
 
 /// The least jammer power that meets EH with the source at `p_s` (zeta = 0).
 pub(crate) fn jammer_eh_bound(link: &LinkModel, p_s: f64, g: &SlotGains) -> f64 {
-    LinkModel::least_power_for_eh(link.eh_power_needed_mw() - p_s * g.h_sd, g.h_jd)
+    LinkModel::least_power_for_eh(link.eh_power_needed_mw() - p_s * g.harvest_sd, g.harvest_jd)
         * EH_BOUND_MARGIN
 }
 
@@ -263,7 +262,7 @@ fn apply(
     design: &Design,
     cands: &[Vec<PowerCandidate>],
     pick: &[usize],
-    link: &LinkModel,
+    planning: &Planning,
     scheme: Scheme,
 ) -> Design {
     let mut d = design.clone();
@@ -271,13 +270,13 @@ fn apply(
         d.p_s_mw[n] = cands[n][i].p_s_mw;
         d.p_j_mw[n] = cands[n][i].p_j_mw;
     }
-    d.set_eh_tight_psr(link, scheme);
+    planning.set_eh_tight_psr(scheme, &mut d);
     d
 }
 
 /// Everything the power step needs about the mission and the current routes.
 struct PowerBox<'a> {
-    mission: &'a Mission,
+    planning: &'a Planning<'a>,
     link: LinkModel,
     scheme: Scheme,
     gains: Vec<SlotGains>,
@@ -288,15 +287,15 @@ struct PowerBox<'a> {
 }
 
 impl<'a> PowerBox<'a> {
-    fn new(mission: &'a Mission, scheme: Scheme, design: &Design) -> PowerBox<'a> {
-        let link = mission.link_model();
+    fn new(planning: &'a Planning<'a>, scheme: Scheme, design: &Design) -> PowerBox<'a> {
+        let (mission, link) = (planning.mission, planning.link);
         let n = design.slots();
         let jam = scheme.has_jammer();
         PowerBox {
             gains: (0..n)
-                .map(|k| link.slot_gains(design.q_s[k], design.q_j[k]))
+                .map(|k| planning.slot_gains(design.q_s[k], design.q_j[k]))
                 .collect(),
-            mission,
+            planning,
             link,
             scheme,
             peak_s: mission.source.peak_power_mw,
@@ -317,7 +316,7 @@ impl<'a> PowerBox<'a> {
     fn feasible(&self, d: &Design) -> bool {
         d.p_s_mw.iter().sum::<f64>() <= self.budget_s
             && d.p_j_mw.iter().sum::<f64>() <= self.budget_j.max(0.0)
-            && audit(self.mission, self.scheme, d).passes(AUDIT_TOLERANCE)
+            && self.planning.audit(self.scheme, d).passes(AUDIT_TOLERANCE)
     }
 
     /// Slot `k`'s candidates: for each jammer power of `p_j_values`, the source powers from its
@@ -372,7 +371,7 @@ impl<'a> PowerBox<'a> {
     /// Allocate over per-slot candidate lists and apply the choice to `design`.
     fn allocate(&self, design: &Design, cands: &[Vec<PowerCandidate>]) -> Option<Design> {
         let pick = dual_allocate(cands, self.budget_s, self.budget_j)?;
-        Some(apply(design, cands, &pick, &self.link, self.scheme))
+        Some(apply(design, cands, &pick, self.planning, self.scheme))
     }
 }
 
@@ -403,8 +402,8 @@ fn refine(pb: &PowerBox, current: &mut Design, cands: &[Vec<PowerCandidate>], be
 
 /// The power step: the joint grid with dual budgets, then one-dimensional refinements; returns
 /// the best feasible candidate design found (zeta EH-tight), or `None`.
-pub fn power_step(mission: &Mission, scheme: Scheme, design: &Design) -> Option<Design> {
-    let pb = PowerBox::new(mission, scheme, design);
+pub fn power_step(planning: &Planning, scheme: Scheme, design: &Design) -> Option<Design> {
+    let pb = PowerBox::new(planning, scheme, design);
     let n = design.slots();
     let mut best = Best(None);
     // Joint grid.

@@ -24,6 +24,7 @@ pub mod source_trajectory;
 use super::conic::ConicSettings;
 use super::executor::{AcceptRule, Iterate, Verdict};
 use super::history::{Block, ConicStatus, PlanStatus, StepStatus};
+use super::planning::Planning;
 use super::{baseline, PlannerRun, AUDIT_TOLERANCE};
 use crate::audit::{audit, Audit};
 use crate::design::Design;
@@ -286,7 +287,8 @@ pub fn run(
     let rule = AcceptRule::NotWorse {
         rounding: ROUNDING_TOLERANCE,
     };
-    let mut it = Iterate::new(mission, scheme, initial, AUDIT_TOLERANCE, rule, smooth);
+    let planning = Planning::nominal(mission);
+    let mut it = Iterate::new(&planning, scheme, initial, AUDIT_TOLERANCE, rule, smooth);
     let init = it.entry(
         0,
         Block::Init,

@@ -1,0 +1,124 @@
+//! What the planners plan with: the mission, its link model, and the gains each slot is
+//! planned at ([`Planning`]).
+//!
+//! A nominal plan (no outage targets) is made for the mean channel: every gain is the link
+//! model's mean gain ([`Gains::Mean`]). The `eh-aware` method takes any [`Planning`], so the
+//! same planner makes the outage-constrained plans of docs/outage.md, whose gains are each
+//! link's quantile at the level its target allows. Everything the planner decides from gains
+//! goes through here: the slot gains, the EH-tight zeta and the audit's EH constraint.
+
+use crate::audit::{audit_with_harvest, Audit};
+use crate::design::Design;
+use crate::geom::Vec2;
+use crate::link::{LinkModel, Scheme, SlotDesign, SlotGains};
+use crate::mission::Mission;
+use std::sync::Arc;
+
+/// A per-slot gain model the planner can plan at: the gains of a slot's positions.
+pub trait GainModel: Send + Sync {
+    /// The gains of the slot whose UAVs are at `q_s`, `q_j`.
+    fn slot_gains(&self, link: &LinkModel, q_s: Vec2, q_j: Vec2) -> SlotGains;
+
+    /// The harvester's gain of a UAV at squared distance `d2` from D (the term the joint
+    /// step's EH bound expands).
+    fn harvest_gain(&self, link: &LinkModel, d2: f64) -> f64;
+}
+
+/// The gains a plan is made at.
+#[derive(Clone)]
+pub enum Gains {
+    /// The mean channel (nominal planning).
+    Mean,
+    /// Another model (outage-constrained planning).
+    Model(Arc<dyn GainModel>),
+}
+
+/// The mission, its link model and the gains the planners plan at.
+#[derive(Clone)]
+pub struct Planning<'m> {
+    pub mission: &'m Mission,
+    pub link: LinkModel,
+    pub gains: Gains,
+}
+
+impl<'m> Planning<'m> {
+    /// Nominal planning of `mission`: the mean channel.
+    pub fn nominal(mission: &'m Mission) -> Planning<'m> {
+        Planning {
+            mission,
+            link: mission.link_model(),
+            gains: Gains::Mean,
+        }
+    }
+
+    /// Planning of `mission` at the gains of `model`.
+    pub fn with_model(mission: &'m Mission, model: Arc<dyn GainModel>) -> Planning<'m> {
+        Planning {
+            mission,
+            link: mission.link_model(),
+            gains: Gains::Model(model),
+        }
+    }
+
+    /// Whether this is nominal (mean-channel) planning.
+    pub fn is_nominal(&self) -> bool {
+        matches!(self.gains, Gains::Mean)
+    }
+
+    /// The gains of the slot whose UAVs are at `q_s`, `q_j`.
+    pub fn slot_gains(&self, q_s: Vec2, q_j: Vec2) -> SlotGains {
+        match &self.gains {
+            Gains::Mean => self.link.slot_gains(q_s, q_j),
+            Gains::Model(m) => m.slot_gains(&self.link, q_s, q_j),
+        }
+    }
+
+    /// The harvester's gain of a UAV at squared distance `d2` from D.
+    pub fn harvest_gain(&self, d2: f64) -> f64 {
+        match &self.gains {
+            Gains::Mean => self.link.mean_gain_for_squared_distance(d2),
+            Gains::Model(m) => m.harvest_gain(&self.link, d2),
+        }
+    }
+
+    /// The harvested power of slot `s` at the planning gains (mW).
+    pub fn harvested_power(&self, scheme: Scheme, s: &SlotDesign) -> f64 {
+        match &self.gains {
+            Gains::Mean => self.link.harvested_power(scheme, s),
+            Gains::Model(_) => {
+                let g = self.slot_gains(s.q_s, s.q_j);
+                let l = &self.link;
+                l.harvested_from_gains(scheme, s.p_s, s.p_j, s.zeta, g.harvest_sd, g.harvest_jd)
+            }
+        }
+    }
+
+    /// Set every zeta of `design` to the largest that meets EH at the planning gains.
+    pub fn set_eh_tight_psr(&self, scheme: Scheme, design: &mut Design) {
+        match &self.gains {
+            Gains::Mean => design.set_eh_tight_psr(&self.link, scheme),
+            Gains::Model(_) => {
+                for n in 0..design.slots() {
+                    let s = design.slot(n);
+                    let g = self.slot_gains(s.q_s, s.q_j);
+                    let l = &self.link;
+                    let c = l.received_power_from_gains(
+                        scheme,
+                        s.p_s,
+                        s.p_j,
+                        g.harvest_sd,
+                        g.harvest_jd,
+                    );
+                    design.zeta[n] = l.eh_tight_psr_for_received(c);
+                }
+            }
+        }
+    }
+
+    /// C1-C15 of `design`, with C15 (EH) at the planning gains.
+    pub fn audit(&self, scheme: Scheme, design: &Design) -> Audit {
+        audit_with_harvest(self.mission, scheme, design, |s| {
+            self.harvested_power(scheme, s)
+        })
+    }
+}
