@@ -63,16 +63,18 @@ fn worst_over(n: usize, f: impl Fn(usize) -> f64) -> (f64, Option<usize>) {
 /// Audit `design` against C1-C15 of `mission` for `scheme`.
 pub fn audit(mission: &Mission, scheme: Scheme, design: &Design) -> Audit {
     let link = mission.link_model();
-    audit_with_harvest(mission, scheme, design, |s| link.harvested_power(scheme, s))
+    audit_with_harvest(mission, scheme, design, |_, s| {
+        link.harvested_power(scheme, s)
+    })
 }
 
-/// [`audit`] with C15 checking the harvested power `harvested(slot)` (mW): the planners' own
+/// [`audit`] with C15 checking the harvested power `harvested(n, slot)` (mW) of slot `n`: the planners' own
 /// planning gains (`plan::planning`).
 pub fn audit_with_harvest(
     mission: &Mission,
     scheme: Scheme,
     design: &Design,
-    harvested: impl Fn(&SlotDesign) -> f64,
+    harvested: impl Fn(usize, &SlotDesign) -> f64,
 ) -> Audit {
     let link = mission.link_model();
     let n = design.slots();
@@ -176,7 +178,7 @@ pub fn audit_with_harvest(
     push(
         "C15",
         "E_H[n] >= Psi_H (mW)",
-        worst_over(n, |i| link.eh_threshold_mw - harvested(&design.slot(i))),
+        worst_over(n, |i| link.eh_threshold_mw - harvested(i, &design.slot(i))),
     );
     let max_violation = out.iter().map(|c| c.violation).fold(0.0, f64::max);
     Audit {

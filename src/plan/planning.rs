@@ -16,12 +16,12 @@ use std::sync::Arc;
 
 /// A per-slot gain model the planner can plan at: the gains of a slot's positions.
 pub trait GainModel: Send + Sync {
-    /// The gains of the slot whose UAVs are at `q_s`, `q_j`.
-    fn slot_gains(&self, link: &LinkModel, q_s: Vec2, q_j: Vec2) -> SlotGains;
+    /// The gains of slot `n` (0-based) with its UAVs at `q_s`, `q_j`.
+    fn slot_gains(&self, link: &LinkModel, n: usize, q_s: Vec2, q_j: Vec2) -> SlotGains;
 
-    /// The harvester's gain of a UAV at squared distance `d2` from D (the term the joint
-    /// step's EH bound expands).
-    fn harvest_gain(&self, link: &LinkModel, d2: f64) -> f64;
+    /// The harvester's gain in slot `n` of a UAV at squared distance `d2` from D (the term the
+    /// joint step's EH bound expands).
+    fn harvest_gain(&self, link: &LinkModel, n: usize, d2: f64) -> f64;
 }
 
 /// The gains a plan is made at.
@@ -65,28 +65,28 @@ impl<'m> Planning<'m> {
         matches!(self.gains, Gains::Mean)
     }
 
-    /// The gains of the slot whose UAVs are at `q_s`, `q_j`.
-    pub fn slot_gains(&self, q_s: Vec2, q_j: Vec2) -> SlotGains {
+    /// The gains of slot `n` (0-based) with its UAVs at `q_s`, `q_j`.
+    pub fn slot_gains(&self, n: usize, q_s: Vec2, q_j: Vec2) -> SlotGains {
         match &self.gains {
             Gains::Mean => self.link.slot_gains(q_s, q_j),
-            Gains::Model(m) => m.slot_gains(&self.link, q_s, q_j),
+            Gains::Model(m) => m.slot_gains(&self.link, n, q_s, q_j),
         }
     }
 
-    /// The harvester's gain of a UAV at squared distance `d2` from D.
-    pub fn harvest_gain(&self, d2: f64) -> f64 {
+    /// The harvester's gain in slot `n` of a UAV at squared distance `d2` from D.
+    pub fn harvest_gain(&self, n: usize, d2: f64) -> f64 {
         match &self.gains {
             Gains::Mean => self.link.mean_gain_for_squared_distance(d2),
-            Gains::Model(m) => m.harvest_gain(&self.link, d2),
+            Gains::Model(m) => m.harvest_gain(&self.link, n, d2),
         }
     }
 
-    /// The harvested power of slot `s` at the planning gains (mW).
-    pub fn harvested_power(&self, scheme: Scheme, s: &SlotDesign) -> f64 {
+    /// The harvested power of slot `n` at the planning gains (mW).
+    pub fn harvested_power(&self, scheme: Scheme, n: usize, s: &SlotDesign) -> f64 {
         match &self.gains {
             Gains::Mean => self.link.harvested_power(scheme, s),
             Gains::Model(_) => {
-                let g = self.slot_gains(s.q_s, s.q_j);
+                let g = self.slot_gains(n, s.q_s, s.q_j);
                 let l = &self.link;
                 l.harvested_from_gains(scheme, s.p_s, s.p_j, s.zeta, g.harvest_sd, g.harvest_jd)
             }
@@ -100,7 +100,7 @@ impl<'m> Planning<'m> {
             Gains::Model(_) => {
                 for n in 0..design.slots() {
                     let s = design.slot(n);
-                    let g = self.slot_gains(s.q_s, s.q_j);
+                    let g = self.slot_gains(n, s.q_s, s.q_j);
                     let l = &self.link;
                     let c = l.received_power_from_gains(
                         scheme,
@@ -117,8 +117,8 @@ impl<'m> Planning<'m> {
 
     /// C1-C15 of `design`, with C15 (EH) at the planning gains.
     pub fn audit(&self, scheme: Scheme, design: &Design) -> Audit {
-        audit_with_harvest(self.mission, scheme, design, |s| {
-            self.harvested_power(scheme, s)
+        audit_with_harvest(self.mission, scheme, design, |n, s| {
+            self.harvested_power(scheme, n, s)
         })
     }
 }

@@ -114,7 +114,7 @@ fn value_at_offset(
     planning: &Planning,
     scheme: Scheme,
     layout: Layout,
-    sp: &SlotPoint,
+    (n, sp): (usize, &SlotPoint),
     q_j_fixed: Vec2,
     delta: &[f64],
 ) -> Option<f64> {
@@ -125,7 +125,7 @@ fn value_at_offset(
     let q_j = layout
         .q_j()
         .map_or(q_j_fixed, |i| Vec2::new(v(i), v(i + 1)));
-    let g = planning.slot_gains(q_s, q_j);
+    let g = planning.slot_gains(n, q_s, q_j);
     planning
         .link
         .eh_tight_secrecy_from_gains(scheme, p_s, p_j, &g)
@@ -330,7 +330,7 @@ impl<'a> JointProgram<'a> {
                     self.planning,
                     self.scheme,
                     self.layout,
-                    sp,
+                    (n, sp),
                     self.design.q_j[n],
                     delta,
                 )
@@ -481,7 +481,7 @@ impl<'a> JointProgram<'a> {
             for (pi, qi) in pairs {
                 let q = Vec2::new(sp.x0[qi], sp.x0[qi + 1]);
                 let u0 = (q - w_d).norm_squared() + h2;
-                let gain = self.planning.harvest_gain(u0);
+                let gain = self.planning.harvest_gain(n, u0);
                 let bound = ReceivedTermBound::new(&self.link, sp.x0[pi], u0, gain);
                 if bound.v0 > NEGLIGIBLE_TERM * need_mw.max(0.0) && sp.x0[pi] > 0.0 {
                     terms.push((n, pi, qi, bound));

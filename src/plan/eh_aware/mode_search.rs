@@ -93,7 +93,7 @@ pub fn switch_slots(
     let n = design.slots();
     let mut d = design.clone();
     let gains: Vec<SlotGains> = (0..n)
-        .map(|k| planning.slot_gains(d.q_s[k], d.q_j[k]))
+        .map(|k| planning.slot_gains(k, d.q_s[k], d.q_j[k]))
         .collect();
     for &m in moved {
         d.p_s_mw[m] = design.p_s_mw[from];

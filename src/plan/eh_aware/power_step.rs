@@ -293,7 +293,7 @@ impl<'a> PowerBox<'a> {
         let jam = scheme.has_jammer();
         PowerBox {
             gains: (0..n)
-                .map(|k| planning.slot_gains(design.q_s[k], design.q_j[k]))
+                .map(|k| planning.slot_gains(k, design.q_s[k], design.q_j[k]))
                 .collect(),
             planning,
             link,
