@@ -1,6 +1,8 @@
-//! File output that never leaves a truncated file under its final name: write to a temporary
-//! file `.NAME.tmp-PID` in the same directory, flush and sync it, then rename it over the
-//! target.
+//! Temporary files that keep a truncated file from ever standing under its final name: an
+//! output is written to `.NAME.tmp-PID` in the final file's directory, synced, renamed over
+//! the final name, and the directory is synced so that the rename itself survives a power cut
+//! ([`Temporary`]). Which outputs take this path, and how the others (standard output, FIFOs,
+//! devices) are written, is [`crate::output`]'s policy.
 //!
 //! Temporary files of an interrupted process: this process's are registered while they exist
 //! ([`Temporary`]), and [`remove_temporaries_on_interrupt`] (installed by the `uavsim` binary)
@@ -61,9 +63,11 @@ impl Temporary {
         &self.path
     }
 
-    /// Rename the finished file to `final_path`.
+    /// Rename the finished (synced) file to `final_path`, then sync the directory so that the
+    /// rename is on disk too.
     pub fn persist(self, final_path: &Path) -> std::io::Result<()> {
-        fs::rename(&self.path, final_path)
+        fs::rename(&self.path, final_path)?;
+        sync_parent_dir(final_path)
     }
 }
 
@@ -76,22 +80,44 @@ impl Drop for Temporary {
     }
 }
 
+/// Sync the directory holding `path` (after a rename into it). A file system that cannot sync
+/// a directory (`EINVAL`) is taken as having nothing to sync; any other error is returned.
+pub fn sync_parent_dir(path: &Path) -> std::io::Result<()> {
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    match fs::File::open(dir).and_then(|d| d.sync_all()) {
+        Err(e) if e.kind() == std::io::ErrorKind::InvalidInput => Ok(()),
+        r => r,
+    }
+}
+
+/// Remove this process's temporary files, write `note` (if any) on stderr and exit with
+/// `code`. The lock on the list is kept until the exit, so no new temporary file can appear
+/// after the removal. Used on interruption and when standard output is closed
+/// ([`crate::output`]).
+pub fn exit_removing_temporaries(code: i32, note: Option<&str>) -> ! {
+    let list = in_progress();
+    for p in list.iter() {
+        let _ = fs::remove_file(p);
+    }
+    if let Some(note) = note {
+        let _ = writeln!(std::io::stderr(), "{note}");
+    }
+    std::process::exit(code);
+}
+
 /// Install the handler of SIGINT, SIGTERM and SIGHUP: remove this process's temporary files
 /// and exit with [`INTERRUPTED_EXIT_CODE`]. Files already under their final names are whole
 /// (they were renamed complete); nothing else is cleaned up (a sweep's journal is kept for
 /// `--resume`). Call once, early in `main`.
 pub fn remove_temporaries_on_interrupt() -> Result<(), ctrlc::Error> {
     ctrlc::set_handler(|| {
-        // Keep the lock until exit: no new temporary file can appear after the removal.
-        let list = in_progress();
-        for p in list.iter() {
-            let _ = fs::remove_file(p);
-        }
-        let _ = writeln!(
-            std::io::stderr(),
-            "interrupted: temporary files removed, no output left half-written"
-        );
-        std::process::exit(INTERRUPTED_EXIT_CODE);
+        exit_removing_temporaries(
+            INTERRUPTED_EXIT_CODE,
+            Some("interrupted: temporary files removed, no output left half-written"),
+        )
     })
 }
 
@@ -136,22 +162,6 @@ pub fn remove_stale_temporaries(final_path: &Path) -> Vec<PathBuf> {
     }
     removed.sort();
     removed
-}
-
-/// Write `bytes` to `path` atomically (temporary file, sync, rename).
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
-    let (tmp, mut f) = Temporary::create(path)?;
-    f.write_all(bytes)?;
-    f.sync_all()?;
-    drop(f);
-    tmp.persist(path)
-}
-
-/// Write `value` as pretty-printed JSON with a final newline, atomically.
-pub fn write_json(path: &Path, value: &impl serde::Serialize) -> anyhow::Result<()> {
-    use anyhow::Context;
-    let text = serde_json::to_string_pretty(value)? + "\n";
-    write_atomic(path, text.as_bytes()).with_context(|| format!("writing {}", path.display()))
 }
 
 /// Read a JSON file that names its format and version (`"format"`, `"format_version"`), as

@@ -27,7 +27,9 @@
 //! - [`channel`]: the simulator's LoS/NLoS and fading channel, `beta0` calibration.
 //! - [`fly`]: flying a design slot by slot at a true eavesdropper.
 //! - [`montecarlo`]: Monte Carlo over eavesdroppers and channel draws, and its summary.
-//! - [`io`]: atomic file output, temporary files on interruption.
+//! - [`io`]: temporary files (atomic replacement), their removal on interruption.
+//! - [`output`]: the one writer of every output file and of printed text (files, symlinks,
+//!   FIFOs, devices, `-` for stdout; a closed pipe ends the process quietly).
 //! - [`sweep`]: parameter sweeps (grid, shards, journal and resume, merge).
 //! - [`figures`]: plotting helpers (SVG and PNG).
 
@@ -42,6 +44,7 @@ pub mod io;
 pub mod link;
 pub mod mission;
 pub mod montecarlo;
+pub mod output;
 pub mod plan;
 pub mod plan_and_fly;
 pub mod record;

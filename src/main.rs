@@ -11,6 +11,7 @@ use uavsim::montecarlo::{self, Options};
 use uavsim::plan::{Method, PlanFile};
 use uavsim::plan_and_fly;
 use uavsim::Scheme;
+use uavsim::{errln, out, outln};
 
 #[derive(Parser)]
 #[command(
@@ -175,6 +176,10 @@ enum Command {
         /// Continue an interrupted run from the journal in the output directory.
         #[arg(long)]
         resume: bool,
+        /// Only check the sweep file (and --shard) and print its number of points; run nothing
+        /// and write nothing (exit 2 on a bad file, as a run would).
+        #[arg(long)]
+        check: bool,
     },
     /// Draw every figure of the paper for a mission (SVG and PNG) and write measurements.json
     /// with the numbers behind docs/results.md.
@@ -214,10 +219,6 @@ enum Command {
     },
 }
 
-fn write_bytes(path: &Path, bytes: &[u8]) -> Result<()> {
-    uavsim::io::write_atomic(path, bytes).with_context(|| format!("writing {}", path.display()))
-}
-
 /// Runs per scheme that plan-and-fly records: `--record-runs K` (at most the Monte Carlo's
 /// runs), by default [`plan_and_fly::DEFAULT_RECORD_RUNS`] or fewer when fewer runs are flown.
 fn record_runs_per_scheme(asked: Option<usize>, runs: usize) -> Result<usize> {
@@ -238,10 +239,11 @@ fn run(cli: Cli) -> Result<()> {
     match cli.command {
         Command::Check { mission, json } => {
             let m = mission.load()?;
+            uavsim::output::claim_stdout(&[("--json", json.as_deref())])?;
             let report = uavsim::report::check_report(&m);
-            print!("{}", report.to_text());
+            out!("{}", report.to_text());
             if let Some(path) = json {
-                uavsim::io::write_json(&path, &report)?;
+                uavsim::output::write_json(&path, &report)?;
             }
         }
         Command::Plan {
@@ -261,12 +263,13 @@ fn run(cli: Cli) -> Result<()> {
                 Some(s) => vec![s],
                 None => Scheme::ALL.to_vec(),
             };
-            let plans = uavsim::plan::plan_schemes(&m, &schemes, method)?;
+            uavsim::output::claim_stdout(&[("--output", output.as_deref())])?;
+            let plans = plan_and_fly::plan_schemes(&m, &schemes, method)?;
             let file = PlanFile::new(m, plans);
-            print!("{}", uavsim::plan::summary_table(&file.schemes));
+            out!("{}", uavsim::plan::summary_table(&file.schemes));
             if let Some(path) = output {
-                uavsim::io::write_json(&path, &file)?;
-                println!("wrote {}", path.display());
+                uavsim::output::write_json(&path, &file)?;
+                outln!("wrote {}", uavsim::output::shown(&path));
             }
         }
         Command::Fly {
@@ -275,6 +278,10 @@ fn run(cli: Cli) -> Result<()> {
             json,
             csv,
         } => {
+            uavsim::output::claim_stdout(&[
+                ("--json", json.as_deref()),
+                ("--csv", csv.as_deref()),
+            ])?;
             let file = PlanFile::read(&plan)?;
             file.check_feasible(
                 &plan.display().to_string(),
@@ -283,12 +290,12 @@ fn run(cli: Cli) -> Result<()> {
             uavsim::plan::warn_solver_failures(&file.schemes);
             let options = fly.options(&file.mission)?;
             let mc = montecarlo::simulate(&file.mission, &file.schemes, options, true);
-            print!("{}", mc.summary.to_text());
+            out!("{}", mc.summary.to_text());
             if let Some(path) = json {
-                write_bytes(&path, mc.summary.to_json().as_bytes())?;
+                uavsim::output::write(&path, mc.summary.to_json().as_bytes())?;
             }
             if let Some(path) = csv {
-                write_bytes(&path, &mc.per_run_csv()?)?;
+                uavsim::output::write(&path, &mc.per_run_csv()?)?;
             }
         }
         Command::PlanAndFly {
@@ -303,21 +310,21 @@ fn run(cli: Cli) -> Result<()> {
             let k = record_runs_per_scheme(record_runs, options.runs)?;
             let outputs = plan_and_fly::Outputs::new(&out, &m.name);
             for p in outputs.remove_stale_temporaries() {
-                eprintln!(
+                errln!(
                     "removed {}, the temporary file of an interrupted run",
                     p.display()
                 );
             }
             let file = plan_and_fly::plan(m, &outputs, resume)?;
             let mc = plan_and_fly::fly(&file, &outputs, options)?;
-            print!("{}", mc.summary.to_text());
-            println!(
+            out!("{}", mc.summary.to_text());
+            outln!(
                 "wrote {} and {}",
                 outputs.plan.display(),
                 outputs.summary.display()
             );
             for path in plan_and_fly::record(&file, &outputs, &options, k)? {
-                println!("wrote {} ({k} runs per scheme)", path.display());
+                outln!("wrote {} ({k} runs per scheme)", path.display());
             }
         }
         Command::Record {
@@ -334,7 +341,7 @@ fn run(cli: Cli) -> Result<()> {
             let name = name.unwrap_or_else(|| plan.mission.name.clone());
             let formats = uavsim::record::Format::all();
             for path in uavsim::record::write_recordings(&out, &name, &plan, &runs, &formats)? {
-                println!("wrote {}", path.display());
+                outln!("wrote {}", path.display());
             }
         }
         Command::Sweep {
@@ -342,12 +349,22 @@ fn run(cli: Cli) -> Result<()> {
             shard,
             out,
             resume,
+            check,
         } => {
             let spec = uavsim::sweep::Sweep::load(&sweep)?;
             let shard = match shard {
                 Some(s) => uavsim::sweep::Shard::parse(&s)?,
                 None => uavsim::sweep::Shard::WHOLE,
             };
+            if check {
+                outln!(
+                    "{}: sweep {}, {} points: valid",
+                    sweep.display(),
+                    spec.spec.name,
+                    spec.point_count()
+                );
+                return Ok(());
+            }
             let out = out.unwrap_or_else(|| {
                 let base = Path::new("recordings/sweeps").join(&spec.spec.name);
                 if shard.is_whole() {
@@ -363,7 +380,7 @@ fn run(cli: Cli) -> Result<()> {
                 progress: true,
             };
             let r = uavsim::sweep::run(&spec, &opts)?;
-            println!(
+            outln!(
                 "sweep {} shard {}: {} of {} points ({} evaluated, {} from the journal), {} rows, {} failed",
                 spec.spec.name,
                 shard,
@@ -375,7 +392,7 @@ fn run(cli: Cli) -> Result<()> {
                 r.failed_rows
             );
             for path in &r.written {
-                println!("wrote {}", path.display());
+                outln!("wrote {}", path.display());
             }
         }
         Command::Figures {
@@ -407,8 +424,8 @@ fn run(cli: Cli) -> Result<()> {
                 }),
             };
             let r = uavsim::figures::set::make(&m, method, &opts)?;
-            print!("{}", r.measurements.to_text());
-            println!(
+            out!("{}", r.measurements.to_text());
+            outln!(
                 "wrote {} files into {}",
                 r.written.len(),
                 opts.out.display()
@@ -416,12 +433,14 @@ fn run(cli: Cli) -> Result<()> {
         }
         Command::Merge { parts, out } => {
             let r = uavsim::sweep::merge(&parts, &out)?;
-            println!(
+            outln!(
                 "merged {} parts: {} points, {} rows",
-                r.parts, r.points_total, r.rows
+                r.parts,
+                r.points_total,
+                r.rows
             );
             for path in &r.written {
-                println!("wrote {}", path.display());
+                outln!("wrote {}", path.display());
             }
         }
     }
@@ -431,7 +450,7 @@ fn run(cli: Cli) -> Result<()> {
 fn main() {
     // Ctrl-C (and SIGTERM, SIGHUP): remove this process's temporary files, exit 130.
     if let Err(e) = uavsim::io::remove_temporaries_on_interrupt() {
-        eprintln!("warning: cannot install the interrupt handler: {e}");
+        errln!("warning: cannot install the interrupt handler: {e}");
     }
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
@@ -446,7 +465,7 @@ fn main() {
         }
     };
     if let Err(err) = run(cli) {
-        eprintln!("error: {err:#}");
+        errln!("error: {err:#}");
         std::process::exit(exit_code_for(&err));
     }
 }

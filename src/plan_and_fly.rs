@@ -1,6 +1,6 @@
 //! `uavsim plan-and-fly`: plan the three schemes with the mission's `planner.method`, fly them
 //! in a Monte Carlo, record the first K runs of each scheme. Its files in the output directory
-//! DIR ([`Outputs`]), written in this order, each atomically ([`crate::io`]):
+//! DIR ([`Outputs`]), written in this order, each through [`crate::output`] (atomic for files):
 //! `<mission>.plan.json`, `<mission>.summary.json`, then `<mission>.mcap` and `<mission>.rrd`
 //! as a set.
 //!
@@ -17,10 +17,15 @@ use crate::io;
 use crate::link::Scheme;
 use crate::mission::Mission;
 use crate::montecarlo::{self, MonteCarlo, Options};
-use crate::plan::{plan_schemes, warn_solver_failures, PlanFile, FLY_AUDIT_TOLERANCE};
+use crate::output;
+use crate::plan::{warn_solver_failures, Method, PlanFile, SchemePlan, FLY_AUDIT_TOLERANCE};
 use crate::record::{self, Format};
 use anyhow::Result;
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
+use std::sync::{mpsc, Mutex};
+use std::time::Duration;
 
 /// Monte Carlo runs per scheme recorded when `--record-runs` is not given (or fewer, when fewer
 /// runs are flown).
@@ -146,6 +151,87 @@ fn shown(v: Option<&serde_json::Value>) -> String {
     v.map_or("(missing)".into(), |v| v.to_string())
 }
 
+/// How long planning runs before [`plan_schemes`] shows its spinner: shorter plans show none.
+pub const PROGRESS_DELAY: Duration = Duration::from_secs(2);
+
+/// The spinner's redraw interval.
+const SPINNER_TICK: Duration = Duration::from_millis(120);
+
+/// Plan `schemes` with `method` as [`crate::plan::plan_schemes`] does (in parallel, results in
+/// scheme order, the same bytes whatever the thread count), with progress on stderr when it
+/// is a terminal: a spinner that appears once planning has run [`PROGRESS_DELAY`], counting
+/// and naming the schemes planned.
+pub fn plan_schemes(
+    mission: &Mission,
+    schemes: &[Scheme],
+    method: Method,
+) -> Result<Vec<SchemePlan>> {
+    use rayon::prelude::*;
+    let progress = PlanProgress::start(schemes.len(), method);
+    let plans = schemes
+        .par_iter()
+        .map(|&s| {
+            let plan = crate::plan::plan_schemes(mission, &[s], method);
+            progress.scheme_done(s);
+            plan
+        })
+        .collect::<Result<Vec<_>>>();
+    progress.finish();
+    Ok(plans?.into_iter().flatten().collect())
+}
+
+/// The planning spinner of [`plan_schemes`]: hidden until [`PROGRESS_DELAY`] has passed (a
+/// thread waits for it, or for the end of planning), and always on a non-terminal stderr.
+struct PlanProgress {
+    bar: ProgressBar,
+    done: Mutex<Vec<&'static str>>,
+    waiter: Option<(mpsc::Sender<()>, std::thread::JoinHandle<()>)>,
+}
+
+impl PlanProgress {
+    fn start(schemes: usize, method: Method) -> PlanProgress {
+        let bar = ProgressBar::with_draw_target(Some(schemes as u64), ProgressDrawTarget::hidden());
+        let mut progress = PlanProgress {
+            bar: bar.clone(),
+            done: Mutex::new(Vec::new()),
+            waiter: None,
+        };
+        if !std::io::stderr().is_terminal() {
+            return progress;
+        }
+        if let Ok(style) = ProgressStyle::with_template(
+            "{spinner} plan ({prefix}): {pos}/{len} schemes planned{msg}, {elapsed}",
+        ) {
+            bar.set_style(style);
+        }
+        bar.set_prefix(method.to_string());
+        let (tx, rx) = mpsc::channel::<()>();
+        let waiter = std::thread::spawn(move || {
+            if rx.recv_timeout(PROGRESS_DELAY) == Err(mpsc::RecvTimeoutError::Timeout) {
+                bar.set_draw_target(ProgressDrawTarget::stderr());
+                bar.enable_steady_tick(SPINNER_TICK);
+            }
+        });
+        progress.waiter = Some((tx, waiter));
+        progress
+    }
+
+    fn scheme_done(&self, scheme: Scheme) {
+        let mut done = self.done.lock().unwrap_or_else(|e| e.into_inner());
+        done.push(scheme.name());
+        self.bar.set_message(format!(" ({})", done.join(", ")));
+        self.bar.inc(1);
+    }
+
+    fn finish(self) {
+        if let Some((tx, waiter)) = self.waiter {
+            drop(tx);
+            let _ = waiter.join();
+        }
+        self.bar.finish_and_clear();
+    }
+}
+
 /// Plan the three schemes of `mission` and write the plan file; with `resume`, reuse the plan
 /// file already there when [`reusable_plan`] accepts it (it is then left as it is). Says on
 /// stderr what it did with an existing plan file.
@@ -153,7 +239,7 @@ pub fn plan(mission: Mission, outputs: &Outputs, resume: bool) -> Result<PlanFil
     if resume {
         match reusable_plan(&outputs.plan, &mission) {
             Ok(file) => {
-                eprintln!(
+                crate::errln!(
                     "resume: reusing {} (planned for this mission with the {} method), not planning again",
                     outputs.plan.display(),
                     mission.planner.method
@@ -161,22 +247,20 @@ pub fn plan(mission: Mission, outputs: &Outputs, resume: bool) -> Result<PlanFil
                 warn_solver_failures(&file.schemes);
                 return Ok(file);
             }
-            Err(why) => eprintln!("resume: planning: {why}"),
+            Err(why) => crate::errln!("resume: planning: {why}"),
         }
     }
     let method = mission.planner.method;
     let plans = plan_schemes(&mission, &Scheme::ALL, method)?;
     let file = PlanFile::new(mission, plans);
-    io::write_json(&outputs.plan, &file)?;
+    output::write_json(&outputs.plan, &file)?;
     Ok(file)
 }
 
 /// Fly every scheme of `file` (a progress bar on stderr) and write the summary.
 pub fn fly(file: &PlanFile, outputs: &Outputs, options: Options) -> Result<MonteCarlo> {
-    use anyhow::Context;
     let mc = montecarlo::simulate(&file.mission, &file.schemes, options, true);
-    io::write_atomic(&outputs.summary, mc.summary.to_json().as_bytes())
-        .with_context(|| format!("writing {}", outputs.summary.display()))?;
+    output::write(&outputs.summary, mc.summary.to_json().as_bytes())?;
     Ok(mc)
 }
 

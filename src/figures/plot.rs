@@ -7,7 +7,7 @@
 //! their 95% intervals as error bars.
 
 use crate::link::Scheme;
-use anyhow::{anyhow, Context, Result};
+use anyhow::{anyhow, Result};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::{Path, PathBuf};
@@ -297,8 +297,7 @@ pub fn write_figure<F: Figure>(figure: &F, stem: &Path) -> Result<[PathBuf; 2]> 
         let root = SVGBackend::with_string(&mut svg, FIGURE_SIZE).into_drawing_area();
         figure.draw(&root)?;
     }
-    crate::io::write_atomic(&svg_path, svg.as_bytes())
-        .with_context(|| format!("writing {}", svg_path.display()))?;
+    crate::output::write(&svg_path, svg.as_bytes())?;
     // Draw into an RGB buffer and encode it with the best zlib compression and adaptive
     // filtering (about half the size of the bitmap backend's own encoder).
     let (w, h) = FIGURE_SIZE;
@@ -319,8 +318,7 @@ pub fn write_figure<F: Figure>(figure: &F, stem: &Path) -> Result<[PathBuf; 2]> 
         writer.write_image_data(&rgb)?;
         writer.finish()?;
     }
-    crate::io::write_atomic(&png_path, &bytes)
-        .with_context(|| format!("writing {}", png_path.display()))?;
+    crate::output::write(&png_path, &bytes)?;
     Ok([svg_path, png_path])
 }
 

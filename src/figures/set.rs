@@ -394,9 +394,7 @@ pub fn make(mission: &Mission, method: Method, opts: &Options) -> Result<Report>
         sweeps,
     };
     let path = opts.out.join("measurements.json");
-    let text = serde_json::to_string_pretty(&measurements)? + "\n";
-    crate::io::write_atomic(&path, text.as_bytes())
-        .with_context(|| format!("writing {}", path.display()))?;
+    crate::output::write_json(&path, &measurements)?;
     written.push(path);
     Ok(Report {
         written,

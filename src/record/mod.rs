@@ -375,13 +375,14 @@ pub fn write_recordings_with(
     check_runs(plan, runs)?;
     std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
     // The temporary files exist (empty) and are registered before any sink opens them, so an
-    // interruption removes them; dropping them (on an error) removes them too.
-    let mut targets: Vec<(Format, PathBuf, crate::io::Temporary)> = Vec::new();
+    // interruption removes them; dropping them (on an error) removes them too. Each is put in
+    // place by crate::output's policy: renamed over a file (a symlink's target), or copied
+    // whole into a FIFO or device once every recording is finished.
+    let mut targets: Vec<(Format, PathBuf, crate::output::Staged)> = Vec::new();
     for &f in formats {
         let path = dir.join(format!("{name}.{}", f.extension()));
-        let (tmp, _) = crate::io::Temporary::create(&path)
-            .with_context(|| format!("creating a temporary file for {}", path.display()))?;
-        targets.push((f, path, tmp));
+        let staged = crate::output::Staged::create(&path)?;
+        targets.push((f, path, staged));
     }
     let written = (|| {
         let mut sinks = targets
@@ -394,16 +395,18 @@ pub fn write_recordings_with(
     if let Err(e) = written {
         return Err(e.context(format!("writing recordings of {name} in {}", dir.display())));
     }
-    let mut done: Vec<PathBuf> = Vec::new();
-    for (_, path, tmp) in targets {
-        if let Err(e) = tmp.persist(&path) {
+    let (mut done, mut renamed) = (Vec::new(), Vec::new());
+    for (_, path, staged) in targets {
+        let replaces = staged.replaces().map(Path::to_path_buf);
+        if let Err(e) = staged.commit() {
             // Keep the set whole: take back the files already renamed in this call (the
             // remaining temporaries are removed as they drop).
-            for p in &done {
+            for p in &renamed {
                 let _ = std::fs::remove_file(p);
             }
-            return Err(anyhow::Error::new(e).context(format!("renaming to {}", path.display())));
+            return Err(e);
         }
+        renamed.extend(replaces);
         done.push(path);
     }
     Ok(done)

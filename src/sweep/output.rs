@@ -1,13 +1,13 @@
 //! Writing a sweep output directory, the same way for a run and for a merge:
 //! `results.csv` (deterministic: no wall-clock values), `timings.csv` (plan and fly seconds:
 //! not deterministic), `manifest.json`, and — when the output holds every point — the plots
-//! as SVG and PNG. Every file is written atomically (temporary file + rename).
+//! as SVG and PNG. Every file goes through [`crate::output::write`] (atomic for files).
 
 use super::evaluate::{results_header, PointRecord, TIMING_COLUMNS};
 use super::manifest::Manifest;
 use super::plots;
-use crate::io::write_atomic;
-use anyhow::{Context, Result};
+use crate::output;
+use anyhow::Result;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
@@ -49,7 +49,7 @@ pub fn write_output(
         (MANIFEST_FILE, manifest.to_json().into_bytes()),
     ] {
         let path = dir.join(name);
-        write_atomic(&path, &bytes).with_context(|| format!("writing {}", path.display()))?;
+        output::write(&path, &bytes)?;
         written.push(path);
     }
     if manifest.shard.is_whole() && records.len() == manifest.points_total {

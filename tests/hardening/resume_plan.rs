@@ -34,7 +34,7 @@ fn resume_reuses_only_a_whole_feasible_plan_of_the_same_mission_and_method() {
     let plans = plan_schemes(&m, &Scheme::ALL, Method::Baseline).unwrap();
     let file = PlanFile::new(m.clone(), plans);
     let good = dir.join("good.plan.json");
-    uavsim::io::write_json(&good, &file).unwrap();
+    uavsim::output::write_json(&good, &file).unwrap();
     let reused = reusable_plan(&good, &m).unwrap();
     assert_eq!(reused, file);
 

@@ -26,7 +26,7 @@ fn a_solver_failure_is_marked_in_the_plan_file_and_flagged_by_fly() {
     let plan = SchemePlan::from_design(&m, Scheme::Fuj, Method::Paper, design, r);
     let dir = std::env::temp_dir().join(format!("uavsim-solver-failure-{}", std::process::id()));
     let path = dir.join("failed.plan.json");
-    uavsim::io::write_json(&path, &PlanFile::new(m, vec![plan])).unwrap();
+    uavsim::output::write_json(&path, &PlanFile::new(m, vec![plan])).unwrap();
 
     let text = std::fs::read_to_string(&path).unwrap();
     assert!(text.contains("\"status\": \"solver-failure\""));

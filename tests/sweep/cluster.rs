@@ -1,5 +1,7 @@
 //! tools/cluster/slurm-sweep.sh against a stand-in `sbatch` that records its calls: the
-//! submission it makes, then its array tasks and merge job run the way Slurm would run them.
+//! submission it makes, then its array tasks and merge job run the way Slurm would run them
+//! (with an empty environment, as `--export=NONE` gives). tests/cluster/slurm.rs runs the
+//! same script on a real Slurm cluster.
 
 use super::*;
 use std::process::Command;
@@ -54,11 +56,21 @@ fn the_slurm_script_submits_an_array_and_a_dependent_merge_that_reproduce_the_sw
         .collect();
     assert_eq!(jobs.len(), 2, "{log}");
     let (array, merge) = (&jobs[0], &jobs[1]);
-    assert!(
-        array.contains(&"--array=0-2") && array.contains(&"--partition=short"),
-        "{array:?}"
-    );
-    assert!(merge.contains(&"--dependency=afterok:4200"), "{merge:?}");
+    for option in [
+        "--array=0-2",
+        "--partition=short",
+        "--cpus-per-task=1",
+        "--open-mode=append",
+    ] {
+        assert!(array.contains(&option), "{option}: {array:?}");
+    }
+    for option in [
+        "--dependency=afterok:4200",
+        "--kill-on-invalid-dep=yes",
+        "--open-mode=append",
+    ] {
+        assert!(merge.contains(&option), "{option}: {merge:?}");
+    }
     // The job script and its arguments follow the options.
     let job_args = |job: &Vec<&str>| -> Vec<String> {
         let i = job
@@ -69,27 +81,39 @@ fn the_slurm_script_submits_an_array_and_a_dependent_merge_that_reproduce_the_sw
     };
     let task_args = job_args(array);
     assert_eq!(task_args[0], "--task");
+    // The binary travels as an argument (an absolute path), not through the environment.
+    let bin = std::fs::canonicalize(BIN).unwrap();
+    assert_eq!(Path::new(&task_args[1]), bin);
 
-    // Run the array's tasks as Slurm would (out of order), then the merge job.
-    for k in [2, 0, 1] {
-        let r = Command::new("bash")
+    // Run the array's tasks as Slurm would (out of order), with nothing in the environment
+    // but Slurm's variables, then the merge job. Task 1 runs alone, as a resubmitted task
+    // does (an array of one task: SLURM_ARRAY_TASK_COUNT=1): it is still shard 1/3.
+    let job = |args: &[String], slurm: &[(&str, &str)]| {
+        let r = Command::new("/bin/bash")
             .arg(&script)
-            .args(&task_args)
-            .env("UAVSIM", BIN)
-            .env("SLURM_ARRAY_TASK_ID", k.to_string())
-            .env("SLURM_ARRAY_TASK_COUNT", "3")
-            .env("SLURM_CPUS_PER_TASK", "1")
+            .args(args)
+            .env_clear()
+            .envs(slurm.iter().copied())
             .output()
             .unwrap();
         assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+        String::from_utf8_lossy(&r.stdout).into_owned()
+    };
+    for (k, count) in [("2", "3"), ("0", "3"), ("1", "1")] {
+        let log = job(
+            &task_args,
+            &[
+                ("SLURM_ARRAY_TASK_ID", k),
+                ("SLURM_ARRAY_TASK_COUNT", count),
+                ("SLURM_CPUS_PER_TASK", "2"),
+            ],
+        );
+        assert!(
+            log.contains(&format!("(shard {k}/3)")) && log.contains("2 thread(s)"),
+            "{log}"
+        );
     }
-    let r = Command::new("bash")
-        .arg(&script)
-        .args(job_args(merge))
-        .env("UAVSIM", BIN)
-        .output()
-        .unwrap();
-    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    job(&job_args(merge), &[]);
 
     let whole = dir.join("whole");
     uavsim_ok(&["sweep", s(&sweep), "--out", s(&whole)], &[]);
@@ -97,12 +121,50 @@ fn the_slurm_script_submits_an_array_and_a_dependent_merge_that_reproduce_the_sw
         assert_same_file(&whole.join(f), &out.join("merged").join(f));
     }
 
-    // Bad shard counts are refused before anything is submitted.
+    // `--tasks 1` resubmits task 1 alone, with a new merge job.
+    std::fs::remove_file(&calls).unwrap();
     let r = Command::new("bash")
         .arg(&script)
-        .args([s(&sweep), "0"])
+        .args(["--tasks", "1", s(&sweep), "3", s(&out)])
         .env("PATH", &path)
+        .env("UAVSIM", BIN)
         .output()
         .unwrap();
-    assert_eq!(r.status.code(), Some(2));
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let log = std::fs::read_to_string(&calls).unwrap();
+    assert!(log.lines().any(|l| l == "--array=1"), "{log}");
+    assert_eq!(log.matches("--kill-on-invalid-dep=yes").count(), 1, "{log}");
+
+    // Refused before anything is submitted (exit 2, sbatch never called): bad shard counts,
+    // a task that does not exist, and a sweep file uavsim refuses (named, with its key).
+    std::fs::remove_file(&calls).unwrap();
+    let bad = write(&dir, "bad.toml", &small_sweep("bad", 5, "[0.1, \"wide\"]"));
+    for args in [
+        vec![s(&sweep), "0"],
+        vec!["--tasks", "3", s(&sweep), "3"],
+        vec!["--cpus", "0", s(&sweep), "3"],
+        vec![s(&bad), "3"],
+    ] {
+        let r = Command::new("bash")
+            .arg(&script)
+            .args(&args)
+            .env("PATH", &path)
+            .env("UAVSIM", BIN)
+            .output()
+            .unwrap();
+        assert_eq!(r.status.code(), Some(2), "{args:?}");
+        assert!(!calls.exists(), "{args:?} submitted a job");
+    }
+    let r = Command::new("bash")
+        .arg(&script)
+        .args([s(&bad), "3"])
+        .env("PATH", &path)
+        .env("UAVSIM", BIN)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&r.stderr);
+    assert!(
+        err.contains("bad.toml") && err.contains("parameter[0].values[1]"),
+        "{err}"
+    );
 }
