@@ -25,6 +25,9 @@ pub const ENABLE_VAR: &str = "UAVSIM_SLURM_TEST";
 /// How long one sweep may take on the cluster before the test gives up.
 const SWEEP_TIMEOUT: Duration = Duration::from_secs(240);
 
+/// How long after a requeue the test lets the task start again (see its use).
+const REQUEUE_SETTLE: Duration = Duration::from_secs(3);
+
 /// The point delay of the requeued sweep: long enough to requeue its task mid-run.
 const REQUEUE_POINT_DELAY_MS: &str = "2000";
 
@@ -215,10 +218,15 @@ fn a_requeued_task_resumes_from_its_journal(dir: &Path) {
     let journal = out.join("parts/1/journal.jsonl");
     wait_until("task 1's first point", || lines_in(&journal) >= 2);
     scontrol(&["requeue", &task]);
-    // A requeued task is held (BeginTime, about two minutes): release it once it is pending.
+    let requeued = Instant::now();
+    // A requeued task is held (BeginTime, about two minutes): release it once it is pending,
+    // and not within REQUEUE_SETTLE of the requeue: slurmd refuses to launch a job in the
+    // second it was killed ("Job N already killed, do not launch batch job"), and the task
+    // would fail.
     wait_until("the requeued task to be pending", || {
         scontrol(&["-o", "show", "job", &task]).contains("JobState=PENDING")
     });
+    std::thread::sleep(REQUEUE_SETTLE.saturating_sub(requeued.elapsed()));
     scontrol(&["update", &format!("JobId={task}"), "StartTime=now"]);
     let mut rest = String::new();
     let reader = std::thread::spawn(move || {

@@ -19,12 +19,23 @@ use std::process::{Command, Output, Stdio};
 use uavsim::output::BROKEN_PIPE_EXIT_CODE;
 
 fn scratch(name: &str) -> PathBuf {
-    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR"))
-        .join("outputs")
-        .join(name);
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
+    crate::sweep::scratch(&format!("outputs-{name}"))
+}
+
+fn assert_no_temporaries(dirs: &[&Path]) {
+    for dir in dirs {
+        assert_eq!(
+            temporaries(dir),
+            Vec::<String>::new(),
+            "in {}",
+            dir.display()
+        );
+    }
+}
+
+/// Whether `path` itself is a symbolic link.
+fn is_link(path: &Path) -> bool {
+    std::fs::symlink_metadata(path).is_ok_and(|m| m.file_type().is_symlink())
 }
 
 fn run(args: &[&str]) -> Output {
@@ -116,8 +127,7 @@ fn a_regular_file_and_a_new_path_are_replaced_whole_keeping_permissions() {
     assert_eq!(read(&old), want);
     let mode = std::fs::metadata(&old).unwrap().permissions().mode() & 0o777;
     assert_eq!(mode, 0o440, "the replaced file keeps its permission bits");
-    assert_eq!(temporaries(&dir), Vec::<String>::new());
-    assert_eq!(temporaries(&dir.join("a/b")), Vec::<String>::new());
+    assert_no_temporaries(&[&dir, &dir.join("a/b")]);
 }
 
 #[test]
@@ -135,10 +145,7 @@ fn a_symlink_stays_a_link_and_its_target_gets_the_file() {
     for path in [&link, &chain] {
         std::fs::write(&target, b"old content").unwrap();
         check_json(path);
-        assert!(std::fs::symlink_metadata(path)
-            .unwrap()
-            .file_type()
-            .is_symlink());
+        assert!(is_link(path), "{} is still a link", path.display());
         assert_eq!(read(&target), want, "the target holds the new file");
     }
     assert_eq!(
@@ -149,14 +156,10 @@ fn a_symlink_stays_a_link_and_its_target_gets_the_file() {
     let dangling = dir.join("dangling.json");
     std::os::unix::fs::symlink("real/new.json", &dangling).unwrap();
     check_json(&dangling);
-    assert!(std::fs::symlink_metadata(&dangling)
-        .unwrap()
-        .file_type()
-        .is_symlink());
+    assert!(is_link(&dangling), "the dangling link is still a link");
     assert_eq!(read(&dir.join("real/new.json")), want);
     // The temporary file was made beside the target (one file system), and is gone.
-    assert_eq!(temporaries(&dir), Vec::<String>::new());
-    assert_eq!(temporaries(&dir.join("real")), Vec::<String>::new());
+    assert_no_temporaries(&[&dir, &dir.join("real")]);
 }
 
 #[test]
@@ -169,7 +172,7 @@ fn a_fifo_reader_receives_the_whole_file_and_the_fifo_stays() {
     check_json(&fifo);
     assert_eq!(reader.received(), want);
     assert!(std::fs::metadata(&fifo).unwrap().file_type().is_fifo());
-    assert_eq!(temporaries(&dir), Vec::<String>::new());
+    assert_no_temporaries(&[&dir]);
 
     // A plan file through a FIFO, and a recording (written as a set) onto a FIFO.
     let plan_fifo = dir.join("plan.fifo");
@@ -192,7 +195,7 @@ fn a_fifo_reader_receives_the_whole_file_and_the_fifo_stays() {
     ok(&["record", s(&plan), "--out", s(&streamed), "--name", "r"]);
     assert_eq!(reader.received(), read(&plain.join("r.mcap")));
     assert!(std::fs::metadata(&mcap_fifo).unwrap().file_type().is_fifo());
-    assert_eq!(temporaries(&streamed), Vec::<String>::new());
+    assert_no_temporaries(&[&streamed]);
 }
 
 #[test]

@@ -39,10 +39,13 @@ die() {
   exit 1
 }
 
-running() { # NAME: the daemon's pid file names a live process of that name
-  local pid
+running() { # NAME: the daemon's pid file names a live process of that name (not a zombie)
+  local pid stat
   pid="$(cat "${pidfile[$1]}" 2>/dev/null)" || return 1
-  [[ -n "$pid" && "$(cat "/proc/$pid/comm" 2>/dev/null)" == "$1" ]]
+  [[ -n "$pid" && "$(cat "/proc/$pid/comm" 2>/dev/null)" == "$1" ]] || return 1
+  stat="$(cat "/proc/$pid/stat" 2>/dev/null)" || return 1
+  stat="${stat##*) }" # the fields after "(comm) ": the state first
+  [[ "${stat:0:1}" != Z ]]
 }
 
 install_packages() {
