@@ -24,7 +24,8 @@
 //! ```text
 //! src/
 //!   error.rs, named.rs, geom.rs   InputError and exit codes; enum names; Vec2 and its serde
-//!   io.rs                         atomic output files, temporaries removed on interruption
+//!   io.rs                         temporary files (atomic replacement), removed on interruption
+//!   output.rs                     the one writer of every output file and of printed text
 //!   input.rs                      the typed TOML reader shared by mission and sweep files
 //!   link.rs                       rates, worst-case bound, secrecy, harvested power: every formula
 //!   mission/                      mission file, --set overrides, validation, the planner method
@@ -57,6 +58,7 @@ pub mod io;
 pub mod link;
 pub mod mission;
 pub mod named;
+pub mod output;
 pub mod plan;
 pub mod plan_and_fly;
 pub mod record;

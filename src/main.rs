@@ -1,6 +1,6 @@
 //! The `uavsim` command line: parse, dispatch, map errors to exit codes (see the README).
 
-use anyhow::{Context, Result};
+use anyhow::Result;
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use std::path::{Path, PathBuf};
 use uavsim::channel::ChannelMode;
@@ -14,6 +14,7 @@ use uavsim::plan_and_fly;
 use uavsim::sim::montecarlo::MonteCarloOptions;
 use uavsim::sim::montecarlo::{self};
 use uavsim::Scheme;
+use uavsim::{errln, out, outln};
 
 #[derive(Parser)]
 #[command(
@@ -189,6 +190,10 @@ enum Command {
         /// Continue an interrupted run from the journal in the output directory.
         #[arg(long)]
         resume: bool,
+        /// Only check the sweep file (and --shard) and print its number of points; run nothing
+        /// and write nothing (exit 2 on a bad file, as a run would).
+        #[arg(long)]
+        check: bool,
     },
     /// Draw every figure of the paper for a mission (SVG and PNG) and write measurements.json
     /// with the numbers behind docs/results.md.
@@ -226,10 +231,6 @@ enum Command {
         #[arg(long, value_name = "DIR")]
         out: PathBuf,
     },
-}
-
-fn write_bytes(path: &Path, bytes: &[u8]) -> Result<()> {
-    uavsim::io::write_atomic(path, bytes).with_context(|| format!("writing {}", path.display()))
 }
 
 /// Runs per scheme that plan-and-fly records: `--record-runs K` (at most the Monte Carlo's
@@ -281,7 +282,8 @@ fn run(cli: Cli) -> Result<()> {
             shard,
             out,
             resume,
-        } => run_sweep(&sweep, shard.as_deref(), out, resume),
+            check,
+        } => run_sweep(&sweep, shard.as_deref(), out, resume, check),
         Command::Figures {
             mission,
             method,
@@ -311,10 +313,11 @@ fn run(cli: Cli) -> Result<()> {
 
 fn check(mission: &MissionArgs, json: Option<&Path>) -> Result<()> {
     let m = mission.load()?;
+    uavsim::output::claim_stdout(&[("--json", json)])?;
     let report = uavsim::report::check_report(&m);
-    print!("{}", report.to_text());
+    out!("{}", report.to_text());
     if let Some(path) = json {
-        uavsim::io::write_json(path, &report)?;
+        uavsim::output::write_json(path, &report)?;
     }
     Ok(())
 }
@@ -327,17 +330,19 @@ fn plan(
 ) -> Result<()> {
     let m = mission.load()?;
     let method = method.unwrap_or(m.planner.method);
-    let plans = uavsim::plan::plan_schemes(&m, &scheme.schemes(), method)?;
+    uavsim::output::claim_stdout(&[("--output", output)])?;
+    let plans = plan_and_fly::plan_schemes(&m, &scheme.schemes(), method)?;
     let file = PlanFile::new(m, plans);
-    print!("{}", uavsim::plan::summary_table(&file.schemes));
+    out!("{}", uavsim::plan::summary_table(&file.schemes));
     if let Some(path) = output {
-        uavsim::io::write_json(path, &file)?;
-        println!("wrote {}", path.display());
+        uavsim::output::write_json(path, &file)?;
+        outln!("wrote {}", uavsim::output::shown(path));
     }
     Ok(())
 }
 
 fn fly_plan(plan: &Path, fly: &FlyArgs, json: Option<&Path>, csv: Option<&Path>) -> Result<()> {
+    uavsim::output::claim_stdout(&[("--json", json), ("--csv", csv)])?;
     let file = PlanFile::read(plan)?;
     file.check_feasible(
         &plan.display().to_string(),
@@ -346,12 +351,12 @@ fn fly_plan(plan: &Path, fly: &FlyArgs, json: Option<&Path>, csv: Option<&Path>)
     uavsim::plan::warn_solver_failures(&file.schemes);
     let options = fly.options(&file.mission)?;
     let mc = montecarlo::simulate(&file.mission, &file.schemes, options, true);
-    print!("{}", mc.summary.to_text());
+    out!("{}", mc.summary.to_text());
     if let Some(path) = json {
-        write_bytes(path, mc.summary.to_json().as_bytes())?;
+        uavsim::output::write(path, mc.summary.to_json().as_bytes())?;
     }
     if let Some(path) = csv {
-        write_bytes(path, &mc.per_run_csv()?)?;
+        uavsim::output::write(path, &mc.per_run_csv()?)?;
     }
     Ok(())
 }
@@ -368,21 +373,21 @@ fn plan_and_fly_cmd(
     let k = record_runs_per_scheme(record_runs, options.runs)?;
     let outputs = plan_and_fly::Outputs::new(out, &m.name);
     for p in outputs.remove_stale_temporaries() {
-        eprintln!(
+        errln!(
             "removed {}, the temporary file of an interrupted run",
             p.display()
         );
     }
     let file = plan_and_fly::plan(m, &outputs, resume)?;
     let mc = plan_and_fly::fly(&file, &outputs, options)?;
-    print!("{}", mc.summary.to_text());
-    println!(
+    out!("{}", mc.summary.to_text());
+    outln!(
         "wrote {} and {}",
         outputs.plan.display(),
         outputs.summary.display()
     );
     for path in plan_and_fly::record(&file, &outputs, &options, k)? {
-        println!("wrote {} ({k} runs per scheme)", path.display());
+        outln!("wrote {} ({k} runs per scheme)", path.display());
     }
     Ok(())
 }
@@ -396,17 +401,32 @@ fn record(plan: &Path, runs: Option<&Path>, out: &Path, name: Option<String>) ->
     let name = name.unwrap_or_else(|| plan.mission.name.clone());
     let formats = uavsim::record::Format::all();
     for path in uavsim::record::write_recordings(out, &name, &plan, &runs, &formats)? {
-        println!("wrote {}", path.display());
+        outln!("wrote {}", path.display());
     }
     Ok(())
 }
 
-fn run_sweep(sweep: &Path, shard: Option<&str>, out: Option<PathBuf>, resume: bool) -> Result<()> {
+fn run_sweep(
+    sweep: &Path,
+    shard: Option<&str>,
+    out: Option<PathBuf>,
+    resume: bool,
+    check: bool,
+) -> Result<()> {
     let spec = uavsim::sweep::Sweep::load(sweep)?;
     let shard = match shard {
         Some(s) => uavsim::sweep::Shard::parse(s)?,
         None => uavsim::sweep::Shard::WHOLE,
     };
+    if check {
+        outln!(
+            "{}: sweep {}, {} points: valid",
+            sweep.display(),
+            spec.spec.name,
+            spec.point_count()
+        );
+        return Ok(());
+    }
     let out = out.unwrap_or_else(|| {
         let base = Path::new("recordings/sweeps").join(&spec.spec.name);
         if shard.is_whole() {
@@ -422,7 +442,7 @@ fn run_sweep(sweep: &Path, shard: Option<&str>, out: Option<PathBuf>, resume: bo
         progress: true,
     };
     let r = uavsim::sweep::run(&spec, &opts)?;
-    println!(
+    outln!(
         "sweep {} shard {}: {} of {} points ({} evaluated, {} from the journal), {} rows, {} failed",
         spec.spec.name,
         shard,
@@ -434,15 +454,15 @@ fn run_sweep(sweep: &Path, shard: Option<&str>, out: Option<PathBuf>, resume: bo
         r.failed_rows
     );
     for path in &r.written {
-        println!("wrote {}", path.display());
+        outln!("wrote {}", path.display());
     }
     Ok(())
 }
 
 fn figures(m: &Mission, method: Method, opts: &uavsim::figures::set::Options) -> Result<()> {
     let r = uavsim::figures::set::make(m, method, opts)?;
-    print!("{}", r.measurements.to_text());
-    println!(
+    out!("{}", r.measurements.to_text());
+    outln!(
         "wrote {} files into {}",
         r.written.len(),
         opts.out.display()
@@ -452,12 +472,14 @@ fn figures(m: &Mission, method: Method, opts: &uavsim::figures::set::Options) ->
 
 fn merge(parts: &[PathBuf], out: &Path) -> Result<()> {
     let r = uavsim::sweep::merge(parts, out)?;
-    println!(
+    outln!(
         "merged {} parts: {} points, {} rows",
-        r.parts, r.points_total, r.rows
+        r.parts,
+        r.points_total,
+        r.rows
     );
     for path in &r.written {
-        println!("wrote {}", path.display());
+        outln!("wrote {}", path.display());
     }
     Ok(())
 }
@@ -465,7 +487,7 @@ fn merge(parts: &[PathBuf], out: &Path) -> Result<()> {
 fn main() {
     // Ctrl-C (and SIGTERM, SIGHUP): remove this process's temporary files, exit 130.
     if let Err(e) = uavsim::io::remove_temporaries_on_interrupt() {
-        eprintln!("warning: cannot install the interrupt handler: {e}");
+        errln!("warning: cannot install the interrupt handler: {e}");
     }
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
@@ -480,7 +502,7 @@ fn main() {
         }
     };
     if let Err(err) = run(cli) {
-        eprintln!("error: {err:#}");
+        errln!("error: {err:#}");
         std::process::exit(exit_code_for(&err));
     }
 }
