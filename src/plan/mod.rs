@@ -191,7 +191,7 @@ pub fn plan_schemes(
 pub fn warn_solver_failures(plans: &[SchemePlan]) {
     for p in plans {
         if p.status == PlanStatus::SolverFailure {
-            eprintln!(
+            crate::errln!(
                 "warning: {}: a solver failed; the plan holds the last good iterate (see its history)",
                 p.scheme
             );
