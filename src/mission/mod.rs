@@ -162,6 +162,61 @@ pub struct PlannerConfig {
     /// own rule (true ASR gain below 1e-6) and `min(max_iterations, 30)` per start.
     pub tolerance: f64,
     pub max_iterations: usize,
+    /// Outage targets (docs/outage.md): absent means nominal planning for the mean channel.
+    #[serde(flatten)]
+    pub targets: OutageTargets,
+}
+
+/// The outage targets of an outage-constrained plan, probabilities in (0, 1); each absent
+/// target leaves its outage unconstrained (all absent: nominal planning).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub struct OutageTargets {
+    /// Connection outage: the share of transmitting slots that D cannot decode.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub connection_outage_max: Option<f64>,
+    /// Secrecy outage at the worst eavesdropper of the disc: the share of transmitting slots
+    /// whose secret leaks.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub secrecy_outage_max: Option<f64>,
+    /// EH outage: the share of all slots below Psi_H.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub eh_outage_max: Option<f64>,
+    /// The planner plans each predicted outage at `(1 - margin)` times its target, so that a
+    /// Monte Carlo of thousands of runs confirms the target at the 95% upper bound of its
+    /// measured share (docs/outage.md). Used only with a target.
+    #[serde(
+        default = "default_outage_margin",
+        skip_serializing_if = "is_default_outage_margin"
+    )]
+    pub outage_margin: f64,
+}
+
+/// The default [`OutageTargets::outage_margin`].
+pub const DEFAULT_OUTAGE_MARGIN: f64 = 0.05;
+
+fn default_outage_margin() -> f64 {
+    DEFAULT_OUTAGE_MARGIN
+}
+
+fn is_default_outage_margin(m: &f64) -> bool {
+    *m == DEFAULT_OUTAGE_MARGIN
+}
+
+/// Mission keys that may be absent (no default value to show): the outage targets. A sweep may
+/// vary them like any real-valued key.
+pub const OPTIONAL_REAL_KEYS: [&str; 3] = [
+    "planner.connection_outage_max",
+    "planner.secrecy_outage_max",
+    "planner.eh_outage_max",
+];
+
+impl OutageTargets {
+    /// Whether any target is set.
+    pub fn any(&self) -> bool {
+        self.connection_outage_max.is_some()
+            || self.secrecy_outage_max.is_some()
+            || self.eh_outage_max.is_some()
+    }
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

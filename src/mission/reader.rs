@@ -242,9 +242,41 @@ fn read_planner(mut s: TableReader) -> Result<PlannerConfig, InputError> {
         method: s.choice("method", Method::DEFAULT)?,
         tolerance: s.real("tolerance", Some(1e-2), above_up_to(0.0, 1e3))?,
         max_iterations: s.integer("max_iterations", Some(50), 1, 10_000)? as usize,
+        targets: read_targets(&mut s)?,
     };
     s.finish()?;
     Ok(planner)
+}
+
+/// A probability in (0, 1), or `None` when absent.
+fn optional_probability(s: &mut TableReader, key: &str) -> Result<Option<f64>, InputError> {
+    if s.remaining().contains_key(key) {
+        s.real(key, None, |x| {
+            if x > 0.0 && x < 1.0 {
+                Ok(())
+            } else {
+                Err("must be a probability in (0, 1)".into())
+            }
+        })
+        .map(Some)
+    } else {
+        Ok(None)
+    }
+}
+
+fn read_targets(s: &mut TableReader) -> Result<OutageTargets, InputError> {
+    Ok(OutageTargets {
+        connection_outage_max: optional_probability(s, "connection_outage_max")?,
+        secrecy_outage_max: optional_probability(s, "secrecy_outage_max")?,
+        eh_outage_max: optional_probability(s, "eh_outage_max")?,
+        outage_margin: s.real("outage_margin", Some(DEFAULT_OUTAGE_MARGIN), |x| {
+            if (0.0..0.5).contains(&x) {
+                Ok(())
+            } else {
+                Err("must be in [0, 0.5)".into())
+            }
+        })?,
+    })
 }
 
 fn read_simulation(mut s: TableReader) -> Result<SimulationConfig, InputError> {

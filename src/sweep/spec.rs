@@ -10,7 +10,9 @@ use crate::channel::ChannelMode;
 use crate::error::InputError;
 use crate::input::{parse_table, TableReader, MAX_RUNS};
 use crate::link::{RateModel, Scheme};
-use crate::mission::{Method, Mission, Override, EMBEDDED_ORIGIN, PAPER_MISSION_TOML};
+use crate::mission::{
+    Method, Mission, Override, EMBEDDED_ORIGIN, OPTIONAL_REAL_KEYS, PAPER_MISSION_TOML,
+};
 use crate::named::{display_by_name, Named};
 use clap::ValueEnum;
 use serde::{Deserialize, Serialize};
@@ -282,9 +284,13 @@ fn read_parameter(
         Value::String(s) => s,
         v => return Err(pr.err("key", v.to_string(), "must be a string \"section.key\"")),
     };
+    let optional = OPTIONAL_REAL_KEYS
+        .contains(&key.as_str())
+        .then_some(Value::Float(0.0));
     let base_value = key
         .split_once('.')
-        .and_then(|(section, k)| canonical.get(section)?.as_table()?.get(k));
+        .and_then(|(section, k)| canonical.get(section)?.as_table()?.get(k))
+        .or(optional.as_ref());
     let Some(base_value) = base_value else {
         return Err(pr.err(
             "key",
