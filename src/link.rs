@@ -133,6 +133,32 @@ pub fn log2_1p(x: f64) -> f64 {
     x.ln_1p() / std::f64::consts::LN_2
 }
 
+/// `2^r - 1`, the inverse of [`log2_1p`], accurate for small r.
+pub fn exp2_m1(r: f64) -> f64 {
+    (r * std::f64::consts::LN_2).exp_m1()
+}
+
+/// A threshold on one gain that is affine in another, `base + slope * h_other`: the inverse of
+/// a rate formula in one of its gains (see [`LinkModel::main_outage_threshold`]). `base` is
+/// infinite when the rate can never reach the level (no signal).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GainThreshold {
+    pub base: f64,
+    pub slope: f64,
+}
+
+/// The received-signal condition of an EH outage (see [`LinkModel::harvest_outage_threshold`]):
+/// `E_H < Psi` iff `source_mw h_SD + jammer_mw h_JD < needed_mw`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ReceivedThreshold {
+    /// Weight of h_SD (P_S, mW).
+    pub source_mw: f64,
+    /// Weight of h_JD (P_J where the jammer transmits, else 0; mW).
+    pub jammer_mw: f64,
+    /// The received signal power needed (mW); infinite when nothing reaches the harvester.
+    pub needed_mw: f64,
+}
+
 impl LinkModel {
     pub fn new(m: &Mission) -> LinkModel {
         LinkModel {
@@ -196,6 +222,34 @@ impl LinkModel {
         log2_1p(zeta * p_s * h_sd / (interference + self.noise_mw))
     }
 
+    /// The inverse of [`LinkModel::main_rate_from_gains`] in `h_sd`: `C_M < rate` iff
+    /// `h_sd < base + slope * h_jd` (`slope = 0` unless the jamming hits D). With no signal
+    /// (`zeta p_s = 0`) `C_M = 0`: `base` is infinite for `rate > 0`, else 0.
+    pub fn main_outage_threshold(
+        &self,
+        scheme: Scheme,
+        p_s: f64,
+        p_j: f64,
+        zeta: f64,
+        rate: f64,
+    ) -> GainThreshold {
+        let t = exp2_m1(rate.max(0.0));
+        let signal = zeta * p_s;
+        if signal <= 0.0 {
+            let base = if t > 0.0 { f64::INFINITY } else { 0.0 };
+            return GainThreshold { base, slope: 0.0 };
+        }
+        let interference = if scheme.jamming_hits_destination() {
+            zeta * p_j
+        } else {
+            0.0
+        };
+        GainThreshold {
+            base: t * self.noise_mw / signal,
+            slope: t * interference / signal,
+        }
+    }
+
     /// Eavesdropper rate from power gains (mean or realised); the jamming always hits E
     /// (in WoJ `p_j = 0`).
     pub fn eve_rate_from_gains(
@@ -208,6 +262,53 @@ impl LinkModel {
     ) -> f64 {
         let jam = if scheme.has_jammer() { p_j * h_je } else { 0.0 };
         log2_1p(p_s * h_se / (jam + self.noise_mw))
+    }
+
+    /// The inverse of [`LinkModel::eve_rate_from_gains`] in `h_se`: `C_E > rate` iff
+    /// `h_se > base + slope * h_je`. With `p_s = 0`, `C_E = 0` never exceeds `rate >= 0`:
+    /// `base` is infinite.
+    pub fn eve_outage_threshold(
+        &self,
+        scheme: Scheme,
+        p_s: f64,
+        p_j: f64,
+        rate: f64,
+    ) -> GainThreshold {
+        let t = exp2_m1(rate.max(0.0));
+        if p_s <= 0.0 {
+            return GainThreshold {
+                base: f64::INFINITY,
+                slope: 0.0,
+            };
+        }
+        let jam = if scheme.has_jammer() { p_j } else { 0.0 };
+        GainThreshold {
+            base: t * self.noise_mw / p_s,
+            slope: t * jam / p_s,
+        }
+    }
+
+    /// The inverse of [`LinkModel::harvested_from_gains`]: `E_H < harvested_mw` iff
+    /// `P_S h_SD + P_J h_JD < harvested_mw / (eta (1 - zeta)) - N0` (the jammer's term only
+    /// where it transmits); `needed_mw` is infinite for `zeta >= 1`.
+    pub fn harvest_outage_threshold(
+        &self,
+        scheme: Scheme,
+        p_s: f64,
+        p_j: f64,
+        zeta: f64,
+        harvested_mw: f64,
+    ) -> ReceivedThreshold {
+        let split = self.eh_efficiency * (1.0 - zeta);
+        ReceivedThreshold {
+            source_mw: p_s,
+            jammer_mw: if scheme.has_jammer() { p_j } else { 0.0 },
+            needed_mw: if split > 0.0 {
+                harvested_mw / split - self.noise_mw
+            } else {
+                f64::INFINITY
+            },
+        }
     }
 
     /// Harvested power `eta (1 - zeta) (P_S h_SD + P_J h_JD + N0)` from power gains. The jammer

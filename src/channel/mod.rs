@@ -21,6 +21,13 @@
 //! [`ChannelMode::Average`] is the deterministic mean channel: `kappa = 1`, no fading,
 //! `beta0 = beta_bar`, every link reported LoS; its gains are exactly the link model's mean
 //! gains, which is what the robustness guarantee is checked against.
+//!
+//! The exact distributions of these draws (CDFs, quantiles, outage probabilities of rates and
+//! harvested power) are in [`outage`], built on [`marcum`] (docs/outage.md).
+
+pub mod marcum;
+pub mod outage;
+mod quadrature;
 
 use crate::mission::{db_to_linear, Mission, SmallScale};
 use rand::rngs::ChaCha8Rng;
@@ -195,6 +202,23 @@ impl Channel {
                 self.los_b,
                 elevation_deg(self.altitude, d2.sqrt()),
             ),
+        }
+    }
+
+    /// Derivative of [`Channel::los_probability_at`] with respect to `d2`: with
+    /// `theta = asin(H / sqrt(d2))` in degrees, `dP/dtheta = b P (1 - P)` and
+    /// `dtheta/dd2 = -(180/pi) H / (2 d2 sqrt(d2 - H^2))`; 0 in average mode, infinite
+    /// directly overhead (`d2 = H^2`).
+    pub fn los_probability_slope_at(&self, d2: f64) -> f64 {
+        match self.mode {
+            ChannelMode::Average => 0.0,
+            ChannelMode::Stochastic => {
+                let p = self.los_probability_at(d2);
+                let h = self.altitude;
+                let dtheta_dd2 =
+                    -(180.0 / std::f64::consts::PI) * h / (2.0 * d2 * (d2 - h * h).sqrt());
+                self.los_b * p * (1.0 - p) * dtheta_dd2
+            }
         }
     }
 
