@@ -1,5 +1,6 @@
 //! uavsim's integration tests: one binary, one folder per domain.
 
+mod channel;
 mod figures;
 mod fly;
 mod foundation;

@@ -52,6 +52,8 @@ pub const RATE_TOLERANCE_BPS_HZ: f64 = 1e-11;
 const EXPONENTIAL_UPPER_LIMIT: f64 = 41.5;
 /// Angular nodes of the disc rule (trapezoidal, spectrally accurate for a periodic integrand).
 pub const DISC_ANGLE_NODES: usize = 16;
+/// Corner values closer than this count as a tie ([`WorstOutage::at_nearest_farthest_corner`]).
+const CORNER_TIE_TOLERANCE: f64 = 1e-12;
 /// Bracket expansion factor and most steps when searching a quantile's bracket.
 const BRACKET_FACTOR: f64 = 4.0;
 const BRACKET_STEPS: usize = 200;
@@ -452,6 +454,18 @@ fn affine_probability(x: &GainLaw, y: &GainLaw, a: f64, b: f64, side: Side) -> f
     total.clamp(0.0, 1.0)
 }
 
+/// `P(event(X, Y))` for discrete laws, summed over their point masses. Discrete laws are
+/// evaluated with the link model's forward formulas (not the inverse thresholds), so that a
+/// probability at a rate returned by a quantile is exact, not off by rounding.
+fn discrete_probability(x: &GainLaw, y: &GainLaw, event: impl Fn(f64, f64) -> bool) -> f64 {
+    atom_pairs(x, y)
+        .into_iter()
+        .filter(|&(vx, vy, _)| event(vx, vy))
+        .map(|(_, _, w)| w)
+        .sum::<f64>()
+        .clamp(0.0, 1.0)
+}
+
 /// Every combination of the two laws' point masses: `(x, y, probability)`.
 fn atom_pairs(x: &GainLaw, y: &GainLaw) -> Vec<(f64, f64, f64)> {
     let mut out = Vec::with_capacity(4);
@@ -579,6 +593,12 @@ impl SlotLaws {
         zeta: f64,
         rate: f64,
     ) -> f64 {
+        let (sd, jd) = (&self.source_destination, &self.jammer_destination);
+        if sd.is_discrete() && jd.is_discrete() {
+            return discrete_probability(sd, jd, |x, y| {
+                self.link.main_rate_from_gains(scheme, p_s, p_j, zeta, x, y) < rate
+            });
+        }
         let t = self
             .link
             .main_outage_threshold(scheme, p_s, p_j, zeta, rate);
@@ -609,6 +629,9 @@ impl SlotLaws {
             self.link
                 .main_rate_from_gains(scheme, p_s, p_j, zeta, h_sd, h_jd)
         };
+        if zeta * p_s <= 0.0 {
+            return 0.0;
+        }
         if !scheme.jamming_hits_destination() || zeta * p_j <= 0.0 {
             return rate(sd.quantile(eps), 0.0);
         }
@@ -619,13 +642,14 @@ impl SlotLaws {
                 .collect();
             return discrete_quantile(&mut atoms, eps);
         }
-        let hi = rate(sd.quantile(eps), 0.0);
-        let g = |r: f64| self.connection_outage(scheme, p_s, p_j, zeta, r) - eps;
-        let (g_lo, g_hi) = (g(0.0), g(hi));
-        if g_hi <= 0.0 {
-            return hi;
+        if eps <= 0.0 {
+            return 0.0;
         }
-        brent_root(g, 0.0, hi, g_lo, g_hi, RATE_TOLERANCE_BPS_HZ)
+        let hi = rate(sd.quantile(eps), 0.0);
+        increasing_root(
+            |r| self.connection_outage(scheme, p_s, p_j, zeta, r) - eps,
+            hi,
+        )
     }
 
     /// EH outage `P(E_H < Psi_H)` at the link model's threshold `Psi_H`.
@@ -642,6 +666,12 @@ impl SlotLaws {
         zeta: f64,
         harvested_mw: f64,
     ) -> f64 {
+        let (sd, jd) = (&self.source_destination, &self.jammer_destination);
+        if sd.is_discrete() && jd.is_discrete() {
+            return discrete_probability(sd, jd, |x, y| {
+                self.link.harvested_from_gains(scheme, p_s, p_j, zeta, x, y) < harvested_mw
+            });
+        }
         let t = self
             .link
             .harvest_outage_threshold(scheme, p_s, p_j, zeta, harvested_mw);
@@ -666,7 +696,9 @@ impl SlotLaws {
     /// transmits): with it, `zeta <= 1 - Psi_H / (eta (s + N0))` gives an EH outage of at most
     /// `eps`.
     pub fn received_power_quantile_mw(&self, scheme: Scheme, p_s: f64, p_j: f64, eps: f64) -> f64 {
-        let t = self.link.harvest_outage_threshold(scheme, p_s, p_j, 0.0, 0.0);
+        let t = self
+            .link
+            .harvest_outage_threshold(scheme, p_s, p_j, 0.0, 0.0);
         let (u, v) = (t.source_mw, t.jammer_mw);
         let (sd, jd) = (&self.source_destination, &self.jammer_destination);
         if v <= 0.0 || u <= 0.0 {
@@ -696,6 +728,12 @@ impl SlotLaws {
 impl EveLaws {
     /// Secrecy outage `P(C_E > rate)` for this eavesdropper.
     pub fn outage(&self, scheme: Scheme, p_s: f64, p_j: f64, rate: f64) -> f64 {
+        let (se, je) = (&self.source_eve, &self.jammer_eve);
+        if se.is_discrete() && je.is_discrete() {
+            return discrete_probability(se, je, |x, y| {
+                self.link.eve_rate_from_gains(scheme, p_s, p_j, x, y) > rate
+            });
+        }
         let t = self.link.eve_outage_threshold(scheme, p_s, p_j, rate);
         affine_probability(
             &self.source_eve,
@@ -703,6 +741,18 @@ impl EveLaws {
             t.base,
             t.slope,
             Side::Above,
+        )
+    }
+
+    /// `inf {R >= 0 : P(C_E > R) <= eps}` (bits/s/Hz), the quantile of `C_E` at `1 - eps`.
+    pub fn rate_quantile(&self, scheme: Scheme, p_s: f64, p_j: f64, eps: f64) -> f64 {
+        secrecy_threshold(
+            &self.link,
+            scheme,
+            (p_s, p_j),
+            (std::slice::from_ref(&self.source_eve), &self.jammer_eve),
+            |r| self.outage(scheme, p_s, p_j, r),
+            eps,
         )
     }
 }
@@ -755,6 +805,14 @@ impl WorstEve {
         let [sl, sn] = self.source_eve.components;
         let [jl, jn] = self.jammer_eve.components;
         let pair = |x: &Component, y: &Component| {
+            if x.is_point() && y.is_point() {
+                // Point masses: the forward formula, so that the steps sit exactly at the
+                // rates `rate_quantile` returns.
+                let r = self
+                    .link
+                    .eve_rate_from_gains(scheme, p_s, p_j, x.scale, y.scale);
+                return f64::from(r > rate);
+            }
             let x1 = Component { weight: 1.0, ..*x };
             let y1 = Component { weight: 1.0, ..*y };
             pair_probability(&x1, &y1, t.base, t.slope, Side::Above)
@@ -772,68 +830,98 @@ impl WorstEve {
         let (s_far, s_near) = self.source_los_range;
         let (j_far, j_near) = self.jammer_los_range;
         let natural = value(s_near, j_far);
-        let others = [value(s_near, j_near), value(s_far, j_far), value(s_far, j_near)];
+        let others = [
+            value(s_near, j_near),
+            value(s_far, j_far),
+            value(s_far, j_near),
+        ];
         let worst_other = others.into_iter().fold(f64::NEG_INFINITY, f64::max);
         WorstOutage {
             probability: natural.max(worst_other).clamp(0.0, 1.0),
-            at_nearest_farthest_corner: natural >= worst_other,
+            at_nearest_farthest_corner: natural >= worst_other - CORNER_TIE_TOLERANCE,
         }
     }
 
     /// `inf {R >= 0 : bound(R) <= eps}` (bits/s/Hz): a threshold `R_B - R_S` with secrecy
     /// outage at most `eps` at every point of the disc.
     pub fn rate_quantile(&self, scheme: Scheme, p_s: f64, p_j: f64, eps: f64) -> f64 {
-        let bound = |r: f64| self.outage(scheme, p_s, p_j, r).probability;
-        if bound(0.0) <= eps {
-            return 0.0;
-        }
-        let rate = |h_se: f64, h_je: f64| self.link.eve_rate_from_gains(scheme, p_s, p_j, h_se, h_je);
         let corners = [self.source_los_range.0, self.source_los_range.1];
-        if self.source_eve.is_discrete() && self.jammer_eve.is_discrete() {
-            // The bound is a right-continuous step function with its steps at the rates of the
-            // component pairs' point masses (every corner has the same atoms).
-            let mut candidates: Vec<f64> = self
-                .source_eve
-                .components
-                .iter()
-                .flat_map(|x| {
-                    self.jammer_eve
-                        .components
-                        .iter()
-                        .map(move |y| rate(x.scale, y.scale))
-                })
-                .collect();
-            candidates.sort_by(f64::total_cmp);
-            return candidates
-                .into_iter()
-                .find(|&r| bound(r) <= eps)
-                .unwrap_or(f64::INFINITY);
-        }
-        // Without jamming the rate is larger: the no-jamming quantile of either corner's S-E
-        // law bounds the root from above.
-        let hi = corners
-            .iter()
-            .map(|&p| {
-                let law = GainLaw {
-                    components: [
-                        Component {
-                            weight: p,
-                            ..self.source_eve.components[0]
-                        },
-                        Component {
-                            weight: 1.0 - p,
-                            ..self.source_eve.components[1]
-                        },
-                    ],
-                };
-                rate(law.upper_quantile(eps), 0.0)
-            })
-            .fold(0.0, f64::max);
-        let g = |r: f64| eps - bound(r);
-        let (g_lo, g_hi) = (g(0.0), g(hi));
-        if g_hi <= 0.0 {
-            return hi;
-        }
-        brent_root(g, 0.0, hi, g_lo, g_hi, RATE_TOLERANCE_BPS_HZ)
+        let laws = corners.map(|p| GainLaw {
+            components: [
+                Component {
+                    weight: p,
+                    ..self.source_eve.components[0]
+                },
+                Component {
+                    weight: 1.0 - p,
+                    ..self.source_eve.components[1]
+                },
+            ],
+        });
+        secrecy_threshold(
+            &self.link,
+            scheme,
+            (p_s, p_j),
+            (&laws, &self.jammer_eve),
+            |r| self.outage(scheme, p_s, p_j, r).probability,
+            eps,
+        )
     }
+}
+
+/// `inf {R >= 0 : outage(R) <= eps}` for a nonincreasing, right-continuous eavesdropper
+/// outage. Discrete laws: the smallest rate of a pair of point masses that meets `eps` (the
+/// outage steps there). Continuous: Brent's method on `[0, hi]`, where `hi` is the largest
+/// no-jamming rate at the `1 - eps` quantile of the candidate S-E laws (jamming only lowers
+/// `C_E`, so the outage at `hi` is at most `eps`).
+fn secrecy_threshold(
+    link: &LinkModel,
+    scheme: Scheme,
+    (p_s, p_j): (f64, f64),
+    (source_laws, jammer_law): (&[GainLaw], &GainLaw),
+    outage: impl Fn(f64) -> f64,
+    eps: f64,
+) -> f64 {
+    if outage(0.0) <= eps {
+        return 0.0;
+    }
+    let rate = |h_se: f64, h_je: f64| link.eve_rate_from_gains(scheme, p_s, p_j, h_se, h_je);
+    if source_laws[0].is_discrete() && jammer_law.is_discrete() {
+        let mut steps: Vec<f64> = source_laws[0]
+            .components
+            .iter()
+            .flat_map(|x| {
+                jammer_law
+                    .components
+                    .iter()
+                    .map(move |y| rate(x.scale, y.scale))
+            })
+            .collect();
+        steps.sort_by(f64::total_cmp);
+        return steps
+            .into_iter()
+            .find(|&r| outage(r) <= eps)
+            .unwrap_or(f64::INFINITY);
+    }
+    let hi = source_laws
+        .iter()
+        .map(|law| rate(law.upper_quantile(eps), 0.0))
+        .fold(0.0, f64::max);
+    let g = |r: f64| eps - outage(r);
+    increasing_root(g, hi)
+}
+
+/// The root in `[0, hi]` of an increasing `g` with `g(0) < 0` (the bracket's top doubled while
+/// `g(hi) < 0`, which only rounding can cause).
+fn increasing_root(g: impl Fn(f64) -> f64, hi: f64) -> f64 {
+    let mut hi = hi.max(RATE_TOLERANCE_BPS_HZ);
+    let mut g_hi = g(hi);
+    for _ in 0..BRACKET_STEPS {
+        if g_hi >= 0.0 {
+            break;
+        }
+        hi *= 2.0;
+        g_hi = g(hi);
+    }
+    brent_root(&g, 0.0, hi, g(0.0), g_hi, RATE_TOLERANCE_BPS_HZ)
 }

@@ -239,7 +239,11 @@ mod tests {
     #[test]
     fn adaptive_integral_resolves_a_sharp_step() {
         // int_0^10 of a logistic step of width 1e-3 at 3.7: 10 - 3.7 to 1e-10.
-        let r = integrate(|x| 1.0 / (1.0 + (-(x - 3.7) / 1e-3).exp()), &[0.0, 10.0], 1e-12);
+        let r = integrate(
+            |x| 1.0 / (1.0 + (-(x - 3.7) / 1e-3).exp()),
+            &[0.0, 10.0],
+            1e-12,
+        );
         assert!((r.value - 6.3).abs() < 1e-9, "{r:?}");
     }
 
