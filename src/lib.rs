@@ -24,7 +24,8 @@
 //! - [`plan_and_fly`]: the `plan-and-fly` pipeline and its resume.
 //! - [`record`]: recordings of plans and flown runs (MCAP for Foxglove, Rerun `.rrd`).
 //! - [`report`]: what `uavsim check` prints.
-//! - [`channel`]: the simulator's LoS/NLoS and fading channel, `beta0` calibration.
+//! - [`channel`]: the simulator's LoS/NLoS and fading channel, `beta0` calibration, and the
+//!   exact outage laws of its draws (`channel::outage`, docs/outage.md).
 //! - [`fly`]: flying a design slot by slot at a true eavesdropper.
 //! - [`montecarlo`]: Monte Carlo over eavesdroppers and channel draws, and its summary.
 //! - [`io`]: atomic file output, temporary files on interruption.

@@ -14,18 +14,18 @@
 //! have positive terms, so whichever of `Q_1`, `P_1` is the smaller is summed directly, never
 //! obtained by cancellation: the result has full relative accuracy in both tails. The `Ĩ_k`
 //! come from Miller's backward recurrence `I_{k-1} = (2k/z) I_k + I_{k+1}`, started at
-//! [`miller_start`] (where `I_k / I_0 < 1e-30`) and normalised by `Ĩ_0 + 2 sum_{k>=1} Ĩ_k = 1`;
+//! [`miller_start`] (where `I_k / I_0 < 1e-17`) and normalised by `Ĩ_0 + 2 sum_{k>=1} Ĩ_k = 1`;
 //! the weighted sums are accumulated in the same backward pass (Horner's rule), so one call
-//! costs `40 + 12 sqrt(ab)` multiply-adds, one `exp` and no allocation.
+//! costs `25 + 9 sqrt(ab)` multiply-adds, one `exp` and no allocation.
 //!
 //! The Rician power `G = |g|^2` of unit mean and factor `K` has
 //! `P(G <= u) = P_1(sqrt(2K), sqrt(2(K+1)u))` and density
 //! `(K+1) e^{-(a-b)^2/2} Ĩ_0(ab)` at the same `a`, `b` (the series' `Ĩ_0` is reused).
 
 /// Terms of Miller's recurrence beyond `MILLER_SQRT_TERMS * sqrt(z)`.
-const MILLER_BASE_TERMS: f64 = 40.0;
-/// `I_k(z) / I_0(z)` is about `exp(-k^2 / 2z)` for large `z`: `12 sqrt(z)` terms reach `e^-72`.
-const MILLER_SQRT_TERMS: f64 = 12.0;
+const MILLER_BASE_TERMS: f64 = 25.0;
+/// `I_k(z) / I_0(z)` is about `exp(-k^2 / 2z)` for large `z`: `9 sqrt(z)` terms reach `e^-40`.
+const MILLER_SQRT_TERMS: f64 = 9.0;
 /// Rescale the backward recurrence when a value exceeds this (it grows towards `k = 0`).
 const RESCALE_ABOVE: f64 = 1e250;
 const RESCALE_BY: f64 = 1e-250;

@@ -42,12 +42,13 @@ use super::{Channel, ChannelMode};
 use crate::link::{LinkModel, Scheme, SlotDesign};
 use crate::mission::{Mission, SmallScale, Vec2};
 
-/// Absolute tolerance of every numerical integral (probability units).
-pub const INTEGRAL_TOLERANCE: f64 = 1e-12;
+/// Absolute tolerance of every numerical integral (probability units), on the sum of the
+/// panels' `|K15 - G7|` estimates (the K15 value returned is far more accurate).
+pub const INTEGRAL_TOLERANCE: f64 = 1e-10;
 /// Tolerance of quantiles in the log of a gain (relative 1e-13).
 const LOG_GAIN_TOLERANCE: f64 = 1e-13;
 /// Tolerance of rate quantiles (bits/s/Hz).
-pub const RATE_TOLERANCE_BPS_HZ: f64 = 1e-11;
+pub const RATE_TOLERANCE_BPS_HZ: f64 = 1e-9;
 /// `e^-41.5 < 1e-18`: the truncation of the unit exponential law.
 const EXPONENTIAL_UPPER_LIMIT: f64 = 41.5;
 /// Angular nodes of the disc rule (trapezoidal, spectrally accurate for a periodic integrand).

@@ -43,6 +43,12 @@ fn marcum_q_matches_the_high_precision_table_in_both_tails() {
         }
         far_tails += usize::from(q.min(p) < 1e-30);
     }
+    eprintln!(
+        "Marcum Q_1: worst relative error {:.2e} over {} rows at {:?}",
+        worst.0,
+        rows.len(),
+        worst.1
+    );
     assert!(
         worst.0 <= RELATIVE_TOLERANCE,
         "worst relative error {:.3e} at (a, b, Q, P) = {:?}",

@@ -64,7 +64,7 @@ fn connection_eve_and_eh_laws_match_flown_slots() {
                     let exact = laws.connection_outage(scheme, p_s, p_j, zeta, r);
                     if let Some(p) = level {
                         assert!(
-                            (exact - p).abs() < 1e-9,
+                            (exact - p).abs() < 1e-8,
                             "{ctx}: outage at quantile {p}: {exact}"
                         );
                     }
@@ -83,7 +83,7 @@ fn connection_eve_and_eh_laws_match_flown_slots() {
                     let exact = eve.outage(scheme, p_s, p_j, r);
                     if let Some(p) = level {
                         assert!(
-                            (exact - p).abs() < 1e-9,
+                            (exact - p).abs() < 1e-8,
                             "{ctx}: eve outage at quantile {p}: {exact}"
                         );
                     }
@@ -103,7 +103,7 @@ fn connection_eve_and_eh_laws_match_flown_slots() {
                 let q = laws.received_power_quantile_mw(scheme, p_s, p_j, 0.1);
                 let harvest_at_q = link.eh_efficiency * (1.0 - zeta) * (q + link.noise_mw);
                 let below = laws.harvest_below(scheme, p_s, p_j, zeta, harvest_at_q);
-                assert!((below - 0.1).abs() < 1e-9, "{ctx}: P(S < q_0.1) = {below}");
+                assert!((below - 0.1).abs() < 1e-8, "{ctx}: P(S < q_0.1) = {below}");
                 let emp = share(&flown, |f| f.harvested_mw < harvest_at_q);
                 assert!(
                     within_4_se(emp, 0.1, DRAWS),

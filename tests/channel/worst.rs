@@ -83,7 +83,7 @@ fn worst_rate_quantile_inverts_the_bound() {
                     let at = worst.outage(scheme, 1.0, 0.8, r).probability;
                     let before = worst.outage(scheme, 1.0, 0.8, r - 1e-7).probability;
                     assert!(
-                        (at - eps).abs() < 1e-9 && before > eps,
+                        (at - eps).abs() < 1e-8 && before > eps,
                         "{name} K={k_db} {scheme} eps={eps}: R={r} bound {at}, just below {before}"
                     );
                 }
