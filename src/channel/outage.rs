@@ -157,15 +157,16 @@ impl Component {
         }
     }
 
-    /// Points of the unit variable where the law changes character (for the quadrature):
-    /// its bulk, mean 1 and a few standard deviations either side.
-    fn unit_landmarks(&self) -> [f64; 3] {
+    /// Two points of the unit variable that bracket the law's bulk (initial panel edges of the
+    /// quadrature): 1 and 4 for the exponential, the mean 1 -/+ 2.5 standard deviations for
+    /// the Rician power.
+    fn unit_landmarks(&self) -> [f64; 2] {
         match self.shape {
-            Shape::Point => [1.0; 3],
-            Shape::Exponential => [0.1, 1.0, 5.0],
+            Shape::Point => [1.0; 2],
+            Shape::Exponential => [1.0, 4.0],
             Shape::Rician(r) => {
                 let s = r.std_dev();
-                [(1.0 - 3.0 * s).max(0.0), 1.0, 1.0 + 3.0 * s]
+                [(1.0 - 2.5 * s).max(0.0), 1.0 + 2.5 * s]
             }
         }
     }
@@ -409,12 +410,11 @@ fn pair_integral(x: &Component, y: &Component, a: f64, b: f64, side: Side) -> f6
     } else {
         u_top
     };
-    let mut breaks = [0.0f64; 8];
-    breaks[1..4].copy_from_slice(&y.unit_landmarks());
-    for (slot, m) in breaks[4..7].iter_mut().zip(x.unit_landmarks()) {
-        *slot = ((m * x.scale - a) / (b * y.scale)).clamp(0.0, u_end);
-    }
-    breaks[7] = u_end;
+    // Panels: Y's bulk, and the u where the argument meets X's mean (P_X's transition).
+    let mut breaks = [0.0f64; 5];
+    breaks[1..3].copy_from_slice(&y.unit_landmarks());
+    breaks[3] = (x.scale - a) / (b * y.scale);
+    breaks[4] = u_end;
     for v in breaks.iter_mut() {
         *v = v.clamp(0.0, u_end);
     }
@@ -643,14 +643,26 @@ impl SlotLaws {
                 .collect();
             return discrete_quantile(&mut atoms, eps);
         }
+        // C_M < R iff h_SD < base (1 + rho h_JD): rho = slope / base, the same at every R.
+        let t = self.link.main_outage_threshold(scheme, p_s, p_j, zeta, 1.0);
+        rate(self.interfered_gain_quantile(t.slope / t.base, eps), 0.0)
+    }
+
+    /// `inf {w : P(h_SD / (1 + rho h_JD) <= w) >= eps}` (a gain), continuous laws. GJT's
+    /// connection quantile is the interference-free link-model rate at this gain with
+    /// `rho = zeta P_J / N0`: it depends on the powers only through `rho`, so a planner can
+    /// tabulate it per position against `log rho` and interpolate.
+    pub fn interfered_gain_quantile(&self, rho: f64, eps: f64) -> f64 {
+        let (sd, jd) = (&self.source_destination, &self.jammer_destination);
         if eps <= 0.0 {
             return 0.0;
         }
-        let hi = rate(sd.quantile(eps), 0.0);
-        increasing_root(
-            |r| self.connection_outage(scheme, p_s, p_j, zeta, r) - eps,
-            hi,
-        )
+        // W <= h_SD: the S-D quantile is an upper starting point.
+        let g = |log_w: f64| {
+            let w = log_w.exp();
+            affine_probability(sd, jd, w, w * rho, Side::Below) - eps
+        };
+        log_root_increasing(g, sd.quantile(eps).ln())
     }
 
     /// EH outage `P(E_H < Psi_H)` at the link model's threshold `Psi_H`.

@@ -2,10 +2,10 @@
 //! "Quadrature" and "Quantiles").
 //!
 //! - [`integrate`]: globally adaptive Gauss–Kronrod (7-point Gauss, 15-point Kronrod, the
-//!   QUADPACK `qk15` rule): the interval with the largest error estimate `|K15 - G7|` is
-//!   bisected until the sum of the estimates is below the absolute tolerance or
-//!   [`MAX_INTERVALS`] intervals exist. The estimate `|K15 - G7|` bounds the error of the
-//!   7-point rule; the returned K15 value is far more accurate than that on smooth integrands.
+//!   QUADPACK `qk15` rule and its error estimate `v min(1, (200 |K15 - G7| / v)^1.5)`, `v` the
+//!   integrand's mean absolute deviation on the panel, floored at `50 eps int |f|`): the
+//!   interval with the largest estimate is bisected until the sum of the estimates is below
+//!   the absolute tolerance or [`MAX_INTERVALS`] intervals exist.
 //! - [`kronrod_nodes`]: the fixed 15-point rule on an interval (the disc's radial rule).
 //! - [`brent_root`]: Brent's method (bisection, secant and inverse quadratic interpolation)
 //!   on a bracket with a sign change, to an absolute tolerance in `x`.
@@ -59,20 +59,37 @@ fn gauss_kronrod(f: &mut impl FnMut(f64) -> f64, lo: f64, hi: f64) -> Panel {
     let centre = 0.5 * (lo + hi);
     let half = 0.5 * (hi - lo);
     let fc = f(centre);
-    let mut kronrod = WGK[7] * fc;
-    let mut gauss = WG[3] * fc;
+    let mut values = [(fc, fc); 7];
+    let (mut kronrod, mut gauss) = (WGK[7] * fc, WG[3] * fc);
+    let mut abs_sum = WGK[7] * fc.abs();
     for (i, (&x, &w)) in XGK[..7].iter().zip(&WGK[..7]).enumerate() {
-        let pair = f(centre - half * x) + f(centre + half * x);
-        kronrod += w * pair;
+        let (f1, f2) = (f(centre - half * x), f(centre + half * x));
+        values[i] = (f1, f2);
+        kronrod += w * (f1 + f2);
+        abs_sum += w * (f1.abs() + f2.abs());
         if i % 2 == 1 {
-            gauss += WG[i / 2] * pair;
+            gauss += WG[i / 2] * (f1 + f2);
         }
+    }
+    // QUADPACK's estimate: |K15 - G7| scaled by the integrand's variation on the panel.
+    let mean = 0.5 * kronrod;
+    let mut variation = WGK[7] * (fc - mean).abs();
+    for (i, &(f1, f2)) in values.iter().enumerate() {
+        variation += WGK[i] * ((f1 - mean).abs() + (f2 - mean).abs());
+    }
+    let (variation, abs_sum) = (variation * half, abs_sum * half);
+    let mut error = ((kronrod - gauss) * half).abs();
+    if variation > 0.0 && error > 0.0 {
+        error = variation * (200.0 * error / variation).powf(1.5).min(1.0);
+    }
+    if abs_sum > f64::MIN_POSITIVE / (50.0 * f64::EPSILON) {
+        error = error.max(50.0 * f64::EPSILON * abs_sum);
     }
     Panel {
         lo,
         hi,
         value: kronrod * half,
-        error: ((kronrod - gauss) * half).abs(),
+        error,
     }
 }
 
@@ -231,7 +248,8 @@ mod tests {
             let p = gauss_kronrod(&mut |x: f64| x.powi(deg), -1.0, 1.0);
             assert!((p.value - exact).abs() < 1e-14, "K15 degree {deg}");
             if deg <= 13 {
-                assert!(p.error < 1e-14, "G7 degree {deg}: {}", p.error);
+                // G7 is exact too: only the rounding floor remains.
+                assert!(p.error < 1e-13, "G7 degree {deg}: {}", p.error);
             }
         }
     }

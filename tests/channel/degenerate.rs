@@ -3,7 +3,7 @@
 //! the inverse thresholds of the link model against its forward formulas.
 
 use super::rates::test_slot;
-use super::{fly_slot, mission_with, rng, stochastic, within_4_se, DRAWS};
+use super::{fly_slot, mission_with, one_slot_flight, rng, stochastic, within_4_se, DRAWS};
 use uavsim::channel::outage::{GainLaw, OutageModel, WorstEve};
 use uavsim::channel::{Channel, ChannelMode};
 use uavsim::link::{LinkModel, Scheme, SlotDesign};
@@ -101,9 +101,8 @@ fn no_fading_gives_two_point_masses_as_drawn() {
     let mut g = rng(4000);
     let w_e = om.link.eve_estimate;
     for scheme in Scheme::ALL {
-        let flown: Vec<_> = (0..DRAWS)
-            .map(|_| fly_slot(&om.link, &om.channel, scheme, &s, w_e, &mut g))
-            .collect();
+        let flight = one_slot_flight(&m, om.channel, scheme, &s);
+        let flown: Vec<_> = (0..DRAWS).map(|_| fly_slot(&flight, w_e, &mut g)).collect();
         for eps in [0.05, 0.5, 0.9] {
             let r = laws.connection_rate_quantile(scheme, s.p_s, s.p_j, s.zeta, eps);
             let exact_below = laws.connection_outage(scheme, s.p_s, s.p_j, s.zeta, r);

@@ -12,9 +12,10 @@ mod worst;
 use rand::rngs::ChaCha8Rng;
 use rand::SeedableRng;
 use uavsim::channel::{Channel, ChannelMode};
-use uavsim::flight::{FlownSlot, LinkLos};
-use uavsim::fly::{evaluate_slot, SlotGains};
-use uavsim::link::{LinkModel, Scheme, SlotDesign};
+use uavsim::design::Design;
+use uavsim::flight::FlownSlot;
+use uavsim::fly::Flight;
+use uavsim::link::{Scheme, SlotDesign};
 use uavsim::mission::{Mission, Vec2};
 
 pub use crate::fly::{mission_in, mission_with};
@@ -44,35 +45,25 @@ pub fn within_4_se(p_hat: f64, p: f64, n: usize) -> bool {
     (p_hat - p).abs() <= 4.0 * (p * (1.0 - p) / n).sqrt() + 4.0 / n
 }
 
-/// Draw one slot's four links exactly as the simulator does (S-D, J-D, S-E, J-E, each a LoS
-/// uniform then its fading) and evaluate it with the simulator's `evaluate_slot`.
-pub fn fly_slot(
-    link: &LinkModel,
-    ch: &Channel,
-    scheme: Scheme,
-    s: &SlotDesign,
-    eve: Vec2,
-    rng: &mut ChaCha8Rng,
-) -> FlownSlot {
-    let mut draw = |q: Vec2, w: Vec2| {
-        let d2 = link.squared_distance_at((q - w).norm());
-        ch.draw_link(ch.los_probability_at(d2), ch.path_gain(d2), rng)
+/// A one-slot flight of design `s`: the simulator's own fly-through (`Flight`), which draws
+/// the four links S-D, J-D, S-E, J-E (each a LoS uniform then its fading) and evaluates them with
+/// the link model.
+pub fn one_slot_flight(m: &Mission, ch: Channel, scheme: Scheme, s: &SlotDesign) -> Flight {
+    let design = Design {
+        p_s_mw: vec![s.p_s],
+        p_j_mw: vec![s.p_j],
+        zeta: vec![s.zeta],
+        q_s: vec![s.q_s],
+        q_j: vec![s.q_j],
     };
-    let (sd, jd) = (draw(s.q_s, link.destination), draw(s.q_j, link.destination));
-    let (se, je) = (draw(s.q_s, eve), draw(s.q_j, eve));
-    let gains = SlotGains {
-        source_destination: sd.gain,
-        jammer_destination: jd.gain,
-        source_eve: se.gain,
-        jammer_eve: je.gain,
-        los: LinkLos {
-            source_destination: sd.los,
-            jammer_destination: jd.los,
-            source_eve: se.los,
-            jammer_eve: je.los,
-        },
-    };
-    evaluate_slot(link, scheme, 0, s, &gains, true)
+    Flight::new(m, scheme, &design, ch)
+}
+
+/// Fly `flight`'s one slot once with the eavesdropper at `eve`.
+pub fn fly_slot(flight: &Flight, eve: Vec2, rng: &mut ChaCha8Rng) -> FlownSlot {
+    let mut out = None;
+    flight.fly_with(eve, rng, |slot| out = Some(slot));
+    out.expect("a one-slot flight flies one slot")
 }
 
 /// A seeded generator for test `tag`.

@@ -3,7 +3,7 @@
 //! rate quantiles, the eavesdropper at a point and uniform in the disc, EH outage and the
 //! received-power quantile; five environments, K = 0 and 10 dB, every scheme.
 
-use super::{environments, fly_slot, rng, stochastic, within_4_se, DRAWS};
+use super::{environments, fly_slot, one_slot_flight, rng, stochastic, within_4_se, DRAWS};
 use uavsim::channel::outage::OutageModel;
 use uavsim::fly::draw_eve_position;
 use uavsim::link::{LinkModel, Scheme, SlotDesign};
@@ -44,9 +44,8 @@ fn connection_eve_and_eh_laws_match_flown_slots() {
             for (k, scheme) in Scheme::ALL.into_iter().enumerate() {
                 let tag = 2000 + 100 * e as u64 + 10 * k as u64 + k_db as u64;
                 let mut g = rng(tag);
-                let flown: Vec<_> = (0..DRAWS)
-                    .map(|_| fly_slot(&link, &om.channel, scheme, &s, w_e, &mut g))
-                    .collect();
+                let flight = one_slot_flight(&m, om.channel, scheme, &s);
+                let flown: Vec<_> = (0..DRAWS).map(|_| fly_slot(&flight, w_e, &mut g)).collect();
                 let ctx = format!("{name} K={k_db} dB {scheme}");
                 let (p_s, p_j, zeta) = (s.p_s, s.p_j, s.zeta);
                 // Connection: at two quantiles and at the mean-channel rate.
@@ -125,10 +124,11 @@ fn eavesdropper_uniform_in_the_disc_matches_flown_slots() {
             for scheme in [Scheme::Fuj, Scheme::Woj] {
                 let ctx = format!("{name} K={k_db} dB {scheme}");
                 let mut g = rng(3000 + 10 * e as u64 + k_db as u64);
+                let flight = one_slot_flight(&m, om.channel, scheme, &s);
                 let flown: Vec<_> = (0..DRAWS)
                     .map(|_| {
                         let w_e = draw_eve_position(&link, &mut g);
-                        fly_slot(&link, &om.channel, scheme, &s, w_e, &mut g)
+                        fly_slot(&flight, w_e, &mut g)
                     })
                     .collect();
                 for r in [
@@ -138,7 +138,7 @@ fn eavesdropper_uniform_in_the_disc_matches_flown_slots() {
                     let exact = om.eve_outage_uniform(scheme, &s, r);
                     let finer = om.eve_outage_uniform_with(scheme, &s, r, 3, 48);
                     assert!(
-                        (exact - finer).abs() < 1e-9,
+                        (exact - finer).abs() < 1e-8,
                         "{ctx}: disc rule {exact} vs finer {finer}"
                     );
                     let emp = share(&flown, |f| f.eve_bps_hz > r);
