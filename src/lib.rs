@@ -29,7 +29,8 @@
 //!   input.rs                      the typed TOML reader shared by mission and sweep files
 //!   link.rs                       rates, worst-case bound, secrecy, harvested power: every formula
 //!   mission/                      mission file, --set overrides, validation, the planner method
-//!   channel.rs                    the simulator's LoS/NLoS and fading channel, beta0
+//!   channel/                      the simulator's LoS/NLoS and fading channel, beta0, and the
+//!                                 exact outage laws of its draws (docs/outage.md)
 //!   design.rs, audit.rs           the decision variables of all slots; C1-C15
 //!   plan/                         the planners and the plan file
 //!     baseline.rs                   the initial point (also the `baseline` method)
