@@ -142,9 +142,9 @@ impl<'m> Iterate<'m> {
         }
     }
 
-    /// The true ASR of the iterate (bits/s/Hz).
+    /// The ASR of the iterate at the planning gains (the true ASR for nominal planning).
     pub fn asr(&self) -> f64 {
-        self.design.asr(&self.link, self.scheme)
+        self.planning.asr(self.scheme, &self.design)
     }
 
     /// The history entry of a step that started at `started`: the kept iterate's true ASR and
@@ -162,7 +162,7 @@ impl<'m> Iterate<'m> {
             iteration,
             block,
             asr_bps_hz: self.asr(),
-            objective_bps_hz: self.design.smooth_objective(&self.link, self.scheme),
+            objective_bps_hz: self.planning.smooth_objective(self.scheme, &self.design),
             solver_status: status,
             seconds: started.elapsed().as_secs_f64(),
             accepted,

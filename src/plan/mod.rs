@@ -25,6 +25,7 @@ pub mod history;
 pub mod multiplier;
 pub mod paper;
 pub mod planning;
+pub mod reliable;
 pub mod route;
 
 pub use baseline::baseline;
@@ -86,6 +87,10 @@ pub struct SchemePlan {
     pub secrecy_rate_bps_hz: Vec<f64>,
     /// Planned harvested power per slot (mW).
     pub harvested_mw: Vec<f64>,
+    /// With outage targets: the targets and the exact predicted outages and delivered ASR of
+    /// the plan's codes (docs/outage.md).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub reliability: Option<reliable::Reliability>,
 }
 
 impl SchemePlan {
@@ -125,6 +130,7 @@ impl SchemePlan {
             isr_bps_hz: rates.iter().map(|r| r.secrecy_bps_hz).collect(),
             codeword_rate_bps_hz: rates.iter().map(|r| r.main_bps_hz).collect(),
             secrecy_rate_bps_hz: rates.iter().map(|r| r.secrecy_bps_hz).collect(),
+            reliability: None,
             harvested_mw: rates.iter().map(|r| r.harvested_mw).collect(),
             design,
         }
@@ -158,6 +164,18 @@ pub fn plan_scheme(
             )
             .into());
         }
+    }
+    if mission.planner.targets.any() {
+        if method != Method::EhAware {
+            return Err(InputError::new(
+                "(mission)",
+                "planner.method",
+                method.to_string(),
+                "outage targets (planner.*_outage_max) are planned by the eh-aware method only",
+            )
+            .into());
+        }
+        return reliable::plan(mission, scheme);
     }
     let (design, run) = match method {
         Method::Baseline => {

@@ -115,6 +115,41 @@ impl<'m> Planning<'m> {
         }
     }
 
+    /// The smooth secrecy rate `I_M - I_E_max` of slot `n` at the planning gains (bits/s/Hz).
+    pub fn smooth_secrecy(&self, scheme: Scheme, n: usize, s: &SlotDesign) -> f64 {
+        match &self.gains {
+            Gains::Mean => self.link.smooth_secrecy_rate(scheme, s),
+            Gains::Model(_) => {
+                let g = self.slot_gains(n, s.q_s, s.q_j);
+                let l = &self.link;
+                l.main_rate_from_gains(scheme, s.p_s, s.p_j, s.zeta, g.h_sd, g.h_jd)
+                    - l.eve_rate_from_gains(scheme, s.p_s, s.p_j, g.h_se, g.h_je)
+            }
+        }
+    }
+
+    /// The ASR `(1/N) sum [I_M - I_E_max]_+` of `design` at the planning gains: the true ASR
+    /// for nominal planning (bits/s/Hz).
+    pub fn asr(&self, scheme: Scheme, design: &Design) -> f64 {
+        match &self.gains {
+            Gains::Mean => design.asr(&self.link, scheme),
+            Gains::Model(_) => crate::link::average(
+                (0..design.slots())
+                    .map(|n| self.smooth_secrecy(scheme, n, &design.slot(n)).max(0.0)),
+            ),
+        }
+    }
+
+    /// The smooth objective `(1/N) sum (I_M - I_E_max)` of `design` at the planning gains.
+    pub fn smooth_objective(&self, scheme: Scheme, design: &Design) -> f64 {
+        match &self.gains {
+            Gains::Mean => design.smooth_objective(&self.link, scheme),
+            Gains::Model(_) => crate::link::average(
+                (0..design.slots()).map(|n| self.smooth_secrecy(scheme, n, &design.slot(n))),
+            ),
+        }
+    }
+
     /// C1-C15 of `design`, with C15 (EH) at the planning gains.
     pub fn audit(&self, scheme: Scheme, design: &Design) -> Audit {
         audit_with_harvest(self.mission, scheme, design, |n, s| {

@@ -184,15 +184,13 @@ pub enum ActiveSet {
 
 impl ActiveSet {
     /// The value the loop maximises (bits/s/Hz).
-    pub fn objective(&self, link: &LinkModel, scheme: Scheme, design: &Design) -> f64 {
+    pub fn objective(&self, planning: &Planning, scheme: Scheme, design: &Design) -> f64 {
         match self {
-            ActiveSet::Transmitting => design.asr(link, scheme),
+            ActiveSet::Transmitting => planning.asr(scheme, design),
             ActiveSet::Slots(mask) => {
-                design
-                    .slot_iter()
-                    .zip(mask)
-                    .filter(|(_, &m)| m)
-                    .map(|(s, _)| link.smooth_secrecy_rate(scheme, &s))
+                (0..design.slots())
+                    .filter(|&n| mask[n])
+                    .map(|n| planning.smooth_secrecy(scheme, n, &design.slot(n)))
                     .sum::<f64>()
                     / design.slots() as f64
             }
@@ -635,7 +633,7 @@ pub fn polish(
     settings: &PolishSettings,
     mut history: Option<(&mut Vec<HistoryEntry>, usize, &str)>,
 ) -> (Design, PlanStatus) {
-    let objective = |link: &LinkModel, d: &Design| active.objective(link, scheme, d);
+    let objective = |_: &LinkModel, d: &Design| active.objective(planning, scheme, d);
     let rule = AcceptRule::improves(settings.min_gain);
     let tol = settings.audit_tolerance;
     let mut it = Iterate::new(planning, scheme, design, tol, rule, objective);

@@ -58,9 +58,12 @@ pub fn polish_settings() -> PolishSettings {
     }
 }
 
-/// The true ASR, the objective of every accepting step of this method.
-pub fn true_asr(scheme: Scheme) -> impl Fn(&LinkModel, &Design) -> f64 {
-    move |link, d| d.asr(link, scheme)
+/// The true ASR at the planning gains, the objective of every accepting step of this method.
+pub fn true_asr<'p>(
+    planning: &'p Planning<'p>,
+    scheme: Scheme,
+) -> impl Fn(&LinkModel, &Design) -> f64 + 'p {
+    move |_, d| planning.asr(scheme, d)
 }
 
 /// The note of a power step that was not kept.
@@ -101,7 +104,7 @@ pub fn ascend(
         design,
         AUDIT_TOLERANCE,
         rule,
-        true_asr(scheme),
+        true_asr(planning, scheme),
     );
     history.push(it.entry(
         0,
@@ -118,7 +121,10 @@ pub fn ascend(
         iterations = k;
         let at_start = it.value;
         let t = Instant::now();
-        let judged = it.judge(power_step(planning, scheme, &it.design), true_asr(scheme));
+        let judged = it.judge(
+            power_step(planning, scheme, &it.design),
+            true_asr(planning, scheme),
+        );
         let entry_note = power_step_note(&note, &judged.verdict, judged.value);
         let accepted = judged.verdict.accepted();
         history.push(it.entry(
@@ -140,7 +146,7 @@ pub fn ascend(
             Some((history, k, &note)),
         );
         solver_failed |= status == PlanStatus::SolverFailure;
-        it.value = polished.asr(&it.link, scheme);
+        it.value = planning.asr(scheme, &polished);
         it.design = polished;
         if it.value - at_start < STOP_GAIN_BPS_HZ {
             converged = true;
@@ -160,16 +166,24 @@ pub fn ascend(
 /// The `eh-aware` method at the gains of `planning`: the ascent from the baseline and from
 /// Algorithm 1's result; the best end point.
 pub fn plan(planning: &Planning, scheme: Scheme) -> anyhow::Result<(Design, PlannerRun)> {
+    plan_with_starts(planning, scheme, Vec::new())
+}
+
+/// [`plan`] with `extra` starts (name, design) tried after the usual ones.
+pub fn plan_with_starts(
+    planning: &Planning,
+    scheme: Scheme,
+    extra: Vec<(String, Design)>,
+) -> anyhow::Result<(Design, PlannerRun)> {
     let started = Instant::now();
     let mission = planning.mission;
-    let link = planning.link;
     let mut starts: Vec<(String, Design)> = vec![(
         "baseline".into(),
         paper::initial_design(mission, scheme, paper::InitialPsr::EhTight),
     )];
     if let Ok((d, _)) = paper::plan(mission, scheme) {
         // Algorithm 1 often returns its start (the EH freeze): no need to climb twice.
-        if d.asr(&link, scheme) > starts[0].1.asr(&link, scheme) + MIN_GAIN_BPS_HZ {
+        if planning.asr(scheme, &d) > planning.asr(scheme, &starts[0].1) + MIN_GAIN_BPS_HZ {
             starts.push(("paper".into(), d));
         }
     }
@@ -191,6 +205,7 @@ pub fn plan(planning: &Planning, scheme: Scheme) -> anyhow::Result<(Design, Plan
             starts.push((format!("hover S at D + {offset} (away from E)"), d));
         }
     }
+    starts.extend(extra);
     let mut history = Vec::new();
     let mut best: Option<(f64, Design)> = None;
     let mut iterations = 0;
@@ -206,7 +221,7 @@ pub fn plan(planning: &Planning, scheme: Scheme) -> anyhow::Result<(Design, Plan
         let (d, it, ended) = ascend(planning, scheme, start, &name, &mut history, cap);
         iterations += it;
         status = status.combine(ended);
-        let a = d.asr(&link, scheme);
+        let a = planning.asr(scheme, &d);
         if best.as_ref().is_none_or(|(b, _)| a > *b) {
             best = Some((a, d));
         }

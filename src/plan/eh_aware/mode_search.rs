@@ -20,7 +20,7 @@ use super::joint::{polish, ActiveSet, PolishSettings};
 use super::power_step::{jammer_eh_bound, source_eh_bound};
 use super::true_asr;
 use crate::design::Design;
-use crate::link::{LinkModel, Scheme, SlotGains};
+use crate::link::{Scheme, SlotGains};
 use crate::plan::executor::{AcceptRule, Iterate, Verdict};
 use crate::plan::history::{Block, HistoryEntry, PlanStatus, StepStatus};
 use crate::plan::planning::Planning;
@@ -32,10 +32,9 @@ pub const MAX_ROUNDS: usize = 12;
 const BUDGET_REPAIR_MARGIN: f64 = 1.0 + 1e-12;
 
 /// Which slots transmit (secrecy rate > 0).
-pub fn transmitting(link: &LinkModel, scheme: Scheme, design: &Design) -> Vec<bool> {
-    design
-        .slot_iter()
-        .map(|s| link.smooth_secrecy_rate(scheme, &s) > 0.0)
+pub fn transmitting(planning: &Planning, scheme: Scheme, design: &Design) -> Vec<bool> {
+    (0..design.slots())
+        .map(|n| planning.smooth_secrecy(scheme, n, &design.slot(n)) > 0.0)
         .collect()
 }
 
@@ -237,7 +236,14 @@ pub fn mode_search(
     let t0 = Instant::now();
     let rule = AcceptRule::improves(settings.min_gain);
     let tol = settings.audit_tolerance;
-    let mut it = Iterate::new(planning, scheme, design, tol, rule, true_asr(scheme));
+    let mut it = Iterate::new(
+        planning,
+        scheme,
+        design,
+        tol,
+        rule,
+        true_asr(planning, scheme),
+    );
     // The search starts from the best end point: like a start, it opens with "init".
     let note = "start: the best end point, for the mode search".to_string();
     history.push(it.entry(
@@ -249,7 +255,7 @@ pub fn mode_search(
         note,
     ));
     for round in 0..MAX_ROUNDS {
-        let mode = transmitting(&it.link, scheme, &it.design);
+        let mode = transmitting(planning, scheme, &it.design);
         let mut improved = false;
         for mv in moves(&mode) {
             let t = Instant::now();
@@ -269,7 +275,7 @@ pub fn mode_search(
                     continue;
                 }
             };
-            let judged = it.judge(candidate, true_asr(scheme));
+            let judged = it.judge(candidate, true_asr(planning, scheme));
             let accepted = judged.verdict.accepted();
             if !accepted {
                 note.push_str(&format!(

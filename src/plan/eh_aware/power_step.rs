@@ -381,7 +381,7 @@ struct Best(Option<(f64, Design)>);
 impl Best {
     fn consider(&mut self, pb: &PowerBox, d: Design) {
         if pb.feasible(&d) {
-            let a = d.asr(&pb.link, pb.scheme);
+            let a = pb.planning.asr(pb.scheme, &d);
             if self.0.as_ref().is_none_or(|(b, _)| a > *b) {
                 self.0 = Some((a, d));
             }
@@ -393,7 +393,7 @@ impl Best {
 /// `current` when it is feasible and raises the ASR; it is considered for `best` either way.
 fn refine(pb: &PowerBox, current: &mut Design, cands: &[Vec<PowerCandidate>], best: &mut Best) {
     if let Some(d) = pb.allocate(current, cands) {
-        if pb.feasible(&d) && d.asr(&pb.link, pb.scheme) > current.asr(&pb.link, pb.scheme) {
+        if pb.feasible(&d) && pb.planning.asr(pb.scheme, &d) > pb.planning.asr(pb.scheme, current) {
             *current = d.clone();
         }
         best.consider(pb, d);
@@ -434,7 +434,7 @@ pub fn power_step(planning: &Planning, scheme: Scheme, design: &Design) -> Optio
     }
     // One-dimensional refinements from the better of the current design and the joint result.
     if let Some((_, d)) = &best.0 {
-        if d.asr(&pb.link, scheme) < design.asr(&pb.link, scheme) {
+        if pb.planning.asr(scheme, d) < pb.planning.asr(scheme, design) {
             current = design.clone();
         }
     }

@@ -1,0 +1,453 @@
+//! Outage-constrained planning (docs/outage.md, "Planning with outage targets"): plans whose
+//! fixed-rate wiretap codes keep the predicted connection, secrecy and EH outages at or below
+//! the mission's targets, with the predictions exact for the simulator's own channel.
+//!
+//! The method, per scheme:
+//! 1. **The nominal plan** `D0` (`eh-aware` at the mean channel).
+//! 2. **EH levels.** The EH target binds the share of all slots, and the first slots (launch
+//!    sites, low elevation) cannot reach a small outage whatever the powers. Each slot gets a
+//!    level `e_n = max(e*, floor_n + EH_FLOOR_SLACK)`, `floor_n` the exact EH outage of `D0`'s
+//!    slot with all power to the harvester (`zeta = 0`), and `e*` by bisection so that the mean
+//!    level is the planned share `(1 - margin) eps_EH`. A mission whose floors alone exceed it
+//!    is refused (bad input) with the smallest target this planner reaches.
+//! 3. **Planning gains** ([`OutageGains`], a [`GainModel`]): the main link and the worst
+//!    eavesdropper at the quantiles their targets allow (union bound over the two links of a
+//!    ratio: the S-D gain at `0.8 eps_c` and, in GJT, the J-D gain at its upper `0.2 eps_c`;
+//!    the S-E gain at its upper `0.8 eps_s` and the J-E gain at its lower `0.2 eps_s`; all
+//!    quantiles tabulated against the distance), and the harvester at the mean gains divided by
+//!    a per-slot factor `m_n = E[R_n] / q_{e_n}(R_n)` of `D0` (received power `R`), so that
+//!    the planning EH constraint at `D0` is exactly the EH outage level `e_n`.
+//! 4. **The plan** `D1`: `eh-aware` at those gains, from its usual starts and `D0`.
+//! 5. **Exact codes** ([`exact_codes`]): for `D1` and `D0`, per slot the largest `zeta` with
+//!    EH outage `<= e_n` (never above the mean-channel EH-tight value), `R_B` the exact
+//!    `(1 - margin) eps_c` quantile of `C_M`, the secrecy threshold the exact worst-point
+//!    `(1 - margin) eps_s` quantile of `C_E`, `R_S = [R_B - threshold]_+`; and the predicted
+//!    outages and securely delivered ASR. The plan is the one that delivers more.
+//!
+//! An absent target leaves its part nominal: without `connection_outage_max` the code's
+//! `R_B = I_M` of the mean channel, without `secrecy_outage_max` the threshold is `I_E_max`,
+//! without `eh_outage_max` zeta is EH-tight for the mean channel.
+
+use super::eh_aware;
+use super::planning::{GainModel, Planning};
+use super::{PlannerRun, SchemePlan};
+use crate::channel::outage::{GainLaw, OutageModel};
+use crate::channel::{Channel, ChannelMode};
+use crate::design::Design;
+use crate::error::InputError;
+use crate::geom::Vec2;
+use crate::link::{LinkModel, Scheme, SlotGains, WiretapCode};
+use crate::mission::{Method, Mission, OutageTargets};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use std::sync::Arc;
+
+/// A slot's EH level is at least its floor plus this (probability): the floor is reached only
+/// at zeta = 0, so the slack leaves the decoder some power.
+pub const EH_FLOOR_SLACK: f64 = 0.02;
+/// The share of a ratio's outage budget given to its numerator (S-D, S-E); the rest goes to
+/// the denominator's jamming (J-D in GJT, J-E).
+pub const NUMERATOR_SHARE: f64 = 0.8;
+/// Points of each gain-quantile table (uniform in `ln d2`).
+const TABLE_POINTS: usize = 257;
+/// The tables reach this factor beyond the farthest distance a planned link can have.
+const TABLE_RANGE_MARGIN: f64 = 1.1;
+/// Bisection steps on the common EH level `e*`.
+const LEVEL_BISECTION_STEPS: usize = 60;
+
+/// What a plan with outage targets predicts (the plan file's `reliability`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Reliability {
+    /// The targets (absent ones absent) and the margin.
+    pub targets: OutageTargets,
+    /// Predicted share of transmitting slots that D cannot decode.
+    pub connection_outage: f64,
+    /// Predicted share of transmitting slots whose secret leaks to the worst eavesdropper of
+    /// the disc (the value `secrecy_outage_max` binds).
+    pub secrecy_outage_worst: f64,
+    /// The same for an eavesdropper uniform in the disc, as the simulator draws it.
+    pub secrecy_outage: f64,
+    /// Predicted share of all slots that harvest less than Psi_H.
+    pub eh_outage: f64,
+    /// Predicted securely delivered ASR `(1/N) sum R_S (1 - p_conn)(1 - p_secrecy)`
+    /// (bits/s/Hz), the eavesdropper uniform in the disc.
+    pub delivered_asr_bps_hz: f64,
+    /// Slots in which the source transmits (`R_S > 0`).
+    pub transmitting_slots: usize,
+    /// Each slot's EH outage level `e_n` the plan was made for.
+    pub eh_levels: Vec<f64>,
+}
+
+/// The planned outage levels of the targets: `(1 - margin)` times each target.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Levels {
+    connection: Option<f64>,
+    secrecy: Option<f64>,
+    eh: Option<f64>,
+}
+
+impl Levels {
+    fn of(t: &OutageTargets) -> Levels {
+        let planned = |x: Option<f64>| x.map(|x| x * (1.0 - t.outage_margin));
+        Levels {
+            connection: planned(t.connection_outage_max),
+            secrecy: planned(t.secrecy_outage_max),
+            eh: planned(t.eh_outage_max),
+        }
+    }
+}
+
+/// A gain quantile tabulated against the squared distance: `ln q` linear in `ln d2`.
+#[derive(Debug, Clone)]
+struct QuantileTable {
+    log_d2_min: f64,
+    step: f64,
+    log_q: Vec<f64>,
+}
+
+impl QuantileTable {
+    /// The quantile of the gain law at `p` (lower) or at `1 - p` (upper) for `d2` in
+    /// `[d2_min, d2_max]`.
+    fn new(channel: &Channel, (d2_min, d2_max): (f64, f64), p: f64, upper: bool) -> Self {
+        let (lo, hi) = (d2_min.ln(), d2_max.ln());
+        let step = (hi - lo) / (TABLE_POINTS - 1) as f64;
+        let log_q = (0..TABLE_POINTS)
+            .into_par_iter()
+            .map(|i| {
+                let law = GainLaw::new(channel, (lo + step * i as f64).exp());
+                let q = if upper {
+                    law.upper_quantile(p)
+                } else {
+                    law.quantile(p)
+                };
+                q.max(f64::MIN_POSITIVE).ln()
+            })
+            .collect();
+        QuantileTable {
+            log_d2_min: lo,
+            step,
+            log_q,
+        }
+    }
+
+    fn at(&self, d2: f64) -> f64 {
+        let x = ((d2.ln() - self.log_d2_min) / self.step).clamp(0.0, (TABLE_POINTS - 1) as f64);
+        let i = (x.floor() as usize).min(TABLE_POINTS - 2);
+        let f = x - i as f64;
+        (self.log_q[i] * (1.0 - f) + self.log_q[i + 1] * f).exp()
+    }
+}
+
+/// The planning gains of outage-constrained planning (see the module docs).
+pub struct OutageGains {
+    /// S-D for the main link; J-D upper (GJT); S-E upper; J-E lower: `None` where nominal.
+    main_sd: Option<QuantileTable>,
+    main_jd: Option<QuantileTable>,
+    eve_se: Option<QuantileTable>,
+    eve_je: Option<QuantileTable>,
+    /// Per slot, the harvester's mean gains are divided by this factor (>= 1).
+    harvest_factor: Vec<f64>,
+}
+
+impl GainModel for OutageGains {
+    fn slot_gains(&self, link: &LinkModel, n: usize, q_s: Vec2, q_j: Vec2) -> SlotGains {
+        let mean = link.slot_gains(q_s, q_j);
+        let (r_s, r_j) = link.worst_case_eve_distances(q_s, q_j);
+        let d2 = |q: Vec2| link.squared_distance_at((q - link.destination).norm());
+        let pick =
+            |t: &Option<QuantileTable>, d2: f64, mean: f64| t.as_ref().map_or(mean, |t| t.at(d2));
+        let m = self.harvest_factor[n];
+        SlotGains {
+            h_sd: pick(&self.main_sd, d2(q_s), mean.h_sd),
+            h_jd: pick(&self.main_jd, d2(q_j), mean.h_jd),
+            h_se: pick(&self.eve_se, link.squared_distance_at(r_s), mean.h_se),
+            h_je: pick(&self.eve_je, link.squared_distance_at(r_j), mean.h_je),
+            harvest_sd: mean.harvest_sd / m,
+            harvest_jd: mean.harvest_jd / m,
+        }
+    }
+
+    fn harvest_gain(&self, link: &LinkModel, n: usize, d2: f64) -> f64 {
+        link.mean_gain_for_squared_distance(d2) / self.harvest_factor[n]
+    }
+}
+
+impl OutageGains {
+    /// The tables of `scheme` at the planned levels, and the harvest factors.
+    fn new(
+        mission: &Mission,
+        channel: &Channel,
+        scheme: Scheme,
+        levels: &Levels,
+        harvest_factor: Vec<f64>,
+    ) -> OutageGains {
+        let range = distance_range(&mission.link_model(), mission.geometry.zone_radius);
+        let table = |p: Option<f64>, share: f64, upper: bool| {
+            p.map(|p| QuantileTable::new(channel, range, p * share, upper))
+        };
+        let jammed = scheme.has_jammer();
+        let (num, den) = if jammed {
+            (NUMERATOR_SHARE, 1.0 - NUMERATOR_SHARE)
+        } else {
+            (1.0, 0.0)
+        };
+        let main_num = if scheme.jamming_hits_destination() {
+            num
+        } else {
+            1.0
+        };
+        OutageGains {
+            main_sd: table(levels.connection, main_num, false),
+            main_jd: if scheme.jamming_hits_destination() {
+                table(levels.connection, den, true)
+            } else {
+                None
+            },
+            eve_se: table(levels.secrecy, num, true),
+            eve_je: if jammed {
+                table(levels.secrecy, den, false)
+            } else {
+                None
+            },
+            harvest_factor,
+        }
+    }
+}
+
+/// The squared distances a planned link can have: from straight overhead (`H^2`) to a UAV on
+/// the zone's edge and a ground point on the far side of the disc, with a margin.
+fn distance_range(link: &LinkModel, zone_radius: f64) -> (f64, f64) {
+    let far = zone_radius + (link.eve_estimate - link.destination).norm() + link.eve_radius;
+    (
+        link.squared_distance_at(0.0),
+        link.squared_distance_at(TABLE_RANGE_MARGIN * far),
+    )
+}
+
+/// The exact codes, zeta and predictions of `design` (module docs, step 5).
+pub struct ExactPlan {
+    pub design: Design,
+    pub codes: Vec<WiretapCode>,
+    pub reliability: Reliability,
+}
+
+/// One slot's exact zeta, code and outages: (zeta, code, p_conn, p_worst, p_uniform, p_eh).
+fn exact_slot(
+    model: &OutageModel,
+    levels: &Levels,
+    scheme: Scheme,
+    s: &crate::link::SlotDesign,
+    eh_level: Option<f64>,
+) -> (f64, WiretapCode, [f64; 4]) {
+    let link = &model.link;
+    let laws = model.slot_laws(s.q_s, s.q_j);
+    let mean_tight = link.eh_tight_psr(scheme, s);
+    let zeta = match eh_level {
+        Some(e) => {
+            let q = laws.received_power_quantile_mw(scheme, s.p_s, s.p_j, e);
+            link.eh_tight_psr_for_received(q + link.noise_mw)
+                .min(mean_tight)
+        }
+        None => mean_tight,
+    };
+    let slot = crate::link::SlotDesign { zeta, ..*s };
+    let r_b = match levels.connection {
+        Some(eps) => laws.connection_rate_quantile(scheme, s.p_s, s.p_j, zeta, eps),
+        None => link.main_rate(scheme, &slot),
+    };
+    let worst = model.worst_eve(s.q_s, s.q_j);
+    let threshold = match levels.secrecy {
+        Some(eps) => worst.rate_quantile(scheme, s.p_s, s.p_j, eps),
+        None => link.worst_case_eve_rate(scheme, &slot),
+    };
+    let code = WiretapCode {
+        codeword_bps_hz: r_b,
+        secrecy_bps_hz: (r_b - threshold).max(0.0),
+    };
+    let outages = if code.transmits() {
+        [
+            laws.connection_outage(scheme, s.p_s, s.p_j, zeta, r_b),
+            worst.outage(scheme, s.p_s, s.p_j, threshold).probability,
+            model.eve_outage_uniform(scheme, &slot, threshold),
+            laws.eh_outage(scheme, s.p_s, s.p_j, zeta),
+        ]
+    } else {
+        [0.0, 0.0, 0.0, laws.eh_outage(scheme, s.p_s, s.p_j, zeta)]
+    };
+    (zeta, code, outages)
+}
+
+/// Exact codes and predictions of `design` for `scheme` at the EH levels `eh_levels`.
+pub fn exact_codes(
+    model: &OutageModel,
+    targets: &OutageTargets,
+    scheme: Scheme,
+    design: &Design,
+    eh_levels: &[f64],
+) -> ExactPlan {
+    let levels = Levels::of(targets);
+    let slots: Vec<_> = (0..design.slots())
+        .into_par_iter()
+        .map(|n| {
+            let e = levels.eh.map(|_| eh_levels[n]);
+            exact_slot(model, &levels, scheme, &design.slot(n), e)
+        })
+        .collect();
+    let mut d = design.clone();
+    for (n, (zeta, _, _)) in slots.iter().enumerate() {
+        d.zeta[n] = *zeta;
+    }
+    let codes: Vec<WiretapCode> = slots.iter().map(|s| s.1).collect();
+    let tx: Vec<&(f64, WiretapCode, [f64; 4])> = slots.iter().filter(|s| s.1.transmits()).collect();
+    let share = |k: usize| {
+        if tx.is_empty() {
+            0.0
+        } else {
+            tx.iter().map(|s| s.2[k]).sum::<f64>() / tx.len() as f64
+        }
+    };
+    let n = design.slots() as f64;
+    let delivered = slots
+        .iter()
+        .map(|(_, c, o)| c.secrecy_bps_hz * (1.0 - o[0]) * (1.0 - o[2]))
+        .sum::<f64>()
+        / n;
+    let reliability = Reliability {
+        targets: *targets,
+        connection_outage: share(0),
+        secrecy_outage_worst: share(1),
+        secrecy_outage: share(2),
+        eh_outage: slots.iter().map(|s| s.2[3]).sum::<f64>() / n,
+        delivered_asr_bps_hz: delivered,
+        transmitting_slots: tx.len(),
+        eh_levels: eh_levels.to_vec(),
+    };
+    ExactPlan {
+        design: d,
+        codes,
+        reliability,
+    }
+}
+
+/// Per slot of `design`, the exact EH outage with zeta = 0.
+fn eh_floors(model: &OutageModel, scheme: Scheme, design: &Design) -> Vec<f64> {
+    (0..design.slots())
+        .into_par_iter()
+        .map(|n| {
+            let s = design.slot(n);
+            model
+                .slot_laws(s.q_s, s.q_j)
+                .eh_outage(scheme, s.p_s, s.p_j, 0.0)
+        })
+        .collect()
+}
+
+/// The EH levels `max(e*, floor + slack)` whose mean is `share`, or `Err(smallest share)`.
+fn eh_levels(floors: &[f64], share: f64) -> Result<Vec<f64>, f64> {
+    let lowest: Vec<f64> = floors
+        .iter()
+        .map(|f| (f + EH_FLOOR_SLACK).min(1.0))
+        .collect();
+    let mean = |e: f64| lowest.iter().map(|l| l.max(e)).sum::<f64>() / lowest.len() as f64;
+    let smallest = mean(0.0);
+    if smallest > share {
+        return Err(smallest);
+    }
+    let (mut lo, mut hi) = (0.0, 1.0);
+    for _ in 0..LEVEL_BISECTION_STEPS {
+        let mid = 0.5 * (lo + hi);
+        if mean(mid) > share {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+    }
+    Ok(lowest.iter().map(|l| l.max(lo)).collect())
+}
+
+/// The per-slot harvest factors `m_n = E[R] / q_{e_n}(R)` of `design` (at least 1).
+fn harvest_factors(
+    model: &OutageModel,
+    scheme: Scheme,
+    design: &Design,
+    levels: &[f64],
+) -> Vec<f64> {
+    let link = model.link;
+    (0..design.slots())
+        .into_par_iter()
+        .map(|n| {
+            let s = design.slot(n);
+            let mean = link.received_power(scheme, &s) - link.noise_mw;
+            let q = model
+                .slot_laws(s.q_s, s.q_j)
+                .received_power_quantile_mw(scheme, s.p_s, s.p_j, levels[n]);
+            if q > 0.0 {
+                (mean / q).max(1.0)
+            } else {
+                f64::INFINITY
+            }
+        })
+        .collect()
+}
+
+/// Refuse a plan that cannot reach the EH target: the key, the target and the smallest target
+/// this planner reaches on the mission.
+fn unreachable_eh(mission: &Mission, scheme: Scheme, smallest_share: f64) -> InputError {
+    let t = &mission.planner.targets;
+    let smallest = smallest_share / (1.0 - t.outage_margin);
+    InputError::new(
+        "(mission)",
+        "planner.eh_outage_max",
+        t.eh_outage_max.map(|x| x.to_string()).unwrap_or_default(),
+        format!(
+            "{scheme} cannot reach this EH outage on this mission: the smallest target this planner reaches is {:.4} (each slot's floor with all power to the harvester, plus {EH_FLOOR_SLACK}, on the nominal plan's routes and powers, and the {} margin)",
+            smallest.min(1.0),
+            t.outage_margin
+        ),
+    )
+}
+
+/// Plan `scheme` on `mission` with its outage targets (module docs); the plan's method is
+/// `eh-aware`.
+pub fn plan(mission: &Mission, scheme: Scheme) -> anyhow::Result<SchemePlan> {
+    let started = std::time::Instant::now();
+    let targets = mission.planner.targets;
+    let levels = Levels::of(&targets);
+    let model = OutageModel::new(mission, ChannelMode::Stochastic);
+    let nominal = Planning::nominal(mission);
+    let (d0, _) = eh_aware::plan(&nominal, scheme)?;
+    let n = d0.slots();
+    let eh_levels = match levels.eh {
+        Some(share) => eh_levels(&eh_floors(&model, scheme, &d0), share)
+            .map_err(|smallest| unreachable_eh(mission, scheme, smallest))?,
+        None => vec![1.0; n],
+    };
+    let factors = match levels.eh {
+        Some(_) => harvest_factors(&model, scheme, &d0, &eh_levels),
+        None => vec![1.0; n],
+    };
+    let gains = OutageGains::new(mission, &model.channel, scheme, &levels, factors);
+    let planning = Planning::with_model(mission, Arc::new(gains));
+    let mut start = d0.clone();
+    planning.set_eh_tight_psr(scheme, &mut start);
+    let (d1, run) =
+        eh_aware::plan_with_starts(&planning, scheme, vec![("nominal plan".into(), start)])?;
+    let best = [d1, d0]
+        .iter()
+        .map(|d| exact_codes(&model, &targets, scheme, d, &eh_levels))
+        .max_by(|a, b| {
+            a.reliability
+                .delivered_asr_bps_hz
+                .total_cmp(&b.reliability.delivered_asr_bps_hz)
+        })
+        .expect("two candidates");
+    let run = PlannerRun {
+        plan_seconds: started.elapsed().as_secs_f64(),
+        ..run
+    };
+    let mut plan = SchemePlan::from_design(mission, scheme, Method::EhAware, best.design, run);
+    plan.codeword_rate_bps_hz = best.codes.iter().map(|c| c.codeword_bps_hz).collect();
+    plan.secrecy_rate_bps_hz = best.codes.iter().map(|c| c.secrecy_bps_hz).collect();
+    plan.reliability = Some(best.reliability);
+    Ok(plan)
+}
