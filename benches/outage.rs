@@ -12,6 +12,9 @@ use uavsim::channel::ChannelMode;
 use uavsim::link::{Scheme, SlotDesign};
 use uavsim::mission::{Mission, Vec2};
 
+/// A benchmark row: name, calls per timed loop, the call.
+type Row<'a> = (&'static str, usize, Box<dyn FnMut(usize) -> f64 + 'a>);
+
 fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(f64::total_cmp);
     v[v.len() / 2]
@@ -52,7 +55,7 @@ fn main() {
     let jitter = |i: usize| 1.0 + 1e-3 * (i % 17) as f64;
     let k = 10f64;
     let a = (2.0 * k).sqrt();
-    let rows: Vec<(&str, usize, Box<dyn FnMut(usize) -> f64>)> = vec![
+    let rows: Vec<Row> = vec![
         (
             "marcum_q1 (K = 10 dB, u = 1)",
             200_000,
