@@ -231,24 +231,37 @@ pub struct ExactPlan {
     pub reliability: Reliability,
 }
 
-/// One slot's exact zeta, code and outages: (zeta, code, p_conn, p_worst, p_uniform, p_eh).
+/// How a slot's zeta is set when its code is made exactly.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum ZetaRule {
+    /// The largest zeta with EH outage at most the level (never above the mean-channel
+    /// EH-tight value).
+    AtLevel(f64),
+    /// EH-tight for the mean channel.
+    MeanTight,
+    /// The design's own zeta (the back-off baseline).
+    Keep,
+}
+
+/// One slot's exact zeta, code and outages `[p_conn, p_worst, p_uniform, p_eh]`.
 fn exact_slot(
     model: &OutageModel,
     levels: &Levels,
     scheme: Scheme,
     s: &crate::link::SlotDesign,
-    eh_level: Option<f64>,
+    rule: ZetaRule,
 ) -> (f64, WiretapCode, [f64; 4]) {
     let link = &model.link;
     let laws = model.slot_laws(s.q_s, s.q_j);
     let mean_tight = link.eh_tight_psr(scheme, s);
-    let zeta = match eh_level {
-        Some(e) => {
+    let zeta = match rule {
+        ZetaRule::AtLevel(e) => {
             let q = laws.received_power_quantile_mw(scheme, s.p_s, s.p_j, e);
             link.eh_tight_psr_for_received(q + link.noise_mw)
                 .min(mean_tight)
         }
-        None => mean_tight,
+        ZetaRule::MeanTight => mean_tight,
+        ZetaRule::Keep => s.zeta,
     };
     let slot = crate::link::SlotDesign { zeta, ..*s };
     let r_b = match levels.connection {
@@ -286,12 +299,40 @@ pub fn exact_codes(
     eh_levels: &[f64],
 ) -> ExactPlan {
     let levels = Levels::of(targets);
+    let rules: Vec<ZetaRule> = (0..design.slots())
+        .map(|n| match levels.eh {
+            Some(_) => ZetaRule::AtLevel(eh_levels[n]),
+            None => ZetaRule::MeanTight,
+        })
+        .collect();
+    exact_codes_with(model, targets, scheme, design, &rules, eh_levels)
+}
+
+/// The back-off baseline of the outage-constrained planner: `design` (routes, powers and
+/// zeta unchanged, e.g. a nominal plan) with its codes set to the exact quantiles of the same
+/// targets, and its predictions.
+pub fn backoff_codes(
+    model: &OutageModel,
+    targets: &OutageTargets,
+    scheme: Scheme,
+    design: &Design,
+) -> ExactPlan {
+    let rules = vec![ZetaRule::Keep; design.slots()];
+    exact_codes_with(model, targets, scheme, design, &rules, &[])
+}
+
+fn exact_codes_with(
+    model: &OutageModel,
+    targets: &OutageTargets,
+    scheme: Scheme,
+    design: &Design,
+    rules: &[ZetaRule],
+    eh_levels: &[f64],
+) -> ExactPlan {
+    let levels = Levels::of(targets);
     let slots: Vec<_> = (0..design.slots())
         .into_par_iter()
-        .map(|n| {
-            let e = levels.eh.map(|_| eh_levels[n]);
-            exact_slot(model, &levels, scheme, &design.slot(n), e)
-        })
+        .map(|n| exact_slot(model, &levels, scheme, &design.slot(n), rules[n]))
         .collect();
     let mut d = design.clone();
     for (n, (zeta, _, _)) in slots.iter().enumerate() {
