@@ -52,6 +52,15 @@ pub const NUMERATOR_SHARE: f64 = 0.8;
 const TABLE_POINTS: usize = 257;
 /// The tables reach this factor beyond the farthest distance a planned link can have.
 const TABLE_RANGE_MARGIN: f64 = 1.1;
+/// The predictions' rule over a uniform eavesdropper in the disc: Gauss-Legendre in the
+/// area coordinate `u = (r / R_E)^2` (uniform on [0, 1]) times equally spaced angles.
+const DISC_GAUSS_U: [(f64, f64); 4] = [
+    (0.069_431_844_202_973_71, 0.173_927_422_568_726_93),
+    (0.330_009_478_207_571_87, 0.326_072_577_431_273_07),
+    (0.669_990_521_792_428_1, 0.326_072_577_431_273_07),
+    (0.930_568_155_797_026_3, 0.173_927_422_568_726_93),
+];
+const DISC_ANGLES: usize = 8;
 /// Bisection steps on the common EH level `e*`.
 const LEVEL_BISECTION_STEPS: usize = 60;
 
@@ -281,13 +290,38 @@ fn exact_slot(
         [
             laws.connection_outage(scheme, s.p_s, s.p_j, zeta, r_b),
             worst.outage(scheme, s.p_s, s.p_j, threshold).probability,
-            model.eve_outage_uniform(scheme, &slot, threshold),
+            uniform_disc_outage(model, scheme, &slot, threshold),
             laws.eh_outage(scheme, s.p_s, s.p_j, zeta),
         ]
     } else {
         [0.0, 0.0, 0.0, laws.eh_outage(scheme, s.p_s, s.p_j, zeta)]
     };
     (zeta, code, outages)
+}
+
+/// The secrecy outage `P(C_E > threshold)` of slot `s` for an eavesdropper uniform in the
+/// disc, by the rule of [`DISC_GAUSS_U`] (32 points; docs/outage.md compares it with the finer
+/// rule of `OutageModel::eve_outage_uniform`).
+pub fn uniform_disc_outage(
+    model: &OutageModel,
+    scheme: Scheme,
+    s: &crate::link::SlotDesign,
+    threshold: f64,
+) -> f64 {
+    let link = &model.link;
+    let mut total = 0.0;
+    for (u, w) in DISC_GAUSS_U {
+        let r = link.eve_radius * u.sqrt();
+        for k in 0..DISC_ANGLES {
+            let phi = std::f64::consts::TAU * k as f64 / DISC_ANGLES as f64;
+            let w_e = link.eve_estimate + Vec2::new(phi.cos(), phi.sin()) * r;
+            let p = model
+                .eve_laws_at(s.q_s, s.q_j, w_e)
+                .outage(scheme, s.p_s, s.p_j, threshold);
+            total += w * p;
+        }
+    }
+    (total / DISC_ANGLES as f64).clamp(0.0, 1.0)
 }
 
 /// Exact codes and predictions of `design` for `scheme` at the EH levels `eh_levels`.
