@@ -8,4 +8,5 @@ mod foundation;
 mod hardening;
 mod planner;
 mod record;
+mod reliability;
 mod sweep;

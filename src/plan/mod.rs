@@ -266,5 +266,21 @@ pub fn summary_table(plans: &[SchemePlan]) -> String {
             p.audit.max_violation
         );
     }
+    for p in plans {
+        if let Some(r) = &p.reliability {
+            let _ = writeln!(
+                s,
+                "{:<7} reliable: delivered ASR {:.4} bits/s/Hz; predicted outages: connection {:.4}, secrecy {:.4} at the worst eavesdropper ({:.4} uniform in the disc), EH {:.4}; {} of {} slots transmit",
+                p.scheme,
+                r.delivered_asr_bps_hz,
+                r.connection_outage,
+                r.secrecy_outage_worst,
+                r.secrecy_outage,
+                r.eh_outage,
+                r.transmitting_slots,
+                p.design.slots()
+            );
+        }
+    }
     s
 }

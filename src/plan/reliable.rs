@@ -469,13 +469,14 @@ fn harvest_factors(
 /// this planner reaches on the mission.
 fn unreachable_eh(mission: &Mission, scheme: Scheme, smallest_share: f64) -> InputError {
     let t = &mission.planner.targets;
-    let smallest = smallest_share / (1.0 - t.outage_margin);
+    // Rounded up to the 4 decimals shown, so that the value shown is itself reachable.
+    let smallest = (smallest_share / (1.0 - t.outage_margin) * 1e4).ceil() / 1e4;
     InputError::new(
         "(mission)",
         "planner.eh_outage_max",
         t.eh_outage_max.map(|x| x.to_string()).unwrap_or_default(),
         format!(
-            "{scheme} cannot reach this EH outage on this mission: the smallest target this planner reaches is {:.4} (each slot's floor with all power to the harvester, plus {EH_FLOOR_SLACK}, on the nominal plan's routes and powers, and the {} margin)",
+            "{scheme} cannot reach this EH outage on this mission: the smallest target this planner reaches is {} (each slot's floor with all power to the harvester, plus {EH_FLOOR_SLACK}, on the nominal plan's routes and powers, and the {} margin)",
             smallest.min(1.0),
             t.outage_margin
         ),

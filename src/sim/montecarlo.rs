@@ -23,6 +23,7 @@ use crate::link::RateModel;
 use crate::link::Scheme;
 use crate::mission::Method;
 use crate::mission::{Environment, Mission, SmallScale};
+use crate::plan::reliable::Reliability;
 use crate::plan::SchemePlan;
 use crate::sim::flight::{draw_eve_position, run_rng, Flight};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
@@ -277,6 +278,10 @@ pub struct SchemeSummary {
     /// Slots in which the source sends confidential data (planned secrecy rate > 0).
     pub transmitting_slots: usize,
     pub distributions: Distributions,
+    /// The plan's predicted outages and delivered ASR, when it was planned with outage targets
+    /// (its `reliability`), for comparison with the measured ones.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub predicted: Option<Reliability>,
 }
 
 /// The channel the runs were flown on.
@@ -362,6 +367,7 @@ pub fn summarise_scheme(
             average_harvested_mw: harvested,
             harvested_energy_mj: energy,
         },
+        predicted: None,
     }
 }
 
@@ -404,7 +410,11 @@ pub fn simulate(
             (Some(p.method), flight)
         })
         .collect();
-    simulate_flights(mission, &flights, options, progress)
+    let mut mc = simulate_flights(mission, &flights, options, progress);
+    for (summary, plan) in mc.summary.schemes.iter_mut().zip(plans) {
+        summary.predicted = plan.reliability.clone();
+    }
+    mc
 }
 
 /// [`simulate`] for prepared flights (all on the same channel); `options.runs` below 1 counts
@@ -513,6 +523,20 @@ impl Summary {
                 r.average_harvested_mw,
                 r.planned_average_harvested_mw
             );
+        }
+        for r in &self.schemes {
+            if let Some(p) = &r.predicted {
+                let _ = writeln!(
+                    s,
+                    "{:<6} predicted: delivered {:.4}, conn.out {:.4}, sec.out {:.4} (worst point {:.4}), EH out {:.4}",
+                    r.scheme,
+                    p.delivered_asr_bps_hz,
+                    p.connection_outage,
+                    p.secrecy_outage,
+                    p.secrecy_outage_worst,
+                    p.eh_outage
+                );
+            }
         }
         let _ = writeln!(
             s,

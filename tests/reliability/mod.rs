@@ -1,0 +1,158 @@
+//! Reliable plans (docs/outage.md): fixed-rate wiretap codes flown by the simulator, and
+//! outage-constrained plans whose predicted outages the Monte Carlo confirms.
+//!
+//! Everything here goes through the binary, as a user would: `plan-and-fly` with targets,
+//! then the plan file's `reliability` (the predictions) against the summary (the measured
+//! shares over 4000 runs).
+
+use serde_json::Value;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+/// The paper mission and four variants: eve estimate moved, larger R_E, alpha = 3, longer
+/// mission.
+pub const MISSIONS: [(&str, &[&str]); 5] = [
+    ("paper", &[]),
+    ("eve_moved", &["geometry.eve_estimate=[0.8, 0.0]"]),
+    ("radius05", &["geometry.eve_radius=0.5"]),
+    ("alpha3", &["link.path_loss_exponent=3.0"]),
+    ("longer", &["time.duration_s=2.5", "time.slots=125"]),
+];
+
+/// The targets of the issue: connection 5%, secrecy 5%, EH 25%.
+pub const TARGETS: [&str; 3] = [
+    "planner.connection_outage_max=0.05",
+    "planner.secrecy_outage_max=0.05",
+    "planner.eh_outage_max=0.25",
+];
+
+/// Monte Carlo runs of the checks.
+pub const RUNS: &str = "4000";
+
+pub fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("uavsim-rel-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// `uavsim plan-and-fly` with `sets` (and more arguments) into `dir`.
+pub fn plan_and_fly(dir: &Path, sets: &[&str], more: &[&str]) -> Output {
+    let mut cmd = Command::new(env!("CARGO_BIN_EXE_uavsim"));
+    cmd.arg("plan-and-fly");
+    for s in sets {
+        cmd.args(["--set", s]);
+    }
+    cmd.args(more)
+        .args(["--record-runs", "0", "--out"])
+        .arg(dir);
+    cmd.output().expect("run uavsim")
+}
+
+pub fn read_json(path: &Path) -> Value {
+    serde_json::from_slice(&std::fs::read(path).unwrap_or_else(|e| panic!("{path:?}: {e}")))
+        .unwrap()
+}
+
+/// A measured share's mean and standard error (per-run shares: their mean and sd / sqrt(runs)).
+fn measured(summary_scheme: &Value, key: &str, runs: f64) -> (f64, f64) {
+    let d = &summary_scheme["distributions"][key];
+    let mean = d["mean"].as_f64().unwrap_or(0.0);
+    let se = d["std"].as_f64().unwrap_or(0.0) / runs.sqrt();
+    (mean, se)
+}
+
+#[test]
+fn targets_are_met_and_predictions_agree_on_five_missions() {
+    let runs: f64 = RUNS.parse().unwrap();
+    let mut checked = 0;
+    for (name, variant) in MISSIONS {
+        let dir = scratch(name);
+        let mut sets: Vec<&str> = variant.to_vec();
+        sets.extend(TARGETS);
+        let mut out = plan_and_fly(&dir, &sets, &["--runs", RUNS]);
+        let mut retried = Vec::new();
+        // An unreachable target is refused (exit 2) naming the key, the target and the
+        // smallest value this planner reaches (per scheme); that value, set as the target, is
+        // then met.
+        while out.status.code() == Some(2) && retried.len() < 3 {
+            let err = String::from_utf8_lossy(&out.stderr).to_string();
+            let (key, smallest) = refusal(&err).unwrap_or_else(|| panic!("{name}: {err}"));
+            sets.retain(|s| !s.starts_with(key.as_str()));
+            retried.push(format!("{key}={smallest}"));
+            let mut again = sets.clone();
+            again.extend(retried.iter().map(String::as_str));
+            out = plan_and_fly(&dir, &again, &["--runs", RUNS]);
+        }
+        let why = String::from_utf8_lossy(&out.stderr);
+        assert!(out.status.success(), "{name} (retried {retried:?}): {why}");
+        let plan = read_json(&dir.join("paper.plan.json"));
+        let summary = read_json(&dir.join("paper.summary.json"));
+        for (p, s) in plan["schemes"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .zip(summary["schemes"].as_array().unwrap())
+        {
+            let scheme = p["scheme"].as_str().unwrap();
+            let rel = &p["reliability"];
+            assert!(rel.is_object(), "{name} {scheme}: no reliability object");
+            for (target_key, predicted_key, measured_key) in [
+                (
+                    "connection_outage_max",
+                    "connection_outage",
+                    "connection_outage_probability",
+                ),
+                (
+                    "secrecy_outage_max",
+                    "secrecy_outage",
+                    "secrecy_outage_probability",
+                ),
+                ("eh_outage_max", "eh_outage", "eh_outage_probability"),
+            ] {
+                let (m, se) = measured(s, measured_key, runs);
+                let predicted = rel[predicted_key].as_f64().unwrap();
+                // Predicted = measured, within 1 point or 3 standard errors.
+                let tol = (0.01f64).max(3.0 * se);
+                assert!(
+                    (predicted - m).abs() <= tol,
+                    "{name} {scheme} {predicted_key}: predicted {predicted:.4}, measured {m:.4} +- {se:.4}"
+                );
+                // The target holds at the 95% upper bound of the measured share (the
+                // secrecy target binds the worst eavesdropper, which bounds the uniform one).
+                let target = rel["targets"][target_key].as_f64().unwrap();
+                let upper = m + 1.96 * se;
+                assert!(
+                    upper <= target,
+                    "{name} {scheme} {measured_key}: 95% upper bound {upper:.4} above the target {target}"
+                );
+                if measured_key == "secrecy_outage_probability" {
+                    let worst = rel["secrecy_outage_worst"].as_f64().unwrap();
+                    assert!(
+                        worst <= target + 1e-12 && worst + 1e-12 >= predicted,
+                        "{name} {scheme}: worst {worst} uniform {predicted}"
+                    );
+                }
+            }
+            checked += 1;
+        }
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+    assert_eq!(checked, 15);
+}
+
+/// The key and the smallest target of a refusal: "... planner.eh_outage_max = 0.25: ... the
+/// smallest target this planner reaches is X ...".
+fn refusal(err: &str) -> Option<(String, f64)> {
+    let key = err
+        .split_whitespace()
+        .find(|w| w.starts_with("planner.") && w.ends_with("_outage_max"))?
+        .to_string();
+    let at = err.find("reaches is ")? + "reaches is ".len();
+    let value = err[at..]
+        .split(|c: char| !(c.is_ascii_digit() || c == '.'))
+        .next()?
+        .parse()
+        .ok()?;
+    Some((key, value))
+}
