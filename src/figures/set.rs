@@ -427,7 +427,7 @@ fn scheme_measurements(
             );
             SchemeMeasurements {
                 scheme: p.scheme,
-                planner_status: p.status.clone(),
+                planner_status: p.status,
                 iterations: p.iterations,
                 planned_asr_bps_hz: p.asr_bps_hz,
                 baseline_planned_asr_bps_hz: b.asr_bps_hz,

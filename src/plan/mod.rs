@@ -208,7 +208,7 @@ pub fn summary_table(plans: &[SchemePlan]) -> String {
         "scheme  method    status          ASR bits/s/Hz  smooth obj  iterations  seconds  max violation"
     );
     for p in plans {
-        let status = serde_json::to_value(&p.status)
+        let status = serde_json::to_value(p.status)
             .ok()
             .and_then(|v| v.as_str().map(str::to_string))
             .unwrap_or_default();

@@ -249,7 +249,7 @@ pub fn evaluate(spec: &SweepSpec, point: &Point) -> PointRecord {
             row.push(if o.error.is_some() { "error" } else { "ok" }.into());
             match &o.plan {
                 Some(p) => {
-                    let status = serde_json::to_value(&p.status)
+                    let status = serde_json::to_value(p.status)
                         .ok()
                         .and_then(|v| v.as_str().map(str::to_string))
                         .unwrap_or_default();
