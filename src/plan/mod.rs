@@ -270,7 +270,7 @@ pub fn summary_table(plans: &[SchemePlan]) -> String {
         if let Some(r) = &p.reliability {
             let _ = writeln!(
                 s,
-                "{:<7} reliable: delivered ASR {:.4} bits/s/Hz; predicted outages: connection {:.4}, secrecy {:.4} at the worst eavesdropper ({:.4} uniform in the disc), EH {:.4}; {} of {} slots transmit",
+                "{:<7} reliable: delivered ASR {:.4} bits/s/Hz; predicted outages: connection {:.4}, secrecy {:.4} at the worst eavesdropper ({:.4} uniform in the disc), EH {:.4}; {} of {} slots transmit; the {} candidate (back-off baseline: {:.4} bits/s/Hz at EH outage {:.4})",
                 p.scheme,
                 r.delivered_asr_bps_hz,
                 r.connection_outage,
@@ -278,7 +278,10 @@ pub fn summary_table(plans: &[SchemePlan]) -> String {
                 r.secrecy_outage,
                 r.eh_outage,
                 r.transmitting_slots,
-                p.design.slots()
+                p.design.slots(),
+                r.candidate,
+                r.backoff_delivered_asr_bps_hz,
+                r.backoff_eh_outage
             );
         }
     }

@@ -28,7 +28,7 @@
 //! `R_B = I_M` of the mean channel, without `secrecy_outage_max` the threshold is `I_E_max`,
 //! without `eh_outage_max` zeta is EH-tight for the mean channel.
 
-use super::eh_aware;
+use super::eh_aware::{self, Climb};
 use super::planning::{GainModel, Planning};
 use super::{PlannerRun, SchemePlan};
 use crate::channel::outage::{GainLaw, OutageModel};
@@ -49,7 +49,7 @@ pub const EH_FLOOR_SLACK: f64 = 0.02;
 /// the denominator's jamming (J-D in GJT, J-E).
 pub const NUMERATOR_SHARE: f64 = 0.8;
 /// Points of each gain-quantile table (uniform in `ln d2`).
-const TABLE_POINTS: usize = 257;
+const TABLE_POINTS: usize = 65;
 /// The tables reach this factor beyond the farthest distance a planned link can have.
 const TABLE_RANGE_MARGIN: f64 = 1.1;
 /// The predictions' rule over a uniform eavesdropper in the disc: Gauss-Legendre in the
@@ -61,6 +61,13 @@ const DISC_GAUSS_U: [(f64, f64); 4] = [
     (0.930_568_155_797_026_3, 0.173_927_422_568_726_93),
 ];
 const DISC_ANGLES: usize = 8;
+/// How far the plan at the planning gains climbs from the nominal plan: two iterations of the
+/// joint loop, no mode search. On the paper mission (5% / 5% / 25%) a third iteration and the
+/// mode search changed FUJ's delivered ASR by less than 1e-4 bits/s/Hz for 3 times the time.
+const OUTAGE_CLIMB: Climb = Climb {
+    max_iterations: 2,
+    mode_rounds: 0,
+};
 /// Bisection steps on the common EH level `e*`.
 const LEVEL_BISECTION_STEPS: usize = 60;
 
@@ -85,6 +92,14 @@ pub struct Reliability {
     pub transmitting_slots: usize,
     /// Each slot's EH outage level `e_n` the plan was made for.
     pub eh_levels: Vec<f64>,
+    /// Which candidate delivers more and is the plan: `outage-planned` (D1) or `nominal` (D0
+    /// with exact codes and zeta at the EH levels).
+    pub candidate: String,
+    /// The back-off baseline: the nominal plan (routes, powers, zeta unchanged) with its codes
+    /// at the same quantiles; its predicted delivered ASR (bits/s/Hz) and EH outage (it keeps
+    /// the mean-channel zeta, so it does not try to meet the EH target).
+    pub backoff_delivered_asr_bps_hz: f64,
+    pub backoff_eh_outage: f64,
 }
 
 /// The planned outage levels of the targets: `(1 - margin)` times each target.
@@ -387,15 +402,20 @@ fn exact_codes_with(
         .map(|(_, c, o)| c.secrecy_bps_hz * (1.0 - o[0]) * (1.0 - o[2]))
         .sum::<f64>()
         / n;
+    let eh_outage = slots.iter().map(|s| s.2[3]).sum::<f64>() / n;
+    // Until `plan` sets them, the baseline fields are the design's own.
     let reliability = Reliability {
         targets: *targets,
         connection_outage: share(0),
         secrecy_outage_worst: share(1),
         secrecy_outage: share(2),
-        eh_outage: slots.iter().map(|s| s.2[3]).sum::<f64>() / n,
+        eh_outage,
         delivered_asr_bps_hz: delivered,
         transmitting_slots: tx.len(),
         eh_levels: eh_levels.to_vec(),
+        candidate: String::new(),
+        backoff_delivered_asr_bps_hz: delivered,
+        backoff_eh_outage: eh_outage,
     };
     ExactPlan {
         design: d,
@@ -418,7 +438,7 @@ fn eh_floors(model: &OutageModel, scheme: Scheme, design: &Design) -> Vec<f64> {
 }
 
 /// The EH levels `max(e*, floor + slack)` whose mean is `share`, or `Err(smallest share)`.
-fn eh_levels(floors: &[f64], share: f64) -> Result<Vec<f64>, f64> {
+fn levels_for_share(floors: &[f64], share: f64) -> Result<Vec<f64>, f64> {
     let lowest: Vec<f64> = floors
         .iter()
         .map(|f| (f + EH_FLOOR_SLACK).min(1.0))
@@ -494,7 +514,7 @@ pub fn plan(mission: &Mission, scheme: Scheme) -> anyhow::Result<SchemePlan> {
     let (d0, _) = eh_aware::plan(&nominal, scheme)?;
     let n = d0.slots();
     let eh_levels = match levels.eh {
-        Some(share) => eh_levels(&eh_floors(&model, scheme, &d0), share)
+        Some(share) => levels_for_share(&eh_floors(&model, scheme, &d0), share)
             .map_err(|smallest| unreachable_eh(mission, scheme, smallest))?,
         None => vec![1.0; n],
     };
@@ -504,19 +524,37 @@ pub fn plan(mission: &Mission, scheme: Scheme) -> anyhow::Result<SchemePlan> {
     };
     let gains = OutageGains::new(mission, &model.channel, scheme, &levels, factors);
     let planning = Planning::with_model(mission, Arc::new(gains));
-    let mut start = d0.clone();
-    planning.set_eh_tight_psr(scheme, &mut start);
-    let (d1, run) =
-        eh_aware::plan_with_starts(&planning, scheme, vec![("nominal plan".into(), start)])?;
-    let best = [d1, d0]
-        .iter()
-        .map(|d| exact_codes(&model, &targets, scheme, d, &eh_levels))
-        .max_by(|a, b| {
-            a.reliability
-                .delivered_asr_bps_hz
-                .total_cmp(&b.reliability.delivered_asr_bps_hz)
+    let start = vec![("nominal plan".into(), d0.clone())];
+    let (d1, run) = eh_aware::plan_from(&planning, scheme, start, OUTAGE_CLIMB, started)?;
+    // Each candidate's codes at its own EH levels (its floors differ from D0's); a candidate
+    // whose floors cannot reach the EH target is dropped (D0's can: it was checked above).
+    let d1_levels = match levels.eh {
+        Some(share) => levels_for_share(&eh_floors(&model, scheme, &d1), share).ok(),
+        None => Some(vec![1.0; n]),
+    };
+    let backoff = backoff_codes(&model, &targets, scheme, &d0).reliability;
+    // D1 may not have moved from D0 (then D0's codes are made once).
+    let mut candidates = vec![("nominal", d0.clone(), Some(eh_levels))];
+    if d1 != d0 {
+        candidates.insert(0, ("outage-planned", d1, d1_levels));
+    }
+    let (candidate, mut best) = candidates
+        .into_iter()
+        .filter_map(|(name, d, l)| {
+            Some((
+                name,
+                exact_codes(&model, &targets, scheme, &d, l.as_deref()?),
+            ))
         })
-        .expect("two candidates");
+        .max_by(|a, b| {
+            a.1.reliability
+                .delivered_asr_bps_hz
+                .total_cmp(&b.1.reliability.delivered_asr_bps_hz)
+        })
+        .expect("D0 is a candidate");
+    best.reliability.candidate = candidate.to_string();
+    best.reliability.backoff_delivered_asr_bps_hz = backoff.delivered_asr_bps_hz;
+    best.reliability.backoff_eh_outage = backoff.eh_outage;
     let run = PlannerRun {
         plan_seconds: started.elapsed().as_secs_f64(),
         ..run

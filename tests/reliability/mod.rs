@@ -5,6 +5,9 @@
 //! then the plan file's `reliability` (the predictions) against the summary (the measured
 //! shares over 4000 runs).
 
+mod baseline;
+mod nominal;
+
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -38,7 +41,15 @@ pub fn scratch(name: &str) -> PathBuf {
 
 /// `uavsim plan-and-fly` with `sets` (and more arguments) into `dir`.
 pub fn plan_and_fly(dir: &Path, sets: &[&str], more: &[&str]) -> Output {
+    plan_and_fly_on(dir, sets, more, None)
+}
+
+/// [`plan_and_fly`] on `threads` rayon threads (`None`: the machine's).
+pub fn plan_and_fly_on(dir: &Path, sets: &[&str], more: &[&str], threads: Option<&str>) -> Output {
     let mut cmd = Command::new(env!("CARGO_BIN_EXE_uavsim"));
+    if let Some(t) = threads {
+        cmd.env("RAYON_NUM_THREADS", t);
+    }
     cmd.arg("plan-and-fly");
     for s in sets {
         cmd.args(["--set", s]);

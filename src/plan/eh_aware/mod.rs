@@ -29,6 +29,7 @@ use super::planning::Planning;
 use super::{paper, PlannerRun, AUDIT_TOLERANCE};
 use crate::design::Design;
 use crate::link::{LinkModel, Scheme};
+use crate::mission::Mission;
 use joint::{polish, ActiveSet, PolishSettings};
 use power_step::power_step;
 use std::time::Instant;
@@ -206,6 +207,38 @@ pub fn plan_with_starts(
         }
     }
     starts.extend(extra);
+    plan_from(planning, scheme, starts, Climb::full(mission), started)
+}
+
+/// How far [`plan_from`] climbs: the joint loop's iteration cap per start and the rounds of
+/// the mode search.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Climb {
+    pub max_iterations: usize,
+    pub mode_rounds: usize,
+}
+
+impl Climb {
+    /// The method's own: the mission's iteration cap (at most [`MAX_ITERATIONS`]) and
+    /// [`mode_search::MAX_ROUNDS`].
+    pub fn full(mission: &Mission) -> Climb {
+        Climb {
+            max_iterations: mission.planner.max_iterations.min(MAX_ITERATIONS),
+            mode_rounds: mode_search::MAX_ROUNDS,
+        }
+    }
+}
+
+/// The ascent from each of `starts` (name, design), then the mode search from the best end
+/// point, as far as `climb` says; `started` is when planning began (the run's seconds count
+/// from it).
+pub fn plan_from(
+    planning: &Planning,
+    scheme: Scheme,
+    starts: Vec<(String, Design)>,
+    climb: Climb,
+    started: Instant,
+) -> anyhow::Result<(Design, PlannerRun)> {
     let mut history = Vec::new();
     let mut best: Option<(f64, Design)> = None;
     let mut iterations = 0;
@@ -217,7 +250,7 @@ pub fn plan_with_starts(
         if !planning.audit(scheme, &start).passes(AUDIT_TOLERANCE) {
             continue;
         }
-        let cap = mission.planner.max_iterations.min(MAX_ITERATIONS);
+        let cap = climb.max_iterations;
         let (d, it, ended) = ascend(planning, scheme, start, &name, &mut history, cap);
         iterations += it;
         status = status.combine(ended);
@@ -236,6 +269,7 @@ pub fn plan_with_starts(
         iterations + 1,
         &mut history,
         &polish_settings(),
+        climb.mode_rounds,
     );
     Ok((
         design,

@@ -232,6 +232,7 @@ pub fn mode_search(
     iteration: usize,
     history: &mut Vec<HistoryEntry>,
     settings: &PolishSettings,
+    rounds: usize,
 ) -> Design {
     let t0 = Instant::now();
     let rule = AcceptRule::improves(settings.min_gain);
@@ -254,7 +255,7 @@ pub fn mode_search(
         true,
         note,
     ));
-    for round in 0..MAX_ROUNDS {
+    for round in 0..rounds {
         let mode = transmitting(planning, scheme, &it.design);
         let mut improved = false;
         for mv in moves(&mode) {
