@@ -23,7 +23,7 @@ use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::time::Instant;
 
 /// The columns of results.csv after `point` and the parameter columns.
-pub const RESULT_COLUMNS: [&str; 20] = [
+pub const RESULT_COLUMNS: [&str; 22] = [
     "scheme",
     "method",
     "rates",
@@ -43,6 +43,8 @@ pub const RESULT_COLUMNS: [&str; 20] = [
     "secrecy_outage_probability",
     "eh_outage_probability",
     "average_harvested_mw",
+    "predicted_delivered_asr_bps_hz",
+    "backoff_delivered_asr_bps_hz",
     "error",
 ];
 
@@ -293,6 +295,14 @@ pub fn evaluate(spec: &SweepSpec, point: &Point) -> PointRecord {
                     row.push(num(r.average_harvested_mw));
                 }
                 None => row.extend(std::iter::repeat_n(String::new(), 7)),
+            }
+            // A plan made with outage targets: its prediction and the back-off baseline's.
+            match o.plan.as_ref().and_then(|p| p.reliability.as_ref()) {
+                Some(r) => {
+                    row.push(num(r.delivered_asr_bps_hz));
+                    row.push(num(r.backoff_delivered_asr_bps_hz));
+                }
+                None => row.extend(std::iter::repeat_n(String::new(), 2)),
             }
             row.push(o.error.as_deref().map(one_line).unwrap_or_default());
             row

@@ -1,10 +1,18 @@
-//! Golden outputs: plans, summaries, MCAP recordings and sweep CSVs of the paper mission and
-//! four variants, for every planning method, compared byte for byte (SHA-256) with the digests
-//! in `tests/data/golden.json`.
+//! Golden outputs: plans, summaries and sweep CSVs of the paper mission and four variants, for
+//! every planning method, compared byte for byte (SHA-256) with the digests in
+//! `tests/data/golden.json`.
 //!
-//! The digests were first written by the binary of the commit before the restructuring
-//! (569d17e), so this test is what shows the restructuring changed no output. A change that
-//! is meant to change outputs regenerates them, and says why in its commit:
+//! History. The restructuring (issue 13) was checked with this test, then also over the MCAP
+//! recordings, against the digests written by the binary of the commit before it (569d17e):
+//! every plan, summary, MCAP and sweep CSV was identical but the plan and MCAP of
+//! `eve_moved/eh-aware`, where one history entry's objective (GJT, iteration 2) differs in its
+//! last two digits (0.422358975636455 against 0.42235897563643443: a sum taken in another
+//! order); its design and summary are identical. Fixed-rate coding then changed the outputs
+//! on purpose (the codes in the plan, fixed rates in the summary, new sweep columns) and the
+//! digests were rewritten by the binary of that commit. The recordings are checked by their
+//! own tests (tests/record), with the official readers.
+//!
+//! A change that is meant to change outputs regenerates them, and says why in its commit:
 //!
 //! ```text
 //! UAVSIM_GOLDEN_WRITE=1 cargo test --release --test lib -- golden
@@ -29,7 +37,6 @@ const MISSIONS: [(&str, &[&str]); 5] = [
 ];
 const METHODS: [&str; 3] = ["baseline", "paper", "eh-aware"];
 const RUNS: &str = "200";
-const RECORD_RUNS: &str = "2";
 const SWEEP_METHODS: [&str; 2] = ["paper", "eh-aware"];
 
 fn golden_path() -> PathBuf {
@@ -80,7 +87,7 @@ fn scratch(name: &str) -> PathBuf {
     dir
 }
 
-/// plan-and-fly of one mission and method: the digests of its plan, summary and MCAP.
+/// plan-and-fly of one mission and method: the digests of its plan and summary.
 fn plan_and_fly_digests(mission: &str, sets: &[&str], method: &str) -> BTreeMap<String, String> {
     let dir = scratch(&format!("{mission}-{method}"));
     let mut args: Vec<String> = vec!["plan-and-fly".into()];
@@ -92,7 +99,7 @@ fn plan_and_fly_digests(mission: &str, sets: &[&str], method: &str) -> BTreeMap<
         args.extend(["--set".into(), s.to_string()]);
     }
     args.extend(
-        ["--runs", RUNS, "--record-runs", RECORD_RUNS, "--out"]
+        ["--runs", RUNS, "--record-runs", "0", "--out"]
             .iter()
             .map(|s| s.to_string()),
     );
@@ -105,7 +112,6 @@ fn plan_and_fly_digests(mission: &str, sets: &[&str], method: &str) -> BTreeMap<
         sha256(&plan_without_wall_clock(&read("paper.plan.json"))),
     );
     d.insert("summary".into(), sha256(&read("paper.summary.json")));
-    d.insert("mcap".into(), sha256(&read("paper.mcap")));
     let _ = std::fs::remove_dir_all(&dir);
     d
 }
