@@ -243,21 +243,11 @@ pub fn evaluate(spec: &SweepSpec, point: &Point) -> PointRecord {
             .collect(),
         Ok(m) => evaluate_mission(spec, m),
     };
-    let method = point
-        .mission
-        .as_ref()
-        .map(|m| m.planner.method)
-        .unwrap_or(spec.method);
-    let runs = point
-        .mission
-        .as_ref()
-        .map(|m| m.simulation.runs)
-        .unwrap_or(spec.runs);
-    let rates = point
-        .mission
-        .as_ref()
-        .map(|m| m.simulation.rates)
-        .unwrap_or(spec.rates);
+    // The point's own settings, or the sweep's where its mission is invalid.
+    let (method, runs, rates) = match &point.mission {
+        Ok(m) => (m.planner.method, m.simulation.runs, m.simulation.rates),
+        Err(_) => (spec.method, spec.runs, spec.rates),
+    };
     let rows = outcomes
         .iter()
         .map(|o| {
