@@ -29,10 +29,12 @@
 //! - [`montecarlo`]: Monte Carlo over eavesdroppers and channel draws, and its summary.
 //! - [`io`]: atomic file output, temporary files on interruption.
 //! - [`sweep`]: parameter sweeps (grid, shards, journal and resume, merge).
-//! - [`figures`]: plotting helpers (SVG and PNG).
+//! - [`chart`]: charts (line charts in panels, maps, bars) as SVG, PNG and CSV.
+//! - [`figures`]: a mission's figure set, its measurements and docs/results.md.
 
 pub mod audit;
 pub mod channel;
+pub mod chart;
 pub mod design;
 pub mod error;
 pub mod figures;

@@ -347,10 +347,15 @@ impl LinkModel {
         }
     }
 
+    /// Power the scheme transmits in a slot, `P_S + P_J` (`P_S` alone in WoJ), mW.
+    pub fn transmitted_power(&self, scheme: Scheme, s: &SlotDesign) -> f64 {
+        s.p_s + if scheme.has_jammer() { s.p_j } else { 0.0 }
+    }
+
     /// Instantaneous secrecy energy efficiency `ISR / (P_S + P_J)` (bits/s/Hz per mW); 0 when
     /// nothing is transmitted.
     pub fn secrecy_energy_efficiency(&self, scheme: Scheme, s: &SlotDesign) -> f64 {
-        let p = s.p_s + if scheme.has_jammer() { s.p_j } else { 0.0 };
+        let p = self.transmitted_power(scheme, s);
         if p > 0.0 {
             self.secrecy_rate(scheme, s) / p
         } else {
@@ -361,7 +366,7 @@ impl LinkModel {
     /// Harvested power efficiency `E_H / (P_S + P_J)` (dimensionless); 0 when nothing is
     /// transmitted.
     pub fn harvested_power_efficiency(&self, scheme: Scheme, s: &SlotDesign) -> f64 {
-        let p = s.p_s + if scheme.has_jammer() { s.p_j } else { 0.0 };
+        let p = self.transmitted_power(scheme, s);
         if p > 0.0 {
             self.harvested_power(scheme, s) / p
         } else {

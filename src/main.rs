@@ -176,8 +176,8 @@ enum Command {
         #[arg(long)]
         resume: bool,
     },
-    /// Draw every figure of the paper for a mission (SVG and PNG) and write measurements.json
-    /// with the numbers behind docs/results.md.
+    /// Draw every figure of the paper for a mission (SVG, PNG and the CSV of the plotted
+    /// data) and write measurements.json with the numbers behind docs/results.md.
     Figures {
         #[command(flatten)]
         mission: MissionArgs,
@@ -202,6 +202,10 @@ enum Command {
         /// Leave out the sweep figures.
         #[arg(long)]
         no_sweeps: bool,
+        /// The source revision to record in measurements.json; default: `git rev-parse HEAD`
+        /// in the working directory (with `+uncommitted` for changed sources), if any.
+        #[arg(long, value_name = "REV")]
+        commit: Option<String>,
     },
     /// Merge the output directories of a sweep's shards into the output of the whole sweep.
     Merge {
@@ -387,6 +391,7 @@ fn run(cli: Cli) -> Result<()> {
             sweep_runs,
             sweep_points,
             no_sweeps,
+            commit,
         } => {
             let m = mission.load()?;
             let method = match method {
@@ -397,16 +402,17 @@ fn run(cli: Cli) -> Result<()> {
             };
             let runs = check_runs("--runs", runs)?.unwrap_or(m.simulation.runs);
             let sweep_runs = check_runs("--sweep-runs", sweep_runs)?.unwrap_or(runs);
-            let opts = uavsim::figures::set::Options {
+            let opts = uavsim::figures::Options {
                 out,
+                commit,
                 runs,
                 seed: seed.unwrap_or(m.simulation.seed),
-                sweeps: (!no_sweeps).then_some(uavsim::figures::set::SweepOptions {
+                sweeps: (!no_sweeps).then_some(uavsim::figures::SweepOptions {
                     runs: sweep_runs,
                     points: sweep_points.map(|k| k as usize),
                 }),
             };
-            let r = uavsim::figures::set::make(&m, method, &opts)?;
+            let r = uavsim::figures::make(&m, method, &opts)?;
             print!("{}", r.measurements.to_text());
             println!(
                 "wrote {} files into {}",

@@ -1,12 +1,32 @@
-//! Figures: SVG and PNG charts drawn with `plotters`.
+//! The figure set of a mission (`uavsim figures`): every figure of the paper's Section VI and a
+//! few Monte Carlo figures it lacks, each as SVG, PNG and a CSV of exactly the plotted data
+//! (drawn with [`crate::chart`]), plus `measurements.json` with the numbers behind
+//! docs/results.md, and the results page itself.
 //!
-//! - [`plot`]: the shared helpers (embedded font, scheme colours, line charts with intervals,
-//!   top-view maps, the SVG + PNG writer).
-//! - [`set`]: the figure set of a mission (`uavsim figures`) and the measurements behind
-//!   docs/results.md.
+//! - [`set`]: [`set::make`], planning, flying, drawing and measuring one method's set.
+//! - [`time`]: the per-slot figures (ISR, ISEE, powers, zeta, harvested power efficiency,
+//!   secrecy outage) in one panel per scheme.
+//! - [`convergence`]: Algorithm 1's ASR per iteration (`paper`) and the best-so-far ASR per
+//!   start against the planner's steps (`eh-aware`).
+//! - [`maps`]: the trajectories.
+//! - [`monte_carlo`]: the realised-ASR distribution and the harvested power efficiency of
+//!   totals.
+//! - [`sweeps`]: the sweeps of missions/sweeps/ run on the figures' mission.
+//! - [`measure`]: the measurements (`measurements.json`) and the plan digest that tells when
+//!   stored figures are older than the planner.
+//! - [`page`]: docs/results.md from the measurements of every method.
 //!
-//! The sweep plots (ASR and average harvested power against a swept parameter) are drawn by
-//! [`crate::sweep`] with these helpers.
+//! Adding a figure: write a function that builds a chart from the [`set::Context`] and add one
+//! line to [`set::make`]; its CSV comes with it.
 
-pub mod plot;
+pub mod convergence;
+pub mod maps;
+pub mod measure;
+pub mod monte_carlo;
+pub mod page;
 pub mod set;
+pub mod sweeps;
+pub mod time;
+
+pub use measure::Measurements;
+pub use set::{make, Options, Report, SweepOptions};

@@ -1,18 +1,28 @@
 //! The sweep's `[[plot]]`s, drawn from the rows of results.csv (so a merge draws exactly what
-//! an unsharded run draws): for each scheme, the planned value (dashed) and, when the points
-//! were flown, the realised Monte Carlo value (solid, with its 95% interval for ASR) against
-//! the swept parameter. Error rows are left out of the curves.
+//! an unsharded run draws) with [`crate::chart`]: one panel per scheme, each with its own y
+//! range (the schemes differ by 10x), the realised Monte Carlo mean (solid, with its 95%
+//! confidence band for ASR) and the planned value (dashed) against the swept parameter, and
+//! the least-squares slope of each with its standard error in the panel title. Error rows are
+//! left out. Each plot is written as `<name>.svg`, `<name>.png` and `<name>.csv` (the plotted
+//! points).
+//!
+//! The slope ([`least_squares`]) is the one trend estimate of the project: `b = Sxy / Sxx`,
+//! standard error `sqrt(s^2 / Sxx)` with `s^2 = sum r_i^2 / (n - 2)` (ordinary least squares;
+//! the residual scatter includes the Monte Carlo noise of each point, which is independent
+//! between points since each point has its own seed).
 
 use super::evaluate::{column_from_end, PointRecord};
 use super::spec::{PlotQuantity, PlotSpec, SweepSpec};
-use crate::figures::plot::{scheme_colour, Curve, LineChart, LineKind};
+use crate::chart::{
+    scheme_colour, write_figure, BandStyle, Columns, Curve, Dash, LineChart, Marker, Panel, Stroke,
+};
 use crate::link::Scheme;
 use anyhow::Result;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 /// The x value of a row: the parameter cell (TOML text), or one component of it (also used by
-/// [`crate::figures::set`] to read sweep results).
+/// [`crate::figures`] to read sweep results).
 pub fn x_value(cell: &str, component: Option<usize>) -> Option<f64> {
     let v: toml::Value = toml::from_str::<toml::Table>(&format!("v = {cell}"))
         .ok()?
@@ -29,10 +39,183 @@ pub fn x_value(cell: &str, component: Option<usize>) -> Option<f64> {
     }
 }
 
+/// A least-squares line `y = intercept + slope x`.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Fit {
+    pub slope: f64,
+    /// Standard error of the slope; `None` with fewer than three points.
+    pub slope_se: Option<f64>,
+    pub intercept: f64,
+    pub points: usize,
+}
+
+/// Ordinary least squares of `y` on `x`; `None` with fewer than two distinct x.
+pub fn least_squares(x: &[f64], y: &[f64]) -> Option<Fit> {
+    let n = x.len().min(y.len());
+    if n < 2 {
+        return None;
+    }
+    let nf = n as f64;
+    let mx = x[..n].iter().sum::<f64>() / nf;
+    let my = y[..n].iter().sum::<f64>() / nf;
+    let sxx: f64 = x[..n].iter().map(|a| (a - mx) * (a - mx)).sum();
+    if !(sxx > 0.0) {
+        return None;
+    }
+    let sxy: f64 = x[..n].iter().zip(y).map(|(a, b)| (a - mx) * (b - my)).sum();
+    let slope = sxy / sxx;
+    let intercept = my - slope * mx;
+    let slope_se = if n > 2 {
+        let rss: f64 = x[..n]
+            .iter()
+            .zip(y)
+            .map(|(a, b)| (b - intercept - slope * a).powi(2))
+            .sum();
+        Some((rss / (nf - 2.0) / sxx).sqrt())
+    } else {
+        None
+    };
+    Some(Fit {
+        slope,
+        slope_se,
+        intercept,
+        points: n,
+    })
+}
+
+impl Fit {
+    /// `-0.091 ± 0.036` (or `-0.091 ± n/a`).
+    pub fn text(&self, decimals: usize) -> String {
+        match self.slope_se {
+            Some(se) => format!("{:.decimals$} ± {se:.decimals$}", self.slope),
+            None => format!("{:.decimals$} ± n/a", self.slope),
+        }
+    }
+}
+
 fn cell_f64(row: &[String], column: &str) -> Option<f64> {
     column_from_end(row, column)
         .filter(|s| !s.is_empty())
         .and_then(|s| s.parse().ok())
+}
+
+/// The CSV name of a plot's x column: the key (and component), with the unit of `x_label`'s
+/// last parenthesis as a suffix when it is a known one (`geometry.eve_radius_lu`).
+pub fn x_column(plot: &PlotSpec) -> String {
+    let mut name = plot.x.clone();
+    if let Some(c) = plot.x_component {
+        name.push_str(&format!("[{c}]"));
+    }
+    let unit = plot
+        .x_label
+        .rsplit_once('(')
+        .and_then(|(_, u)| u.strip_suffix(')'));
+    let suffix = match unit {
+        Some("length units") => Some("lu"),
+        Some("mW") => Some("mw"),
+        Some("s") => Some("s"),
+        Some("dB") => Some("db"),
+        Some("bits/s/Hz") => Some("bps_hz"),
+        _ => None,
+    };
+    if let Some(s) = suffix {
+        name.push('_');
+        name.push_str(s);
+    }
+    name
+}
+
+/// One scheme's (x, planned) and (x, realised, low, high) points, sorted by x.
+type SchemePoints = (Vec<(f64, f64)>, Vec<(f64, f64, Option<(f64, f64)>)>);
+
+fn scheme_points(
+    scheme: Scheme,
+    plot: &PlotSpec,
+    x_col: usize,
+    records: &BTreeMap<usize, PointRecord>,
+) -> SchemePoints {
+    let (planned_col, realised_col) = match plot.y {
+        PlotQuantity::Asr => ("planned_asr_bps_hz", "realised_asr_mean_bps_hz"),
+        PlotQuantity::Harvested => ("planned_average_harvested_mw", "average_harvested_mw"),
+    };
+    let mut planned = Vec::new();
+    let mut realised = Vec::new();
+    let rows = records.values().flat_map(|r| r.rows.iter()).filter(|row| {
+        column_from_end(row, "scheme").and_then(Scheme::parse) == Some(scheme)
+            && column_from_end(row, "outcome") == Some("ok")
+    });
+    for row in rows {
+        let Some(x) = x_value(&row[x_col], plot.x_component) else {
+            continue;
+        };
+        if let Some(y) = cell_f64(row, planned_col) {
+            planned.push((x, y));
+        }
+        if let Some(y) = cell_f64(row, realised_col) {
+            let ci = match plot.y {
+                PlotQuantity::Asr => cell_f64(row, "realised_asr_ci95_low_bps_hz")
+                    .zip(cell_f64(row, "realised_asr_ci95_high_bps_hz")),
+                PlotQuantity::Harvested => None,
+            };
+            realised.push((x, y, ci));
+        }
+    }
+    planned.sort_by(|a, b| a.0.total_cmp(&b.0));
+    realised.sort_by(|a, b| a.0.total_cmp(&b.0));
+    (planned, realised)
+}
+
+/// The panel of one scheme, titled with both slopes.
+fn scheme_panel(scheme: Scheme, plot: &PlotSpec, (planned, realised): SchemePoints) -> Panel {
+    let colour = scheme_colour(scheme);
+    let (y_label, what) = match plot.y {
+        PlotQuantity::Asr => ("ASR (bits/s/Hz)", "ASR"),
+        PlotQuantity::Harvested => ("harvested power (mW)", "power"),
+    };
+    let mut curves = Vec::new();
+    let mut slopes = Vec::new();
+    if !realised.is_empty() {
+        let pts: Vec<(f64, f64)> = realised.iter().map(|r| (r.0, r.1)).collect();
+        let mut c = Curve::new(
+            "realised (Monte Carlo mean)",
+            Stroke::line(colour, 2).marked(Marker::Circle, 1),
+            pts.clone(),
+        );
+        if realised.iter().all(|r| r.2.is_some()) {
+            let band = realised.iter().filter_map(|r| r.2).collect();
+            c = c.with_band(band, BandStyle::Band, "95% CI of the mean");
+        }
+        curves.push(c);
+        let (x, y): (Vec<f64>, Vec<f64>) = pts.into_iter().unzip();
+        if let Some(f) = least_squares(&x, &y) {
+            slopes.push(format!("realised {}", f.text(3)));
+        }
+    }
+    if !planned.is_empty() {
+        curves.push(Curve::new(
+            match plot.y {
+                PlotQuantity::Asr => "planned (worst-case bound)",
+                PlotQuantity::Harvested => "planned (mean channel)",
+            },
+            Stroke::line(colour, 2)
+                .dashed(Dash::Dashed)
+                .marked(Marker::Triangle, 1),
+            planned.clone(),
+        ));
+        let (x, y): (Vec<f64>, Vec<f64>) = planned.into_iter().unzip();
+        if let Some(f) = least_squares(&x, &y) {
+            slopes.push(format!("planned {}", f.text(3)));
+        }
+    }
+    let mut panel = Panel::new(scheme.name(), y_label, curves);
+    if !slopes.is_empty() {
+        panel.title = format!(
+            "{} - {what} slope per unit of x: {}",
+            scheme.name(),
+            slopes.join(", ")
+        );
+    }
+    panel
 }
 
 /// The chart of one plot.
@@ -46,85 +229,23 @@ pub fn chart(
         .iter()
         .position(|h| *h == plot.x)
         .expect("a plot's x is a parameter column");
-    let (planned_col, realised_col, y_label) = match plot.y {
-        PlotQuantity::Asr => (
-            "planned_asr_bps_hz",
-            "realised_asr_mean_bps_hz",
-            "average secrecy rate (bits/s/Hz)",
-        ),
-        PlotQuantity::Harvested => (
-            "planned_average_harvested_mw",
-            "average_harvested_mw",
-            "average harvested power (mW)",
-        ),
+    let panels = spec
+        .schemes
+        .iter()
+        .map(|&s| scheme_panel(s, plot, scheme_points(s, plot, x_col, records)))
+        .collect();
+    let columns = match plot.y {
+        PlotQuantity::Asr => Columns::new(&x_column(plot), "asr_bps_hz")
+            .with_band("asr_ci95_low_bps_hz", "asr_ci95_high_bps_hz"),
+        PlotQuantity::Harvested => Columns::new(&x_column(plot), "harvested_power_mw"),
     };
-    let mut curves = Vec::new();
-    for &scheme in &spec.schemes {
-        let rows: Vec<&Vec<String>> = records
-            .values()
-            .flat_map(|r| r.rows.iter())
-            .filter(|row| {
-                column_from_end(row, "scheme").and_then(Scheme::parse) == Some(scheme)
-                    && column_from_end(row, "outcome") == Some("ok")
-            })
-            .collect();
-        let mut planned = Vec::new();
-        let mut realised = Vec::new();
-        let mut intervals = Vec::new();
-        for row in rows {
-            let Some(x) = x_value(&row[x_col], plot.x_component) else {
-                continue;
-            };
-            if let Some(y) = cell_f64(row, planned_col) {
-                planned.push((x, y));
-            }
-            if let Some(y) = cell_f64(row, realised_col) {
-                realised.push((x, y));
-                if plot.y == PlotQuantity::Asr {
-                    if let (Some(lo), Some(hi)) = (
-                        cell_f64(row, "realised_asr_ci95_low_bps_hz"),
-                        cell_f64(row, "realised_asr_ci95_high_bps_hz"),
-                    ) {
-                        intervals.push((x, lo, hi));
-                    }
-                }
-            }
-        }
-        for v in [&mut planned, &mut realised] {
-            v.sort_by(|a, b| a.0.total_cmp(&b.0));
-        }
-        let colour = scheme_colour(scheme);
-        if !realised.is_empty() {
-            curves.push(Curve {
-                label: match plot.y {
-                    PlotQuantity::Asr => format!("{} realised (mean, 95% CI)", scheme.name()),
-                    PlotQuantity::Harvested => format!("{} realised (mean)", scheme.name()),
-                },
-                colour,
-                line: LineKind::Solid,
-                points: realised,
-                intervals,
-            });
-        }
-        if !planned.is_empty() {
-            curves.push(Curve {
-                label: match plot.y {
-                    PlotQuantity::Asr => format!("{} planned (worst case)", scheme.name()),
-                    PlotQuantity::Harvested => format!("{} planned", scheme.name()),
-                },
-                colour,
-                line: LineKind::Dashed,
-                points: planned,
-                intervals: Vec::new(),
-            });
-        }
-    }
     LineChart {
         title: format!("{} ({} method)", plot.title, spec.method),
         x_label: plot.x_label.clone(),
-        y_label: y_label.into(),
-        curves,
-        y_from_zero: true,
+        panels,
+        columns,
+        integer_x: false,
+        shared_x: true,
     }
 }
 
@@ -137,8 +258,38 @@ pub fn draw(
 ) -> Result<Vec<PathBuf>> {
     let mut written = Vec::new();
     for plot in &spec.plots {
-        let files = chart(spec, plot, header, records).write(&dir.join(&plot.name))?;
+        let files = write_figure(&chart(spec, plot, header, records), &dir.join(&plot.name))?;
         written.extend(files);
     }
     Ok(written)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn least_squares_of_a_line_and_of_noise() {
+        let f = least_squares(&[0.0, 1.0, 2.0], &[1.0, 3.0, 5.0]).unwrap();
+        assert!((f.slope - 2.0).abs() < 1e-12 && (f.intercept - 1.0).abs() < 1e-12);
+        assert!(f.slope_se.unwrap().abs() < 1e-12);
+        // By hand: mean 1.5 and 1.5, Sxx = 5, Sxy = 3, slope 0.6, intercept 0.6; residuals
+        // 0.4, -1.2, 1.2, -0.4: rss 3.2, s^2 = 1.6, se = sqrt(1.6 / 5).
+        let x = [0.0, 1.0, 2.0, 3.0];
+        let f = least_squares(&x, &[1.0, 0.0, 3.0, 2.0]).unwrap();
+        assert!(
+            (f.slope - 0.6).abs() < 1e-12 && (f.intercept - 0.6).abs() < 1e-12,
+            "{f:?}"
+        );
+        assert!(
+            (f.slope_se.unwrap() - 0.32f64.sqrt()).abs() < 1e-12,
+            "{f:?}"
+        );
+        assert!(least_squares(&[1.0], &[4.0]).is_none());
+        assert!(least_squares(&[1.0, 1.0], &[4.0, 5.0]).is_none());
+        assert!(least_squares(&[1.0, 2.0], &[4.0, 5.0])
+            .unwrap()
+            .slope_se
+            .is_none());
+    }
 }

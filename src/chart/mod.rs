@@ -1,0 +1,30 @@
+//! Charts drawn with `plotters`, written as SVG, PNG and CSV: the drawing layer under
+//! [`crate::figures`] (a mission's figure set) and [`crate::sweep::plots`] (a sweep's plots).
+//! It knows numbers, labels and styles only; it imports no planner, simulator, sweep or figure
+//! code (the scheme colours are the one place it names a [`crate::link::Scheme`]).
+//!
+//! - [`style`]: the embedded font, the colour-blind-safe palette, strokes (colour, width, dash,
+//!   marker), so no two curves differ by colour alone.
+//! - [`draw`]: paths, markers, texts and the legend column.
+//! - [`line`]: stacked panels over one x axis, curves with 95% bands or error bars, notes for
+//!   coinciding curves.
+//! - [`map`]: top views with equal scales, routes with arrows, start/end markers and hovers.
+//! - [`bar`]: grouped bars with error bars.
+//! - [`output`]: the [`Figure`] trait and [`write_figure`] (SVG, PNG and the CSV of exactly the
+//!   plotted data, with units in the column names).
+//!
+//! Adding a figure: build a [`LineChart`], [`MapChart`] or [`BarChart`] from the numbers and
+//! call [`write_figure`]; its CSV comes with it.
+
+pub mod bar;
+pub mod draw;
+pub mod line;
+pub mod map;
+pub mod output;
+pub mod style;
+
+pub use bar::{BarChart, BarFill, BarSeries};
+pub use line::{BandStyle, Columns, Curve, LineChart, Panel, YRange};
+pub use map::{hover_stretches, Hover, MapChart, MapItem};
+pub use output::{write_figure, Figure, Table};
+pub use style::{scheme_colour, Dash, Marker, Stroke};
