@@ -1,18 +1,34 @@
 #!/bin/sh
-# Regenerate docs/figures/<method>/ (every figure and measurements.json behind docs/results.md)
-# for each planning method: the paper mission, its 1000 Monte Carlo runs and seed, the full
-# sweeps of missions/sweeps/ (1000 runs per point). Extra arguments go to `uavsim figures`
-# (e.g. --sweep-points 3 --sweep-runs 200 for a quick look).
+# Regenerate every figure and number behind docs/results.md, and the page itself:
+#
+#   tools/make_results.sh [extra `uavsim figures` arguments]
+#
+# For each planning method (eh-aware, the default; paper, Algorithm 1; baseline) it runs
+#   uavsim figures --method METHOD --out docs/figures/METHOD --commit COMMIT
+# on the embedded paper mission (its 1000 Monte Carlo runs and seed, the full sweeps of
+# missions/sweeps/ with 1000 runs per point), then writes docs/results.md from the three
+# measurements.json with the commit, the date and the wall time of the run. COMMIT is
+# `git rev-parse HEAD`, with `+uncommitted` when the sources differ from it. Extra arguments
+# go to `uavsim figures` (e.g. `--sweep-points 3 --sweep-runs 200` for a quick look; the page
+# then says what was run).
+#
+# Takes about 4 to 6 minutes of wall time on the 2-core project machine (most of it the
+# eh-aware sweeps: 22 points, three schemes each), plus the build.
 set -eu
 cd "$(dirname "$0")/.."
-cargo build --release --no-default-features
-BIN="${CARGO_TARGET_DIR:-target}/release/uavsim"
-METHODS="paper baseline"
-# The improved planner, once it is on this branch.
-if "$BIN" figures --help | grep -q "eh-aware"; then
-    METHODS="$METHODS eh-aware"
+cargo build --release --no-default-features --bin uavsim --example results_page
+TARGET="${CARGO_TARGET_DIR:-target}/release"
+COMMIT="$(git rev-parse HEAD)"
+if ! git diff --quiet HEAD -- src Cargo.toml Cargo.lock missions assets examples; then
+    COMMIT="$COMMIT+uncommitted"
 fi
-for method in $METHODS; do
+START="$(date +%s)"
+for method in eh-aware paper baseline; do
     echo "== $method"
-    "$BIN" figures --method "$method" --out "docs/figures/$method" "$@"
+    # Start from an empty directory: no figure of an earlier layout survives.
+    rm -rf "docs/figures/$method"
+    "$TARGET/uavsim" figures --method "$method" --out "docs/figures/$method" --commit "$COMMIT" "$@"
 done
+SECONDS_TAKEN=$(( $(date +%s) - START ))
+"$TARGET/examples/results_page" docs/figures docs/results.md "$COMMIT" "$(date -u +%Y-%m-%d)" "$SECONDS_TAKEN"
+echo "done in $SECONDS_TAKEN s"

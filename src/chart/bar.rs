@@ -148,18 +148,20 @@ impl Figure for BarChart {
                     self.bar_style(s.fill, *colour),
                 ))
                 .map_err(drawing_error)?;
+                let d = self.value_decimals;
                 let mut label_y = v;
+                let mut label = format!("{v:.d$}");
                 if let Some((lo, hi)) = s.intervals.get(k).copied().flatten() {
                     draw_error_bar(area, 0.5 * (a + b), (lo, hi), INK)?;
                     label_y = hi;
+                    label = format!("{v:.d$} ± {:.d$}", 0.5 * (hi - lo));
                 }
-                let d = self.value_decimals;
                 let style = TextStyle::from((FONT_FAMILY, LEGEND_FONT_PX).into_font())
                     .color(&GREY)
                     .pos(Pos::new(HPos::Center, VPos::Bottom));
                 area.draw(
                     &(EmptyElement::at((0.5 * (a + b), label_y))
-                        + Text::new(format!("{v:.d$}"), (0, -4), style)),
+                        + Text::new(label, (0, -4), style)),
                 )
                 .map_err(drawing_error)?;
             }

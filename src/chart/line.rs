@@ -198,6 +198,34 @@ pub fn coinciding(curves: &[Curve]) -> Vec<(String, String)> {
     out
 }
 
+/// For each panel, the key of an earlier panel whose curves are the same (same labels, points
+/// within [`COINCIDE_RELATIVE`]), if any.
+pub fn same_as_earlier(panels: &[Panel]) -> Vec<Option<String>> {
+    let same = |a: &Panel, b: &Panel| {
+        a.curves.len() == b.curves.len()
+            && a.curves.iter().zip(&b.curves).all(|(c, d)| {
+                let pair = [
+                    c.clone(),
+                    Curve {
+                        label: c.label.clone(),
+                        ..d.clone()
+                    },
+                ];
+                c.label == d.label && !coinciding(&pair).is_empty()
+            })
+    };
+    panels
+        .iter()
+        .enumerate()
+        .map(|(i, p)| {
+            panels[..i]
+                .iter()
+                .find(|q| same(q, p))
+                .map(|q| q.key.clone())
+        })
+        .collect()
+}
+
 /// The (min, max) of the finite values, or `None`.
 pub fn finite_range(values: impl IntoIterator<Item = f64>) -> Option<(f64, f64)> {
     values
@@ -429,7 +457,15 @@ impl Figure for LineChart {
         )?;
         let (_, mut rest) = root.split_vertically(TITLE_PX);
         let shared = self.x_range(&self.panels);
+        let twins = same_as_earlier(&self.panels);
         for (i, panel) in self.panels.iter().enumerate() {
+            let mut panel = panel.clone();
+            if let Some(key) = &twins[i] {
+                panel
+                    .notes
+                    .push(format!("The same values as the {key} panel."));
+            }
+            let panel = &panel;
             let x_range = if self.shared_x {
                 shared
             } else {

@@ -472,7 +472,7 @@ impl Measurements {
         for sw in &self.sweeps {
             for c in &sw.curves {
                 let fit = |f: &Option<crate::sweep::plots::Fit>| {
-                    f.map(|f| f.text(4)).unwrap_or_else(|| "n/a".into())
+                    f.map(|f| f.text()).unwrap_or_else(|| "n/a".into())
                 };
                 let _ = writeln!(
                     s,

@@ -14,11 +14,13 @@
 //! - [`sweeps`]: the sweeps of missions/sweeps/ run on the figures' mission.
 //! - [`measure`]: the measurements (`measurements.json`) and the plan digest that tells when
 //!   stored figures are older than the planner.
+//! - [`claims`]: the nine claims of Section VI judged on the measurements.
 //! - [`page`]: docs/results.md from the measurements of every method.
 //!
 //! Adding a figure: write a function that builds a chart from the [`set::Context`] and add one
 //! line to [`set::make`]; its CSV comes with it.
 
+pub mod claims;
 pub mod convergence;
 pub mod maps;
 pub mod measure;

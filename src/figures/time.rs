@@ -161,13 +161,16 @@ pub fn zeta(cx: &Context) -> LineChart {
     let panels = cx
         .plans
         .iter()
-        .map(|p| {
+        .enumerate()
+        .map(|(i, p)| {
             let curve = Curve::new("zeta", method_stroke(p), per_slot(cx, p, |s| s.zeta));
             let mut panel = Panel::new(p.scheme.name(), "zeta (to decoder)", vec![curve]);
-            panel.notes.push(
-                "zeta: share of D's received power sent to the decoder; 1 - zeta is harvested."
-                    .into(),
-            );
+            if i == 0 {
+                panel.notes.push(
+                    "zeta: the share of D's received power sent to the decoder; 1 - zeta is harvested."
+                        .into(),
+                );
+            }
             panel
         })
         .collect();

@@ -59,7 +59,7 @@ pub fn least_squares(x: &[f64], y: &[f64]) -> Option<Fit> {
     let mx = x[..n].iter().sum::<f64>() / nf;
     let my = y[..n].iter().sum::<f64>() / nf;
     let sxx: f64 = x[..n].iter().map(|a| (a - mx) * (a - mx)).sum();
-    if !(sxx > 0.0) {
+    if sxx.is_nan() || sxx <= 0.0 {
         return None;
     }
     let sxy: f64 = x[..n].iter().zip(y).map(|(a, b)| (a - mx) * (b - my)).sum();
@@ -84,11 +84,19 @@ pub fn least_squares(x: &[f64], y: &[f64]) -> Option<Fit> {
 }
 
 impl Fit {
-    /// `-0.091 ± 0.036` (or `-0.091 ± n/a`).
-    pub fn text(&self, decimals: usize) -> String {
+    /// `-0.091 ± 0.036`: the standard error to two significant digits and the slope to the
+    /// same decimals (`± n/a` without a standard error; `0 (exact)` for a flat exact line).
+    pub fn text(&self) -> String {
+        let digits =
+            |v: f64, sig: i32| (sig - 1 - v.abs().log10().floor() as i32).clamp(0, 9) as usize;
         match self.slope_se {
-            Some(se) => format!("{:.decimals$} ± {se:.decimals$}", self.slope),
-            None => format!("{:.decimals$} ± n/a", self.slope),
+            Some(se) if se > 1e-12 => {
+                let d = digits(se, 2);
+                format!("{:.d$} ± {se:.d$}", self.slope)
+            }
+            _ if self.slope.abs() <= 1e-12 => "0 (exact)".into(),
+            Some(_) => format!("{:.*} (exact)", digits(self.slope, 3), self.slope),
+            None => format!("{:.*} ± n/a", digits(self.slope, 3), self.slope),
         }
     }
 }
@@ -188,7 +196,7 @@ fn scheme_panel(scheme: Scheme, plot: &PlotSpec, (planned, realised): SchemePoin
         curves.push(c);
         let (x, y): (Vec<f64>, Vec<f64>) = pts.into_iter().unzip();
         if let Some(f) = least_squares(&x, &y) {
-            slopes.push(format!("realised {}", f.text(3)));
+            slopes.push(format!("realised {}", f.text()));
         }
     }
     if !planned.is_empty() {
@@ -204,7 +212,7 @@ fn scheme_panel(scheme: Scheme, plot: &PlotSpec, (planned, realised): SchemePoin
         ));
         let (x, y): (Vec<f64>, Vec<f64>) = planned.into_iter().unzip();
         if let Some(f) = least_squares(&x, &y) {
-            slopes.push(format!("planned {}", f.text(3)));
+            slopes.push(format!("planned {}", f.text()));
         }
     }
     let mut panel = Panel::new(scheme.name(), y_label, curves);

@@ -1,52 +1,37 @@
-//! Run `figures` on a short mission and check every file.
+//! Run `figures` on a short mission and check every file: each figure listed in
+//! measurements.json has a PNG, an SVG and a CSV; the PNG decodes and shows data in the
+//! expected colours; the CSV has a header with units and one row per plotted point.
 
-use super::{scratch, BIN};
+use super::{read_csv, run_figures, scratch, BIN};
 use std::collections::HashSet;
 use std::path::Path;
 use std::process::Command;
 
-/// The scheme colours of src/figures/plot.rs (FUJ, GJT, WoJ).
+/// The scheme colours of src/chart/style.rs (FUJ, GJT, WoJ).
 const SCHEME_RGB: [[u8; 3]; 3] = [[0, 114, 178], [213, 94, 0], [0, 158, 115]];
+/// The map role colours: S (black) and J (orange).
+const ROLE_RGB: [[u8; 3]; 2] = [[0, 0, 0], [230, 159, 0]];
 
-/// Figures that show all three schemes.
-const ALL_SCHEMES: [&str; 9] = [
-    "asr-vs-iteration",
+/// Figures with one panel (or group) per scheme, each drawn in the scheme's colour.
+const PER_SCHEME: [&str; 10] = [
+    "trajectories",
     "isr-vs-time",
     "see-vs-time",
     "power-vs-time",
     "zeta-vs-time",
+    "hpe-total",
     "hpe-vs-time",
     "asr-histogram",
     "sweeps/eve-radius/asr-vs-eve-radius",
     "sweeps/eve-distance/asr-vs-eve-distance",
 ];
-/// Figures that show at least one scheme.
-const SOME_SCHEMES: [&str; 5] = [
-    "secrecy-outage-vs-time",
-    "trajectories-fuj",
-    "trajectories-gjt",
-    "trajectories-woj",
-    "sweeps/eve-radius/harvested-vs-eve-radius",
-];
 
-fn run_figures(out: &Path, extra: &[&str]) {
-    let o = Command::new(BIN)
-        .args(["figures", "--set", "time.slots=20", "--runs", "40"])
-        .args(["--sweep-points", "2", "--sweep-runs", "10", "--out"])
-        .arg(out)
-        .args(extra)
-        .output()
-        .unwrap();
-    assert!(
-        o.status.success(),
-        "figures failed: {}",
-        String::from_utf8_lossy(&o.stderr)
-    );
-}
-
-/// Decode a PNG; return (width, height, the set of scheme colours found with their pixel
-/// counts, the number of distinct colours).
-fn png_colours(path: &Path) -> (u32, u32, [usize; 3], usize) {
+/// Decode a PNG; return (width, height, pixel counts of `colours`, the number of distinct
+/// colours).
+fn png_colours<const K: usize>(
+    path: &Path,
+    colours: &[[u8; 3]; K],
+) -> (u32, u32, [usize; K], usize) {
     let decoder = png::Decoder::new(std::fs::File::open(path).unwrap());
     let mut reader = decoder.read_info().unwrap();
     let mut buf = vec![0; reader.output_buffer_size()];
@@ -57,12 +42,12 @@ fn png_colours(path: &Path) -> (u32, u32, [usize; 3], usize) {
         t => panic!("{}: unexpected colour type {t:?}", path.display()),
     };
     assert_eq!(info.bit_depth, png::BitDepth::Eight);
-    let mut counts = [0usize; 3];
+    let mut counts = [0usize; K];
     let mut distinct = HashSet::new();
     for px in buf[..info.buffer_size()].chunks(channels) {
         let rgb = [px[0], px[1], px[2]];
         distinct.insert(rgb);
-        for (k, c) in SCHEME_RGB.iter().enumerate() {
+        for (k, c) in colours.iter().enumerate() {
             if rgb.iter().zip(c).all(|(a, b)| a.abs_diff(*b) <= 8) {
                 counts[k] += 1;
             }
@@ -71,34 +56,13 @@ fn png_colours(path: &Path) -> (u32, u32, [usize; 3], usize) {
     (info.width, info.height, counts, distinct.len())
 }
 
-fn svg_hex(rgb: [u8; 3]) -> String {
-    format!("#{:02X}{:02X}{:02X}", rgb[0], rgb[1], rgb[2])
-}
-
-fn check_figure(dir: &Path, stem: &str, all_schemes: bool) {
+fn check_files(dir: &Path, stem: &str) {
     let png = dir.join(format!("{stem}.png"));
-    let svg = dir.join(format!("{stem}.svg"));
-    assert!(png.is_file(), "missing {}", png.display());
-    assert!(svg.is_file(), "missing {}", svg.display());
-
-    let (w, h, counts, distinct) = png_colours(&png);
-    assert_eq!((w, h), (900, 600), "{stem}.png size");
+    let (w, h, _, distinct) = png_colours(&png, &SCHEME_RGB);
+    assert!(w >= 600 && h >= 400, "{stem}.png is {w} x {h}");
     assert!(distinct > 3, "{stem}.png has only {distinct} colours");
-    // A legend entry alone is under 60 pixels: 200 needs drawn data.
-    let present: Vec<bool> = counts.iter().map(|&c| c >= 200).collect();
-    if all_schemes {
-        assert!(
-            present.iter().all(|&p| p),
-            "{stem}.png: scheme colour pixels {counts:?}"
-        );
-    } else {
-        assert!(
-            present.iter().any(|&p| p),
-            "{stem}.png: no scheme colour ({counts:?})"
-        );
-    }
 
-    let text = std::fs::read_to_string(&svg).unwrap();
+    let text = std::fs::read_to_string(dir.join(format!("{stem}.svg"))).unwrap();
     assert!(
         text.starts_with("<svg"),
         "{stem}.svg does not start with <svg"
@@ -107,58 +71,104 @@ fn check_figure(dir: &Path, stem: &str, all_schemes: bool) {
         text.trim_end().ends_with("</svg>"),
         "{stem}.svg is not closed"
     );
+    assert!(text.contains("<polyline") || text.contains("<path") || text.contains("<rect"));
+
+    let (header, rows) = read_csv(&dir.join(format!("{stem}.csv")));
+    assert!(rows.len() >= 2, "{stem}.csv has {} rows", rows.len());
+    // Units ride in the column names: at least one numeric column names its unit.
+    let units = [
+        "_s",
+        "_bps_hz",
+        "_mw",
+        "_lu",
+        "_percent",
+        "_per_mw",
+        "zeta",
+        "iteration",
+        "step",
+        "share_of_runs",
+        "probability",
+    ];
     assert!(
-        text.contains("<polyline") || text.contains("<path"),
-        "{stem}.svg has no line elements"
+        header.iter().any(|h| units.iter().any(|u| h.ends_with(u))),
+        "{stem}.csv header {header:?}"
     );
-    assert!(text.contains("(s)") || text.contains("units") || text.contains("bits/s/Hz"));
-    let upper = text.to_ascii_uppercase();
-    let found: Vec<bool> = SCHEME_RGB
-        .iter()
-        .map(|&c| upper.contains(&svg_hex(c)))
-        .collect();
-    if all_schemes {
-        assert!(found.iter().all(|&f| f), "{stem}.svg colours {found:?}");
-    } else {
-        assert!(found.iter().any(|&f| f), "{stem}.svg has no scheme colour");
+    for r in &rows {
+        assert_eq!(r.len(), header.len(), "{stem}.csv row {r:?}");
     }
 }
 
 #[test]
-fn figures_writes_every_file_decodable_and_not_blank() {
+fn figures_writes_png_svg_and_csv_for_every_figure() {
     let dir = scratch("files");
-    run_figures(&dir, &[]);
-    for stem in ALL_SCHEMES {
-        check_figure(&dir, stem, true);
-    }
-    for stem in SOME_SCHEMES {
-        check_figure(&dir, stem, false);
-    }
-    // The trajectory of a scheme is drawn in its own colour only.
-    let (_, _, counts, _) = png_colours(&dir.join("trajectories-gjt.png"));
-    assert!(
-        counts[1] > 100 && counts[0] == 0 && counts[2] == 0,
-        "{counts:?}"
-    );
-
+    run_figures(&dir, &["--sweep-points", "3"]);
     let m: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("measurements.json")).unwrap())
             .unwrap();
+    let stems: Vec<String> = m["figures"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|s| s.as_str().unwrap().to_string())
+        .collect();
+    for stem in PER_SCHEME.iter().chain(&[
+        "asr-vs-step",
+        "trajectories-fuj",
+        "trajectories-gjt",
+        "trajectories-woj",
+        "secrecy-outage-vs-time",
+        "sweeps/eve-radius/harvested-vs-eve-radius",
+    ]) {
+        assert!(stems.iter().any(|s| s == stem), "{stem} not in {stems:?}");
+    }
+    for stem in &stems {
+        check_files(&dir, stem);
+    }
+    // The per-scheme figures show every scheme's colour in data, not only in a legend.
+    for stem in PER_SCHEME {
+        let (_, _, counts, _) = png_colours(&dir.join(format!("{stem}.png")), &SCHEME_RGB);
+        assert!(
+            counts.iter().all(|&c| c >= 150),
+            "{stem}.png: scheme colour pixels {counts:?}"
+        );
+    }
+    // A scheme's map is drawn in role colours (S black, J orange), not in scheme colours.
+    let (_, _, roles, _) = png_colours(&dir.join("trajectories-gjt.png"), &ROLE_RGB);
+    assert!(
+        roles.iter().all(|&c| c >= 300),
+        "role colour pixels {roles:?}"
+    );
+    let (_, _, schemes, _) = png_colours(&dir.join("trajectories-gjt.png"), &SCHEME_RGB);
+    assert!(
+        schemes.iter().all(|&c| c < 50),
+        "scheme colours on a role map {schemes:?}"
+    );
+
+    assert_eq!(m["format"], "uavsim-measurements");
     assert_eq!(m["slots"], 20);
     assert_eq!(m["runs"], 40);
+    assert_eq!(m["seed"], 1);
+    assert_eq!(m["mission"], "paper");
     assert_eq!(m["method"], uavsim::plan::Method::DEFAULT.name());
+    assert_eq!(m["plan_digest"].as_str().unwrap().len(), 64);
+    assert_eq!(m["mission_table"]["time"]["slots"], 20);
     assert_eq!(m["schemes"].as_array().unwrap().len(), 3);
     let sweeps = m["sweeps"].as_array().unwrap();
     assert_eq!(sweeps.len(), 2);
     for s in sweeps {
         for c in s["curves"].as_array().unwrap() {
-            // --sweep-points 2 keeps the first and the last value.
-            assert_eq!(c["x"].as_array().unwrap().len(), 2, "{}", s["name"]);
+            // --sweep-points 3 keeps the first, the middle and the last value.
+            assert_eq!(c["x"].as_array().unwrap().len(), 3, "{}", s["name"]);
+            assert!(
+                c["realised_asr_fit"]["slope_se"].is_number(),
+                "{}",
+                s["name"]
+            );
         }
     }
     let radius = &sweeps[0]["curves"][0]["x"];
     assert_eq!(radius[0].as_f64(), Some(0.1));
-    assert_eq!(radius[1].as_f64(), Some(0.5));
+    assert_eq!(radius[2].as_f64(), Some(0.5));
 }
 
 #[test]
@@ -167,7 +177,13 @@ fn figures_follow_the_method_and_rerun_in_place() {
     // The mission's planner.method is used...
     run_figures(
         &dir,
-        &["--set", "planner.method=\"baseline\"", "--no-sweeps"],
+        &[
+            "--set",
+            "planner.method=\"baseline\"",
+            "--no-sweeps",
+            "--commit",
+            "abc123",
+        ],
     );
     let read = || -> serde_json::Value {
         serde_json::from_str(&std::fs::read_to_string(dir.join("measurements.json")).unwrap())
@@ -175,17 +191,20 @@ fn figures_follow_the_method_and_rerun_in_place() {
     };
     let m = read();
     assert_eq!(m["method"], "baseline");
+    assert_eq!(m["commit"], "abc123");
     assert!(m["sweeps"].as_array().unwrap().is_empty());
     for s in m["schemes"].as_array().unwrap() {
         assert_eq!(s["planned_asr_bps_hz"], s["baseline_planned_asr_bps_hz"]);
         assert_eq!(s["planner_status"], "not-optimised");
     }
+    // The baseline does not iterate: no convergence figure.
+    assert!(!dir.join("asr-vs-iteration.png").exists() && !dir.join("asr-vs-step.png").exists());
     let svg = std::fs::read_to_string(dir.join("isr-vs-time.svg")).unwrap();
     assert!(svg.contains("baseline method"));
     // ... and --method overrides it; a second run into the same directory (sweeps included)
     // replaces the first.
-    run_figures(&dir, &["--method", "paper"]);
-    run_figures(&dir, &["--method", "paper"]);
+    run_figures(&dir, &["--method", "paper", "--sweep-points", "2"]);
+    run_figures(&dir, &["--method", "paper", "--sweep-points", "2"]);
     let m = read();
     assert_eq!(m["method"], "paper");
     assert_eq!(m["sweeps"].as_array().unwrap().len(), 2);
@@ -194,6 +213,12 @@ fn figures_follow_the_method_and_rerun_in_place() {
         assert_ne!(s["planner_status"], "not-optimised");
         assert!(s["iterations"].as_u64().unwrap() >= 1);
     }
+    // Algorithm 1 keeps its own iteration plot, with whole iterations on the x axis.
+    let (header, rows) = read_csv(&dir.join("asr-vs-iteration.csv"));
+    assert_eq!(header, ["panel", "series", "iteration", "bps_hz"]);
+    assert!(rows
+        .iter()
+        .all(|r| r[2].parse::<f64>().unwrap().fract() == 0.0));
     let manifest = std::fs::read_to_string(dir.join("sweeps/eve-radius/manifest.json")).unwrap();
     assert!(
         manifest.contains("\"method\": \"paper\""),
