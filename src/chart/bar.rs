@@ -5,13 +5,12 @@
 //! The CSV ([`BarChart::table`]) has one row per bar: group, series, value, low, high.
 
 use super::draw::{
-    draw_error_bar, draw_legend, draw_text, drawing_error, shape_style, LegendEntry, Swatch,
+    draw_error_bar, draw_legend, draw_title, drawing_error, house_mesh, shape_style, LegendEntry,
+    Swatch,
 };
 use super::line::{finite_range, tick_decimals, TITLE_PX};
 use super::output::{cell, Figure, Table};
-use super::style::{
-    AXIS_FONT_PX, FONT_FAMILY, GREY, GRID_GREY, INK, LEGEND_FONT_PX, TICK_FONT_PX, TITLE_FONT_PX,
-};
+use super::style::{AXIS_FONT_PX, FONT_FAMILY, GREY, INK, LEGEND_FONT_PX};
 use anyhow::Result;
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -89,17 +88,8 @@ impl Figure for BarChart {
     where
         DB::ErrorType: 'static,
     {
-        root.fill(&WHITE).map_err(drawing_error)?;
+        let body = draw_title(root, &self.title, TITLE_PX)?;
         let (w, _) = root.dim_in_pixel();
-        draw_text(
-            root,
-            &self.title,
-            (w as i32 / 2, TITLE_PX as i32 / 2 + 2),
-            TITLE_FONT_PX,
-            (HPos::Center, VPos::Center),
-            INK,
-        )?;
-        let (_, body) = root.split_vertically(TITLE_PX);
         let (plot, legend) = body.split_horizontally(w - LEGEND_PX);
         let g = self.groups.len().max(1) as f64;
         let top = self.y_top();
@@ -113,18 +103,13 @@ impl Figure for BarChart {
             .map_err(drawing_error)?;
         let dec = tick_decimals(top);
         let fmt = move |v: &f64| format!("{v:.dec$}");
-        chart
-            .configure_mesh()
-            .disable_x_mesh()
+        let mut mesh = chart.configure_mesh();
+        mesh.disable_x_mesh()
             .x_label_formatter(&|_| String::new())
             .y_desc(self.y_label.as_str())
-            .y_label_formatter(&fmt)
-            .label_style((FONT_FAMILY, TICK_FONT_PX))
-            .axis_desc_style((FONT_FAMILY, AXIS_FONT_PX))
-            .light_line_style(GRID_GREY)
-            .max_light_lines(1)
-            .draw()
-            .map_err(drawing_error)?;
+            .y_label_formatter(&fmt);
+        house_mesh(&mut mesh);
+        mesh.draw().map_err(drawing_error)?;
         let n = self.series.len().max(1) as f64;
         let width = 0.8 / n;
         let area = chart.plotting_area();

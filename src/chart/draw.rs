@@ -2,7 +2,8 @@
 //! legend): a path with a [`Stroke`], a marker, a text, and the right-hand legend column.
 
 use super::style::{
-    marker_size, Dash, Marker, Stroke, FONT_FAMILY, GREY, INK, LEGEND_FONT_PX, NOTE_FONT_PX,
+    marker_size, Dash, Marker, Stroke, AXIS_FONT_PX, BOLD_GRID_GREY, FONT_FAMILY, GREY, GRID_GREY,
+    INK, LEGEND_FONT_PX, NOTE_FONT_PX, TICK_FONT_PX, TITLE_FONT_PX,
 };
 use anyhow::{anyhow, Result};
 use plotters::coord::{CoordTranslate, Shift};
@@ -162,6 +163,38 @@ where
         .pos(Pos::new(anchor.0, anchor.1));
     area.draw(&Text::new(text.to_string(), at, style))
         .map_err(drawing_error)
+}
+
+/// Fill `root` white and draw `title` centred in a band of `band_px` at its top; returns the
+/// area below the band.
+pub fn draw_title<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    title: &str,
+    band_px: u32,
+) -> Result<DrawingArea<DB, Shift>>
+where
+    DB::ErrorType: 'static,
+{
+    root.fill(&WHITE).map_err(drawing_error)?;
+    let (w, _) = root.dim_in_pixel();
+    let at = (w as i32 / 2, band_px as i32 / 2 + 2);
+    let anchor = (HPos::Center, VPos::Center);
+    draw_text(root, title, at, TITLE_FONT_PX, anchor, INK)?;
+    Ok(root.split_vertically(band_px).1)
+}
+
+/// The house style of a chart's axes: fonts, a light grid without sub-lines.
+pub fn house_mesh<X, Y, DB>(mesh: &mut plotters::chart::MeshStyle<'_, '_, X, Y, DB>)
+where
+    X: plotters::coord::ranged1d::Ranged,
+    Y: plotters::coord::ranged1d::Ranged,
+    DB: DrawingBackend,
+{
+    mesh.label_style((FONT_FAMILY, TICK_FONT_PX))
+        .axis_desc_style((FONT_FAMILY, AXIS_FONT_PX))
+        .light_line_style(GRID_GREY)
+        .max_light_lines(1)
+        .bold_line_style(BOLD_GRID_GREY);
 }
 
 /// What a legend entry shows before its label.

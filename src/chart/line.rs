@@ -10,18 +10,14 @@
 //! band's low and high.
 
 use super::draw::{
-    draw_error_bar, draw_legend, draw_stroke, draw_text, drawing_error, legend_width, shape_style,
-    LegendEntry, Swatch,
+    draw_error_bar, draw_legend, draw_stroke, draw_title, drawing_error, house_mesh, legend_width,
+    shape_style, LegendEntry, Swatch,
 };
 use super::output::{cell, Figure, Table};
-use super::style::{
-    Stroke, AXIS_FONT_PX, FONT_FAMILY, GRID_GREY, INK, PANEL_TITLE_FONT_PX, TICK_FONT_PX,
-    TITLE_FONT_PX,
-};
+use super::style::{Stroke, FONT_FAMILY, PANEL_TITLE_FONT_PX};
 use anyhow::Result;
 use plotters::coord::Shift;
 use plotters::prelude::*;
-use plotters::style::text_anchor::{HPos, VPos};
 
 /// Width of the plot column (px) and the bounds of the legend column's (fitted to its labels).
 pub const PLOT_WIDTH_PX: u32 = 720;
@@ -371,21 +367,15 @@ impl LineChart {
         } else {
             10
         };
-        chart
-            .configure_mesh()
-            .x_desc(if last { self.x_label.as_str() } else { "" })
+        let mut mesh = chart.configure_mesh();
+        mesh.x_desc(if last { self.x_label.as_str() } else { "" })
             .y_desc(panel.y_label.as_str())
             .x_labels(x_ticks)
             .y_labels(6)
             .x_label_formatter(&x_fmt)
-            .y_label_formatter(&y_fmt)
-            .label_style((FONT_FAMILY, TICK_FONT_PX))
-            .axis_desc_style((FONT_FAMILY, AXIS_FONT_PX))
-            .light_line_style(GRID_GREY)
-            .max_light_lines(1)
-            .bold_line_style(RGBColor(215, 215, 215))
-            .draw()
-            .map_err(drawing_error)?;
+            .y_label_formatter(&y_fmt);
+        house_mesh(&mut mesh);
+        mesh.draw().map_err(drawing_error)?;
         let area = chart.plotting_area();
         for c in panel.curves.iter().filter(|c| !c.band.is_empty()) {
             draw_band(area, c)?;
@@ -445,17 +435,7 @@ impl Figure for LineChart {
     where
         DB::ErrorType: 'static,
     {
-        root.fill(&WHITE).map_err(drawing_error)?;
-        let (w, _) = root.dim_in_pixel();
-        draw_text(
-            root,
-            &self.title,
-            (w as i32 / 2, TITLE_PX as i32 / 2 + 2),
-            TITLE_FONT_PX,
-            (HPos::Center, VPos::Center),
-            INK,
-        )?;
-        let (_, mut rest) = root.split_vertically(TITLE_PX);
+        let mut rest = draw_title(root, &self.title, TITLE_PX)?;
         let shared = self.x_range(&self.panels);
         let twins = same_as_earlier(&self.panels);
         for (i, panel) in self.panels.iter().enumerate() {

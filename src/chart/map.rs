@@ -10,15 +10,12 @@
 //! `kind`, `slot` (routes and hovers), x, y and `radius` (circles).
 
 use super::draw::{
-    draw_legend, draw_marker, draw_stroke, draw_text, drawing_error, legend_width, shape_style,
-    LegendEntry, Swatch,
+    draw_legend, draw_marker, draw_stroke, draw_title, drawing_error, house_mesh, legend_width,
+    shape_style, LegendEntry, Swatch,
 };
 use super::line::{finite_range, padded, tick_decimals, TITLE_PX};
 use super::output::{cell, Figure, Table};
-use super::style::{
-    Marker, Stroke, AXIS_FONT_PX, FONT_FAMILY, GRID_GREY, INK, LEGEND_FONT_PX, TICK_FONT_PX,
-    TITLE_FONT_PX,
-};
+use super::style::{Marker, Stroke, FONT_FAMILY, INK, LEGEND_FONT_PX};
 use anyhow::Result;
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -408,18 +405,8 @@ impl Figure for MapChart {
     where
         DB::ErrorType: 'static,
     {
-        root.fill(&WHITE).map_err(drawing_error)?;
         let ((xr, yr), (w, _)) = self.layout();
-        let (total_w, _) = root.dim_in_pixel();
-        draw_text(
-            root,
-            &self.title,
-            (total_w as i32 / 2, TITLE_PX as i32 / 2 + 2),
-            TITLE_FONT_PX,
-            (HPos::Center, VPos::Center),
-            INK,
-        )?;
-        let (_, body) = root.split_vertically(TITLE_PX);
+        let body = draw_title(root, &self.title, TITLE_PX)?;
         let (plot, legend) = body.split_horizontally(w + Y_LABELS_PX + MARGIN_PX.1 + MARGIN_PX.2);
         let mut chart = ChartBuilder::on(&plot)
             .margin_top(MARGIN_PX.0)
@@ -431,19 +418,13 @@ impl Figure for MapChart {
             .map_err(drawing_error)?;
         let dec = tick_decimals((xr.1 - xr.0).max(yr.1 - yr.0)).min(2);
         let fmt = move |v: &f64| format!("{v:.dec$}");
-        chart
-            .configure_mesh()
-            .x_desc(self.x_label.as_str())
+        let mut mesh = chart.configure_mesh();
+        mesh.x_desc(self.x_label.as_str())
             .y_desc(self.y_label.as_str())
             .x_label_formatter(&fmt)
-            .y_label_formatter(&fmt)
-            .label_style((FONT_FAMILY, TICK_FONT_PX))
-            .axis_desc_style((FONT_FAMILY, AXIS_FONT_PX))
-            .light_line_style(GRID_GREY)
-            .max_light_lines(1)
-            .bold_line_style(RGBColor(215, 215, 215))
-            .draw()
-            .map_err(drawing_error)?;
+            .y_label_formatter(&fmt);
+        house_mesh(&mut mesh);
+        mesh.draw().map_err(drawing_error)?;
         for item in &self.items {
             draw_item(chart.plotting_area(), item)?;
         }

@@ -52,6 +52,7 @@ pub const INK: RGBColor = RGBColor(0, 0, 0);
 pub const GREY: RGBColor = RGBColor(110, 110, 110);
 pub const LIGHT_GREY: RGBColor = RGBColor(170, 170, 170);
 pub const GRID_GREY: RGBColor = RGBColor(232, 232, 232);
+pub const BOLD_GRID_GREY: RGBColor = RGBColor(215, 215, 215);
 
 /// The fixed colour of a scheme.
 pub fn scheme_colour(scheme: Scheme) -> RGBColor {

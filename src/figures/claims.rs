@@ -84,6 +84,24 @@ fn judge(parts: &[Part], extra: &str) -> (Verdict, String) {
     (verdict, why.join(" "))
 }
 
+/// The row of a claim judged on its parts.
+fn judged(
+    figure: &'static str,
+    claim: &'static str,
+    measured: String,
+    parts: &[Part],
+    extra: &str,
+) -> Claim {
+    let (verdict, why) = judge(parts, extra);
+    Claim {
+        figure,
+        claim,
+        measured,
+        verdict,
+        why,
+    }
+}
+
 /// The direction of a least-squares slope, judged with its standard error.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Trend {
@@ -118,6 +136,19 @@ fn get(m: &Measurements, s: Scheme) -> &SchemeMeasurements {
         .iter()
         .find(|x| x.scheme == s)
         .expect("measurements hold every scheme")
+}
+
+/// Whether `scheme`'s `key` is above every other scheme's.
+fn beats_others(
+    m: &Measurements,
+    scheme: Scheme,
+    key: impl Fn(&SchemeMeasurements) -> f64,
+) -> bool {
+    let v = key(get(m, scheme));
+    m.schemes
+        .iter()
+        .filter(|s| s.scheme != scheme)
+        .all(|s| v > key(s))
 }
 
 /// "FUJ a, GJT b, WoJ c" of a per-scheme value.
@@ -183,14 +214,7 @@ fn fig2(m: &Measurements) -> Claim {
     } else {
         ""
     };
-    let (verdict, why) = judge(&parts, extra);
-    Claim {
-        figure: "2",
-        claim,
-        measured,
-        verdict,
-        why,
-    }
+    judged("2", claim, measured, &parts, extra)
 }
 
 fn fig3(m: &Measurements) -> Claim {
@@ -248,14 +272,7 @@ fn fig3(m: &Measurements) -> Claim {
     } else {
         String::new()
     };
-    let (verdict, why) = judge(&parts, &extra);
-    Claim {
-        figure: "3",
-        claim,
-        measured,
-        verdict,
-        why,
-    }
+    judged("3", claim, measured, &parts, &extra)
 }
 
 fn fig4(m: &Measurements) -> Claim {
@@ -312,14 +329,7 @@ fn fig4(m: &Measurements) -> Claim {
             ),
         ),
     ];
-    let (verdict, why) = judge(&parts, "");
-    Claim {
-        figure: "4",
-        claim,
-        measured,
-        verdict,
-        why,
-    }
+    judged("4", claim, measured, &parts, "")
 }
 
 fn sweep<'a>(m: &'a Measurements, name: &str) -> Option<&'a SweepMeasurements> {
@@ -376,14 +386,7 @@ fn fig5(m: &Measurements) -> Claim {
             "every plan is EH-tight (P_H = Psi_H under the mean channel at every R_E, planned slope 0), so the harvested power cannot follow the paper's trends; the realised values differ from Psi_H only through fading and NLoS on the S-D and J-D links.",
         ),
     ];
-    let (verdict, why) = judge(&parts, "");
-    Claim {
-        figure: "5",
-        claim,
-        measured,
-        verdict,
-        why,
-    }
+    judged("5", claim, measured, &parts, "")
 }
 
 fn fig6(m: &Measurements) -> Claim {
@@ -478,14 +481,7 @@ fn fig6(m: &Measurements) -> Claim {
             "at some distance another scheme's ASR is higher than FUJ's.",
         ),
     ];
-    let (verdict, why) = judge(&parts, "");
-    Claim {
-        figure: "6",
-        claim,
-        measured,
-        verdict,
-        why,
-    }
+    judged("6", claim, measured, &parts, "")
 }
 
 fn steepest_why(planned: Option<Scheme>, realised: Option<Scheme>) -> String {
@@ -514,12 +510,7 @@ fn fig7(m: &Measurements) -> Claim {
         corr(get(m, Scheme::Fuj).per_slot.isee_corr_distance_j_e),
         corr(get(m, Scheme::Gjt).per_slot.isee_corr_distance_j_e),
     );
-    let fuj = get(m, Scheme::Fuj).per_slot.isee_mean_bps_hz_per_mw;
-    let best = m
-        .schemes
-        .iter()
-        .filter(|s| s.scheme != Scheme::Fuj)
-        .all(|s| fuj > s.per_slot.isee_mean_bps_hz_per_mw);
+    let best = beats_others(m, Scheme::Fuj, |s| s.per_slot.isee_mean_bps_hz_per_mw);
     let near_d = m
         .schemes
         .iter()
@@ -535,14 +526,13 @@ fn fig7(m: &Measurements) -> Claim {
         part(near_d, "higher nearer D", "for a scheme ISEE does not fall with the S-D distance (correlation not negative)."),
         part(near_e, "higher with J nearer E", "for a jamming scheme ISEE does not fall with the J-w_E_hat distance: the jammer hovers at w_E_hat while the source's distance drives the rate."),
     ];
-    let (verdict, why) = judge(&parts, "Planned values: exact, no uncertainty.");
-    Claim {
-        figure: "7",
+    judged(
+        "7",
         claim,
         measured,
-        verdict,
-        why,
-    }
+        &parts,
+        "Planned values: exact, no uncertainty.",
+    )
 }
 
 fn fig8(m: &Measurements) -> Claim {
@@ -577,14 +567,7 @@ fn fig8(m: &Measurements) -> Claim {
             "WoJ's source power is not higher where its channel to D is better: EH needs power where S is far from D.",
         ),
     ];
-    let (verdict, why) = judge(&parts, "Planned values: exact.");
-    Claim {
-        figure: "8",
-        claim,
-        measured,
-        verdict,
-        why,
-    }
+    judged("8", claim, measured, &parts, "Planned values: exact.")
 }
 
 fn fig9(m: &Measurements) -> Claim {
@@ -593,25 +576,13 @@ fn fig9(m: &Measurements) -> Claim {
         "mean zeta {}",
         per_scheme(m, |s| format!("{:.4}", s.per_slot.zeta_mean))
     );
-    let g = get(m, Scheme::Gjt).per_slot.zeta_mean;
-    let lowest = m
-        .schemes
-        .iter()
-        .filter(|s| s.scheme != Scheme::Gjt)
-        .all(|s| g < s.per_slot.zeta_mean);
+    let lowest = beats_others(m, Scheme::Gjt, |s| -s.per_slot.zeta_mean);
     let parts = [part(
         lowest,
         "GJT's zeta lowest",
         "another scheme's mean zeta is lower: zeta = 1 - Psi_H / (eta C) is lowest where the received power C is lowest, which depends on each scheme's routes and powers.",
     )];
-    let (verdict, why) = judge(&parts, "");
-    Claim {
-        figure: "9",
-        claim,
-        measured,
-        verdict,
-        why,
-    }
+    judged("9", claim, measured, &parts, "")
 }
 
 fn fig10(m: &Measurements) -> Claim {
@@ -653,14 +624,7 @@ fn fig10(m: &Measurements) -> Claim {
         part(well_above, "well above Psi_H", "the planned harvest equals Psi_H (EH tight), it is not above it."),
         part(flown_ok, "EH met when flown", "under the stochastic channel (LoS/NLoS with a 20 dB NLoS loss, Rician fading) a large share of the slots harvests less than Psi_H: the plan meets EH with no margin under the mean channel only."),
     ];
-    let (verdict, why) = judge(&parts, "");
-    Claim {
-        figure: "10",
-        claim,
-        measured,
-        verdict,
-        why,
-    }
+    judged("10", claim, measured, &parts, "")
 }
 
 /// The nine claims of Section VI (Figs. 2-10) on `m`.

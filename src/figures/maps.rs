@@ -123,25 +123,19 @@ pub fn scheme(cx: &Context, p: &SchemePlan) -> MapChart {
             points: samples,
         },
     ];
-    let thin = |c| Stroke::line(c, 1).faded(0.55).dashed(Dash::Dotted);
+    // The baseline's routes: thin, dotted, faded, no arrows or marks.
+    let overlay = |label: &str, colour, q: &[Vec2]| MapItem::Route {
+        label: label.into(),
+        stroke: Stroke::line(colour, 1).faded(0.55).dashed(Dash::Dotted),
+        points: route_points(q),
+        arrows_every: 0,
+        ends: false,
+        hovers: Vec::new(),
+    };
     if cx.method != crate::plan::Method::Baseline {
-        items.push(MapItem::Route {
-            label: "baseline S route".into(),
-            stroke: thin(INK),
-            points: route_points(&b.design.q_s),
-            arrows_every: 0,
-            ends: false,
-            hovers: Vec::new(),
-        });
+        items.push(overlay("baseline S route", INK, &b.design.q_s));
         if p.scheme.has_jammer() {
-            items.push(MapItem::Route {
-                label: "baseline J route".into(),
-                stroke: thin(ORANGE),
-                points: route_points(&b.design.q_j),
-                arrows_every: 0,
-                ends: false,
-                hovers: Vec::new(),
-            });
+            items.push(overlay("baseline J route", ORANGE, &b.design.q_j));
         }
     }
     if p.scheme.has_jammer() {
