@@ -12,8 +12,10 @@
 # go to `uavsim figures` (e.g. `--sweep-points 3 --sweep-runs 200` for a quick look; the page
 # then says what was run).
 #
-# Takes about 4 to 6 minutes of wall time on the 2-core project machine (most of it the
-# eh-aware sweeps: 22 points, three schemes each), plus the build.
+# Measured on the 2-core project machine shared with other builds (load average 11-17): 22.5 min
+# of wall time and 10 min of CPU, plus the build; most of it is the eh-aware sweeps (22 points,
+# three schemes each, several seconds of planning per scheme). On an idle machine expect a
+# few minutes.
 set -eu
 cd "$(dirname "$0")/.."
 cargo build --release --no-default-features --bin uavsim --example results_page

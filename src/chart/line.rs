@@ -292,7 +292,7 @@ impl Panel {
         let mut notes = self.notes.clone();
         for (a, b) in coinciding(&self.curves) {
             notes.push(format!(
-                "\"{a}\" and \"{b}\" coincide (the later is drawn on top)."
+                "\"{a}\" and \"{b}\" coincide (the latter drawn on top)."
             ));
         }
         (entries, notes)

@@ -129,6 +129,8 @@ pub struct MapChart {
     pub items: Vec<MapItem>,
     /// CSV column names of x, y and radius, with units.
     pub columns: [String; 3],
+    /// Shown under the legend.
+    pub notes: Vec<String>,
 }
 
 fn circle_points(centre: (f64, f64), radius: f64) -> Vec<(f64, f64)> {
@@ -431,7 +433,11 @@ impl Figure for MapChart {
         for item in &self.items {
             draw_hovers(chart.plotting_area(), item)?;
         }
-        draw_legend(&legend.margin(MARGIN_PX.0, 0, 0, 0), &self.legend(), &[])
+        draw_legend(
+            &legend.margin(MARGIN_PX.0, 0, 0, 0),
+            &self.legend(),
+            &self.notes,
+        )
     }
 
     fn table(&self) -> Table {
@@ -536,6 +542,7 @@ mod tests {
                 },
             ],
             columns: ["x".into(), "y".into(), "r".into()],
+            notes: Vec::new(),
         };
         let ((xr, yr), (w, h)) = map.layout();
         let (ux, uy) = ((xr.1 - xr.0) / w as f64, (yr.1 - yr.0) / h as f64);

@@ -8,7 +8,7 @@
 //! zero; planned values are exact (the plan is deterministic), realised ones carry the Monte
 //! Carlo's 95% interval.
 
-use super::measure::{paper_hpe_percent, Measurements, SchemeMeasurements};
+use super::measure::{paper_hpe_percent, status_name, Measurements, SchemeMeasurements};
 use super::sweeps::{SweepCurve, SweepMeasurements};
 use crate::link::Scheme;
 use crate::plan::{Method, PlanStatus};
@@ -158,14 +158,6 @@ fn per_scheme(m: &Measurements, f: impl Fn(&SchemeMeasurements) -> String) -> St
         .map(|s| format!("{} {}", s.scheme, f(s)))
         .collect::<Vec<_>>()
         .join(", ")
-}
-
-/// The plan file's name of a status (`converged`, `max-iterations`, ...).
-fn status_name(s: &PlanStatus) -> String {
-    serde_json::to_value(s)
-        .ok()
-        .and_then(|v| v.as_str().map(str::to_string))
-        .unwrap_or_default()
 }
 
 fn slot(s: Option<usize>) -> String {
@@ -473,7 +465,14 @@ fn fig6(m: &Measurements) -> Claim {
         part(
             near,
             "jamming schemes positive near D, WoJ not",
-            "see the values at the nearest distance.",
+            if nearest(Scheme::Woj).0 > 0.0 {
+                format!(
+                    "WoJ too keeps a positive planned ASR ({:.3}) at the nearest distance.",
+                    nearest(Scheme::Woj).0
+                )
+            } else {
+                "a jamming scheme has no positive planned ASR at the nearest distance.".to_string()
+            },
         ),
         part(
             fuj_best,
@@ -554,7 +553,15 @@ fn fig8(m: &Measurements) -> Claim {
         part(
             f.per_slot.p_s_start_mean_mw < f.per_slot.p_s_mean_mw && pj0(f) > pj(f),
             "FUJ's start-of-mission shift",
-            "FUJ's powers at the start do not move that way.",
+            format!(
+                "at the start FUJ's source {} its power ({:.3} against {:.3} mW) and its jammer {} it ({:.3} against {:.3} mW).",
+                if f.per_slot.p_s_start_mean_mw < f.per_slot.p_s_mean_mw { "lowers" } else { "does not lower" },
+                f.per_slot.p_s_start_mean_mw,
+                f.per_slot.p_s_mean_mw,
+                if pj0(f) > pj(f) { "raises" } else { "does not raise" },
+                pj0(f),
+                pj(f)
+            ),
         ),
         part(
             pj(g) < g.per_slot.p_s_mean_mw && pj(g) < pj(f),

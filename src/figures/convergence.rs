@@ -57,8 +57,11 @@ pub fn asr_vs_iteration(cx: &Context) -> LineChart {
             );
             if let (Some(first), Some(last)) = (rows.first(), rows.last()) {
                 panel.notes.push(format!(
-                    "{:?} after {} iteration(s); true ASR {:.4} -> {:.4}.",
-                    p.status, p.iterations, first.1, last.1
+                    "{} after {} iteration(s); true ASR {:.4} -> {:.4}.",
+                    super::measure::status_name(&p.status),
+                    p.iterations,
+                    first.1,
+                    last.1
                 ));
             }
             panel

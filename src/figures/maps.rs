@@ -12,7 +12,7 @@
 //! than [`HOVER_MOVE_FRACTION`] of the largest move per slot `V_max dt`.
 
 use super::set::Context;
-use crate::chart::style::{INK, LIGHT_GREY, ORANGE, PURPLE, SKY_BLUE};
+use crate::chart::style::{GREY, INK, LIGHT_GREY, ORANGE, PURPLE, SKY_BLUE};
 use crate::chart::{hover_stretches, scheme_colour, Dash, MapChart, MapItem, Marker, Stroke};
 use crate::mission::Vec2;
 use crate::plan::SchemePlan;
@@ -83,7 +83,7 @@ fn ground_markers(cx: &Context) -> Vec<MapItem> {
         MapItem::Point {
             label: "w_E_hat (estimated E)".into(),
             marker: Marker::Cross,
-            size: 7,
+            size: 8,
             colour: PURPLE,
             at: xy(&g.eve_estimate),
         },
@@ -118,8 +118,8 @@ pub fn scheme(cx: &Context, p: &SchemePlan) -> MapChart {
             label: format!("sampled true E ({})", samples.len()),
             marker: Marker::Circle,
             size: 2,
-            colour: PURPLE,
-            opacity: 0.3,
+            colour: GREY,
+            opacity: 0.35,
             points: samples,
         },
     ];
@@ -132,10 +132,14 @@ pub fn scheme(cx: &Context, p: &SchemePlan) -> MapChart {
         ends: false,
         hovers: Vec::new(),
     };
+    let mut notes = Vec::new();
     if cx.method != crate::plan::Method::Baseline {
         items.push(overlay("baseline S route", INK, &b.design.q_s));
         if p.scheme.has_jammer() {
             items.push(overlay("baseline J route", ORANGE, &b.design.q_j));
+        }
+        if same_route(&p.design.q_s, &b.design.q_s) && same_route(&p.design.q_j, &b.design.q_j) {
+            notes.push("The plan's routes are the baseline's (drawn over them).".to_string());
         }
     }
     if p.scheme.has_jammer() {
@@ -160,7 +164,31 @@ pub fn scheme(cx: &Context, p: &SchemePlan) -> MapChart {
         y_label: Y_LABEL.into(),
         items,
         columns: MAP_COLUMNS.map(String::from),
+        notes,
     }
+}
+
+fn same_route(a: &[Vec2], b: &[Vec2]) -> bool {
+    a.len() == b.len() && a.iter().zip(b).all(|(x, y)| (x - y).norm() < 1e-9)
+}
+
+/// Notes naming the routes that are another scheme's ("GJT S = FUJ S, drawn over it").
+fn same_routes(cx: &Context) -> Vec<String> {
+    let mut notes = Vec::new();
+    for (i, p) in cx.plans.iter().enumerate() {
+        for q in &cx.plans[..i] {
+            if same_route(&p.design.q_s, &q.design.q_s) {
+                notes.push(format!("{} S = {} S (drawn over it).", p.scheme, q.scheme));
+            }
+            if p.scheme.has_jammer()
+                && q.scheme.has_jammer()
+                && same_route(&p.design.q_j, &q.design.q_j)
+            {
+                notes.push(format!("{} J = {} J (drawn over it).", p.scheme, q.scheme));
+            }
+        }
+    }
+    notes
 }
 
 /// Every scheme's routes in one map.
@@ -192,5 +220,6 @@ pub fn all_schemes(cx: &Context) -> MapChart {
         y_label: Y_LABEL.into(),
         items,
         columns: MAP_COLUMNS.map(String::from),
+        notes: same_routes(cx),
     }
 }

@@ -147,6 +147,14 @@ pub struct Measurements {
     pub sweeps: Vec<SweepMeasurements>,
 }
 
+/// The plan file's name of a status (`converged`, `max-iterations`, ...).
+pub fn status_name(s: &PlanStatus) -> String {
+    serde_json::to_value(s)
+        .ok()
+        .and_then(|v| v.as_str().map(str::to_string))
+        .unwrap_or_default()
+}
+
 /// See the module docs.
 pub fn plan_digest(mission: &Mission, plans: &[SchemePlan]) -> String {
     let file = PlanFile::new(mission.clone(), plans.to_vec()).without_wall_clock();

@@ -177,8 +177,8 @@ fn scheme_points(
 fn scheme_panel(scheme: Scheme, plot: &PlotSpec, (planned, realised): SchemePoints) -> Panel {
     let colour = scheme_colour(scheme);
     let (y_label, what) = match plot.y {
-        PlotQuantity::Asr => ("ASR (bits/s/Hz)", "ASR"),
-        PlotQuantity::Harvested => ("harvested power (mW)", "power"),
+        PlotQuantity::Asr => ("ASR (bits/s/Hz)", "ASR slope (bits/s/Hz)"),
+        PlotQuantity::Harvested => ("harvested power (mW)", "slope (mW)"),
     };
     let mut curves = Vec::new();
     let mut slopes = Vec::new();
@@ -218,7 +218,7 @@ fn scheme_panel(scheme: Scheme, plot: &PlotSpec, (planned, realised): SchemePoin
     let mut panel = Panel::new(scheme.name(), y_label, curves);
     if !slopes.is_empty() {
         panel.title = format!(
-            "{} - {what} slope per unit of x: {}",
+            "{} - {what} per unit of x: {}",
             scheme.name(),
             slopes.join(", ")
         );
