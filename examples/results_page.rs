@@ -45,7 +45,7 @@ fn main() -> anyhow::Result<()> {
             figures,
         },
     );
-    uavsim::io::write_atomic(page, text.as_bytes())?;
+    uavsim::output::write(page, text.as_bytes())?;
     println!("wrote {}", page.display());
     Ok(())
 }

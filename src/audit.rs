@@ -1,12 +1,13 @@
-//! The constraint audit: the violation of each of C1-C15 (MODEL.md section 5) for any design,
+//! The constraint audit: the violation of each of C1-C15 (docs/model.md section 5) for any design,
 //! in natural units (mW for powers, length units for positions, 1 for zeta), with the slot
 //! where it is worst. A feasible design has `max_violation == 0` (up to solver tolerance).
 //!
 //! In WoJ the jammer is absent: C3 and C4 require `P_J = 0`, and C8-C11 and C13 do not apply.
 
 use crate::design::Design;
-use crate::link::{LinkModel, Scheme};
-use crate::mission::{Mission, Vec2};
+use crate::geom::Vec2;
+use crate::link::{Scheme, SlotDesign};
+use crate::mission::Mission;
 use serde::{Deserialize, Serialize};
 
 /// The violation of one constraint.
@@ -61,7 +62,21 @@ fn worst_over(n: usize, f: impl Fn(usize) -> f64) -> (f64, Option<usize>) {
 
 /// Audit `design` against C1-C15 of `mission` for `scheme`.
 pub fn audit(mission: &Mission, scheme: Scheme, design: &Design) -> Audit {
-    let link = LinkModel::new(mission);
+    let link = mission.link_model();
+    audit_with_harvest(mission, scheme, design, |_, s| {
+        link.harvested_power(scheme, s)
+    })
+}
+
+/// [`audit`] with C15 checking the harvested power `harvested(n, slot)` (mW) of slot `n`: the planners' own
+/// planning gains (`plan::planning`).
+pub fn audit_with_harvest(
+    mission: &Mission,
+    scheme: Scheme,
+    design: &Design,
+    harvested: impl Fn(usize, &SlotDesign) -> f64,
+) -> Audit {
+    let link = mission.link_model();
     let n = design.slots();
     let d = mission.step();
     let mut out = Vec::with_capacity(15);
@@ -100,27 +115,18 @@ pub fn audit(mission: &Mission, scheme: Scheme, design: &Design) -> Audit {
         worst_over(n, |i| (q[i] - w).norm() - r)
     };
 
-    push(
-        "C1",
-        "source average power <= P_bar_S (mW)",
-        budget(&design.p_s_mw, mission.source.average_power_mw),
-    );
-    push(
-        "C2",
-        "0 <= P_S[n] <= P_hat_S (mW)",
-        worst_over(n, peak(&design.p_s_mw, mission.source.peak_power_mw)),
-    );
+    // (average, peak) of one UAV's powers.
+    let powers = |p: &[f64], uav: &crate::mission::Uav| {
+        let average = budget(p, uav.average_power_mw);
+        (average, worst_over(n, peak(p, uav.peak_power_mw)))
+    };
+    let (c1, c2) = powers(&design.p_s_mw, &mission.source);
+    push("C1", "source average power <= P_bar_S (mW)", c1);
+    push("C2", "0 <= P_S[n] <= P_hat_S (mW)", c2);
     if scheme.has_jammer() {
-        push(
-            "C3",
-            "jammer average power <= P_bar_J (mW)",
-            budget(&design.p_j_mw, mission.jammer.average_power_mw),
-        );
-        push(
-            "C4",
-            "0 <= P_J[n] <= P_hat_J (mW)",
-            worst_over(n, peak(&design.p_j_mw, mission.jammer.peak_power_mw)),
-        );
+        let (c3, c4) = powers(&design.p_j_mw, &mission.jammer);
+        push("C3", "jammer average power <= P_bar_J (mW)", c3);
+        push("C4", "0 <= P_J[n] <= P_hat_J (mW)", c4);
     } else {
         push("C3", "WoJ: no jammer power (mW)", (0.0, None));
         push(
@@ -172,9 +178,7 @@ pub fn audit(mission: &Mission, scheme: Scheme, design: &Design) -> Audit {
     push(
         "C15",
         "E_H[n] >= Psi_H (mW)",
-        worst_over(n, |i| {
-            link.eh_threshold_mw - link.harvested_power(scheme, &design.slot(i))
-        }),
+        worst_over(n, |i| link.eh_threshold_mw - harvested(i, &design.slot(i))),
     );
     let max_violation = out.iter().map(|c| c.violation).fold(0.0, f64::max);
     Audit {

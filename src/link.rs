@@ -1,4 +1,4 @@
-//! The link model (MODEL.md section 4): the one place where rates, the worst-case
+//! The link model (docs/model.md section 4): the one place where rates, the worst-case
 //! eavesdropper bound, secrecy rates and harvested power are computed. The planner, the
 //! simulator, the recorders and the figures all call these functions.
 //!
@@ -15,43 +15,36 @@
 //! Rates are in bits/s/Hz. The `*_from_gains` forms take realised power gains, so the
 //! simulator computes its realised rates with the same formulas.
 
-use crate::mission::{Mission, Vec2};
+use crate::geom::Vec2;
+use crate::named::display_by_name;
+use clap::ValueEnum;
 use serde::{Deserialize, Serialize};
 
-/// The three transmission schemes.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+/// The three transmission schemes, named as in the paper ("FUJ", "GJT", "WoJ").
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize, ValueEnum,
+)]
 pub enum Scheme {
     /// Jamming known a priori at D and cancelled there.
     #[serde(rename = "FUJ")]
+    #[value(name = "FUJ")]
     Fuj,
     /// Jamming unknown at D: it interferes with the main link.
     #[serde(rename = "GJT")]
+    #[value(name = "GJT")]
     Gjt,
     /// No jammer (`P_J = 0`).
     #[serde(rename = "WoJ")]
+    #[value(name = "WoJ")]
     Woj,
 }
 
+display_by_name!(Scheme, RateModel);
+
 impl Scheme {
-    pub const ALL: [Scheme; 3] = [Scheme::Fuj, Scheme::Gjt, Scheme::Woj];
-
-    /// The paper's name: "FUJ", "GJT" or "WoJ".
-    pub fn name(self) -> &'static str {
-        match self {
-            Scheme::Fuj => "FUJ",
-            Scheme::Gjt => "GJT",
-            Scheme::Woj => "WoJ",
-        }
-    }
-
-    /// Parse a scheme name, case-insensitively.
-    pub fn parse(s: &str) -> Option<Scheme> {
-        match s.to_ascii_lowercase().as_str() {
-            "fuj" => Some(Scheme::Fuj),
-            "gjt" => Some(Scheme::Gjt),
-            "woj" => Some(Scheme::Woj),
-            _ => None,
-        }
+    /// FUJ, GJT and WoJ, in this order.
+    pub fn all() -> &'static [Scheme] {
+        Scheme::value_variants()
     }
 
     /// Whether the jammer takes part (transmits) in this scheme.
@@ -62,12 +55,6 @@ impl Scheme {
     /// Whether the jamming interferes at the destination.
     pub fn jamming_hits_destination(self) -> bool {
         matches!(self, Scheme::Gjt)
-    }
-}
-
-impl std::fmt::Display for Scheme {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(self.name())
     }
 }
 
@@ -99,15 +86,57 @@ pub struct SlotRates {
     pub harvested_mw: f64,
 }
 
-/// The mean gains of one slot's positions (see [`LinkModel::slot_gains`]).
+/// How the source sets its rates in flight (docs/model.md, section 9).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, ValueEnum)]
+#[serde(rename_all = "kebab-case")]
+#[value(rename_all = "kebab-case")]
+pub enum RateModel {
+    /// The plan's fixed-rate wiretap code: connection and secrecy outages as a real link has.
+    Fixed,
+    /// The genie reference: rates adapted to the realised channels, `[C_M - C_E]_+`.
+    Adaptive,
+}
+
+/// The fixed-rate wiretap code of one slot (docs/model.md, section 9): codeword rate `R_B` and
+/// secrecy rate `R_S <= R_B` (bits/s/Hz), chosen by the plan before the slot is flown; the
+/// source sends confidential data where `R_S > 0`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct WiretapCode {
+    pub codeword_bps_hz: f64,
+    pub secrecy_bps_hz: f64,
+}
+
+impl WiretapCode {
+    /// Whether the source sends confidential data with this code.
+    pub fn transmits(&self) -> bool {
+        self.secrecy_bps_hz > 0.0
+    }
+
+    /// The eavesdropper rate the code's redundancy absorbs, `R_B - R_S`: a realised
+    /// eavesdropper rate above it is a secrecy outage.
+    pub fn redundancy_bps_hz(&self) -> f64 {
+        self.codeword_bps_hz - self.secrecy_bps_hz
+    }
+}
+
+/// The gains one slot is planned with: the mean gains of its positions
+/// ([`LinkModel::slot_gains`]), or, with outage targets, each link's gain at the quantile its
+/// target allows (`plan::planning`). The main link and the harvester see the same S-D and J-D
+/// links but may be planned at different quantiles, hence their own fields.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SlotGains {
+    /// Source to D, for the main link.
     pub h_sd: f64,
+    /// Jammer to D, for the main link (GJT's interference).
     pub h_jd: f64,
     /// Source to the worst-case eavesdropper (nearest point of the disc).
     pub h_se: f64,
     /// Jammer to the worst-case eavesdropper (farthest point of the disc).
     pub h_je: f64,
+    /// Source to D, for the harvester.
+    pub harvest_sd: f64,
+    /// Jammer to D, for the harvester.
+    pub harvest_jd: f64,
 }
 
 /// The constants of the link model, taken from a mission.
@@ -128,26 +157,41 @@ pub struct LinkModel {
     pub eve_radius: f64,
 }
 
+/// Harvested power (mW) by which a design may miss Psi_H through rounding alone.
+pub const EH_ROUNDING_MW: f64 = 1e-15;
+
 /// `log2(1 + x)`, accurate for small x.
 pub fn log2_1p(x: f64) -> f64 {
     x.ln_1p() / std::f64::consts::LN_2
 }
 
-impl LinkModel {
-    pub fn new(m: &Mission) -> LinkModel {
-        LinkModel {
-            altitude: m.geometry.altitude,
-            path_loss_exponent: m.link.path_loss_exponent,
-            beta_bar: m.beta_bar(),
-            noise_mw: m.noise_mw(),
-            eh_efficiency: m.link.eh_efficiency,
-            eh_threshold_mw: m.eh_threshold_mw(),
-            destination: m.geometry.destination,
-            eve_estimate: m.geometry.eve_estimate,
-            eve_radius: m.geometry.eve_radius,
-        }
-    }
+/// `2^r - 1`, the inverse of [`log2_1p`], accurate for small r.
+pub fn exp2_m1(r: f64) -> f64 {
+    (r * std::f64::consts::LN_2).exp_m1()
+}
 
+/// A threshold on one gain that is affine in another, `base + slope * h_other`: the inverse of
+/// a rate formula in one of its gains (see [`LinkModel::main_outage_threshold`]). `base` is
+/// infinite when the rate can never reach the level (no signal).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GainThreshold {
+    pub base: f64,
+    pub slope: f64,
+}
+
+/// The received-signal condition of an EH outage (see [`LinkModel::harvest_outage_threshold`]):
+/// `E_H < Psi` iff `source_mw h_SD + jammer_mw h_JD < needed_mw`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ReceivedThreshold {
+    /// Weight of h_SD (P_S, mW).
+    pub source_mw: f64,
+    /// Weight of h_JD (P_J where the jammer transmits, else 0; mW).
+    pub jammer_mw: f64,
+    /// The received signal power needed (mW); infinite when nothing reaches the harvester.
+    pub needed_mw: f64,
+}
+
+impl LinkModel {
     /// Squared 3-D distance from a UAV at horizontal position `q` to a ground point at
     /// horizontal distance `r`: `r^2 + H^2`.
     pub fn squared_distance_at(&self, r: f64) -> f64 {
@@ -177,6 +221,25 @@ impl LinkModel {
         (r_s, r_j)
     }
 
+    /// The jamming power at D's decoder (after the splitter), `zeta P_J h_JD`: only in GJT,
+    /// where the jamming is unknown at D; 0 in FUJ (cancelled) and WoJ (no jammer).
+    pub fn destination_jamming_mw(&self, scheme: Scheme, p_j: f64, zeta: f64, h_jd: f64) -> f64 {
+        if scheme.jamming_hits_destination() {
+            zeta * p_j * h_jd
+        } else {
+            0.0
+        }
+    }
+
+    /// The jamming power at the eavesdropper, `P_J h_JE`: in every scheme with a jammer.
+    pub fn eve_jamming_mw(&self, scheme: Scheme, p_j: f64, h_je: f64) -> f64 {
+        if scheme.has_jammer() {
+            p_j * h_je
+        } else {
+            0.0
+        }
+    }
+
     /// Main-link rate from power gains (mean or realised): GJT counts the jamming as
     /// interference, FUJ and WoJ do not.
     pub fn main_rate_from_gains(
@@ -188,12 +251,36 @@ impl LinkModel {
         h_sd: f64,
         h_jd: f64,
     ) -> f64 {
+        let interference = self.destination_jamming_mw(scheme, p_j, zeta, h_jd);
+        log2_1p(zeta * p_s * h_sd / (interference + self.noise_mw))
+    }
+
+    /// The inverse of [`LinkModel::main_rate_from_gains`] in `h_sd`: `C_M < rate` iff
+    /// `h_sd < base + slope * h_jd` (`slope = 0` unless the jamming hits D). With no signal
+    /// (`zeta p_s = 0`) `C_M = 0`: `base` is infinite for `rate > 0`, else 0.
+    pub fn main_outage_threshold(
+        &self,
+        scheme: Scheme,
+        p_s: f64,
+        p_j: f64,
+        zeta: f64,
+        rate: f64,
+    ) -> GainThreshold {
+        let t = exp2_m1(rate.max(0.0));
+        let signal = zeta * p_s;
+        if signal <= 0.0 {
+            let base = if t > 0.0 { f64::INFINITY } else { 0.0 };
+            return GainThreshold { base, slope: 0.0 };
+        }
         let interference = if scheme.jamming_hits_destination() {
-            zeta * p_j * h_jd
+            zeta * p_j
         } else {
             0.0
         };
-        log2_1p(zeta * p_s * h_sd / (interference + self.noise_mw))
+        GainThreshold {
+            base: t * self.noise_mw / signal,
+            slope: t * interference / signal,
+        }
     }
 
     /// Eavesdropper rate from power gains (mean or realised); the jamming always hits E
@@ -206,8 +293,55 @@ impl LinkModel {
         h_se: f64,
         h_je: f64,
     ) -> f64 {
-        let jam = if scheme.has_jammer() { p_j * h_je } else { 0.0 };
+        let jam = self.eve_jamming_mw(scheme, p_j, h_je);
         log2_1p(p_s * h_se / (jam + self.noise_mw))
+    }
+
+    /// The inverse of [`LinkModel::eve_rate_from_gains`] in `h_se`: `C_E > rate` iff
+    /// `h_se > base + slope * h_je`. With `p_s = 0`, `C_E = 0` never exceeds `rate >= 0`:
+    /// `base` is infinite.
+    pub fn eve_outage_threshold(
+        &self,
+        scheme: Scheme,
+        p_s: f64,
+        p_j: f64,
+        rate: f64,
+    ) -> GainThreshold {
+        let t = exp2_m1(rate.max(0.0));
+        if p_s <= 0.0 {
+            return GainThreshold {
+                base: f64::INFINITY,
+                slope: 0.0,
+            };
+        }
+        let jam = if scheme.has_jammer() { p_j } else { 0.0 };
+        GainThreshold {
+            base: t * self.noise_mw / p_s,
+            slope: t * jam / p_s,
+        }
+    }
+
+    /// The inverse of [`LinkModel::harvested_from_gains`]: `E_H < harvested_mw` iff
+    /// `P_S h_SD + P_J h_JD < harvested_mw / (eta (1 - zeta)) - N0` (the jammer's term only
+    /// where it transmits); `needed_mw` is infinite for `zeta >= 1`.
+    pub fn harvest_outage_threshold(
+        &self,
+        scheme: Scheme,
+        p_s: f64,
+        p_j: f64,
+        zeta: f64,
+        harvested_mw: f64,
+    ) -> ReceivedThreshold {
+        let split = self.eh_efficiency * (1.0 - zeta);
+        ReceivedThreshold {
+            source_mw: p_s,
+            jammer_mw: if scheme.has_jammer() { p_j } else { 0.0 },
+            needed_mw: if split > 0.0 {
+                harvested_mw / split - self.noise_mw
+            } else {
+                f64::INFINITY
+            },
+        }
     }
 
     /// Harvested power `eta (1 - zeta) (P_S h_SD + P_J h_JD + N0)` from power gains. The jammer
@@ -225,28 +359,24 @@ impl LinkModel {
         self.eh_efficiency * (1.0 - zeta) * (p_s * h_sd + jam + self.noise_mw)
     }
 
-    /// Main-link rate I_M under the mean channel.
-    pub fn main_rate(&self, scheme: Scheme, s: &SlotDesign) -> f64 {
-        self.main_rate_from_gains(
-            scheme,
-            s.p_s,
-            s.p_j,
-            s.zeta,
+    /// The mean gains of both UAVs' links to D, `(h_SD, h_JD)`.
+    pub fn gains_to_destination(&self, s: &SlotDesign) -> (f64, f64) {
+        (
             self.gain_to_destination(s.q_s),
             self.gain_to_destination(s.q_j),
         )
     }
 
+    /// Main-link rate I_M under the mean channel.
+    pub fn main_rate(&self, scheme: Scheme, s: &SlotDesign) -> f64 {
+        let (h_sd, h_jd) = self.gains_to_destination(s);
+        self.main_rate_from_gains(scheme, s.p_s, s.p_j, s.zeta, h_sd, h_jd)
+    }
+
     /// Worst-case bound I_E_max on the eavesdropper's rate over the disc, under the mean channel.
     pub fn worst_case_eve_rate(&self, scheme: Scheme, s: &SlotDesign) -> f64 {
-        let (r_s, r_j) = self.worst_case_eve_distances(s.q_s, s.q_j);
-        self.eve_rate_from_gains(
-            scheme,
-            s.p_s,
-            s.p_j,
-            self.mean_gain_for_squared_distance(self.squared_distance_at(r_s)),
-            self.mean_gain_for_squared_distance(self.squared_distance_at(r_j)),
-        )
+        let g = self.slot_gains(s.q_s, s.q_j);
+        self.eve_rate_from_gains(scheme, s.p_s, s.p_j, g.h_se, g.h_je)
     }
 
     /// The eavesdropper's rate at a given true position, under the mean channel.
@@ -262,19 +392,14 @@ impl LinkModel {
 
     /// Harvested power E_H under the mean channel (mW).
     pub fn harvested_power(&self, scheme: Scheme, s: &SlotDesign) -> f64 {
-        self.harvested_from_gains(
-            scheme,
-            s.p_s,
-            s.p_j,
-            s.zeta,
-            self.gain_to_destination(s.q_s),
-            self.gain_to_destination(s.q_j),
-        )
+        let (h_sd, h_jd) = self.gains_to_destination(s);
+        self.harvested_from_gains(scheme, s.p_s, s.p_j, s.zeta, h_sd, h_jd)
     }
 
     /// Received power at D before splitting, `P_S h_SD + P_J h_JD + N0` (the paper's C_n of P6).
     pub fn received_power(&self, scheme: Scheme, s: &SlotDesign) -> f64 {
-        self.harvested_power(scheme, &SlotDesign { zeta: 0.0, ..*s }) / self.eh_efficiency
+        let (h_sd, h_jd) = self.gains_to_destination(s);
+        self.received_power_from_gains(scheme, s.p_s, s.p_j, h_sd, h_jd)
     }
 
     /// The received power the UAVs must deliver to D for EH with zeta = 0:
@@ -286,19 +411,38 @@ impl LinkModel {
     /// The PSR that makes EH tight, `[1 - Psi_H / (eta C)]_+` (the closed form of P6): the
     /// largest zeta that still harvests Psi_H, since I_M increases with zeta.
     pub fn eh_tight_psr(&self, scheme: Scheme, s: &SlotDesign) -> f64 {
-        let c = self.received_power(scheme, s);
-        (1.0 - self.eh_threshold_mw / (self.eh_efficiency * c)).max(0.0)
+        self.eh_tight_psr_for_received(self.received_power(scheme, s))
     }
 
-    /// The four mean gains of a slot's positions: `(h_SD, h_JD, h_SE, h_JE)` with the
-    /// eavesdropper gains at the worst-case distances `r_S`, `r_J`.
+    /// [`LinkModel::eh_tight_psr`] for a received power `C` (mW) before splitting.
+    pub fn eh_tight_psr_for_received(&self, received_mw: f64) -> f64 {
+        (1.0 - self.eh_threshold_mw / (self.eh_efficiency * received_mw)).max(0.0)
+    }
+
+    /// The received power at D before splitting from power gains, `P_S h_SD + P_J h_JD + N0`.
+    pub fn received_power_from_gains(
+        &self,
+        scheme: Scheme,
+        p_s: f64,
+        p_j: f64,
+        h_sd: f64,
+        h_jd: f64,
+    ) -> f64 {
+        self.harvested_from_gains(scheme, p_s, p_j, 0.0, h_sd, h_jd) / self.eh_efficiency
+    }
+
+    /// The mean gains of a slot's positions: `(h_SD, h_JD, h_SE, h_JE)` with the eavesdropper
+    /// gains at the worst-case distances `r_S`, `r_J` (the harvester sees `h_SD`, `h_JD`).
     pub fn slot_gains(&self, q_s: Vec2, q_j: Vec2) -> SlotGains {
         let (r_s, r_j) = self.worst_case_eve_distances(q_s, q_j);
+        let (h_sd, h_jd) = (self.gain_to_destination(q_s), self.gain_to_destination(q_j));
         SlotGains {
-            h_sd: self.gain_to_destination(q_s),
-            h_jd: self.gain_to_destination(q_j),
+            h_sd,
+            h_jd,
             h_se: self.mean_gain_for_squared_distance(self.squared_distance_at(r_s)),
             h_je: self.mean_gain_for_squared_distance(self.squared_distance_at(r_j)),
+            harvest_sd: h_sd,
+            harvest_jd: h_jd,
         }
     }
 
@@ -313,12 +457,11 @@ impl LinkModel {
         p_j: f64,
         g: &SlotGains,
     ) -> Option<(f64, f64)> {
-        let received =
-            self.harvested_from_gains(scheme, p_s, p_j, 0.0, g.h_sd, g.h_jd) / self.eh_efficiency;
+        let received = self.received_power_from_gains(scheme, p_s, p_j, g.harvest_sd, g.harvest_jd);
         if self.eh_efficiency * received < self.eh_threshold_mw {
             return None;
         }
-        let zeta = (1.0 - self.eh_threshold_mw / (self.eh_efficiency * received)).max(0.0);
+        let zeta = self.eh_tight_psr_for_received(received);
         let main = self.main_rate_from_gains(scheme, p_s, p_j, zeta, g.h_sd, g.h_jd);
         let eve = self.eve_rate_from_gains(scheme, p_s, p_j, g.h_se, g.h_je);
         Some((main - eve, zeta))
@@ -344,6 +487,16 @@ impl LinkModel {
             smooth_secrecy_bps_hz: main - eve,
             secrecy_bps_hz: (main - eve).max(0.0),
             harvested_mw: self.harvested_power(scheme, s),
+        }
+    }
+
+    /// The nominal code of a slot, made for the mean channel: `R_B = I_M` and
+    /// `R_S = [I_M - I_E_max]_+` (docs/model.md, section 9).
+    pub fn nominal_code(&self, scheme: Scheme, s: &SlotDesign) -> WiretapCode {
+        let r = self.slot_rates(scheme, s);
+        WiretapCode {
+            codeword_bps_hz: r.main_bps_hz,
+            secrecy_bps_hz: r.secrecy_bps_hz,
         }
     }
 
@@ -375,7 +528,7 @@ impl LinkModel {
     }
 
     /// The largest zone radius at which EH is reachable with zeta = 0 and total peak power
-    /// `peak_total_mw` at the zone edge (MODEL.md section 2, corrected):
+    /// `peak_total_mw` at the zone edge (docs/model.md section 2, corrected):
     /// `sqrt((eta P beta_bar / (Psi_H - eta N0))^(2/alpha) - H^2)`. `None` when EH cannot be
     /// reached even right above D; infinity when the noise alone suffices.
     pub fn eh_zone_radius_bound(&self, peak_total_mw: f64) -> Option<f64> {
@@ -383,10 +536,31 @@ impl LinkModel {
         if deficit <= 0.0 {
             return Some(f64::INFINITY);
         }
-        let d2 = (self.eh_efficiency * peak_total_mw * self.beta_bar / deficit)
-            .powf(2.0 / self.path_loss_exponent);
+        self.eh_reach_radius(self.eh_efficiency * peak_total_mw * self.beta_bar, deficit)
+    }
+
+    /// The horizontal radius about D within which a UAV closes a harvesting deficit: with
+    /// `per_gain_mw` harvested per unit of `d2^(-alpha/2)`, `d2 = r^2 + H^2`, it is
+    /// `sqrt((per_gain / deficit)^(2/alpha) - H^2)`; `None` when even right above D it falls
+    /// short.
+    pub fn eh_reach_radius(&self, per_gain_mw: f64, deficit_mw: f64) -> Option<f64> {
+        let d2 = (per_gain_mw / deficit_mw).powf(2.0 / self.path_loss_exponent);
         let r2 = d2 - self.altitude * self.altitude;
         (r2 >= 0.0).then(|| r2.sqrt())
+    }
+
+    /// The least power of one UAV that closes a harvesting deficit `deficit_mw` when each mW
+    /// of its power adds `per_mw`: `deficit / per_mw`; 0 when there is no deficit beyond
+    /// rounding ([`EH_ROUNDING_MW`]: the quotient of two rounding errors would be a
+    /// meaningless power of order 1e-17 mW); infinite when its power does not reach D.
+    pub fn least_power_for_eh(deficit_mw: f64, per_mw: f64) -> f64 {
+        if deficit_mw <= EH_ROUNDING_MW {
+            0.0
+        } else if per_mw > 0.0 {
+            deficit_mw / per_mw
+        } else {
+            f64::INFINITY
+        }
     }
 }
 

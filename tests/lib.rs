@@ -1,9 +1,12 @@
 //! uavsim's integration tests: one binary, one folder per domain.
 
+mod channel;
+mod cluster;
 mod figures;
 mod fly;
 mod foundation;
 mod hardening;
 mod planner;
 mod record;
+mod reliability;
 mod sweep;

@@ -5,7 +5,7 @@
 //! (`f64` `Display`), so a value read back is the value drawn, bit for bit.
 
 use super::style::register_fonts;
-use anyhow::{Context, Result};
+use anyhow::Result;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::{Path, PathBuf};
@@ -81,7 +81,7 @@ pub fn write_figure<F: Figure>(figure: &F, stem: &Path) -> Result<[PathBuf; 3]> 
 }
 
 fn write(path: &Path, bytes: &[u8]) -> Result<()> {
-    crate::io::write_atomic(path, bytes).with_context(|| format!("writing {}", path.display()))
+    crate::output::write(path, bytes)
 }
 
 /// Draw into an RGB buffer and encode it with the best zlib compression and adaptive filtering

@@ -11,7 +11,8 @@
 use super::measure::{paper_hpe_percent, status_name, Measurements, SchemeMeasurements};
 use super::sweeps::{SweepCurve, SweepMeasurements};
 use crate::link::Scheme;
-use crate::plan::{Method, PlanStatus};
+use crate::mission::Method;
+use crate::plan::PlanStatus;
 use crate::sweep::plots::Fit;
 
 /// Standard errors a slope must be from zero to count as a trend.
@@ -287,7 +288,7 @@ fn fig4(m: &Measurements) -> Claim {
         Scheme::Gjt => 1.0,
         Scheme::Woj => 0.5,
     };
-    let approx = Scheme::ALL.iter().all(|&x| {
+    let approx = Scheme::all().iter().all(|&x| {
         let g = s(x).per_slot.isr_gain_middle_bps_hz;
         g >= paper_gain(x) / APPROX_FACTOR && g <= paper_gain(x) * APPROX_FACTOR
     });

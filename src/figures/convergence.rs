@@ -11,7 +11,7 @@
 use super::set::Context;
 use crate::chart::style::{GREY, INK, ORANGE, PURPLE, SKY_BLUE};
 use crate::chart::{scheme_colour, Columns, Curve, Dash, LineChart, Marker, Panel, Stroke};
-use crate::plan::{HistoryEntry, SchemePlan};
+use crate::plan::{Block, HistoryEntry, SchemePlan};
 
 /// The last history row of every iteration: (iteration, true ASR, smooth objective).
 pub fn per_iteration(history: &[HistoryEntry]) -> Vec<(usize, f64, f64)> {
@@ -82,7 +82,7 @@ pub fn starts(history: &[HistoryEntry]) -> Vec<(String, &[HistoryEntry])> {
     let mut bounds: Vec<usize> = history
         .iter()
         .enumerate()
-        .filter(|(_, h)| h.block == "init")
+        .filter(|(_, h)| h.block == Block::Init)
         .map(|(i, _)| i)
         .collect();
     if bounds.first() != Some(&0) {
@@ -180,13 +180,13 @@ fn start_panel(p: &SchemePlan, names: &[String]) -> Panel {
 mod tests {
     use super::*;
 
-    fn row(iteration: usize, block: &str, asr: f64, note: &str) -> HistoryEntry {
+    fn row(iteration: usize, block: Block, asr: f64, note: &str) -> HistoryEntry {
         HistoryEntry {
             iteration,
-            block: block.into(),
+            block,
             asr_bps_hz: asr,
             objective_bps_hz: asr,
-            solver_status: String::new(),
+            solver_status: crate::plan::StepStatus::ClosedForm,
             seconds: 0.0,
             accepted: true,
             note: note.into(),
@@ -196,14 +196,14 @@ mod tests {
     #[test]
     fn starts_split_at_init_rows_and_best_so_far_never_falls() {
         let h = vec![
-            row(0, "init", 1.0, "start: baseline"),
-            row(1, "p_eh", 1.5, "start: baseline"),
-            row(1, "joint", 1.4, "start: baseline"),
-            row(0, "init", 0.5, "start: hover"),
-            row(1, "p_eh", 2.0, "start: hover"),
+            row(0, Block::Init, 1.0, "start: baseline"),
+            row(1, Block::PowerStep, 1.5, "start: baseline"),
+            row(1, Block::Joint, 1.4, "start: baseline"),
+            row(0, Block::Init, 0.5, "start: hover"),
+            row(1, Block::PowerStep, 2.0, "start: hover"),
             row(
                 3,
-                "init",
+                Block::Init,
                 2.0,
                 "start: the best end point, for the mode search",
             ),

@@ -14,7 +14,7 @@
 use super::set::Context;
 use crate::chart::style::{GREY, INK, LIGHT_GREY, ORANGE, PURPLE, SKY_BLUE};
 use crate::chart::{hover_stretches, scheme_colour, Dash, MapChart, MapItem, Marker, Stroke};
-use crate::mission::Vec2;
+use crate::geom::Vec2;
 use crate::plan::SchemePlan;
 
 /// Arrows per route (one every N / ARROW_EVERY slots).
@@ -133,7 +133,7 @@ pub fn scheme(cx: &Context, p: &SchemePlan) -> MapChart {
         hovers: Vec::new(),
     };
     let mut notes = Vec::new();
-    if cx.method != crate::plan::Method::Baseline {
+    if cx.method != crate::mission::Method::Baseline {
         items.push(overlay("baseline S route", INK, &b.design.q_s));
         if p.scheme.has_jammer() {
             items.push(overlay("baseline J route", ORANGE, &b.design.q_j));

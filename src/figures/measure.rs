@@ -18,9 +18,10 @@ use super::set::Context;
 use super::sweeps::SweepMeasurements;
 use crate::channel::ChannelMode;
 use crate::link::{average, LinkModel, Scheme};
+use crate::mission::Method;
 use crate::mission::Mission;
-use crate::montecarlo::SchemeSummary;
-use crate::plan::{Method, PlanFile, PlanStatus, SchemePlan};
+use crate::plan::{Block, PlanFile, PlanStatus, SchemePlan};
+use crate::sim::montecarlo::SchemeSummary;
 use serde::{Deserialize, Serialize};
 
 /// The file's name, format and version.
@@ -245,12 +246,12 @@ pub fn pearson(x: &[f64], y: &[f64]) -> Option<f64> {
 }
 
 /// Length of a route (sum of its moves).
-fn route_length(route: &[crate::mission::Vec2]) -> f64 {
+fn route_length(route: &[crate::geom::Vec2]) -> f64 {
     route.windows(2).map(|w| (w[1] - w[0]).norm()).sum()
 }
 
 /// Hover slots of a route and the slot where the first hover begins.
-fn hovers(cx: &Context, route: &[crate::mission::Vec2]) -> (usize, Option<usize>) {
+fn hovers(cx: &Context, route: &[crate::geom::Vec2]) -> (usize, Option<usize>) {
     use super::maps::{HOVER_MIN_SLOTS, HOVER_MOVE_FRACTION};
     let pts: Vec<(f64, f64)> = route.iter().map(|v| (v.x, v.y)).collect();
     let h = crate::chart::hover_stretches(
@@ -307,7 +308,7 @@ fn slot_numbers(cx: &Context, p: &SchemePlan) -> SlotNumbers {
         .collect();
     let tx: Vec<usize> = (0..n).filter(|&k| isr[k] > 0.0).collect();
     let at = |v: &[f64]| tx.iter().map(|&k| v[k]).collect::<Vec<f64>>();
-    let dist = |route: &[crate::mission::Vec2], w: crate::mission::Vec2| -> Vec<f64> {
+    let dist = |route: &[crate::geom::Vec2], w: crate::geom::Vec2| -> Vec<f64> {
         route.iter().map(|q| (q - w).norm()).collect()
     };
     let d_sd = dist(&p.design.q_s, link.destination);
@@ -388,7 +389,7 @@ fn scheme_measurements(cx: &Context, p: &SchemePlan) -> SchemeMeasurements {
         planner_status: p.status.clone(),
         iterations: p.iterations,
         history_steps: p.history.len(),
-        starts: p.history.iter().filter(|h| h.block == "init").count(),
+        starts: p.history.iter().filter(|h| h.block == Block::Init).count(),
         planned_asr_bps_hz: p.asr_bps_hz,
         baseline_planned_asr_bps_hz: cx.baseline_of(p.scheme).asr_bps_hz,
         monte_carlo: monte_carlo_numbers(cx, p),

@@ -7,7 +7,7 @@
 use super::claims::{claims, Claim};
 use super::measure::Measurements;
 use crate::link::Scheme;
-use crate::plan::Method;
+use crate::mission::Method;
 use std::fmt::Write as _;
 
 /// The methods of the page, the default first.
@@ -127,7 +127,7 @@ fn headline(out: &mut String, sets: &[&Measurements]) {
     );
     for m in sets {
         let mut row = format!("| `{}` |", m.method);
-        for s in Scheme::ALL {
+        for &s in Scheme::all() {
             match scheme(m, s) {
                 Some(x) => {
                     let mc = &x.monte_carlo;

@@ -13,9 +13,10 @@ use super::{convergence, maps, monte_carlo, sweeps, time};
 use crate::channel::ChannelMode;
 use crate::chart::{write_figure, Figure};
 use crate::link::{LinkModel, Scheme};
+use crate::mission::Method;
 use crate::mission::Mission;
-use crate::montecarlo::{self, MonteCarlo};
-use crate::plan::{plan_schemes, Method, SchemePlan};
+use crate::plan::{plan_schemes, SchemePlan};
+use crate::sim::montecarlo::{self, MonteCarlo};
 use anyhow::{Context as _, Result};
 use std::path::{Path, PathBuf};
 
@@ -82,19 +83,20 @@ impl Context<'_> {
 
 /// Plan, fly and collect what the figures need.
 fn context<'a>(mission: &'a Mission, method: Method, opts: &Options) -> Result<Context<'a>> {
-    let plans = plan_schemes(mission, &Scheme::ALL, method)?;
+    let plans = plan_schemes(mission, Scheme::all(), method)?;
     let baselines = if method == Method::Baseline {
         plans.clone()
     } else {
-        plan_schemes(mission, &Scheme::ALL, Method::Baseline)?
+        plan_schemes(mission, Scheme::all(), Method::Baseline)?
     };
     let mc = montecarlo::simulate(
         mission,
         &plans,
-        montecarlo::Options {
+        montecarlo::MonteCarloOptions {
             runs: opts.runs,
             seed: opts.seed,
             mode: ChannelMode::Stochastic,
+            rates: mission.simulation.rates,
         },
         false,
     );
@@ -102,7 +104,14 @@ fn context<'a>(mission: &'a Mission, method: Method, opts: &Options) -> Result<C
         .iter()
         .map(|p| {
             let channel = crate::channel::Channel::new(mission, ChannelMode::Stochastic);
-            let flight = crate::fly::Flight::from_plan(mission, p, channel);
+            let flight = crate::sim::flight::Flight::new(
+                mission,
+                p.scheme,
+                &p.design,
+                &p.codes(),
+                mission.simulation.rates,
+                channel,
+            );
             montecarlo::slot_secrecy_outage(&flight, mc.summary.runs, opts.seed)
         })
         .collect();
@@ -110,7 +119,7 @@ fn context<'a>(mission: &'a Mission, method: Method, opts: &Options) -> Result<C
     Ok(Context {
         mission,
         method,
-        link: LinkModel::new(mission),
+        link: mission.link_model(),
         plans,
         baselines,
         mc,
@@ -180,7 +189,7 @@ pub fn make(mission: &Mission, method: Method, opts: &Options) -> Result<Report>
     let commit = opts.commit.clone().or_else(measure::source_commit);
     let measurements = measure::measure(&cx, sweep_measurements, w.stems.clone(), commit);
     let path = opts.out.join(measure::MEASUREMENTS_FILE);
-    crate::io::write_json(&path, &measurements)?;
+    crate::output::write_json(&path, &measurements)?;
     w.written.push(path);
     Ok(Report {
         written: w.written,

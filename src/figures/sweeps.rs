@@ -5,8 +5,8 @@
 
 use super::set::SweepOptions;
 use crate::link::Scheme;
+use crate::mission::Method;
 use crate::mission::Mission;
-use crate::plan::Method;
 use crate::sweep::plots::{least_squares, x_value, Fit};
 use crate::sweep::spec::BaseMission;
 use crate::sweep::{RunOptions, Shard, Sweep};

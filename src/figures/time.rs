@@ -60,7 +60,7 @@ pub fn isr(cx: &Context) -> LineChart {
                 method_stroke(p),
                 per_slot(cx, p, rate),
             )];
-            if cx.method != crate::plan::Method::Baseline {
+            if cx.method != crate::mission::Method::Baseline {
                 let b = cx.baseline_of(p.scheme);
                 let rate = |s: &SlotDesign| cx.link.secrecy_rate(b.scheme, s);
                 curves.push(Curve::new(

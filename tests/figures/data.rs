@@ -50,7 +50,7 @@ fn route(path: &Path, item: &str) -> Vec<[f64; 2]> {
         .collect()
 }
 
-fn xy(v: &[uavsim::mission::Vec2]) -> Vec<[f64; 2]> {
+fn xy(v: &[uavsim::geom::Vec2]) -> Vec<[f64; 2]> {
     v.iter().map(|q| [q.x, q.y]).collect()
 }
 

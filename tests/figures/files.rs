@@ -149,7 +149,7 @@ fn figures_writes_png_svg_and_csv_for_every_figure() {
     assert_eq!(m["runs"], 40);
     assert_eq!(m["seed"], 1);
     assert_eq!(m["mission"], "paper");
-    assert_eq!(m["method"], uavsim::plan::Method::DEFAULT.name());
+    assert_eq!(m["method"], uavsim::mission::Method::DEFAULT.name());
     assert_eq!(m["plan_digest"].as_str().unwrap().len(), 64);
     assert_eq!(m["mission_table"]["time"]["slots"], 20);
     assert_eq!(m["schemes"].as_array().unwrap().len(), 3);

@@ -42,7 +42,7 @@ fn stored_figures_are_not_older_than_the_planner() {
             }
         }
         let mission = m.mission().unwrap();
-        let plans = plan_schemes(&mission, &Scheme::ALL, m.method).unwrap();
+        let plans = plan_schemes(&mission, Scheme::all(), m.method).unwrap();
         assert_eq!(
             plan_digest(&mission, &plans),
             m.plan_digest,

@@ -1,10 +1,13 @@
-//! The per-slot secrecy outage of `montecarlo::slot_secrecy_outage` against the summary.
+//! The per-slot secrecy outage of `montecarlo::slot_secrecy_outage` against the summary, under
+//! the fixed-rate codes and the adaptive rates alike.
 
 use uavsim::channel::{Channel, ChannelMode};
-use uavsim::fly::Flight;
+use uavsim::link::RateModel;
+use uavsim::mission::Method;
 use uavsim::mission::{Mission, Override};
-use uavsim::montecarlo::{self, slot_secrecy_outage};
-use uavsim::plan::{plan_scheme, Method};
+use uavsim::plan::plan_scheme;
+use uavsim::sim::flight::Flight;
+use uavsim::sim::montecarlo::{self, slot_secrecy_outage};
 use uavsim::Scheme;
 
 #[test]
@@ -12,9 +15,19 @@ fn slot_outage_averages_to_the_summary_outage() {
     let m = Mission::load(None, &[Override::parse("time.slots=20").unwrap()]).unwrap();
     let (runs, seed) = (300, 7);
     let mut some_outage = false;
-    for scheme in Scheme::ALL {
+    for (&scheme, rates) in Scheme::all()
+        .iter()
+        .flat_map(|s| [(s, RateModel::Fixed), (s, RateModel::Adaptive)])
+    {
         let plan = plan_scheme(&m, scheme, Method::Baseline).unwrap();
-        let flight = Flight::from_plan(&m, &plan, Channel::new(&m, ChannelMode::Stochastic));
+        let flight = Flight::new(
+            &m,
+            plan.scheme,
+            &plan.design,
+            &plan.codes(),
+            rates,
+            Channel::new(&m, ChannelMode::Stochastic),
+        );
         let per_slot = slot_secrecy_outage(&flight, runs, seed);
         assert_eq!(per_slot.len(), 20);
         for (n, p) in per_slot.iter().enumerate() {
@@ -24,10 +37,11 @@ fn slot_outage_averages_to_the_summary_outage() {
         let mc = montecarlo::simulate(
             &m,
             std::slice::from_ref(&plan),
-            montecarlo::Options {
+            montecarlo::MonteCarloOptions {
                 runs,
                 seed,
                 mode: ChannelMode::Stochastic,
+                rates,
             },
             false,
         );
@@ -39,7 +53,10 @@ fn slot_outage_averages_to_the_summary_outage() {
                 // Every run has the same transmitting slots, so the mean over runs of the
                 // per-run outage equals the mean over transmitting slots of the per-slot one.
                 let mean = tx.iter().sum::<f64>() / tx.len() as f64;
-                assert!((mean - s).abs() < 1e-12, "{scheme}: {mean} vs {s}");
+                assert!(
+                    (mean - s).abs() < 1e-12,
+                    "{scheme} {rates:?}: {mean} vs {s}"
+                );
                 some_outage |= s > 0.0;
             }
         }

@@ -5,8 +5,8 @@
 use super::scratch;
 use uavsim::figures::page::{results_page, Provenance};
 use uavsim::figures::{make, Options, SweepOptions};
+use uavsim::mission::Method;
 use uavsim::mission::{Mission, Override};
-use uavsim::plan::Method;
 
 #[test]
 fn results_page_has_every_claim_row_and_figure() {

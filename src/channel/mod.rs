@@ -1,4 +1,4 @@
-//! The simulator's channel (MODEL.md section 7): probabilistic LoS/NLoS from the elevation
+//! The simulator's channel (docs/model.md section 7): probabilistic LoS/NLoS from the elevation
 //! angle, NLoS excess loss, small-scale fading and the calibration of `beta0`.
 //!
 //! For a UAV at squared 3-D distance `d2 = r^2 + H^2` from a ground node:
@@ -21,8 +21,17 @@
 //! [`ChannelMode::Average`] is the deterministic mean channel: `kappa = 1`, no fading,
 //! `beta0 = beta_bar`, every link reported LoS; its gains are exactly the link model's mean
 //! gains, which is what the robustness guarantee is checked against.
+//!
+//! The exact distributions of these draws (CDFs, quantiles, outage probabilities of rates and
+//! harvested power) are in [`outage`], built on [`marcum`] (docs/outage.md).
+
+pub mod marcum;
+pub mod outage;
+mod quadrature;
 
 use crate::mission::{db_to_linear, Mission, SmallScale};
+use crate::named::display_by_name;
+use clap::ValueEnum;
 use rand::rngs::ChaCha8Rng;
 use rand::{Rng, RngExt, SeedableRng};
 use rand_distr::{Exp1, StandardNormal, UnitDisc};
@@ -36,8 +45,9 @@ pub const CALIBRATION_SAMPLES: usize = 100_000;
 pub const CALIBRATION_STREAM: u64 = u64::MAX;
 
 /// How the simulator draws channels.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, ValueEnum)]
 #[serde(rename_all = "kebab-case")]
+#[value(rename_all = "kebab-case")]
 pub enum ChannelMode {
     /// Probabilistic LoS/NLoS with excess loss and small-scale fading (the default).
     Stochastic,
@@ -45,26 +55,7 @@ pub enum ChannelMode {
     Average,
 }
 
-impl ChannelMode {
-    pub const ALL: [ChannelMode; 2] = [ChannelMode::Stochastic, ChannelMode::Average];
-
-    pub fn name(self) -> &'static str {
-        match self {
-            ChannelMode::Stochastic => "stochastic",
-            ChannelMode::Average => "average",
-        }
-    }
-
-    pub fn parse(s: &str) -> Option<ChannelMode> {
-        ChannelMode::ALL.into_iter().find(|m| m.name() == s)
-    }
-}
-
-impl std::fmt::Display for ChannelMode {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(self.name())
-    }
-}
+display_by_name!(ChannelMode);
 
 /// Elevation angle `asin(H / d)` in degrees of a UAV at altitude `altitude` and 3-D distance
 /// `distance` from a ground node.
@@ -195,6 +186,23 @@ impl Channel {
                 self.los_b,
                 elevation_deg(self.altitude, d2.sqrt()),
             ),
+        }
+    }
+
+    /// Derivative of [`Channel::los_probability_at`] with respect to `d2`: with
+    /// `theta = asin(H / sqrt(d2))` in degrees, `dP/dtheta = b P (1 - P)` and
+    /// `dtheta/dd2 = -(180/pi) H / (2 d2 sqrt(d2 - H^2))`; 0 in average mode, infinite
+    /// directly overhead (`d2 = H^2`).
+    pub fn los_probability_slope_at(&self, d2: f64) -> f64 {
+        match self.mode {
+            ChannelMode::Average => 0.0,
+            ChannelMode::Stochastic => {
+                let p = self.los_probability_at(d2);
+                let h = self.altitude;
+                let dtheta_dd2 =
+                    -(180.0 / std::f64::consts::PI) * h / (2.0 * d2 * (d2 - h * h).sqrt());
+                self.los_b * p * (1.0 - p) * dtheta_dd2
+            }
         }
     }
 
