@@ -386,7 +386,7 @@ fn energy_numbers(cx: &Context, p: &SchemePlan) -> EnergyNumbers {
 fn scheme_measurements(cx: &Context, p: &SchemePlan) -> SchemeMeasurements {
     SchemeMeasurements {
         scheme: p.scheme,
-        planner_status: p.status.clone(),
+        planner_status: p.status,
         iterations: p.iterations,
         history_steps: p.history.len(),
         starts: p.history.iter().filter(|h| h.block == Block::Init).count(),
