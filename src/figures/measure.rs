@@ -17,7 +17,7 @@
 use super::set::Context;
 use super::sweeps::SweepMeasurements;
 use crate::channel::ChannelMode;
-use crate::link::{average, LinkModel, Scheme};
+use crate::link::{average, LinkModel, RateModel, Scheme};
 use crate::mission::Method;
 use crate::mission::Mission;
 use crate::plan::{Block, PlanFile, PlanStatus, SchemePlan};
@@ -64,6 +64,12 @@ pub struct SchemeMeasurements {
 pub struct MonteCarloNumbers {
     pub realised_asr_mean_bps_hz: f64,
     pub realised_asr_ci95_bps_hz: [f64; 2],
+    /// How the simulated source set its rates (the plan's fixed codes or the adaptive genie).
+    pub rates: RateModel,
+    /// Share of transmitting slots D could not decode (fixed rates: `I_M < R_B`).
+    pub connection_outage_probability: Option<f64>,
+    pub connection_outage_ci95: Option<[f64; 2]>,
+    /// Share of transmitting slots whose secret leaked (fixed rates: `I_E > R_B - R_S`).
     pub secrecy_outage_probability: Option<f64>,
     pub secrecy_outage_ci95: Option<[f64; 2]>,
     pub eh_outage_probability: f64,
@@ -346,6 +352,13 @@ fn monte_carlo_numbers(cx: &Context, p: &SchemePlan) -> MonteCarloNumbers {
     MonteCarloNumbers {
         realised_asr_mean_bps_hz: s.realised_asr_mean_bps_hz,
         realised_asr_ci95_bps_hz: s.realised_asr_ci95_bps_hz,
+        rates: s.rates,
+        connection_outage_probability: s.connection_outage_probability,
+        connection_outage_ci95: s
+            .distributions
+            .connection_outage_probability
+            .as_ref()
+            .map(|o| o.ci95),
         secrecy_outage_probability: s.secrecy_outage_probability,
         secrecy_outage_ci95: s
             .distributions

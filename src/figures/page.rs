@@ -200,24 +200,30 @@ fn outages(out: &mut String, sets: &[&Measurements]) {
 The paper says that for all schemes \"the energy harvesting constraint is satisfied and the
 harvested power is well above the minimum requirement\" (Fig. 10). The plans meet EH under the
 mean channel; flown under the stochastic channel they do not always. EH outage: share of all
-slots with realised `P_H < Psi_H`; secrecy outage: share of transmitting slots with realised
-`I_E >= I_M`; both over all runs, with 95% intervals.
+slots with realised `P_H < Psi_H`. The source sends with the plan's fixed-rate wiretap codes
+(codeword rate `R_B`, secrecy rate `R_S`; docs/model.md, section 9) unless the rates column
+says `adaptive`: connection outage is the share of transmitting slots with realised
+`I_M < R_B`, secrecy outage the share with `I_E > R_B - R_S` (adaptive rates: `I_E >= I_M`,
+and no connection outage). All over all runs, with 95% intervals.
 
-| method | scheme | planned min P_H / Psi_H | EH outage | secrecy outage | transmitting slots |
-|---|---|---|---|---|---|"
+| method | scheme | rates | planned min P_H / Psi_H | EH outage | connection outage | secrecy outage | transmitting slots |
+|---|---|---|---|---|---|---|---|"
     );
     for m in sets {
         for s in &m.schemes {
             let mc = &s.monte_carlo;
-            let sec = match (mc.secrecy_outage_probability, mc.secrecy_outage_ci95) {
+            let share = |p: Option<f64>, c: Option<[f64; 2]>| match (p, c) {
                 (Some(p), Some(c)) => format!("{:.4} {}", p, ci(c, 4)),
                 _ => "- (never transmits)".into(),
             };
+            let con = share(mc.connection_outage_probability, mc.connection_outage_ci95);
+            let sec = share(mc.secrecy_outage_probability, mc.secrecy_outage_ci95);
             let _ = writeln!(
                 out,
-                "| `{}` | {} | {:.4} | {:.4} {} | {sec} | {} of {} |",
+                "| `{}` | {} | {} | {:.4} | {:.4} {} | {con} | {sec} | {} of {} |",
                 m.method,
                 s.scheme,
+                mc.rates,
                 s.energy.planned_min_harvested_over_threshold,
                 mc.eh_outage_probability,
                 ci(mc.eh_outage_ci95, 4),

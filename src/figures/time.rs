@@ -8,14 +8,15 @@
 //! - `zeta-vs-time` (Fig. 9): the PSR;
 //! - `hpe-vs-time` (Fig. 10, per slot): `E_H / (P_S + P_J)` in %, the ratio of totals (the
 //!   paper's number) in each panel's title;
-//! - `secrecy-outage-vs-time`: the Monte Carlo share of runs with realised `I_E >= I_M`, per
-//!   transmitting slot.
+//! - `secrecy-outage-vs-time`: the Monte Carlo share of runs whose secret leaked, per
+//!   transmitting slot (the plan's fixed codes: `I_E > R_B - R_S`; adaptive rates:
+//!   `I_E >= I_M`; docs/model.md, section 9).
 
 use super::measure::hpe_of_totals_percent;
 use super::set::Context;
 use crate::chart::style::{GREY, INK};
 use crate::chart::{scheme_colour, Columns, Curve, Dash, LineChart, Marker, Panel, Stroke, YRange};
-use crate::link::SlotDesign;
+use crate::link::{RateModel, SlotDesign};
 use crate::plan::SchemePlan;
 
 /// A marker every this many slots on per-slot curves.
@@ -207,6 +208,14 @@ pub fn hpe(cx: &Context) -> LineChart {
     )
 }
 
+/// The event a secrecy outage is under `rates`, as a curve label.
+fn leak_label(rates: RateModel) -> &'static str {
+    match rates {
+        RateModel::Fixed => "P(I_E > R_B - R_S) over runs (fixed codes)",
+        RateModel::Adaptive => "P(I_E >= I_M) over runs (adaptive rates)",
+    }
+}
+
 /// The Monte Carlo share of runs in secrecy outage, per transmitting slot (markers only: the
 /// energy-only slots have no value).
 pub fn secrecy_outage(cx: &Context) -> LineChart {
@@ -222,7 +231,7 @@ pub fn secrecy_outage(cx: &Context) -> LineChart {
                 .filter_map(|(&t, o)| o.map(|o| (t, o)))
                 .collect();
             let stroke = Stroke::line(scheme_colour(p.scheme), 0).marked(Marker::Circle, 1);
-            let curve = Curve::new("P(I_E >= I_M) over runs", stroke, pts);
+            let curve = Curve::new(leak_label(cx.mission.simulation.rates), stroke, pts);
             let mut panel = Panel::new(p.scheme.name(), "secrecy outage", vec![curve]);
             panel.y_range = YRange::FromZero;
             panel.notes.push(format!(
