@@ -135,20 +135,26 @@ impl Figure for BarChart {
                 .map_err(drawing_error)?;
                 let d = self.value_decimals;
                 let mut label_y = v;
-                let mut label = format!("{v:.d$}");
+                // The value, and above a bar with an interval its half-width on a line of its
+                // own (so the labels of neighbouring bars do not run into each other).
+                let mut lines = vec![format!("{v:.d$}")];
                 if let Some((lo, hi)) = s.intervals.get(k).copied().flatten() {
                     draw_error_bar(area, 0.5 * (a + b), (lo, hi), INK)?;
                     label_y = hi;
-                    label = format!("{v:.d$} ± {:.d$}", 0.5 * (hi - lo));
+                    let half = 0.5 * (hi - lo);
+                    lines.insert(0, format!("± {half:.*}", half_width_decimals(half, d)));
                 }
                 let style = TextStyle::from((FONT_FAMILY, LEGEND_FONT_PX).into_font())
                     .color(&GREY)
                     .pos(Pos::new(HPos::Center, VPos::Bottom));
-                area.draw(
-                    &(EmptyElement::at((0.5 * (a + b), label_y))
-                        + Text::new(label, (0, -4), style)),
-                )
-                .map_err(drawing_error)?;
+                for (i, line) in lines.iter().rev().enumerate() {
+                    let dy = -4 - (i as i32) * (LEGEND_FONT_PX as i32 + 2);
+                    area.draw(
+                        &(EmptyElement::at((0.5 * (a + b), label_y))
+                            + Text::new(line.clone(), (0, dy), style.clone())),
+                    )
+                    .map_err(drawing_error)?;
+                }
             }
         }
         let entries: Vec<LegendEntry> = self
@@ -190,5 +196,43 @@ impl Figure for BarChart {
             }
         }
         t
+    }
+}
+
+/// Most decimals a half-width label shows.
+const MAX_HALF_WIDTH_DECIMALS: usize = 4;
+
+/// Decimals that show a half-width `half` to about two significant digits, at least
+/// `decimals` (the value's) and at most [`MAX_HALF_WIDTH_DECIMALS`]: a narrow interval is not
+/// printed as "± 0.00".
+fn half_width_decimals(half: f64, decimals: usize) -> usize {
+    if !(half > 0.0 && half.is_finite()) {
+        return decimals;
+    }
+    let needed = (1.0 - half.log10().floor()).max(0.0) as usize;
+    needed.clamp(decimals, MAX_HALF_WIDTH_DECIMALS.max(decimals))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::half_width_decimals;
+
+    #[test]
+    fn narrow_half_widths_keep_two_significant_digits() {
+        assert_eq!(
+            format!("{:.*}", half_width_decimals(0.0042, 2), 0.0042),
+            "0.0042"
+        );
+        assert_eq!(
+            format!("{:.*}", half_width_decimals(0.013, 2), 0.013),
+            "0.013"
+        );
+        assert_eq!(
+            half_width_decimals(0.5, 2),
+            2,
+            "never fewer than the value's"
+        );
+        assert_eq!(half_width_decimals(1e-9, 2), 4, "capped");
+        assert_eq!(half_width_decimals(0.0, 2), 2);
     }
 }
