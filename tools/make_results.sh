@@ -12,10 +12,10 @@
 # go to `uavsim figures` (e.g. `--sweep-points 3 --sweep-runs 200` for a quick look; the page
 # then says what was run).
 #
-# Measured on the 2-core project machine shared with other builds (load average 11-17): 22.5 min
-# of wall time and 10 min of CPU, plus the build; most of it is the eh-aware sweeps (22 points,
-# three schemes each, several seconds of planning per scheme). On an idle machine expect a
-# few minutes.
+# Measured on the 2-core project machine shared with other builds (load average 8-14), at
+# 1a9d5ae: 18 min 53 s of wall time for the three `uavsim figures` runs (11 min of CPU), plus
+# 4 min 24 s to build; most of it is the eh-aware sweeps (22 points, three schemes each,
+# 10-80 s of planning per scheme). On an idle machine expect a few minutes.
 set -eu
 cd "$(dirname "$0")/.."
 cargo build --release --no-default-features --bin uavsim --example results_page
