@@ -42,14 +42,16 @@
 //!   sim/                          the simulator: flight (fly-through), Monte Carlo and summary
 //!   report.rs                     what `uavsim check` prints
 //!   record/                       recordings: the record stream and its MCAP and Rerun sinks
+//!   chart/                        charts: line charts in panels, maps, bars; SVG, PNG and CSV
 //!   sweep/                        sweeps: grid, shards, journal and resume, merge, plots
-//!   figures/                      the paper's figures and measurements.json
+//!   figures/                      the paper's figures, measurements.json and docs/results.md
 //!   plan_and_fly.rs               the `plan-and-fly` pipeline and its resume
 //!   main.rs                       the command line: parse, dispatch, exit codes
 //! ```
 
 pub mod audit;
 pub mod channel;
+pub mod chart;
 pub mod design;
 pub mod error;
 pub mod figures;

@@ -204,8 +204,8 @@ enum Command {
         #[arg(long)]
         check: bool,
     },
-    /// Draw every figure of the paper for a mission (SVG and PNG) and write measurements.json
-    /// with the numbers behind docs/results.md.
+    /// Draw every figure of the paper for a mission (SVG, PNG and the CSV of the plotted
+    /// data) and write measurements.json with the numbers behind docs/results.md.
     Figures {
         #[command(flatten)]
         mission: MissionArgs,
@@ -230,6 +230,10 @@ enum Command {
         /// Leave out the sweep figures.
         #[arg(long)]
         no_sweeps: bool,
+        /// The source revision to record in measurements.json; default: `git rev-parse HEAD`
+        /// in the working directory (with `+uncommitted` for changed sources), if any.
+        #[arg(long, value_name = "REV")]
+        commit: Option<String>,
     },
     /// Merge the output directories of a sweep's shards into the output of the whole sweep.
     Merge {
@@ -302,14 +306,16 @@ fn run(cli: Cli) -> Result<()> {
             sweep_runs,
             sweep_points,
             no_sweeps,
+            commit,
         } => {
             let m = mission.load()?;
             let runs = runs_option("--runs", runs)?.unwrap_or(m.simulation.runs);
-            let opts = uavsim::figures::set::Options {
+            let opts = uavsim::figures::Options {
                 out,
+                commit,
                 runs,
                 seed: seed.unwrap_or(m.simulation.seed),
-                sweeps: (!no_sweeps).then_some(uavsim::figures::set::SweepOptions {
+                sweeps: (!no_sweeps).then_some(uavsim::figures::SweepOptions {
                     runs: runs_option("--sweep-runs", sweep_runs)?.unwrap_or(runs),
                     points: sweep_points.map(|k| k as usize),
                 }),
@@ -468,8 +474,8 @@ fn run_sweep(
     Ok(())
 }
 
-fn figures(m: &Mission, method: Method, opts: &uavsim::figures::set::Options) -> Result<()> {
-    let r = uavsim::figures::set::make(m, method, opts)?;
+fn figures(m: &Mission, method: Method, opts: &uavsim::figures::Options) -> Result<()> {
+    let r = uavsim::figures::make(m, method, opts)?;
     out!("{}", r.measurements.to_text());
     outln!(
         "wrote {} files into {}",

@@ -1,4 +1,5 @@
-//! The per-slot secrecy outage of `montecarlo::slot_secrecy_outage` against the summary.
+//! The per-slot secrecy outage of `montecarlo::slot_secrecy_outage` against the summary, under
+//! the fixed-rate codes and the adaptive rates alike.
 
 use uavsim::channel::{Channel, ChannelMode};
 use uavsim::link::RateModel;
@@ -14,14 +15,17 @@ fn slot_outage_averages_to_the_summary_outage() {
     let m = Mission::load(None, &[Override::parse("time.slots=20").unwrap()]).unwrap();
     let (runs, seed) = (300, 7);
     let mut some_outage = false;
-    for &scheme in Scheme::all() {
+    for (&scheme, rates) in Scheme::all()
+        .iter()
+        .flat_map(|s| [(s, RateModel::Fixed), (s, RateModel::Adaptive)])
+    {
         let plan = plan_scheme(&m, scheme, Method::Baseline).unwrap();
         let flight = Flight::new(
             &m,
             plan.scheme,
             &plan.design,
             &plan.codes(),
-            RateModel::Adaptive,
+            rates,
             Channel::new(&m, ChannelMode::Stochastic),
         );
         let per_slot = slot_secrecy_outage(&flight, runs, seed);
@@ -37,7 +41,7 @@ fn slot_outage_averages_to_the_summary_outage() {
                 runs,
                 seed,
                 mode: ChannelMode::Stochastic,
-                rates: uavsim::link::RateModel::Fixed,
+                rates,
             },
             false,
         );
@@ -49,7 +53,10 @@ fn slot_outage_averages_to_the_summary_outage() {
                 // Every run has the same transmitting slots, so the mean over runs of the
                 // per-run outage equals the mean over transmitting slots of the per-slot one.
                 let mean = tx.iter().sum::<f64>() / tx.len() as f64;
-                assert!((mean - s).abs() < 1e-12, "{scheme}: {mean} vs {s}");
+                assert!(
+                    (mean - s).abs() < 1e-12,
+                    "{scheme} {rates:?}: {mean} vs {s}"
+                );
                 some_outage |= s > 0.0;
             }
         }
