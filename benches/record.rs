@@ -1,18 +1,30 @@
-//! Recorder timing: write the paper mission's plan (baseline method) with K flown runs per
-//! scheme to MCAP and (with the `rerun` feature) .rrd, and report file sizes, the median wall
-//! time of 5 writes and the median CPU time the process got for them (all threads, from
-//! /proc/self/stat; 10 ms resolution), which does not depend on the machine's load.
+//! Recorder timing and memory (docs/performance.md, "Recorders"), two parts:
 //!
-//! `cargo bench --bench record --all-features` (or `-- 3 100` to choose the K values).
+//! 1. **Writing.** The paper mission's plan (baseline method) with K flown runs per scheme,
+//!    written to both formats together (MCAP and, with the `rerun` feature, .rrd) by
+//!    [`write_recordings`]: median wall and CPU time of 3 writes, slot records per second
+//!    (3 K N flown slot records; the plan's 3 N planned ones are not counted), and each file's
+//!    size and bytes per slot record.
+//! 2. **Peak memory.** `uavsim plan-and-fly --set planner.method="baseline" --runs K
+//!    --record-runs K` as a child process: its wall time and peak resident set (`wait4`'s
+//!    `ru_maxrss`), median of 3; the recordings stream to disk, so it must not grow with K.
+//!
+//! `cargo bench --bench record` (or `-- 100 1000` to choose the K values; `--write-only`,
+//! `--memory-only` for one part).
 
 #[path = "../tests/record/fixture.rs"]
 mod fixture;
 
+use std::path::Path;
+use std::process::{Command, Stdio};
 use std::time::Instant;
 use uavsim::record::{write_recordings, Format};
 
+/// Repetitions per measurement (the median is reported).
+const REPEATS: usize = 3;
+
 fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(|a, b| a.partial_cmp(b).unwrap());
+    v.sort_by(f64::total_cmp);
     v[v.len() / 2]
 }
 
@@ -32,47 +44,110 @@ fn cpu_seconds() -> f64 {
     (ticks(11) + ticks(12)) / 100.0
 }
 
-fn main() {
-    let ks: Vec<usize> = std::env::args()
-        .skip(1)
-        .filter_map(|a| a.parse().ok())
-        .collect();
-    let ks = if ks.is_empty() { vec![3, 33, 100] } else { ks };
+fn write_part(ks: &[usize], dir: &Path) {
     let mission = fixture::paper_mission(&[]);
     let plan = fixture::baseline_plan(&mission);
-    let dir = std::env::temp_dir().join(format!("uavsim-bench-record-{}", std::process::id()));
+    let n = mission.time.slots;
+    let formats = Format::all();
     println!(
-        "paper mission, N = {}, 3 schemes; median of 5 writes",
-        mission.time.slots
+        "writing: paper mission, N = {n}, 3 schemes, both formats together, median of {REPEATS}"
     );
     println!(
-        "{:>16} {:>11} {:>7} {:>12} {:>9} {:>8}",
-        "runs per scheme", "runs in all", "format", "bytes", "wall ms", "CPU ms"
+        "{:>6} {:>12} {:>9} {:>8} {:>14}  files (bytes, bytes per slot record)",
+        "K", "slot records", "wall ms", "CPU ms", "records/s"
     );
-    for k in ks {
+    for &k in ks {
         let runs = fixture::mean_channel_runs(&plan, k);
-        for format in Format::all() {
-            let mut times = Vec::new();
-            let mut cpu = Vec::new();
-            let mut size = 0;
-            for _ in 0..5 {
-                let _ = std::fs::remove_dir_all(&dir);
-                let (started, cpu0) = (Instant::now(), cpu_seconds());
-                let paths = write_recordings(&dir, "paper", &plan, &runs, &[format]).unwrap();
-                times.push(started.elapsed().as_secs_f64() * 1e3);
-                cpu.push((cpu_seconds() - cpu0) * 1e3);
-                size = std::fs::metadata(&paths[0]).unwrap().len();
-            }
-            println!(
-                "{:>16} {:>11} {:>7} {:>12} {:>9.0} {:>8.0}",
-                k,
-                3 * k,
-                format.extension(),
-                size,
-                median(times),
-                median(cpu)
-            );
+        let records = 3 * k * n;
+        let (mut wall, mut cpu, mut sizes) = (Vec::new(), Vec::new(), Vec::new());
+        for _ in 0..REPEATS {
+            let _ = std::fs::remove_dir_all(dir);
+            let (started, cpu0) = (Instant::now(), cpu_seconds());
+            let paths = write_recordings(dir, "paper", &plan, &runs, &formats).unwrap();
+            wall.push(started.elapsed().as_secs_f64());
+            cpu.push(cpu_seconds() - cpu0);
+            sizes = paths
+                .iter()
+                .map(|p| std::fs::metadata(p).unwrap().len())
+                .collect();
         }
+        let wall = median(wall);
+        let files: Vec<String> = formats
+            .iter()
+            .zip(&sizes)
+            .map(|(f, s)| {
+                let per = *s as f64 / records.max(1) as f64;
+                format!("{} {s} ({per:.1})", f.extension())
+            })
+            .collect();
+        println!(
+            "{k:>6} {records:>12} {:>9.0} {:>8.0} {:>14.0}  {}",
+            wall * 1e3,
+            median(cpu) * 1e3,
+            records as f64 / wall,
+            files.join(", ")
+        );
+    }
+}
+
+/// Run `plan-and-fly` with K runs and K recorded runs; (wall s, peak RSS in MB).
+fn plan_and_fly(k: usize, dir: &Path) -> (f64, f64) {
+    let _ = std::fs::remove_dir_all(dir);
+    let started = Instant::now();
+    let child = Command::new(env!("CARGO_BIN_EXE_uavsim"))
+        .args(["plan-and-fly", "--set", "planner.method=\"baseline\""])
+        .args(["--runs", &k.to_string(), "--record-runs", &k.to_string()])
+        .arg("--out")
+        .arg(dir)
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .expect("the uavsim binary runs");
+    let mut status = 0;
+    // SAFETY: an all-zero rusage is a valid value for wait4 to fill.
+    let mut usage: libc::rusage = unsafe { std::mem::zeroed() };
+    // SAFETY: waits for our own child once (the Child is not waited for again).
+    let pid = unsafe { libc::wait4(child.id() as i32, &mut status, 0, &mut usage) };
+    assert!(
+        pid > 0 && status == 0,
+        "plan-and-fly failed (status {status})"
+    );
+    // ru_maxrss is in kilobytes on Linux.
+    (
+        started.elapsed().as_secs_f64(),
+        usage.ru_maxrss as f64 / 1024.0,
+    )
+}
+
+fn memory_part(ks: &[usize], dir: &Path) {
+    println!(
+        "\nplan-and-fly --set planner.method=\"baseline\" --runs K --record-runs K: median of {REPEATS}"
+    );
+    println!("{:>6} {:>9} {:>14}", "K", "wall s", "peak RSS MB");
+    for &k in ks {
+        let runs: Vec<(f64, f64)> = (0..REPEATS).map(|_| plan_and_fly(k, dir)).collect();
+        println!(
+            "{k:>6} {:>9.2} {:>14.1}",
+            median(runs.iter().map(|r| r.0).collect()),
+            median(runs.iter().map(|r| r.1).collect())
+        );
+    }
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let ks: Vec<usize> = args.iter().filter_map(|a| a.parse().ok()).collect();
+    let ks = if ks.is_empty() {
+        vec![10, 100, 300, 1000]
+    } else {
+        ks
+    };
+    let dir = std::env::temp_dir().join(format!("uavsim-bench-record-{}", std::process::id()));
+    if !args.iter().any(|a| a == "--memory-only") {
+        write_part(&ks, &dir);
+    }
+    if !args.iter().any(|a| a == "--write-only") {
+        memory_part(&ks, &dir);
     }
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -309,14 +309,14 @@ fn run(cli: Cli) -> Result<()> {
                 );
             }
             let file = plan_and_fly::plan(m, &outputs, resume)?;
-            let mc = plan_and_fly::fly(&file, &outputs, options)?;
+            let (mc, recordings) = plan_and_fly::fly_and_record(&file, &outputs, options, k)?;
             print!("{}", mc.summary.to_text());
             println!(
                 "wrote {} and {}",
                 outputs.plan.display(),
                 outputs.summary.display()
             );
-            for path in plan_and_fly::record(&file, &outputs, &options, k)? {
+            for path in recordings {
                 println!("wrote {} ({k} runs per scheme)", path.display());
             }
         }

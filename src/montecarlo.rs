@@ -19,6 +19,7 @@
 //! (docs/summary-format.md).
 
 use crate::channel::{Calibration, Channel, ChannelMode};
+use crate::flight::{FlownRun, FlownSlot};
 use crate::fly::{draw_eve_position, run_rng, Flight};
 use crate::link::Scheme;
 use crate::mission::{Environment, Mission, SmallScale};
@@ -75,12 +76,23 @@ pub struct RunOutcome {
 
 /// Fly run `run` of `seed` and reduce it to its outcome (no allocation).
 pub fn run_outcome(flight: &Flight, seed: u64, run: usize) -> RunOutcome {
+    run_outcome_visiting(flight, seed, run, |_| {})
+}
+
+/// [`run_outcome`], handing every flown slot to `visit` too (to keep the run).
+pub fn run_outcome_visiting(
+    flight: &Flight,
+    seed: u64,
+    run: usize,
+    mut visit: impl FnMut(&FlownSlot),
+) -> RunOutcome {
     let mut rng = run_rng(seed, run);
     let eve = draw_eve_position(&flight.link, &mut rng);
     let psi = flight.link.eh_threshold_mw * (1.0 - EH_OUTAGE_RELATIVE_TOLERANCE);
     let (mut secrecy_sum, mut harvested_sum) = (0.0, 0.0);
     let (mut transmitting, mut secrecy_outages, mut eh_outages) = (0usize, 0usize, 0usize);
     flight.fly_with(eve, &mut rng, |s| {
+        visit(&s);
         secrecy_sum += s.secrecy_bps_hz;
         harvested_sum += s.harvested_mw;
         if s.transmitting {
@@ -114,14 +126,46 @@ pub fn run_flight(
     seed: u64,
     progress: &ProgressBar,
 ) -> Vec<RunOutcome> {
-    (0..runs)
+    run_flight_keeping(flight, runs, seed, progress, 0).0
+}
+
+/// [`run_flight`], also keeping runs `0..keep` slot by slot (the same flights, not flown again).
+pub fn run_flight_keeping(
+    flight: &Flight,
+    runs: usize,
+    seed: u64,
+    progress: &ProgressBar,
+    keep: usize,
+) -> (Vec<RunOutcome>, Vec<FlownRun>) {
+    let results: Vec<(RunOutcome, Option<FlownRun>)> = (0..runs)
         .into_par_iter()
         .map(|r| {
-            let o = run_outcome(flight, seed, r);
+            let kept = if r < keep {
+                let mut slots = Vec::with_capacity(flight.slots());
+                let o = run_outcome_visiting(flight, seed, r, |s| slots.push(*s));
+                let run = FlownRun {
+                    scheme: flight.scheme,
+                    run: r,
+                    eve_position: crate::mission::Vec2::new(o.eve_x, o.eve_y),
+                    slots,
+                };
+                (o, Some(run))
+            } else {
+                (run_outcome(flight, seed, r), None)
+            };
             progress.inc(1);
+            kept
+        })
+        .collect();
+    let mut kept = Vec::with_capacity(keep.min(runs));
+    let outcomes = results
+        .into_iter()
+        .map(|(o, run)| {
+            kept.extend(run);
             o
         })
-        .collect()
+        .collect();
+    (outcomes, kept)
 }
 
 /// The secrecy outage probability of every slot over runs `0..runs` of one flight: for a slot
@@ -368,12 +412,7 @@ pub fn simulate(
     options: Options,
     progress: bool,
 ) -> MonteCarlo {
-    let channel = Channel::new(mission, options.mode);
-    let flights: Vec<(Option<Method>, Flight)> = plans
-        .iter()
-        .map(|p| (Some(p.method), Flight::from_plan(mission, p, channel)))
-        .collect();
-    simulate_flights(mission, &flights, options, progress)
+    simulate_keeping(mission, plans, options, progress, 0, |_, _| {})
 }
 
 /// [`simulate`] for prepared flights (all on the same channel); `options.runs` below 1 counts
@@ -383,6 +422,37 @@ pub fn simulate_flights(
     flights: &[(Option<Method>, Flight)],
     options: Options,
     progress: bool,
+) -> MonteCarlo {
+    simulate_flights_keeping(mission, flights, options, progress, 0, |_, _| {})
+}
+
+/// [`simulate`], handing runs `0..keep` of each plan, slot by slot, to `kept` as soon as that
+/// plan's runs are flown (plan by plan, in order; dropped after the call): a recorder's runs
+/// are the Monte Carlo's own, and no more than one plan's kept runs are held at once.
+pub fn simulate_keeping(
+    mission: &Mission,
+    plans: &[SchemePlan],
+    options: Options,
+    progress: bool,
+    keep: usize,
+    kept: impl FnMut(&Flight, Vec<FlownRun>),
+) -> MonteCarlo {
+    let channel = Channel::new(mission, options.mode);
+    let flights: Vec<(Option<Method>, Flight)> = plans
+        .iter()
+        .map(|p| (Some(p.method), Flight::from_plan(mission, p, channel)))
+        .collect();
+    simulate_flights_keeping(mission, &flights, options, progress, keep, kept)
+}
+
+/// [`simulate_flights`] with the kept runs of [`simulate_keeping`].
+pub fn simulate_flights_keeping(
+    mission: &Mission,
+    flights: &[(Option<Method>, Flight)],
+    options: Options,
+    progress: bool,
+    keep: usize,
+    mut kept: impl FnMut(&Flight, Vec<FlownRun>),
 ) -> MonteCarlo {
     let runs = options.runs.max(1);
     let total_runs = (runs * flights.len()) as u64;
@@ -395,7 +465,8 @@ pub fn simulate_flights(
     let mut all = Vec::with_capacity(flights.len());
     let mut schemes = Vec::with_capacity(flights.len());
     for (method, flight) in flights {
-        let outcomes = run_flight(flight, runs, options.seed, &bar);
+        let (outcomes, runs_kept) = run_flight_keeping(flight, runs, options.seed, &bar, keep);
+        kept(flight, runs_kept);
         schemes.push(summarise_scheme(flight, *method, &outcomes));
         all.push((flight.scheme, outcomes));
     }

@@ -171,23 +171,44 @@ pub fn plan(mission: Mission, outputs: &Outputs, resume: bool) -> Result<PlanFil
     Ok(file)
 }
 
-/// Fly every scheme of `file` (a progress bar on stderr) and write the summary.
-pub fn fly(file: &PlanFile, outputs: &Outputs, options: Options) -> Result<MonteCarlo> {
-    use anyhow::Context;
-    let mc = montecarlo::simulate(&file.mission, &file.schemes, options, true);
-    io::write_atomic(&outputs.summary, mc.summary.to_json().as_bytes())
-        .with_context(|| format!("writing {}", outputs.summary.display()))?;
-    Ok(mc)
-}
-
-/// Record the plans and Monte Carlo runs `0..runs_per_scheme` of each scheme (the same draws as
-/// the summary's) in every format; returns the paths written.
-pub fn record(
+/// Fly every scheme of `file` (a progress bar on stderr), write the summary, and record the
+/// plans with Monte Carlo runs `0..runs_per_scheme` of each scheme in every format. The
+/// recorded runs are the Monte Carlo's own, handed to the recorder scheme by scheme as they are
+/// flown ([`montecarlo::simulate_keeping`]); the recordings stream to temporary files and are
+/// renamed into place, as a set, after the summary. Returns the Monte Carlo and the
+/// recordings' paths.
+pub fn fly_and_record(
     file: &PlanFile,
     outputs: &Outputs,
-    options: &Options,
+    options: Options,
     runs_per_scheme: usize,
-) -> Result<Vec<PathBuf>> {
-    let runs = record::sampled_runs(file, options, runs_per_scheme);
-    record::write_recordings(&outputs.dir, &outputs.name, file, &runs, &Format::all())
+) -> Result<(MonteCarlo, Vec<PathBuf>)> {
+    use anyhow::Context;
+    let selection = record::Selection::monte_carlo(file, &options, runs_per_scheme);
+    let mut recorder = record::Recorder::create(
+        &outputs.dir,
+        &outputs.name,
+        &Format::all(),
+        file,
+        selection,
+        Vec::new(),
+    )?;
+    let mut recorded = Ok(());
+    let mc = montecarlo::simulate_keeping(
+        &file.mission,
+        &file.schemes,
+        options,
+        true,
+        runs_per_scheme,
+        |flight, runs| {
+            if recorded.is_ok() {
+                recorded = recorder.scheme(flight.scheme, &runs);
+            }
+        },
+    );
+    recorded.with_context(|| format!("recording in {}", outputs.dir.display()))?;
+    io::write_atomic(&outputs.summary, mc.summary.to_json().as_bytes())
+        .with_context(|| format!("writing {}", outputs.summary.display()))?;
+    let paths = recorder.finish()?;
+    Ok((mc, paths))
 }

@@ -1,34 +1,49 @@
 //! The MCAP sink: a chunked, zstd-compressed, indexed MCAP file with its summary section,
-//! written with the `mcap` crate, in Foxglove's well-known protobuf schemas (descriptors and
-//! message types from the `foxglove` crate) so that Foxglove's 3D panel and plots and Rerun's
-//! MCAP importer read it with no set-up.
+//! streamed to disk with the `mcap` crate (chunk by chunk: memory does not grow with the
+//! recording), in Foxglove's well-known protobuf schemas (descriptors and message types from
+//! the `foxglove` crate) so that Foxglove's 3D panel and plots and Rerun's MCAP importer read
+//! it with no set-up.
 //!
-//! Topics (`<S>` is FUJ, GJT or WoJ; `<k>` a run index):
-//! - `/world/scene` (`foxglove.SceneUpdate`): D, the estimated-eavesdropper disc (centre
-//!   w_E_hat, radius R_E) and the flying zone, on the ground;
-//! - `/tf` (`foxglove.FrameTransforms`): `world` -> `<S>/source`, `<S>/jammer` per slot;
-//! - `/<S>/plan/scene` (`foxglove.SceneUpdate`): both UAVs, their planned routes and the
-//!   planned links to D; `/<S>/plan/source_trail`, `/<S>/plan/jammer_trail`
-//!   (`foxglove.PosesInFrame`): the positions flown so far;
-//! - `/<S>/plan/slot` (`uavsim.PlannedSlot`): P_S, P_J, zeta, I_M, I_E_max, secrecy rate, E_H;
-//! - `/<S>/run/<k>/scene` (`foxglove.SceneUpdate`): the run's true eavesdropper and the links
-//!   coloured by LoS state (green LoS, red NLoS); `/<S>/run/<k>/slot` (`uavsim.FlownSlot`).
+//! Topics (`<S>` is FUJ, GJT or WoJ; `<k>` a run index). Things that do not change are written
+//! once, at mission time 0 (Foxglove keeps a scene entity of lifetime 0 until it is replaced,
+//! and on a seek replays each topic's latest message, so they show at every time):
+//! - `/world/scene` (`foxglove.SceneUpdate`, once): D, the estimated eavesdropper and its disc
+//!   (centre w_E_hat, radius R_E; a translucent fill and an outline), the flying zone;
+//! - `/world/true_eve` (`foxglove.SceneUpdate`, once): the true eavesdropper of each scheme's
+//!   featured (first recorded) run; `/world/true_eve/all_runs`: those of every recorded run,
+//!   each drawn once for all the schemes that share it;
+//! - `/world/points` (`foxglove.PointCloud`, once) and `/<S>/plan/points` (per slot): D, the
+//!   estimate and the disc's outline; the scheme's UAVs. The same things as the scenes, in the
+//!   one 3D schema Rerun's MCAP importer draws (it has no decoder for `SceneUpdate`);
+//! - `/tf` (`foxglove.FrameTransforms`): one message per slot with the frames
+//!   `world` -> `<S>/source`, `<S>/jammer` of every scheme;
+//! - `/<S>/plan/route` (`foxglove.SceneUpdate`, once): the whole planned routes;
+//!   `/<S>/plan/scene` (per slot): both UAVs (in the scheme's colour, labelled `S · <S>`,
+//!   `J · <S>`) and the planned links to D; `/<S>/plan/source_trail`,
+//!   `/<S>/plan/jammer_trail` (`foxglove.PosesInFrame`): the positions flown so far;
+//! - `/<S>/plan/slot` (`uavsim.PlannedSlot`, [`super::proto`]): every planned quantity;
+//! - `/<S>/run/<k>/scene` (`foxglove.SceneUpdate`): the run's links coloured by LoS state
+//!   (green LoS, red NLoS); `/<S>/run/<k>/slot` (`uavsim.FlownSlot`): every flown quantity.
 //!
-//! The frame `world` is Z-up with UAVs at z = H and ground nodes at z = 0. Every message's
-//! log time = publish time = its timestamp = the slot's mission time ([`super::slot_time_ns`]),
+//! Schemes are written one after the other (the stream's order), so chunks of different
+//! schemes overlap in time; readers merge them through the chunk and message indexes. The
+//! frame `world` is Z-up with UAVs at z = H and ground nodes at z = 0. Every message's log
+//! time = publish time = its timestamp = the slot's mission time ([`super::slot_time_ns`]),
 //! compression runs single-threaded, so the same inputs give byte-identical files. A metadata
-//! record `uavsim` holds the mission name, seed, N, T and each scheme's method and ASR.
+//! record `uavsim` holds the recording's properties ([`super::MissionRecord::properties`]).
 
 use super::colors;
-use super::proto::{self, ProtoMessage};
-use super::{FlownSlotRecord, MissionRecord, PlannedSlotRecord, Sink};
-use crate::link::Scheme;
+use super::proto::{self, Schema};
+use super::series::{scheme_color, Shade};
+use super::{MissionRecord, PlannedSlotRecord, RecordEnd, SchemeRecord, Sink};
+use crate::flight::FlownRun;
 use crate::mission::Vec2;
 use anyhow::{Context, Result};
 use foxglove::messages::{
-    line_primitive, Color, CubePrimitive, CylinderPrimitive, Duration, FrameTransform,
-    FrameTransforms, LinePrimitive, Point3, Pose, PosesInFrame, Quaternion, SceneEntity,
-    SceneUpdate, SpherePrimitive, TextPrimitive, Timestamp, Vector3,
+    line_primitive, packed_element_field::NumericType, Color, CubePrimitive, CylinderPrimitive,
+    Duration, FrameTransform, FrameTransforms, LinePrimitive, PackedElementField, Point3,
+    PointCloud, Pose, PosesInFrame, Quaternion, SceneEntity, SceneUpdate, SpherePrimitive,
+    TextPrimitive, Timestamp, Vector3,
 };
 use foxglove::Encode;
 use std::collections::BTreeMap;
@@ -39,9 +54,18 @@ use std::path::{Path, PathBuf};
 /// The root frame of every scene.
 pub const WORLD_FRAME: &str = "world";
 
-/// Sphere diameter of a UAV and a ground node in the 3D scene.
-const UAV_DIAMETER: f64 = 0.15;
+/// Sphere diameters of the source, the jammer and a ground node in the 3D scene.
+const SOURCE_DIAMETER: f64 = 0.16;
+const JAMMER_DIAMETER: f64 = 0.12;
 const NODE_DIAMETER: f64 = 0.12;
+/// Height of a label above its object.
+const LABEL_LIFT: f64 = 0.15;
+/// Line widths (pixels, scale-invariant).
+const ROUTE_WIDTH: f64 = 3.0;
+const LINK_WIDTH: f64 = 2.0;
+const OUTLINE_WIDTH: f64 = 3.0;
+/// Alpha of a planned route.
+const ROUTE_ALPHA: f64 = 0.8;
 
 /// The MCAP sink; see the module docs for its topics.
 pub struct McapSink {
@@ -49,9 +73,9 @@ pub struct McapSink {
     writer: mcap::Writer<BufWriter<File>>,
     channels: BTreeMap<String, Channel>,
     schemas: BTreeMap<String, u16>,
-    /// Per scheme: altitude, destination, routes, positions flown so far.
-    scenes: BTreeMap<Scheme, SchemeScene>,
-    world: Option<WorldScene>,
+    world: Option<World>,
+    /// Reused encoding buffer.
+    buf: Vec<u8>,
 }
 
 struct Channel {
@@ -59,19 +83,13 @@ struct Channel {
     sequence: u32,
 }
 
-struct SchemeScene {
-    source_route: Vec<Vec2>,
-    jammer_route: Vec<Vec2>,
-}
-
-struct WorldScene {
+#[derive(Clone, Copy)]
+struct World {
     altitude: f64,
     destination: Vec2,
     eve_estimate: Vec2,
     eve_radius: f64,
     zone_radius: f64,
-    /// The last slot for which the world scene was written.
-    last_slot: Option<usize>,
 }
 
 fn timestamp(time_ns: u64) -> Timestamp {
@@ -141,14 +159,9 @@ fn label(x: f64, y: f64, z: f64, text: String) -> TextPrimitive {
     }
 }
 
-fn line(
-    points: &[[f64; 3]],
-    kind: line_primitive::Type,
-    thickness: f64,
-    c: [f64; 4],
-) -> LinePrimitive {
+fn line(points: &[[f64; 3]], thickness: f64, c: [f64; 4]) -> LinePrimitive {
     LinePrimitive {
-        r#type: kind as i32,
+        r#type: line_primitive::Type::LineStrip as i32,
         pose: pose_at(0.0, 0.0, 0.0),
         thickness,
         scale_invariant: true,
@@ -166,8 +179,57 @@ fn line(
     }
 }
 
-fn route_points(route: &[Vec2], altitude: f64) -> Vec<[f64; 3]> {
-    route.iter().map(|q| [q.x, q.y, altitude]).collect()
+/// A labelled sphere entity.
+fn node(
+    id: &str,
+    time_ns: u64,
+    at: [f64; 3],
+    diameter: f64,
+    c: [f64; 4],
+    text: String,
+) -> SceneEntity {
+    let mut e = entity(id, time_ns);
+    e.spheres.push(sphere(at[0], at[1], at[2], diameter, c));
+    e.texts.push(label(at[0], at[1], at[2] + LABEL_LIFT, text));
+    e
+}
+
+/// A `foxglove.PointCloud` in `world` of points with colours (x, y, z as float32, then RGBA
+/// bytes): the 3D schema Rerun's MCAP importer draws.
+fn point_cloud(time_ns: u64, points: impl IntoIterator<Item = ([f64; 3], [f64; 4])>) -> PointCloud {
+    const STRIDE: u32 = 16;
+    let mut data = Vec::new();
+    for (p, c) in points {
+        for v in p {
+            data.extend_from_slice(&(v as f32).to_le_bytes());
+        }
+        data.extend(colors::rgba8(c));
+    }
+    let field = |name: &str, offset, kind: NumericType| PackedElementField {
+        name: name.into(),
+        offset,
+        r#type: kind as i32,
+    };
+    PointCloud {
+        timestamp: Some(timestamp(time_ns)),
+        frame_id: WORLD_FRAME.into(),
+        pose: pose_at(0.0, 0.0, 0.0),
+        point_stride: STRIDE,
+        fields: vec![
+            field("x", 0, NumericType::Float32),
+            field("y", 4, NumericType::Float32),
+            field("z", 8, NumericType::Float32),
+            field("red", 12, NumericType::Uint8),
+            field("green", 13, NumericType::Uint8),
+            field("blue", 14, NumericType::Uint8),
+            field("alpha", 15, NumericType::Uint8),
+        ],
+        data: prost::bytes::Bytes::from(data),
+    }
+}
+
+fn at(q: Vec2, z: f64) -> [f64; 3] {
+    [q.x, q.y, z]
 }
 
 impl McapSink {
@@ -187,9 +249,13 @@ impl McapSink {
             writer,
             channels: BTreeMap::new(),
             schemas: BTreeMap::new(),
-            scenes: BTreeMap::new(),
             world: None,
+            buf: Vec::new(),
         })
+    }
+
+    fn world(&self) -> Result<World> {
+        self.world.context("begin() comes first")
     }
 
     fn schema_id(&mut self, name: &str, encoding: &str, data: &[u8]) -> Result<u16> {
@@ -207,8 +273,8 @@ impl McapSink {
         self.add_channel(schema_id, topic, &T::get_message_encoding())
     }
 
-    fn add_proto_channel<T: ProtoMessage>(&mut self, topic: &str) -> Result<()> {
-        let schema_id = self.schema_id(T::FULL_NAME, "protobuf", &T::file_descriptor_set())?;
+    fn add_proto_channel(&mut self, topic: &str, schema: &Schema) -> Result<()> {
+        let schema_id = self.schema_id(&schema.full_name, "protobuf", &schema.descriptor_set)?;
         self.add_channel(schema_id, topic, "protobuf")
     }
 
@@ -221,7 +287,8 @@ impl McapSink {
         Ok(())
     }
 
-    fn write_encoded(&mut self, topic: &str, time_ns: u64, data: &[u8]) -> Result<()> {
+    /// Write the encoded message in `self.buf`.
+    fn write_buf(&mut self, topic: &str, time_ns: u64) -> Result<()> {
         let channel = self
             .channels
             .get_mut(topic)
@@ -234,7 +301,7 @@ impl McapSink {
             publish_time: time_ns,
         };
         self.writer
-            .write_to_known_channel(&header, data)
+            .write_to_known_channel(&header, &self.buf)
             .with_context(|| format!("writing {topic} to {}", self.path.display()))
     }
 
@@ -242,55 +309,52 @@ impl McapSink {
     where
         T::Error: Send + Sync + 'static,
     {
-        let mut buf = Vec::with_capacity(msg.encoded_len().unwrap_or(256));
-        msg.encode(&mut buf)?;
-        self.write_encoded(topic, time_ns, &buf)
+        self.buf.clear();
+        msg.encode(&mut self.buf)?;
+        self.write_buf(topic, time_ns)
     }
 
-    fn write_proto<T: ProtoMessage>(&mut self, topic: &str, time_ns: u64, msg: &T) -> Result<()> {
-        let buf = msg.encode_to_vec();
-        self.write_encoded(topic, time_ns, &buf)
-    }
-
-    fn write_world_scene(&mut self, slot: usize, time_ns: u64) -> Result<()> {
-        let Some(w) = self.world.as_mut() else {
-            return Ok(());
+    fn write_scene(&mut self, topic: &str, time_ns: u64, entities: Vec<SceneEntity>) -> Result<()> {
+        let msg = SceneUpdate {
+            deletions: Vec::new(),
+            entities,
         };
-        if w.last_slot == Some(slot) {
-            return Ok(());
-        }
-        w.last_slot = Some(slot);
+        self.write_foxglove(topic, time_ns, &msg)
+    }
+
+    /// `/world/scene` and `/world/points`, once.
+    fn write_world(&mut self) -> Result<()> {
+        let w = self.world()?;
         let (d, e) = (w.destination, w.eve_estimate);
-        let mut destination = entity("destination", time_ns);
-        destination
-            .spheres
-            .push(sphere(d.x, d.y, 0.0, NODE_DIAMETER, colors::DESTINATION));
-        destination.texts.push(label(d.x, d.y, 0.15, "D".into()));
-        let mut disc = entity("eve_estimate_disc", time_ns);
+        let destination = node(
+            "destination",
+            0,
+            at(d, 0.0),
+            NODE_DIAMETER,
+            colors::DESTINATION,
+            "D".into(),
+        );
+        let outline = super::circle_points(e, w.eve_radius, 0.0, super::CIRCLE_SEGMENTS);
+        let mut disc = node(
+            "eve_estimate_disc",
+            0,
+            at(e, 0.0),
+            0.5 * NODE_DIAMETER,
+            colors::EVE_ESTIMATE,
+            "Ê (estimate)".into(),
+        );
         disc.cylinders.push(CylinderPrimitive {
             pose: pose_at(e.x, e.y, 0.0),
             size: vector(2.0 * w.eve_radius, 2.0 * w.eve_radius, 0.01),
             bottom_scale: 1.0,
             top_scale: 1.0,
-            color: color(colors::EVE_ESTIMATE),
+            color: color(colors::EVE_DISC_FILL),
         });
-        disc.lines.push(line(
-            &super::circle_points(e, w.eve_radius, 0.0, super::CIRCLE_SEGMENTS),
-            line_primitive::Type::LineStrip,
-            2.0,
-            [
-                colors::EVE_ESTIMATE[0],
-                colors::EVE_ESTIMATE[1],
-                colors::EVE_ESTIMATE[2],
-                1.0,
-            ],
-        ));
-        disc.texts
-            .push(label(e.x, e.y, 0.15, "E (estimate)".into()));
-        let mut zone = entity("zone", time_ns);
+        disc.lines
+            .push(line(&outline, OUTLINE_WIDTH, colors::EVE_ESTIMATE));
+        let mut zone = entity("zone", 0);
         zone.lines.push(line(
             &super::circle_points(d, w.zone_radius, 0.0, super::CIRCLE_SEGMENTS),
-            line_primitive::Type::LineStrip,
             1.0,
             colors::ZONE,
         ));
@@ -300,282 +364,262 @@ impl McapSink {
             size: vector(2.0 * w.zone_radius, 2.0 * w.zone_radius, 0.01),
             color: color([0.3, 0.3, 0.3, 0.15]),
         });
-        let msg = SceneUpdate {
-            deletions: Vec::new(),
-            entities: vec![destination, disc, zone],
+        self.write_scene("/world/scene", 0, vec![destination, disc, zone])?;
+        let points = [
+            (at(d, 0.0), colors::DESTINATION),
+            (at(e, 0.0), colors::EVE_ESTIMATE),
+        ]
+        .into_iter()
+        .chain(outline.into_iter().map(|p| (p, colors::EVE_ESTIMATE)));
+        self.write_foxglove("/world/points", 0, &point_cloud(0, points))
+    }
+
+    /// `/tf`: one message per slot with every scheme's frames.
+    fn write_frames(&mut self, m: &MissionRecord) -> Result<()> {
+        let h = m.link.altitude;
+        for n in 0..m.mission.time.slots {
+            let t = super::slot_time_ns(m.mission, n);
+            let mut transforms = Vec::new();
+            for s in &m.schemes {
+                let name = s.scheme().name();
+                let slot = s.plan.design.slot(n);
+                let frame = |node: &str, q: Vec2| FrameTransform {
+                    timestamp: Some(timestamp(t)),
+                    parent_frame_id: WORLD_FRAME.into(),
+                    child_frame_id: format!("{name}/{node}"),
+                    translation: vector(q.x, q.y, h),
+                    rotation: identity(),
+                };
+                transforms.push(frame("source", slot.q_s));
+                if s.scheme().has_jammer() {
+                    transforms.push(frame("jammer", slot.q_j));
+                }
+            }
+            self.write_foxglove("/tf", t, &FrameTransforms { transforms })?;
+        }
+        Ok(())
+    }
+
+    fn write_routes(&mut self, s: &SchemeRecord) -> Result<()> {
+        let h = self.world()?.altitude;
+        let scheme = s.scheme();
+        let c = scheme_color(scheme, Shade::Full, ROUTE_ALPHA);
+        let route = |id: &str, q: &[Vec2]| {
+            let mut e = entity(id, 0);
+            let points: Vec<[f64; 3]> = q.iter().map(|q| at(*q, h)).collect();
+            e.lines.push(line(&points, ROUTE_WIDTH, c));
+            e
         };
-        self.write_foxglove("/world/scene", time_ns, &msg)
+        let design = &s.header.plan.design;
+        let mut entities = vec![route("source_route", &design.q_s)];
+        if scheme.has_jammer() {
+            entities.push(route("jammer_route", &design.q_j));
+        }
+        self.write_scene(&format!("/{}/plan/route", scheme.name()), 0, entities)
+    }
+
+    fn write_planned_slot(&mut self, r: &PlannedSlotRecord) -> Result<()> {
+        let w = self.world()?;
+        let h = w.altitude;
+        let name = r.scheme.name();
+        let jammer = r.scheme.has_jammer();
+        let full = scheme_color(r.scheme, Shade::Full, 1.0);
+        let t = r.time_ns;
+        let mut entities = vec![node(
+            "source",
+            t,
+            at(r.q_s, h),
+            SOURCE_DIAMETER,
+            full,
+            format!("S · {name}"),
+        )];
+        let mut points = vec![(at(r.q_s, h), full)];
+        if jammer {
+            entities.push(node(
+                "jammer",
+                t,
+                at(r.q_j, h),
+                JAMMER_DIAMETER,
+                full,
+                format!("J · {name}"),
+            ));
+            points.push((at(r.q_j, h), full));
+        }
+        let planned = scheme_color(r.scheme, Shade::Full, colors::LINK_PLANNED_ALPHA);
+        for link in super::links(r.scheme, h, r.q_s, r.q_j, w.destination, None).as_slice() {
+            let mut e = entity(&format!("link_{}", link.name), t);
+            e.lines
+                .push(line(&[link.from, link.to], LINK_WIDTH, planned));
+            entities.push(e);
+        }
+        self.write_scene(&format!("/{name}/plan/scene"), t, entities)?;
+        self.write_foxglove(&format!("/{name}/plan/points"), t, &point_cloud(t, points))?;
+        proto::encode(&mut self.buf, |v| proto::visit_planned(r, h, v));
+        self.write_buf(&format!("/{name}/plan/slot"), t)
+    }
+
+    fn write_trails(&mut self, s: &SchemeRecord, n: usize) -> Result<()> {
+        let h = self.world()?.altitude;
+        let scheme = s.scheme();
+        let design = &s.header.plan.design;
+        let t = s.planned[n].time_ns;
+        let trail = |route: &[Vec2]| PosesInFrame {
+            timestamp: Some(timestamp(t)),
+            frame_id: WORLD_FRAME.into(),
+            poses: route[..=n]
+                .iter()
+                .map(|q| Pose {
+                    position: vector(q.x, q.y, h),
+                    orientation: identity(),
+                })
+                .collect(),
+        };
+        let name = scheme.name();
+        self.write_foxglove(
+            &format!("/{name}/plan/source_trail"),
+            t,
+            &trail(&design.q_s),
+        )?;
+        if scheme.has_jammer() {
+            self.write_foxglove(
+                &format!("/{name}/plan/jammer_trail"),
+                t,
+                &trail(&design.q_j),
+            )?;
+        }
+        Ok(())
+    }
+
+    fn write_run(&mut self, s: &SchemeRecord, run: &FlownRun) -> Result<()> {
+        let w = self.world()?;
+        let h = w.altitude;
+        let name = s.scheme().name();
+        let scene = format!("/{name}/run/{}/scene", run.run);
+        let slot_topic = format!("/{name}/run/{}/slot", run.run);
+        for (f, p) in run.slots.iter().zip(&s.planned) {
+            let mut entities = Vec::with_capacity(4);
+            let links = super::links(
+                s.scheme(),
+                h,
+                p.q_s,
+                p.q_j,
+                w.destination,
+                Some((run.eve_position, f.los)),
+            );
+            for link in links.as_slice() {
+                let mut e = entity(&format!("link_{}", link.name), p.time_ns);
+                e.lines.push(line(
+                    &[link.from, link.to],
+                    LINK_WIDTH,
+                    colors::link(link.los.unwrap_or(false)),
+                ));
+                entities.push(e);
+            }
+            self.write_scene(&scene, p.time_ns, entities)?;
+            proto::encode(&mut self.buf, |v| {
+                proto::visit_flown(run.run, f, p.time_ns, run.eve_position, v)
+            });
+            self.write_buf(&slot_topic, p.time_ns)?;
+        }
+        Ok(())
+    }
+
+    /// `/world/true_eve` (featured runs) and `/world/true_eve/all_runs`, once.
+    fn write_eavesdroppers(&mut self, end: &RecordEnd) -> Result<()> {
+        let mut featured = Vec::new();
+        let mut all = Vec::new();
+        for (i, e) in end.eavesdroppers.iter().enumerate() {
+            let make = |id: String| {
+                node(
+                    &id,
+                    0,
+                    at(e.position, 0.0),
+                    NODE_DIAMETER,
+                    colors::EVE_TRUE,
+                    e.label(end.recorded_schemes),
+                )
+            };
+            if e.featured {
+                featured.push(make(format!("eve_{i}")));
+            }
+            all.push(make(format!("eve_{i}")));
+        }
+        self.write_scene("/world/true_eve", 0, featured)?;
+        self.write_scene("/world/true_eve/all_runs", 0, all)
     }
 }
 
 impl Sink for McapSink {
     fn begin(&mut self, m: &MissionRecord) -> Result<()> {
-        let mission = m.mission;
-        let mut meta = BTreeMap::new();
-        meta.insert("mission".to_string(), mission.name.clone());
-        meta.insert("seed".to_string(), mission.simulation.seed.to_string());
-        meta.insert("slots".to_string(), mission.time.slots.to_string());
-        meta.insert(
-            "duration_s".to_string(),
-            mission.time.duration_s.to_string(),
-        );
-        meta.insert("recording_id".to_string(), m.recording_id.clone());
-        for s in &m.schemes {
-            let name = s.scheme().name();
-            meta.insert(format!("{name}.method"), s.plan.method.name().to_string());
-            meta.insert(format!("{name}.asr_bps_hz"), s.plan.asr_bps_hz.to_string());
-            meta.insert(format!("{name}.recorded_runs"), s.runs.len().to_string());
-        }
+        let metadata: BTreeMap<String, String> = m.properties().into_iter().collect();
         self.writer.write_metadata(&mcap::records::Metadata {
             name: "uavsim".into(),
-            metadata: meta,
+            metadata,
         })?;
-
-        self.world = Some(WorldScene {
+        self.world = Some(World {
             altitude: m.link.altitude,
             destination: m.link.destination,
             eve_estimate: m.link.eve_estimate,
             eve_radius: m.link.eve_radius,
-            zone_radius: mission.geometry.zone_radius,
-            last_slot: None,
+            zone_radius: m.mission.geometry.zone_radius,
         });
-        self.add_foxglove_channel::<SceneUpdate>("/world/scene")?;
+        for topic in [
+            "/world/scene",
+            "/world/true_eve",
+            "/world/true_eve/all_runs",
+        ] {
+            self.add_foxglove_channel::<SceneUpdate>(topic)?;
+        }
+        self.add_foxglove_channel::<PointCloud>("/world/points")?;
         self.add_foxglove_channel::<FrameTransforms>("/tf")?;
         for s in &m.schemes {
             let name = s.scheme().name();
-            self.add_foxglove_channel::<SceneUpdate>(&format!("/{name}/plan/scene"))?;
+            for what in ["route", "scene"] {
+                self.add_foxglove_channel::<SceneUpdate>(&format!("/{name}/plan/{what}"))?;
+            }
+            self.add_foxglove_channel::<PointCloud>(&format!("/{name}/plan/points"))?;
             self.add_foxglove_channel::<PosesInFrame>(&format!("/{name}/plan/source_trail"))?;
             if s.scheme().has_jammer() {
                 self.add_foxglove_channel::<PosesInFrame>(&format!("/{name}/plan/jammer_trail"))?;
             }
-            self.add_proto_channel::<proto::PlannedSlot>(&format!("/{name}/plan/slot"))?;
-            for r in &s.runs {
-                self.add_foxglove_channel::<SceneUpdate>(&format!("/{name}/run/{}/scene", r.run))?;
-                self.add_proto_channel::<proto::FlownSlot>(&format!("/{name}/run/{}/slot", r.run))?;
+            for k in &s.runs {
+                self.add_foxglove_channel::<SceneUpdate>(&format!("/{name}/run/{k}/scene"))?;
             }
-            self.scenes.insert(
-                s.scheme(),
-                SchemeScene {
-                    source_route: s.plan.design.q_s.clone(),
-                    jammer_route: s.plan.design.q_j.clone(),
-                },
-            );
+        }
+        self.write_world()?;
+        self.write_frames(m)
+    }
+
+    fn scheme(&mut self, s: &SchemeRecord) -> Result<()> {
+        let h = self.world()?.altitude;
+        let name = s.scheme().name();
+        // The numeric messages' schemas, from the records themselves (the field walk that
+        // encodes them).
+        if let Some(first) = s.planned.first() {
+            let schema = Schema::of(proto::PLANNED_SLOT, |v| proto::visit_planned(first, h, v));
+            self.add_proto_channel(&format!("/{name}/plan/slot"), &schema)?;
+        }
+        for run in s.runs {
+            if let Some(f) = run.slots.first() {
+                let schema = Schema::of(proto::FLOWN_SLOT, |v| {
+                    proto::visit_flown(run.run, f, 0, run.eve_position, v)
+                });
+                self.add_proto_channel(&format!("/{name}/run/{}/slot", run.run), &schema)?;
+            }
+        }
+        self.write_routes(s)?;
+        for (n, r) in s.planned.iter().enumerate() {
+            self.write_planned_slot(r)?;
+            self.write_trails(s, n)?;
+        }
+        for run in s.runs {
+            self.write_run(s, run)?;
         }
         Ok(())
     }
 
-    fn planned_slot(&mut self, r: &PlannedSlotRecord) -> Result<()> {
-        self.write_world_scene(r.slot, r.time_ns)?;
-        let (altitude, destination) = {
-            let w = self.world.as_ref().context("begin() comes first")?;
-            (w.altitude, w.destination)
-        };
-        let name = r.scheme.name();
-        let jammer = r.scheme.has_jammer();
-        let scene = self
-            .scenes
-            .get(&r.scheme)
-            .with_context(|| format!("{name} was not announced in begin()"))?;
-
-        // Frames of both UAVs.
-        let mut transforms = vec![FrameTransform {
-            timestamp: Some(timestamp(r.time_ns)),
-            parent_frame_id: WORLD_FRAME.into(),
-            child_frame_id: format!("{name}/source"),
-            translation: vector(r.q_s.x, r.q_s.y, altitude),
-            rotation: identity(),
-        }];
-        if jammer {
-            transforms.push(FrameTransform {
-                timestamp: Some(timestamp(r.time_ns)),
-                parent_frame_id: WORLD_FRAME.into(),
-                child_frame_id: format!("{name}/jammer"),
-                translation: vector(r.q_j.x, r.q_j.y, altitude),
-                rotation: identity(),
-            });
-        }
-
-        // UAVs, routes, planned links.
-        let mut source = entity("source", r.time_ns);
-        source.spheres.push(sphere(
-            r.q_s.x,
-            r.q_s.y,
-            altitude,
-            UAV_DIAMETER,
-            colors::SOURCE,
-        ));
-        source.texts.push(label(
-            r.q_s.x,
-            r.q_s.y,
-            altitude + 0.2,
-            format!("S ({name})"),
-        ));
-        let mut route_s = entity("source_route", r.time_ns);
-        route_s.lines.push(line(
-            &route_points(&scene.source_route, altitude),
-            line_primitive::Type::LineStrip,
-            1.0,
-            [
-                colors::SOURCE[0],
-                colors::SOURCE[1],
-                colors::SOURCE[2],
-                0.35,
-            ],
-        ));
-        let mut entities = vec![source, route_s];
-        if jammer {
-            let mut j = entity("jammer", r.time_ns);
-            j.spheres.push(sphere(
-                r.q_j.x,
-                r.q_j.y,
-                altitude,
-                UAV_DIAMETER,
-                colors::JAMMER,
-            ));
-            j.texts.push(label(
-                r.q_j.x,
-                r.q_j.y,
-                altitude + 0.2,
-                format!("J ({name})"),
-            ));
-            let mut route_j = entity("jammer_route", r.time_ns);
-            route_j.lines.push(line(
-                &route_points(&scene.jammer_route, altitude),
-                line_primitive::Type::LineStrip,
-                1.0,
-                [
-                    colors::JAMMER[0],
-                    colors::JAMMER[1],
-                    colors::JAMMER[2],
-                    0.35,
-                ],
-            ));
-            entities.push(j);
-            entities.push(route_j);
-        }
-        for link in super::links(r.scheme, altitude, r.q_s, r.q_j, destination, None) {
-            let mut e = entity(&format!("link_{}", link.name), r.time_ns);
-            e.lines.push(line(
-                &[link.from, link.to],
-                line_primitive::Type::LineStrip,
-                2.0,
-                colors::LINK_PLANNED,
-            ));
-            entities.push(e);
-        }
-
-        // Trails: the positions of slots 0..=n.
-        let trail = |route: &[Vec2]| PosesInFrame {
-            timestamp: Some(timestamp(r.time_ns)),
-            frame_id: WORLD_FRAME.into(),
-            poses: route[..=r.slot]
-                .iter()
-                .map(|q| Pose {
-                    position: vector(q.x, q.y, altitude),
-                    orientation: identity(),
-                })
-                .collect(),
-        };
-        let source_trail = trail(&scene.source_route);
-        let jammer_trail = jammer.then(|| trail(&scene.jammer_route));
-
-        let numbers = proto::PlannedSlot {
-            slot: r.slot as u32,
-            mission_time_s: r.time_ns as f64 * 1e-9,
-            p_s_mw: r.p_s_mw,
-            p_j_mw: r.p_j_mw,
-            zeta: r.zeta,
-            main_bps_hz: r.rates.main_bps_hz,
-            eve_bound_bps_hz: r.rates.eve_bound_bps_hz,
-            secrecy_bps_hz: r.rates.secrecy_bps_hz,
-            smooth_secrecy_bps_hz: r.rates.smooth_secrecy_bps_hz,
-            harvested_mw: r.rates.harvested_mw,
-            source_x: r.q_s.x,
-            source_y: r.q_s.y,
-            jammer_x: r.q_j.x,
-            jammer_y: r.q_j.y,
-            altitude,
-        };
-
-        self.write_foxglove("/tf", r.time_ns, &FrameTransforms { transforms })?;
-        self.write_foxglove(
-            &format!("/{name}/plan/scene"),
-            r.time_ns,
-            &SceneUpdate {
-                deletions: Vec::new(),
-                entities,
-            },
-        )?;
-        self.write_foxglove(
-            &format!("/{name}/plan/source_trail"),
-            r.time_ns,
-            &source_trail,
-        )?;
-        if let Some(t) = jammer_trail {
-            self.write_foxglove(&format!("/{name}/plan/jammer_trail"), r.time_ns, &t)?;
-        }
-        self.write_proto(&format!("/{name}/plan/slot"), r.time_ns, &numbers)
-    }
-
-    fn flown_slot(&mut self, r: &FlownSlotRecord) -> Result<()> {
-        let (altitude, destination) = {
-            let w = self.world.as_ref().context("begin() comes first")?;
-            (w.altitude, w.destination)
-        };
-        let name = r.scheme.name();
-        let f = &r.flown;
-        let mut eve = entity("eve", r.time_ns);
-        let w = r.eve_position;
-        eve.spheres
-            .push(sphere(w.x, w.y, 0.0, NODE_DIAMETER, colors::EVE_TRUE));
-        eve.texts
-            .push(label(w.x, w.y, 0.15, format!("E (run {})", r.run)));
-        let mut entities = vec![eve];
-        for link in super::links(
-            r.scheme,
-            altitude,
-            r.q_s,
-            r.q_j,
-            destination,
-            Some((w, f.los)),
-        ) {
-            let mut e = entity(&format!("link_{}", link.name), r.time_ns);
-            e.lines.push(line(
-                &[link.from, link.to],
-                line_primitive::Type::LineStrip,
-                2.0,
-                colors::link(link.los.unwrap_or(false)),
-            ));
-            entities.push(e);
-        }
-        let numbers = proto::FlownSlot {
-            run: r.run as u32,
-            slot: f.slot as u32,
-            mission_time_s: r.time_ns as f64 * 1e-9,
-            main_bps_hz: f.main_bps_hz,
-            eve_bps_hz: f.eve_bps_hz,
-            secrecy_bps_hz: f.secrecy_bps_hz,
-            harvested_mw: f.harvested_mw,
-            transmitting: f.transmitting,
-            los_source_destination: f.los.source_destination,
-            los_jammer_destination: f.los.jammer_destination,
-            los_source_eve: f.los.source_eve,
-            los_jammer_eve: f.los.jammer_eve,
-            eve_x: w.x,
-            eve_y: w.y,
-        };
-        self.write_foxglove(
-            &format!("/{name}/run/{}/scene", r.run),
-            r.time_ns,
-            &SceneUpdate {
-                deletions: Vec::new(),
-                entities,
-            },
-        )?;
-        self.write_proto(&format!("/{name}/run/{}/slot", r.run), r.time_ns, &numbers)
-    }
-
-    fn finish(self: Box<Self>) -> Result<()> {
+    fn finish(mut self: Box<Self>, end: &RecordEnd) -> Result<()> {
+        self.write_eavesdroppers(end)?;
         let McapSink {
             path, mut writer, ..
         } = *self;

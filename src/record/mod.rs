@@ -1,33 +1,47 @@
-//! Recordings: one stream of per-slot records, fed to any number of sinks (MCAP for Foxglove,
-//! Rerun `.rrd`). The planner and the simulator know none of the sinks: they produce a
-//! [`PlanFile`] and [`FlownRun`]s, and [`write_recordings`] turns those into records.
+//! Recordings: one stream of records per scheme, fed to any number of sinks (MCAP for
+//! Foxglove, Rerun `.rrd`). The planner and the simulator know none of the sinks: the planner
+//! makes a [`PlanFile`], the simulator flies [`FlownRun`]s, and a [`Recorder`] turns those into
+//! records as they come, one scheme at a time, so that no more than one scheme's runs are held
+//! in memory (`uavsim plan-and-fly` hands it each scheme's first K Monte Carlo runs as soon as
+//! that scheme is flown: the recorded runs are the summary's runs, flown once).
 //!
-//! The stream, in mission-time order (docs/viewing.md shows what each sink makes of it):
+//! The stream (docs/viewing.md shows what each sink makes of it):
 //! 1. [`Sink::begin`] with a [`MissionRecord`]: the mission, the link model, every scheme's
-//!    plan with its full routes, and the recorded runs with their true eavesdroppers.
-//! 2. For each slot n = 0..N, at mission time `t_n = n T / N` ([`slot_time_ns`]): for each
-//!    scheme, [`Sink::planned_slot`] with a [`PlannedSlotRecord`] (design, I_M, I_E_max,
-//!    secrecy rate and harvested power from [`LinkModel::slot_rates`]), then
-//!    [`Sink::flown_slot`] with a [`FlownSlotRecord`] for each of its recorded runs.
-//! 3. [`Sink::finish`].
+//!    plan and the indices of its recorded runs, where the runs come from ([`RunSource`]) and
+//!    the fixed recording id.
+//! 2. For each scheme in plan order, [`Sink::scheme`] with a [`SchemeRecord`]: the N planned
+//!    slots ([`PlannedSlotRecord`]: design, and I_M, I_E_max, secrecy rate and harvested power
+//!    from [`LinkModel::slot_rates`]) and the recorded runs in run order, each with its N
+//!    flown slots (the simulator's [`crate::flight::FlownSlot`]s). Slot n is at mission time
+//!    `t_n = n T / N` ([`slot_time_ns`]).
+//! 3. [`Sink::finish`] with the [`RecordEnd`]: every recorded run's true eavesdropper, once
+//!    (schemes that share a run's eavesdropper, as the simulator's do, share one entry).
 //!
-//! Files are atomic as a set: every sink writes to a temporary file beside its final name,
-//! and only when all have finished are they renamed; on any error the temporary files are
-//! removed and no file appears under a final name.
+//! Which quantities a record carries and how they are plotted is one table per record kind
+//! ([`series`]); sinks compute no model quantity.
+//!
+//! Files are atomic as a set: every sink writes (streams) to a temporary file beside its final
+//! name, and only when all have finished are they renamed; on any error the temporary files
+//! are removed and no file appears under a final name.
 
 pub mod mcap;
 pub mod proto;
 #[cfg(feature = "rerun")]
 pub mod rerun;
+#[cfg(feature = "rerun")]
+pub mod rerun_blueprint;
+pub mod series;
 
-use crate::flight::{FlownRun, FlownSlot};
+use crate::channel::ChannelMode;
+use crate::flight::FlownRun;
 use crate::link::{LinkModel, Scheme, SlotRates};
 use crate::mission::{Mission, Vec2};
 use crate::plan::{PlanFile, SchemePlan};
 use anyhow::{Context, Result};
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-/// A recording format, i.e. which sink [`write_recordings`] builds.
+/// A recording format, i.e. which sink [`Recorder`] builds.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Format {
     /// MCAP with Foxglove's protobuf schemas (`.mcap`).
@@ -57,34 +71,93 @@ impl Format {
     }
 }
 
-/// A recorded run of one scheme, as announced in [`MissionRecord`].
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct RunHeader {
-    pub run: usize,
-    pub eve_position: Vec2,
+/// Where the recorded runs come from.
+#[derive(Debug, Clone, PartialEq)]
+pub enum RunSource {
+    /// Runs of the Monte Carlo of `uavsim fly` / `plan-and-fly` with these options.
+    MonteCarlo {
+        seed: u64,
+        runs: usize,
+        mode: ChannelMode,
+    },
+    /// Runs given as a list (`uavsim record --runs FILE`), or none.
+    Given { origin: String },
 }
 
-/// One scheme of the recording: its plan and its recorded runs.
-#[derive(Debug, Clone)]
-pub struct SchemeRecord<'a> {
-    pub plan: &'a SchemePlan,
-    pub runs: Vec<RunHeader>,
-}
+impl RunSource {
+    /// The seed of the recording's id and properties: the Monte Carlo's, else the mission's.
+    pub fn seed(&self, mission: &Mission) -> u64 {
+        match self {
+            RunSource::MonteCarlo { seed, .. } => *seed,
+            RunSource::Given { .. } => mission.simulation.seed,
+        }
+    }
 
-impl SchemeRecord<'_> {
-    pub fn scheme(&self) -> Scheme {
-        self.plan.scheme
+    /// In words, for the recordings' properties.
+    pub fn describe(&self) -> String {
+        match self {
+            RunSource::MonteCarlo { seed, runs, mode } => {
+                format!("Monte Carlo runs 0.. of {runs} (seed {seed}, {mode} channel)")
+            }
+            RunSource::Given { origin } => format!("runs given in {origin}"),
+        }
     }
 }
 
-/// What a sink learns before the first slot.
+/// One scheme of the recording: its plan and the indices of its recorded runs (ascending).
+#[derive(Debug, Clone)]
+pub struct SchemeHeader<'a> {
+    pub plan: &'a SchemePlan,
+    pub runs: Vec<usize>,
+}
+
+impl SchemeHeader<'_> {
+    pub fn scheme(&self) -> Scheme {
+        self.plan.scheme
+    }
+
+    /// The run the viewers feature (drawn and plotted by default): the first recorded one.
+    pub fn featured_run(&self) -> Option<usize> {
+        self.runs.first().copied()
+    }
+}
+
+/// What a sink learns before the first scheme.
 #[derive(Debug, Clone)]
 pub struct MissionRecord<'a> {
     pub mission: &'a Mission,
     pub link: LinkModel,
-    pub schemes: Vec<SchemeRecord<'a>>,
+    pub schemes: Vec<SchemeHeader<'a>>,
+    pub source: RunSource,
     /// A fixed identifier of this recording: [`recording_id`].
     pub recording_id: String,
+}
+
+impl MissionRecord<'_> {
+    /// The recording's properties as (key, value) pairs: mission, seed, N, T, where the runs
+    /// come from, and per scheme its method, planned ASR, number of recorded runs and colour.
+    pub fn properties(&self) -> Vec<(String, String)> {
+        let m = self.mission;
+        let mut out = vec![
+            ("mission".to_string(), m.name.clone()),
+            ("seed".to_string(), self.source.seed(m).to_string()),
+            ("slots".to_string(), m.time.slots.to_string()),
+            ("duration_s".to_string(), m.time.duration_s.to_string()),
+            ("runs".to_string(), self.source.describe()),
+            ("recording_id".to_string(), self.recording_id.clone()),
+        ];
+        for s in &self.schemes {
+            let name = s.scheme().name();
+            out.push((format!("{name}.method"), s.plan.method.name().to_string()));
+            out.push((format!("{name}.asr_bps_hz"), s.plan.asr_bps_hz.to_string()));
+            out.push((format!("{name}.recorded_runs"), s.runs.len().to_string()));
+            out.push((
+                format!("{name}.colour"),
+                series::scheme_hex(s.scheme(), series::Shade::Full),
+            ));
+        }
+        out
+    }
 }
 
 /// One planned slot of one scheme, with every number a viewer shows.
@@ -104,26 +177,62 @@ pub struct PlannedSlotRecord {
     pub rates: SlotRates,
 }
 
-/// One flown slot of one run, with the positions flown (those of the plan).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct FlownSlotRecord {
-    pub scheme: Scheme,
+/// One scheme's records: the plan slot by slot and its recorded runs.
+#[derive(Debug, Clone)]
+pub struct SchemeRecord<'a> {
+    pub header: &'a SchemeHeader<'a>,
+    /// Slots 0..N.
+    pub planned: Vec<PlannedSlotRecord>,
+    /// The runs of `header.runs`, in that order, each with slots 0..N.
+    pub runs: &'a [FlownRun],
+}
+
+impl SchemeRecord<'_> {
+    pub fn scheme(&self) -> Scheme {
+        self.header.scheme()
+    }
+}
+
+/// A recorded run's true eavesdropper, once for all the schemes that share it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TrueEve {
     pub run: usize,
-    pub time_ns: u64,
-    pub q_s: Vec2,
-    pub q_j: Vec2,
-    pub eve_position: Vec2,
-    pub flown: FlownSlot,
+    pub position: Vec2,
+    /// The schemes whose run `run` has its eavesdropper here (plan order).
+    pub schemes: Vec<Scheme>,
+    /// Whether `run` is the featured run of these schemes ([`SchemeHeader::featured_run`]).
+    pub featured: bool,
+}
+
+impl TrueEve {
+    /// `E · run 3`; with the schemes when not every recorded scheme shares it
+    /// (`E · run 3 · GJT`).
+    pub fn label(&self, recorded_schemes: usize) -> String {
+        if self.schemes.len() == recorded_schemes {
+            format!("E · run {}", self.run)
+        } else {
+            let names: Vec<&str> = self.schemes.iter().map(|s| s.name()).collect();
+            format!("E · run {} · {}", self.run, names.join(", "))
+        }
+    }
+}
+
+/// What a sink learns at the end.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RecordEnd {
+    /// By run, then position.
+    pub eavesdroppers: Vec<TrueEve>,
+    /// How many schemes recorded runs ([`TrueEve::label`]).
+    pub recorded_schemes: usize,
 }
 
 /// A consumer of the record stream. Implementations must not compute model quantities: every
 /// number they write comes from the records.
 pub trait Sink {
     fn begin(&mut self, mission: &MissionRecord) -> Result<()>;
-    fn planned_slot(&mut self, record: &PlannedSlotRecord) -> Result<()>;
-    fn flown_slot(&mut self, record: &FlownSlotRecord) -> Result<()>;
+    fn scheme(&mut self, scheme: &SchemeRecord) -> Result<()>;
     /// Complete the output (for a file sink: everything written and synced).
-    fn finish(self: Box<Self>) -> Result<()>;
+    fn finish(self: Box<Self>, end: &RecordEnd) -> Result<()>;
 }
 
 /// Mission time of slot `n`'s start, `n T / N`, in whole nanoseconds (MCAP log and publish
@@ -134,23 +243,31 @@ pub fn slot_time_ns(mission: &Mission, n: usize) -> u64 {
 
 /// The fixed recording identifier: `uavsim-<mission name>-seed<seed>-<hash>`, the hash (FNV-1a,
 /// 64 bit) taken over the plan file's JSON less its wall-clock planning times
-/// ([`PlanFile::without_wall_clock`]) and the recorded runs, so that different plans of one
+/// ([`PlanFile::without_wall_clock`]) and `runs_key` (what determines the recorded runs: their
+/// JSON, or the Monte Carlo options and the run selection), so that different plans of one
 /// mission name get different ids while the same inputs (two runs of the same command, say)
 /// always get the same one.
-pub fn recording_id(plan: &PlanFile, runs: &[FlownRun]) -> String {
+pub fn recording_id(plan: &PlanFile, seed: u64, runs_key: &[u8]) -> String {
     let mut hash = Fnv1a::new();
     hash.write(
         serde_json::to_string(&plan.without_wall_clock())
             .unwrap_or_default()
             .as_bytes(),
     );
-    hash.write(serde_json::to_string(runs).unwrap_or_default().as_bytes());
+    hash.write(runs_key);
     format!(
-        "uavsim-{}-seed{}-{:016x}",
+        "uavsim-{}-seed{seed}-{:016x}",
         plan.mission.name,
-        plan.mission.simulation.seed,
         hash.finish()
     )
+}
+
+/// FNV-1a (64 bit) of `bytes`: fixed ids from names and inputs.
+#[cfg(feature = "rerun")]
+pub(crate) fn fnv1a64(bytes: &[u8]) -> u64 {
+    let mut h = Fnv1a::new();
+    h.write(bytes);
+    h.finish()
 }
 
 struct Fnv1a(u64);
@@ -170,9 +287,10 @@ impl Fnv1a {
     }
 }
 
-/// Check that the runs fit the plan: each run's scheme is planned, its slots are 0..N in
-/// order, and no (scheme, run) pair repeats; and that the plan holds each scheme once.
+/// Check the plan (each scheme once, with N slots) and that the runs fit it: each run's scheme
+/// is planned, its slots are 0..N in order, and no (scheme, run) pair repeats.
 pub fn check_runs(plan: &PlanFile, runs: &[FlownRun]) -> Result<(), crate::InputError> {
+    check_plan(plan)?;
     let n = plan.mission.time.slots;
     let bad = |i: usize, value: String, rule: String| {
         crate::InputError::new("flown runs", format!("runs[{i}]"), value, rule)
@@ -201,6 +319,12 @@ pub fn check_runs(plan: &PlanFile, runs: &[FlownRun]) -> Result<(), crate::Input
             ));
         }
     }
+    Ok(())
+}
+
+/// The plan holds each scheme once, with N slots and a consistent design.
+fn check_plan(plan: &PlanFile) -> Result<(), crate::InputError> {
+    let n = plan.mission.time.slots;
     let mut schemes = std::collections::BTreeSet::new();
     for (i, s) in plan.schemes.iter().enumerate() {
         if !schemes.insert(s.scheme) || s.design.slots() != n || !s.design.is_consistent() {
@@ -215,84 +339,249 @@ pub fn check_runs(plan: &PlanFile, runs: &[FlownRun]) -> Result<(), crate::Input
     Ok(())
 }
 
-/// Feed the plan and the runs to the sinks, slot by slot in mission-time order, then finish
-/// them all. Runs are recorded in the order given within each scheme.
-pub fn record(plan: &PlanFile, runs: &[FlownRun], sinks: Vec<Box<dyn Sink>>) -> Result<()> {
-    check_runs(plan, runs)?;
-    let mission = &plan.mission;
-    let link = LinkModel::new(mission);
-    let per_scheme: Vec<(&SchemePlan, Vec<&FlownRun>)> = plan
-        .schemes
-        .iter()
-        .map(|s| (s, runs.iter().filter(|r| r.scheme == s.scheme).collect()))
-        .collect();
-    let header = MissionRecord {
-        mission,
-        link,
-        schemes: per_scheme
-            .iter()
-            .map(|(plan, runs)| SchemeRecord {
-                plan,
-                runs: runs
-                    .iter()
-                    .map(|r| RunHeader {
-                        run: r.run,
-                        eve_position: r.eve_position,
-                    })
-                    .collect(),
-            })
-            .collect(),
-        recording_id: recording_id(plan, runs),
-    };
-    let mut sinks = sinks;
-    for sink in sinks.iter_mut() {
-        sink.begin(&header)?;
-    }
-    for n in 0..mission.time.slots {
-        let time_ns = slot_time_ns(mission, n);
-        for (scheme_plan, runs) in &per_scheme {
-            let design = &scheme_plan.design;
-            let slot = design.slot(n);
-            let planned = PlannedSlotRecord {
-                scheme: scheme_plan.scheme,
+/// The planned slots of one scheme, every number from the link model.
+fn planned_slots(mission: &Mission, link: &LinkModel, plan: &SchemePlan) -> Vec<PlannedSlotRecord> {
+    (0..mission.time.slots)
+        .map(|n| {
+            let slot = plan.design.slot(n);
+            PlannedSlotRecord {
+                scheme: plan.scheme,
                 slot: n,
-                time_ns,
+                time_ns: slot_time_ns(mission, n),
                 q_s: slot.q_s,
                 q_j: slot.q_j,
                 p_s_mw: slot.p_s,
                 p_j_mw: slot.p_j,
                 zeta: slot.zeta,
-                rates: link.slot_rates(scheme_plan.scheme, &slot),
-            };
-            for sink in sinks.iter_mut() {
-                sink.planned_slot(&planned)?;
+                rates: link.slot_rates(plan.scheme, &slot),
             }
-            for run in runs {
-                let flown = FlownSlotRecord {
-                    scheme: run.scheme,
-                    run: run.run,
-                    time_ns,
-                    q_s: slot.q_s,
-                    q_j: slot.q_j,
-                    eve_position: run.eve_position,
-                    flown: run.slots[n],
-                };
-                for sink in sinks.iter_mut() {
-                    sink.flown_slot(&flown)?;
-                }
-            }
+        })
+        .collect()
+}
+
+/// Which runs a recording holds and where they come from.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Selection {
+    /// The recorded runs of each scheme of the plan, in plan order (sorted when recorded).
+    pub runs: Vec<Vec<usize>>,
+    pub source: RunSource,
+    /// What determines the recorded runs, for the recording id ([`recording_id`]).
+    pub key: Vec<u8>,
+}
+
+impl Selection {
+    /// Runs `0..runs_per_scheme` of every scheme of the Monte Carlo with `options`.
+    pub fn monte_carlo(
+        plan: &PlanFile,
+        options: &crate::montecarlo::Options,
+        runs_per_scheme: usize,
+    ) -> Selection {
+        let source = RunSource::MonteCarlo {
+            seed: options.seed,
+            runs: options.runs,
+            mode: options.mode,
+        };
+        Selection {
+            runs: vec![(0..runs_per_scheme).collect(); plan.schemes.len()],
+            key: format!("{source:?}, runs 0..{runs_per_scheme} of each scheme").into_bytes(),
+            source,
         }
     }
-    for sink in sinks {
-        sink.finish()?;
+}
+
+/// Writes `DIR/<name>.<ext>` for every format, fed one scheme at a time ([`Recorder::scheme`],
+/// in plan order), then [`Recorder::finish`]. Atomic as a set: the sinks stream to temporary
+/// files, renamed only when every sink has finished; dropping the recorder (on an error, say)
+/// removes them.
+pub struct Recorder<'a> {
+    plan: &'a PlanFile,
+    link: LinkModel,
+    headers: Vec<SchemeHeader<'a>>,
+    targets: Vec<(PathBuf, crate::io::Temporary)>,
+    sinks: Vec<Box<dyn Sink>>,
+    /// Schemes recorded so far.
+    done: usize,
+    /// (run, position bits) -> schemes with that eavesdropper.
+    eves: BTreeMap<(usize, [u64; 2]), Vec<Scheme>>,
+}
+
+impl<'a> Recorder<'a> {
+    /// Check the inputs, create the temporary files, open the sinks of `formats` (then the
+    /// `extra` ones, fed the same stream) and begin the stream.
+    pub fn create(
+        dir: &Path,
+        name: &str,
+        formats: &[Format],
+        plan: &'a PlanFile,
+        selection: Selection,
+        extra: Vec<Box<dyn Sink>>,
+    ) -> Result<Recorder<'a>> {
+        check_name(name)?;
+        check_plan(plan)?;
+        anyhow::ensure!(
+            selection.runs.len() == plan.schemes.len(),
+            "a run selection for each of the {} schemes",
+            plan.schemes.len()
+        );
+        let headers: Vec<SchemeHeader> = plan
+            .schemes
+            .iter()
+            .zip(&selection.runs)
+            .map(|(p, runs)| {
+                let mut runs = runs.clone();
+                runs.sort_unstable();
+                runs.dedup();
+                SchemeHeader { plan: p, runs }
+            })
+            .collect();
+        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+        // The temporary files exist (empty) and are registered before any sink opens them, so
+        // an interruption removes them; dropping them (on an error) removes them too.
+        let mut targets = Vec::new();
+        let mut sinks = Vec::new();
+        for &f in formats {
+            let path = dir.join(format!("{name}.{}", f.extension()));
+            let (tmp, _) = crate::io::Temporary::create(&path)
+                .with_context(|| format!("creating a temporary file for {}", path.display()))?;
+            sinks.push(open_sink(f, tmp.path())?);
+            targets.push((path, tmp));
+        }
+        sinks.extend(extra);
+        let mission = &plan.mission;
+        let header = MissionRecord {
+            mission,
+            link: LinkModel::new(mission),
+            schemes: headers.clone(),
+            recording_id: recording_id(plan, selection.source.seed(mission), &selection.key),
+            source: selection.source,
+        };
+        for sink in sinks.iter_mut() {
+            sink.begin(&header)?;
+        }
+        Ok(Recorder {
+            plan,
+            link: header.link,
+            headers,
+            targets,
+            sinks,
+            done: 0,
+            eves: BTreeMap::new(),
+        })
+    }
+
+    /// The schemes to record, in the order [`Recorder::scheme`] takes them, with their runs.
+    pub fn headers(&self) -> &[SchemeHeader<'a>] {
+        &self.headers
+    }
+
+    /// Record the next scheme of the plan (`scheme` must be it) with its runs: exactly the
+    /// runs of its selection, in run order, each with slots 0..N.
+    pub fn scheme(&mut self, scheme: Scheme, runs: &[FlownRun]) -> Result<()> {
+        let header = self
+            .headers
+            .get(self.done)
+            .with_context(|| format!("{scheme}: every scheme was recorded already"))?;
+        anyhow::ensure!(
+            header.scheme() == scheme,
+            "{scheme} given where the plan's next scheme is {}",
+            header.scheme()
+        );
+        let given: Vec<usize> = runs.iter().map(|r| r.run).collect();
+        anyhow::ensure!(
+            given == header.runs && runs.iter().all(|r| r.scheme == scheme),
+            "{scheme}: runs {given:?} given, {:?} selected",
+            header.runs
+        );
+        let n = self.plan.mission.time.slots;
+        if let Some(r) = runs
+            .iter()
+            .find(|r| r.slots.len() != n || r.slots.iter().enumerate().any(|(k, s)| s.slot != k))
+        {
+            anyhow::bail!("{scheme} run {}: not slots 0..{n} in order", r.run);
+        }
+        for r in runs {
+            let key = (
+                r.run,
+                [r.eve_position.x.to_bits(), r.eve_position.y.to_bits()],
+            );
+            self.eves.entry(key).or_default().push(scheme);
+        }
+        let record = SchemeRecord {
+            header,
+            planned: planned_slots(&self.plan.mission, &self.link, header.plan),
+            runs,
+        };
+        for sink in self.sinks.iter_mut() {
+            sink.scheme(&record)?;
+        }
+        self.done += 1;
+        Ok(())
+    }
+
+    /// Finish every sink, then rename every file into place; returns the final paths.
+    pub fn finish(self) -> Result<Vec<PathBuf>> {
+        anyhow::ensure!(
+            self.done == self.headers.len(),
+            "{} of {} schemes recorded",
+            self.done,
+            self.headers.len()
+        );
+        let featured: BTreeMap<Scheme, Option<usize>> = self
+            .headers
+            .iter()
+            .map(|h| (h.scheme(), h.featured_run()))
+            .collect();
+        let eavesdroppers = self
+            .eves
+            .into_iter()
+            .map(|((run, bits), schemes)| TrueEve {
+                run,
+                position: Vec2::new(f64::from_bits(bits[0]), f64::from_bits(bits[1])),
+                featured: schemes.iter().all(|s| featured[s] == Some(run)),
+                schemes,
+            })
+            .collect();
+        let end = RecordEnd {
+            eavesdroppers,
+            recorded_schemes: self.headers.iter().filter(|h| !h.runs.is_empty()).count(),
+        };
+        for sink in self.sinks {
+            sink.finish(&end)?;
+        }
+        let mut done: Vec<PathBuf> = Vec::new();
+        for (path, tmp) in self.targets {
+            if let Err(e) = tmp.persist(&path) {
+                // Keep the set whole: take back the files already renamed in this call (the
+                // remaining temporaries are removed as they drop).
+                for p in &done {
+                    let _ = std::fs::remove_file(p);
+                }
+                return Err(
+                    anyhow::Error::new(e).context(format!("renaming to {}", path.display()))
+                );
+            }
+            done.push(path);
+        }
+        Ok(done)
+    }
+}
+
+fn check_name(name: &str) -> Result<(), crate::InputError> {
+    if name.is_empty() || name.starts_with('.') || name.contains(['/', '\\']) {
+        return Err(crate::InputError::new(
+            "recording",
+            "name",
+            name,
+            "a plain file name (no '/', not starting with '.')",
+        ));
     }
     Ok(())
 }
 
-/// The first `runs_per_scheme` Monte Carlo runs of every scheme of `plan`, flown slot by slot
-/// with the simulator ([`crate::fly::Flight::flown_run`]): the same draws as runs
-/// `0..runs_per_scheme` of [`crate::montecarlo::simulate`] with `options`, so a recording
-/// shows runs that the summary counts.
+/// The first `runs_per_scheme` Monte Carlo runs of every scheme of `plan`, flown again slot by
+/// slot with the simulator ([`crate::fly::Flight::flown_run`]): the same draws as runs
+/// `0..runs_per_scheme` of [`crate::montecarlo::simulate`] with `options` (tests compare the
+/// recorded runs with these; `plan-and-fly` records the Monte Carlo's own runs).
 pub fn sampled_runs(
     plan: &PlanFile,
     options: &crate::montecarlo::Options,
@@ -336,13 +625,13 @@ pub fn open_sink(format: Format, path: &Path) -> Result<Box<dyn Sink>> {
     Ok(match format {
         Format::Mcap => Box::new(mcap::McapSink::create(path)?),
         #[cfg(feature = "rerun")]
-        Format::Rerun => Box::new(rerun::RerunSink::create(path)),
+        Format::Rerun => Box::new(rerun::RerunSink::create(path)?),
     })
 }
 
 /// Write `DIR/<name>.<ext>` for every format, holding the plan of every scheme in `plan` and
-/// the given runs. Atomic as a set: temporary files first, renamed only when every sink has
-/// finished; on error no file is left under a final name. Returns the final paths.
+/// the given runs (of any schemes of the plan, in any order). Atomic as a set (see
+/// [`Recorder`]). Returns the final paths.
 pub fn write_recordings(
     dir: &Path,
     name: &str,
@@ -363,64 +652,57 @@ pub fn write_recordings_with(
     formats: &[Format],
     extra: Vec<Box<dyn Sink>>,
 ) -> Result<Vec<PathBuf>> {
-    if name.is_empty() || name.starts_with('.') || name.contains(['/', '\\']) {
-        return Err(crate::InputError::new(
-            "recording",
-            "name",
-            name,
-            "a plain file name (no '/', not starting with '.')",
-        )
-        .into());
-    }
+    check_name(name)?;
     check_runs(plan, runs)?;
-    std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
-    // The temporary files exist (empty) and are registered before any sink opens them, so an
-    // interruption removes them; dropping them (on an error) removes them too.
-    let mut targets: Vec<(Format, PathBuf, crate::io::Temporary)> = Vec::new();
-    for &f in formats {
-        let path = dir.join(format!("{name}.{}", f.extension()));
-        let (tmp, _) = crate::io::Temporary::create(&path)
-            .with_context(|| format!("creating a temporary file for {}", path.display()))?;
-        targets.push((f, path, tmp));
+    let mut by_scheme: Vec<Vec<FlownRun>> = plan
+        .schemes
+        .iter()
+        .map(|s| {
+            runs.iter()
+                .filter(|r| r.scheme == s.scheme)
+                .cloned()
+                .collect()
+        })
+        .collect();
+    for runs in &mut by_scheme {
+        runs.sort_by_key(|r| r.run);
     }
+    let selection: Vec<Vec<usize>> = by_scheme
+        .iter()
+        .map(|runs| runs.iter().map(|r| r.run).collect())
+        .collect();
+    let selection = Selection {
+        runs: selection,
+        source: RunSource::Given {
+            origin: "a list of flown runs".into(),
+        },
+        key: serde_json::to_vec(&by_scheme).unwrap_or_default(),
+    };
     let written = (|| {
-        let mut sinks = targets
-            .iter()
-            .map(|(f, _, tmp)| open_sink(*f, tmp.path()))
-            .collect::<Result<Vec<_>>>()?;
-        sinks.extend(extra);
-        record(plan, runs, sinks)
-    })();
-    if let Err(e) = written {
-        return Err(e.context(format!("writing recordings of {name} in {}", dir.display())));
-    }
-    let mut done: Vec<PathBuf> = Vec::new();
-    for (_, path, tmp) in targets {
-        if let Err(e) = tmp.persist(&path) {
-            // Keep the set whole: take back the files already renamed in this call (the
-            // remaining temporaries are removed as they drop).
-            for p in &done {
-                let _ = std::fs::remove_file(p);
-            }
-            return Err(anyhow::Error::new(e).context(format!("renaming to {}", path.display())));
+        let mut recorder = Recorder::create(dir, name, formats, plan, selection, extra)?;
+        for (s, runs) in plan.schemes.iter().zip(&by_scheme) {
+            recorder.scheme(s.scheme, runs)?;
         }
-        done.push(path);
-    }
-    Ok(done)
+        recorder.finish()
+    })();
+    written.map_err(|e| e.context(format!("writing recordings of {name} in {}", dir.display())))
 }
 
-/// Colours shared by the sinks (RGBA in 0..1).
+/// Colours shared by the sinks (RGBA in 0..1); scheme colours are in [`series`].
 pub mod colors {
-    pub const SOURCE: [f64; 4] = [0.12, 0.47, 0.71, 1.0];
-    pub const JAMMER: [f64; 4] = [1.0, 0.5, 0.05, 1.0];
-    pub const DESTINATION: [f64; 4] = [0.17, 0.63, 0.17, 1.0];
-    pub const EVE_ESTIMATE: [f64; 4] = [0.84, 0.15, 0.16, 0.35];
-    pub const EVE_TRUE: [f64; 4] = [0.58, 0.0, 0.0, 1.0];
-    pub const ZONE: [f64; 4] = [0.5, 0.5, 0.5, 0.6];
-    /// A planned link (the plan assumes the mean channel: no LoS state).
-    pub const LINK_PLANNED: [f64; 4] = [0.6, 0.6, 0.6, 0.8];
+    /// D: near-white, apart from every scheme colour.
+    pub const DESTINATION: [f64; 4] = [0.95, 0.95, 0.95, 1.0];
+    /// The estimated eavesdropper and its disc's outline.
+    pub const EVE_ESTIMATE: [f64; 4] = [0.84, 0.15, 0.16, 1.0];
+    /// The disc's fill (translucent, so the ground and links show through).
+    pub const EVE_DISC_FILL: [f64; 4] = [0.84, 0.15, 0.16, 0.3];
+    /// A true eavesdropper.
+    pub const EVE_TRUE: [f64; 4] = [0.89, 0.47, 0.76, 1.0];
+    pub const ZONE: [f64; 4] = [0.6, 0.6, 0.6, 0.8];
     pub const LINK_LOS: [f64; 4] = [0.0, 0.75, 0.2, 0.9];
     pub const LINK_NLOS: [f64; 4] = [0.85, 0.1, 0.1, 0.9];
+    /// Alpha of a planned link (drawn in its scheme's colour).
+    pub const LINK_PLANNED_ALPHA: f64 = 0.6;
 
     /// The colour of a flown link by its LoS state.
     pub fn link(los: bool) -> [f64; 4] {
@@ -461,8 +743,35 @@ pub struct DrawnLink {
     pub los: Option<bool>,
 }
 
-/// The links drawn for a slot: S-D (and J-D when the jammer transmits) for the plan; with a
-/// true eavesdropper also S-E (and J-E), with their LoS states.
+/// The links of one slot (at most four; no allocation).
+#[derive(Debug, Clone, Copy)]
+pub struct Links {
+    items: [DrawnLink; 4],
+    len: usize,
+}
+
+impl Links {
+    pub fn as_slice(&self) -> &[DrawnLink] {
+        &self.items[..self.len]
+    }
+
+    fn push(&mut self, link: DrawnLink) {
+        self.items[self.len] = link;
+        self.len += 1;
+    }
+}
+
+/// Names of the flown links in the order [`links`] gives them (S-D, S-E, then J-D, J-E when
+/// the scheme has a jammer).
+pub const FLOWN_LINK_NAMES: [&str; 4] = [
+    "source_destination",
+    "source_eve",
+    "jammer_destination",
+    "jammer_eve",
+];
+
+/// The links drawn for a slot: S-D (and J-D when the scheme has a jammer) for the plan; with a
+/// true eavesdropper S-D, S-E (and J-D, J-E), with their LoS states.
 pub fn links(
     scheme: Scheme,
     altitude: f64,
@@ -470,10 +779,19 @@ pub fn links(
     q_j: Vec2,
     destination: Vec2,
     eve: Option<(Vec2, crate::flight::LinkLos)>,
-) -> Vec<DrawnLink> {
+) -> Links {
     let up = |q: Vec2| [q.x, q.y, altitude];
     let ground = |w: Vec2| [w.x, w.y, 0.0];
-    let mut out = Vec::new();
+    let empty = DrawnLink {
+        name: "",
+        from: [0.0; 3],
+        to: [0.0; 3],
+        los: None,
+    };
+    let mut out = Links {
+        items: [empty; 4],
+        len: 0,
+    };
     let mut push = |name, from, to, los| {
         out.push(DrawnLink {
             name,
@@ -525,25 +843,25 @@ mod tests {
 
     impl Sink for Log {
         fn begin(&mut self, m: &MissionRecord) -> Result<()> {
-            let runs: Vec<usize> = m.schemes.iter().map(|s| s.runs.len()).collect();
+            let runs: Vec<&Vec<usize>> = m.schemes.iter().map(|s| &s.runs).collect();
             self.events.borrow_mut().push(format!("begin {runs:?}"));
             Ok(())
         }
-        fn planned_slot(&mut self, r: &PlannedSlotRecord) -> Result<()> {
+        fn scheme(&mut self, r: &SchemeRecord) -> Result<()> {
+            let times: Vec<u64> = r.planned.iter().map(|p| p.time_ns).collect();
+            let runs: Vec<usize> = r.runs.iter().map(|f| f.run).collect();
             self.events
                 .borrow_mut()
-                .push(format!("plan {} {} {}", r.scheme, r.slot, r.time_ns));
+                .push(format!("{} {times:?} runs {runs:?}", r.scheme()));
             Ok(())
         }
-        fn flown_slot(&mut self, r: &FlownSlotRecord) -> Result<()> {
-            self.events.borrow_mut().push(format!(
-                "run {} {} {} {}",
-                r.scheme, r.run, r.flown.slot, r.time_ns
-            ));
-            Ok(())
-        }
-        fn finish(self: Box<Self>) -> Result<()> {
-            self.events.borrow_mut().push("finish".into());
+        fn finish(self: Box<Self>, end: &RecordEnd) -> Result<()> {
+            let eves: Vec<String> = end
+                .eavesdroppers
+                .iter()
+                .map(|e| format!("{} {}", e.label(end.recorded_schemes), e.featured))
+                .collect();
+            self.events.borrow_mut().push(format!("finish {eves:?}"));
             Ok(())
         }
     }
@@ -565,12 +883,12 @@ mod tests {
         PlanFile::new(m, schemes)
     }
 
-    fn run_of(plan: &PlanFile, scheme: Scheme, run: usize) -> FlownRun {
+    fn run_of(plan: &PlanFile, scheme: Scheme, run: usize, eve_x: f64) -> FlownRun {
         let n = plan.mission.time.slots;
         FlownRun {
             scheme,
             run,
-            eve_position: plan.mission.geometry.eve_estimate,
+            eve_position: Vec2::new(eve_x, 0.5),
             slots: (0..n)
                 .map(|slot| FlownSlot {
                     slot,
@@ -591,65 +909,51 @@ mod tests {
     }
 
     #[test]
-    fn records_come_slot_by_slot_in_mission_time_order() {
+    fn records_come_scheme_by_scheme_with_runs_in_order_and_each_eavesdropper_once() {
         let plan = short_plan();
-        let runs = vec![run_of(&plan, Scheme::Woj, 7), run_of(&plan, Scheme::Gjt, 2)];
+        let runs = vec![
+            run_of(&plan, Scheme::Woj, 7, 1.0),
+            run_of(&plan, Scheme::Gjt, 7, 1.0),
+            run_of(&plan, Scheme::Gjt, 2, 2.0),
+            run_of(&plan, Scheme::Woj, 2, 3.0),
+        ];
         let log = Log::default();
         let events = log.events.clone();
-        record(&plan, &runs, vec![Box::new(log)]).unwrap();
-        let events = events.borrow();
+        let dir = std::env::temp_dir().join(format!("uavsim-record-log-{}", std::process::id()));
+        let written = write_recordings_with(&dir, "t", &plan, &runs, &[], vec![Box::new(log)]);
+        assert_eq!(written.unwrap(), Vec::<PathBuf>::new());
         // T = 2 s, N = 4: slots start at 0, 0.5, 1, 1.5 s.
-        let mut want = vec!["begin [1, 1]".to_string()];
-        for (n, t) in [0u64, 500_000_000, 1_000_000_000, 1_500_000_000]
-            .iter()
-            .enumerate()
-        {
-            want.push(format!("plan GJT {n} {t}"));
-            want.push(format!("run GJT 2 {n} {t}"));
-            want.push(format!("plan WoJ {n} {t}"));
-            want.push(format!("run WoJ 7 {n} {t}"));
-        }
-        want.push("finish".into());
-        assert_eq!(*events, want);
+        let t = "[0, 500000000, 1000000000, 1500000000]";
+        assert_eq!(
+            *events.borrow(),
+            vec![
+                "begin [[2, 7], [2, 7]]".to_string(),
+                format!("GJT {t} runs [2, 7]"),
+                format!("WoJ {t} runs [2, 7]"),
+                // Run 2 differs between the schemes, run 7 is shared: drawn once.
+                "finish [\"E · run 2 · GJT true\", \"E · run 2 · WoJ true\", \"E · run 7 false\"]"
+                    .to_string(),
+            ]
+        );
+        let _ = std::fs::remove_dir_all(&dir);
     }
 
     #[test]
     fn planned_numbers_come_from_the_link_model() {
-        struct Check(LinkModel, Vec<PlannedSlotRecord>);
-        impl Sink for Check {
-            fn begin(&mut self, _: &MissionRecord) -> Result<()> {
-                Ok(())
-            }
-            fn planned_slot(&mut self, r: &PlannedSlotRecord) -> Result<()> {
-                self.1.push(*r);
-                Ok(())
-            }
-            fn flown_slot(&mut self, _: &FlownSlotRecord) -> Result<()> {
-                Ok(())
-            }
-            fn finish(self: Box<Self>) -> Result<()> {
-                for r in &self.1 {
-                    let s = crate::link::SlotDesign {
-                        p_s: r.p_s_mw,
-                        p_j: r.p_j_mw,
-                        zeta: r.zeta,
-                        q_s: r.q_s,
-                        q_j: r.q_j,
-                    };
-                    assert_eq!(r.rates, self.0.slot_rates(r.scheme, &s));
-                }
-                assert_eq!(self.1.len(), 8);
-                Ok(())
-            }
-        }
         let plan = short_plan();
         let link = LinkModel::new(&plan.mission);
-        record(&plan, &[], vec![Box::new(Check(link, Vec::new()))]).unwrap();
-        // And the plan's own per-slot series agree with the link model's.
         for s in &plan.schemes {
-            for n in 0..4 {
-                let r = link.slot_rates(s.scheme, &s.design.slot(n));
-                assert_eq!(r.secrecy_bps_hz, s.isr_bps_hz[n]);
+            let planned = planned_slots(&plan.mission, &link, s);
+            assert_eq!(planned.len(), 4);
+            for (n, r) in planned.iter().enumerate() {
+                let d = s.design.slot(n);
+                assert_eq!(r.rates, link.slot_rates(s.scheme, &d));
+                assert_eq!(
+                    (r.q_s, r.q_j, r.p_s_mw, r.zeta),
+                    (d.q_s, d.q_j, d.p_s, d.zeta)
+                );
+                // And the plan's own per-slot series agree with the link model's.
+                assert_eq!(r.rates.secrecy_bps_hz, s.isr_bps_hz[n]);
             }
         }
     }
@@ -657,32 +961,78 @@ mod tests {
     #[test]
     fn runs_that_do_not_fit_the_plan_are_refused() {
         let plan = short_plan();
-        let mut short = run_of(&plan, Scheme::Gjt, 0);
+        let mut short = run_of(&plan, Scheme::Gjt, 0, 1.0);
         short.slots.pop();
-        let unplanned = run_of(&plan, Scheme::Fuj, 0);
-        let twice = vec![run_of(&plan, Scheme::Gjt, 1), run_of(&plan, Scheme::Gjt, 1)];
+        let unplanned = run_of(&plan, Scheme::Fuj, 0, 1.0);
+        let twice = vec![
+            run_of(&plan, Scheme::Gjt, 1, 1.0),
+            run_of(&plan, Scheme::Gjt, 1, 1.0),
+        ];
         for runs in [vec![short], vec![unplanned], twice] {
             let err = check_runs(&plan, &runs).unwrap_err();
             assert_eq!(err.origin, "flown runs");
         }
-        assert!(check_runs(&plan, &[run_of(&plan, Scheme::Woj, 3)]).is_ok());
+        assert!(check_runs(&plan, &[run_of(&plan, Scheme::Woj, 3, 1.0)]).is_ok());
+    }
+
+    #[test]
+    fn a_recorder_takes_the_selected_runs_of_each_scheme_in_plan_order() {
+        let plan = short_plan();
+        let options = crate::montecarlo::Options {
+            runs: 10,
+            seed: 3,
+            mode: ChannelMode::Stochastic,
+        };
+        let dir = std::env::temp_dir().join(format!("uavsim-record-order-{}", std::process::id()));
+        let selection = Selection::monte_carlo(&plan, &options, 1);
+        let mut rec = Recorder::create(&dir, "t", &[], &plan, selection, Vec::new()).unwrap();
+        let gjt = run_of(&plan, Scheme::Gjt, 0, 1.0);
+        let woj = run_of(&plan, Scheme::Woj, 0, 1.0);
+        assert!(rec.scheme(Scheme::Woj, std::slice::from_ref(&woj)).is_err());
+        assert!(rec.scheme(Scheme::Gjt, &[]).is_err());
+        rec.scheme(Scheme::Gjt, std::slice::from_ref(&gjt)).unwrap();
+        assert!(rec
+            .scheme(Scheme::Woj, &[run_of(&plan, Scheme::Woj, 1, 1.0)])
+            .is_err());
+        rec.scheme(Scheme::Woj, &[woj]).unwrap();
+        rec.finish().unwrap();
+        let mut unfinished = Recorder::create(
+            &dir,
+            "t",
+            &[],
+            &plan,
+            Selection::monte_carlo(&plan, &options, 1),
+            Vec::new(),
+        )
+        .unwrap();
+        unfinished.scheme(Scheme::Gjt, &[gjt]).unwrap();
+        assert!(unfinished.finish().is_err(), "WoJ was not recorded");
+        let _ = std::fs::remove_dir_all(&dir);
     }
 
     #[test]
     fn recording_id_is_fixed_by_the_inputs() {
         let plan = short_plan();
-        let runs = vec![run_of(&plan, Scheme::Gjt, 0)];
-        let id = recording_id(&plan, &runs);
-        assert_eq!(id, recording_id(&plan.clone(), &runs.clone()));
+        let id = recording_id(&plan, 1, b"runs");
+        assert_eq!(id, recording_id(&plan.clone(), 1, b"runs"));
         assert!(id.starts_with("uavsim-paper-seed1-"), "{id}");
-        assert_ne!(id, recording_id(&plan, &[]));
+        assert_ne!(id, recording_id(&plan, 1, b""));
         // Wall-clock planning times are not inputs: two runs of one command share the id.
         let mut timed = plan.clone();
         timed.schemes[0].plan_seconds += 1.5;
         timed.schemes[0].history[0].seconds += 0.25;
-        assert_eq!(id, recording_id(&timed, &runs));
+        assert_eq!(id, recording_id(&timed, 1, b"runs"));
         let mut other = plan.clone();
         other.schemes[0].design.p_s_mw[0] *= 1.0 + 1e-12;
-        assert_ne!(id, recording_id(&other, &runs));
+        assert_ne!(id, recording_id(&other, 1, b"runs"));
+        // The Monte Carlo's seed and the number of recorded runs are inputs.
+        let options = |seed| crate::montecarlo::Options {
+            runs: 10,
+            seed,
+            mode: ChannelMode::Stochastic,
+        };
+        let a = Selection::monte_carlo(&plan, &options(1), 2);
+        assert_ne!(a.key, Selection::monte_carlo(&plan, &options(2), 2).key);
+        assert_ne!(a.key, Selection::monte_carlo(&plan, &options(1), 3).key);
     }
 }

@@ -3,9 +3,11 @@
 //! rerun-sdk 0.36.3), deterministic and atomic.
 //!
 //! The checker is required: when it cannot run (no python3, no network for its first
-//! install) these tests fail, they do not skip.
+//! install) these tests fail, they do not skip. The tests that open the recordings in the real
+//! viewers (`viewers`) are gated behind `UAVSIM_VIEWER_TESTS=1` and say so when skipped.
 
 pub mod fixture;
+pub mod viewers;
 
 use anyhow::Result;
 use std::path::{Path, PathBuf};
@@ -13,13 +15,12 @@ use std::process::Command;
 use uavsim::flight::FlownRun;
 use uavsim::plan::PlanFile;
 use uavsim::record::{
-    write_recordings, write_recordings_with, FlownSlotRecord, Format, MissionRecord,
-    PlannedSlotRecord, Sink,
+    write_recordings, write_recordings_with, Format, MissionRecord, RecordEnd, SchemeRecord, Sink,
 };
 
-const REPO: &str = env!("CARGO_MANIFEST_DIR");
+pub const REPO: &str = env!("CARGO_MANIFEST_DIR");
 
-fn scratch(name: &str) -> PathBuf {
+pub fn scratch(name: &str) -> PathBuf {
     let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR"))
         .join("record")
         .join(name);
@@ -52,7 +53,7 @@ fn paper_inputs(dir: &Path, runs_per_scheme: usize) -> Inputs {
     }
 }
 
-fn recording(dir: &Path, ext: &str) -> PathBuf {
+pub fn recording(dir: &Path, ext: &str) -> PathBuf {
     dir.join(format!("paper.{ext}"))
 }
 
@@ -69,7 +70,7 @@ pub fn run_checker(args: &[&std::ffi::OsStr]) -> (bool, String) {
     (out.status.success(), text)
 }
 
-fn checker_args(dir: &Path, plan: &Path, runs: &Path) -> Vec<std::ffi::OsString> {
+pub fn checker_args(dir: &Path, plan: &Path, runs: &Path) -> Vec<std::ffi::OsString> {
     let mut args: Vec<std::ffi::OsString> = vec![
         "--plan".into(),
         plan.into(),
@@ -88,7 +89,10 @@ fn checker_args(dir: &Path, plan: &Path, runs: &Path) -> Vec<std::ffi::OsString>
 }
 
 fn check(dir: &Path, plan: &Path, runs: &Path) -> (bool, String) {
-    let args = checker_args(dir, plan, runs);
+    check_with(checker_args(dir, plan, runs))
+}
+
+fn check_with(args: Vec<std::ffi::OsString>) -> (bool, String) {
     let refs: Vec<&std::ffi::OsStr> = args.iter().map(|a| a.as_os_str()).collect();
     run_checker(&refs)
 }
@@ -166,23 +170,21 @@ fn the_checker_rejects_recordings_that_disagree_with_the_plan() {
     assert!(out.contains("LoS source_eve"), "{out}");
 }
 
-/// A sink that fails at a given slot, to interrupt a recording half-way.
+/// A sink that fails at a given scheme, to interrupt a recording half-way.
 struct FailAt(usize);
 
 impl Sink for FailAt {
     fn begin(&mut self, _: &MissionRecord) -> Result<()> {
         Ok(())
     }
-    fn planned_slot(&mut self, r: &PlannedSlotRecord) -> Result<()> {
-        if r.slot == self.0 {
-            anyhow::bail!("interrupted at slot {}", r.slot);
+    fn scheme(&mut self, r: &SchemeRecord) -> Result<()> {
+        if self.0 == 0 {
+            anyhow::bail!("interrupted at {}", r.scheme());
         }
+        self.0 -= 1;
         Ok(())
     }
-    fn flown_slot(&mut self, _: &FlownSlotRecord) -> Result<()> {
-        Ok(())
-    }
-    fn finish(self: Box<Self>) -> Result<()> {
+    fn finish(self: Box<Self>, _: &RecordEnd) -> Result<()> {
         Ok(())
     }
 }
@@ -210,13 +212,10 @@ fn an_error_leaves_no_file_under_a_final_name() {
         &inputs.plan,
         &inputs.runs,
         &formats,
-        vec![Box::new(FailAt(50))],
+        vec![Box::new(FailAt(1))],
     )
     .unwrap_err();
-    assert!(
-        format!("{err:#}").contains("interrupted at slot 50"),
-        "{err:#}"
-    );
+    assert!(format!("{err:#}").contains("interrupted at GJT"), "{err:#}");
     assert_eq!(files_in(&out), Vec::<String>::new());
 
     // A complete recording, then an interrupted one over it: the first stays whole.
@@ -230,7 +229,7 @@ fn an_error_leaves_no_file_under_a_final_name() {
         &inputs.plan,
         &inputs.runs[..1],
         &formats,
-        vec![Box::new(FailAt(99))],
+        vec![Box::new(FailAt(2))],
     )
     .unwrap_err();
     assert_eq!(files_in(&out), names);
@@ -338,7 +337,9 @@ fn plan_and_fly_records_its_monte_carlo_runs() {
     }
     let runs_path = dir.join("runs.json");
     std::fs::write(&runs_path, serde_json::to_string(&runs).unwrap()).unwrap();
-    let (ok, text) = check(&dir, &plan_path, &runs_path);
+    let mut args = checker_args(&dir, &plan_path, &runs_path);
+    args.extend(["--seed".into(), "7".into()]);
+    let (ok, text) = check_with(args);
     assert!(
         ok,
         "the checker rejected plan-and-fly's recordings:\n{text}"
@@ -355,4 +356,65 @@ fn plan_and_fly_records_its_monte_carlo_runs() {
     assert!(String::from_utf8_lossy(&out.stderr).contains("--record-runs"));
     // Refused before any work: no plan, summary or recording.
     assert!(!dir.join("bad").exists());
+}
+
+/// The layout file with `edit` applied, written to `dir`.
+fn edited_layout(dir: &Path, name: &str, edit: impl FnOnce(&mut serde_json::Value)) -> PathBuf {
+    let path = Path::new(REPO).join("tools/foxglove-layout.json");
+    let mut layout: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+    edit(&mut layout);
+    let out = dir.join(name);
+    std::fs::write(&out, serde_json::to_string_pretty(&layout).unwrap()).unwrap();
+    out
+}
+
+#[test]
+fn the_layout_check_fails_when_a_layout_topic_field_or_frame_is_not_in_the_file() {
+    let dir = scratch("layout");
+    let inputs = paper_inputs(&dir, 1);
+    write_recordings(&dir, "paper", &inputs.plan, &inputs.runs, &[Format::Mcap]).unwrap();
+    let mcap_check = |layout: &Path| {
+        check_with(vec![
+            "--plan".into(),
+            inputs.plan_path.clone().into(),
+            "--mcap".into(),
+            recording(&dir, "mcap").into(),
+            "--no-rerun-import".into(),
+            "--layout".into(),
+            layout.into(),
+        ])
+    };
+    let shipped = Path::new(REPO).join("tools/foxglove-layout.json");
+    let (ok, out) = mcap_check(&shipped);
+    assert!(ok, "the shipped layout does not fit the recording:\n{out}");
+
+    let field = edited_layout(&dir, "field.json", |l| {
+        l["configById"]["Plot!rates"]["paths"][0]["value"] = "/FUJ/plan/slot.i_m_bps_hz".into();
+    });
+    let (ok, out) = mcap_check(&field);
+    assert!(
+        !ok && out.contains("/FUJ/plan/slot.i_m_bps_hz is a recorded field"),
+        "{out}"
+    );
+
+    let topic = edited_layout(&dir, "topic.json", |l| {
+        l["configById"]["3D!scenegjt"]["topics"]["/GJT/plan/markers"] =
+            serde_json::json!({"visible": true});
+    });
+    let (ok, out) = mcap_check(&topic);
+    assert!(
+        !ok && out.contains("topic /GJT/plan/markers is recorded"),
+        "{out}"
+    );
+
+    let frame = edited_layout(&dir, "frame.json", |l| {
+        l["configById"]["3D!scenewoj"]["transforms"]["frame:FUJ/source"] =
+            serde_json::json!({"visible": true});
+    });
+    let (ok, out) = mcap_check(&frame);
+    assert!(
+        !ok && out.contains("only its scheme's frames are visible"),
+        "{out}"
+    );
 }

@@ -3,24 +3,32 @@
 
 MCAP (Foxglove's `mcap` library + `mcap-protobuf-support`):
   - structure: summary section, statistics, chunk and message indexes, zstd chunks, the
-    `uavsim` metadata record;
+    `uavsim` metadata record (mission, seed, N, T, each scheme's method and ASR);
   - lists channels and schemas; the channel set is exactly the one the plan and runs call for;
   - every Foxglove schema's protobuf descriptor equals the official one (PyPI
     `foxglove-schemas-protobuf`, and `google.protobuf`'s own for Timestamp/Duration);
   - decodes every message; converts each Foxglove message to Foxglove's JSON form and validates
     it against the official JSON Schema (npm `@foxglove/schemas`, Draft 2020-12);
   - log time = publish time = every timestamp inside the message = the slot's mission time
-    round(n T / N * 1e9) ns; per-channel sequences 1, 2, ...;
+    round(n T / N * 1e9) ns (0 for the topics written once); per-channel sequences 1, 2, ...;
   - values against the plan file: P_S, P_J, zeta, positions, secrecy rate and harvested power
     (the plan's own per-slot arrays), I_M and I_E_max (recomputed by the independent
-    tools/yardstick model), the UAV spheres, frames, trails and routes, D, the disc, and with
-    --runs every flown value, the true eavesdropper and the LoS colours of the links.
+    tools/yardstick model), the UAV spheres (in their scheme's colour, one colour per scheme),
+    frames (one /tf message per slot with every frame), trails, routes, point clouds, D, the
+    disc, and with --runs every flown value, each run's true eavesdropper (once) and the LoS
+    colours of the links.
+  - with --layout: every topic, field and frame the Foxglove layout names is in the file, each
+    scene tab shows one scheme and hides the other schemes' frames, and every panel has a title
+    Foxglove and Lichtblick both show.
 RRD (rerun-sdk, same minor version as the `rerun` crate):
-  - application and recording id, no wall-clock `log_time` timeline, the `mission_time` and
-    `slot` timelines agree with each other and with the MCAP;
-  - every scalar series and UAV position against the plan (and --runs), the disc, the blueprint
-    (a 3D view and time-series views);
-  - prints a content digest that does not depend on Rerun's time-based row and chunk ids.
+  - application, recording and blueprint id, the recording's name and properties, no
+    wall-clock `log_time` timeline, the `mission_time` and `slot` timelines agree with each
+    other and with the MCAP;
+  - every series' legend name carries its quantity, scheme and source; every scalar series,
+    UAV position, trail and link against the plan (and --runs), the disc, the eavesdroppers
+    (once each); the blueprint (tabs, 3D views with a Z-up camera, one plot per family);
+  - prints a content digest that does not depend on Rerun's time-based row and chunk ids
+    (blueprint included).
 
 Exit status 0 when every check passes, 1 when any fails, 2 on usage errors.
 """
@@ -33,6 +41,8 @@ import importlib
 import json
 import math
 import os
+import re
+import struct
 import sys
 from collections import defaultdict
 from pathlib import Path
@@ -41,11 +51,12 @@ import numpy as np
 
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parent / "yardstick"))
-import model as yardstick  # noqa: E402  (the independent numpy model of MODEL.md)
+import model as yardstick  # noqa: E402  (the independent numpy model of docs/model.md)
 
 SCHEMES = ("FUJ", "GJT", "WoJ")
 HAS_JAMMER = {"FUJ": True, "GJT": True, "WoJ": False}
 
+# The MCAP message fields (src/record/proto.rs, from the tables of src/record/series.rs).
 PLANNED_FIELDS = [
     "slot", "mission_time_s", "p_s_mw", "p_j_mw", "zeta", "main_bps_hz", "eve_bound_bps_hz",
     "secrecy_bps_hz", "smooth_secrecy_bps_hz", "harvested_mw", "source_x", "source_y",
@@ -56,9 +67,16 @@ FLOWN_FIELDS = [
     "harvested_mw", "transmitting", "los_source_destination", "los_jammer_destination",
     "los_source_eve", "los_jammer_eve", "eve_x", "eve_y",
 ]
-PLAN_SERIES = ["p_s_mw", "p_j_mw", "zeta", "main_bps_hz", "eve_bound_bps_hz",
-               "secrecy_bps_hz", "harvested_mw"]
-RUN_SERIES = ["main_bps_hz", "eve_bps_hz", "secrecy_bps_hz", "harvested_mw"]
+LINKS = ["source_destination", "source_eve", "jammer_destination", "jammer_eve"]
+
+# Rerun: plot families, and the legend symbol of each plotted quantity -> its field.
+FAMILIES = ["secrecy_rate", "rates", "powers", "zeta", "harvested"]
+PLANNED_SYMBOLS = {"P_S": "p_s_mw", "P_J": "p_j_mw", "ζ": "zeta", "I_M": "main_bps_hz",
+                   "I_E_max": "eve_bound_bps_hz", "secrecy rate": "secrecy_bps_hz",
+                   "E_H": "harvested_mw"}
+FLOWN_SYMBOLS = {"I_M": "main_bps_hz", "I_E": "eve_bps_hz", "secrecy rate": "secrecy_bps_hz",
+                 "E_H": "harvested_mw"}
+SERIES_NAME = re.compile(r"^(?P<symbol>.+) · (?P<scheme>FUJ|GJT|WoJ) · (?P<source>plan|run \d+)$")
 
 # Relative tolerance for values the Rust link model and the numpy yardstick compute
 # independently (different operation order); values copied from the plan must match exactly.
@@ -90,12 +108,13 @@ class Checker:
 class Expected:
     """What the recordings must hold, from the plan file (and the runs file if given)."""
 
-    def __init__(self, plan_path: Path, runs_path: Path | None):
+    def __init__(self, plan_path: Path, runs_path: Path | None, seed: int | None):
         plan = json.loads(plan_path.read_text())
         if plan.get("format") != "uavsim-plan":
             raise SystemExit(f"{plan_path}: not a uavsim plan file")
         self.plan = plan
         self.mission = plan["mission"]
+        self.seed = seed if seed is not None else int(self.mission["simulation"]["seed"])
         self.params = yardstick.Params.from_mission(self.mission)
         self.N = int(self.mission["time"]["slots"])
         self.T = float(self.mission["time"]["duration_s"])
@@ -122,6 +141,20 @@ class Expected:
         # Rust: (n as f64 * (T / N) * 1e9).round(); Python's round-half-even differs only at
         # exact .5 ns, which n T / N * 1e9 never produces for these inputs.
         return int(math.floor(n * (self.T / self.N) * 1e9 + 0.5))
+
+    def planned_value(self, name: str, field: str, n: int):
+        """A planned quantity of the plan (exact) or of the yardstick (MODEL_RTOL)."""
+        s = self.schemes[name]
+        exact = {"p_s_mw": s["pt"]["p_s"], "p_j_mw": s["pt"]["p_j"], "zeta": s["pt"]["zeta"],
+                 "secrecy_bps_hz": np.asarray(s["plan"]["isr_bps_hz"]),
+                 "harvested_mw": np.asarray(s["plan"]["harvested_mw"])}
+        if field in exact:
+            return exact[field][n], 0.0
+        return {"main_bps_hz": s["i_m"], "eve_bound_bps_hz": s["i_e"]}[field][n], MODEL_RTOL
+
+    def featured(self, runs_of: dict) -> dict:
+        """scheme -> featured (first recorded) run index."""
+        return {name: min(ks) for name, ks in runs_of.items() if ks}
 
 
 # ----------------------------------------------------------------------------- MCAP
@@ -206,8 +239,63 @@ def canonical(value):
     return json.dumps(value, sort_keys=True, separators=(",", ":"), allow_nan=True)
 
 
-def check_mcap(c: Checker, exp: Expected, path: Path, schemas_path: Path) -> dict:
+def expected_topics(exp: Expected, run_keys) -> dict:
+    """topic -> schema name, for the schemes of the plan and the given (scheme, run) pairs."""
+    topics = {"/world/scene": "foxglove.SceneUpdate", "/world/true_eve": "foxglove.SceneUpdate",
+              "/world/true_eve/all_runs": "foxglove.SceneUpdate",
+              "/world/points": "foxglove.PointCloud", "/tf": "foxglove.FrameTransforms"}
+    for name in exp.schemes:
+        topics[f"/{name}/plan/route"] = "foxglove.SceneUpdate"
+        topics[f"/{name}/plan/scene"] = "foxglove.SceneUpdate"
+        topics[f"/{name}/plan/points"] = "foxglove.PointCloud"
+        topics[f"/{name}/plan/source_trail"] = "foxglove.PosesInFrame"
+        if HAS_JAMMER[name]:
+            topics[f"/{name}/plan/jammer_trail"] = "foxglove.PosesInFrame"
+        topics[f"/{name}/plan/slot"] = "uavsim.PlannedSlot"
+    for name, k in run_keys:
+        topics[f"/{name}/run/{k}/scene"] = "foxglove.SceneUpdate"
+        topics[f"/{name}/run/{k}/slot"] = "uavsim.FlownSlot"
+    return topics
+
+
+def check_metadata(c: Checker, exp: Expected, reader, info: dict) -> None:
+    meta = {m.name: m.metadata for m in reader.iter_metadata()}
+    um = meta.get("uavsim", {})
+    c.check(bool(um), "metadata record 'uavsim' present")
+    c.check(um.get("mission") == exp.mission["name"], f"metadata mission {um.get('mission')!r}")
+    c.check(um.get("seed") == str(exp.seed), f"metadata seed {um.get('seed')!r}")
+    c.check(um.get("slots") == str(exp.N), f"metadata slots {um.get('slots')!r}")
+    for name, s in exp.schemes.items():
+        c.close(f"metadata {name}.asr_bps_hz", um.get(f"{name}.asr_bps_hz", "nan"), s["plan"]["asr_bps_hz"])
+        c.check(um.get(f"{name}.method") == s["plan"]["method"], f"metadata {name}.method")
+    info["recording_id"] = um.get("recording_id", "")
+    info["metadata"] = um
+
+
+def check_schemas(c: Checker, summary) -> None:
     from google.protobuf import descriptor_pb2
+
+    official = official_file_descriptors()
+    for sid, sc in sorted(summary.schemas.items()):
+        c.check(sc.encoding == "protobuf", f"schema {sc.name} encoding protobuf")
+        fds = descriptor_pb2.FileDescriptorSet.FromString(sc.data)
+        if sc.name.startswith("foxglove."):
+            for fdp in fds.file:
+                ref = official.get(fdp.name)
+                if not c.check(ref is not None, f"{sc.name}: {fdp.name} is an official file"):
+                    continue
+                c.check(strip_json_names(fdp) == strip_json_names(ref),
+                        f"{sc.name}: {fdp.name} differs from the official descriptor")
+        else:
+            names = {"uavsim.PlannedSlot": PLANNED_FIELDS, "uavsim.FlownSlot": FLOWN_FIELDS}.get(sc.name)
+            ok = names is not None and len(fds.file) == 1
+            if ok:
+                msg = [m for m in fds.file[0].message_type if f"uavsim.{m.name}" == sc.name]
+                ok = len(msg) == 1 and [f.name for f in msg[0].field] == names
+            c.check(ok, f"{sc.name}: fields as documented")
+
+
+def check_mcap(c: Checker, exp: Expected, path: Path, schemas_path: Path) -> dict:
     from mcap.reader import make_reader
     from mcap_protobuf.decoder import DecoderFactory
 
@@ -228,109 +316,61 @@ def check_mcap(c: Checker, exp: Expected, path: Path, schemas_path: Path) -> dic
             c.check(len(ci.message_index_offsets) > 0, f"chunk at {ci.chunk_start_offset} has message indexes")
         print(f"library: {header.library!r}, profile: {header.profile!r}, "
               f"{stats.message_count} messages in {stats.chunk_count} chunks")
+        check_metadata(c, exp, reader, info)
 
-        # Metadata.
-        meta = {m.name: m.metadata for m in reader.iter_metadata()}
-        um = meta.get("uavsim", {})
-        c.check(bool(um), "metadata record 'uavsim' present")
-        c.check(um.get("mission") == exp.mission["name"], f"metadata mission {um.get('mission')!r}")
-        c.check(um.get("seed") == str(exp.mission["simulation"]["seed"]), f"metadata seed {um.get('seed')!r}")
-        c.check(um.get("slots") == str(exp.N), f"metadata slots {um.get('slots')!r}")
-        for name, s in exp.schemes.items():
-            c.close(f"metadata {name}.asr_bps_hz", um.get(f"{name}.asr_bps_hz", "nan"), s["plan"]["asr_bps_hz"])
-            c.check(um.get(f"{name}.method") == s["plan"]["method"], f"metadata {name}.method")
-        info["recording_id"] = um.get("recording_id", "")
-
-        # Channels and schemas.
-        print("schemas:")
-        for sid, sc in sorted(summary.schemas.items()):
-            print(f"  {sid}: {sc.name} ({sc.encoding}, {len(sc.data)} bytes)")
-        print("channels:")
         topics = {}
         for cid, ch in sorted(summary.channels.items()):
             sc = summary.schemas.get(ch.schema_id)
-            count = stats.channel_message_counts.get(cid, 0)
-            print(f"  {cid}: {ch.topic} [{sc.name if sc else '?'}] {ch.message_encoding}, {count} messages")
             topics[ch.topic] = sc.name if sc else None
             c.check(ch.message_encoding == "protobuf", f"{ch.topic} message encoding protobuf")
-
-        expected_topics = {"/world/scene": "foxglove.SceneUpdate", "/tf": "foxglove.FrameTransforms"}
-        run_keys = defaultdict(set)
-        for name in exp.schemes:
-            expected_topics[f"/{name}/plan/scene"] = "foxglove.SceneUpdate"
-            expected_topics[f"/{name}/plan/source_trail"] = "foxglove.PosesInFrame"
-            if HAS_JAMMER[name]:
-                expected_topics[f"/{name}/plan/jammer_trail"] = "foxglove.PosesInFrame"
-            expected_topics[f"/{name}/plan/slot"] = "uavsim.PlannedSlot"
+        print(f"{len(summary.schemas)} schemas, {len(topics)} channels")
+        run_keys = set()
         for topic in topics:
             parts = topic.split("/")
             if len(parts) == 5 and parts[2] == "run":
-                run_keys[parts[1]].add(int(parts[3]))
+                run_keys.add((parts[1], int(parts[3])))
         if exp.runs is not None:
-            for (name, k) in exp.runs:
-                expected_topics[f"/{name}/run/{k}/scene"] = "foxglove.SceneUpdate"
-                expected_topics[f"/{name}/run/{k}/slot"] = "uavsim.FlownSlot"
-        else:
-            for name, ks in run_keys.items():
-                for k in ks:
-                    expected_topics[f"/{name}/run/{k}/scene"] = "foxglove.SceneUpdate"
-                    expected_topics[f"/{name}/run/{k}/slot"] = "uavsim.FlownSlot"
-        c.check(set(topics) == set(expected_topics),
-                f"channel set: missing {sorted(set(expected_topics) - set(topics))}, "
-                f"extra {sorted(set(topics) - set(expected_topics))}")
-        for t, s in expected_topics.items():
+            c.check(run_keys == set(exp.runs), f"run topics for {sorted(run_keys)}, expected {sorted(exp.runs)}")
+        want = expected_topics(exp, run_keys)
+        c.check(set(topics) == set(want),
+                f"channel set: missing {sorted(set(want) - set(topics))}, "
+                f"extra {sorted(set(topics) - set(want))}")
+        for t, s in want.items():
             if t in topics:
                 c.check(topics[t] == s, f"{t} has schema {topics[t]}, expected {s}")
-        info["runs"] = sorted((n, k) for n, ks in run_keys.items() for k in ks)
+        info["runs"] = sorted(run_keys)
         info["topics"] = topics
-
-        # Schemas against the official definitions.
-        official = official_file_descriptors()
-        for sid, sc in sorted(summary.schemas.items()):
-            c.check(sc.encoding == "protobuf", f"schema {sc.name} encoding protobuf")
-            fds = descriptor_pb2.FileDescriptorSet.FromString(sc.data)
-            if sc.name.startswith("foxglove."):
-                for fdp in fds.file:
-                    ref = official.get(fdp.name)
-                    if not c.check(ref is not None, f"{sc.name}: {fdp.name} is an official file"):
-                        continue
-                    c.check(strip_json_names(fdp) == strip_json_names(ref),
-                            f"{sc.name}: {fdp.name} differs from the official descriptor")
-            else:
-                names = {"uavsim.PlannedSlot": PLANNED_FIELDS, "uavsim.FlownSlot": FLOWN_FIELDS}.get(sc.name)
-                ok = names is not None and len(fds.file) == 1
-                if ok:
-                    msg = [m for m in fds.file[0].message_type if f"uavsim.{m.name}" == sc.name]
-                    ok = len(msg) == 1 and [f.name for f in msg[0].field] == names
-                c.check(ok, f"{sc.name}: fields as documented")
-
-        validators = load_json_schemas(schemas_path)
-
-        # Every message.
-        digest = hashlib.sha256()
-        seq = defaultdict(int)
-        by_topic = defaultdict(list)
-        count = 0
-        for schema, channel, message, decoded in reader.iter_decoded_messages(log_time_order=False):
-            count += 1
-            seq[channel.topic] += 1
-            c.check(message.sequence == seq[channel.topic], f"{channel.topic} sequence {message.sequence}")
-            c.check(message.log_time == message.publish_time, f"{channel.topic}: log time = publish time")
-            as_json = to_foxglove_json(decoded)
-            if schema.name.startswith("foxglove."):
-                v = validators.get(schema.name)
-                if c.check(v is not None, f"official JSON Schema for {schema.name}"):
-                    errors = sorted(v.iter_errors(as_json), key=lambda e: list(e.path))
-                    c.check(not errors, f"{channel.topic} @ {message.log_time}: {schema.name} "
-                            f"invalid: {errors[0].message if errors else ''}")
-            by_topic[channel.topic].append((message.log_time, as_json))
-            digest.update(canonical([channel.topic, message.sequence, message.log_time,
-                                     message.publish_time, as_json]).encode())
-        c.check(count == stats.message_count, f"decoded {count} of {stats.message_count} messages")
-        info["digest"] = digest.hexdigest()
-        print(f"decoded {count} messages")
+        check_schemas(c, summary)
+        by_topic = decode_all(c, reader, stats, load_json_schemas(schemas_path), info)
     check_mcap_values(c, exp, by_topic, info)
     return info
+
+
+def decode_all(c: Checker, reader, stats, validators, info) -> dict:
+    """topic -> [(log time, Foxglove JSON)] in file order; checks sequences, times, schemas."""
+    digest = hashlib.sha256()
+    seq = defaultdict(int)
+    by_topic = defaultdict(list)
+    count = 0
+    for schema, channel, message, decoded in reader.iter_decoded_messages(log_time_order=False):
+        count += 1
+        seq[channel.topic] += 1
+        c.check(message.sequence == seq[channel.topic], f"{channel.topic} sequence {message.sequence}")
+        c.check(message.log_time == message.publish_time, f"{channel.topic}: log time = publish time")
+        as_json = to_foxglove_json(decoded)
+        if schema.name.startswith("foxglove."):
+            v = validators.get(schema.name)
+            if c.check(v is not None, f"official JSON Schema for {schema.name}"):
+                errors = sorted(v.iter_errors(as_json), key=lambda e: list(e.path))
+                c.check(not errors, f"{channel.topic} @ {message.log_time}: {schema.name} "
+                        f"invalid: {errors[0].message if errors else ''}")
+        by_topic[channel.topic].append((message.log_time, as_json))
+        digest.update(canonical([channel.topic, message.sequence, message.log_time,
+                                 message.publish_time, as_json]).encode())
+    c.check(count == stats.message_count, f"decoded {count} of {stats.message_count} messages")
+    info["digest"] = digest.hexdigest()
+    print(f"decoded {count} messages")
+    return by_topic
 
 
 def stamp_ns(ts) -> int:
@@ -346,167 +386,255 @@ def sphere_at(e):
     return p["x"], p["y"], p["z"]
 
 
-def check_mcap_values(c: Checker, exp: Expected, by_topic, info) -> None:
-    N, H = exp.N, exp.H
+def rgb(col):
+    return col["r"], col["g"], col["b"]
+
+
+def cloud_points(msg):
+    """[(x, y, z, r, g, b, a)] of a foxglove.PointCloud (float32 xyz, uint8 rgba)."""
+    offsets = {f["name"]: (f["offset"], f["type"]) for f in msg["fields"]}
+    data = base64.b64decode(msg["data"])
+    out = []
+    for start in range(0, len(data), msg["point_stride"]):
+        p = data[start:start + msg["point_stride"]]
+        xyz = [struct.unpack_from("<f", p, offsets[k][0])[0] for k in ("x", "y", "z")]
+        rgba = [p[offsets[k][0]] for k in ("red", "green", "blue", "alpha")]
+        out.append((*xyz, *rgba))
+    return out
+
+
+def f32(v) -> float:
+    return struct.unpack("<f", struct.pack("<f", v))[0]
+
+
+def check_world(c: Checker, exp: Expected, by_topic) -> None:
     g = exp.mission["geometry"]
     wD, wE, RE = g["destination"], g["eve_estimate"], float(g["eve_radius"])
-    slot_times = [exp.time_ns(n) for n in range(N)]
-
-    def check_times(topic, msgs):
-        c.check([t for t, _ in msgs] == slot_times, f"{topic}: one message per slot at n T / N")
-
     world = by_topic.get("/world/scene", [])
-    check_times("/world/scene", world)
-    for t, scene in world:
+    if not c.check([t for t, _ in world] == [0], "/world/scene: one message at time 0"):
+        return
+    ents = entity_map(world[0][1])
+    if c.check({"destination", "eve_estimate_disc", "zone"} <= set(ents), "/world/scene entities"):
+        c.check(sphere_at(ents["destination"]) == (wD[0], wD[1], 0.0), "D position")
+        disc = ents["eve_estimate_disc"]
+        cyl = disc["cylinders"][0]
+        p = cyl["pose"]["position"]
+        c.check((p["x"], p["y"]) == (wE[0], wE[1]), "disc centred on w_E_hat")
+        c.close("disc diameter", cyl["size"]["x"], 2 * RE)
+        c.check(0 < cyl["color"]["a"] < 1, "the disc fill is translucent")
+        pts = disc["lines"][0]["points"]
+        c.check(all(abs(math.hypot(q["x"] - wE[0], q["y"] - wE[1]) - RE) < 1e-12 for q in pts),
+                "disc outline at distance R_E from w_E_hat")
+    cloud = by_topic.get("/world/points", [])
+    if c.check([t for t, _ in cloud] == [0], "/world/points: one message at time 0"):
+        pts = cloud_points(cloud[0][1])
+        c.check(pts[0][:3] == (f32(wD[0]), f32(wD[1]), 0.0), "/world/points: D first")
+        c.check(pts[1][:3] == (f32(wE[0]), f32(wE[1]), 0.0), "/world/points: w_E_hat second")
+        c.check(all(abs(math.hypot(q[0] - wE[0], q[1] - wE[1]) - RE) < 1e-5 for q in pts[2:]),
+                "/world/points: the disc outline")
+
+
+def check_frames(c: Checker, exp: Expected, by_topic) -> None:
+    slot_times = [exp.time_ns(n) for n in range(exp.N)]
+    tf = by_topic.get("/tf", [])
+    c.check([t for t, _ in tf] == slot_times, "/tf: one FrameTransforms message per slot")
+    want = {f"{name}/{node}" for name in exp.schemes
+            for node in (("source", "jammer") if HAS_JAMMER[name] else ("source",))}
+    for n, (t, m) in enumerate(tf):
+        frames = {tr["child_frame_id"]: tr for tr in m["transforms"]}
+        c.check(set(frames) == want and len(m["transforms"]) == len(want),
+                f"/tf n={n}: every scheme's frames once ({sorted(frames)})")
+        for child, tr in frames.items():
+            c.check(stamp_ns(tr["timestamp"]) == t and tr["parent_frame_id"] == "world",
+                    f"/tf n={n} {child} timestamp and parent")
+            name, node = child.split("/")
+            if name in exp.schemes and n < exp.N:
+                q = exp.schemes[name]["pt"]["q_s" if node == "source" else "q_j"][n]
+                p = tr["translation"]
+                c.check((p["x"], p["y"], p["z"]) == (q[0], q[1], exp.H), f"/tf n={n} {child} translation")
+
+
+def check_planned_slots(c: Checker, exp: Expected, name: str, slots) -> None:
+    s = exp.schemes[name]
+    pt, plan = s["pt"], s["plan"]
+    for n, (t, m) in enumerate(slots):
+        label = f"/{name}/plan/slot n={n}"
+        c.check(m["slot"] == n, f"{label}: slot field")
+        c.close(f"{label} mission_time_s", m["mission_time_s"], t * 1e-9, rtol=1e-15)
+        for field in ("p_s_mw", "p_j_mw", "zeta", "secrecy_bps_hz", "harvested_mw",
+                      "main_bps_hz", "eve_bound_bps_hz"):
+            want, rtol = exp.planned_value(name, field, n)
+            c.close(f"{label} {field}", m[field], want, rtol=rtol)
+        c.close(f"{label} harvested vs yardstick", m["harvested_mw"], s["e_h"][n], rtol=MODEL_RTOL)
+        for field, want in (("source_x", pt["q_s"][n][0]), ("source_y", pt["q_s"][n][1]),
+                            ("jammer_x", pt["q_j"][n][0]), ("jammer_y", pt["q_j"][n][1]),
+                            ("altitude", exp.H)):
+            c.close(f"{label} {field}", m[field], want)
+        c.close(f"{label} secrecy = [I_M - I_E_max]_+", m["secrecy_bps_hz"],
+                max(m["main_bps_hz"] - m["eve_bound_bps_hz"], 0.0), atol=1e-12)
+        c.close(f"{label} smooth = I_M - I_E_max", m["smooth_secrecy_bps_hz"],
+                m["main_bps_hz"] - m["eve_bound_bps_hz"], atol=1e-12)
+    c.close(f"{name} ASR from the recorded secrecy rates",
+            float(np.mean([m["secrecy_bps_hz"] for _, m in slots])) if slots else float("nan"),
+            plan["asr_bps_hz"], rtol=1e-12)
+
+
+def check_plan_scene(c: Checker, exp: Expected, name: str, by_topic, colours: dict) -> None:
+    pt = exp.schemes[name]["pt"]
+    H = exp.H
+    wD = exp.mission["geometry"]["destination"]
+    routes = by_topic.get(f"/{name}/plan/route", [])
+    if c.check([t for t, _ in routes] == [0], f"/{name}/plan/route: one message at time 0"):
+        ents = entity_map(routes[0][1])
+        nodes = [("source", "q_s")] + ([("jammer", "q_j")] if HAS_JAMMER[name] else [])
+        c.check(set(ents) == {f"{n}_route" for n, _ in nodes}, f"/{name}/plan/route entities")
+        for node, key in nodes:
+            e = ents.get(f"{node}_route")
+            if e is not None:
+                route = [(p["x"], p["y"], p["z"]) for p in e["lines"][0]["points"]]
+                c.check(route == [(q[0], q[1], H) for q in pt[key]], f"{name} {node} route")
+                colours.setdefault(name, set()).add(rgb(e["lines"][0]["color"]))
+    scenes = by_topic.get(f"/{name}/plan/scene", [])
+    clouds = by_topic.get(f"/{name}/plan/points", [])
+    for n, (t, scene) in enumerate(scenes):
         ents = entity_map(scene)
         for e in scene["entities"]:
-            c.check(stamp_ns(e["timestamp"]) == t, f"/world/scene {e['id']} timestamp")
-        if c.check({"destination", "eve_estimate_disc", "zone"} <= set(ents), "/world/scene entities"):
-            x, y, z = sphere_at(ents["destination"])
-            c.check((x, y, z) == (wD[0], wD[1], 0.0), f"D at {(x, y, z)}")
-            cyl = ents["eve_estimate_disc"]["cylinders"][0]
-            p = cyl["pose"]["position"]
-            c.check((p["x"], p["y"]) == (wE[0], wE[1]), "disc centred on w_E_hat")
-            c.close("disc diameter", cyl["size"]["x"], 2 * RE)
-            pts = ents["eve_estimate_disc"]["lines"][0]["points"]
-            c.check(all(abs(math.hypot(q["x"] - wE[0], q["y"] - wE[1]) - RE) < 1e-12 for q in pts),
-                    "disc outline at distance R_E from w_E_hat")
-
-    tf = defaultdict(dict)
-    tf_msgs = by_topic.get("/tf", [])
-    for t, m in tf_msgs:
-        for tr in m["transforms"]:
-            c.check(stamp_ns(tr["timestamp"]) == t and tr["parent_frame_id"] == "world",
-                    f"/tf {tr['child_frame_id']} timestamp and parent")
-            tf[tr["child_frame_id"]][t] = tr["translation"]
-
-    for name, s in exp.schemes.items():
-        pt = s["pt"]
-        plan = s["plan"]
-        slots = by_topic.get(f"/{name}/plan/slot", [])
-        check_times(f"/{name}/plan/slot", slots)
-        for n, (t, m) in enumerate(slots):
-            label = f"/{name}/plan/slot n={n}"
-            c.check(m["slot"] == n, f"{label}: slot field")
-            c.close(f"{label} mission_time_s", m["mission_time_s"], t * 1e-9, rtol=1e-15)
-            c.close(f"{label} p_s_mw", m["p_s_mw"], pt["p_s"][n])
-            c.close(f"{label} p_j_mw", m["p_j_mw"], pt["p_j"][n])
-            c.close(f"{label} zeta", m["zeta"], pt["zeta"][n])
-            c.close(f"{label} source_x", m["source_x"], pt["q_s"][n][0])
-            c.close(f"{label} source_y", m["source_y"], pt["q_s"][n][1])
-            c.close(f"{label} jammer_x", m["jammer_x"], pt["q_j"][n][0])
-            c.close(f"{label} jammer_y", m["jammer_y"], pt["q_j"][n][1])
-            c.close(f"{label} altitude", m["altitude"], H)
-            c.close(f"{label} secrecy_bps_hz = plan isr", m["secrecy_bps_hz"], plan["isr_bps_hz"][n])
-            c.close(f"{label} harvested_mw = plan", m["harvested_mw"], plan["harvested_mw"][n])
-            c.close(f"{label} I_M vs yardstick", m["main_bps_hz"], s["i_m"][n], rtol=MODEL_RTOL)
-            c.close(f"{label} I_E_max vs yardstick", m["eve_bound_bps_hz"], s["i_e"][n], rtol=MODEL_RTOL)
-            c.close(f"{label} harvested vs yardstick", m["harvested_mw"], s["e_h"][n], rtol=MODEL_RTOL)
-            c.close(f"{label} secrecy = [I_M - I_E_max]_+", m["secrecy_bps_hz"],
-                    max(m["main_bps_hz"] - m["eve_bound_bps_hz"], 0.0), atol=1e-12)
-            c.close(f"{label} smooth = I_M - I_E_max", m["smooth_secrecy_bps_hz"],
-                    m["main_bps_hz"] - m["eve_bound_bps_hz"], atol=1e-12)
-        c.close(f"{name} ASR from the recorded secrecy rates",
-                float(np.mean([m["secrecy_bps_hz"] for _, m in slots])) if slots else float("nan"),
-                plan["asr_bps_hz"], rtol=1e-12)
-
-        scenes = by_topic.get(f"/{name}/plan/scene", [])
-        check_times(f"/{name}/plan/scene", scenes)
-        for n, (t, scene) in enumerate(scenes):
-            ents = entity_map(scene)
-            for e in scene["entities"]:
-                c.check(stamp_ns(e["timestamp"]) == t and e["frame_id"] == "world",
-                        f"/{name}/plan/scene {e['id']} timestamp and frame")
-            qs, qj = pt["q_s"][n], pt["q_j"][n]
-            want = {"source", "source_route", "link_source_destination"}
-            if HAS_JAMMER[name]:
-                want |= {"jammer", "jammer_route", "link_jammer_destination"}
-            if not c.check(set(ents) == want, f"/{name}/plan/scene n={n} entities {sorted(ents)}"):
-                continue
-            c.check(sphere_at(ents["source"]) == (qs[0], qs[1], H), f"{name} n={n} source sphere")
-            route = [(p["x"], p["y"], p["z"]) for p in ents["source_route"]["lines"][0]["points"]]
-            c.check(route == [(q[0], q[1], H) for q in pt["q_s"]], f"{name} source route")
-            link = ents["link_source_destination"]["lines"][0]["points"]
-            c.check([(p["x"], p["y"], p["z"]) for p in link] == [(qs[0], qs[1], H), (wD[0], wD[1], 0.0)],
-                    f"{name} n={n} S-D link endpoints")
-            if HAS_JAMMER[name]:
-                c.check(sphere_at(ents["jammer"]) == (qj[0], qj[1], H), f"{name} n={n} jammer sphere")
-                route = [(p["x"], p["y"], p["z"]) for p in ents["jammer_route"]["lines"][0]["points"]]
-                c.check(route == [(q[0], q[1], H) for q in pt["q_j"]], f"{name} jammer route")
-
-        nodes = [("source", "q_s")] + ([("jammer", "q_j")] if HAS_JAMMER[name] else [])
-        for node, key in nodes:
-            frames = tf.get(f"{name}/{node}", {})
-            c.check(sorted(frames) == slot_times, f"/tf {name}/{node}: one transform per slot")
-            for n, t in enumerate(slot_times):
-                tr = frames.get(t)
-                q = pt[key][n]
-                c.check(tr is not None and (tr["x"], tr["y"], tr["z"]) == (q[0], q[1], H),
-                        f"/tf {name}/{node} n={n} translation")
-            trails = by_topic.get(f"/{name}/plan/{node}_trail", [])
-            check_times(f"/{name}/plan/{node}_trail", trails)
-            for n, (t, m) in enumerate(trails):
-                poses = [(p["position"]["x"], p["position"]["y"], p["position"]["z"]) for p in m["poses"]]
-                c.check(stamp_ns(m["timestamp"]) == t and m["frame_id"] == "world", f"{name} {node} trail stamp")
-                c.check(poses == [(q[0], q[1], H) for q in pt[key][: n + 1]], f"{name} {node} trail n={n}")
-
-    for name, k in info.get("runs", []):
-        pt = exp.schemes[name]["pt"] if name in exp.schemes else None
-        c.check(pt is not None, f"run {k} of {name} has a plan")
-        if pt is None:
+            c.check(stamp_ns(e["timestamp"]) == t and e["frame_id"] == "world",
+                    f"/{name}/plan/scene {e['id']} timestamp and frame")
+        qs, qj = pt["q_s"][n], pt["q_j"][n]
+        want = {"source", "link_source_destination"}
+        if HAS_JAMMER[name]:
+            want |= {"jammer", "link_jammer_destination"}
+        if not c.check(set(ents) == want, f"/{name}/plan/scene n={n} entities {sorted(ents)}"):
             continue
-        slots = by_topic.get(f"/{name}/run/{k}/slot", [])
-        scenes = by_topic.get(f"/{name}/run/{k}/scene", [])
-        check_times(f"/{name}/run/{k}/slot", slots)
-        check_times(f"/{name}/run/{k}/scene", scenes)
-        ref = exp.runs.get((name, k)) if exp.runs is not None else None
-        for n, ((t, m), (_, scene)) in enumerate(zip(slots, scenes)):
-            label = f"/{name}/run/{k} n={n}"
-            c.check(m["run"] == k and m["slot"] == n, f"{label}: run and slot fields")
-            if ref is not None:
-                fs = ref["slots"][n]
-                for fld in ("main_bps_hz", "eve_bps_hz", "secrecy_bps_hz", "harvested_mw"):
-                    c.close(f"{label} {fld}", m[fld], fs[fld])
-                c.check(m["transmitting"] == fs["transmitting"], f"{label} transmitting")
-                for l in ("source_destination", "jammer_destination", "source_eve", "jammer_eve"):
-                    c.check(m[f"los_{l}"] == fs["los"][l], f"{label} LoS {l}")
-                c.check((m["eve_x"], m["eve_y"]) == tuple(ref["eve_position"]), f"{label} eve position")
-            ents = entity_map(scene)
-            want = {"eve", "link_source_destination", "link_source_eve"}
-            if HAS_JAMMER[name]:
-                want |= {"link_jammer_destination", "link_jammer_eve"}
-            if not c.check(set(ents) == want, f"{label} scene entities {sorted(ents)}"):
+        c.check(sphere_at(ents["source"]) == (qs[0], qs[1], H), f"{name} n={n} source sphere")
+        c.check(ents["source"]["texts"][0]["text"] == f"S · {name}", f"{name} source label")
+        colours.setdefault(name, set()).add(rgb(ents["source"]["spheres"][0]["color"]))
+        link = ents["link_source_destination"]["lines"][0]["points"]
+        c.check([(p["x"], p["y"], p["z"]) for p in link] == [(qs[0], qs[1], H), (wD[0], wD[1], 0.0)],
+                f"{name} n={n} S-D link endpoints")
+        want_cloud = [(f32(qs[0]), f32(qs[1]), f32(H))]
+        if HAS_JAMMER[name]:
+            c.check(sphere_at(ents["jammer"]) == (qj[0], qj[1], H), f"{name} n={n} jammer sphere")
+            colours[name].add(rgb(ents["jammer"]["spheres"][0]["color"]))
+            want_cloud.append((f32(qj[0]), f32(qj[1]), f32(H)))
+        got = [p[:3] for p in cloud_points(clouds[n][1])] if n < len(clouds) else None
+        c.check(got == want_cloud, f"/{name}/plan/points n={n}: the UAVs")
+    for node, key in [("source", "q_s")] + ([("jammer", "q_j")] if HAS_JAMMER[name] else []):
+        for n, (t, m) in enumerate(by_topic.get(f"/{name}/plan/{node}_trail", [])):
+            poses = [(p["position"]["x"], p["position"]["y"], p["position"]["z"]) for p in m["poses"]]
+            c.check(stamp_ns(m["timestamp"]) == t and m["frame_id"] == "world", f"{name} {node} trail stamp")
+            c.check(poses == [(q[0], q[1], H) for q in pt[key][: n + 1]], f"{name} {node} trail n={n}")
+
+
+def check_run(c: Checker, exp: Expected, name: str, k: int, by_topic) -> tuple | None:
+    """Checks run k of scheme `name`; returns its eavesdropper position."""
+    pt = exp.schemes[name]["pt"]
+    H = exp.H
+    wD = exp.mission["geometry"]["destination"]
+    slots = by_topic.get(f"/{name}/run/{k}/slot", [])
+    scenes = by_topic.get(f"/{name}/run/{k}/scene", [])
+    ref = exp.runs.get((name, k)) if exp.runs is not None else None
+    eve = None
+    for n, ((t, m), (_, scene)) in enumerate(zip(slots, scenes)):
+        label = f"/{name}/run/{k} n={n}"
+        c.check(m["run"] == k and m["slot"] == n, f"{label}: run and slot fields")
+        w = (m["eve_x"], m["eve_y"])
+        c.check(eve is None or eve == w, f"{label}: one eavesdropper per run")
+        eve = w
+        if ref is not None:
+            fs = ref["slots"][n]
+            for fld in ("main_bps_hz", "eve_bps_hz", "secrecy_bps_hz", "harvested_mw"):
+                c.close(f"{label} {fld}", m[fld], fs[fld])
+            c.check(m["transmitting"] == fs["transmitting"], f"{label} transmitting")
+            for l in LINKS:
+                c.check(m[f"los_{l}"] == fs["los"][l], f"{label} LoS {l}")
+            c.check(w == tuple(ref["eve_position"]), f"{label} eve position")
+        ents = entity_map(scene)
+        want = {f"link_{l}" for l in LINKS if HAS_JAMMER[name] or not l.startswith("jammer")}
+        if not c.check(set(ents) == want, f"{label} scene entities {sorted(ents)}"):
+            continue
+        qs, qj = pt["q_s"][n], pt["q_j"][n]
+        ends = {
+            "source_destination": [(qs[0], qs[1], H), (wD[0], wD[1], 0.0)],
+            "source_eve": [(qs[0], qs[1], H), (w[0], w[1], 0.0)],
+            "jammer_destination": [(qj[0], qj[1], H), (wD[0], wD[1], 0.0)],
+            "jammer_eve": [(qj[0], qj[1], H), (w[0], w[1], 0.0)],
+        }
+        for l, pts in ends.items():
+            e = ents.get(f"link_{l}")
+            if e is None:
                 continue
-            c.check(sphere_at(ents["eve"]) == (m["eve_x"], m["eve_y"], 0.0), f"{label} true eve sphere")
-            qs, qj = pt["q_s"][n], pt["q_j"][n]
-            ends = {
-                "source_destination": [(qs[0], qs[1], H), (wD[0], wD[1], 0.0)],
-                "source_eve": [(qs[0], qs[1], H), (m["eve_x"], m["eve_y"], 0.0)],
-                "jammer_destination": [(qj[0], qj[1], H), (wD[0], wD[1], 0.0)],
-                "jammer_eve": [(qj[0], qj[1], H), (m["eve_x"], m["eve_y"], 0.0)],
-            }
-            for l, pts in ends.items():
-                e = ents.get(f"link_{l}")
-                if e is None:
-                    continue
-                line = e["lines"][0]
-                c.check([(p["x"], p["y"], p["z"]) for p in line["points"]] == pts, f"{label} {l} endpoints")
-                col = line["color"]
-                los = m[f"los_{l}"]
-                # LoS links green, NLoS links red (docs/viewing.md).
-                c.check((col["g"] > col["r"]) if los else (col["r"] > col["g"]),
-                        f"{label} {l} coloured {'LoS' if los else 'NLoS'}")
-    if exp.runs is not None:
-        c.check(sorted(exp.runs) == info.get("runs", []), "every run of --runs is recorded")
+            line = e["lines"][0]
+            c.check([(p["x"], p["y"], p["z"]) for p in line["points"]] == pts, f"{label} {l} endpoints")
+            col = line["color"]
+            # LoS links green, NLoS links red (docs/viewing.md).
+            c.check((col["g"] > col["r"]) if m[f"los_{l}"] else (col["r"] > col["g"]),
+                    f"{label} {l} coloured {'LoS' if m[f'los_{l}'] else 'NLoS'}")
+    return eve
 
 
+def check_eavesdroppers(c: Checker, by_topic, eves: dict, featured: dict) -> None:
+    """Each distinct (run, position) once in all_runs; the featured runs' in /world/true_eve."""
+    def spheres(topic):
+        msgs = by_topic.get(topic, [])
+        if not c.check([t for t, _ in msgs] == [0], f"{topic}: one message at time 0"):
+            return []
+        return [(e["texts"][0]["text"], sphere_at(e)[:2]) for e in msgs[0][1]["entities"]]
+
+    distinct = defaultdict(set)
+    for (name, k), w in eves.items():
+        distinct[(k, w)].add(name)
+    all_runs = spheres("/world/true_eve/all_runs")
+    c.check(len(all_runs) == len(distinct), f"all_runs: {len(all_runs)} eavesdroppers, {len(distinct)} distinct")
+    got = {(int(re.search(r"run (\d+)", text).group(1)), pos) for text, pos in all_runs}
+    c.check(got == set(distinct), "all_runs: every run's eavesdropper, labelled with its run")
+    want_featured = {(k, w) for (k, w), names in distinct.items()
+                     if all(featured.get(n) == k for n in names)}
+    got_featured = {(int(re.search(r"run (\d+)", t).group(1)), p) for t, p in spheres("/world/true_eve")}
+    c.check(got_featured == want_featured, f"/world/true_eve: the featured runs' eavesdroppers {sorted(got_featured)}")
+
+
+def check_mcap_values(c: Checker, exp: Expected, by_topic, info) -> None:
+    slot_times = [exp.time_ns(n) for n in range(exp.N)]
+    for topic, msgs in by_topic.items():
+        once = topic in ("/world/scene", "/world/points", "/world/true_eve",
+                         "/world/true_eve/all_runs") or topic.endswith("/plan/route")
+        if not once:
+            c.check([t for t, _ in msgs] == slot_times, f"{topic}: one message per slot at n T / N")
+    check_world(c, exp, by_topic)
+    check_frames(c, exp, by_topic)
+    colours = {}
+    for name in exp.schemes:
+        check_planned_slots(c, exp, name, by_topic.get(f"/{name}/plan/slot", []))
+        check_plan_scene(c, exp, name, by_topic, colours)
+    for name, cs in colours.items():
+        c.check(len(cs) == 1, f"{name}: one colour for its UAVs and routes ({cs})")
+    info["scheme_rgb"] = {name: next(iter(cs)) for name, cs in colours.items() if len(cs) == 1}
+    firsts = [next(iter(cs)) for cs in colours.values() if cs]
+    c.check(len(set(firsts)) == len(firsts), f"each scheme its own colour ({firsts})")
+    eves = {}
+    for name, k in info.get("runs", []):
+        if c.check(name in exp.schemes, f"run {k} of {name} has a plan"):
+            eves[(name, k)] = check_run(c, exp, name, k, by_topic)
+    runs_of = defaultdict(list)
+    for name, k in info.get("runs", []):
+        runs_of[name].append(k)
+    check_eavesdroppers(c, by_topic, eves, exp.featured(runs_of))
+
+
+# ----------------------------------------------------------------------------- layout
 def check_layout(c: Checker, layout_path: Path, mcap_info: dict) -> None:
-    """Every topic and field the Foxglove layout names is in the recording (run topics may be
-    absent when the recording holds no runs)."""
+    """Every topic, field and frame the Foxglove layout names is in the recording (run topics
+    may be absent when the recording holds no runs); each scene tab shows one scheme's topics
+    and hides the other schemes' frames; every panel has a title in `foxglovePanelTitle` (the
+    toolbar title of Foxglove and Lichtblick)."""
     layout = json.loads(layout_path.read_text())
     topics = mcap_info.get("topics", {})
     fields = {"uavsim.PlannedSlot": PLANNED_FIELDS, "uavsim.FlownSlot": FLOWN_FIELDS}
     has_runs = bool(mcap_info.get("runs"))
+    frames = {f"{s}/{n}" for s in SCHEMES for n in ("source", "jammer")
+              if f"/{s}/plan/slot" in topics and (n == "source" or HAS_JAMMER[s])}
     panels = layout["configById"]
 
     def reachable(node):
@@ -525,23 +653,61 @@ def check_layout(c: Checker, layout_path: Path, mcap_info: dict) -> None:
         cfg = panels.get(pid)
         if not c.check(cfg is not None, f"layout panel {pid} has a config"):
             continue
+        if not pid.startswith("Tab!"):
+            c.check(bool(cfg.get("foxglovePanelTitle")), f"layout {pid}: a panel title (foxglovePanelTitle)")
         if pid.startswith("3D!"):
-            for topic in cfg["topics"]:
-                c.check(topic in topics or ("/run/" in topic and not has_runs),
-                        f"layout {pid}: topic {topic} is recorded")
+            check_layout_scene(c, pid, cfg, topics, frames, has_runs)
         if pid.startswith("Plot!"):
             for path in cfg["paths"]:
                 topic, _, field = path["value"].partition(".")
+                check_layout_colour(c, pid, path, mcap_info.get("scheme_rgb", {}))
                 if "/run/" in topic and not has_runs:
                     continue
                 ok = topic in topics and field in fields.get(topics[topic], [])
                 c.check(ok, f"layout {pid}: {path['value']} is a recorded field")
 
 
+# Share of white in a scheme's light shade (src/record/series.rs LIGHT_TINT).
+LIGHT_TINT = 0.5
+
+
+def check_layout_colour(c: Checker, pid, path, scheme_rgb) -> None:
+    """A plot series is drawn in its scheme's colour (as the recording draws the scheme) or in
+    that colour's light shade (to a unit of 8-bit rounding)."""
+    scheme = path["value"].split("/")[1]
+    rgb_ = scheme_rgb.get(scheme)
+    if rgb_ is None:
+        return
+    col = path.get("color", "#000000").lstrip("#")
+    got = [int(col[i:i + 2], 16) for i in (0, 2, 4)]
+    shades = {"full": [v * 255 for v in rgb_],
+              "light": [(v * (1 - LIGHT_TINT) + LIGHT_TINT) * 255 for v in rgb_]}
+    ok = any(all(abs(g - w) <= 1 for g, w in zip(got, want)) for want in shades.values())
+    c.check(ok, f"layout {pid}: {path['value']} colour #{col} is {scheme}'s")
+    label = path.get("label", "")
+    c.check(f" · {scheme} · " in label, f"layout {pid}: label {label!r} names quantity, scheme and source")
+
+
+def check_layout_scene(c: Checker, pid, cfg, topics, frames, has_runs) -> None:
+    visible = [t for t, v in cfg["topics"].items() if v.get("visible", True)]
+    for topic in cfg["topics"]:
+        c.check(topic in topics or ("/run/" in topic and not has_runs),
+                f"layout {pid}: topic {topic} is recorded")
+    schemes = {t.split("/")[1] for t in visible if t.split("/")[1] in SCHEMES}
+    c.check(len(schemes) == 1, f"layout {pid}: shows one scheme's topics ({sorted(schemes)})")
+    for key, v in cfg.get("transforms", {}).items():
+        if key.startswith("frame:"):
+            c.check(key[6:] in frames or key[6:] == "world", f"layout {pid}: frame {key[6:]} is in /tf")
+    shown_frames = {f for f in frames if cfg.get("transforms", {}).get(f"frame:{f}", {}).get("visible", True)}
+    c.check(all(f.split("/")[0] in schemes for f in shown_frames),
+            f"layout {pid}: only its scheme's frames are visible ({sorted(shown_frames)})")
+
+
+# ----------------------------------------------------------------------------- Rerun import
 def check_rerun_import(c: Checker, exp: Expected, mcap_path: Path, mcap_info: dict) -> None:
     """Rerun imports the same MCAP: `rerun mcap convert` succeeds, every topic becomes an
-    entity, Foxglove FrameTransforms become Transform3D rows, and the uavsim protobuf messages
-    decode to the plan's values."""
+    entity, Foxglove FrameTransforms become Transform3D rows, the point clouds become Points3D
+    (what its 3D view can draw), and the uavsim protobuf messages decode to the plan's values."""
     import subprocess
     import tempfile
 
@@ -562,14 +728,15 @@ def check_rerun_import(c: Checker, exp: Expected, mcap_path: Path, mcap_info: di
         reader = RrdReader(out)
         entities = set()
         transforms = 0
+        points = defaultdict(int)
         planned = defaultdict(dict)
         for chunk in reader.stream().to_chunks():
             entities.add(chunk.entity_path)
             for entity, static, times, comps in rrd_reader.rows_of(chunk):
-                if static:
-                    continue
                 if entity == "/tf" and "Transform3D:translation" in comps:
                     transforms += len(comps["Transform3D:translation"])
+                if "Points3D:positions" in comps:
+                    points[entity] += len(comps["Points3D:positions"])
                 msg = comps.get("uavsim.PlannedSlot:message")
                 if msg:
                     for m in msg:
@@ -579,7 +746,11 @@ def check_rerun_import(c: Checker, exp: Expected, mcap_path: Path, mcap_info: di
     c.check(not missing, f"Rerun's MCAP import lacks entities {sorted(missing)}")
     want_tf = exp.N * sum(2 if HAS_JAMMER[n] else 1 for n in exp.schemes)
     c.check(transforms == want_tf, f"Rerun's MCAP import: {transforms} Transform3D rows, expected {want_tf}")
+    c.check(points.get("/world/points", 0) == 2 + 65, f"Rerun's MCAP import: /world/points as Points3D ({points.get('/world/points')})")
     for name, s in exp.schemes.items():
+        uavs = 2 if HAS_JAMMER[name] else 1
+        c.check(points.get(f"/{name}/plan/points", 0) == exp.N * uavs,
+                f"Rerun's MCAP import: /{name}/plan/points as Points3D")
         got = planned.get(name, {})
         c.check(sorted(got) == list(range(exp.N)), f"Rerun's MCAP import: {name} planned slots")
         for n, m in got.items():
@@ -589,49 +760,101 @@ def check_rerun_import(c: Checker, exp: Expected, mcap_path: Path, mcap_info: di
 
 
 # ----------------------------------------------------------------------------- RRD
-def check_rrd(c: Checker, exp: Expected, path: Path, mcap_info: dict | None) -> dict:
-    import rrd_reader
-
-    print(f"== RRD {path} ({path.stat().st_size} bytes)")
-    rec = rrd_reader.read(path)
-    info = {"digest": rec.digest}
-    print(f"stores: {rec.stores_summary}")
+def check_rrd_identity(c: Checker, exp: Expected, rec, mcap_info) -> None:
     c.check(rec.application_id == "uavsim", f"application id {rec.application_id!r}")
-    rid_prefix = f"uavsim-{exp.mission['name']}-seed{exp.mission['simulation']['seed']}-"
+    rid_prefix = f"uavsim-{exp.mission['name']}-seed{exp.seed}-"
     c.check(rec.recording_id.startswith(rid_prefix), f"recording id {rec.recording_id!r}")
+    c.check(rec.blueprint_id == rec.recording_id, f"blueprint id {rec.blueprint_id!r} = the recording id")
     if mcap_info and mcap_info.get("recording_id"):
         c.check(rec.recording_id == mcap_info["recording_id"], "recording id = the MCAP's")
     # ViewDir codes: Up 1, Down 2, Right 3, Left 4, Forward 5, Back 6; Z-up is (Right, Forward, Up).
-    c.check(rec.view_coordinates.get("/world") == [[3, 5, 1]],
-            f"rrd world is right-handed Z-up ({rec.view_coordinates.get('/world')})")
+    c.check(rec.static_value("/world", "ViewCoordinates:xyz") == [3, 5, 1],
+            f"rrd world is right-handed Z-up ({rec.static_value('/world', 'ViewCoordinates:xyz')})")
     c.check("log_time" not in rec.timelines, f"no wall-clock log_time timeline ({sorted(rec.timelines)})")
     c.check({"mission_time", "slot"} <= rec.timelines, f"mission_time and slot timelines ({sorted(rec.timelines)})")
-    c.check(rec.has_3d_view and rec.time_series_views >= 1,
-            f"blueprint: 3D view {rec.has_3d_view}, {rec.time_series_views} time-series views")
     for slot, t in rec.slot_times.items():
         c.check(0 <= slot < exp.N and t == exp.time_ns(slot), f"rrd slot {slot} at mission_time {t}")
-
+    # The recording's name and properties (the Sources and selection panels show them).
+    c.check(rec.static_value("/__properties", "RecordingInfo:name") == exp.mission["name"],
+            f"recording name {rec.static_value('/__properties', 'RecordingInfo:name')!r}")
+    props = {e.split("/")[-1]: comps for e, comps in rec.static.items() if e.startswith("/__properties/")}
+    mission = props.get("mission", {})
+    for key, want in (("mission", exp.mission["name"]), ("seed", str(exp.seed)), ("slots", str(exp.N))):
+        c.check(mission.get(key) == [want], f"property mission.{key} = {mission.get(key)!r}")
     for name, s in exp.schemes.items():
-        pt, plan = s["pt"], s["plan"]
-        want = {
-            "p_s_mw": (pt["p_s"], 0.0), "p_j_mw": (pt["p_j"], 0.0), "zeta": (pt["zeta"], 0.0),
-            "secrecy_bps_hz": (np.asarray(plan["isr_bps_hz"]), 0.0),
-            "harvested_mw": (np.asarray(plan["harvested_mw"]), 0.0),
-            "main_bps_hz": (s["i_m"], MODEL_RTOL), "eve_bound_bps_hz": (s["i_e"], MODEL_RTOL),
-        }
-        for q in PLAN_SERIES:
-            series = rec.scalars.get(f"/plots/{q}/plan/{name}")
-            if not c.check(series is not None and sorted(series) == list(range(exp.N)),
-                           f"rrd /plots/{q}/plan/{name}: one scalar per slot"):
+        p = props.get(name, {})
+        c.check(p.get("method") == [s["plan"]["method"]], f"property {name}.method {p.get('method')!r}")
+        c.check(p.get("asr_bps_hz") is not None and float(p["asr_bps_hz"][0]) == s["plan"]["asr_bps_hz"],
+                f"property {name}.asr_bps_hz {p.get('asr_bps_hz')!r}")
+
+
+def check_rrd_names(c: Checker, exp: Expected, rec) -> dict:
+    """Every plot entity's series names: quantity, scheme and source. Returns
+    entity -> [(field, source)] in instance order."""
+    layout = {}
+    for entity, comps in sorted(rec.static.items()):
+        if not entity.startswith("/plots/"):
+            continue
+        _, _, family, scheme, source = entity.split("/")
+        names = comps.get("SeriesLines:names")
+        if not c.check(bool(names), f"{entity}: series names"):
+            continue
+        c.check(family in FAMILIES and scheme in exp.schemes, f"{entity}: a family and a scheme")
+        fields = []
+        for name in names:
+            m = SERIES_NAME.match(name)
+            symbols = PLANNED_SYMBOLS if source == "plan" else FLOWN_SYMBOLS
+            ok = m is not None and m["scheme"] == scheme and m["symbol"] in symbols
+            c.check(ok, f"{entity}: series name {name!r} carries quantity, scheme and source")
+            if ok:
+                want_source = "plan" if source == "plan" else None
+                c.check(want_source is None or m["source"] == "plan", f"{entity}: {name!r} source")
+                fields.append((symbols[m["symbol"]], m["source"]))
+        colours = comps.get("SeriesLines:colors", [])
+        c.check(len(colours) == len(names), f"{entity}: a colour per series")
+        layout[entity] = fields
+    return layout
+
+
+def check_rrd_plots(c: Checker, exp: Expected, rec, layout: dict) -> None:
+    for name in exp.schemes:
+        plotted = {f for e, fs in layout.items() if e.split("/")[3] == name and e.endswith("/plan")
+                   for f, _ in fs}
+        want = set(PLANNED_SYMBOLS.values()) - (set() if HAS_JAMMER[name] else {"p_j_mw"})
+        c.check(plotted == want, f"rrd {name}: every planned quantity plotted ({sorted(plotted)})")
+    for entity, fields in layout.items():
+        series = rec.series(entity, "Scalars:scalars")
+        if not c.check(sorted(series) == list(range(exp.N)), f"{entity}: one row per slot"):
+            continue
+        scheme = entity.split("/")[3]
+        for n in range(exp.N):
+            row = series[n]
+            if not c.check(len(row) == len(fields), f"{entity} n={n}: {len(row)} values, {len(fields)} names"):
                 continue
-            ref, rtol = want[q]
-            for n in range(exp.N):
-                c.close(f"rrd /plots/{q}/plan/{name} n={n}", series[n], ref[n], rtol=rtol)
+            for value, (field, source) in zip(row, fields):
+                if source == "plan":
+                    want, rtol = exp.planned_value(scheme, field, n)
+                    c.close(f"rrd {entity} {field} n={n}", value, want, rtol=rtol)
+                elif exp.runs is not None:
+                    k = int(source.split()[1])
+                    ref = exp.runs.get((scheme, k))
+                    if c.check(ref is not None, f"{entity}: run {k} is in --runs"):
+                        c.close(f"rrd {entity} run {k} {field} n={n}", value, ref["slots"][n][field])
+
+
+def check_rrd_scene(c: Checker, exp: Expected, rec) -> None:
+    g = exp.mission["geometry"]
+    for name, s in exp.schemes.items():
+        pt = s["pt"]
         nodes = [("source", "q_s")] + ([("jammer", "q_j")] if HAS_JAMMER[name] else [])
         for node, key in nodes:
-            pos = rec.points.get(f"/world/{name}/{node}", {})
-            trail = rec.strips.get(f"/world/{name}/{node}/trail", {})
+            pos = rec.series(f"/world/{name}/{node}", "Points3D:positions")
+            trail = rec.series(f"/world/{name}/{node}/trail", "LineStrips3D:strips")
             c.check(sorted(pos) == list(range(exp.N)), f"rrd /world/{name}/{node}: a position per slot")
+            route = rec.static_value(f"/world/{name}/{node}/route", "LineStrips3D:strips")
+            c.check(route is not None and np.array_equal(np.float32(route[0]),
+                                                         np.float32([[q[0], q[1], exp.H] for q in pt[key]])),
+                    f"rrd /world/{name}/{node}/route")
             for n in range(exp.N):
                 q = pt[key][n]
                 want_p = np.float32([q[0], q[1], exp.H])
@@ -641,46 +864,118 @@ def check_rrd(c: Checker, exp: Expected, path: Path, mcap_info: dict | None) -> 
                 got_t = trail.get(n)
                 c.check(got_t is not None and len(got_t) == 1 and np.array_equal(np.float32(got_t[0]), want_t),
                         f"rrd /world/{name}/{node}/trail n={n}")
+        labels = rec.static_value(f"/world/{name}/labels", "Points3D:labels")
+        c.check(labels == [f"{n[0].upper()} · {name}" for n, _ in nodes], f"rrd {name} labels {labels}")
         if not HAS_JAMMER[name]:
-            c.check(f"/world/{name}/jammer" not in rec.points, f"rrd: no jammer in {name}")
-
-    g = exp.mission["geometry"]
-    disc = rec.static_strips.get("/world/eve_estimate/disc")
-    if c.check(disc is not None and len(disc) == 1, "rrd disc present"):
-        pts = np.asarray(disc[0], float)
+            c.check(f"/world/{name}/jammer" not in rec.temporal, f"rrd: no jammer in {name}")
+    outline = rec.static_value("/world/eve_estimate/outline", "LineStrips3D:strips")
+    if c.check(outline is not None and len(outline) == 1, "rrd disc outline present"):
+        pts = np.asarray(outline[0], float)
         r = np.hypot(pts[:, 0] - g["eve_estimate"][0], pts[:, 1] - g["eve_estimate"][1])
         c.check(bool(np.all(np.abs(r - g["eve_radius"]) < 1e-5)), "rrd disc radius R_E")
-    dest = rec.static_points.get("/world/destination")
+    half = rec.static_value("/world/eve_estimate/disc", "Ellipsoids3D:half_sizes")
+    c.check(half is not None and abs(half[0][0] - g["eve_radius"]) < 1e-6, f"rrd filled disc {half}")
+    dest = rec.static_value("/world/destination", "Points3D:positions")
     c.check(dest is not None and np.allclose(dest[0], [*g["destination"], 0.0]), "rrd D position")
 
-    runs_rrd = sorted({(p.split("/")[4], int(p.split("/")[5])) for p in rec.scalars
-                       if p.startswith("/plots/") and p.split("/")[3] == "run"})
-    info["runs"] = runs_rrd
+
+def check_rrd_runs(c: Checker, exp: Expected, rec, mcap_info) -> list:
+    """The runs the .rrd holds (from its plot entities' names), their links and eavesdroppers."""
+    runs = set()
+    for entity, comps in rec.static.items():
+        if entity.startswith("/plots/") and not entity.endswith("/plan"):
+            for name in comps.get("SeriesLines:names", []):
+                m = SERIES_NAME.match(name)
+                if m and m["source"].startswith("run "):
+                    runs.add((m["scheme"], int(m["source"].split()[1])))
+    runs = sorted(runs)
     if mcap_info is not None and "runs" in mcap_info:
-        c.check(runs_rrd == mcap_info["runs"], f"rrd runs {runs_rrd} = the MCAP's")
+        c.check(runs == mcap_info["runs"], f"rrd runs {runs} = the MCAP's")
     if exp.runs is not None:
-        c.check(runs_rrd == sorted(exp.runs), "rrd holds every run of --runs")
-        for (name, k), ref in sorted(exp.runs.items()):
-            for q in RUN_SERIES:
-                series = rec.scalars.get(f"/plots/{q}/run/{name}/{k}", {})
-                c.check(sorted(series) == list(range(exp.N)), f"rrd /plots/{q}/run/{name}/{k} per slot")
-                for n in range(exp.N):
-                    c.close(f"rrd {q} run {name}/{k} n={n}", series.get(n, float("nan")),
-                            ref["slots"][n][q])
-            eve = rec.static_points.get(f"/world/{name}/run/{k}/eve")
-            c.check(eve is not None and np.allclose(eve[0], [*ref["eve_position"], 0.0]),
-                    f"rrd true eve of {name} run {k}")
-            links = rec.strip_colors.get(f"/world/{name}/run/{k}/links", {})
-            for n in range(exp.N):
-                los = ref["slots"][n]["los"]
-                names = ["source_destination", "source_eve"] + (
-                    ["jammer_destination", "jammer_eve"] if HAS_JAMMER[name] else [])
-                got = links.get(n)
-                ok = got is not None and len(got) == len(names)
-                if ok:
-                    for (lname, (r_, g_, b_, a_)), l in zip(got, names):
-                        ok &= lname == l and ((g_ > r_) if los[l] else (r_ > g_))
-                c.check(ok, f"rrd {name} run {k} n={n} links coloured by LoS")
+        c.check(runs == sorted(exp.runs), "rrd holds every run of --runs")
+        for name in exp.schemes:
+            ks = sorted(k for n, k in exp.runs if n == name)
+            if ks:
+                check_rrd_links(c, exp, rec, name, ks)
+        eves = {}
+        for (name, k), ref in exp.runs.items():
+            eves.setdefault((k, tuple(ref["eve_position"])), set()).add(name)
+        got = []
+        for entity in ("/world/true_eve/featured", "/world/true_eve/other_runs"):
+            pos = rec.static_value(entity, "Points3D:positions", [])
+            labels = rec.static_value(entity, "Points3D:labels", [])
+            got += [(int(re.search(r"run (\d+)", l).group(1)), tuple(np.float32(p[:2])))
+                    for p, l in zip(pos, labels)]
+        want = sorted((k, tuple(np.float32(w))) for k, w in eves)
+        c.check(sorted(got) == want, f"rrd: each run's true eavesdropper once ({len(got)} drawn, {len(want)} distinct)")
+    return runs
+
+
+def check_rrd_links(c: Checker, exp: Expected, rec, name: str, ks: list) -> None:
+    links = [l for l in LINKS if HAS_JAMMER[name] or not l.startswith("jammer")]
+    for entity, runs in ((f"/world/{name}/run_{ks[0]}/links", ks[:1]),
+                         (f"/world/{name}/other_runs/links", ks[1:])):
+        if not runs:
+            continue
+        colours = rec.series(entity, "LineStrips3D:colors")
+        c.check(sorted(colours) == list(range(exp.N)), f"rrd {entity}: a row per slot")
+        for n in range(exp.N):
+            got = colours.get(n, [])
+            ok = len(got) == len(runs) * len(links)
+            i = 0
+            for k in runs:
+                los = exp.runs[(name, k)]["slots"][n]["los"]
+                for l in links:
+                    if ok:
+                        r_, g_, b_, a_ = rrd_reader_unpack(got[i])
+                        ok &= (g_ > r_) if los[l] else (r_ > g_)
+                    i += 1
+            c.check(ok, f"rrd {entity} n={n}: links coloured by LoS (runs {runs})")
+
+
+def rrd_reader_unpack(packed):
+    import rrd_reader
+
+    return rrd_reader.unpack_rgba(packed)
+
+
+def check_rrd_blueprint(c: Checker, exp: Expected, rec) -> None:
+    import rrd_reader
+
+    views, containers = rrd_reader.blueprint_views(rec)
+    classes = defaultdict(int)
+    for v in views.values():
+        classes[v.get("class")] += 1
+    n = len(exp.schemes)
+    c.check(classes["3D"] == 1 + n, f"blueprint: {classes['3D']} 3D views (all schemes + one per scheme)")
+    c.check(classes["TimeSeries"] == len(FAMILIES) * (1 + n), f"blueprint: {classes['TimeSeries']} plots")
+    tabs = [cn for cn in containers.values() if cn.get("container_kind") == 4 or cn.get("container_kind") == "Tabs"]
+    names = {cn.get("display_name") for cn in containers.values()}
+    c.check(set(exp.schemes) <= names and "all schemes" in names, f"blueprint: a tab per scheme ({sorted(map(str, names))})")
+    for path, v in views.items():
+        if v.get("class") == "3D":
+            eye = v["properties"].get("EyeControls3D", {})
+            up = eye.get("EyeControls3D:eye_up")
+            c.check(up == [0.0, 0.0, 1.0], f"blueprint {v.get('name')}: camera Z up ({up})")
+        if v.get("class") == "TimeSeries":
+            c.check(re.search(r"\(.+\)$", v.get("name", "")) is not None,
+                    f"blueprint plot {v.get('name')!r} names its unit")
+    del tabs
+
+
+def check_rrd(c: Checker, exp: Expected, path: Path, mcap_info: dict | None) -> dict:
+    import rrd_reader
+
+    print(f"== RRD {path} ({path.stat().st_size} bytes)")
+    rec = rrd_reader.read(path)
+    info = {"digest": rec.digest}
+    print(f"stores: {rec.stores_summary}, {rec.rows} rows")
+    check_rrd_identity(c, exp, rec, mcap_info)
+    layout = check_rrd_names(c, exp, rec)
+    check_rrd_plots(c, exp, rec, layout)
+    check_rrd_scene(c, exp, rec)
+    info["runs"] = check_rrd_runs(c, exp, rec, mcap_info)
+    check_rrd_blueprint(c, exp, rec)
     return info
 
 
@@ -689,6 +984,7 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--plan", type=Path, required=True, help="the plan file (JSON)")
     ap.add_argument("--runs", type=Path, help="the recorded runs (JSON list of flown runs)")
+    ap.add_argument("--seed", type=int, help="the Monte Carlo seed of the runs [default: the mission's]")
     ap.add_argument("--mcap", type=Path)
     ap.add_argument("--rrd", type=Path)
     ap.add_argument("--no-rerun-import", action="store_true",
@@ -700,7 +996,7 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     if args.mcap is None and args.rrd is None:
         ap.error("give --mcap and/or --rrd")
-    exp = Expected(args.plan, args.runs)
+    exp = Expected(args.plan, args.runs, args.seed)
     c = Checker()
     mcap_info = None
     if args.mcap is not None:

@@ -1,36 +1,66 @@
 #!/usr/bin/env python3
-"""Write tools/foxglove-layout.json: a Foxglove layout that opens on the 3D scene (one tab per
-scheme) beside the plots of the planned quantities. Run it after changing topics or fields;
-check.py --layout verifies that every topic and field the layout names is in the recording."""
+"""Write tools/foxglove-layout.json: a Foxglove layout for uavsim's MCAP recordings.
+
+- One tab per scheme with its 3D scene: the ground (D, the estimated eavesdropper and its
+  disc, the zone), the scheme's routes, UAVs, trails and planned links, and the featured run
+  (run 0)'s eavesdropper and links coloured by LoS state. Each tab hides the other schemes'
+  /tf frames, and frame labels (the UAVs carry their own); the camera looks down on the zone.
+- Beside it, one plot per quantity family with its unit: secrecy rate, I_M and I_E, P_S and
+  P_J, ζ, E_H. Series are named like the Rerun legends ("P_J · FUJ · plan"), plans in the
+  scheme's colour, run 0 in a lighter shade of it; legends sit above the plot.
+- Panel titles in `foxglovePanelTitle` (the toolbar title of Foxglove and Lichtblick; the
+  Plot panel's own `title` key, which Lichtblick ignores, is set too).
+
+Run it after changing topics, fields or scheme colours (src/record/series.rs): check.py
+--layout verifies that every topic, field and frame it names is in a recording, and that
+the plans' colours are the recording's scheme colours.
+"""
 import json
 from pathlib import Path
 
 SCHEMES = ("FUJ", "GJT", "WoJ")
 HAS_JAMMER = {"FUJ": True, "GJT": True, "WoJ": False}
-COLORS = {"FUJ": "#1f77b4", "GJT": "#ff7f0e", "WoJ": "#2ca02c"}
+# src/record/series.rs: scheme_rgb (full) and LIGHT_TINT = 0.5 (light).
+RGB = {"FUJ": (31, 119, 180), "GJT": (255, 127, 14), "WoJ": (148, 103, 189)}
+LIGHT_TINT = 0.5
+# The featured run of the layout's scenes and plots.
+RUN = 0
+
+
+def hex_colour(scheme, light=False):
+    t = LIGHT_TINT if light else 0.0
+    c = [round((v / 255 * (1 - t) + t) * 255) for v in RGB[scheme]]
+    return "#{:02x}{:02x}{:02x}".format(*c)
 
 
 def scene_panel(scheme):
+    full = hex_colour(scheme) + "ff"
+    trail = {"visible": True, "type": "line", "lineWidth": 0.04, "gradient": [full, full]}
     topics = {
         "/world/scene": {"visible": True},
+        "/world/true_eve": {"visible": True},
+        f"/{scheme}/plan/route": {"visible": True},
         f"/{scheme}/plan/scene": {"visible": True},
-        f"/{scheme}/plan/source_trail": {"visible": True, "type": "line", "lineWidth": 0.03,
-                                         "gradient": ["#1f77b4ff", "#1f77b4ff"]},
-        f"/{scheme}/run/0/scene": {"visible": True},
+        f"/{scheme}/plan/source_trail": dict(trail),
+        f"/{scheme}/run/{RUN}/scene": {"visible": True},
     }
     if HAS_JAMMER[scheme]:
-        topics[f"/{scheme}/plan/jammer_trail"] = {"visible": True, "type": "line", "lineWidth": 0.03,
-                                                   "gradient": ["#ff7f0eff", "#ff7f0eff"]}
+        topics[f"/{scheme}/plan/jammer_trail"] = dict(trail)
+    transforms = {"showLabel": False, "editable": False}
+    for other in SCHEMES:
+        for node in ("source", "jammer") if HAS_JAMMER[other] else ("source",):
+            transforms[f"frame:{other}/{node}"] = {"visible": other == scheme}
     return {
+        "foxglovePanelTitle": f"scene · {scheme}",
         "cameraState": {
-            "distance": 13, "perspective": True, "phi": 50, "thetaOffset": 20,
+            "distance": 11, "perspective": True, "phi": 40, "thetaOffset": 0,
             "target": [0, 0, 0], "targetOffset": [0, 0, 0], "targetOrientation": [0, 0, 0, 1],
             "fovy": 45, "near": 0.01, "far": 1000,
         },
         "followMode": "follow-none",
         "followTf": "world",
-        "scene": {"enableStats": False},
-        "transforms": {},
+        "scene": {"enableStats": False, "labelScaleFactor": 1},
+        "transforms": transforms,
         "topics": topics,
         "layers": {
             "grid": {"visible": True, "layerId": "foxglove.Grid", "frameId": "world",
@@ -44,6 +74,7 @@ def scene_panel(scheme):
 
 def plot_panel(title, series):
     return {
+        "foxglovePanelTitle": title,
         "title": title,
         "paths": [
             {"value": path, "enabled": True, "timestampMethod": "receiveTime", "label": label,
@@ -53,7 +84,7 @@ def plot_panel(title, series):
         "showXAxisLabels": True,
         "showYAxisLabels": True,
         "showLegend": True,
-        "legendDisplay": "floating",
+        "legendDisplay": "top",
         "showPlotValuesInLegend": False,
         "isSynced": True,
         "xAxisVal": "timestamp",
@@ -61,8 +92,28 @@ def plot_panel(title, series):
     }
 
 
-def plan_series(field, schemes=SCHEMES):
-    return [(f"/{s}/plan/slot.{field}", f"{s} {field}", COLORS[s]) for s in schemes]
+def plan(field, symbol, light=False, schemes=SCHEMES):
+    return [(f"/{s}/plan/slot.{field}", f"{symbol} · {s} · plan", hex_colour(s, light)) for s in schemes]
+
+
+def run(field, symbol, light=True):
+    return [(f"/{s}/run/{RUN}/slot.{field}", f"{symbol} · {s} · run {RUN}", hex_colour(s, light))
+            for s in SCHEMES]
+
+
+def plots():
+    jammers = tuple(s for s in SCHEMES if HAS_JAMMER[s])
+    return [
+        ("Plot!secrecy", "secrecy rate (bits/s/Hz)",
+         plan("secrecy_bps_hz", "secrecy rate") + run("secrecy_bps_hz", "secrecy rate")),
+        ("Plot!rates", "I_M and I_E (bits/s/Hz)",
+         plan("main_bps_hz", "I_M") + plan("eve_bound_bps_hz", "I_E_max", light=True)),
+        ("Plot!powers", "P_S and P_J (mW)",
+         plan("p_s_mw", "P_S") + plan("p_j_mw", "P_J", light=True, schemes=jammers)),
+        ("Plot!zeta", "power-splitting ratio ζ (1)", plan("zeta", "ζ")),
+        ("Plot!harvested", "harvested power E_H (mW)",
+         plan("harvested_mw", "E_H") + run("harvested_mw", "E_H")),
+    ]
 
 
 def main():
@@ -73,18 +124,8 @@ def main():
         config[pid] = scene_panel(s)
         tabs.append({"title": f"{s} scene", "layout": pid})
     config["Tab!scenes"] = {"activeTabIdx": 0, "tabs": tabs}
-    plots = [
-        ("Plot!secrecy", "secrecy rate (bits/s/Hz): planned, and realised in run 0",
-         plan_series("secrecy_bps_hz")
-         + [(f"/{s}/run/0/slot.secrecy_bps_hz", f"{s} run 0", COLORS[s]) for s in SCHEMES]),
-        ("Plot!rates", "I_M and I_E_max (bits/s/Hz)",
-         plan_series("main_bps_hz") + plan_series("eve_bound_bps_hz")),
-        ("Plot!powers", "P_S and P_J (mW)",
-         plan_series("p_s_mw") + plan_series("p_j_mw", ("FUJ", "GJT"))),
-        ("Plot!zeta", "power-splitting ratio zeta", plan_series("zeta")),
-        ("Plot!harvested", "harvested power (mW)", plan_series("harvested_mw")),
-    ]
-    for pid, title, series in plots:
+    panels = plots()
+    for pid, title, series in panels:
         config[pid] = plot_panel(title, series)
 
     def column(ids):
@@ -98,11 +139,11 @@ def main():
         "globalVariables": {},
         "userNodes": {},
         "playbackConfig": {"speed": 0.1},
-        "layout": {"first": "Tab!scenes", "second": column([p[0] for p in plots]),
+        "layout": {"first": "Tab!scenes", "second": column([p[0] for p in panels]),
                    "direction": "row", "splitPercentage": 55},
     }
     out = Path(__file__).resolve().parent.parent / "foxglove-layout.json"
-    out.write_text(json.dumps(layout, indent=2) + "\n")
+    out.write_text(json.dumps(layout, indent=2, ensure_ascii=False) + "\n")
     print(f"wrote {out}")
 
 

@@ -1,9 +1,10 @@
 """Read a uavsim .rrd with rerun-sdk's RrdReader into plain Python tables for check.py.
 
-Rows are taken from every chunk of the recording store, whatever the chunking; values keep
-their exact arrow types (durations as integer nanoseconds, positions as float32). The digest
-covers every row of the recording store except Rerun's time-based row ids, in a sorted order,
-so it is the same for the same contents however Rerun chunked them.
+Rows are taken from every chunk of the recording store and of the blueprint store, whatever
+the chunking; values keep their exact arrow types (durations as integer nanoseconds,
+positions as float32). The digest covers every row of both stores except Rerun's time-based
+row ids, in a sorted order, so it is the same for the same contents (blueprint included)
+however Rerun chunked them.
 """
 from __future__ import annotations
 
@@ -70,20 +71,25 @@ def unpack_rgba(packed: int):
 class Recording:
     application_id: str = ""
     recording_id: str = ""
+    blueprint_id: str = ""
     stores_summary: str = ""
     timelines: set = field(default_factory=set)
     slot_times: dict = field(default_factory=dict)
-    has_3d_view: bool = False
-    time_series_views: int = 0
-    scalars: dict = field(default_factory=lambda: defaultdict(dict))
-    points: dict = field(default_factory=lambda: defaultdict(dict))
-    strips: dict = field(default_factory=lambda: defaultdict(dict))
-    strip_colors: dict = field(default_factory=lambda: defaultdict(dict))
-    static_points: dict = field(default_factory=dict)
-    static_strips: dict = field(default_factory=dict)
-    view_coordinates: dict = field(default_factory=dict)
+    # entity -> component -> value (static rows; a later row's component replaces an earlier)
+    static: dict = field(default_factory=lambda: defaultdict(dict))
+    # entity -> slot -> component -> value
+    temporal: dict = field(default_factory=lambda: defaultdict(lambda: defaultdict(dict)))
+    # (entity, {component: value}) of every blueprint row
+    blueprint: list = field(default_factory=list)
     digest: str = ""
     rows: int = 0
+
+    def static_value(self, entity: str, component: str, default=None):
+        return self.static.get(entity, {}).get(component, default)
+
+    def series(self, entity: str, component: str) -> dict:
+        """slot -> value of one component of a temporal entity."""
+        return {n: c[component] for n, c in self.temporal.get(entity, {}).items() if component in c}
 
 
 def read(path: Path) -> Recording:
@@ -91,7 +97,7 @@ def read(path: Path) -> Recording:
     recordings = reader.recordings()
     blueprints = reader.blueprints()
     rec = Recording()
-    rec.stores_summary = (f"{len(recordings)} recording(s), {len(blueprints)} blueprint(s)")
+    rec.stores_summary = f"{len(recordings)} recording(s), {len(blueprints)} blueprint(s)"
     if len(recordings) != 1:
         raise SystemExit(f"{path}: expected one recording store, found {len(recordings)}")
     store = recordings[0]
@@ -103,48 +109,60 @@ def read(path: Path) -> Recording:
         for entity, static, times, comps in rows_of(chunk):
             rec.rows += 1
             rec.timelines |= set(times)
-            lines.append(json.dumps([entity, static, times, _jsonable(comps)], sort_keys=True))
+            lines.append(json.dumps(["recording", entity, static, times, _jsonable(comps)],
+                                    sort_keys=True))
             slot = times.get("slot")
             if slot is not None and "mission_time" in times:
                 prev = rec.slot_times.setdefault(slot, times["mission_time"])
                 if prev != times["mission_time"]:
                     rec.slot_times[slot] = None  # disagreement, reported by check.py
-            for name, value in comps.items():
-                if name.startswith("ViewCoordinates:"):
-                    rec.view_coordinates[entity] = value
-            if "Scalars:scalars" in comps and slot is not None:
-                values = comps["Scalars:scalars"]
-                rec.scalars[entity][slot] = values[0] if len(values) == 1 else float("nan")
-            if "Points3D:positions" in comps:
-                if static:
-                    rec.static_points[entity] = comps["Points3D:positions"]
-                elif slot is not None:
-                    rec.points[entity][slot] = comps["Points3D:positions"]
-            if "LineStrips3D:strips" in comps:
-                if static:
-                    rec.static_strips[entity] = comps["LineStrips3D:strips"]
-                elif slot is not None:
-                    rec.strips[entity][slot] = comps["LineStrips3D:strips"]
-                    colors = comps.get("LineStrips3D:colors", [])
-                    labels = comps.get("LineStrips3D:labels", [])
-                    if labels:
-                        rec.strip_colors[entity][slot] = [
-                            (l, unpack_rgba(c)) for l, c in zip(labels, colors)]
+            if static:
+                rec.static[entity].update(comps)
+            elif slot is not None:
+                rec.temporal[entity][slot].update(comps)
+
+    for bp in blueprints:
+        rec.blueprint_id = bp.recording_id
+        for chunk in reader.stream(store=bp).to_chunks():
+            for entity, static, times, comps in rows_of(chunk):
+                rec.blueprint.append((entity, comps))
+                lines.append(json.dumps(["blueprint", entity, static, times, _jsonable(comps)],
+                                        sort_keys=True))
     lines.sort()
     h = hashlib.sha256()
-    h.update(json.dumps([rec.application_id, rec.recording_id]).encode())
+    h.update(json.dumps([rec.application_id, rec.recording_id, rec.blueprint_id]).encode())
     for line in lines:
         h.update(line.encode())
         h.update(b"\n")
     rec.digest = h.hexdigest()
-
-    # The blueprint: which views it opens with (its ids are random, so it is not digested).
-    for bp in blueprints:
-        for chunk in reader.stream(store=bp).to_chunks():
-            for entity, _, _, comps in rows_of(chunk):
-                for name, value in comps.items():
-                    if name.endswith("class_identifier"):
-                        for cls in value if isinstance(value, list) else [value]:
-                            rec.has_3d_view |= cls == "3D"
-                            rec.time_series_views += cls == "TimeSeries"
     return rec
+
+
+def blueprint_views(rec: Recording):
+    """{view path: {"class": ..., "name": ..., "contents": [...], "properties": {...}}} and
+    {container path: {"name": ..., "kind": ..., "contents": [...], "active_tab": ...}}."""
+    views, containers = {}, {}
+    for entity, comps in rec.blueprint:
+        parts = entity.strip("/").split("/")
+        if parts[0] == "view" and len(parts) == 2:
+            v = views.setdefault(entity, {"properties": {}})
+            for name, value in comps.items():
+                if name.endswith("class_identifier"):
+                    v["class"] = value
+                elif name.endswith("display_name"):
+                    v["name"] = value
+        elif parts[0] == "view" and len(parts) >= 3:
+            v = views.setdefault("/" + "/".join(parts[:2]), {"properties": {}})
+            if parts[2] == "ViewContents":
+                for name, value in comps.items():
+                    if name.endswith("query"):
+                        v["contents"] = value
+            else:
+                v["properties"].setdefault(parts[2], {}).update(comps)
+        elif parts[0] == "container":
+            c = containers.setdefault(entity, {})
+            for name, value in comps.items():
+                for key in ("display_name", "container_kind", "contents", "active_tab"):
+                    if name.endswith(key):
+                        c[key] = value
+    return views, containers

@@ -1,0 +1,112 @@
+//! The paper recordings opened in the real viewers, at the mission's start and middle, with
+//! the project's tools (tools/viewers/): the Rerun viewer 0.36.3 (native, software Vulkan
+//! under Xvfb) must draw a frame that is not black, blank or an error frame, with every
+//! scheme's colour in it, and log no error; Foxglove Studio 1.48 (headless Chromium) with
+//! tools/foxglove-layout.json must raise no page error and list no problem.
+//!
+//! They install Debian packages (xvfb, mesa-vulkan-drivers, chromium) and npm packages on
+//! first use and take a minute each, so they run only with `UAVSIM_VIEWER_TESTS=1` (`.ci/run`
+//! sets it); otherwise they say that they were skipped and how to run them.
+
+use super::{fixture, recording, scratch, REPO};
+use std::io::Write as _;
+use std::path::Path;
+use std::process::Command;
+use uavsim::record::{write_recordings, Format};
+
+/// The environment variable that turns the viewer tests on.
+pub const GATE: &str = "UAVSIM_VIEWER_TESTS";
+
+/// Whether the viewer tests run; when not, says so on stderr (past the test harness's output
+/// capture, so that a plain `cargo test` shows it).
+fn enabled(test: &str) -> bool {
+    if std::env::var(GATE).is_ok_and(|v| v == "1") {
+        return true;
+    }
+    let _ = writeln!(
+        std::io::stderr(),
+        "skipped {test}: it opens the recordings in the real viewers; run it with \
+         {GATE}=1 cargo test --release --test lib -- record::viewers (installs xvfb, \
+         mesa-vulkan-drivers and chromium with apt, and Foxglove Studio from npm, on first use)"
+    );
+    false
+}
+
+/// The paper mission's recordings (baseline plans, 3 runs per scheme) in a fresh directory.
+fn paper_recordings(name: &str, formats: &[Format]) -> std::path::PathBuf {
+    let dir = scratch(name);
+    let mission = fixture::paper_mission(&[]);
+    let plan = fixture::baseline_plan(&mission);
+    let runs = fixture::mean_channel_runs(&plan, 3);
+    write_recordings(&dir, "paper", &plan, &runs, formats).unwrap();
+    dir
+}
+
+/// Run a viewer tool; panics with its output when it fails.
+fn tool(script: &str, args: &[&std::ffi::OsStr]) -> String {
+    let path = Path::new(REPO).join("tools/viewers").join(script);
+    let out = Command::new("bash")
+        .arg(&path)
+        .args(args)
+        .output()
+        .unwrap_or_else(|e| panic!("cannot run {}: {e}", path.display()));
+    let text =
+        String::from_utf8_lossy(&out.stdout).into_owned() + &String::from_utf8_lossy(&out.stderr);
+    assert!(
+        out.status.success(),
+        "{script} {args:?} failed ({}):\n{text}",
+        out.status
+    );
+    text
+}
+
+/// Half the paper mission's duration (T = 2 s), as the tools take it.
+const MIDDLE_S: &str = "1.0";
+
+#[cfg(feature = "rerun")]
+#[test]
+fn the_paper_rrd_opens_in_the_rerun_viewer_at_the_start_and_middle() {
+    if !enabled("the_paper_rrd_opens_in_the_rerun_viewer_at_the_start_and_middle") {
+        return;
+    }
+    let dir = paper_recordings("viewer-rerun", &[Format::Rerun]);
+    let rrd = recording(&dir, "rrd");
+    for (time, tab, png) in [
+        ("0", None, "start.png"),
+        (MIDDLE_S, None, "middle.png"),
+        (MIDDLE_S, Some("GJT"), "middle-gjt.png"),
+    ] {
+        let shot = dir.join(png);
+        let mut args = vec![rrd.as_os_str(), shot.as_os_str(), time.as_ref()];
+        if let Some(t) = tab {
+            args.push(t.as_ref());
+        }
+        let out = tool("rerun-screenshot.sh", &args);
+        assert!(shot.is_file(), "{out}");
+    }
+}
+
+#[test]
+fn the_paper_mcap_opens_in_foxglove_with_the_layout_at_the_start_and_middle() {
+    if !enabled("the_paper_mcap_opens_in_foxglove_with_the_layout_at_the_start_and_middle") {
+        return;
+    }
+    let dir = paper_recordings("viewer-foxglove", &[Format::Mcap]);
+    let mcap = recording(&dir, "mcap");
+    let layout = Path::new(REPO).join("tools/foxglove-layout.json");
+    for (time, png) in [("0", "start.png"), (MIDDLE_S, "middle.png")] {
+        let shot = dir.join(png);
+        let out = tool(
+            "foxglove-screenshot.sh",
+            &[
+                mcap.as_os_str(),
+                layout.as_os_str(),
+                shot.as_os_str(),
+                time.as_ref(),
+                "GJT scene".as_ref(),
+            ],
+        );
+        assert!(out.contains("problems: none"), "{out}");
+        assert!(!out.contains("page error"), "{out}");
+    }
+}
