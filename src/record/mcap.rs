@@ -55,15 +55,21 @@ use std::path::{Path, PathBuf};
 pub const WORLD_FRAME: &str = "world";
 
 /// Sphere diameters of the source, the jammer and a ground node in the 3D scene.
-const SOURCE_DIAMETER: f64 = 0.16;
-const JAMMER_DIAMETER: f64 = 0.12;
-const NODE_DIAMETER: f64 = 0.12;
+const SOURCE_DIAMETER: f64 = 0.24;
+const JAMMER_DIAMETER: f64 = 0.18;
+const NODE_DIAMETER: f64 = 0.16;
 /// Height of a label above its object.
 const LABEL_LIFT: f64 = 0.15;
+/// The estimated and the true eavesdroppers' labels sit this far beyond and before them (in
+/// y, away from and towards the default camera), clear of each other.
+const EVE_LABEL_SHIFT: f64 = 0.45;
 /// Line widths (pixels, scale-invariant).
 const ROUTE_WIDTH: f64 = 3.0;
 const LINK_WIDTH: f64 = 2.0;
 const OUTLINE_WIDTH: f64 = 3.0;
+/// zstd level of the chunks: 1, the fastest, keeps writing at several hundred thousand slot
+/// records a second (the default, 3, costs half again as much time for 10% smaller files).
+const ZSTD_LEVEL: u32 = 1;
 /// Alpha of a planned route.
 const ROUTE_ALPHA: f64 = 0.8;
 
@@ -71,7 +77,9 @@ const ROUTE_ALPHA: f64 = 0.8;
 pub struct McapSink {
     path: PathBuf,
     writer: mcap::Writer<BufWriter<File>>,
-    channels: BTreeMap<String, Channel>,
+    /// Channels in the order added; `topics` maps a topic to its index here.
+    channels: Vec<Channel>,
+    topics: BTreeMap<String, usize>,
     schemas: BTreeMap<String, u16>,
     world: Option<World>,
     /// Reused encoding buffer.
@@ -79,6 +87,7 @@ pub struct McapSink {
 }
 
 struct Channel {
+    topic: String,
     id: u16,
     sequence: u32,
 }
@@ -240,6 +249,7 @@ impl McapSink {
             .compression(Some(mcap::Compression::Zstd))
             // Single-threaded zstd: the bytes must not depend on the machine's core count.
             .compression_threads(0)
+            .compression_level(ZSTD_LEVEL)
             .profile("")
             .library(concat!("uavsim ", env!("CARGO_PKG_VERSION")))
             .create(BufWriter::new(file))
@@ -247,7 +257,8 @@ impl McapSink {
         Ok(McapSink {
             path: path.to_path_buf(),
             writer,
-            channels: BTreeMap::new(),
+            channels: Vec::new(),
+            topics: BTreeMap::new(),
             schemas: BTreeMap::new(),
             world: None,
             buf: Vec::new(),
@@ -282,17 +293,32 @@ impl McapSink {
         let id = self
             .writer
             .add_channel(schema_id, topic, encoding, &BTreeMap::new())?;
-        self.channels
-            .insert(topic.to_string(), Channel { id, sequence: 0 });
+        self.topics.insert(topic.to_string(), self.channels.len());
+        self.channels.push(Channel {
+            topic: topic.to_string(),
+            id,
+            sequence: 0,
+        });
         Ok(())
     }
 
-    /// Write the encoded message in `self.buf`.
+    /// The index of `topic`'s channel (looked up once per run or scheme, not per message).
+    fn channel(&self, topic: &str) -> Result<usize> {
+        self.topics
+            .get(topic)
+            .copied()
+            .with_context(|| format!("no MCAP channel {topic}"))
+    }
+
+    /// Write the encoded message in `self.buf` to the channel of `topic`.
     fn write_buf(&mut self, topic: &str, time_ns: u64) -> Result<()> {
-        let channel = self
-            .channels
-            .get_mut(topic)
-            .with_context(|| format!("no MCAP channel {topic}"))?;
+        let ch = self.channel(topic)?;
+        self.write_buf_to(ch, time_ns)
+    }
+
+    /// Write the encoded message in `self.buf` to channel `ch` ([`McapSink::channel`]).
+    fn write_buf_to(&mut self, ch: usize, time_ns: u64) -> Result<()> {
+        let channel = &mut self.channels[ch];
         channel.sequence += 1;
         let header = mcap::records::MessageHeader {
             channel_id: channel.id,
@@ -302,16 +328,24 @@ impl McapSink {
         };
         self.writer
             .write_to_known_channel(&header, &self.buf)
-            .with_context(|| format!("writing {topic} to {}", self.path.display()))
+            .with_context(|| format!("writing {} to {}", channel.topic, self.path.display()))
     }
 
     fn write_foxglove<T: Encode>(&mut self, topic: &str, time_ns: u64, msg: &T) -> Result<()>
     where
         T::Error: Send + Sync + 'static,
     {
+        let ch = self.channel(topic)?;
+        self.write_foxglove_to(ch, time_ns, msg)
+    }
+
+    fn write_foxglove_to<T: Encode>(&mut self, ch: usize, time_ns: u64, msg: &T) -> Result<()>
+    where
+        T::Error: Send + Sync + 'static,
+    {
         self.buf.clear();
         msg.encode(&mut self.buf)?;
-        self.write_buf(topic, time_ns)
+        self.write_buf_to(ch, time_ns)
     }
 
     fn write_scene(&mut self, topic: &str, time_ns: u64, entities: Vec<SceneEntity>) -> Result<()> {
@@ -343,6 +377,7 @@ impl McapSink {
             colors::EVE_ESTIMATE,
             "Ê (estimate)".into(),
         );
+        disc.texts[0].pose = pose_at(e.x, e.y + EVE_LABEL_SHIFT, LABEL_LIFT);
         disc.cylinders.push(CylinderPrimitive {
             pose: pose_at(e.x, e.y, 0.0),
             size: vector(2.0 * w.eve_radius, 2.0 * w.eve_radius, 0.01),
@@ -494,10 +529,11 @@ impl McapSink {
         let w = self.world()?;
         let h = w.altitude;
         let name = s.scheme().name();
-        let scene = format!("/{name}/run/{}/scene", run.run);
-        let slot_topic = format!("/{name}/run/{}/slot", run.run);
+        let scene_ch = self.channel(&format!("/{name}/run/{}/scene", run.run))?;
+        let slot_ch = self.channel(&format!("/{name}/run/{}/slot", run.run))?;
+        // One scene message, its entities updated in place slot by slot.
+        let mut scene = SceneUpdate::default();
         for (f, p) in run.slots.iter().zip(&s.planned) {
-            let mut entities = Vec::with_capacity(4);
             let links = super::links(
                 s.scheme(),
                 h,
@@ -506,20 +542,31 @@ impl McapSink {
                 w.destination,
                 Some((run.eve_position, f.los)),
             );
-            for link in links.as_slice() {
-                let mut e = entity(&format!("link_{}", link.name), p.time_ns);
-                e.lines.push(line(
-                    &[link.from, link.to],
-                    LINK_WIDTH,
-                    colors::link(link.los.unwrap_or(false)),
-                ));
-                entities.push(e);
+            let links = links.as_slice();
+            if scene.entities.len() != links.len() {
+                scene.entities = links
+                    .iter()
+                    .map(|l| {
+                        let mut e = entity(&format!("link_{}", l.name), 0);
+                        e.lines
+                            .push(line(&[l.from, l.to], LINK_WIDTH, colors::link(true)));
+                        e
+                    })
+                    .collect();
             }
-            self.write_scene(&scene, p.time_ns, entities)?;
+            for (e, l) in scene.entities.iter_mut().zip(links) {
+                e.timestamp = Some(timestamp(p.time_ns));
+                let segment = &mut e.lines[0];
+                for (point, at) in segment.points.iter_mut().zip([l.from, l.to]) {
+                    (point.x, point.y, point.z) = (at[0], at[1], at[2]);
+                }
+                segment.color = color(colors::link(l.los.unwrap_or(false)));
+            }
+            self.write_foxglove_to(scene_ch, p.time_ns, &scene)?;
             proto::encode(&mut self.buf, |v| {
                 proto::visit_flown(run.run, f, p.time_ns, run.eve_position, v)
             });
-            self.write_buf(&slot_topic, p.time_ns)?;
+            self.write_buf_to(slot_ch, p.time_ns)?;
         }
         Ok(())
     }
@@ -530,14 +577,16 @@ impl McapSink {
         let mut all = Vec::new();
         for (i, e) in end.eavesdroppers.iter().enumerate() {
             let make = |id: String| {
-                node(
+                let mut n = node(
                     &id,
                     0,
                     at(e.position, 0.0),
                     NODE_DIAMETER,
                     colors::EVE_TRUE,
                     e.label(end.recorded_schemes),
-                )
+                );
+                n.texts[0].pose = pose_at(e.position.x, e.position.y - EVE_LABEL_SHIFT, LABEL_LIFT);
+                n
             };
             if e.featured {
                 featured.push(make(format!("eve_{i}")));

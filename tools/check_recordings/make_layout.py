@@ -7,7 +7,7 @@
   /tf frames, and frame labels (the UAVs carry their own); the camera looks down on the zone.
 - Beside it, one plot per quantity family with its unit: secrecy rate, I_M and I_E, P_S and
   P_J, ζ, E_H. Series are named like the Rerun legends ("P_J · FUJ · plan"), plans in the
-  scheme's colour, run 0 in a lighter shade of it; legends sit above the plot.
+  scheme's colour, run 0 in a lighter shade of it; legends sit left of the plot, not over it.
 - Panel titles in `foxglovePanelTitle` (the toolbar title of Foxglove and Lichtblick; the
   Plot panel's own `title` key, which Lichtblick ignores, is set too).
 
@@ -46,20 +46,22 @@ def scene_panel(scheme):
     }
     if HAS_JAMMER[scheme]:
         topics[f"/{scheme}/plan/jammer_trail"] = dict(trail)
-    transforms = {"showLabel": False, "editable": False}
+    # Per-frame visibility (the world frame's axes would sit on D); frame labels are a scene
+    # setting.
+    transforms = {"frame:world": {"visible": False}}
     for other in SCHEMES:
         for node in ("source", "jammer") if HAS_JAMMER[other] else ("source",):
             transforms[f"frame:{other}/{node}"] = {"visible": other == scheme}
     return {
         "foxglovePanelTitle": f"scene · {scheme}",
         "cameraState": {
-            "distance": 11, "perspective": True, "phi": 40, "thetaOffset": 0,
+            "distance": 14, "perspective": True, "phi": 40, "thetaOffset": 0,
             "target": [0, 0, 0], "targetOffset": [0, 0, 0], "targetOrientation": [0, 0, 0, 1],
             "fovy": 45, "near": 0.01, "far": 1000,
         },
         "followMode": "follow-none",
         "followTf": "world",
-        "scene": {"enableStats": False, "labelScaleFactor": 1},
+        "scene": {"enableStats": False, "transforms": {"showLabel": False, "editable": False}},
         "transforms": transforms,
         "topics": topics,
         "layers": {
@@ -84,11 +86,11 @@ def plot_panel(title, series):
         "showXAxisLabels": True,
         "showYAxisLabels": True,
         "showLegend": True,
-        "legendDisplay": "top",
+        "legendDisplay": "left",
         "showPlotValuesInLegend": False,
         "isSynced": True,
         "xAxisVal": "timestamp",
-        "sidebarDimension": 240,
+        "sidebarDimension": 170,
     }
 
 

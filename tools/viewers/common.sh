@@ -31,7 +31,7 @@ apt_need() {
     mkdir -p "$cache" && exec 8>"$cache/apt.lock" && flock 8
     if ! dpkg -s "$@" >/dev/null 2>&1; then
         apt-get update -qq
-        DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends "$@" >/dev/null
+        DEBIAN_FRONTEND=noninteractive apt-get install -y -qq "$@" >/dev/null
     fi
     flock -u 8
 }
