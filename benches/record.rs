@@ -91,6 +91,8 @@ fn write_part(ks: &[usize], dir: &Path) {
 }
 
 /// Run `plan-and-fly` with K runs and K recorded runs; (wall s, peak RSS in MB).
+// The child is reaped by `wait4` (which also gives its own peak RSS), not by `Child::wait`.
+#[allow(clippy::zombie_processes)]
 fn plan_and_fly(k: usize, dir: &Path) -> (f64, f64) {
     let _ = std::fs::remove_dir_all(dir);
     let started = Instant::now();

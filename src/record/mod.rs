@@ -832,7 +832,7 @@ pub fn links(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::flight::LinkLos;
+    use crate::flight::{FlownSlot, LinkLos};
     use crate::plan::{plan_scheme, Method};
 
     /// Records what the stream delivers.
