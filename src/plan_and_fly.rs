@@ -2,7 +2,9 @@
 //! in a Monte Carlo, record the first K runs of each scheme. Its files in the output directory
 //! DIR ([`Outputs`]), written in this order, each atomically ([`crate::io`]):
 //! `<mission>.plan.json`, `<mission>.summary.json`, then `<mission>.mcap` and `<mission>.rrd`
-//! as a set.
+//! as a set. The recordings stream to their temporary files while the Monte Carlo flies, each
+//! scheme's first K runs handed over as soon as that scheme is flown ([`fly_and_record`]), and
+//! are renamed into place after the summary.
 //!
 //! Resume ([`plan`] with `resume`): planning is the costly step, and an interrupted run may have
 //! left its plan file. That file is reused, and the planning skipped, when [`reusable_plan`]

@@ -508,10 +508,12 @@ impl RerunSink {
                     continue;
                 };
                 let n = s.planned.len();
-                let values = (0..n).flat_map(|k| {
-                    runs.iter()
-                        .flat_map(move |run| flown.iter().map(move |q| (q.value)(&run.slots[k])))
-                });
+                let mut values = Vec::with_capacity(n * runs.len() * flown.len());
+                for k in 0..n {
+                    for run in runs {
+                        values.extend(flown.iter().map(|q| (q.value)(&run.slots[k])));
+                    }
+                }
                 self.send(
                     &entity::plot(f, scheme, &source),
                     Scalars::update_fields()
@@ -530,9 +532,11 @@ impl RerunSink {
         for (key, value) in m.properties() {
             let (group, field) = match key.split_once('.') {
                 Some((g, f)) => (g.to_string(), f.to_string()),
-                None => ("mission".to_string(), key),
+                None => ("mission".to_string(), key.clone()),
             };
             let values = groups.remove(&group).unwrap_or_default();
+            let field = ::rerun::ComponentIdentifier::try_new(&field)
+                .map_err(|e| anyhow::anyhow!("property {key}: {e}"))?;
             let values =
                 values.with_component::<::rerun::components::Text>(field, [value.as_str()]);
             groups.insert(group, values);

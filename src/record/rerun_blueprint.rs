@@ -230,7 +230,9 @@ fn overview(m: &MissionRecord) -> Node {
     for s in &m.schemes {
         let name = s.scheme().name();
         contents.push(format!("- /world/{name}/labels"));
-        contents.push(format!("- /world/{name}/run_*/**"));
+        if let Some(k) = s.featured_run() {
+            contents.push(format!("- /world/{name}/{}/**", entity::run(k)));
+        }
         contents.push(format!("- /world/{name}/other_runs/**"));
     }
     let scene = scene(
@@ -369,21 +371,6 @@ pub fn send(rec: &::rerun::RecordingStream, m: &MissionRecord) -> Result<()> {
         },
     );
     Ok(())
-}
-
-/// The blueprint path of the tabs container and of each tab, by name (for tools that open a
-/// given tab): `[("root", ...), ("all schemes", ...), ("FUJ", ...), ...]`.
-pub fn tab_paths(m: &MissionRecord) -> Vec<(String, String)> {
-    let path = |role: &str| format!("container/{}", uuid_text(role_uuid(role)));
-    let mut out = vec![
-        ("root".to_string(), path("root")),
-        ("all schemes".to_string(), path("tab/all")),
-    ];
-    for s in &m.schemes {
-        let name = s.scheme().name();
-        out.push((name.to_string(), path(&format!("tab/{name}"))));
-    }
-    out
 }
 
 #[cfg(test)]
