@@ -36,8 +36,8 @@ use super::colors;
 use super::proto::{self, Schema};
 use super::series::{scheme_color, Shade};
 use super::{MissionRecord, PlannedSlotRecord, RecordEnd, SchemeRecord, Sink};
-use crate::flight::FlownRun;
-use crate::mission::Vec2;
+use crate::geom::Vec2;
+use crate::sim::flight::FlownRun;
 use anyhow::{Context, Result};
 use foxglove::messages::{
     line_primitive, packed_element_field::NumericType, Color, CubePrimitive, CylinderPrimitive,

@@ -12,7 +12,7 @@
 //! 2. For each scheme in plan order, [`Sink::scheme`] with a [`SchemeRecord`]: the N planned
 //!    slots ([`PlannedSlotRecord`]: design, and I_M, I_E_max, secrecy rate and harvested power
 //!    from [`LinkModel::slot_rates`]) and the recorded runs in run order, each with its N
-//!    flown slots (the simulator's [`crate::flight::FlownSlot`]s). Slot n is at mission time
+//!    flown slots (the simulator's [`crate::sim::flight::FlownSlot`]s). Slot n is at mission time
 //!    `t_n = n T / N` ([`slot_time_ns`]).
 //! 3. [`Sink::finish`] with the [`RecordEnd`]: every recorded run's true eavesdropper, once
 //!    (schemes that share a run's eavesdropper, as the simulator's do, share one entry).
@@ -33,10 +33,11 @@ pub mod rerun_blueprint;
 pub mod series;
 
 use crate::channel::ChannelMode;
-use crate::flight::FlownRun;
-use crate::link::{LinkModel, Scheme, SlotRates};
-use crate::mission::{Mission, Vec2};
+use crate::geom::Vec2;
+use crate::link::{LinkModel, Scheme, SlotRates, WiretapCode};
+use crate::mission::Mission;
 use crate::plan::{PlanFile, SchemePlan};
+use crate::sim::flight::FlownRun;
 use anyhow::{Context, Result};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -79,6 +80,7 @@ pub enum RunSource {
         seed: u64,
         runs: usize,
         mode: ChannelMode,
+        rates: crate::link::RateModel,
     },
     /// Runs given as a list (`uavsim record --runs FILE`), or none.
     Given { origin: String },
@@ -96,8 +98,17 @@ impl RunSource {
     /// In words, for the recordings' properties.
     pub fn describe(&self) -> String {
         match self {
-            RunSource::MonteCarlo { seed, runs, mode } => {
-                format!("Monte Carlo runs 0.. of {runs} (seed {seed}, {mode} channel)")
+            RunSource::MonteCarlo {
+                seed,
+                runs,
+                mode,
+                rates,
+            } => {
+                let rates = serde_json::to_string(rates).unwrap_or_default();
+                format!(
+                    "Monte Carlo runs 0.. of {runs} (seed {seed}, {mode} channel, {} rates)",
+                    rates.trim_matches('"')
+                )
             }
             RunSource::Given { origin } => format!("runs given in {origin}"),
         }
@@ -175,6 +186,8 @@ pub struct PlannedSlotRecord {
     pub zeta: f64,
     /// I_M, I_E_max, secrecy rate and E_H under the mean channel, from [`LinkModel`].
     pub rates: SlotRates,
+    /// The plan's fixed-rate wiretap code of the slot (R_B, R_S).
+    pub code: WiretapCode,
 }
 
 /// One scheme's records: the plan slot by slot and its recorded runs.
@@ -327,22 +340,29 @@ fn check_plan(plan: &PlanFile) -> Result<(), crate::InputError> {
     let n = plan.mission.time.slots;
     let mut schemes = std::collections::BTreeSet::new();
     for (i, s) in plan.schemes.iter().enumerate() {
-        if !schemes.insert(s.scheme) || s.design.slots() != n || !s.design.is_consistent() {
+        let codes_fit = s.codeword_rate_bps_hz.len() == n && s.secrecy_rate_bps_hz.len() == n;
+        if !schemes.insert(s.scheme)
+            || s.design.slots() != n
+            || !s.design.is_consistent()
+            || !codes_fit
+        {
             return Err(crate::InputError::new(
                 "plan",
                 format!("schemes[{i}]"),
                 s.scheme.name(),
-                format!("each scheme once, with N = {n} slots"),
+                format!("each scheme once, with N = {n} slots and a code for each"),
             ));
         }
     }
     Ok(())
 }
 
-/// The planned slots of one scheme, every number from the link model.
+/// The planned slots of one scheme, every number from the link model and the plan's code.
 fn planned_slots(mission: &Mission, link: &LinkModel, plan: &SchemePlan) -> Vec<PlannedSlotRecord> {
-    (0..mission.time.slots)
-        .map(|n| {
+    plan.codes()
+        .into_iter()
+        .enumerate()
+        .map(|(n, code)| {
             let slot = plan.design.slot(n);
             PlannedSlotRecord {
                 scheme: plan.scheme,
@@ -354,6 +374,7 @@ fn planned_slots(mission: &Mission, link: &LinkModel, plan: &SchemePlan) -> Vec<
                 p_j_mw: slot.p_j,
                 zeta: slot.zeta,
                 rates: link.slot_rates(plan.scheme, &slot),
+                code,
             }
         })
         .collect()
@@ -373,13 +394,14 @@ impl Selection {
     /// Runs `0..runs_per_scheme` of every scheme of the Monte Carlo with `options`.
     pub fn monte_carlo(
         plan: &PlanFile,
-        options: &crate::montecarlo::Options,
+        options: &crate::sim::montecarlo::MonteCarloOptions,
         runs_per_scheme: usize,
     ) -> Selection {
         let source = RunSource::MonteCarlo {
             seed: options.seed,
             runs: options.runs,
             mode: options.mode,
+            rates: options.rates,
         };
         Selection {
             runs: vec![(0..runs_per_scheme).collect(); plan.schemes.len()],
@@ -397,7 +419,7 @@ pub struct Recorder<'a> {
     plan: &'a PlanFile,
     link: LinkModel,
     headers: Vec<SchemeHeader<'a>>,
-    targets: Vec<(PathBuf, crate::io::Temporary)>,
+    targets: Vec<(PathBuf, crate::output::Staged)>,
     sinks: Vec<Box<dyn Sink>>,
     /// Schemes recorded so far.
     done: usize,
@@ -436,21 +458,22 @@ impl<'a> Recorder<'a> {
             .collect();
         std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
         // The temporary files exist (empty) and are registered before any sink opens them, so
-        // an interruption removes them; dropping them (on an error) removes them too.
+        // an interruption removes them; dropping them (on an error) removes them too. Each is
+        // put in place by crate::output's policy: renamed over a file (a symlink's target), or
+        // copied whole into a FIFO or device once every recording is finished.
         let mut targets = Vec::new();
         let mut sinks = Vec::new();
         for &f in formats {
             let path = dir.join(format!("{name}.{}", f.extension()));
-            let (tmp, _) = crate::io::Temporary::create(&path)
-                .with_context(|| format!("creating a temporary file for {}", path.display()))?;
-            sinks.push(open_sink(f, tmp.path())?);
-            targets.push((path, tmp));
+            let staged = crate::output::Staged::create(&path)?;
+            sinks.push(open_sink(f, staged.path())?);
+            targets.push((path, staged));
         }
         sinks.extend(extra);
         let mission = &plan.mission;
         let header = MissionRecord {
             mission,
-            link: LinkModel::new(mission),
+            link: mission.link_model(),
             schemes: headers.clone(),
             recording_id: recording_id(plan, selection.source.seed(mission), &selection.key),
             source: selection.source,
@@ -548,18 +571,18 @@ impl<'a> Recorder<'a> {
         for sink in self.sinks {
             sink.finish(&end)?;
         }
-        let mut done: Vec<PathBuf> = Vec::new();
-        for (path, tmp) in self.targets {
-            if let Err(e) = tmp.persist(&path) {
+        let (mut done, mut renamed) = (Vec::new(), Vec::new());
+        for (path, staged) in self.targets {
+            let replaces = staged.replaces().map(Path::to_path_buf);
+            if let Err(e) = staged.commit() {
                 // Keep the set whole: take back the files already renamed in this call (the
                 // remaining temporaries are removed as they drop).
-                for p in &done {
+                for p in &renamed {
                     let _ = std::fs::remove_file(p);
                 }
-                return Err(
-                    anyhow::Error::new(e).context(format!("renaming to {}", path.display()))
-                );
+                return Err(e);
             }
+            renamed.extend(replaces);
             done.push(path);
         }
         Ok(done)
@@ -579,19 +602,26 @@ fn check_name(name: &str) -> Result<(), crate::InputError> {
 }
 
 /// The first `runs_per_scheme` Monte Carlo runs of every scheme of `plan`, flown again slot by
-/// slot with the simulator ([`crate::fly::Flight::flown_run`]): the same draws as runs
-/// `0..runs_per_scheme` of [`crate::montecarlo::simulate`] with `options` (tests compare the
+/// slot with the simulator ([`crate::sim::flight::Flight::flown_run`]): the same draws as runs
+/// `0..runs_per_scheme` of [`crate::sim::montecarlo::simulate`] with `options` (tests compare the
 /// recorded runs with these; `plan-and-fly` records the Monte Carlo's own runs).
 pub fn sampled_runs(
     plan: &PlanFile,
-    options: &crate::montecarlo::Options,
+    options: &crate::sim::montecarlo::MonteCarloOptions,
     runs_per_scheme: usize,
 ) -> Vec<FlownRun> {
     let channel = crate::channel::Channel::new(&plan.mission, options.mode);
     plan.schemes
         .iter()
         .flat_map(|s| {
-            let flight = crate::fly::Flight::from_plan(&plan.mission, s, channel);
+            let flight = crate::sim::flight::Flight::new(
+                &plan.mission,
+                s.scheme,
+                &s.design,
+                &s.codes(),
+                options.rates,
+                channel,
+            );
             (0..runs_per_scheme)
                 .map(|r| flight.flown_run(options.seed, r))
                 .collect::<Vec<_>>()
@@ -778,7 +808,7 @@ pub fn links(
     q_s: Vec2,
     q_j: Vec2,
     destination: Vec2,
-    eve: Option<(Vec2, crate::flight::LinkLos)>,
+    eve: Option<(Vec2, crate::sim::flight::LinkLos)>,
 ) -> Links {
     let up = |q: Vec2| [q.x, q.y, altitude];
     let ground = |w: Vec2| [w.x, w.y, 0.0];
@@ -832,8 +862,9 @@ pub fn links(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::flight::{FlownSlot, LinkLos};
-    use crate::plan::{plan_scheme, Method};
+    use crate::mission::Method;
+    use crate::plan::plan_scheme;
+    use crate::sim::flight::{FlownSlot, LinkLos};
 
     /// Records what the stream delivers.
     #[derive(Default)]
@@ -903,6 +934,8 @@ mod tests {
                         jammer_eve: false,
                     },
                     transmitting: true,
+                    connection_outage: false,
+                    secrecy_outage: true,
                 })
                 .collect(),
         }
@@ -941,7 +974,7 @@ mod tests {
     #[test]
     fn planned_numbers_come_from_the_link_model() {
         let plan = short_plan();
-        let link = LinkModel::new(&plan.mission);
+        let link = plan.mission.link_model();
         for s in &plan.schemes {
             let planned = planned_slots(&plan.mission, &link, s);
             assert_eq!(planned.len(), 4);
@@ -954,6 +987,9 @@ mod tests {
                 );
                 // And the plan's own per-slot series agree with the link model's.
                 assert_eq!(r.rates.secrecy_bps_hz, s.isr_bps_hz[n]);
+                // The code is the plan's, slot by slot.
+                assert_eq!(r.code.codeword_bps_hz, s.codeword_rate_bps_hz[n]);
+                assert_eq!(r.code.secrecy_bps_hz, s.secrecy_rate_bps_hz[n]);
             }
         }
     }
@@ -978,10 +1014,11 @@ mod tests {
     #[test]
     fn a_recorder_takes_the_selected_runs_of_each_scheme_in_plan_order() {
         let plan = short_plan();
-        let options = crate::montecarlo::Options {
+        let options = crate::sim::montecarlo::MonteCarloOptions {
             runs: 10,
             seed: 3,
             mode: ChannelMode::Stochastic,
+            rates: crate::link::RateModel::Fixed,
         };
         let dir = std::env::temp_dir().join(format!("uavsim-record-order-{}", std::process::id()));
         let selection = Selection::monte_carlo(&plan, &options, 1);
@@ -1026,10 +1063,11 @@ mod tests {
         other.schemes[0].design.p_s_mw[0] *= 1.0 + 1e-12;
         assert_ne!(id, recording_id(&other, 1, b"runs"));
         // The Monte Carlo's seed and the number of recorded runs are inputs.
-        let options = |seed| crate::montecarlo::Options {
+        let options = |seed| crate::sim::montecarlo::MonteCarloOptions {
             runs: 10,
             seed,
             mode: ChannelMode::Stochastic,
+            rates: crate::link::RateModel::Fixed,
         };
         let a = Selection::monte_carlo(&plan, &options(1), 2);
         assert_ne!(a.key, Selection::monte_carlo(&plan, &options(2), 2).key);

@@ -12,8 +12,8 @@
 
 use super::series;
 use super::PlannedSlotRecord;
-use crate::flight::FlownSlot;
-use crate::mission::Vec2;
+use crate::geom::Vec2;
+use crate::sim::flight::FlownSlot;
 use prost::encoding::{self, WireType};
 use prost::Message as _;
 use prost_types::field_descriptor_proto::{Label, Type};
@@ -182,6 +182,10 @@ mod tests {
                 secrecy_bps_hz: 2.0,
                 harvested_mw: 1.5,
             },
+            code: crate::link::WiretapCode {
+                codeword_bps_hz: 2.5,
+                secrecy_bps_hz: 1.5,
+            },
         }
     }
 
@@ -248,13 +252,15 @@ mod tests {
             eve_bps_hz: 1.0,
             secrecy_bps_hz: 1.0,
             harvested_mw: 0.5,
-            los: crate::flight::LinkLos {
+            los: crate::sim::flight::LinkLos {
                 source_destination: true,
                 jammer_destination: false,
                 source_eve: true,
                 jammer_eve: false,
             },
             transmitting: true,
+            connection_outage: false,
+            secrecy_outage: true,
         };
         let schema = Schema::of(FLOWN_SLOT, |v| {
             visit_flown(4, &f, 0, Vec2::new(1.0, 2.0), v)

@@ -32,9 +32,9 @@
 
 use super::series::{self, scheme_color, series_name, Family, Quantity, Shade};
 use super::{colors, MissionRecord, PlannedSlotRecord, RecordEnd, SchemeRecord, Sink};
-use crate::flight::{FlownRun, FlownSlot};
+use crate::geom::Vec2;
 use crate::link::Scheme;
-use crate::mission::Vec2;
+use crate::sim::flight::{FlownRun, FlownSlot};
 use ::rerun::external::re_build_info::CrateVersion;
 use ::rerun::external::re_log_encoding::{Encoder, EncodingOptions};
 use ::rerun::external::re_log_types::LogMsg;

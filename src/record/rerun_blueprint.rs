@@ -19,7 +19,7 @@
 use super::rerun::{entity, KEY_ENTITY};
 use super::series::Family;
 use super::MissionRecord;
-use crate::mission::Vec2;
+use crate::geom::Vec2;
 use ::rerun::external::re_sdk_types::blueprint::archetypes::{
     ContainerBlueprint, EyeControls3D, PanelBlueprint, PlotLegend, TimePanelBlueprint,
     ViewBlueprint, ViewContents, ViewportBlueprint,

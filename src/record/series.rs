@@ -9,8 +9,8 @@
 //! record.
 
 use super::PlannedSlotRecord;
-use crate::flight::FlownSlot;
 use crate::link::Scheme;
+use crate::sim::flight::FlownSlot;
 
 /// A group of quantities shown in one plot, with one axis unit.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
@@ -25,13 +25,19 @@ pub enum Family {
     Zeta,
     /// The harvested power.
     Harvested,
+    /// The plan's fixed-rate wiretap code: codeword rate R_B and secrecy rate R_S.
+    Code,
+    /// A flown slot's connection and secrecy outages (1 = outage, 0 = none).
+    Outages,
 }
 
 impl Family {
     /// Every family, in the order the viewers show them.
-    pub const ALL: [Family; 5] = [
+    pub const ALL: [Family; 7] = [
         Family::SecrecyRate,
         Family::Rates,
+        Family::Code,
+        Family::Outages,
         Family::Powers,
         Family::Zeta,
         Family::Harvested,
@@ -45,6 +51,8 @@ impl Family {
             Family::Powers => "powers",
             Family::Zeta => "zeta",
             Family::Harvested => "harvested",
+            Family::Code => "code",
+            Family::Outages => "outages",
         }
     }
 
@@ -56,15 +64,17 @@ impl Family {
             Family::Powers => "P_S and P_J",
             Family::Zeta => "power-splitting ratio ζ",
             Family::Harvested => "harvested power E_H",
+            Family::Code => "wiretap code R_B, R_S",
+            Family::Outages => "outages (1 = outage)",
         }
     }
 
     /// The unit of the family's axis (`1` for a ratio).
     pub fn unit(self) -> &'static str {
         match self {
-            Family::SecrecyRate | Family::Rates => "bits/s/Hz",
+            Family::SecrecyRate | Family::Rates | Family::Code => "bits/s/Hz",
             Family::Powers | Family::Harvested => "mW",
-            Family::Zeta => "1",
+            Family::Zeta | Family::Outages => "1",
         }
     }
 
@@ -121,9 +131,14 @@ const fn plotted<T>(
     }
 }
 
-/// The quantities of a planned slot (under the mean channel, from the link model), in MCAP
-/// field order after `slot` and `mission_time_s`.
-pub const PLANNED: [Quantity<PlannedSlotRecord>; 8] = [
+/// A flag as a plotted value: 1 when set, else 0.
+fn indicator(flag: bool) -> f64 {
+    f64::from(u8::from(flag))
+}
+
+/// The quantities of a planned slot (under the mean channel, from the link model, and the
+/// plan's wiretap code), in MCAP field order after `slot` and `mission_time_s`.
+pub const PLANNED: [Quantity<PlannedSlotRecord>; 10] = [
     plotted("p_s_mw", "P_S", Family::Powers, Shade::Full, |r| r.p_s_mw),
     Quantity {
         jammer_only: true,
@@ -158,11 +173,26 @@ pub const PLANNED: [Quantity<PlannedSlotRecord>; 8] = [
     plotted("harvested_mw", "E_H", Family::Harvested, Shade::Full, |r| {
         r.rates.harvested_mw
     }),
+    plotted(
+        "codeword_rate_bps_hz",
+        "R_B",
+        Family::Code,
+        Shade::Full,
+        |r| r.code.codeword_bps_hz,
+    ),
+    plotted(
+        "secrecy_rate_bps_hz",
+        "R_S",
+        Family::Code,
+        Shade::Light,
+        |r| r.code.secrecy_bps_hz,
+    ),
 ];
 
 /// The quantities of a flown slot (the simulator's record), in MCAP field order after `run`,
-/// `slot` and `mission_time_s`.
-pub const FLOWN: [Quantity<FlownSlot>; 4] = [
+/// `slot` and `mission_time_s`. `secrecy_bps_hz` is the securely delivered rate of the slot
+/// (R_S when neither outage happens, with fixed rates).
+pub const FLOWN: [Quantity<FlownSlot>; 6] = [
     plotted("main_bps_hz", "I_M", Family::Rates, Shade::Full, |f| {
         f.main_bps_hz
     }),
@@ -179,6 +209,20 @@ pub const FLOWN: [Quantity<FlownSlot>; 4] = [
     plotted("harvested_mw", "E_H", Family::Harvested, Shade::Full, |f| {
         f.harvested_mw
     }),
+    plotted(
+        "connection_outage",
+        "connection outage",
+        Family::Outages,
+        Shade::Full,
+        |f| indicator(f.connection_outage),
+    ),
+    plotted(
+        "secrecy_outage",
+        "secrecy outage",
+        Family::Outages,
+        Shade::Light,
+        |f| indicator(f.secrecy_outage),
+    ),
 ];
 
 /// A series' legend name: quantity, scheme and source, e.g. `P_J · FUJ · plan`,
@@ -232,8 +276,12 @@ mod tests {
             sorted.dedup();
             assert_eq!(sorted.len(), fields.len(), "{fields:?}");
             for f in fields {
+                // Unit suffixes; zeta and the 0/1 outage indicators have no unit.
                 assert!(
-                    f == "zeta" || f.ends_with("_mw") || f.ends_with("_bps_hz"),
+                    f == "zeta"
+                        || f.ends_with("_outage")
+                        || f.ends_with("_mw")
+                        || f.ends_with("_bps_hz"),
                     "{f}"
                 );
             }
@@ -244,7 +292,7 @@ mod tests {
 
     #[test]
     fn schemes_have_distinct_colours_and_tints_stay_apart() {
-        let c: Vec<[f64; 4]> = Scheme::ALL
+        let c: Vec<[f64; 4]> = Scheme::all()
             .iter()
             .map(|&s| scheme_color(s, Shade::Full, 1.0))
             .collect();

@@ -1,21 +1,24 @@
 //! The loop of Algorithm 1: monotone accepted objective, audit, history bookkeeping, the
-//! fixed point at the EH-tight baseline (MODEL.md section 6), the dependence on the initial
+//! fixed point at the EH-tight baseline (docs/model.md section 6), the dependence on the initial
 //! zeta, and the solver-failure path.
 
 use super::common::mission;
 use uavsim::audit::audit;
-use uavsim::plan::algorithm1::{
-    initial_design, run, Block, InitialPsr, Options, AUDIT_TOLERANCE, ROUNDING_TOLERANCE,
-};
+use uavsim::mission::Method;
 use uavsim::plan::conic::ConicSettings;
-use uavsim::plan::{plan_scheme, HistoryEntry, Method, PlanStatus};
-use uavsim::{LinkModel, Scheme};
+use uavsim::plan::paper::{
+    block_sequence, initial_design, run, Algorithm1Options, InitialPsr, ROUNDING_TOLERANCE,
+};
+use uavsim::plan::{plan_scheme, HistoryEntry, PlanStatus};
+use uavsim::plan::{Block, AUDIT_TOLERANCE};
+use uavsim::plan::{ConicStatus, StepStatus};
+use uavsim::Scheme;
 
 /// Every block of every iteration is in the history in order; accepted entries never lower the
 /// objective; rejected ones keep the previous objective and say why.
 fn check_history(scheme: Scheme, history: &[HistoryEntry], iterations: usize) {
-    assert_eq!(history[0].block, "init");
-    let blocks: Vec<&str> = Block::sequence(scheme).iter().map(|b| b.name()).collect();
+    assert_eq!(history[0].block, Block::Init);
+    let blocks = block_sequence(scheme);
     let mut last = history[0].objective_bps_hz;
     for (i, h) in history[1..].iter().enumerate() {
         assert_eq!(h.iteration, i / blocks.len() + 1);
@@ -40,8 +43,8 @@ fn check_history(scheme: Scheme, history: &[HistoryEntry], iterations: usize) {
 #[test]
 fn paper_mission_plans_are_feasible_and_frozen_at_the_baseline() {
     let m = mission(&[]);
-    let link = LinkModel::new(&m);
-    for scheme in Scheme::ALL {
+    let link = m.link_model();
+    for &scheme in Scheme::all() {
         let base = plan_scheme(&m, scheme, Method::Baseline).unwrap();
         let plan = plan_scheme(&m, scheme, Method::Paper).unwrap();
         assert_eq!(plan.status, PlanStatus::Converged);
@@ -52,7 +55,7 @@ fn paper_mission_plans_are_feasible_and_frozen_at_the_baseline() {
         );
         assert!(plan.smooth_objective_bps_hz >= base.smooth_objective_bps_hz - ROUNDING_TOLERANCE);
         check_history(scheme, &plan.history, plan.iterations);
-        // MODEL.md: from the EH-tight zeta the baseline is a fixed point. What moves is the
+        // docs/model.md: from the EH-tight zeta the baseline is a fixed point. What moves is the
         // solver's feasibility tolerance (docs/planner.md): routes by < 1e-3, ASR by < 1e-4.
         let moved = plan
             .design
@@ -75,12 +78,12 @@ fn paper_mission_plans_are_feasible_and_frozen_at_the_baseline() {
 
 #[test]
 fn baseline_reproduces_the_model_cross_check() {
-    // MODEL.md section 6: FUJ 8.446, GJT 0.469, WoJ 0.718 bits/s/Hz (ours: WoJ 0.71749).
+    // docs/model.md section 6: FUJ 8.446, GJT 0.469, WoJ 0.717 bits/s/Hz (ours: WoJ 0.71749).
     let m = mission(&[]);
     for (scheme, want) in [
         (Scheme::Fuj, 8.446),
         (Scheme::Gjt, 0.469),
-        (Scheme::Woj, 0.718),
+        (Scheme::Woj, 0.717),
     ] {
         let p = plan_scheme(&m, scheme, Method::Baseline).unwrap();
         assert!(
@@ -95,11 +98,11 @@ fn baseline_reproduces_the_model_cross_check() {
 #[test]
 fn from_half_the_tight_zeta_one_productive_iteration_then_frozen() {
     let m = mission(&[]);
-    let link = LinkModel::new(&m);
-    for scheme in Scheme::ALL {
+    let link = m.link_model();
+    for &scheme in Scheme::all() {
         let initial = initial_design(&m, scheme, InitialPsr::ScaledTight(0.5));
         let before = initial.smooth_objective(&link, scheme);
-        let (design, r) = run(&m, scheme, initial, &Options::from_mission(&m)).unwrap();
+        let (design, r) = run(&m, scheme, initial, &Algorithm1Options::from_mission(&m)).unwrap();
         assert_eq!(r.status, PlanStatus::Converged, "{scheme}");
         check_history(scheme, &r.history, r.iterations);
         let end_of = |k: usize| {
@@ -128,27 +131,34 @@ fn an_infeasible_start_is_refused() {
     let m = mission(&[]);
     let mut d = initial_design(&m, Scheme::Gjt, InitialPsr::EhTight);
     d.p_s_mw[3] = 5.0; // above the peak
-    let err = run(&m, Scheme::Gjt, d, &Options::from_mission(&m)).unwrap_err();
+    let err = run(&m, Scheme::Gjt, d, &Algorithm1Options::from_mission(&m)).unwrap_err();
     assert!(err.to_string().contains("C2"), "{err}");
 }
 
 #[test]
 fn a_solver_failure_is_recorded_and_keeps_the_last_good_iterate() {
     let m = mission(&["time.slots=30"]);
-    let link = LinkModel::new(&m);
-    let options = Options {
+    let link = m.link_model();
+    let options = Algorithm1Options {
         conic: ConicSettings {
             max_iter: 2,
             ..ConicSettings::default()
         },
-        ..Options::from_mission(&m)
+        ..Algorithm1Options::from_mission(&m)
     };
     let initial = initial_design(&m, Scheme::Fuj, InitialPsr::ScaledTight(0.5));
     let (design, r) = run(&m, Scheme::Fuj, initial, &options).unwrap();
     assert_eq!(r.status, PlanStatus::SolverFailure);
     let last = r.history.last().unwrap();
-    assert!(last.block == "q_s" || last.block == "q_j", "{}", last.block);
-    assert_eq!(last.solver_status, "MaxIterations");
+    assert!(
+        last.block == Block::SourceTrajectory || last.block == Block::JammerTrajectory,
+        "{}",
+        last.block
+    );
+    assert_eq!(
+        last.solver_status,
+        StepStatus::Conic(ConicStatus::MaxIterations)
+    );
     assert!(!last.accepted && last.note.contains("no usable solution"));
     // Nothing runs after the failure; the design returned is the last kept iterate.
     assert_eq!(r.iterations, 1);
@@ -163,7 +173,7 @@ fn a_solver_failure_is_recorded_and_keeps_the_last_good_iterate() {
 
 #[test]
 fn woj_with_a_zone_too_wide_for_the_source_alone_is_refused() {
-    // 8.0 is inside the two-UAV bound (9.43) but outside WoJ's (7.08): MODEL.md section 2.
+    // 8.0 is inside the two-UAV bound (9.43) but outside WoJ's (7.08): docs/model.md section 2.
     let m = mission(&["geometry.zone_radius=8.0"]);
     let err = plan_scheme(&m, Scheme::Woj, Method::Paper).unwrap_err();
     assert!(err.downcast_ref::<uavsim::InputError>().is_some(), "{err}");
@@ -179,9 +189,10 @@ fn the_other_missions_plan_feasibly() {
         vec!["time.slots=50"],
     ] {
         let m = mission(&sets);
-        for scheme in Scheme::ALL {
+        for &scheme in Scheme::all() {
             let initial = initial_design(&m, scheme, InitialPsr::ScaledTight(0.5));
-            let (design, r) = run(&m, scheme, initial, &Options::from_mission(&m)).unwrap();
+            let (design, r) =
+                run(&m, scheme, initial, &Algorithm1Options::from_mission(&m)).unwrap();
             assert_ne!(r.status, PlanStatus::SolverFailure, "{sets:?} {scheme}");
             check_history(scheme, &r.history, r.iterations);
             assert!(
@@ -195,7 +206,7 @@ fn the_other_missions_plan_feasibly() {
 #[test]
 fn the_initial_point_is_the_baseline_unless_it_cannot_harvest() {
     let m = mission(&[]);
-    for scheme in Scheme::ALL {
+    for &scheme in Scheme::all() {
         let d = initial_design(&m, scheme, InitialPsr::EhTight);
         assert_eq!(d, uavsim::plan::baseline(&m, scheme), "{scheme}");
     }

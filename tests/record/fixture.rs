@@ -5,10 +5,12 @@
 
 use rand::rngs::ChaCha8Rng;
 use rand::{RngExt, SeedableRng};
-use uavsim::flight::{FlownRun, FlownSlot, LinkLos};
-use uavsim::link::{LinkModel, Scheme};
-use uavsim::mission::{Mission, Override, Vec2};
-use uavsim::plan::{plan_scheme, Method, PlanFile};
+use uavsim::geom::Vec2;
+use uavsim::link::{RateModel, Scheme};
+use uavsim::mission::Method;
+use uavsim::mission::{Mission, Override};
+use uavsim::plan::{plan_scheme, PlanFile};
+use uavsim::sim::flight::{evaluate_slot, FlownRun, LinkLos, RealisedGains};
 
 /// The embedded paper mission with `planner.method = "baseline"` and `overrides` on top.
 pub fn paper_mission(overrides: &[&str]) -> Mission {
@@ -19,7 +21,7 @@ pub fn paper_mission(overrides: &[&str]) -> Mission {
 
 /// All three schemes of `mission`, planned with the baseline method.
 pub fn baseline_plan(mission: &Mission) -> PlanFile {
-    let schemes = Scheme::ALL
+    let schemes = Scheme::all()
         .iter()
         .map(|&s| plan_scheme(mission, s, Method::Baseline).unwrap())
         .collect();
@@ -37,7 +39,7 @@ pub fn baseline_plan(mission: &Mission) -> PlanFile {
 /// `runs_per_scheme` runs of every planned scheme (seeded by the mission seed and the run).
 pub fn mean_channel_runs(plan: &PlanFile, runs_per_scheme: usize) -> Vec<FlownRun> {
     let m = &plan.mission;
-    let link = LinkModel::new(m);
+    let link = m.link_model();
     let mut out = Vec::new();
     for s in &plan.schemes {
         for run in 0..runs_per_scheme {
@@ -50,30 +52,25 @@ pub fn mean_channel_runs(plan: &PlanFile, runs_per_scheme: usize) -> Vec<FlownRu
             let r = m.geometry.eve_radius * rng.random::<f64>().sqrt();
             let a = std::f64::consts::TAU * rng.random::<f64>();
             let w_e = m.geometry.eve_estimate + Vec2::new(r * a.cos(), r * a.sin());
+            let codes = s.codes();
             let slots = (0..m.time.slots)
                 .map(|n| {
                     let d = s.design.slot(n);
-                    let main = link.main_rate(s.scheme, &d);
-                    let eve = link.eve_rate_at(s.scheme, &d, w_e);
-                    let transmitting = s.isr_bps_hz[n] > 0.0;
-                    FlownSlot {
-                        slot: n,
-                        main_bps_hz: main,
-                        eve_bps_hz: eve,
-                        secrecy_bps_hz: if transmitting {
-                            (main - eve).max(0.0)
-                        } else {
-                            0.0
-                        },
-                        harvested_mw: link.harvested_power(s.scheme, &d),
+                    let (h_sd, h_jd) = link.gains_to_destination(&d);
+                    let gains = RealisedGains {
+                        source_destination: h_sd,
+                        jammer_destination: h_jd,
+                        source_eve: link.mean_gain(d.q_s, w_e),
+                        jammer_eve: link.mean_gain(d.q_j, w_e),
                         los: LinkLos {
                             source_destination: rng.random_bool(0.5),
                             jammer_destination: rng.random_bool(0.5),
                             source_eve: rng.random_bool(0.5),
                             jammer_eve: rng.random_bool(0.5),
                         },
-                        transmitting,
-                    }
+                    };
+                    let fixed = RateModel::Fixed;
+                    evaluate_slot(&link, s.scheme, n, &d, &gains, &codes[n], fixed)
                 })
                 .collect();
             out.push(FlownRun {

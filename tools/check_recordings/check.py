@@ -59,23 +59,25 @@ HAS_JAMMER = {"FUJ": True, "GJT": True, "WoJ": False}
 # The MCAP message fields (src/record/proto.rs, from the tables of src/record/series.rs).
 PLANNED_FIELDS = [
     "slot", "mission_time_s", "p_s_mw", "p_j_mw", "zeta", "main_bps_hz", "eve_bound_bps_hz",
-    "secrecy_bps_hz", "smooth_secrecy_bps_hz", "harvested_mw", "source_x", "source_y",
-    "jammer_x", "jammer_y", "altitude",
+    "secrecy_bps_hz", "smooth_secrecy_bps_hz", "harvested_mw", "codeword_rate_bps_hz",
+    "secrecy_rate_bps_hz", "source_x", "source_y", "jammer_x", "jammer_y", "altitude",
 ]
 FLOWN_FIELDS = [
     "run", "slot", "mission_time_s", "main_bps_hz", "eve_bps_hz", "secrecy_bps_hz",
-    "harvested_mw", "transmitting", "los_source_destination", "los_jammer_destination",
+    "harvested_mw", "connection_outage", "secrecy_outage", "transmitting", "los_source_destination", "los_jammer_destination",
     "los_source_eve", "los_jammer_eve", "eve_x", "eve_y",
 ]
 LINKS = ["source_destination", "source_eve", "jammer_destination", "jammer_eve"]
 
 # Rerun: plot families, and the legend symbol of each plotted quantity -> its field.
-FAMILIES = ["secrecy_rate", "rates", "powers", "zeta", "harvested"]
+FAMILIES = ["secrecy_rate", "rates", "code", "outages", "powers", "zeta", "harvested"]
 PLANNED_SYMBOLS = {"P_S": "p_s_mw", "P_J": "p_j_mw", "ζ": "zeta", "I_M": "main_bps_hz",
                    "I_E_max": "eve_bound_bps_hz", "secrecy rate": "secrecy_bps_hz",
-                   "E_H": "harvested_mw"}
+                   "E_H": "harvested_mw", "R_B": "codeword_rate_bps_hz",
+                   "R_S": "secrecy_rate_bps_hz"}
 FLOWN_SYMBOLS = {"I_M": "main_bps_hz", "I_E": "eve_bps_hz", "secrecy rate": "secrecy_bps_hz",
-                 "E_H": "harvested_mw"}
+                 "E_H": "harvested_mw", "connection outage": "connection_outage",
+                 "secrecy outage": "secrecy_outage"}
 SERIES_NAME = re.compile(r"^(?P<symbol>.+) · (?P<scheme>FUJ|GJT|WoJ) · (?P<source>plan|run \d+)$")
 
 # Relative tolerance for values the Rust link model and the numpy yardstick compute
@@ -147,7 +149,9 @@ class Expected:
         s = self.schemes[name]
         exact = {"p_s_mw": s["pt"]["p_s"], "p_j_mw": s["pt"]["p_j"], "zeta": s["pt"]["zeta"],
                  "secrecy_bps_hz": np.asarray(s["plan"]["isr_bps_hz"]),
-                 "harvested_mw": np.asarray(s["plan"]["harvested_mw"])}
+                 "harvested_mw": np.asarray(s["plan"]["harvested_mw"]),
+                 "codeword_rate_bps_hz": np.asarray(s["plan"]["codeword_rate_bps_hz"]),
+                 "secrecy_rate_bps_hz": np.asarray(s["plan"]["secrecy_rate_bps_hz"])}
         if field in exact:
             return exact[field][n], 0.0
         return {"main_bps_hz": s["i_m"], "eve_bound_bps_hz": s["i_e"]}[field][n], MODEL_RTOL
@@ -462,7 +466,8 @@ def check_planned_slots(c: Checker, exp: Expected, name: str, slots) -> None:
         c.check(m["slot"] == n, f"{label}: slot field")
         c.close(f"{label} mission_time_s", m["mission_time_s"], t * 1e-9, rtol=1e-15)
         for field in ("p_s_mw", "p_j_mw", "zeta", "secrecy_bps_hz", "harvested_mw",
-                      "main_bps_hz", "eve_bound_bps_hz"):
+                      "main_bps_hz", "eve_bound_bps_hz", "codeword_rate_bps_hz",
+                      "secrecy_rate_bps_hz"):
             want, rtol = exp.planned_value(name, field, n)
             c.close(f"{label} {field}", m[field], want, rtol=rtol)
         c.close(f"{label} harvested vs yardstick", m["harvested_mw"], s["e_h"][n], rtol=MODEL_RTOL)
@@ -547,9 +552,15 @@ def check_run(c: Checker, exp: Expected, name: str, k: int, by_topic) -> tuple |
             for fld in ("main_bps_hz", "eve_bps_hz", "secrecy_bps_hz", "harvested_mw"):
                 c.close(f"{label} {fld}", m[fld], fs[fld])
             c.check(m["transmitting"] == fs["transmitting"], f"{label} transmitting")
+            for fld in ("connection_outage", "secrecy_outage"):
+                c.close(f"{label} {fld}", m[fld], 1.0 if fs[fld] else 0.0)
             for l in LINKS:
                 c.check(m[f"los_{l}"] == fs["los"][l], f"{label} LoS {l}")
             c.check(w == tuple(ref["eve_position"]), f"{label} eve position")
+        # A slot in outage delivers nothing, and only a transmitting slot is in outage.
+        outage = m["connection_outage"] == 1.0 or m["secrecy_outage"] == 1.0
+        c.check(not outage or (m["transmitting"] and m["secrecy_bps_hz"] == 0.0),
+                f"{label}: an outage is a transmitting slot that delivers 0")
         ents = entity_map(scene)
         want = {f"link_{l}" for l in LINKS if HAS_JAMMER[name] or not l.startswith("jammer")}
         if not c.check(set(ents) == want, f"{label} scene entities {sorted(ents)}"):
