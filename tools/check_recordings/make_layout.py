@@ -5,8 +5,8 @@
   disc, the zone), the scheme's routes, UAVs, trails and planned links, and the featured run
   (run 0)'s eavesdropper and links coloured by LoS state. Each tab hides the other schemes'
   /tf frames, and frame labels (the UAVs carry their own); the camera looks down on the zone.
-- Beside it, one plot per quantity family with its unit: secrecy rate, I_M and I_E, P_S and
-  P_J, ζ, E_H. Series are named like the Rerun legends ("P_J · FUJ · plan"), plans in the
+- Beside it, one plot per quantity family with its unit: secrecy rate, I_M and I_E, the
+  wiretap code R_B and R_S, run 0's connection and secrecy outages, P_S and P_J, ζ, E_H. Series are named like the Rerun legends ("P_J · FUJ · plan"), plans in the
   scheme's colour, run 0 in a lighter shade of it; legends sit left of the plot, not over it.
 - Panel titles in `foxglovePanelTitle` (the toolbar title of Foxglove and Lichtblick; the
   Plot panel's own `title` key, which Lichtblick ignores, is set too).
@@ -110,6 +110,11 @@ def plots():
          plan("secrecy_bps_hz", "secrecy rate") + run("secrecy_bps_hz", "secrecy rate")),
         ("Plot!rates", "I_M and I_E (bits/s/Hz)",
          plan("main_bps_hz", "I_M") + plan("eve_bound_bps_hz", "I_E_max", light=True)),
+        ("Plot!code", "wiretap code R_B, R_S (bits/s/Hz)",
+         plan("codeword_rate_bps_hz", "R_B") + plan("secrecy_rate_bps_hz", "R_S", light=True)),
+        ("Plot!outages", "outages (1 = outage)",
+         run("connection_outage", "connection outage", light=False)
+         + run("secrecy_outage", "secrecy outage")),
         ("Plot!powers", "P_S and P_J (mW)",
          plan("p_s_mw", "P_S") + plan("p_j_mw", "P_J", light=True, schemes=jammers)),
         ("Plot!zeta", "power-splitting ratio ζ (1)", plan("zeta", "ζ")),
