@@ -779,14 +779,14 @@ def check_rrd_identity(c: Checker, exp: Expected, rec, mcap_info) -> None:
     if mcap_info and mcap_info.get("recording_id"):
         c.check(rec.recording_id == mcap_info["recording_id"], "recording id = the MCAP's")
     # ViewDir codes: Up 1, Down 2, Right 3, Left 4, Forward 5, Back 6; Z-up is (Right, Forward, Up).
-    c.check(rec.static_value("/world", "ViewCoordinates:xyz") == [3, 5, 1],
+    c.check(rec.static_value("/world", "ViewCoordinates:xyz") == [[3, 5, 1]],
             f"rrd world is right-handed Z-up ({rec.static_value('/world', 'ViewCoordinates:xyz')})")
     c.check("log_time" not in rec.timelines, f"no wall-clock log_time timeline ({sorted(rec.timelines)})")
     c.check({"mission_time", "slot"} <= rec.timelines, f"mission_time and slot timelines ({sorted(rec.timelines)})")
     for slot, t in rec.slot_times.items():
         c.check(0 <= slot < exp.N and t == exp.time_ns(slot), f"rrd slot {slot} at mission_time {t}")
     # The recording's name and properties (the Sources and selection panels show them).
-    c.check(rec.static_value("/__properties", "RecordingInfo:name") == exp.mission["name"],
+    c.check(rec.static_value("/__properties", "RecordingInfo:name") == [exp.mission["name"]],
             f"recording name {rec.static_value('/__properties', 'RecordingInfo:name')!r}")
     props = {e.split("/")[-1]: comps for e, comps in rec.static.items() if e.startswith("/__properties/")}
     mission = props.get("mission", {})

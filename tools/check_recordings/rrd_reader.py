@@ -138,6 +138,11 @@ def read(path: Path) -> Recording:
     return rec
 
 
+def one(v):
+    """The single value of a one-instance component batch (else the batch)."""
+    return v[0] if isinstance(v, list) and len(v) == 1 else v
+
+
 def blueprint_views(rec: Recording):
     """{view path: {"class": ..., "name": ..., "contents": [...], "properties": {...}}} and
     {container path: {"name": ..., "kind": ..., "contents": [...], "active_tab": ...}}."""
@@ -148,9 +153,9 @@ def blueprint_views(rec: Recording):
             v = views.setdefault(entity, {"properties": {}})
             for name, value in comps.items():
                 if name.endswith("class_identifier"):
-                    v["class"] = value
+                    v["class"] = one(value)
                 elif name.endswith("display_name"):
-                    v["name"] = value
+                    v["name"] = one(value)
         elif parts[0] == "view" and len(parts) >= 3:
             v = views.setdefault("/" + "/".join(parts[:2]), {"properties": {}})
             if parts[2] == "ViewContents":
@@ -158,11 +163,13 @@ def blueprint_views(rec: Recording):
                     if name.endswith("query"):
                         v["contents"] = value
             else:
-                v["properties"].setdefault(parts[2], {}).update(comps)
+                v["properties"].setdefault(parts[2], {}).update({k: one(x) for k, x in comps.items()})
         elif parts[0] == "container":
             c = containers.setdefault(entity, {})
             for name, value in comps.items():
-                for key in ("display_name", "container_kind", "contents", "active_tab"):
+                for key in ("display_name", "container_kind", "active_tab"):
                     if name.endswith(key):
-                        c[key] = value
+                        c[key] = one(value)
+                if name.endswith("contents"):
+                    c["contents"] = value
     return views, containers
