@@ -7,7 +7,9 @@
 //!    size and bytes per slot record.
 //! 2. **Peak memory.** `uavsim plan-and-fly --set planner.method="baseline" --runs K
 //!    --record-runs K` as a child process: its wall time and peak resident set (`wait4`'s
-//!    `ru_maxrss`), median of 3; the recordings stream to disk, so it must not grow with K.
+//!    `ru_maxrss`), median of 3; the recordings stream to disk, so it grows with K only by
+//!    one scheme's runs. Measured first, while this process is small (a child's `ru_maxrss`
+//!    includes what it shared with this process when spawned).
 //!
 //! `cargo bench --bench record` (or `-- 100 1000` to choose the K values; `--write-only`,
 //! `--memory-only` for one part).
@@ -50,7 +52,7 @@ fn write_part(ks: &[usize], dir: &Path) {
     let n = mission.time.slots;
     let formats = Format::all();
     println!(
-        "writing: paper mission, N = {n}, 3 schemes, both formats together, median of {REPEATS}"
+        "\nwriting: paper mission, N = {n}, 3 schemes, both formats together, median of {REPEATS}"
     );
     println!(
         "{:>6} {:>12} {:>9} {:>8} {:>14}  files (bytes, bytes per slot record)",
@@ -121,9 +123,22 @@ fn plan_and_fly(k: usize, dir: &Path) -> (f64, f64) {
     )
 }
 
+/// This process's peak resident set (MB), `VmHWM` of /proc/self/status: the floor under a
+/// child's `ru_maxrss`.
+fn own_peak_rss_mb() -> f64 {
+    let status = std::fs::read_to_string("/proc/self/status").unwrap_or_default();
+    status
+        .lines()
+        .find_map(|l| l.strip_prefix("VmHWM:"))
+        .and_then(|v| v.trim().trim_end_matches("kB").trim().parse::<f64>().ok())
+        .map_or(f64::NAN, |kb| kb / 1024.0)
+}
+
 fn memory_part(ks: &[usize], dir: &Path) {
     println!(
-        "\nplan-and-fly --set planner.method=\"baseline\" --runs K --record-runs K: median of {REPEATS}"
+        "plan-and-fly --set planner.method=\"baseline\" --runs K --record-runs K: median of \
+         {REPEATS} (this process: {:.1} MB peak)",
+        own_peak_rss_mb()
     );
     println!("{:>6} {:>9} {:>14}", "K", "wall s", "peak RSS MB");
     for &k in ks {
@@ -145,11 +160,13 @@ fn main() {
         ks
     };
     let dir = std::env::temp_dir().join(format!("uavsim-bench-record-{}", std::process::id()));
-    if !args.iter().any(|a| a == "--memory-only") {
-        write_part(&ks, &dir);
-    }
+    // Memory first: a child's ru_maxrss counts the pages it shared with this process when it
+    // was spawned, so this process must still be small (the write part holds K runs).
     if !args.iter().any(|a| a == "--write-only") {
         memory_part(&ks, &dir);
+    }
+    if !args.iter().any(|a| a == "--memory-only") {
+        write_part(&ks, &dir);
     }
     let _ = std::fs::remove_dir_all(&dir);
 }

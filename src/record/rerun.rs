@@ -46,6 +46,7 @@ use ::rerun::{
 use anyhow::{Context, Result};
 use std::fs::File;
 use std::io::{BufWriter, Write as _};
+use std::ops::Range;
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
 
@@ -204,22 +205,33 @@ impl RerunSink {
         self.scene.as_ref().context("begin() comes first")
     }
 
-    /// The two timelines of a per-slot column.
-    fn timelines(&self) -> Result<[TimeColumn; 2]> {
-        let t = &self.scene()?.times_ns;
+    /// The two timelines of the per-slot columns of slots `slots`.
+    fn timelines(&self, slots: Range<usize>) -> Result<[TimeColumn; 2]> {
+        let t = &self.scene()?.times_ns[slots.clone()];
         Ok([
-            TimeColumn::new_sequence(SLOT, 0..t.len() as i64),
+            TimeColumn::new_sequence(SLOT, slots.start as i64..slots.end as i64),
             TimeColumn::new_duration_nanos(MISSION_TIME, t.iter().copied()),
         ])
     }
 
+    /// Send the columns of every slot.
     fn send(
         &self,
         entity: &str,
         columns: impl IntoIterator<Item = ::rerun::SerializedComponentColumn>,
     ) -> Result<()> {
+        self.send_slots(entity, 0..self.scene()?.times_ns.len(), columns)
+    }
+
+    /// Send the columns of slots `slots` (one row per slot).
+    fn send_slots(
+        &self,
+        entity: &str,
+        slots: Range<usize>,
+        columns: impl IntoIterator<Item = ::rerun::SerializedComponentColumn>,
+    ) -> Result<()> {
         self.rec
-            .send_columns(entity, self.timelines()?, columns)
+            .send_columns(entity, self.timelines(slots)?, columns)
             .with_context(|| format!("sending {entity}"))
     }
 
@@ -439,17 +451,34 @@ impl RerunSink {
         )
     }
 
-    /// The links of `runs` (run by run within each slot), coloured by LoS state.
+    /// The links of `runs` (run by run within each slot), coloured by LoS state; sent in
+    /// blocks of slots ([`slot_blocks`]).
     fn send_run_links(&self, s: &SchemeRecord, runs: &[FlownRun], source: &str) -> Result<()> {
-        if runs.is_empty() {
-            return Ok(());
+        for block in slot_blocks(s.planned.len(), runs.len()) {
+            self.send_run_links_of(s, runs, source, block)?;
         }
+        Ok(())
+    }
+
+    fn send_run_links_of(
+        &self,
+        s: &SchemeRecord,
+        runs: &[FlownRun],
+        source: &str,
+        slots: Range<usize>,
+    ) -> Result<()> {
         let scene = self.scene()?;
         let (h, dest) = (scene.altitude, scene.destination);
         let mut strips = Vec::new();
         let mut colours = Vec::new();
         let mut lengths = Vec::new();
-        for (n, r) in s.planned.iter().enumerate() {
+        for (n, r) in s
+            .planned
+            .iter()
+            .enumerate()
+            .take(slots.end)
+            .skip(slots.start)
+        {
             let mut len = 0;
             for run in runs {
                 let f = &run.slots[n];
@@ -469,8 +498,9 @@ impl RerunSink {
             }
             lengths.push(len);
         }
-        self.send(
+        self.send_slots(
             &format!("world/{}/{source}/links", s.scheme().name()),
+            slots,
             LineStrips3D::update_fields()
                 .with_strips(strips)
                 .with_colors(colours)
@@ -507,19 +537,22 @@ impl RerunSink {
                 let (Some(source), false) = (source, runs.is_empty()) else {
                     continue;
                 };
-                let n = s.planned.len();
-                let mut values = Vec::with_capacity(n * runs.len() * flown.len());
-                for k in 0..n {
-                    for run in runs {
-                        values.extend(flown.iter().map(|q| (q.value)(&run.slots[k])));
+                for block in slot_blocks(s.planned.len(), runs.len()) {
+                    let mut values = Vec::with_capacity(block.len() * runs.len() * flown.len());
+                    for k in block.clone() {
+                        for run in runs {
+                            values.extend(flown.iter().map(|q| (q.value)(&run.slots[k])));
+                        }
                     }
+                    let rows = std::iter::repeat_n(runs.len() * flown.len(), block.len());
+                    self.send_slots(
+                        &entity::plot(f, scheme, &source),
+                        block,
+                        Scalars::update_fields()
+                            .with_scalars(values)
+                            .columns(rows)?,
+                    )?;
                 }
-                self.send(
-                    &entity::plot(f, scheme, &source),
-                    Scalars::update_fields()
-                        .with_scalars(values)
-                        .columns(std::iter::repeat_n(runs.len() * flown.len(), n))?,
-                )?;
             }
         }
         Ok(())
@@ -546,6 +579,20 @@ impl RerunSink {
         }
         Ok(())
     }
+}
+
+/// Per-run values (links, scalars) sent in one `send_columns` call, at most: a bound on the
+/// memory of one call, whatever the number of runs.
+const VALUES_PER_SEND: usize = 10_000;
+
+/// Slots `0..slots` in blocks whose `runs` runs' values stay under [`VALUES_PER_SEND`] (at
+/// least one slot per block); none when there are no runs.
+fn slot_blocks(slots: usize, runs: usize) -> impl Iterator<Item = Range<usize>> {
+    let per_block = (VALUES_PER_SEND / runs.max(1)).clamp(1, slots.max(1));
+    let count = if runs == 0 { 0 } else { slots };
+    (0..count)
+        .step_by(per_block)
+        .map(move |start| start..(start + per_block).min(count))
 }
 
 /// The quantities of `table` that family `f` plots for scheme `s`.
@@ -623,7 +670,11 @@ impl Sink for RerunSink {
             self.send_run_links(s, featured, &entity::run(r.run))?;
         }
         self.send_run_links(s, others, "other_runs")?;
-        self.send_plots(s)
+        self.send_plots(s)?;
+        // At most one scheme's data in flight: wait until the file sink has encoded it.
+        self.rec
+            .flush_blocking()
+            .map_err(|e| anyhow::anyhow!("writing {}: {e}", self.path.display()))
     }
 
     fn finish(self: Box<Self>, end: &RecordEnd) -> Result<()> {
@@ -680,5 +731,33 @@ impl Sink for RerunSink {
         file.sync_all()
             .with_context(|| format!("syncing {}", path.display()))?;
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn slot_blocks_cover_every_slot_once_within_the_bound() {
+        for (slots, runs) in [(100, 0), (100, 1), (100, 999), (7, 20_000), (100, 10_000)] {
+            let blocks: Vec<Range<usize>> = slot_blocks(slots, runs).collect();
+            if runs == 0 {
+                assert!(blocks.is_empty());
+                continue;
+            }
+            let covered: Vec<usize> = blocks.iter().flat_map(|b| b.clone()).collect();
+            assert_eq!(
+                covered,
+                (0..slots).collect::<Vec<_>>(),
+                "{slots} slots, {runs} runs"
+            );
+            for b in &blocks {
+                assert!(!b.is_empty());
+                assert!(b.len() == 1 || b.len() * runs <= VALUES_PER_SEND, "{b:?}");
+            }
+        }
+        // 999 runs: 10 slots a block.
+        assert_eq!(slot_blocks(100, 999).count(), 10);
     }
 }

@@ -5,7 +5,8 @@
 #
 #   tools/viewers/screenshots.sh
 #
-# Builds uavsim (release, default features: the Rerun recorder) first. Every shot is judged
+# Builds uavsim (release, default features: the Rerun recorder; CARGO_TARGET_DIR is honoured)
+# first. Every shot is judged
 # as in the viewer tests (tools/viewers/check_png.py, Foxglove's Problems panel); the script
 # fails when one fails.
 set -euo pipefail
@@ -18,7 +19,7 @@ trap 'rm -rf "$work"' EXIT
 mkdir -p "$docs"
 
 cargo build --release --quiet --manifest-path "$repo/Cargo.toml"
-"$repo/target/release/uavsim" plan-and-fly --out "$work/rec" >"$work/plan-and-fly.log"
+"${CARGO_TARGET_DIR:-$repo/target}/release/uavsim" plan-and-fly --out "$work/rec" >"$work/plan-and-fly.log"
 rrd="$work/rec/paper.rrd"
 mcap="$work/rec/paper.mcap"
 half=$("$venv/bin/python" -c "import json,sys; m=json.load(open(sys.argv[1]))['mission']['time']; print(m['duration_s']/2)" "$work/rec/paper.plan.json")
