@@ -394,14 +394,14 @@ fn plan_and_fly_cmd(
         );
     }
     let file = plan_and_fly::plan(m, &outputs, resume)?;
-    let mc = plan_and_fly::fly(&file, &outputs, options)?;
+    let (mc, recordings) = plan_and_fly::fly_and_record(&file, &outputs, options, k)?;
     out!("{}", mc.summary.to_text());
     outln!(
         "wrote {} and {}",
         outputs.plan.display(),
         outputs.summary.display()
     );
-    for path in plan_and_fly::record(&file, &outputs, &options, k)? {
+    for path in recordings {
         outln!("wrote {} ({k} runs per scheme)", path.display());
     }
     Ok(())

@@ -2,7 +2,9 @@
 //! in a Monte Carlo, record the first K runs of each scheme. Its files in the output directory
 //! DIR ([`Outputs`]), written in this order, each through [`crate::output`] (atomic for files):
 //! `<mission>.plan.json`, `<mission>.summary.json`, then `<mission>.mcap` and `<mission>.rrd`
-//! as a set.
+//! as a set. The recordings stream to their temporary files while the Monte Carlo flies, each
+//! scheme's first K runs handed over as soon as that scheme is flown ([`fly_and_record`]), and
+//! are renamed into place after the summary.
 //!
 //! Resume ([`plan`] with `resume`): planning is the costly step, and an interrupted run may have
 //! left its plan file. That file is reused, and the planning skipped, when [`reusable_plan`]
@@ -259,21 +261,43 @@ pub fn plan(mission: Mission, outputs: &Outputs, resume: bool) -> Result<PlanFil
     Ok(file)
 }
 
-/// Fly every scheme of `file` (a progress bar on stderr) and write the summary.
-pub fn fly(file: &PlanFile, outputs: &Outputs, options: MonteCarloOptions) -> Result<MonteCarlo> {
-    let mc = montecarlo::simulate(&file.mission, &file.schemes, options, true);
-    output::write(&outputs.summary, mc.summary.to_json().as_bytes())?;
-    Ok(mc)
-}
-
-/// Record the plans and Monte Carlo runs `0..runs_per_scheme` of each scheme (the same draws as
-/// the summary's) in every format; returns the paths written.
-pub fn record(
+/// Fly every scheme of `file` (a progress bar on stderr), write the summary, and record the
+/// plans with Monte Carlo runs `0..runs_per_scheme` of each scheme in every format. The
+/// recorded runs are the Monte Carlo's own, handed to the recorder scheme by scheme as they are
+/// flown ([`montecarlo::simulate_keeping`]); the recordings stream to temporary files and are
+/// renamed into place, as a set, after the summary. Returns the Monte Carlo and the
+/// recordings' paths.
+pub fn fly_and_record(
     file: &PlanFile,
     outputs: &Outputs,
-    options: &MonteCarloOptions,
+    options: MonteCarloOptions,
     runs_per_scheme: usize,
-) -> Result<Vec<PathBuf>> {
-    let runs = record::sampled_runs(file, options, runs_per_scheme);
-    record::write_recordings(&outputs.dir, &outputs.name, file, &runs, &Format::all())
+) -> Result<(MonteCarlo, Vec<PathBuf>)> {
+    use anyhow::Context;
+    let selection = record::Selection::monte_carlo(file, &options, runs_per_scheme);
+    let mut recorder = record::Recorder::create(
+        &outputs.dir,
+        &outputs.name,
+        &Format::all(),
+        file,
+        selection,
+        Vec::new(),
+    )?;
+    let mut recorded = Ok(());
+    let mc = montecarlo::simulate_keeping(
+        &file.mission,
+        &file.schemes,
+        options,
+        true,
+        runs_per_scheme,
+        |flight, runs| {
+            if recorded.is_ok() {
+                recorded = recorder.scheme(flight.scheme, &runs);
+            }
+        },
+    );
+    recorded.with_context(|| format!("recording in {}", outputs.dir.display()))?;
+    output::write(&outputs.summary, mc.summary.to_json().as_bytes())?;
+    let paths = recorder.finish()?;
+    Ok((mc, paths))
 }
