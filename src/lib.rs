@@ -47,6 +47,7 @@
 //! ```
 
 pub mod audit;
+pub mod bound;
 pub mod channel;
 pub mod design;
 pub mod error;

@@ -135,9 +135,15 @@ impl LinkModel {
         self.beta_bar * d2.powf(-0.5 * self.path_loss_exponent)
     }
 
+    /// Mean power gain `h(r) = beta_bar (r^2 + H^2)^(-alpha/2)` to a ground point at horizontal
+    /// distance `r`: decreasing in `r`.
+    pub fn mean_gain_at(&self, r: f64) -> f64 {
+        self.mean_gain_for_squared_distance(self.squared_distance_at(r))
+    }
+
     /// Mean power gain from a UAV at `q` to the ground point `w`.
     pub fn mean_gain(&self, q: Vec2, w: Vec2) -> f64 {
-        self.mean_gain_for_squared_distance(self.squared_distance_at((q - w).norm()))
+        self.mean_gain_at((q - w).norm())
     }
 
     /// Mean gain of the UAV-to-destination link.
@@ -148,8 +154,17 @@ impl LinkModel {
     /// The worst-case horizontal distances inside the uncertainty disc:
     /// `(r_S, r_J) = (max(||q_S - w_E_hat|| - R_E, 0), ||q_J - w_E_hat|| + R_E)`.
     pub fn worst_case_eve_distances(&self, q_s: Vec2, q_j: Vec2) -> (f64, f64) {
-        let r_s = ((q_s - self.eve_estimate).norm() - self.eve_radius).max(0.0);
-        let r_j = (q_j - self.eve_estimate).norm() + self.eve_radius;
+        self.worst_case_eve_distances_from(
+            (q_s - self.eve_estimate).norm(),
+            (q_j - self.eve_estimate).norm(),
+        )
+    }
+
+    /// [`LinkModel::worst_case_eve_distances`] from the UAVs' horizontal distances to the disc's
+    /// centre `w_E_hat`: `(max(s - R_E, 0), j + R_E)`, non-decreasing in each.
+    pub fn worst_case_eve_distances_from(&self, source_to_centre: f64, jammer_to_centre: f64) -> (f64, f64) {
+        let r_s = (source_to_centre - self.eve_radius).max(0.0);
+        let r_j = jammer_to_centre + self.eve_radius;
         (r_s, r_j)
     }
 
@@ -295,8 +310,8 @@ impl LinkModel {
         SlotGains {
             h_sd: self.gain_to_destination(q_s),
             h_jd: self.gain_to_destination(q_j),
-            h_se: self.mean_gain_for_squared_distance(self.squared_distance_at(r_s)),
-            h_je: self.mean_gain_for_squared_distance(self.squared_distance_at(r_j)),
+            h_se: self.mean_gain_at(r_s),
+            h_je: self.mean_gain_at(r_j),
         }
     }
 
