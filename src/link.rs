@@ -39,7 +39,7 @@ pub enum Scheme {
     Woj,
 }
 
-display_by_name!(Scheme);
+display_by_name!(Scheme, RateModel);
 
 impl Scheme {
     /// FUJ, GJT and WoJ, in this order.
@@ -86,15 +86,57 @@ pub struct SlotRates {
     pub harvested_mw: f64,
 }
 
-/// The mean gains of one slot's positions (see [`LinkModel::slot_gains`]).
+/// How the source sets its rates in flight (docs/model.md, section 9).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, ValueEnum)]
+#[serde(rename_all = "kebab-case")]
+#[value(rename_all = "kebab-case")]
+pub enum RateModel {
+    /// The plan's fixed-rate wiretap code: connection and secrecy outages as a real link has.
+    Fixed,
+    /// The genie reference: rates adapted to the realised channels, `[C_M - C_E]_+`.
+    Adaptive,
+}
+
+/// The fixed-rate wiretap code of one slot (docs/model.md, section 9): codeword rate `R_B` and
+/// secrecy rate `R_S <= R_B` (bits/s/Hz), chosen by the plan before the slot is flown; the
+/// source sends confidential data where `R_S > 0`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct WiretapCode {
+    pub codeword_bps_hz: f64,
+    pub secrecy_bps_hz: f64,
+}
+
+impl WiretapCode {
+    /// Whether the source sends confidential data with this code.
+    pub fn transmits(&self) -> bool {
+        self.secrecy_bps_hz > 0.0
+    }
+
+    /// The eavesdropper rate the code's redundancy absorbs, `R_B - R_S`: a realised
+    /// eavesdropper rate above it is a secrecy outage.
+    pub fn redundancy_bps_hz(&self) -> f64 {
+        self.codeword_bps_hz - self.secrecy_bps_hz
+    }
+}
+
+/// The gains one slot is planned with: the mean gains of its positions
+/// ([`LinkModel::slot_gains`]), or, with outage targets, each link's gain at the quantile its
+/// target allows (`plan::planning`). The main link and the harvester see the same S-D and J-D
+/// links but may be planned at different quantiles, hence their own fields.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SlotGains {
+    /// Source to D, for the main link.
     pub h_sd: f64,
+    /// Jammer to D, for the main link (GJT's interference).
     pub h_jd: f64,
     /// Source to the worst-case eavesdropper (nearest point of the disc).
     pub h_se: f64,
     /// Jammer to the worst-case eavesdropper (farthest point of the disc).
     pub h_je: f64,
+    /// Source to D, for the harvester.
+    pub harvest_sd: f64,
+    /// Jammer to D, for the harvester.
+    pub harvest_jd: f64,
 }
 
 /// The constants of the link model, taken from a mission.
@@ -121,6 +163,32 @@ pub const EH_ROUNDING_MW: f64 = 1e-15;
 /// `log2(1 + x)`, accurate for small x.
 pub fn log2_1p(x: f64) -> f64 {
     x.ln_1p() / std::f64::consts::LN_2
+}
+
+/// `2^r - 1`, the inverse of [`log2_1p`], accurate for small r.
+pub fn exp2_m1(r: f64) -> f64 {
+    (r * std::f64::consts::LN_2).exp_m1()
+}
+
+/// A threshold on one gain that is affine in another, `base + slope * h_other`: the inverse of
+/// a rate formula in one of its gains (see [`LinkModel::main_outage_threshold`]). `base` is
+/// infinite when the rate can never reach the level (no signal).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GainThreshold {
+    pub base: f64,
+    pub slope: f64,
+}
+
+/// The received-signal condition of an EH outage (see [`LinkModel::harvest_outage_threshold`]):
+/// `E_H < Psi` iff `source_mw h_SD + jammer_mw h_JD < needed_mw`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ReceivedThreshold {
+    /// Weight of h_SD (P_S, mW).
+    pub source_mw: f64,
+    /// Weight of h_JD (P_J where the jammer transmits, else 0; mW).
+    pub jammer_mw: f64,
+    /// The received signal power needed (mW); infinite when nothing reaches the harvester.
+    pub needed_mw: f64,
 }
 
 impl LinkModel {
@@ -202,6 +270,34 @@ impl LinkModel {
         log2_1p(zeta * p_s * h_sd / (interference + self.noise_mw))
     }
 
+    /// The inverse of [`LinkModel::main_rate_from_gains`] in `h_sd`: `C_M < rate` iff
+    /// `h_sd < base + slope * h_jd` (`slope = 0` unless the jamming hits D). With no signal
+    /// (`zeta p_s = 0`) `C_M = 0`: `base` is infinite for `rate > 0`, else 0.
+    pub fn main_outage_threshold(
+        &self,
+        scheme: Scheme,
+        p_s: f64,
+        p_j: f64,
+        zeta: f64,
+        rate: f64,
+    ) -> GainThreshold {
+        let t = exp2_m1(rate.max(0.0));
+        let signal = zeta * p_s;
+        if signal <= 0.0 {
+            let base = if t > 0.0 { f64::INFINITY } else { 0.0 };
+            return GainThreshold { base, slope: 0.0 };
+        }
+        let interference = if scheme.jamming_hits_destination() {
+            zeta * p_j
+        } else {
+            0.0
+        };
+        GainThreshold {
+            base: t * self.noise_mw / signal,
+            slope: t * interference / signal,
+        }
+    }
+
     /// Eavesdropper rate from power gains (mean or realised); the jamming always hits E
     /// (in WoJ `p_j = 0`).
     pub fn eve_rate_from_gains(
@@ -214,6 +310,53 @@ impl LinkModel {
     ) -> f64 {
         let jam = self.eve_jamming_mw(scheme, p_j, h_je);
         log2_1p(p_s * h_se / (jam + self.noise_mw))
+    }
+
+    /// The inverse of [`LinkModel::eve_rate_from_gains`] in `h_se`: `C_E > rate` iff
+    /// `h_se > base + slope * h_je`. With `p_s = 0`, `C_E = 0` never exceeds `rate >= 0`:
+    /// `base` is infinite.
+    pub fn eve_outage_threshold(
+        &self,
+        scheme: Scheme,
+        p_s: f64,
+        p_j: f64,
+        rate: f64,
+    ) -> GainThreshold {
+        let t = exp2_m1(rate.max(0.0));
+        if p_s <= 0.0 {
+            return GainThreshold {
+                base: f64::INFINITY,
+                slope: 0.0,
+            };
+        }
+        let jam = if scheme.has_jammer() { p_j } else { 0.0 };
+        GainThreshold {
+            base: t * self.noise_mw / p_s,
+            slope: t * jam / p_s,
+        }
+    }
+
+    /// The inverse of [`LinkModel::harvested_from_gains`]: `E_H < harvested_mw` iff
+    /// `P_S h_SD + P_J h_JD < harvested_mw / (eta (1 - zeta)) - N0` (the jammer's term only
+    /// where it transmits); `needed_mw` is infinite for `zeta >= 1`.
+    pub fn harvest_outage_threshold(
+        &self,
+        scheme: Scheme,
+        p_s: f64,
+        p_j: f64,
+        zeta: f64,
+        harvested_mw: f64,
+    ) -> ReceivedThreshold {
+        let split = self.eh_efficiency * (1.0 - zeta);
+        ReceivedThreshold {
+            source_mw: p_s,
+            jammer_mw: if scheme.has_jammer() { p_j } else { 0.0 },
+            needed_mw: if split > 0.0 {
+                harvested_mw / split - self.noise_mw
+            } else {
+                f64::INFINITY
+            },
+        }
     }
 
     /// Harvested power `eta (1 - zeta) (P_S h_SD + P_J h_JD + N0)` from power gains. The jammer
@@ -303,15 +446,18 @@ impl LinkModel {
         self.harvested_from_gains(scheme, p_s, p_j, 0.0, h_sd, h_jd) / self.eh_efficiency
     }
 
-    /// The four mean gains of a slot's positions: `(h_SD, h_JD, h_SE, h_JE)` with the
-    /// eavesdropper gains at the worst-case distances `r_S`, `r_J`.
+    /// The mean gains of a slot's positions: `(h_SD, h_JD, h_SE, h_JE)` with the eavesdropper
+    /// gains at the worst-case distances `r_S`, `r_J` (the harvester sees `h_SD`, `h_JD`).
     pub fn slot_gains(&self, q_s: Vec2, q_j: Vec2) -> SlotGains {
         let (r_s, r_j) = self.worst_case_eve_distances(q_s, q_j);
+        let (h_sd, h_jd) = (self.gain_to_destination(q_s), self.gain_to_destination(q_j));
         SlotGains {
-            h_sd: self.gain_to_destination(q_s),
-            h_jd: self.gain_to_destination(q_j),
+            h_sd,
+            h_jd,
             h_se: self.mean_gain_at(r_s),
             h_je: self.mean_gain_at(r_j),
+            harvest_sd: h_sd,
+            harvest_jd: h_jd,
         }
     }
 
@@ -326,7 +472,7 @@ impl LinkModel {
         p_j: f64,
         g: &SlotGains,
     ) -> Option<(f64, f64)> {
-        let received = self.received_power_from_gains(scheme, p_s, p_j, g.h_sd, g.h_jd);
+        let received = self.received_power_from_gains(scheme, p_s, p_j, g.harvest_sd, g.harvest_jd);
         if self.eh_efficiency * received < self.eh_threshold_mw {
             return None;
         }
@@ -356,6 +502,16 @@ impl LinkModel {
             smooth_secrecy_bps_hz: main - eve,
             secrecy_bps_hz: (main - eve).max(0.0),
             harvested_mw: self.harvested_power(scheme, s),
+        }
+    }
+
+    /// The nominal code of a slot, made for the mean channel: `R_B = I_M` and
+    /// `R_S = [I_M - I_E_max]_+` (docs/model.md, section 9).
+    pub fn nominal_code(&self, scheme: Scheme, s: &SlotDesign) -> WiretapCode {
+        let r = self.slot_rates(scheme, s);
+        WiretapCode {
+            codeword_bps_hz: r.main_bps_hz,
+            secrecy_bps_hz: r.secrecy_bps_hz,
         }
     }
 

@@ -180,6 +180,7 @@ pub fn make(mission: &Mission, method: Method, opts: &Options) -> Result<Report>
             runs: opts.runs,
             seed: opts.seed,
             mode: ChannelMode::Stochastic,
+            rates: mission.simulation.rates,
         },
         false,
     );
@@ -340,6 +341,8 @@ pub fn make(mission: &Mission, method: Method, opts: &Options) -> Result<Report>
                 mission,
                 p.scheme,
                 &p.design,
+                &p.codes(),
+                mission.simulation.rates,
                 crate::channel::Channel::new(mission, ChannelMode::Stochastic),
             );
             let outage = montecarlo::slot_secrecy_outage(&flight, mc.summary.runs, opts.seed);
@@ -396,9 +399,7 @@ pub fn make(mission: &Mission, method: Method, opts: &Options) -> Result<Report>
         sweeps,
     };
     let path = opts.out.join("measurements.json");
-    let text = serde_json::to_string_pretty(&measurements)? + "\n";
-    crate::io::write_atomic(&path, text.as_bytes())
-        .with_context(|| format!("writing {}", path.display()))?;
+    crate::output::write_json(&path, &measurements)?;
     written.push(path);
     Ok(Report {
         written,
@@ -429,7 +430,7 @@ fn scheme_measurements(
             );
             SchemeMeasurements {
                 scheme: p.scheme,
-                planner_status: p.status.clone(),
+                planner_status: p.status,
                 iterations: p.iterations,
                 planned_asr_bps_hz: p.asr_bps_hz,
                 baseline_planned_asr_bps_hz: b.asr_bps_hz,

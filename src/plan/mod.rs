@@ -24,6 +24,8 @@ mod file;
 pub mod history;
 pub mod multiplier;
 pub mod paper;
+pub mod planning;
+pub mod reliable;
 pub mod route;
 
 pub use baseline::baseline;
@@ -33,7 +35,7 @@ pub use history::{Block, ConicStatus, HistoryEntry, PlanStatus, StepStatus};
 use crate::audit::{audit, Audit};
 use crate::design::Design;
 use crate::error::InputError;
-use crate::link::Scheme;
+use crate::link::{Scheme, WiretapCode};
 use crate::mission::{Method, Mission};
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
@@ -73,13 +75,37 @@ pub struct SchemePlan {
     pub plan_seconds: f64,
     #[serde(flatten)]
     pub design: Design,
-    /// Planned instantaneous secrecy rate `[I_M - I_E_max]_+` per slot.
+    /// Planned instantaneous secrecy rate `[I_M - I_E_max]_+` per slot (mean channel).
     pub isr_bps_hz: Vec<f64>,
+    /// The fixed-rate wiretap code per slot: codeword rate `R_B` (bits/s/Hz). A nominal plan
+    /// has `R_B = I_M` of the mean channel (docs/model.md, section 9).
+    #[serde(default)]
+    pub codeword_rate_bps_hz: Vec<f64>,
+    /// The code's secrecy rate `R_S` per slot (bits/s/Hz); the source transmits where it is
+    /// > 0. A nominal plan has `R_S = [I_M - I_E_max]_+`.
+    #[serde(default)]
+    pub secrecy_rate_bps_hz: Vec<f64>,
     /// Planned harvested power per slot (mW).
     pub harvested_mw: Vec<f64>,
+    /// With outage targets: the targets and the exact predicted outages and delivered ASR of
+    /// the plan's codes (docs/outage.md).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub reliability: Option<reliable::Reliability>,
 }
 
 impl SchemePlan {
+    /// The plan's wiretap code, one per slot.
+    pub fn codes(&self) -> Vec<WiretapCode> {
+        self.codeword_rate_bps_hz
+            .iter()
+            .zip(&self.secrecy_rate_bps_hz)
+            .map(|(&b, &s)| WiretapCode {
+                codeword_bps_hz: b,
+                secrecy_bps_hz: s,
+            })
+            .collect()
+    }
+
     /// Assemble a plan from a final design: computes ASR, smooth objective, per-slot series and
     /// the audit with the link model.
     pub fn from_design(
@@ -102,6 +128,9 @@ impl SchemePlan {
             audit: audit(mission, scheme, &design),
             plan_seconds: run.plan_seconds,
             isr_bps_hz: rates.iter().map(|r| r.secrecy_bps_hz).collect(),
+            codeword_rate_bps_hz: rates.iter().map(|r| r.main_bps_hz).collect(),
+            secrecy_rate_bps_hz: rates.iter().map(|r| r.secrecy_bps_hz).collect(),
+            reliability: None,
             harvested_mw: rates.iter().map(|r| r.harvested_mw).collect(),
             design,
         }
@@ -136,6 +165,18 @@ pub fn plan_scheme(
             .into());
         }
     }
+    if mission.planner.targets.any() {
+        if method != Method::EhAware {
+            return Err(InputError::new(
+                "(mission)",
+                "planner.method",
+                method.to_string(),
+                "outage targets (planner.*_outage_max) are planned by the eh-aware method only",
+            )
+            .into());
+        }
+        return reliable::plan(mission, scheme);
+    }
     let (design, run) = match method {
         Method::Baseline => {
             let design = baseline(mission, scheme);
@@ -159,7 +200,7 @@ pub fn plan_scheme(
             (design, run)
         }
         Method::Paper => paper::plan(mission, scheme)?,
-        Method::EhAware => eh_aware::plan(mission, scheme)?,
+        Method::EhAware => eh_aware::plan(&planning::Planning::nominal(mission), scheme)?,
     };
     Ok(SchemePlan::from_design(
         mission, scheme, method, design, run,
@@ -191,7 +232,7 @@ pub fn plan_schemes(
 pub fn warn_solver_failures(plans: &[SchemePlan]) {
     for p in plans {
         if p.status == PlanStatus::SolverFailure {
-            eprintln!(
+            crate::errln!(
                 "warning: {}: a solver failed; the plan holds the last good iterate (see its history)",
                 p.scheme
             );
@@ -208,7 +249,7 @@ pub fn summary_table(plans: &[SchemePlan]) -> String {
         "scheme  method    status          ASR bits/s/Hz  smooth obj  iterations  seconds  max violation"
     );
     for p in plans {
-        let status = serde_json::to_value(&p.status)
+        let status = serde_json::to_value(p.status)
             .ok()
             .and_then(|v| v.as_str().map(str::to_string))
             .unwrap_or_default();
@@ -224,6 +265,22 @@ pub fn summary_table(plans: &[SchemePlan]) -> String {
             p.plan_seconds,
             p.audit.max_violation
         );
+    }
+    for p in plans {
+        if let Some(r) = &p.reliability {
+            let _ = writeln!(
+                s,
+                "{:<7} reliable: delivered ASR {:.4} bits/s/Hz; predicted outages: connection {:.4}, secrecy {:.4} at the worst eavesdropper ({:.4} uniform in the disc), EH {:.4}; {} of {} slots transmit",
+                p.scheme,
+                r.delivered_asr_bps_hz,
+                r.connection_outage,
+                r.secrecy_outage_worst,
+                r.secrecy_outage,
+                r.eh_outage,
+                r.transmitting_slots,
+                p.design.slots()
+            );
+        }
     }
     s
 }

@@ -9,8 +9,10 @@
 use crate::channel::ChannelMode;
 use crate::error::InputError;
 use crate::input::{parse_table, TableReader, MAX_RUNS};
-use crate::link::Scheme;
-use crate::mission::{Method, Mission, Override, EMBEDDED_ORIGIN, PAPER_MISSION_TOML};
+use crate::link::{RateModel, Scheme};
+use crate::mission::{
+    Method, Mission, Override, EMBEDDED_ORIGIN, OPTIONAL_REAL_KEYS, PAPER_MISSION_TOML,
+};
 use crate::named::{display_by_name, Named};
 use clap::ValueEnum;
 use serde::{Deserialize, Serialize};
@@ -84,6 +86,8 @@ pub struct SweepSpec {
     pub method: Method,
     pub runs: usize,
     pub seed: u64,
+    /// How the simulated source sets its rates: the base mission's `simulation.rates`.
+    pub rates: RateModel,
     pub streams: Streams,
     /// The simulator's channel: stochastic (LoS/NLoS and fading) or the average channel.
     pub channel: ChannelMode,
@@ -280,9 +284,13 @@ fn read_parameter(
         Value::String(s) => s,
         v => return Err(pr.err("key", v.to_string(), "must be a string \"section.key\"")),
     };
+    let optional = OPTIONAL_REAL_KEYS
+        .contains(&key.as_str())
+        .then_some(Value::Float(0.0));
     let base_value = key
         .split_once('.')
-        .and_then(|(section, k)| canonical.get(section)?.as_table()?.get(k));
+        .and_then(|(section, k)| canonical.get(section)?.as_table()?.get(k))
+        .or(optional.as_ref());
     let Some(base_value) = base_value else {
         return Err(pr.err(
             "key",
@@ -551,6 +559,7 @@ impl Sweep {
                 method,
                 runs,
                 seed,
+                rates: base.mission.simulation.rates,
                 streams,
                 channel,
                 parameters,

@@ -35,6 +35,7 @@ use crate::mission::Mission;
 use crate::plan::conic::{Affine, ConicProblem, ConicSettings, Var, VarBlock};
 use crate::plan::executor::{AcceptRule, Iterate, TrustRegion, Verdict};
 use crate::plan::history::{Block, HistoryEntry, PlanStatus, StepStatus};
+use crate::plan::planning::Planning;
 use crate::plan::route::{RouteConstraints, SlotPosition};
 use nalgebra::{DMatrix, SymmetricEigen};
 use std::time::Instant;
@@ -110,10 +111,10 @@ fn slot_point(mission: &Mission, layout: Layout, design: &Design, n: usize) -> S
 /// The slot value `I_M(zeta*) - I_E_max` (unclipped) at scaled offset `delta`, or `None` where
 /// EH fails.
 fn value_at_offset(
-    link: &LinkModel,
+    planning: &Planning,
     scheme: Scheme,
     layout: Layout,
-    sp: &SlotPoint,
+    (n, sp): (usize, &SlotPoint),
     q_j_fixed: Vec2,
     delta: &[f64],
 ) -> Option<f64> {
@@ -124,8 +125,10 @@ fn value_at_offset(
     let q_j = layout
         .q_j()
         .map_or(q_j_fixed, |i| Vec2::new(v(i), v(i + 1)));
-    let g = link.slot_gains(q_s, q_j);
-    link.eh_tight_secrecy_from_gains(scheme, p_s, p_j, &g)
+    let g = planning.slot_gains(n, q_s, q_j);
+    planning
+        .link
+        .eh_tight_secrecy_from_gains(scheme, p_s, p_j, &g)
         .map(|(value, _)| value)
 }
 
@@ -181,15 +184,13 @@ pub enum ActiveSet {
 
 impl ActiveSet {
     /// The value the loop maximises (bits/s/Hz).
-    pub fn objective(&self, link: &LinkModel, scheme: Scheme, design: &Design) -> f64 {
+    pub fn objective(&self, planning: &Planning, scheme: Scheme, design: &Design) -> f64 {
         match self {
-            ActiveSet::Transmitting => design.asr(link, scheme),
+            ActiveSet::Transmitting => planning.asr(scheme, design),
             ActiveSet::Slots(mask) => {
-                design
-                    .slot_iter()
-                    .zip(mask)
-                    .filter(|(_, &m)| m)
-                    .map(|(s, _)| link.smooth_secrecy_rate(scheme, &s))
+                (0..design.slots())
+                    .filter(|&n| mask[n])
+                    .map(|n| planning.smooth_secrecy(scheme, n, &design.slot(n)))
                     .sum::<f64>()
                     / design.slots() as f64
             }
@@ -230,9 +231,11 @@ pub struct ReceivedTermBound {
 }
 
 impl ReceivedTermBound {
-    pub fn new(link: &LinkModel, p0: f64, u0: f64) -> ReceivedTermBound {
+    /// The bound of a term whose gain at `u0` is `gain_u0` (the planning gain; for the mean
+    /// channel `beta_bar u0^(-a)`, for which the bound is proved).
+    pub fn new(link: &LinkModel, p0: f64, u0: f64, gain_u0: f64) -> ReceivedTermBound {
         ReceivedTermBound {
-            v0: p0 * link.mean_gain_for_squared_distance(u0),
+            v0: p0 * gain_u0,
             u0,
             a: 0.5 * link.path_loss_exponent,
         }
@@ -267,6 +270,7 @@ pub struct JointStep {
 /// The program of one joint step under construction: the scaled change `delta` of every
 /// slot's variables about the current point.
 struct JointProgram<'a> {
+    planning: &'a Planning<'a>,
     mission: &'a Mission,
     link: LinkModel,
     scheme: Scheme,
@@ -281,7 +285,8 @@ struct JointProgram<'a> {
 type SlotModels = Vec<Option<(Vec<f64>, DMatrix<f64>)>>;
 
 impl<'a> JointProgram<'a> {
-    fn new(mission: &'a Mission, scheme: Scheme, design: &'a Design) -> JointProgram<'a> {
+    fn new(planning: &'a Planning<'a>, scheme: Scheme, design: &'a Design) -> JointProgram<'a> {
+        let mission = planning.mission;
         let layout = Layout {
             has_jammer: scheme.has_jammer(),
         };
@@ -292,8 +297,9 @@ impl<'a> JointProgram<'a> {
         let mut p = ConicProblem::new();
         let delta = p.add_block("delta", layout.per_slot() * n_slots);
         JointProgram {
+            planning,
             mission,
-            link: mission.link_model(),
+            link: planning.link,
             scheme,
             design,
             layout,
@@ -319,10 +325,10 @@ impl<'a> JointProgram<'a> {
             let sp = &self.points[n];
             let value = |delta: &[f64]| {
                 value_at_offset(
-                    &self.link,
+                    self.planning,
                     self.scheme,
                     self.layout,
-                    sp,
+                    (n, sp),
                     self.design.q_j[n],
                     delta,
                 )
@@ -473,7 +479,8 @@ impl<'a> JointProgram<'a> {
             for (pi, qi) in pairs {
                 let q = Vec2::new(sp.x0[qi], sp.x0[qi + 1]);
                 let u0 = (q - w_d).norm_squared() + h2;
-                let bound = ReceivedTermBound::new(&self.link, sp.x0[pi], u0);
+                let gain = self.planning.harvest_gain(n, u0);
+                let bound = ReceivedTermBound::new(&self.link, sp.x0[pi], u0, gain);
                 if bound.v0 > NEGLIGIBLE_TERM * need_mw.max(0.0) && sp.x0[pi] > 0.0 {
                     terms.push((n, pi, qi, bound));
                 }
@@ -570,7 +577,7 @@ impl<'a> JointProgram<'a> {
                 }
             }
         }
-        cand.set_eh_tight_psr(&self.link, self.scheme);
+        self.planning.set_eh_tight_psr(self.scheme, &mut cand);
         JointStep {
             candidate: Some(cand),
             predicted_gain_bps_hz: predicted / self.slots() as f64,
@@ -581,14 +588,14 @@ impl<'a> JointProgram<'a> {
 
 /// One joint trust-region step of radius `rho` from `design` (zeta EH-tight).
 pub fn joint_step(
-    mission: &Mission,
+    planning: &Planning,
     scheme: Scheme,
     design: &Design,
     active: &ActiveSet,
     rho: f64,
     conic: &ConicSettings,
 ) -> JointStep {
-    let mut program = JointProgram::new(mission, scheme, design);
+    let mut program = JointProgram::new(planning, scheme, design);
     let models = program.add_objective(active);
     program.add_trust_region(rho);
     program.add_power_limits();
@@ -619,22 +626,22 @@ fn joint_note(rho: f64, verdict: &Verdict, value: f64) -> String {
 /// trust region collapsed on solves that gave no usable solution (the design is then the last
 /// good iterate).
 pub fn polish(
-    mission: &Mission,
+    planning: &Planning,
     scheme: Scheme,
     design: Design,
     active: &ActiveSet,
     settings: &PolishSettings,
     mut history: Option<(&mut Vec<HistoryEntry>, usize, &str)>,
 ) -> (Design, PlanStatus) {
-    let objective = |link: &LinkModel, d: &Design| active.objective(link, scheme, d);
+    let objective = |_: &LinkModel, d: &Design| active.objective(planning, scheme, d);
     let rule = AcceptRule::improves(settings.min_gain);
     let tol = settings.audit_tolerance;
-    let mut it = Iterate::new(mission, scheme, design, tol, rule, objective);
+    let mut it = Iterate::new(planning, scheme, design, tol, rule, objective);
     let mut region = TrustRegion::new(RHO_START, RHO_MAX);
     for _ in 0..settings.max_steps {
         let t = Instant::now();
         let rho = region.rho;
-        let step = joint_step(mission, scheme, &it.design, active, rho, &settings.conic);
+        let step = joint_step(planning, scheme, &it.design, active, rho, &settings.conic);
         let failed = step.candidate.is_none();
         let predicted = step.predicted_gain_bps_hz;
         let judged = it.judge(step.candidate, objective);
