@@ -230,7 +230,11 @@ impl LinkModel {
 
     /// [`LinkModel::worst_case_eve_distances`] from the UAVs' horizontal distances to the disc's
     /// centre `w_E_hat`: `(max(s - R_E, 0), j + R_E)`, non-decreasing in each.
-    pub fn worst_case_eve_distances_from(&self, source_to_centre: f64, jammer_to_centre: f64) -> (f64, f64) {
+    pub fn worst_case_eve_distances_from(
+        &self,
+        source_to_centre: f64,
+        jammer_to_centre: f64,
+    ) -> (f64, f64) {
         let r_s = (source_to_centre - self.eve_radius).max(0.0);
         let r_j = jammer_to_centre + self.eve_radius;
         (r_s, r_j)

@@ -136,6 +136,23 @@ enum Command {
         /// Write the plan file here.
         #[arg(short = 'o', long = "output", value_name = "PLAN.json")]
         output: Option<PathBuf>,
+        /// Also compute each scheme's certified upper bound on the optimum and print the
+        /// plan's gap to it (docs/bound.md).
+        #[arg(long)]
+        bound: bool,
+    },
+    /// Certified upper bound on the best achievable ASR per scheme, against the plan of the
+    /// mission's method: prints the bound, the plan's ASR, the gap and the dual prices
+    /// (docs/bound.md).
+    Bound {
+        #[command(flatten)]
+        mission: MissionArgs,
+        /// Which scheme to bound.
+        #[arg(long, value_enum, default_value_t = SchemeChoice::All, ignore_case = true)]
+        scheme: SchemeChoice,
+        /// Also write the rows as JSON (`{"schemes": [...]}`).
+        #[arg(long, value_name = "FILE")]
+        json: Option<PathBuf>,
     },
     /// Fly a plan file's schemes under the simulated channel (Monte Carlo) and print a table.
     Fly {
@@ -266,7 +283,13 @@ fn run(cli: Cli) -> Result<()> {
             scheme,
             method,
             output,
-        } => plan(&mission, scheme, method, output.as_deref()),
+            bound,
+        } => plan(&mission, scheme, method, output.as_deref(), bound),
+        Command::Bound {
+            mission,
+            scheme,
+            json,
+        } => bound(&mission, scheme, json.as_deref()),
         Command::Fly {
             plan,
             fly,
@@ -336,6 +359,7 @@ fn plan(
     scheme: SchemeChoice,
     method: Option<Method>,
     output: Option<&Path>,
+    bound: bool,
 ) -> Result<()> {
     let m = mission.load()?;
     let method = method.unwrap_or(m.planner.method);
@@ -343,8 +367,27 @@ fn plan(
     let plans = plan_and_fly::plan_schemes(&m, &scheme.schemes(), method)?;
     let file = PlanFile::new(m, plans);
     out!("{}", uavsim::plan::summary_table(&file.schemes));
+    if bound {
+        let options = uavsim::bound::default_options();
+        let report = uavsim::bound::report::bound_plans(&file.mission, &file.schemes, &options);
+        out!("{}", report.to_text());
+    }
     if let Some(path) = output {
         uavsim::output::write_json(path, &file)?;
+        outln!("wrote {}", uavsim::output::shown(path));
+    }
+    Ok(())
+}
+
+fn bound(mission: &MissionArgs, scheme: SchemeChoice, json: Option<&Path>) -> Result<()> {
+    let m = mission.load()?;
+    uavsim::output::claim_stdout(&[("--json", json)])?;
+    let plans = plan_and_fly::plan_schemes(&m, &scheme.schemes(), m.planner.method)?;
+    let options = uavsim::bound::default_options();
+    let report = uavsim::bound::report::bound_plans(&m, &plans, &options);
+    out!("{}", report.to_text());
+    if let Some(path) = json {
+        uavsim::output::write_json(path, &report)?;
         outln!("wrote {}", uavsim::output::shown(path));
     }
     Ok(())

@@ -146,9 +146,7 @@ impl Region {
 
     /// This region cut to the annulus `rho_lo <= ||q - centre|| <= rho_hi`.
     pub fn annulus(&self, centre: Vec2, rho_lo: f64, rho_hi: f64) -> Region {
-        let mut cut = self
-            .clone()
-            .with(DiscConstraint::inside(centre, rho_hi));
+        let mut cut = self.clone().with(DiscConstraint::inside(centre, rho_hi));
         if rho_lo > 0.0 {
             cut = cut.with(DiscConstraint::outside(centre, rho_lo));
         }
@@ -171,9 +169,10 @@ impl Region {
 
     /// The length scale of this region seen from `p`, for the slack.
     fn scale(&self, p: Vec2) -> f64 {
-        let c = self.constraints.iter().fold(0.0_f64, |m, c| {
-            m.max(c.centre.norm()).max(c.radius)
-        });
+        let c = self
+            .constraints
+            .iter()
+            .fold(0.0_f64, |m, c| m.max(c.centre.norm()).max(c.radius));
         1.0 + 2.0 * c + p.norm()
     }
 

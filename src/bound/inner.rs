@@ -28,7 +28,7 @@
 
 use super::geometry::Region;
 use crate::geom::Vec2;
-use crate::link::{LinkModel, Scheme};
+use crate::link::{exp2_m1, LinkModel, Scheme};
 use std::cmp::Ordering;
 use std::collections::{BinaryHeap, HashMap};
 
@@ -234,8 +234,16 @@ impl<'a> SlotModel<'a> {
             hi: [
                 self.zone_radius,
                 self.peak_s_mw,
-                if self.scheme.has_jammer() { self.zone_radius } else { 0.0 },
-                if self.scheme.has_jammer() { self.peak_j_mw } else { 0.0 },
+                if self.scheme.has_jammer() {
+                    self.zone_radius
+                } else {
+                    0.0
+                },
+                if self.scheme.has_jammer() {
+                    self.peak_j_mw
+                } else {
+                    0.0
+                },
             ],
         };
         let mut search = Search {
@@ -274,27 +282,9 @@ impl<'a> SlotModel<'a> {
             let best = best_value(&search);
             let tolerance = options.absolute_tolerance + options.relative_tolerance * best.abs();
             if node.upper <= best + tolerance {
-                if std::env::var("BOUND_DEBUG2").is_ok() {
-                    let mut v: Vec<Node> = queue.into_vec();
-                    v.push(node);
-                    v.sort_by(|a, b| b.cmp(a));
-                    eprintln!("open {} best {best}", v.len());
-                    for n in v.iter().take(8) {
-                        eprintln!("  up {:.6} lo {:?} hi {:?}", n.upper, n.cell.lo, n.cell.hi);
-                    }
-                }
                 return finish(&search, Some(node.upper), true);
             }
             if search.cells >= options.max_cells {
-                if std::env::var("BOUND_DEBUG2").is_ok() {
-                    let mut v: Vec<Node> = queue.into_vec();
-                    v.push(node);
-                    v.sort_by(|a, b| b.cmp(a));
-                    eprintln!("cap: open {} best {best}", v.len());
-                    for n in v.iter().take(8) {
-                        eprintln!("  up {:.6} lo {:?} hi {:?}", n.upper, n.cell.lo, n.cell.hi);
-                    }
-                }
                 return finish(&search, Some(node.upper), false);
             }
             for child in search.split(node, dims).into_iter().flatten() {
@@ -307,6 +297,25 @@ impl<'a> SlotModel<'a> {
         finish(&search, None, true)
     }
 }
+
+/// Where a cell's coordinate `d` is split: distances at the midpoint; powers, on which the
+/// rates depend through their logarithm, at the geometric mean (a cell reaching down to 0 at a
+/// sixteenth of its upper end, down to [`POWER_FLOOR`] times the root's width).
+fn split_point(d: usize, lo: f64, hi: f64, root_hi: f64) -> f64 {
+    let power = d == P_S || d == P_J;
+    if !power || hi <= POWER_FLOOR * root_hi {
+        0.5 * (lo + hi)
+    } else if lo <= 0.0 {
+        hi / ZERO_SPLIT
+    } else {
+        (lo * hi).sqrt()
+    }
+}
+
+/// Relative power below which power cells are split at their midpoint.
+const POWER_FLOOR: f64 = 1e-9;
+/// A power cell `[0, hi]` is split at `hi / ZERO_SPLIT`.
+const ZERO_SPLIT: f64 = 16.0;
 
 /// The state of one branch and bound.
 struct Search<'s, 'a> {
@@ -355,7 +364,7 @@ impl Search<'_, '_> {
             if cell.hi[d] <= cell.lo[d] {
                 continue;
             }
-            let mid = 0.5 * (cell.lo[d] + cell.hi[d]);
+            let mid = split_point(d, cell.lo[d], cell.hi[d], self.root.hi[d]);
             let mut low = cell;
             low.hi[d] = mid;
             let mut high = cell;
@@ -383,7 +392,8 @@ impl Search<'_, '_> {
     }
 
     fn best_value(&self) -> f64 {
-        self.best.map_or(f64::NEG_INFINITY, |b| b.value(self.prices))
+        self.best
+            .map_or(f64::NEG_INFINITY, |b| b.value(self.prices))
     }
 
     /// The cell's bound, or `None` when it holds no feasible point; offers the cell's witness
@@ -466,17 +476,76 @@ impl Search<'_, '_> {
             return None;
         }
         let zeta = (link.eh_tight_psr_for_received(received) + ZETA_MARGIN).min(1.0);
-        let main = link.main_rate_from_gains(scheme, p_s_hi, p_j_lo, zeta, h_sd_hi, h_jd.0);
-        let eve = link.eve_rate_from_gains(scheme, p_s_hi, p_j_hi, source.h_e, h_je_hi);
-        let secrecy = (main - eve).max(0.0) + RATE_MARGIN;
-        Some(secrecy - self.prices.source * p_s_lo - self.prices.jammer * p_j_lo)
+        // With zeta, the gains and P_J at their optimistic ends the secrecy rate depends on P_S
+        // alone: log2(1 + a P_S) - log2(1 + b P_S), whose [.]_+ minus lambda_S P_S is concave
+        // (docs/bound.md, "The source power"). a and b are the SNRs per mW, from the link model.
+        let main = |p: f64| link.main_rate_from_gains(scheme, p, p_j_lo, zeta, h_sd_hi, h_jd.0);
+        let eve = |p: f64| link.eve_rate_from_gains(scheme, p, p_j_hi, source.h_e, h_je_hi);
+        let snr = SnrPerMw {
+            main: exp2_m1(main(1.0)),
+            eve: exp2_m1(eve(1.0)),
+        };
+        let price = self.prices.source;
+        let value = |p: f64| (main(p) - eve(p)).max(0.0) - price * p;
+        let best = snr.concave_upper(price, (p_s_lo, p_s_hi), value);
+        Some(best + RATE_MARGIN - self.prices.jammer * p_j_lo)
+    }
+}
+
+/// The SNRs per mW of source power of the main link and of the worst-case eavesdropper, with
+/// everything but `P_S` fixed: the secrecy rate is `log2(1 + a P) - log2(1 + b P)`.
+#[derive(Debug, Clone, Copy)]
+struct SnrPerMw {
+    main: f64,
+    eve: f64,
+}
+
+impl SnrPerMw {
+    /// `d/dP [log2(1 + a P) - log2(1 + b P)]`.
+    fn secrecy_slope(&self, p: f64) -> f64 {
+        let (a, b) = (self.main, self.eve);
+        (a / (1.0 + a * p) - b / (1.0 + b * p)) / std::f64::consts::LN_2
+    }
+
+    /// The maximiser over `P >= 0` of `log2(1 + a P) - log2(1 + b P) - price P` (a > b): the
+    /// positive root of `a b P^2 + (a + b) P + 1 - (a - b) / (price ln 2) = 0`; infinite at
+    /// price 0, 0 when the slope at 0 is below the price.
+    fn stationary_point(&self, price: f64) -> f64 {
+        let (a, b) = (self.main, self.eve);
+        if price <= 0.0 {
+            return f64::INFINITY;
+        }
+        let k = (a - b) / (price * std::f64::consts::LN_2);
+        if k <= 1.0 {
+            return 0.0;
+        }
+        let root = ((a - b) * (a - b) + 4.0 * a * b * k).sqrt();
+        // (root^2 - (a + b)^2) / (2 a b (root + a + b)), without cancellation.
+        2.0 * (k - 1.0) / (root + a + b)
+    }
+
+    /// An upper bound of `value(P) = [log2(1 + a P) - log2(1 + b P)]_+ - price P` over
+    /// `[lo, hi]`: for `a <= b` the rate part is 0 and the maximum is `value(lo)`; for `a > b`
+    /// `value` is concave, so its tangent at the (rounded) stationary point `c`, clamped to the
+    /// interval, bounds it: `value(c) + max(s (lo - c), s (hi - c))` with `s` the slope at `c`.
+    fn concave_upper(&self, price: f64, (lo, hi): (f64, f64), value: impl Fn(f64) -> f64) -> f64 {
+        if self.main <= self.eve {
+            return value(lo);
+        }
+        let c = self.stationary_point(price).clamp(lo, hi);
+        let slope = self.secrecy_slope(c) - price;
+        value(c) + (slope * (lo - c)).max(slope * (hi - c))
     }
 }
 
 impl SlotModel<'_> {
     /// The slot's value at a point, with zeta EH-tight; `None` when EH fails there.
     pub fn point(&self, p_s_mw: f64, p_j_mw: f64, q_s: Vec2, q_j: Vec2) -> Option<SlotPoint> {
-        let p_j_mw = if self.scheme.has_jammer() { p_j_mw } else { 0.0 };
+        let p_j_mw = if self.scheme.has_jammer() {
+            p_j_mw
+        } else {
+            0.0
+        };
         let gains = self.link.slot_gains(q_s, q_j);
         let (secrecy, _zeta) =
             self.link

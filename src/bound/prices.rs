@@ -151,10 +151,14 @@ fn golden(mut lo: f64, mut hi: f64, f: impl Fn(f64) -> f64) -> f64 {
         }
     }
     // The ends are candidates too (a minimum at 0 is common: a budget that does not bind).
-    [(lo, f(lo)), (0.5 * (lo + hi), f(0.5 * (lo + hi))), (hi, f(hi))]
-        .into_iter()
-        .min_by(|x, y| x.1.total_cmp(&y.1))
-        .map_or(lo, |x| x.0)
+    [
+        (lo, f(lo)),
+        (0.5 * (lo + hi), f(0.5 * (lo + hi))),
+        (hi, f(hi)),
+    ]
+    .into_iter()
+    .min_by(|x, y| x.1.total_cmp(&y.1))
+    .map_or(lo, |x| x.0)
 }
 
 /// The best starting points of each group at `prices`: the model's best point per group.
@@ -178,7 +182,11 @@ pub fn search(problem: &SchemeProblem, options: &SearchOptions) -> SearchResult 
     let mut model = LowerModel::new(problem);
     let first = Prices {
         source: 1.0,
-        jammer: if problem.scheme.has_jammer() { 1.0 } else { 0.0 },
+        jammer: if problem.scheme.has_jammer() {
+            1.0
+        } else {
+            0.0
+        },
     };
     let mut value = problem.evaluate(first, &options.coarse, &[]);
     model.add(&value);
@@ -195,9 +203,6 @@ pub fn search(problem: &SchemeProblem, options: &SearchOptions) -> SearchResult 
         }
         value = problem.evaluate(next, &options.coarse, &starts(&model, next));
         model.add(&value);
-        if std::env::var("BOUND_DEBUG").is_ok() {
-            eprintln!("coarse at {:?}: upper {} estimate {} model {}", next, value.upper_bps_hz, value.estimate_bps_hz, model.value(next));
-        }
         evaluations += 1;
         if value.upper_bps_hz < best.upper_bps_hz {
             best = value.clone();

@@ -1,0 +1,103 @@
+//! What `uavsim bound` prints and writes: per scheme the certified upper bound, the plan's true
+//! ASR (planned with the mission's method), the certified gap `(upper - plan) / upper`, the
+//! prices and the seconds; the JSON is `{"schemes": [...]}` with those field names.
+
+use super::prices::SearchOptions;
+use super::{gap, scheme_bound, SchemeBound};
+use crate::link::Scheme;
+use crate::mission::{Method, Mission};
+use crate::plan::SchemePlan;
+use serde::Serialize;
+
+/// One scheme's row.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct BoundRow {
+    pub scheme: Scheme,
+    pub method: Method,
+    pub upper_bound_bps_hz: f64,
+    pub plan_asr_bps_hz: f64,
+    /// `(upper - plan) / upper`.
+    pub gap: f64,
+    pub lambda_s: f64,
+    pub lambda_j: f64,
+    /// Seconds to compute the bound (the planning not included).
+    pub seconds: f64,
+    /// Seconds the planner took.
+    pub plan_seconds: f64,
+    pub dual_estimate_bps_hz: f64,
+    pub evaluations: usize,
+    pub inner_problems: usize,
+    pub capped_inner_problems: usize,
+}
+
+/// The JSON `uavsim bound --json` writes.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct BoundReport {
+    pub schemes: Vec<BoundRow>,
+}
+
+impl BoundRow {
+    /// The row of `plan` against its scheme's `bound`.
+    pub fn new(bound: &SchemeBound, plan: &SchemePlan) -> BoundRow {
+        BoundRow {
+            scheme: bound.scheme,
+            method: plan.method,
+            upper_bound_bps_hz: bound.upper_bound_bps_hz,
+            plan_asr_bps_hz: plan.asr_bps_hz,
+            gap: gap(bound.upper_bound_bps_hz, plan.asr_bps_hz),
+            lambda_s: bound.lambda_s,
+            lambda_j: bound.lambda_j,
+            seconds: bound.seconds,
+            plan_seconds: plan.plan_seconds,
+            dual_estimate_bps_hz: bound.dual_estimate_bps_hz,
+            evaluations: bound.evaluations,
+            inner_problems: bound.inner_problems,
+            capped_inner_problems: bound.capped_inner_problems,
+        }
+    }
+}
+
+/// The bound of every plan's scheme on `mission`, one after the other (each uses every thread).
+pub fn bound_plans(
+    mission: &Mission,
+    plans: &[SchemePlan],
+    options: &SearchOptions,
+) -> BoundReport {
+    let schemes = plans
+        .iter()
+        .map(|p| BoundRow::new(&scheme_bound(mission, p.scheme, options), p))
+        .collect();
+    BoundReport { schemes }
+}
+
+impl BoundReport {
+    /// The table `uavsim bound` prints.
+    pub fn to_text(&self) -> String {
+        use std::fmt::Write as _;
+        let mut s = String::from(
+            "scheme  method    upper bound  plan ASR    gap      lambda_S   lambda_J   seconds\n",
+        );
+        for r in &self.schemes {
+            let _ = writeln!(
+                s,
+                "{:<7} {:<9} {:>11.4} {:>9.4} {:>7.3} % {:>9.4} {:>10.4} {:>9.2}",
+                r.scheme,
+                r.method,
+                r.upper_bound_bps_hz,
+                r.plan_asr_bps_hz,
+                100.0 * r.gap,
+                r.lambda_s,
+                r.lambda_j,
+                r.seconds
+            );
+            if r.capped_inner_problems > 0 {
+                let _ = writeln!(
+                    s,
+                    "{:<7} {} of {} inner problems stopped at the cell cap: the bound is valid but looser",
+                    r.scheme, r.capped_inner_problems, r.inner_problems
+                );
+            }
+        }
+        s
+    }
+}
