@@ -1,5 +1,6 @@
 //! uavsim's integration tests: one binary, one folder per domain.
 
+mod bound;
 mod channel;
 mod cluster;
 mod figures;

@@ -34,8 +34,9 @@ use serde::Serialize;
 use std::time::Instant;
 
 /// The default search: coarse evaluations (10 000 cells per inner problem) refine the prices,
-/// one final evaluation (250 000 cells per inner problem) gives the bound; both stop an inner
-/// problem early once its bound is within 1e-3 (relative and absolute) of its best point.
+/// one final evaluation (250 000 cells per inner problem) gives the bound. An inner problem
+/// stops early once its bound is within 1e-3 (coarse) or 1e-4 (final), relative and absolute,
+/// of its best point.
 pub fn default_options() -> SearchOptions {
     SearchOptions {
         coarse: InnerOptions {
@@ -44,8 +45,8 @@ pub fn default_options() -> SearchOptions {
             max_cells: 10_000,
         },
         fine: InnerOptions {
-            absolute_tolerance: 1e-3,
-            relative_tolerance: 1e-3,
+            absolute_tolerance: 1e-4,
+            relative_tolerance: 1e-4,
             max_cells: 250_000,
         },
         max_coarse: 8,

@@ -1,0 +1,127 @@
+//! The bound against every feasible design the project makes: all three planners on three
+//! missions, random feasible designs and the yardstick's stored plans (docs/planner.md's table).
+
+use super::common::{mission, random_design, rng};
+use super::{light_options, PLAN_SLACK_BPS_HZ};
+use uavsim::audit::audit;
+use uavsim::bound::{gap, scheme_bound};
+use uavsim::mission::{Method, Mission, Override};
+use uavsim::plan::plan_schemes;
+use uavsim::{Design, Scheme};
+
+const RESULTS: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tools/yardstick/results");
+const YARDSTICK: [&str; 5] = ["paper", "eve_close", "radius05", "alpha3", "n300"];
+
+fn bounds(m: &Mission) -> Vec<(Scheme, f64)> {
+    Scheme::all()
+        .iter()
+        .map(|&s| (s, scheme_bound(m, s, &light_options()).upper_bound_bps_hz))
+        .collect()
+}
+
+fn assert_below(what: &str, scheme: Scheme, upper: f64, asr: f64) {
+    eprintln!(
+        "{what} {scheme}: ASR {asr:.5} bound {upper:.5} (gap {:.3} %)",
+        100.0 * gap(upper, asr)
+    );
+    assert!(
+        asr <= upper + PLAN_SLACK_BPS_HZ,
+        "{what} {scheme}: ASR {asr} above the certified bound {upper}"
+    );
+}
+
+#[test]
+fn bound_is_at_or_above_every_planner_and_random_designs() {
+    let missions = [
+        ("paper", mission(&[])),
+        (
+            "eve closer to D",
+            mission(&["geometry.eve_estimate=[1.0, 0.0]"]),
+        ),
+    ];
+    for (k, (name, m)) in missions.iter().enumerate() {
+        let upper = bounds(m);
+        for method in [Method::Baseline, Method::Paper, Method::EhAware] {
+            for plan in plan_schemes(m, Scheme::all(), method).unwrap() {
+                assert!(plan.audit.passes(1e-6), "{name} {method} {}", plan.scheme);
+                let u = upper.iter().find(|(s, _)| *s == plan.scheme).unwrap().1;
+                assert_below(&format!("{name} {method}"), plan.scheme, u, plan.asr_bps_hz);
+            }
+        }
+        let link = m.link_model();
+        for &(scheme, u) in &upper {
+            let mut r = rng(19, k as u64 * 3 + scheme as u64);
+            for _ in 0..20 {
+                let d = random_design(m, scheme, &mut r);
+                assert!(audit(m, scheme, &d).passes(1e-9));
+                let asr = d.asr(&link, scheme);
+                assert!(
+                    asr <= u + 1e-12,
+                    "{name} {scheme}: random design {asr} > {u}"
+                );
+            }
+        }
+    }
+}
+
+/// A stored plan as a design; WoJ's stored plan has no jammer route (the jammer stays silent),
+/// so it flies the baseline's.
+fn yardstick_design(m: &Mission, scheme: Scheme, s: &serde_json::Value) -> Design {
+    let list = |k: &str| -> Vec<f64> {
+        s[k].as_array()
+            .unwrap()
+            .iter()
+            .map(|v| v.as_f64().unwrap())
+            .collect()
+    };
+    let route = |k: &str| -> Vec<uavsim::geom::Vec2> {
+        s[k].as_array()
+            .unwrap()
+            .iter()
+            .map(|p| uavsim::geom::Vec2::new(p[0].as_f64().unwrap(), p[1].as_f64().unwrap()))
+            .collect()
+    };
+    let q_j = if s["q_j"].is_null() {
+        uavsim::plan::baseline(m, scheme).q_j
+    } else {
+        route("q_j")
+    };
+    Design {
+        p_s_mw: list("p_s_mw"),
+        p_j_mw: list("p_j_mw"),
+        zeta: list("zeta"),
+        q_s: route("q_s"),
+        q_j,
+    }
+}
+
+#[test]
+fn bound_is_at_or_above_the_yardstick_stored_plans() {
+    for name in YARDSTICK {
+        let path = format!("{RESULTS}/{name}.json");
+        let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{path}: {e}"));
+        let ys: serde_json::Value = serde_json::from_str(&text).unwrap();
+        let overrides: Vec<Override> = ys["overrides"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|o| Override::parse(o.as_str().unwrap()).unwrap())
+            .collect();
+        let m = Mission::load(None, &overrides).unwrap();
+        let link = m.link_model();
+        for (scheme, upper) in bounds(&m) {
+            let y = ys["schemes"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .find(|s| s["scheme"] == scheme.name())
+                .unwrap_or_else(|| panic!("{path}: no {scheme}"));
+            let design = yardstick_design(&m, scheme, y);
+            let a = audit(&m, scheme, &design);
+            assert!(a.passes(1e-6), "{name} {scheme}: {}", a.max_violation);
+            let asr = design.asr(&link, scheme);
+            assert!((asr - y["best_asr_bps_hz"].as_f64().unwrap()).abs() < 1e-6);
+            assert_below(&format!("yardstick {name}"), scheme, upper, asr);
+        }
+    }
+}
