@@ -41,6 +41,9 @@
 //!     multiplier.rs                 budget-multiplier bisection
 //!   sim/                          the simulator: flight (fly-through), Monte Carlo and summary
 //!   report.rs                     what `uavsim check` prints
+//!   bound/                        the certified upper bound on (P1)'s optimum: reachable sets,
+//!                                 the inner branch and bound, the dual and its prices
+//!                                 (docs/bound.md)
 //!   record/                       recordings: the record stream and its MCAP and Rerun sinks
 //!   sweep/                        sweeps: grid, shards, journal and resume, merge, plots
 //!   figures/                      the paper's figures and measurements.json

@@ -3,9 +3,7 @@
 //! and a brute-force grid optimum of tiny missions; its inner branch and bound and its
 //! extreme distances are never beaten by dense sampling.
 
-#[allow(dead_code)]
-#[path = "../planner/common.rs"]
-mod common;
+use crate::planner::common;
 mod grid;
 mod inner;
 mod plans;

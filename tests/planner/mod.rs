@@ -4,7 +4,7 @@
 
 mod algorithm;
 mod cli;
-mod common;
+pub(crate) mod common;
 mod eh_aware;
 mod independent;
 mod joint;
