@@ -125,3 +125,24 @@ fn bound_is_at_or_above_the_yardstick_stored_plans() {
         }
     }
 }
+
+#[test]
+fn bound_is_the_same_on_one_and_two_threads() {
+    let m = mission(&["time.slots=30"]);
+    let on = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            Scheme::all()
+                .iter()
+                .map(|&s| {
+                    let b = scheme_bound(&m, s, &light_options());
+                    (b.upper_bound_bps_hz.to_bits(), b.lambda_s.to_bits(), b.lambda_j.to_bits())
+                })
+                .collect::<Vec<_>>()
+        })
+    };
+    assert_eq!(on(1), on(2));
+}
