@@ -31,6 +31,10 @@ for method in eh-aware paper baseline; do
     rm -rf "docs/figures/$method"
     "$TARGET/uavsim" figures --method "$method" --out "docs/figures/$method" --commit "$COMMIT" "$@"
 done
+echo "== reliability"
+# The price of reliability (plans with outage targets; docs/outage.md), with the sweep's runs.
+rm -rf docs/figures/reliability
+"$TARGET/uavsim" sweep missions/sweeps/reliability.toml --out docs/figures/reliability
 SECONDS_TAKEN=$(( $(date +%s) - START ))
 "$TARGET/examples/results_page" docs/figures docs/results.md "$COMMIT" "$(date -u +%Y-%m-%d)" "$SECONDS_TAKEN"
 echo "done in $SECONDS_TAKEN s"

@@ -26,6 +26,7 @@ pub mod maps;
 pub mod measure;
 pub mod monte_carlo;
 pub mod page;
+pub mod reliability;
 pub mod set;
 pub mod sweeps;
 pub mod time;

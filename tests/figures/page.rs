@@ -63,3 +63,32 @@ fn results_page_has_every_claim_row_and_figure() {
         "{images} images"
     );
 }
+
+/// The reliability section shows the sweep's own cells, row by row, and refuses a CSV that is
+/// not the reliability sweep's.
+#[test]
+fn the_reliability_section_shows_the_sweep_cells() {
+    use uavsim::figures::reliability::reliability_section;
+    let csv = "point,planner.secrecy_outage_max,scheme,realised_asr_mean_bps_hz,\
+realised_asr_ci95_low_bps_hz,realised_asr_ci95_high_bps_hz,predicted_delivered_asr_bps_hz,\
+backoff_delivered_asr_bps_hz,connection_outage_probability,secrecy_outage_probability,\
+eh_outage_probability\n\
+0,0.05,FUJ,3.71189,3.70281,3.72097,3.70921,3.41362,0.04671,0.01953,0.33969\n\
+0,0.05,WoJ,0,0,0,0,0,,,0.35904\n";
+    let page = reliability_section(csv, "figures").unwrap();
+    assert!(
+        page.contains(
+            "| 0.05 | FUJ | 3.7119 [3.7028, 3.7210] | 3.7092 | 3.4136 | 0.0467 | 0.0195 | 0.3397 |"
+        ),
+        "{page}"
+    );
+    // No transmitting slot: the outage shares are undefined, shown as '-'.
+    assert!(
+        page.contains(
+            "| 0.05 | WoJ | 0.0000 [0.0000, 0.0000] | 0.0000 | 0.0000 | - | - | 0.3590 |"
+        ),
+        "{page}"
+    );
+    assert!(page.contains("figures/reliability/asr-vs-secrecy-outage-target.png"));
+    assert!(reliability_section("point,scheme\n0,FUJ\n", "figures").is_err());
+}
