@@ -133,8 +133,9 @@ pub fn x_column(plot: &PlotSpec) -> String {
     name
 }
 
-/// One scheme's (x, planned) and (x, realised, low, high) points, sorted by x.
-type SchemePoints = (Vec<(f64, f64)>, Vec<(f64, f64, Option<(f64, f64)>)>);
+/// One scheme's (x, planned) and (x, realised, low, high) points, sorted by x, and whether the
+/// planned values are the predictions of plans with outage targets.
+type SchemePoints = (Vec<(f64, f64)>, Vec<(f64, f64, Option<(f64, f64)>)>, bool);
 
 fn scheme_points(
     scheme: Scheme,
@@ -148,6 +149,7 @@ fn scheme_points(
     };
     let mut planned = Vec::new();
     let mut realised = Vec::new();
+    let mut predicted = false;
     let rows = records.values().flat_map(|r| r.rows.iter()).filter(|row| {
         column_from_end(row, "scheme").and_then(Scheme::parse) == Some(scheme)
             && column_from_end(row, "outcome") == Some("ok")
@@ -156,7 +158,14 @@ fn scheme_points(
         let Some(x) = x_value(&row[x_col], plot.x_component) else {
             continue;
         };
-        if let Some(y) = cell_f64(row, planned_col) {
+        // A plan with outage targets predicts its securely delivered ASR: that is what its
+        // fixed-rate flight is to be compared with.
+        let prediction = match plot.y {
+            PlotQuantity::Asr => cell_f64(row, "predicted_delivered_asr_bps_hz"),
+            PlotQuantity::Harvested => None,
+        };
+        predicted |= prediction.is_some();
+        if let Some(y) = prediction.or_else(|| cell_f64(row, planned_col)) {
             planned.push((x, y));
         }
         if let Some(y) = cell_f64(row, realised_col) {
@@ -170,11 +179,15 @@ fn scheme_points(
     }
     planned.sort_by(|a, b| a.0.total_cmp(&b.0));
     realised.sort_by(|a, b| a.0.total_cmp(&b.0));
-    (planned, realised)
+    (planned, realised, predicted)
 }
 
 /// The panel of one scheme, titled with both slopes.
-fn scheme_panel(scheme: Scheme, plot: &PlotSpec, (planned, realised): SchemePoints) -> Panel {
+fn scheme_panel(
+    scheme: Scheme,
+    plot: &PlotSpec,
+    (planned, realised, predicted): SchemePoints,
+) -> Panel {
     let colour = scheme_colour(scheme);
     let (y_label, what) = match plot.y {
         PlotQuantity::Asr => ("ASR (bits/s/Hz)", "ASR slope (bits/s/Hz)"),
@@ -202,6 +215,7 @@ fn scheme_panel(scheme: Scheme, plot: &PlotSpec, (planned, realised): SchemePoin
     if !planned.is_empty() {
         curves.push(Curve::new(
             match plot.y {
+                PlotQuantity::Asr if predicted => "predicted (delivered, fixed-rate codes)",
                 PlotQuantity::Asr => "planned (worst-case bound)",
                 PlotQuantity::Harvested => "planned (mean channel)",
             },
