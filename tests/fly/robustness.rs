@@ -179,7 +179,8 @@ fn average_channel_never_falls_below_the_planned_worst_case_rate() {
 }
 
 #[test]
-fn average_channel_monte_carlo_has_no_outages_and_beats_the_plan_in_every_run() {
+fn average_channel_monte_carlo_has_no_outages_and_keeps_the_plan_in_every_run() {
+    use uavsim::link::RateModel;
     use uavsim::sim::montecarlo::simulate;
     use uavsim::sim::montecarlo::MonteCarloOptions;
     let m = mission_with(&["planner.method=\"baseline\""]);
@@ -187,28 +188,55 @@ fn average_channel_monte_carlo_has_no_outages_and_beats_the_plan_in_every_run() 
         .iter()
         .map(|&s| plan_scheme(&m, s, Method::Baseline).unwrap())
         .collect();
-    let options = MonteCarloOptions {
-        runs: 500,
-        seed: 4,
-        mode: ChannelMode::Average,
-        rates: uavsim::link::RateModel::Fixed,
-    };
-    let mc = simulate(&m, &plans, options, false);
-    for (plan, (s, (scheme, runs))) in plans.iter().zip(mc.summary.schemes.iter().zip(&mc.runs)) {
-        assert_eq!(*scheme, plan.scheme);
-        // The baseline plans are feasible and EH-tight: the mean channel harvests Psi_H.
-        assert!(plan.audit.passes(1e-9), "{scheme} baseline infeasible");
-        assert_eq!(s.eh_outage_probability, 0.0, "{scheme}");
-        assert_eq!(s.secrecy_outage_probability, Some(0.0), "{scheme}");
-        for o in runs {
-            assert!(
-                o.asr_bps_hz >= plan.asr_bps_hz - 1e-12,
-                "{scheme} run {}",
-                o.run
+    for rates in [RateModel::Fixed, RateModel::Adaptive] {
+        let options = MonteCarloOptions {
+            runs: 500,
+            seed: 4,
+            mode: ChannelMode::Average,
+            rates,
+        };
+        let mc = simulate(&m, &plans, options, false);
+        for (plan, (s, (scheme, runs))) in plans.iter().zip(mc.summary.schemes.iter().zip(&mc.runs))
+        {
+            assert_eq!(*scheme, plan.scheme);
+            // The baseline plans are feasible and EH-tight: the mean channel harvests Psi_H.
+            assert!(plan.audit.passes(1e-9), "{scheme} baseline infeasible");
+            assert_eq!(s.eh_outage_probability, 0.0, "{scheme}");
+            // The mean channel: D decodes the mean-channel code, and no eavesdropper of the
+            // disc beats the worst-case bound the code was made with.
+            assert_eq!(
+                s.secrecy_outage_probability,
+                Some(0.0),
+                "{scheme} {rates:?}"
             );
+            assert_eq!(
+                s.connection_outage_probability,
+                Some(0.0),
+                "{scheme} {rates:?}"
+            );
+            for o in runs {
+                match rates {
+                    // Fixed codes deliver exactly R_S in every slot: the plan's ASR.
+                    RateModel::Fixed => assert!(
+                        (o.asr_bps_hz - plan.asr_bps_hz).abs() <= 1e-12,
+                        "{scheme} run {}: {} vs {}",
+                        o.run,
+                        o.asr_bps_hz,
+                        plan.asr_bps_hz
+                    ),
+                    // The genie's rate I_M - I_E at a true E is at least the worst case's.
+                    RateModel::Adaptive => assert!(
+                        o.asr_bps_hz >= plan.asr_bps_hz - 1e-12,
+                        "{scheme} run {}",
+                        o.run
+                    ),
+                }
+            }
+            if rates == RateModel::Adaptive {
+                assert!(s.realised_asr_mean_bps_hz > plan.asr_bps_hz);
+            }
+            assert!(s.realised_asr_ci95_bps_hz[0] <= s.realised_asr_mean_bps_hz);
+            assert!(s.realised_asr_ci95_bps_hz[1] >= s.realised_asr_mean_bps_hz);
         }
-        assert!(s.realised_asr_mean_bps_hz > plan.asr_bps_hz);
-        assert!(s.realised_asr_ci95_bps_hz[0] <= s.realised_asr_mean_bps_hz);
-        assert!(s.realised_asr_ci95_bps_hz[1] >= s.realised_asr_mean_bps_hz);
     }
 }
