@@ -371,7 +371,7 @@ fn fig5(m: &Measurements) -> Claim {
         part(
             all(|c| &c.realised_asr_fit, Trend::Falls),
             "realised ASR falls",
-            "a realised slope is within two standard errors of zero or positive: the plan guards the worst case in the disc, and a true eavesdropper drawn uniformly in it is rarely there, so the realised rate follows R_E much less than the planned bound.",
+            "a realised slope is within two standard errors of zero or positive: the flight keeps the plan's mean-channel codes, whose delivered rate is set mostly by the connection outages of fading (about every other codeword misses D) and by where each plan flies, not by the worst case in the disc, so it need not follow the planned bound (docs/outage.md).",
         ),
         part(
             h(Scheme::Woj) == Some(Trend::Falls) && h(Scheme::Fuj) == Some(Trend::Flat) && h(Scheme::Gjt) == Some(Trend::Rises),
