@@ -139,7 +139,11 @@ fn bound_is_the_same_on_one_and_two_threads() {
                 .iter()
                 .map(|&s| {
                     let b = scheme_bound(&m, s, &light_options());
-                    (b.upper_bound_bps_hz.to_bits(), b.lambda_s.to_bits(), b.lambda_j.to_bits())
+                    (
+                        b.upper_bound_bps_hz.to_bits(),
+                        b.lambda_s.to_bits(),
+                        b.lambda_j.to_bits(),
+                    )
                 })
                 .collect::<Vec<_>>()
         })
