@@ -12,7 +12,8 @@ tab is looked up by name in the recording's blueprint.
 
 It writes OUT.rbl with a random store id; `rerun rrd route --recording-id <the recording id>`
 then gives it the recording's blueprint id (rerun-screenshot.sh does both). Prints that id and
-the schemes' colours (the recording's `colour` properties, for check_png.py).
+the schemes' colours (the recording's `colour` properties, for check_png.py; on a scheme's
+tab only that scheme's).
 """
 import sys
 from pathlib import Path
@@ -25,6 +26,8 @@ from rerun.datatypes import AbsoluteTimeRange
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "check_recordings"))
 import rrd_reader  # noqa: E402
 
+# Scheme names: the tabs that show one scheme only.
+SCHEMES = ("FUJ", "GJT", "WoJ")
 # Playback speed while looping over the selection (fast: the cursor reaches it at once).
 LOOP_SPEED = 50.0
 
@@ -60,8 +63,10 @@ def main(argv):
             raise SystemExit(f"{rrd}: no tab {tab!r} in its blueprint (containers: {names})")
         stream.log(roots[0].lstrip("/"), ContainerBlueprint.from_fields(active_tab=tabs[0].lstrip("/")))
     bindings.save_blueprint(str(out), stream.to_native())
+    # The colours the shot must show: every scheme's, or on a scheme's own tab that scheme's.
     colours = [rec.static[e]["colour"][0] for e in sorted(rec.static)
-               if e.startswith("/__properties/") and "colour" in rec.static[e]]
+               if e.startswith("/__properties/") and "colour" in rec.static[e]
+               and (tab is None or tab not in SCHEMES or e.endswith("/" + tab))]
     print(rec.recording_id, ",".join(colours))
 
 
