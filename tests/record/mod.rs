@@ -153,7 +153,10 @@ fn the_checker_rejects_recordings_that_disagree_with_the_plan() {
     );
     assert!(out.contains("p_s_mw"), "{out}");
     if cfg!(feature = "rerun") {
-        assert!(out.contains("rrd /plots/p_s_mw/plan/GJT n=10"), "{out}");
+        assert!(
+            out.contains("rrd /plots/powers/GJT/plan p_s_mw n=10"),
+            "{out}"
+        );
     }
 
     // Runs that differ from the recorded ones in one LoS state.
