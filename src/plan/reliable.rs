@@ -525,33 +525,38 @@ pub fn plan(mission: &Mission, scheme: Scheme) -> anyhow::Result<SchemePlan> {
     let gains = OutageGains::new(mission, &model.channel, scheme, &levels, factors);
     let planning = Planning::with_model(mission, Arc::new(gains));
     let start = vec![("nominal plan".into(), d0.clone())];
-    let (d1, run) = eh_aware::plan_from(&planning, scheme, start, OUTAGE_CLIMB, started)?;
-    // Each candidate's codes at its own EH levels (its floors differ from D0's); a candidate
-    // whose floors cannot reach the EH target is dropped (D0's can: it was checked above).
-    let d1_levels = match levels.eh {
-        Some(share) => levels_for_share(&eh_floors(&model, scheme, &d1), share).ok(),
-        None => Some(vec![1.0; n]),
+    // D1's climb (one thread: the conic solves) beside D0's exact codes and the back-off
+    // baseline (the rest of the pool); each is deterministic, so the pair is too.
+    let (climbed, (nominal, backoff)) = rayon::join(
+        || eh_aware::plan_from(&planning, scheme, start, OUTAGE_CLIMB, started),
+        || {
+            (
+                exact_codes(&model, &targets, scheme, &d0, &eh_levels),
+                backoff_codes(&model, &targets, scheme, &d0).reliability,
+            )
+        },
+    );
+    let (d1, run) = climbed?;
+    // D1's codes at its own EH levels (its floors differ from D0's); D1 is dropped when its
+    // floors cannot reach the EH target (D0's can: checked above) or it did not move.
+    let outage_planned = if d1 == d0 {
+        None
+    } else {
+        match levels.eh {
+            Some(share) => levels_for_share(&eh_floors(&model, scheme, &d1), share).ok(),
+            None => Some(vec![1.0; n]),
+        }
+        .map(|l| exact_codes(&model, &targets, scheme, &d1, &l))
     };
-    let backoff = backoff_codes(&model, &targets, scheme, &d0).reliability;
-    // D1 may not have moved from D0 (then D0's codes are made once).
-    let mut candidates = vec![("nominal", d0.clone(), Some(eh_levels))];
-    if d1 != d0 {
-        candidates.insert(0, ("outage-planned", d1, d1_levels));
-    }
-    let (candidate, mut best) = candidates
-        .into_iter()
-        .filter_map(|(name, d, l)| {
-            Some((
-                name,
-                exact_codes(&model, &targets, scheme, &d, l.as_deref()?),
-            ))
-        })
-        .max_by(|a, b| {
-            a.1.reliability
-                .delivered_asr_bps_hz
-                .total_cmp(&b.1.reliability.delivered_asr_bps_hz)
-        })
-        .expect("D0 is a candidate");
+    // The one that delivers more (D0 on a tie).
+    let (candidate, mut best) = match outage_planned {
+        Some(p)
+            if p.reliability.delivered_asr_bps_hz > nominal.reliability.delivered_asr_bps_hz =>
+        {
+            ("outage-planned", p)
+        }
+        _ => ("nominal", nominal),
+    };
     best.reliability.candidate = candidate.to_string();
     best.reliability.backoff_delivered_asr_bps_hz = backoff.delivered_asr_bps_hz;
     best.reliability.backoff_eh_outage = backoff.eh_outage;
