@@ -226,7 +226,8 @@ fn scheme_panel(
         ));
         let (x, y): (Vec<f64>, Vec<f64>) = planned.into_iter().unzip();
         if let Some(f) = least_squares(&x, &y) {
-            slopes.push(format!("planned {}", f.text()));
+            let what = if predicted { "predicted" } else { "planned" };
+            slopes.push(format!("{what} {}", f.text()));
         }
     }
     let mut panel = Panel::new(scheme.name(), y_label, curves);
