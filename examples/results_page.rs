@@ -11,8 +11,8 @@
 
 use std::path::{Path, PathBuf};
 use uavsim::figures::measure::{Measurements, MEASUREMENTS_FILE};
-use uavsim::figures::page::{results_page, Provenance, METHODS};
-use uavsim::figures::reliability::{reliability_section, RELIABILITY_DIR};
+use uavsim::figures::page::{Provenance, METHODS};
+use uavsim::figures::reliability::page_with_reliability;
 
 fn main() -> anyhow::Result<()> {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -37,21 +37,13 @@ fn main() -> anyhow::Result<()> {
     );
     let page = Path::new(page);
     let figures = relative(&dir, page.parent().unwrap_or(Path::new(".")));
-    let mut text = results_page(
-        &sets,
-        &Provenance {
-            commit: commit.clone(),
-            date: date.clone(),
-            seconds,
-            figures: figures.clone(),
-        },
-    );
-    // The price of reliability, when tools/make_results.sh ran its sweep.
-    let reliability = dir.join(RELIABILITY_DIR).join("results.csv");
-    if reliability.exists() {
-        let csv = std::fs::read_to_string(&reliability)?;
-        text.push_str(&reliability_section(&csv, &figures)?);
-    }
+    let provenance = Provenance {
+        commit: commit.clone(),
+        date: date.clone(),
+        seconds,
+        figures,
+    };
+    let text = page_with_reliability(&sets, &provenance, &dir)?;
     uavsim::output::write(page, text.as_bytes())?;
     println!("wrote {}", page.display());
     Ok(())

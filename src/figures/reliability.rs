@@ -6,8 +6,11 @@
 //! back-off baseline's prediction (the nominal plan with its codes at the same quantiles), and
 //! the measured outage shares. Every number is a cell of the CSV: nothing is computed here.
 
+use super::measure::Measurements;
+use super::page::{results_page, Provenance};
 use std::collections::HashMap;
 use std::fmt::Write as _;
+use std::path::Path;
 
 /// The sweep's results.csv below the figure root, and its plot.
 pub const RELIABILITY_DIR: &str = "reliability";
@@ -48,7 +51,10 @@ of the disc) with the connection outage target at 5%. *Measured*: the Monte Carl
 ASR and its 95% interval; *predicted*: the plan's own exact prediction; *back-off*: the nominal
 plan with its codes backed off to the same quantiles (routes, powers and zeta unchanged). The
 outage columns are the measured shares (connection and secrecy of the transmitting slots, E
-uniform in the disc; EH of all slots, no EH target here).\n
+uniform in the disc; EH of all slots, no EH target here). The sweep's own files (results.csv,
+manifest.json, the plot and its CSV) are in `{figures}/{RELIABILITY_DIR}/`;
+`uavsim sweep missions/sweeps/reliability.toml --out docs/{figures}/{RELIABILITY_DIR}` remakes them
+(tools/make_results.sh runs it after the figure sets).\n
 | secrecy target | scheme | measured delivered ASR | predicted | back-off | conn. out | sec. out | EH out |
 |---|---|---|---|---|---|---|---|"
     );
@@ -75,4 +81,21 @@ uniform in the disc; EH of all slots, no EH target here).\n
         "\n![Delivered ASR against the secrecy outage target]({figures}/{RELIABILITY_DIR}/asr-vs-secrecy-outage-target.png)"
     );
     Ok(out)
+}
+
+/// docs/results.md: [`results_page`] of `sets`, then this section when `figures_dir` holds the
+/// reliability sweep's results.csv (tools/make_results.sh runs it).
+pub fn page_with_reliability(
+    sets: &[Measurements],
+    provenance: &Provenance,
+    figures_dir: &Path,
+) -> anyhow::Result<String> {
+    let mut text = results_page(sets, provenance);
+    let csv = figures_dir.join(RELIABILITY_DIR).join("results.csv");
+    if csv.exists() {
+        let csv_text =
+            std::fs::read_to_string(&csv).map_err(|e| anyhow::anyhow!("{}: {e}", csv.display()))?;
+        text.push_str(&reliability_section(&csv_text, &provenance.figures)?);
+    }
+    Ok(text)
 }

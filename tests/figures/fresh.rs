@@ -6,7 +6,7 @@
 
 use std::path::Path;
 use uavsim::figures::measure::{plan_digest, Measurements, MEASUREMENTS_FILE};
-use uavsim::figures::page::{results_page, Provenance, METHODS};
+use uavsim::figures::page::{Provenance, METHODS};
 use uavsim::plan::plan_schemes;
 use uavsim::Scheme;
 
@@ -65,8 +65,14 @@ fn results_page_is_the_page_of_the_stored_measurements() {
             m.method
         );
     }
+    let want = uavsim::figures::reliability::page_with_reliability(
+        &sets,
+        &provenance,
+        &docs().join("figures"),
+    )
+    .expect("the reliability section");
     assert!(
-        results_page(&sets, &provenance) == page,
+        want == page,
         "docs/results.md is not the page of docs/figures/*/measurements.json: run tools/make_results.sh"
     );
 }
