@@ -50,25 +50,40 @@ fn realised_columns_are_filled_and_consistent() {
 
 #[test]
 fn on_the_average_channel_the_realised_asr_is_at_least_the_planned_worst_case() {
-    let dir = scratch("average");
-    let text = small_sweep("average", 2, "[0.1, 0.3, 0.5]")
-        .replace("seed = 2", "seed = 2\nchannel = \"average\"");
-    let sweep = write(&dir, "s.toml", &text);
-    let out = dir.join("out");
-    uavsim_ok(&["sweep", s(&sweep), "--out", s(&out)], &[]);
-    let rows = csv_rows(&out.join("results.csv"));
-    let (planned, mean, lo, eh) = (
-        column(&rows, "planned_asr_bps_hz"),
-        column(&rows, "realised_asr_mean_bps_hz"),
-        column(&rows, "realised_asr_ci95_low_bps_hz"),
-        column(&rows, "eh_outage_probability"),
-    );
-    assert_eq!(rows.len(), 1 + 9);
-    for row in &rows[1..] {
-        // Every true eavesdropper lies in the disc, so every run's realised ASR is at least the
-        // planned worst-case ASR: so is the lower end of the interval (up to rounding).
-        assert!(f(row, lo) >= f(row, planned) - 1e-9, "{row:?}");
-        assert!(f(row, mean) > f(row, planned), "{row:?}");
-        assert_eq!(f(row, eh), 0.0, "{row:?}");
+    for rates in ["fixed", "adaptive"] {
+        let dir = scratch(&format!("average-{rates}"));
+        let text = small_sweep("average", 2, "[0.1, 0.3, 0.5]")
+            .replace("seed = 2", "seed = 2\nchannel = \"average\"")
+            .replace(
+                r#"set = ["time.slots=20"]"#,
+                &format!(r#"set = ["time.slots=20", "simulation.rates=\"{rates}\""]"#),
+            );
+        let sweep = write(&dir, "s.toml", &text);
+        let out = dir.join("out");
+        uavsim_ok(&["sweep", s(&sweep), "--out", s(&out)], &[]);
+        let rows = csv_rows(&out.join("results.csv"));
+        let (planned, mean, lo, eh, rate_col) = (
+            column(&rows, "planned_asr_bps_hz"),
+            column(&rows, "realised_asr_mean_bps_hz"),
+            column(&rows, "realised_asr_ci95_low_bps_hz"),
+            column(&rows, "eh_outage_probability"),
+            column(&rows, "rates"),
+        );
+        assert_eq!(rows.len(), 1 + 9);
+        for row in &rows[1..] {
+            assert_eq!(row[rate_col], rates, "{row:?}");
+            // Every true eavesdropper lies in the disc, so every run's realised ASR is at least
+            // the planned worst-case ASR: so is the lower end of the interval (up to rounding).
+            assert!(f(row, lo) >= f(row, planned) - 1e-9, "{row:?}");
+            if rates == "fixed" {
+                // The mean-channel codes are decoded and kept secret in every slot: each run
+                // delivers exactly the planned R_S.
+                assert!((f(row, mean) - f(row, planned)).abs() <= 1e-9, "{row:?}");
+            } else {
+                // The genie's I_M - I_E at a true E beats the worst case on average.
+                assert!(f(row, mean) > f(row, planned), "{row:?}");
+            }
+            assert_eq!(f(row, eh), 0.0, "{row:?}");
+        }
     }
 }
