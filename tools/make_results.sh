@@ -15,7 +15,8 @@
 # Measured on the 2-core project machine shared with other builds (load average 8-14), at
 # 1a9d5ae: 18 min 53 s of wall time for the three `uavsim figures` runs (11 min of CPU), plus
 # 4 min 24 s to build; most of it is the eh-aware sweeps (22 points, three schemes each,
-# 10-80 s of planning per scheme). On an idle machine expect a few minutes.
+# 10-80 s of planning per scheme). On the idle machine, at 60fe1c8 and with the reliability
+# sweep: 5 min 25 s of wall time for the whole run, the build already warm.
 set -eu
 cd "$(dirname "$0")/.."
 cargo build --release --no-default-features --bin uavsim --example results_page
