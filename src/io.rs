@@ -2,7 +2,7 @@
 //! output is written to `.NAME.tmp-PID` in the final file's directory, synced, renamed over
 //! the final name, and the directory is synced so that the rename itself survives a power cut
 //! ([`Temporary`]). Which outputs take this path, and how the others (standard output, FIFOs,
-//! devices) are written, is [`crate::output`]'s policy.
+//! devices) are written, is the `output` module's policy.
 //!
 //! Temporary files of an interrupted process: this process's are registered while they exist
 //! ([`Temporary`]), and [`remove_temporaries_on_interrupt`] (installed by the `uavsim` binary)
@@ -96,7 +96,7 @@ pub fn sync_parent_dir(path: &Path) -> std::io::Result<()> {
 /// Remove this process's temporary files, write `note` (if any) on stderr and exit with
 /// `code`. The lock on the list is kept until the exit, so no new temporary file can appear
 /// after the removal. Used on interruption and when standard output is closed
-/// ([`crate::output`]).
+/// (the `output` module).
 pub fn exit_removing_temporaries(code: i32, note: Option<&str>) -> ! {
     let list = in_progress();
     for p in list.iter() {

@@ -1,5 +1,5 @@
 //! Charts drawn with `plotters`, written as SVG, PNG and CSV: the drawing layer under
-//! [`crate::figures`] (a mission's figure set) and [`crate::sweep::plots`] (a sweep's plots).
+//! `figures` (a mission's figure set) and `sweep::plots` (a sweep's plots).
 //! It knows numbers, labels and styles only; it imports no planner, simulator, sweep or figure
 //! code (the scheme colours are the one place it names a [`crate::link::Scheme`]).
 //!

@@ -1,6 +1,6 @@
 //! The sweeps of missions/sweeps/ (paper Figs. 5 and 6) run on the figures' mission with the
 //! figures' method: each writes its results.csv, manifest.json and plots (with their CSVs,
-//! [`crate::sweep::plots`]) under `sweeps/<name>/`, and its curves and least-squares slopes
+//! `sweep::plots`) under `sweeps/<name>/`, and its curves and least-squares slopes
 //! (with standard errors) go into the measurements.
 
 use super::set::SweepOptions;

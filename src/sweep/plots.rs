@@ -22,7 +22,7 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 /// The x value of a row: the parameter cell (TOML text), or one component of it (also used by
-/// [`crate::figures`] to read sweep results).
+/// `figures` to read sweep results).
 pub fn x_value(cell: &str, component: Option<usize>) -> Option<f64> {
     let v: toml::Value = toml::from_str::<toml::Table>(&format!("v = {cell}"))
         .ok()?
