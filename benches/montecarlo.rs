@@ -5,6 +5,9 @@
 //! `cargo bench --no-default-features --bench montecarlo` (UAVSIM_BENCH_RUNS sets the runs per
 //! scheme, default 20000; UAVSIM_BENCH_REPS the repetitions, default 5).
 
+mod common;
+use common::median;
+
 use std::time::Instant;
 use uavsim::channel::{Channel, ChannelMode};
 use uavsim::link::RateModel;
@@ -32,16 +35,6 @@ fn cpu_seconds() -> Option<f64> {
         ns += text.split_whitespace().next()?.parse::<u64>().ok()?;
     }
     Some(ns as f64 * 1e-9)
-}
-
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    let n = v.len();
-    if n % 2 == 1 {
-        v[n / 2]
-    } else {
-        0.5 * (v[n / 2 - 1] + v[n / 2])
-    }
 }
 
 fn main() {

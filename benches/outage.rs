@@ -4,6 +4,9 @@
 //!
 //! `cargo bench --no-default-features --bench outage`
 
+mod common;
+use common::median;
+
 use std::hint::black_box;
 use std::time::Instant;
 use uavsim::channel::marcum::marcum_q1;
@@ -15,11 +18,6 @@ use uavsim::mission::Mission;
 
 /// A benchmark row: name, calls per timed loop, the call.
 type Row<'a> = (&'static str, usize, Box<dyn FnMut(usize) -> f64 + 'a>);
-
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    v[v.len() / 2]
-}
 
 /// Median seconds per call of `f(i)` over `reps` loops of `calls` calls.
 fn per_call(reps: usize, calls: usize, mut f: impl FnMut(usize) -> f64) -> f64 {

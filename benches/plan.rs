@@ -10,22 +10,15 @@
 //! half the EH-tight zeta, where its blocks have work to do. `eh-aware` takes seconds, so it has
 //! its own (smaller) repetition count, 3 by default.
 
+mod common;
+use common::median;
+
 use std::time::Instant;
 use uavsim::mission::Method;
 use uavsim::mission::{Mission, Override};
 use uavsim::plan::paper::{initial_design, run, Algorithm1Options, InitialPsr};
 use uavsim::plan::plan_scheme;
 use uavsim::Scheme;
-
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    let n = v.len();
-    if n % 2 == 1 {
-        v[n / 2]
-    } else {
-        0.5 * (v[n / 2 - 1] + v[n / 2])
-    }
-}
 
 fn main() {
     let counts: Vec<usize> = std::env::args()

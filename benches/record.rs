@@ -14,6 +14,9 @@
 //! `cargo bench --bench record` (or `-- 100 1000` to choose the K values; `--write-only`,
 //! `--memory-only` for one part).
 
+mod common;
+use common::median;
+
 #[path = "../tests/record/fixture.rs"]
 mod fixture;
 
@@ -24,11 +27,6 @@ use uavsim::record::{write_recordings, Format};
 
 /// Repetitions per measurement (the median is reported).
 const REPEATS: usize = 3;
-
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    v[v.len() / 2]
-}
 
 /// CPU time of this process, all threads (s): utime + stime from /proc/self/stat.
 fn cpu_seconds() -> f64 {

@@ -10,6 +10,9 @@
 //! see the same machine load; the medians and their ratio. One rayon pool of the machine's
 //! threads (the outage tables and exact codes are parallel; the planner's blocks are not).
 
+mod common;
+use common::median;
+
 use std::time::Instant;
 use uavsim::mission::{Method, Mission, Override};
 use uavsim::plan::plan_scheme;
@@ -20,16 +23,6 @@ const TARGETS: [&str; 3] = [
     "planner.secrecy_outage_max=0.05",
     "planner.eh_outage_max=0.25",
 ];
-
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    let n = v.len();
-    if n % 2 == 1 {
-        v[n / 2]
-    } else {
-        0.5 * (v[n / 2 - 1] + v[n / 2])
-    }
-}
 
 fn seconds(mission: &Mission, scheme: Scheme) -> f64 {
     let t = Instant::now();
