@@ -74,14 +74,7 @@ fn main() {
             .map(|p| {
                 (
                     Some(p.method),
-                    Flight::new(
-                        &m,
-                        p.scheme,
-                        &p.design,
-                        &p.codes(),
-                        RateModel::Adaptive,
-                        channel,
-                    ),
+                    Flight::of_plan(&m, p, RateModel::Adaptive, channel),
                 )
             })
             .collect();

@@ -104,14 +104,8 @@ fn context<'a>(mission: &'a Mission, method: Method, opts: &Options) -> Result<C
         .iter()
         .map(|p| {
             let channel = crate::channel::Channel::new(mission, ChannelMode::Stochastic);
-            let flight = crate::sim::flight::Flight::new(
-                mission,
-                p.scheme,
-                &p.design,
-                &p.codes(),
-                mission.simulation.rates,
-                channel,
-            );
+            let flight =
+                crate::sim::flight::Flight::of_plan(mission, p, mission.simulation.rates, channel);
             montecarlo::slot_secrecy_outage(&flight, mc.summary.runs, opts.seed)
         })
         .collect();

@@ -614,14 +614,8 @@ pub fn sampled_runs(
     plan.schemes
         .iter()
         .flat_map(|s| {
-            let flight = crate::sim::flight::Flight::new(
-                &plan.mission,
-                s.scheme,
-                &s.design,
-                &s.codes(),
-                options.rates,
-                channel,
-            );
+            let flight =
+                crate::sim::flight::Flight::of_plan(&plan.mission, s, options.rates, channel);
             (0..runs_per_scheme)
                 .map(|r| flight.flown_run(options.seed, r))
                 .collect::<Vec<_>>()

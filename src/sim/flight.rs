@@ -223,6 +223,23 @@ impl Flight {
         }
     }
 
+    /// A plan file's scheme: its design and its wiretap codes.
+    pub fn of_plan(
+        mission: &Mission,
+        plan: &crate::plan::SchemePlan,
+        rates: RateModel,
+        channel: Channel,
+    ) -> Flight {
+        Flight::new(
+            mission,
+            plan.scheme,
+            &plan.design,
+            &plan.codes(),
+            rates,
+            channel,
+        )
+    }
+
     /// [`Flight::new`] with the design's nominal code (made for the mean channel,
     /// [`LinkModel::nominal_code`]).
     pub fn nominal(

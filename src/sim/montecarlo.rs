@@ -467,14 +467,7 @@ pub fn simulate_keeping(
     let flights: Vec<(Option<Method>, Flight)> = plans
         .iter()
         .map(|p| {
-            let flight = Flight::new(
-                mission,
-                p.scheme,
-                &p.design,
-                &p.codes(),
-                options.rates,
-                channel,
-            );
+            let flight = Flight::of_plan(mission, p, options.rates, channel);
             (Some(p.method), flight)
         })
         .collect();

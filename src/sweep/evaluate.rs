@@ -132,14 +132,7 @@ fn guarded<T>(what: &str, f: impl FnOnce() -> anyhow::Result<T>) -> Result<T, St
 /// over `channel`.
 fn fly(mission: &Mission, plan: &SchemePlan, channel: Channel) -> Realised {
     let rates = mission.simulation.rates;
-    let flight = Flight::new(
-        mission,
-        plan.scheme,
-        &plan.design,
-        &plan.codes(),
-        rates,
-        channel,
-    );
+    let flight = Flight::of_plan(mission, plan, rates, channel);
     let outcomes = run_flight(
         &flight,
         mission.simulation.runs,

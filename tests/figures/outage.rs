@@ -20,14 +20,7 @@ fn slot_outage_averages_to_the_summary_outage() {
         .flat_map(|s| [(s, RateModel::Fixed), (s, RateModel::Adaptive)])
     {
         let plan = plan_scheme(&m, scheme, Method::Baseline).unwrap();
-        let flight = Flight::new(
-            &m,
-            plan.scheme,
-            &plan.design,
-            &plan.codes(),
-            rates,
-            Channel::new(&m, ChannelMode::Stochastic),
-        );
+        let flight = Flight::of_plan(&m, &plan, rates, Channel::new(&m, ChannelMode::Stochastic));
         let per_slot = slot_secrecy_outage(&flight, runs, seed);
         assert_eq!(per_slot.len(), 20);
         for (n, p) in per_slot.iter().enumerate() {

@@ -155,11 +155,9 @@ fn monte_carlo_outcome_is_the_reduction_of_the_flown_run() {
     let m = mission_with(&["planner.method=\"baseline\""]);
     for &scheme in Scheme::all() {
         let plan = plan_scheme(&m, scheme, Method::Baseline).unwrap();
-        let flight = Flight::new(
+        let flight = Flight::of_plan(
             &m,
-            plan.scheme,
-            &plan.design,
-            &plan.codes(),
+            &plan,
             RateModel::Adaptive,
             Channel::new(&m, ChannelMode::Stochastic),
         );

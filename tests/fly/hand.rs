@@ -175,11 +175,9 @@ fn first_baseline_slot_under_the_average_channel() {
     let m = mission_with(&["planner.method=\"baseline\""]);
     let plan = plan_scheme(&m, Scheme::Fuj, Method::Baseline).unwrap();
     assert!(close(plan.design.zeta[0], 0.5707775415052513));
-    let flight = Flight::new(
+    let flight = Flight::of_plan(
         &m,
-        plan.scheme,
-        &plan.design,
-        &plan.codes(),
+        &plan,
         RateModel::Adaptive,
         Channel::new(&m, ChannelMode::Average),
     );
@@ -209,19 +207,15 @@ fn stochastic_channel_without_loss_or_fading_is_the_average_channel() {
     ]);
     for &scheme in Scheme::all() {
         let plan = plan_scheme(&m, scheme, Method::Baseline).unwrap();
-        let sto = Flight::new(
+        let sto = Flight::of_plan(
             &m,
-            plan.scheme,
-            &plan.design,
-            &plan.codes(),
+            &plan,
             RateModel::Adaptive,
             Channel::new(&m, ChannelMode::Stochastic),
         );
-        let avg = Flight::new(
+        let avg = Flight::of_plan(
             &m,
-            plan.scheme,
-            &plan.design,
-            &plan.codes(),
+            &plan,
             RateModel::Adaptive,
             Channel::new(&m, ChannelMode::Average),
         );

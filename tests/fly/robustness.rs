@@ -144,11 +144,9 @@ fn average_channel_never_falls_below_the_planned_worst_case_rate() {
             let plan = plan_scheme(m, scheme, Method::Baseline).unwrap();
             let eves = eve_positions(&link, &plan.design, &mut rng);
             // The plan file's per-slot ISR is the planned rate the simulator uses.
-            let flight = Flight::new(
+            let flight = Flight::of_plan(
                 m,
-                plan.scheme,
-                &plan.design,
-                &plan.codes(),
+                &plan,
                 RateModel::Adaptive,
                 Channel::new(m, ChannelMode::Average),
             );

@@ -58,14 +58,7 @@ fn harvested_power_and_link_gains_average_to_their_expected_values() {
 
     // Harvested power (GJT: S and J both feed D).
     let plan = plan_scheme(&m, Scheme::Gjt, Method::Baseline).unwrap();
-    let flight = Flight::new(
-        &m,
-        plan.scheme,
-        &plan.design,
-        &plan.codes(),
-        RateModel::Adaptive,
-        ch,
-    );
+    let flight = Flight::of_plan(&m, &plan, RateModel::Adaptive, ch);
     let d = &plan.design;
     let means = slot_means(&flight, eve, runs, |s| s.harvested_mw);
     for (n, (mean, se)) in means.iter().enumerate() {
@@ -83,14 +76,7 @@ fn harvested_power_and_link_gains_average_to_their_expected_values() {
     // WoJ: I_E = log2(1 + P_S h_SE / N0) and I_M = log2(1 + zeta P_S h_SD / N0) give back the
     // realised S-E (at the true eavesdropper) and S-D gains.
     let plan = plan_scheme(&m, Scheme::Woj, Method::Baseline).unwrap();
-    let flight = Flight::new(
-        &m,
-        plan.scheme,
-        &plan.design,
-        &plan.codes(),
-        RateModel::Adaptive,
-        ch,
-    );
+    let flight = Flight::of_plan(&m, &plan, RateModel::Adaptive, ch);
     let d = &plan.design;
     let n0 = link.noise_mw;
     let se_gain = slot_means(&flight, eve, runs, |s| {

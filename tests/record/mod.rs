@@ -336,14 +336,7 @@ fn plan_and_fly_records_its_monte_carlo_runs() {
     for r in &runs {
         let s = plan.schemes.iter().find(|s| s.scheme == r.scheme).unwrap();
         let o = run_outcome(
-            &Flight::new(
-                &plan.mission,
-                s.scheme,
-                &s.design,
-                &s.codes(),
-                options.rates,
-                channel,
-            ),
+            &Flight::of_plan(&plan.mission, s, options.rates, channel),
             7,
             r.run,
         );
