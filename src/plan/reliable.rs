@@ -62,8 +62,9 @@ const DISC_GAUSS_U: [(f64, f64); 4] = [
 ];
 const DISC_ANGLES: usize = 8;
 /// How far the plan at the planning gains climbs from the nominal plan: two iterations of the
-/// joint loop, no mode search. On the paper mission (5% / 5% / 25%) a third iteration and the
-/// mode search changed FUJ's delivered ASR by less than 1e-4 bits/s/Hz for 3 times the time.
+/// joint loop, no mode search. On the paper mission (5% / 5% / 25%, FUJ) a third iteration
+/// changed the delivered ASR by 1e-4 bits/s/Hz and the mode search not at all, for 3 times the
+/// time (docs/outage.md).
 const OUTAGE_CLIMB: Climb = Climb {
     max_iterations: 2,
     mode_rounds: 0,
