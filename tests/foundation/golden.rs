@@ -5,7 +5,8 @@
 //! History. The restructuring (issue 13) was checked with this test, then also over the MCAP
 //! recordings, against the digests written by the binary of the commit before it (569d17e):
 //! every plan, summary, MCAP and sweep CSV was identical but the plan and MCAP of
-//! `eve_moved/eh-aware`, where one history entry's objective (GJT, iteration 2) differs in its
+//! `eve_moved/eh-aware` (those digests, with the MCAPs': `tests/data/golden-569d17e.json`),
+//! where one history entry's objective (GJT, iteration 2) differs in its
 //! last two digits (0.422358975636455 against 0.42235897563643443: a sum taken in another
 //! order); its design and summary are identical. Fixed-rate coding then changed the outputs
 //! on purpose (the codes in the plan, fixed rates in the summary, new sweep columns) and the
