@@ -1,28 +1,36 @@
 //! Golden outputs: plans, summaries and sweep CSVs of the paper mission and four variants, for
-//! every planning method, compared byte for byte (SHA-256) with the digests in
-//! `tests/data/golden.json`.
+//! every planning method, compared byte for byte (SHA-256) with stored digests. Two suites:
 //!
-//! History. The restructuring (issue 13) was checked with this test, then also over the MCAP
-//! recordings, against the digests written by the binary of the commit before it (569d17e):
-//! every plan, summary, MCAP and sweep CSV was identical but the plan and MCAP of
-//! `eve_moved/eh-aware` (those digests, with the MCAPs': `tests/data/golden-569d17e.json`),
-//! where one history entry's objective (GJT, iteration 2) differs in its
-//! last two digits (0.422358975636455 against 0.42235897563643443: a sum taken in another
-//! order); its design and summary are identical. Fixed-rate coding then changed the outputs
-//! on purpose (the codes in the plan, fixed rates in the summary, new sweep columns) and the
-//! digests were rewritten by the binary of that commit. The recordings are checked by their
-//! own tests (tests/record), with the official readers.
+//! - **Today's outputs** (`tests/data/golden.json`): the default run (fixed-rate codes), so a
+//!   change that moves any output byte fails until it regenerates the digests and says why.
+//! - **The pre-refactor commit** (`tests/data/golden-569d17e-projected.json`): the restructuring
+//!   (issue 13) kept behaviour, so today's outputs with the genie rates of that commit
+//!   (`--rates adaptive`, `simulation.rates = "adaptive"` in sweeps), with the fields and
+//!   columns added since removed ([`ADDED_PLAN_FIELDS`], [`ADDED_SUMMARY_FIELDS`], the CSV
+//!   columns the old header lacks) and re-serialised, must equal the same canonical form of the
+//!   files written by the binary of 569d17e, the commit before the restructuring. One plan is
+//!   not identical and is named in [`KNOWN_PLAN_DIFFERENCES`] with its cause; for it only the
+//!   design (everything but the history's numbers) is compared.
 //!
-//! A change that is meant to change outputs regenerates them, and says why in its commit:
+//! History. At the restructuring the MCAP recordings were compared too (their digests of that
+//! commit: `tests/data/golden-569d17e.json`) and were identical but for the same case; the
+//! recorder was rewritten afterwards on purpose (issues 16 and 18) and the recordings are
+//! checked by their own tests (tests/record), with the official readers.
+//!
+//! A change that is meant to change outputs regenerates today's digests, and says why in its
+//! commit (the pre-refactor digests are made once, with the old binary):
 //!
 //! ```text
-//! UAVSIM_GOLDEN_WRITE=1 cargo test --release --test lib -- golden
+//! UAVSIM_GOLDEN_WRITE=1 cargo test --release --test lib -- golden::outputs_match
+//! UAVSIM_GOLDEN_WRITE=1 UAVSIM_GOLDEN_BIN=/path/to/uavsim-569d17e \
+//!     cargo test --release --test lib -- golden::pre_refactor
 //! ```
 //!
-//! `UAVSIM_GOLDEN_BIN=/path/to/uavsim` runs the cases with another binary (how the digests of an
-//! older commit are made). Plan files are compared with their wall-clock fields (`plan_seconds`,
-//! each history entry's `seconds`) set to 0; nothing else is normalised.
+//! `UAVSIM_GOLDEN_BIN=/path/to/uavsim` runs the cases with another binary. Plan files are
+//! compared with their wall-clock fields (`plan_seconds`, each history entry's `seconds`) set to
+//! 0; nothing else is normalised.
 
+use serde_json::Value;
 use sha2::{Digest, Sha256};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -40,8 +48,150 @@ const METHODS: [&str; 3] = ["baseline", "paper", "eh-aware"];
 const RUNS: &str = "200";
 const SWEEP_METHODS: [&str; 2] = ["paper", "eh-aware"];
 
-fn golden_path() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/golden.json")
+/// Plan fields added since 569d17e (fixed-rate coding): `mission.simulation.rates`, and per
+/// scheme the wiretap code.
+const ADDED_PLAN_FIELDS: [&str; 2] = ["codeword_rate_bps_hz", "secrecy_rate_bps_hz"];
+/// Summary fields added since 569d17e, per scheme.
+const ADDED_SUMMARY_FIELDS: [&str; 2] = ["connection_outage_probability", "rates"];
+
+/// The plans of the pre-refactor suite that are not identical, with the reason. The
+/// restructuring put the least power that meets EH in one function
+/// (`LinkModel::least_power_for_eh`). Before it, eh-aware's power step had its own copy,
+/// `[deficit / gain]_+`, while Algorithm 1's counted a deficit of at most `EH_ROUNDING_MW`
+/// (1e-15 mW) as none. In this case one GJT slot's deficit lies in that range at iteration 2,
+/// so one grid candidate moves by ~1e-17 mW, in a slot whose secrecy rate is clipped at 0: the
+/// ASR is unchanged but the smooth objective of that history entry, and the next joint steps'
+/// values, differ after the 12th digit. The design, status and summary are identical. (With the
+/// old copy put back into the restructured power step, the plan was byte-identical.)
+const KNOWN_PLAN_DIFFERENCES: [(&str, &str); 1] = [(
+    "eve_moved/eh-aware",
+    "eh-aware's own EH bound [deficit/gain]_+ replaced by LinkModel::least_power_for_eh",
+)];
+
+/// One golden suite: where its digests live, the extra arguments of its runs and the sweep
+/// files' extra lines, and how an output is put in canonical form before it is hashed.
+struct Suite {
+    data: &'static str,
+    plan_args: &'static [&'static str],
+    sweep_lines: &'static str,
+    canonical_plan: fn(&[u8]) -> Vec<Vec<u8>>,
+    canonical_summary: fn(&[u8]) -> Vec<u8>,
+    canonical_csv: fn(&[u8]) -> Vec<u8>,
+}
+
+impl Suite {
+    /// The suite's extra run arguments and sweep lines. 569d17e has one rate model and knows
+    /// neither, so its digests are written without them (`UAVSIM_GOLDEN_BIN` and
+    /// `UAVSIM_GOLDEN_WRITE` both set, for the pre-refactor suite).
+    fn extras(&self) -> (&'static [&'static str], &'static str) {
+        let writing_old = std::env::var_os("UAVSIM_GOLDEN_BIN").is_some()
+            && std::env::var_os("UAVSIM_GOLDEN_WRITE").is_some()
+            && self.data == PRE_REFACTOR.data;
+        if writing_old {
+            (&[], "")
+        } else {
+            (self.plan_args, self.sweep_lines)
+        }
+    }
+}
+
+/// Today's outputs, as written.
+const TODAY: Suite = Suite {
+    data: "tests/data/golden.json",
+    plan_args: &[],
+    sweep_lines: "",
+    canonical_plan: |b| vec![serialise(&plan_without_wall_clock(b))],
+    canonical_summary: |b| b.to_vec(),
+    canonical_csv: |b| b.to_vec(),
+};
+
+/// Today's outputs with 569d17e's rate model and without the fields added since.
+const PRE_REFACTOR: Suite = Suite {
+    data: "tests/data/golden-569d17e-projected.json",
+    plan_args: &["--rates", "adaptive"],
+    sweep_lines: "set = [\"simulation.rates=\\\"adaptive\\\"\"]\n",
+    canonical_plan: |b| {
+        let mut v = plan_without_wall_clock(b);
+        if let Some(sim) = v["mission"].get_mut("simulation") {
+            remove_field(sim, "rates");
+        }
+        for s in v["schemes"].as_array_mut().expect("schemes") {
+            ADDED_PLAN_FIELDS.iter().for_each(|f| remove_field(s, f));
+        }
+        let full = serialise(&v);
+        for s in v["schemes"].as_array_mut().expect("schemes") {
+            for h in s["history"].as_array_mut().expect("history") {
+                for number in ["asr_bps_hz", "objective_bps_hz", "note"] {
+                    remove_field(h, number);
+                }
+            }
+        }
+        vec![full, serialise(&v)]
+    },
+    canonical_summary: |b| {
+        let mut v: Value = serde_json::from_slice(b).expect("summary JSON");
+        for s in v["schemes"].as_array_mut().expect("schemes") {
+            ADDED_SUMMARY_FIELDS.iter().for_each(|f| remove_field(s, f));
+            remove_field(&mut s["distributions"], "connection_outage_probability");
+        }
+        serialise(&v)
+    },
+    canonical_csv: csv_with_old_columns,
+};
+
+/// The results.csv columns of 569d17e.
+const OLD_SWEEP_COLUMNS: [&str; 20] = [
+    "point",
+    "geometry.eve_radius",
+    "scheme",
+    "method",
+    "runs",
+    "seed",
+    "outcome",
+    "planner_status",
+    "iterations",
+    "planned_asr_bps_hz",
+    "smooth_objective_bps_hz",
+    "planned_average_harvested_mw",
+    "audit_max_violation",
+    "realised_asr_mean_bps_hz",
+    "realised_asr_ci95_low_bps_hz",
+    "realised_asr_ci95_high_bps_hz",
+    "secrecy_outage_probability",
+    "eh_outage_probability",
+    "average_harvested_mw",
+    "error",
+];
+
+fn csv_with_old_columns(bytes: &[u8]) -> Vec<u8> {
+    let mut reader = csv::Reader::from_reader(bytes);
+    let header = reader.headers().expect("CSV header").clone();
+    let keep: Vec<usize> = OLD_SWEEP_COLUMNS
+        .iter()
+        .map(|c| {
+            header
+                .iter()
+                .position(|h| h == *c)
+                .unwrap_or_else(|| panic!("results.csv lacks the column {c}"))
+        })
+        .collect();
+    let mut writer = csv::Writer::from_writer(Vec::new());
+    writer.write_record(OLD_SWEEP_COLUMNS).unwrap();
+    for row in reader.records() {
+        let row = row.expect("CSV row");
+        writer.write_record(keep.iter().map(|&i| &row[i])).unwrap();
+    }
+    writer.into_inner().unwrap()
+}
+
+fn remove_field(v: &mut Value, field: &str) {
+    if let Some(map) = v.as_object_mut() {
+        map.remove(field);
+    }
+}
+
+fn serialise(v: &Value) -> Vec<u8> {
+    serde_json::to_vec_pretty(v).expect("serialise")
 }
 
 fn binary() -> PathBuf {
@@ -69,16 +219,16 @@ fn run(args: &[String]) {
     );
 }
 
-/// A plan file with its wall-clock fields set to 0, re-serialised.
-fn plan_without_wall_clock(bytes: &[u8]) -> Vec<u8> {
-    let mut v: serde_json::Value = serde_json::from_slice(bytes).expect("plan JSON");
+/// A plan file with its wall-clock fields set to 0.
+fn plan_without_wall_clock(bytes: &[u8]) -> Value {
+    let mut v: Value = serde_json::from_slice(bytes).expect("plan JSON");
     for s in v["schemes"].as_array_mut().expect("schemes") {
         s["plan_seconds"] = 0.0.into();
         for h in s["history"].as_array_mut().expect("history") {
             h["seconds"] = 0.0.into();
         }
     }
-    serde_json::to_vec_pretty(&v).expect("serialise")
+    v
 }
 
 fn scratch(name: &str) -> PathBuf {
@@ -88,9 +238,15 @@ fn scratch(name: &str) -> PathBuf {
     dir
 }
 
-/// plan-and-fly of one mission and method: the digests of its plan and summary.
-fn plan_and_fly_digests(mission: &str, sets: &[&str], method: &str) -> BTreeMap<String, String> {
-    let dir = scratch(&format!("{mission}-{method}"));
+/// plan-and-fly of one mission and method: the digests of its plan (and, where the suite
+/// makes two canonical forms, of the plan's design) and summary.
+fn plan_and_fly_digests(
+    suite: &Suite,
+    mission: &str,
+    sets: &[&str],
+    method: &str,
+) -> BTreeMap<String, String> {
+    let dir = scratch(&format!("{}-{mission}-{method}", suite.plan_args.len()));
     let mut args: Vec<String> = vec!["plan-and-fly".into()];
     for s in sets
         .iter()
@@ -99,33 +255,34 @@ fn plan_and_fly_digests(mission: &str, sets: &[&str], method: &str) -> BTreeMap<
     {
         args.extend(["--set".into(), s.to_string()]);
     }
-    args.extend(
-        ["--runs", RUNS, "--record-runs", "0", "--out"]
-            .iter()
-            .map(|s| s.to_string()),
-    );
+    let fixed = ["--runs", RUNS, "--record-runs", "0", "--out"];
+    args.extend(fixed.iter().map(|s| s.to_string()));
     args.push(dir.display().to_string());
+    args.extend(suite.extras().0.iter().map(|s| s.to_string()));
     run(&args);
     let read = |f: &str| std::fs::read(dir.join(f)).unwrap_or_else(|e| panic!("{f}: {e}"));
     let mut d = BTreeMap::new();
-    d.insert(
-        "plan".into(),
-        sha256(&plan_without_wall_clock(&read("paper.plan.json"))),
-    );
-    d.insert("summary".into(), sha256(&read("paper.summary.json")));
+    let plan = (suite.canonical_plan)(&read("paper.plan.json"));
+    d.insert("plan".into(), sha256(&plan[0]));
+    if let Some(design) = plan.get(1) {
+        d.insert("plan-design".into(), sha256(design));
+    }
+    let summary = (suite.canonical_summary)(&read("paper.summary.json"));
+    d.insert("summary".into(), sha256(&summary));
     let _ = std::fs::remove_dir_all(&dir);
     d
 }
 
 /// A three-point sweep of the eavesdropper radius with `method`: the digest of results.csv.
-fn sweep_digest(method: &str) -> String {
-    let dir = scratch(&format!("sweep-{method}"));
+fn sweep_digest(suite: &Suite, method: &str) -> String {
+    let dir = scratch(&format!("{}-sweep-{method}", suite.plan_args.len()));
     let file = dir.join("sweep.toml");
     std::fs::write(
         &file,
         format!(
-            "name = \"golden\"\nmethod = \"{method}\"\nruns = 100\nseed = 3\n\
-             [[parameter]]\nkey = \"geometry.eve_radius\"\nvalues = [0.1, 0.3, 0.5]\n"
+            "name = \"golden\"\n{}method = \"{method}\"\nruns = 100\nseed = 3\n\
+             [[parameter]]\nkey = \"geometry.eve_radius\"\nvalues = [0.1, 0.3, 0.5]\n",
+            suite.extras().1
         ),
     )
     .unwrap();
@@ -136,42 +293,51 @@ fn sweep_digest(method: &str) -> String {
         "--out".into(),
         out.display().to_string(),
     ]);
-    let digest = sha256(&std::fs::read(out.join("results.csv")).unwrap());
+    let digest = sha256(&(suite.canonical_csv)(
+        &std::fs::read(out.join("results.csv")).unwrap(),
+    ));
     let _ = std::fs::remove_dir_all(&dir);
     digest
 }
 
-fn all_digests() -> BTreeMap<String, BTreeMap<String, String>> {
+type Digests = BTreeMap<String, BTreeMap<String, String>>;
+
+fn all_digests(suite: &Suite) -> Digests {
     let mut all = BTreeMap::new();
     for (mission, sets) in MISSIONS {
         for method in METHODS {
             all.insert(
                 format!("{mission}/{method}"),
-                plan_and_fly_digests(mission, sets, method),
+                plan_and_fly_digests(suite, mission, sets, method),
             );
         }
     }
     for method in SWEEP_METHODS {
         let mut d = BTreeMap::new();
-        d.insert("results.csv".into(), sweep_digest(method));
+        d.insert("results.csv".into(), sweep_digest(suite, method));
         all.insert(format!("sweep/{method}"), d);
     }
     all
 }
 
-#[test]
-fn outputs_match_the_golden_digests() {
-    let got = all_digests();
+/// Run `suite`; write its digests under `UAVSIM_GOLDEN_WRITE`, else return the stored ones,
+/// today's, and the files that differ.
+fn check(suite: &Suite) -> Option<(Digests, Vec<String>)> {
+    let got = all_digests(suite);
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(suite.data);
     if std::env::var_os("UAVSIM_GOLDEN_WRITE").is_some() {
         let text = serde_json::to_string_pretty(&got).unwrap() + "\n";
-        std::fs::create_dir_all(golden_path().parent().unwrap()).unwrap();
-        std::fs::write(golden_path(), text).unwrap();
-        eprintln!("wrote {}", golden_path().display());
-        return;
+        std::fs::write(&path, text).unwrap();
+        eprintln!("wrote {}", path.display());
+        return None;
     }
-    let want: BTreeMap<String, BTreeMap<String, String>> =
-        serde_json::from_slice(&std::fs::read(golden_path()).expect("tests/data/golden.json"))
-            .expect("golden JSON");
+    let want: Digests =
+        serde_json::from_slice(&std::fs::read(&path).expect(suite.data)).expect("golden JSON");
+    assert_eq!(
+        want.keys().collect::<Vec<_>>(),
+        got.keys().collect::<Vec<_>>(),
+        "the cases changed"
+    );
     let mut differ = Vec::new();
     for (case, files) in &want {
         for (file, digest) in files {
@@ -180,13 +346,42 @@ fn outputs_match_the_golden_digests() {
             }
         }
     }
-    assert_eq!(
-        want.keys().collect::<Vec<_>>(),
-        got.keys().collect::<Vec<_>>(),
-        "the cases changed"
-    );
+    Some((want, differ))
+}
+
+#[test]
+fn outputs_match_the_golden_digests() {
+    if let Some((_, differ)) = check(&TODAY) {
+        assert!(
+            differ.is_empty(),
+            "outputs differ from tests/data/golden.json: {differ:?}"
+        );
+    }
+}
+
+#[test]
+fn pre_refactor_outputs_are_kept() {
+    let Some((want, differ)) = check(&PRE_REFACTOR) else {
+        return;
+    };
+    let known: Vec<String> = KNOWN_PLAN_DIFFERENCES
+        .iter()
+        .map(|(case, _)| format!("{case} plan"))
+        .collect();
+    let unexplained: Vec<&String> = differ.iter().filter(|d| !known.contains(d)).collect();
     assert!(
-        differ.is_empty(),
-        "outputs differ from tests/data/golden.json: {differ:?}"
+        unexplained.is_empty(),
+        "outputs differ from 569d17e's (tests/data/golden-569d17e-projected.json): {unexplained:?}"
     );
+    // A known difference that disappeared is news: the list must say what is true.
+    for k in &known {
+        assert!(
+            differ.contains(k),
+            "{k} is identical now: drop it from KNOWN_PLAN_DIFFERENCES"
+        );
+    }
+    assert!(want
+        .iter()
+        .filter(|(case, _)| !case.starts_with("sweep/"))
+        .all(|(_, f)| f.contains_key("plan-design")));
 }
