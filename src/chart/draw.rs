@@ -28,31 +28,6 @@ pub fn shape_style(colour: RGBColor, opacity: f64, width: u32, filled: bool) -> 
     }
 }
 
-/// Draw `points` joined by a line in `stroke`'s width, dash and colour (no markers).
-pub fn draw_path<DB, CS>(
-    area: &DrawingArea<DB, CS>,
-    points: &[CS::From],
-    stroke: &Stroke,
-) -> Result<()>
-where
-    DB: DrawingBackend,
-    DB::ErrorType: 'static,
-    CS: CoordTranslate,
-    CS::From: Clone,
-{
-    if stroke.width == 0 || points.len() < 2 {
-        return Ok(());
-    }
-    let style = shape_style(stroke.colour, stroke.opacity, stroke.width, false);
-    let pts = points.iter().cloned();
-    match stroke.dash {
-        Dash::Solid => area.draw(&PathElement::new(pts.collect::<Vec<_>>(), style)),
-        Dash::Dashed => area.draw(&DashedPathElement::new(pts, 10, 6, style)),
-        Dash::Dotted => area.draw(&DashedPathElement::new(pts, 3, 4, style)),
-    }
-    .map_err(drawing_error)
-}
-
 /// Draw one marker of `size` (px, half-width) centred at `at`.
 pub fn draw_marker<DB, CS>(
     area: &DrawingArea<DB, CS>,
@@ -88,7 +63,8 @@ where
     .map_err(drawing_error)
 }
 
-/// Draw `points` with `stroke`: the line, then a marker at every `marker_every`-th point.
+/// Draw `points` with `stroke`: joined by a line in its width, dash and colour (none for a
+/// width of 0), then a marker at every `marker_every`-th point (none for 0).
 pub fn draw_stroke<DB, CS>(
     area: &DrawingArea<DB, CS>,
     points: &[CS::From],
@@ -100,7 +76,16 @@ where
     CS: CoordTranslate,
     CS::From: Clone,
 {
-    draw_path(area, points, stroke)?;
+    if stroke.width > 0 && points.len() >= 2 {
+        let style = shape_style(stroke.colour, stroke.opacity, stroke.width, false);
+        let pts = points.iter().cloned();
+        match stroke.dash {
+            Dash::Solid => area.draw(&PathElement::new(pts.collect::<Vec<_>>(), style)),
+            Dash::Dashed => area.draw(&DashedPathElement::new(pts, 10, 6, style)),
+            Dash::Dotted => area.draw(&DashedPathElement::new(pts, 3, 4, style)),
+        }
+        .map_err(drawing_error)?;
+    }
     if stroke.marker != Marker::None && stroke.marker_every > 0 {
         for p in points.iter().step_by(stroke.marker_every) {
             draw_marker(
@@ -292,7 +277,11 @@ where
     let mid = (x + SWATCH_PX / 2, y);
     match swatch {
         Swatch::Line(stroke) => {
-            draw_path(area, &[(x, y), (x + SWATCH_PX, y)], stroke)?;
+            let line_only = Stroke {
+                marker_every: 0,
+                ..*stroke
+            };
+            draw_stroke(area, &[(x, y), (x + SWATCH_PX, y)], &line_only)?;
             if stroke.marker != Marker::None {
                 let size = marker_size(stroke.width);
                 draw_marker(

@@ -234,55 +234,69 @@ and no connection outage). All over all runs, with 95% intervals.
     }
 }
 
-/// The caption of a figure file stem.
+/// Every figure file stem with its caption, in the page's order: the paper's figures, then
+/// the Monte Carlo ones.
+const FIGURES: [(&str, &str); 17] = [
+    (
+        "asr-vs-iteration",
+        "Fig. 2: ASR against iteration of Algorithm 1",
+    ),
+    (
+        "asr-vs-step",
+        "Fig. 2: best-so-far ASR per start against planner steps",
+    ),
+    ("trajectories", "Fig. 3: every scheme's trajectories"),
+    ("trajectories-fuj", "Fig. 3: FUJ trajectories"),
+    ("trajectories-gjt", "Fig. 3: GJT trajectories"),
+    ("trajectories-woj", "Fig. 3: WoJ trajectories"),
+    (
+        "isr-vs-time",
+        "Fig. 4: ISR against time, method and baseline",
+    ),
+    ("asr-vs-eve-radius", "Fig. 5: ASR against R_E"),
+    (
+        "harvested-vs-eve-radius",
+        "Fig. 5: harvested power against R_E",
+    ),
+    (
+        "asr-vs-eve-distance",
+        "Fig. 6: ASR against the D-E distance",
+    ),
+    (
+        "see-vs-time",
+        "Fig. 7: secrecy energy efficiency against time",
+    ),
+    ("power-vs-time", "Fig. 8: transmit powers against time"),
+    ("zeta-vs-time", "Fig. 9: power-splitting ratio against time"),
+    ("hpe-total", "Fig. 10: harvested power efficiency of totals"),
+    (
+        "hpe-vs-time",
+        "Fig. 10: harvested power efficiency per slot",
+    ),
+    ("asr-histogram", "Monte Carlo: realised ASR per run"),
+    (
+        "secrecy-outage-vs-time",
+        "Monte Carlo: secrecy outage per slot",
+    ),
+];
+
+/// The caption of a figure file stem (the stem itself for one not in [`FIGURES`]).
 pub fn caption(stem: &str) -> String {
     let base = stem.rsplit('/').next().unwrap_or(stem);
-    let text = match base {
-        "asr-vs-iteration" => "Fig. 2: ASR against iteration of Algorithm 1",
-        "asr-vs-step" => "Fig. 2: best-so-far ASR per start against planner steps",
-        "trajectories" => "Fig. 3: every scheme's trajectories",
-        "trajectories-fuj" => "Fig. 3: FUJ trajectories",
-        "trajectories-gjt" => "Fig. 3: GJT trajectories",
-        "trajectories-woj" => "Fig. 3: WoJ trajectories",
-        "isr-vs-time" => "Fig. 4: ISR against time, method and baseline",
-        "asr-vs-eve-radius" => "Fig. 5: ASR against R_E",
-        "harvested-vs-eve-radius" => "Fig. 5: harvested power against R_E",
-        "asr-vs-eve-distance" => "Fig. 6: ASR against the D-E distance",
-        "see-vs-time" => "Fig. 7: secrecy energy efficiency against time",
-        "power-vs-time" => "Fig. 8: transmit powers against time",
-        "zeta-vs-time" => "Fig. 9: power-splitting ratio against time",
-        "hpe-total" => "Fig. 10: harvested power efficiency of totals",
-        "hpe-vs-time" => "Fig. 10: harvested power efficiency per slot",
-        "asr-histogram" => "Monte Carlo: realised ASR per run",
-        "secrecy-outage-vs-time" => "Monte Carlo: secrecy outage per slot",
-        other => other,
-    };
-    text.to_string()
+    FIGURES
+        .iter()
+        .find(|(s, _)| *s == base)
+        .map_or(base, |(_, c)| c)
+        .to_string()
 }
 
-/// The order of the paper's figures, then the Monte Carlo ones.
+/// A figure's place on the page (after every listed one when not in [`FIGURES`]).
 fn figure_rank(stem: &str) -> usize {
-    const ORDER: [&str; 17] = [
-        "asr-vs-iteration",
-        "asr-vs-step",
-        "trajectories",
-        "trajectories-fuj",
-        "trajectories-gjt",
-        "trajectories-woj",
-        "isr-vs-time",
-        "asr-vs-eve-radius",
-        "harvested-vs-eve-radius",
-        "asr-vs-eve-distance",
-        "see-vs-time",
-        "power-vs-time",
-        "zeta-vs-time",
-        "hpe-total",
-        "hpe-vs-time",
-        "asr-histogram",
-        "secrecy-outage-vs-time",
-    ];
     let base = stem.rsplit('/').next().unwrap_or(stem);
-    ORDER.iter().position(|s| *s == base).unwrap_or(ORDER.len())
+    FIGURES
+        .iter()
+        .position(|(s, _)| *s == base)
+        .unwrap_or(FIGURES.len())
 }
 
 fn gallery(out: &mut String, m: &Measurements, root: &str, title: &str) {

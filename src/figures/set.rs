@@ -173,7 +173,15 @@ pub fn make(mission: &Mission, method: Method, opts: &Options) -> Result<Report>
     if let Some(sopts) = opts.sweeps {
         for (name, text) in sweeps::SWEEPS {
             let dir = opts.out.join("sweeps").join(name);
-            let (files, meas) = sweeps::run(name, text, mission, method, sopts, opts.seed, &dir)?;
+            let sweep = sweeps::FigureSweep {
+                name,
+                text,
+                mission,
+                method,
+                options: sopts,
+                seed: opts.seed,
+            };
+            let (files, meas) = sweep.run(&dir)?;
             w.written.extend(files);
             w.stems
                 .extend(meas.plots.iter().map(|p| format!("sweeps/{name}/{p}")));

@@ -68,93 +68,97 @@ pub fn spaced_indices(len: usize, k: usize) -> Vec<usize> {
     out
 }
 
-/// The sweep file `text` with `mission` as its base, `method`, and the runs and points of
-/// `sopts`.
-fn sweep_on(
-    name: &str,
-    text: &str,
-    mission: &Mission,
-    method: Method,
-    sopts: SweepOptions,
-    seed: u64,
-) -> Result<Sweep> {
-    let mut table: toml::Table = toml::from_str(text).context("an embedded sweep file")?;
-    table.remove("mission");
-    table.insert("method".into(), toml::Value::String(method.name().into()));
-    table.insert("runs".into(), toml::Value::Integer(sopts.runs as i64));
-    table.insert("seed".into(), toml::Value::Integer(seed as i64));
-    if let (Some(k), Some(toml::Value::Array(params))) = (sopts.points, table.get_mut("parameter"))
-    {
-        for p in params.iter_mut() {
-            if let Some(toml::Value::Array(values)) = p.get_mut("values") {
-                let keep = spaced_indices(values.len(), k);
-                *values = keep.into_iter().map(|i| values[i].clone()).collect();
-            }
-        }
-    }
-    let text = toml::to_string(&table)?;
-    let origin = format!("missions/sweeps/{name}.toml (in figures)");
-    let mut sweep = Sweep::from_toml_str(&text, &origin, Path::new("."))?;
-    sweep.base = BaseMission {
-        table: mission.to_table(),
-        origin: format!("the figures' mission {:?}", mission.name),
-        set: Vec::new(),
-        mission: mission.clone(),
-    };
-    sweep.spec.mission = Some(format!("(the figures' mission {:?})", mission.name));
-    Ok(sweep)
+/// One of the figures' sweeps: an embedded sweep file of missions/sweeps/ run on the figures'
+/// mission, with their method, seed, runs and points.
+pub struct FigureSweep<'a> {
+    pub name: &'a str,
+    pub text: &'a str,
+    pub mission: &'a Mission,
+    pub method: Method,
+    pub options: SweepOptions,
+    pub seed: u64,
 }
 
-/// Run one sweep of missions/sweeps/ into `dir`; returns the files written and the curves.
-pub fn run(
-    name: &str,
-    text: &str,
-    mission: &Mission,
-    method: Method,
-    sopts: SweepOptions,
-    seed: u64,
-    dir: &Path,
-) -> Result<(Vec<PathBuf>, SweepMeasurements)> {
-    let sweep = sweep_on(name, text, mission, method, sopts, seed)?;
-    std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
-    // This directory is figures' own output: a journal left by an earlier figures run is
-    // replaced, not resumed.
-    let journal = dir.join(crate::sweep::journal::JOURNAL_FILE);
-    if journal.exists() {
-        std::fs::remove_file(&journal)
-            .with_context(|| format!("removing {}", journal.display()))?;
+impl FigureSweep<'_> {
+    /// The sweep file with the figures' mission as its base, their method, and the runs and
+    /// points of the options.
+    fn sweep(&self) -> Result<Sweep> {
+        let (name, mission, sopts) = (self.name, self.mission, self.options);
+        let mut table: toml::Table = toml::from_str(self.text).context("an embedded sweep file")?;
+        table.remove("mission");
+        table.insert(
+            "method".into(),
+            toml::Value::String(self.method.name().into()),
+        );
+        table.insert("runs".into(), toml::Value::Integer(sopts.runs as i64));
+        table.insert("seed".into(), toml::Value::Integer(self.seed as i64));
+        if let (Some(k), Some(toml::Value::Array(params))) =
+            (sopts.points, table.get_mut("parameter"))
+        {
+            for p in params.iter_mut() {
+                if let Some(toml::Value::Array(values)) = p.get_mut("values") {
+                    let keep = spaced_indices(values.len(), k);
+                    *values = keep.into_iter().map(|i| values[i].clone()).collect();
+                }
+            }
+        }
+        let text = toml::to_string(&table)?;
+        let origin = format!("missions/sweeps/{name}.toml (in figures)");
+        let mut sweep = Sweep::from_toml_str(&text, &origin, Path::new("."))?;
+        sweep.base = BaseMission {
+            table: mission.to_table(),
+            origin: format!("the figures' mission {:?}", mission.name),
+            set: Vec::new(),
+            mission: mission.clone(),
+        };
+        sweep.spec.mission = Some(format!("(the figures' mission {:?})", mission.name));
+        Ok(sweep)
     }
-    let report = crate::sweep::run(
-        &sweep,
-        &RunOptions {
-            shard: Shard::WHOLE,
-            out: dir.to_path_buf(),
-            resume: false,
-            progress: false,
-        },
-    )?;
-    let plot = sweep.spec.plots.first();
-    let x_key = plot
-        .map(|p| p.x.clone())
-        .unwrap_or_else(|| sweep.spec.parameters[0].key.clone());
-    let x_component = plot.and_then(|p| p.x_component);
-    let curves = read_curves(
-        &dir.join(crate::sweep::output::RESULTS_FILE),
-        &x_key,
-        x_component,
-        &sweep.spec.schemes,
-    )?;
-    Ok((
-        report.written,
-        SweepMeasurements {
-            name: name.into(),
-            x_key,
+
+    /// Run the sweep into `dir`; returns the files written and the curves.
+    pub fn run(&self, dir: &Path) -> Result<(Vec<PathBuf>, SweepMeasurements)> {
+        let (name, sopts) = (self.name, self.options);
+        let sweep = self.sweep()?;
+        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+        // This directory is figures' own output: a journal left by an earlier figures run is
+        // replaced, not resumed.
+        let journal = dir.join(crate::sweep::journal::JOURNAL_FILE);
+        if journal.exists() {
+            std::fs::remove_file(&journal)
+                .with_context(|| format!("removing {}", journal.display()))?;
+        }
+        let report = crate::sweep::run(
+            &sweep,
+            &RunOptions {
+                shard: Shard::WHOLE,
+                out: dir.to_path_buf(),
+                resume: false,
+                progress: false,
+            },
+        )?;
+        let plot = sweep.spec.plots.first();
+        let x_key = plot
+            .map(|p| p.x.clone())
+            .unwrap_or_else(|| sweep.spec.parameters[0].key.clone());
+        let x_component = plot.and_then(|p| p.x_component);
+        let curves = read_curves(
+            &dir.join(crate::sweep::output::RESULTS_FILE),
+            &x_key,
             x_component,
-            runs: sopts.runs,
-            plots: sweep.spec.plots.iter().map(|p| p.name.clone()).collect(),
-            curves,
-        },
-    ))
+            &sweep.spec.schemes,
+        )?;
+        Ok((
+            report.written,
+            SweepMeasurements {
+                name: name.into(),
+                x_key,
+                x_component,
+                runs: sopts.runs,
+                plots: sweep.spec.plots.iter().map(|p| p.name.clone()).collect(),
+                curves,
+            },
+        ))
+    }
 }
 
 /// One ok row of results.csv: scheme, x, planned ASR, realised ASR, its CI, planned and

@@ -858,7 +858,7 @@ mod tests {
     use super::*;
     use crate::mission::Method;
     use crate::plan::plan_scheme;
-    use crate::sim::flight::{FlownSlot, LinkLos};
+    use crate::sim::flight::FlownSlot;
 
     /// Records what the stream delivers.
     #[derive(Default)]
@@ -915,22 +915,7 @@ mod tests {
             run,
             eve_position: Vec2::new(eve_x, 0.5),
             slots: (0..n)
-                .map(|slot| FlownSlot {
-                    slot,
-                    main_bps_hz: 1.0,
-                    eve_bps_hz: 0.5,
-                    secrecy_bps_hz: 0.5,
-                    harvested_mw: 0.01,
-                    los: LinkLos {
-                        source_destination: true,
-                        jammer_destination: false,
-                        source_eve: true,
-                        jammer_eve: false,
-                    },
-                    transmitting: true,
-                    connection_outage: false,
-                    secrecy_outage: true,
-                })
+                .map(|slot| FlownSlot::example(slot, 1.0, 0.01))
                 .collect(),
         }
     }

@@ -246,22 +246,7 @@ mod tests {
 
     #[test]
     fn the_flown_message_carries_the_flown_table_then_los_and_eve() {
-        let f = FlownSlot {
-            slot: 1,
-            main_bps_hz: 2.0,
-            eve_bps_hz: 1.0,
-            secrecy_bps_hz: 1.0,
-            harvested_mw: 0.5,
-            los: crate::sim::flight::LinkLos {
-                source_destination: true,
-                jammer_destination: false,
-                source_eve: true,
-                jammer_eve: false,
-            },
-            transmitting: true,
-            connection_outage: false,
-            secrecy_outage: true,
-        };
+        let f = FlownSlot::example(1, 2.0, 0.5);
         let schema = Schema::of(FLOWN_SLOT, |v| {
             visit_flown(4, &f, 0, Vec2::new(1.0, 2.0), v)
         });

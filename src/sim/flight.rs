@@ -74,6 +74,30 @@ pub struct FlownSlot {
     pub secrecy_outage: bool,
 }
 
+impl FlownSlot {
+    /// A transmitting slot with round numbers, LoS on the source's links only, and a secrecy
+    /// outage: a fixture for the recorders' unit tests.
+    #[cfg(test)]
+    pub(crate) fn example(slot: usize, main_bps_hz: f64, harvested_mw: f64) -> FlownSlot {
+        FlownSlot {
+            slot,
+            main_bps_hz,
+            eve_bps_hz: 0.5 * main_bps_hz,
+            secrecy_bps_hz: 0.5 * main_bps_hz,
+            harvested_mw,
+            los: LinkLos {
+                source_destination: true,
+                jammer_destination: false,
+                source_eve: true,
+                jammer_eve: false,
+            },
+            transmitting: true,
+            connection_outage: false,
+            secrecy_outage: true,
+        }
+    }
+}
+
 /// One Monte Carlo run of one scheme: a true eavesdropper and every slot.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct FlownRun {

@@ -6,8 +6,8 @@
 //! - **The pre-refactor commit** (`tests/data/golden-569d17e-projected.json`): the restructuring
 //!   (issue 13) kept behaviour, so today's outputs with the genie rates of that commit
 //!   (`--rates adaptive`, `simulation.rates = "adaptive"` in sweeps), with the fields and
-//!   columns added since removed ([`ADDED_PLAN_FIELDS`], [`ADDED_SUMMARY_FIELDS`], the CSV
-//!   columns the old header lacks) and re-serialised, must equal the same canonical form of the
+//!   columns added since removed ([`ADDED_PLAN_FIELDS`], [`ADDED_SUMMARY_FIELDS`],
+//!   [`ADDED_SWEEP_COLUMNS`]) and re-serialised, must equal the same canonical form of the
 //!   files written by the binary of 569d17e, the commit before the restructuring. One plan is
 //!   not identical and is named in [`KNOWN_PLAN_DIFFERENCES`] with its cause; for it only the
 //!   design (everything but the history's numbers) is compared.
@@ -139,44 +139,25 @@ const PRE_REFACTOR: Suite = Suite {
     canonical_csv: csv_with_old_columns,
 };
 
-/// The results.csv columns of 569d17e.
-const OLD_SWEEP_COLUMNS: [&str; 20] = [
-    "point",
-    "geometry.eve_radius",
-    "scheme",
-    "method",
-    "runs",
-    "seed",
-    "outcome",
-    "planner_status",
-    "iterations",
-    "planned_asr_bps_hz",
-    "smooth_objective_bps_hz",
-    "planned_average_harvested_mw",
-    "audit_max_violation",
-    "realised_asr_mean_bps_hz",
-    "realised_asr_ci95_low_bps_hz",
-    "realised_asr_ci95_high_bps_hz",
-    "secrecy_outage_probability",
-    "eh_outage_probability",
-    "average_harvested_mw",
-    "error",
+/// results.csv columns added since 569d17e.
+const ADDED_SWEEP_COLUMNS: [&str; 4] = [
+    "rates",
+    "connection_outage_probability",
+    "predicted_delivered_asr_bps_hz",
+    "backoff_delivered_asr_bps_hz",
 ];
 
+/// A results.csv without [`ADDED_SWEEP_COLUMNS`] (those it has), re-written.
 fn csv_with_old_columns(bytes: &[u8]) -> Vec<u8> {
     let mut reader = csv::Reader::from_reader(bytes);
     let header = reader.headers().expect("CSV header").clone();
-    let keep: Vec<usize> = OLD_SWEEP_COLUMNS
-        .iter()
-        .map(|c| {
-            header
-                .iter()
-                .position(|h| h == *c)
-                .unwrap_or_else(|| panic!("results.csv lacks the column {c}"))
-        })
+    let keep: Vec<usize> = (0..header.len())
+        .filter(|&i| !ADDED_SWEEP_COLUMNS.contains(&&header[i]))
         .collect();
     let mut writer = csv::Writer::from_writer(Vec::new());
-    writer.write_record(OLD_SWEEP_COLUMNS).unwrap();
+    writer
+        .write_record(keep.iter().map(|&i| &header[i]))
+        .unwrap();
     for row in reader.records() {
         let row = row.expect("CSV row");
         writer.write_record(keep.iter().map(|&i| &row[i])).unwrap();
