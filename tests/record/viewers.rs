@@ -1,7 +1,8 @@
 //! The paper recordings opened in the real viewers, at the mission's start and middle, with
 //! the project's tools (tools/viewers/): the Rerun viewer 0.36.3 (native, software Vulkan
 //! under Xvfb) must draw a frame that is not black, blank or an error frame, with every
-//! scheme's colour in it, and log no error; Foxglove Studio 1.48 (headless Chromium) with
+//! scheme's colour in it, and log no error, and its middle shot must show another scene than
+//! its start shot; Foxglove Studio 1.48 (headless Chromium) with
 //! tools/foxglove-layout.json must raise no page error and list no problem.
 //!
 //! They install Debian packages (xvfb, mesa-vulkan-drivers, chromium) and npm packages on
@@ -84,6 +85,67 @@ fn the_paper_rrd_opens_in_the_rerun_viewer_at_the_start_and_middle() {
         let out = tool("rerun-screenshot.sh", &args);
         assert!(shot.is_file(), "{out}");
     }
+    // The middle is not the start: the UAVs have moved and their trails are drawn (a viewer
+    // that ignored the time would give the same frame twice).
+    let changed = scene_change(&dir.join("start.png"), &dir.join("middle.png"));
+    assert!(
+        changed >= MIN_SCENE_CHANGE,
+        "the 3D scene of the middle shot differs from the start's in {:.3}% of its pixels \
+         (at least {:.1}% expected)",
+        100.0 * changed,
+        100.0 * MIN_SCENE_CHANGE
+    );
+}
+
+/// The least share of the 3D view's pixels that must differ between the start and middle
+/// shots (measured: 1.35% on the paper mission; the same frame twice gives 0).
+const MIN_SCENE_CHANGE: f64 = 0.005;
+/// Where the recording's blueprint puts the 3D view in the shot (fractions of width and
+/// height: left, top, right, bottom), clear of the viewer's notifications at the top right.
+const SCENE_BOX: [f64; 4] = [0.13, 0.08, 0.60, 0.84];
+/// A pixel differs when one of its channels differs by more than this (of 255).
+const PIXEL_TOLERANCE: u8 = 24;
+
+/// RGB pixels and width of a PNG screenshot.
+fn rgb_pixels(path: &Path) -> (Vec<[u8; 3]>, usize) {
+    let decoder = png::Decoder::new(std::fs::File::open(path).unwrap());
+    let mut reader = decoder.read_info().unwrap();
+    let mut buf = vec![0; reader.output_buffer_size()];
+    let info = reader.next_frame(&mut buf).unwrap();
+    let channels = match info.color_type {
+        png::ColorType::Rgb => 3,
+        png::ColorType::Rgba => 4,
+        other => panic!("{}: colour type {other:?}", path.display()),
+    };
+    let pixels = buf[..info.buffer_size()]
+        .chunks(channels)
+        .map(|c| [c[0], c[1], c[2]])
+        .collect();
+    (pixels, info.width as usize)
+}
+
+/// The share of [`SCENE_BOX`]'s pixels that differ between two shots of one size.
+fn scene_change(a: &Path, b: &Path) -> f64 {
+    let ((pa, width), (pb, width_b)) = (rgb_pixels(a), rgb_pixels(b));
+    assert_eq!(
+        (pa.len(), width),
+        (pb.len(), width_b),
+        "shots of different sizes"
+    );
+    let height = pa.len() / width;
+    let [x0, y0, x1, y1] = SCENE_BOX;
+    let (xs, ys) = (
+        (x0 * width as f64) as usize..(x1 * width as f64) as usize,
+        (y0 * height as f64) as usize..(y1 * height as f64) as usize,
+    );
+    let mut differ = 0usize;
+    for y in ys.clone() {
+        for x in xs.clone() {
+            let (p, q) = (pa[y * width + x], pb[y * width + x]);
+            differ += usize::from((0..3).any(|c| p[c].abs_diff(q[c]) > PIXEL_TOLERANCE));
+        }
+    }
+    differ as f64 / (xs.len() * ys.len()) as f64
 }
 
 #[test]

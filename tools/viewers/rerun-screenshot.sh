@@ -2,6 +2,8 @@
 # Open a uavsim .rrd in the real Rerun viewer (rerun-sdk 0.36.3's native viewer, software
 # Vulkan under a virtual X display) at a mission time and tab, save a screenshot, and judge it
 # (tools/viewers/check_png.py: fails on a black, blank or error frame, or on viewer errors).
+# At a time before the last slot the viewer is given the recording up to that slot, following
+# its newest data (rerun_seek.py says why).
 #
 #   tools/viewers/rerun-screenshot.sh FILE.rrd OUT.png [TIME_S [TAB]]
 #
@@ -23,9 +25,32 @@ cleanup() { [[ -n $xpid ]] && kill "$xpid" 2>/dev/null; rm -rf "$work"; }
 trap cleanup EXIT
 mkdir -p "$(dirname "$out")"
 
-# The blueprint that opens the recording at TIME_S (and TAB), given the recording's blueprint id.
-read -r rid colours < <("$py" "$viewers_dir/rerun_seek.py" "$rrd" "$work/seek-random.rbl" "$time_s" ${tab:+"$tab"})
-"$venv/bin/rerun" rrd route --recording-id "$rid" "$work/seek-random.rbl" -o "$work/seek.rbl" 2>/dev/null
+# The blueprint that follows the newest data (and shows TAB), given the recording's blueprint
+# id, and the slot after which the recording is cut so that the newest data is at TIME_S.
+read -r rid colours cut < <("$py" "$viewers_dir/rerun_seek.py" "$rrd" "$work/seek-random.rbl" "$time_s" ${tab:+"$tab"})
+rerun_cli() { "$venv/bin/rerun" "$@" 2>>"$work/cli.log"; }
+# The entity paths of FILE's chunks; those of the blueprint store (the viewer's own).
+entities() { rerun_cli rrd print "$1" | sed -n 's/^Chunk(.*) - \(\/[^ ]*\) - .*/\1/p' | sort -u; }
+blueprint_entity='^/(container|view|viewport|time_panel|selection_panel)(/|$)'
+drop_args() { local e; for e in "$@"; do printf -- '--drop-entity\n%s\n' "$e"; done; }
+shown="$rrd"
+if [[ $cut != end ]]; then
+    # Slots 0..cut-1 and the static data, without the blueprint (a split file sends its
+    # blueprint's activation before the blueprint itself, and the viewer then shows a default
+    # layout), under the recording's own id (the split appends a suffix).
+    mkdir -p "$work/split"
+    rerun_cli rrd split --output-dir "$work/split" --timeline slot --time "$cut" "$rrd"
+    first=$(ls "$work/split"/*_0__"$cut".rrd)
+    mapfile -t drop < <(drop_args $(entities "$first" | grep -E "$blueprint_entity"))
+    rerun_cli rrd filter "$first" "${drop[@]}" -o "$work/cut-data.rrd"
+    rerun_cli rrd route --recording-id "$rid" "$work/cut-data.rrd" -o "$work/cut.rrd"
+    shown="$work/cut.rrd"
+fi
+# The recording's blueprint on its own (every data entity dropped), and the seek blueprint
+# under the recording's blueprint id.
+mapfile -t drop < <(drop_args $(entities "$rrd" | grep -Ev "$blueprint_entity"))
+rerun_cli rrd filter "$rrd" "${drop[@]}" -o "$work/blueprint.rrd"
+rerun_cli rrd route --recording-id "$rid" "$work/seek-random.rbl" -o "$work/seek.rbl"
 
 display=$(free_display)
 Xvfb ":$display" -screen 0 "${size}x24" -nolisten tcp >/dev/null 2>&1 &
@@ -36,7 +61,7 @@ mkdir -p "$work/xdg"
 # The viewer exits 102 after saving the shot (0.36.3: "Failed to take store hub"), so its
 # status says nothing; the shot and the log do.
 DISPLAY=":$display" XDG_RUNTIME_DIR="$work/xdg" WGPU_BACKEND=vulkan RERUN_ANALYTICS=0 \
-    timeout 300 "$venv/bin/rerun" --new "$rrd" "$work/seek.rbl" --window-size "$size" \
+    timeout 300 "$venv/bin/rerun" --new "$shown" "$work/blueprint.rrd" "$work/seek.rbl" --window-size "$size" \
     --screenshot-to "$out" >"$out.log" 2>&1 || true
 if [[ ! -s $out ]]; then
     echo "rerun-screenshot: no screenshot; the viewer's log ends:" >&2

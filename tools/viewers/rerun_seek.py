@@ -1,19 +1,22 @@
 #!/usr/bin/env python3
 """Write a small Rerun blueprint (.rbl) that opens a uavsim .rrd at a mission time and tab.
 
-The Rerun viewer has no command-line option to start at a time: it opens a recording on its
-blueprint, which uavsim writes paused at the start. This tool writes a blueprint of the same
-store id holding only a time panel and the active tab, so the viewer, given both files
-(`rerun FILE.rrd seek.rbl`), merges it over the recording's own blueprint: the time panel
-plays, looping over a selection of half a slot at TIME, so the cursor stays in slot n; the
-tab is looked up by name in the recording's blueprint.
+The Rerun viewer has no command-line option to start at a time, and ignores a time panel
+merged from a second blueprint file when it takes a `--screenshot-to` shot (seen with 0.36.3:
+a shot asked for the middle showed the cursor where the recording's own blueprint puts it).
+What it does follow is its newest data. So rerun-screenshot.sh opens the recording cut after
+the slot at TIME (the Rerun CLI's `rerun rrd split` on the `slot` timeline: slots 0..n and
+every static thing), and this blueprint, of the same store id, sets the time panel to follow
+the newest data, which puts the cursor at slot n: the recording as a user watching the
+mission live sees it at that time. The tab is looked up by name in the recording's blueprint.
 
     rerun_seek.py FILE.rrd OUT.rbl TIME_S [TAB]
 
 It writes OUT.rbl with a random store id; `rerun rrd route --recording-id <the recording id>`
-then gives it the recording's blueprint id (rerun-screenshot.sh does both). Prints that id and
-the schemes' colours (the recording's `colour` properties, for check_png.py; on a scheme's
-tab only that scheme's).
+then gives it the recording's blueprint id (rerun-screenshot.sh does both). Prints that id, the
+schemes' colours (the recording's `colour` properties, for check_png.py; on a scheme's tab only
+that scheme's) and the slot at which to cut the recording (n + 1), or `end` when TIME is in the
+last slot (the whole recording is shown).
 """
 import sys
 from pathlib import Path
@@ -21,15 +24,12 @@ from pathlib import Path
 import rerun as rr
 import rerun_bindings as bindings
 from rerun.blueprint.archetypes import ContainerBlueprint, TimePanelBlueprint
-from rerun.datatypes import AbsoluteTimeRange
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "check_recordings"))
 import rrd_reader  # noqa: E402
 
 # Scheme names: the tabs that show one scheme only.
 SCHEMES = ("FUJ", "GJT", "WoJ")
-# Playback speed while looping over the selection (fast: the cursor reaches it at once).
-LOOP_SPEED = 50.0
 
 
 def main(argv):
@@ -38,21 +38,18 @@ def main(argv):
     rrd, out, time_s = Path(argv[0]), Path(argv[1]), float(argv[2])
     tab = argv[3] if len(argv) == 4 else None
     rec = rrd_reader.read(rrd)
-    times = sorted(t for t in rec.slot_times.values() if t is not None)
-    if not times:
+    slots = sorted((t, n) for n, t in rec.slot_times.items() if t is not None)
+    if not slots:
         raise SystemExit(f"{rrd}: no slots on the mission_time timeline")
-    slot_ns = times[1] - times[0] if len(times) > 1 else 1_000_000
-    at = min(max(int(round(time_s * 1e9)), times[0]), times[-1])
-    # The slot whose start is at or before `at`, and half a slot after it.
-    start = max(t for t in times if t <= at)
+    at = min(max(int(round(time_s * 1e9)), slots[0][0]), slots[-1][0])
+    # The slot whose start is at or before `at`; the recording is cut after it.
+    slot = max(n for t, n in slots if t <= at)
+    cut = "end" if slot == slots[-1][1] else str(slot + 1)
     stream = rr.RecordingStream._from_native(
         bindings.new_blueprint(application_id=rec.application_id, make_default=False,
                                make_thread_default=False, default_enabled=True))
     stream.set_time("blueprint", sequence=1)
-    stream.log("time_panel", TimePanelBlueprint(
-        timeline="mission_time", play_state="playing", loop_mode="selection",
-        playback_speed=LOOP_SPEED,
-        time_selection=AbsoluteTimeRange(start, start + slot_ns // 2)))
+    stream.log("time_panel", TimePanelBlueprint(timeline="mission_time", play_state="following"))
     if tab is not None:
         _, containers = rrd_reader.blueprint_views(rec)
         tabs = [p for p, c in containers.items() if c.get("display_name") == tab]
@@ -67,7 +64,7 @@ def main(argv):
     colours = [rec.static[e]["colour"][0] for e in sorted(rec.static)
                if e.startswith("/__properties/") and "colour" in rec.static[e]
                and (tab is None or tab not in SCHEMES or e.endswith("/" + tab))]
-    print(rec.recording_id, ",".join(colours))
+    print(rec.recording_id, ",".join(colours), cut)
 
 
 if __name__ == "__main__":
