@@ -39,6 +39,7 @@ use crate::mission::Mission;
 use crate::plan::{PlanFile, SchemePlan};
 use crate::sim::flight::FlownRun;
 use anyhow::{Context, Result};
+use rayon::prelude::*;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
@@ -241,7 +242,7 @@ pub struct RecordEnd {
 
 /// A consumer of the record stream. Implementations must not compute model quantities: every
 /// number they write comes from the records.
-pub trait Sink {
+pub trait Sink: Send {
     fn begin(&mut self, mission: &MissionRecord) -> Result<()>;
     fn scheme(&mut self, scheme: &SchemeRecord) -> Result<()>;
     /// Complete the output (for a file sink: everything written and synced).
@@ -281,6 +282,47 @@ pub(crate) fn fnv1a64(bytes: &[u8]) -> u64 {
     let mut h = Fnv1a::new();
     h.write(bytes);
     h.finish()
+}
+
+/// The recording-id key of given runs: the FNV-1a digest of their numbers (scheme, run, the
+/// eavesdropper, and every slot's index, values and flags, as bits), in the recorded order.
+/// Binary, not their JSON: at K = 1000 runs per scheme the JSON was 75 MB and a tenth of the
+/// recording's time.
+fn given_runs_key(by_scheme: &[Vec<FlownRun>]) -> Vec<u8> {
+    let mut h = Fnv1a::new();
+    let word = |h: &mut Fnv1a, w: u64| h.write(&w.to_le_bytes());
+    for r in by_scheme.iter().flatten() {
+        h.write(r.scheme.name().as_bytes());
+        word(&mut h, r.run as u64);
+        word(&mut h, r.eve_position.x.to_bits());
+        word(&mut h, r.eve_position.y.to_bits());
+        for s in &r.slots {
+            word(&mut h, s.slot as u64);
+            for v in [
+                s.main_bps_hz,
+                s.eve_bps_hz,
+                s.secrecy_bps_hz,
+                s.harvested_mw,
+            ] {
+                word(&mut h, v.to_bits());
+            }
+            let l = s.los;
+            let flags = [
+                l.source_destination,
+                l.jammer_destination,
+                l.source_eve,
+                l.jammer_eve,
+                s.transmitting,
+                s.connection_outage,
+                s.secrecy_outage,
+            ];
+            word(
+                &mut h,
+                flags.iter().rev().fold(0, |a, &f| (a << 1) | u64::from(f)),
+            );
+        }
+    }
+    h.finish().to_le_bytes().to_vec()
 }
 
 struct Fnv1a(u64);
@@ -534,9 +576,14 @@ impl<'a> Recorder<'a> {
             planned: planned_slots(&self.plan.mission, &self.link, header.plan),
             runs,
         };
-        for sink in self.sinks.iter_mut() {
-            sink.scheme(&record)?;
-        }
+        // Each sink writes its own file: the sinks run side by side (one per core), and the
+        // first error in sink order is reported.
+        let results: Vec<Result<()>> = self
+            .sinks
+            .par_iter_mut()
+            .map(|sink| sink.scheme(&record))
+            .collect();
+        results.into_iter().collect::<Result<Vec<()>>>()?;
         self.done += 1;
         Ok(())
     }
@@ -700,7 +747,7 @@ pub fn write_recordings_with(
         source: RunSource::Given {
             origin: "a list of flown runs".into(),
         },
-        key: serde_json::to_vec(&by_scheme).unwrap_or_default(),
+        key: given_runs_key(&by_scheme),
     };
     let written = (|| {
         let mut recorder = Recorder::create(dir, name, formats, plan, selection, extra)?;
@@ -863,20 +910,21 @@ mod tests {
     /// Records what the stream delivers.
     #[derive(Default)]
     struct Log {
-        events: std::rc::Rc<std::cell::RefCell<Vec<String>>>,
+        events: std::sync::Arc<std::sync::Mutex<Vec<String>>>,
     }
 
     impl Sink for Log {
         fn begin(&mut self, m: &MissionRecord) -> Result<()> {
             let runs: Vec<&Vec<usize>> = m.schemes.iter().map(|s| &s.runs).collect();
-            self.events.borrow_mut().push(format!("begin {runs:?}"));
+            self.events.lock().unwrap().push(format!("begin {runs:?}"));
             Ok(())
         }
         fn scheme(&mut self, r: &SchemeRecord) -> Result<()> {
             let times: Vec<u64> = r.planned.iter().map(|p| p.time_ns).collect();
             let runs: Vec<usize> = r.runs.iter().map(|f| f.run).collect();
             self.events
-                .borrow_mut()
+                .lock()
+                .unwrap()
                 .push(format!("{} {times:?} runs {runs:?}", r.scheme()));
             Ok(())
         }
@@ -886,7 +934,7 @@ mod tests {
                 .iter()
                 .map(|e| format!("{} {}", e.label(end.recorded_schemes), e.featured))
                 .collect();
-            self.events.borrow_mut().push(format!("finish {eves:?}"));
+            self.events.lock().unwrap().push(format!("finish {eves:?}"));
             Ok(())
         }
     }
@@ -937,7 +985,7 @@ mod tests {
         // T = 2 s, N = 4: slots start at 0, 0.5, 1, 1.5 s.
         let t = "[0, 500000000, 1000000000, 1500000000]";
         assert_eq!(
-            *events.borrow(),
+            *events.lock().unwrap(),
             vec![
                 "begin [[2, 7], [2, 7]]".to_string(),
                 format!("GJT {t} runs [2, 7]"),
