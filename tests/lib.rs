@@ -7,6 +7,7 @@ mod figures;
 mod fly;
 mod foundation;
 mod hardening;
+mod pixels;
 mod planner;
 mod record;
 mod reliability;

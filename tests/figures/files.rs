@@ -32,20 +32,10 @@ fn png_colours<const K: usize>(
     path: &Path,
     colours: &[[u8; 3]; K],
 ) -> (u32, u32, [usize; K], usize) {
-    let decoder = png::Decoder::new(std::fs::File::open(path).unwrap());
-    let mut reader = decoder.read_info().unwrap();
-    let mut buf = vec![0; reader.output_buffer_size()];
-    let info = reader.next_frame(&mut buf).unwrap();
-    let channels = match info.color_type {
-        png::ColorType::Rgb => 3,
-        png::ColorType::Rgba => 4,
-        t => panic!("{}: unexpected colour type {t:?}", path.display()),
-    };
-    assert_eq!(info.bit_depth, png::BitDepth::Eight);
+    let (pixels, width, height) = crate::pixels::rgb_pixels(path);
     let mut counts = [0usize; K];
     let mut distinct = HashSet::new();
-    for px in buf[..info.buffer_size()].chunks(channels) {
-        let rgb = [px[0], px[1], px[2]];
+    for rgb in pixels {
         distinct.insert(rgb);
         for (k, c) in colours.iter().enumerate() {
             if rgb.iter().zip(c).all(|(a, b)| a.abs_diff(*b) <= 8) {
@@ -53,7 +43,7 @@ fn png_colours<const K: usize>(
             }
         }
     }
-    (info.width, info.height, counts, distinct.len())
+    (width, height, counts, distinct.len())
 }
 
 fn check_files(dir: &Path, stem: &str) {

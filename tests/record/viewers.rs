@@ -10,6 +10,7 @@
 //! sets it); otherwise they say that they were skipped and how to run them.
 
 use super::{fixture, recording, scratch, REPO};
+use crate::pixels::rgb_pixels;
 use std::io::Write as _;
 use std::path::Path;
 use std::process::Command;
@@ -106,33 +107,15 @@ const SCENE_BOX: [f64; 4] = [0.13, 0.08, 0.60, 0.84];
 /// A pixel differs when one of its channels differs by more than this (of 255).
 const PIXEL_TOLERANCE: u8 = 24;
 
-/// RGB pixels and width of a PNG screenshot.
-fn rgb_pixels(path: &Path) -> (Vec<[u8; 3]>, usize) {
-    let decoder = png::Decoder::new(std::fs::File::open(path).unwrap());
-    let mut reader = decoder.read_info().unwrap();
-    let mut buf = vec![0; reader.output_buffer_size()];
-    let info = reader.next_frame(&mut buf).unwrap();
-    let channels = match info.color_type {
-        png::ColorType::Rgb => 3,
-        png::ColorType::Rgba => 4,
-        other => panic!("{}: colour type {other:?}", path.display()),
-    };
-    let pixels = buf[..info.buffer_size()]
-        .chunks(channels)
-        .map(|c| [c[0], c[1], c[2]])
-        .collect();
-    (pixels, info.width as usize)
-}
-
 /// The share of [`SCENE_BOX`]'s pixels that differ between two shots of one size.
 fn scene_change(a: &Path, b: &Path) -> f64 {
-    let ((pa, width), (pb, width_b)) = (rgb_pixels(a), rgb_pixels(b));
+    let ((pa, width, height), (pb, width_b, height_b)) = (rgb_pixels(a), rgb_pixels(b));
     assert_eq!(
-        (pa.len(), width),
-        (pb.len(), width_b),
+        (width, height),
+        (width_b, height_b),
         "shots of different sizes"
     );
-    let height = pa.len() / width;
+    let (width, height) = (width as usize, height as usize);
     let [x0, y0, x1, y1] = SCENE_BOX;
     let (xs, ys) = (
         (x0 * width as f64) as usize..(x1 * width as f64) as usize,
