@@ -241,7 +241,9 @@ pub struct RecordEnd {
 }
 
 /// A consumer of the record stream. Implementations must not compute model quantities: every
-/// number they write comes from the records.
+/// number they write comes from the records. The sinks of one recording are given each scheme
+/// at the same time, on their own threads (`Send`), so a sink's output must not depend on the
+/// others'.
 pub trait Sink: Send {
     fn begin(&mut self, mission: &MissionRecord) -> Result<()>;
     fn scheme(&mut self, scheme: &SchemeRecord) -> Result<()>;
@@ -257,8 +259,9 @@ pub fn slot_time_ns(mission: &Mission, n: usize) -> u64 {
 
 /// The fixed recording identifier: `uavsim-<mission name>-seed<seed>-<hash>`, the hash (FNV-1a,
 /// 64 bit) taken over the plan file's JSON less its wall-clock planning times
-/// ([`PlanFile::without_wall_clock`]) and `runs_key` (what determines the recorded runs: their
-/// JSON, or the Monte Carlo options and the run selection), so that different plans of one
+/// ([`PlanFile::without_wall_clock`]) and `runs_key` (what determines the recorded runs: the
+/// digest of given runs' numbers, or the Monte Carlo options and the run selection), so that
+/// different plans of one
 /// mission name get different ids while the same inputs (two runs of the same command, say)
 /// always get the same one.
 pub fn recording_id(plan: &PlanFile, seed: u64, runs_key: &[u8]) -> String {
