@@ -99,7 +99,8 @@ fn the_paper_rrd_opens_in_the_rerun_viewer_at_the_start_and_middle() {
 }
 
 /// The least share of the 3D view's pixels that must differ between the start and middle
-/// shots (measured: 1.35% on the paper mission; the same frame twice gives 0).
+/// shots (measured: 0.80% on this test's recording, baseline plans with 3 runs per scheme;
+/// 1.35% on the paper mission's eh-aware recording; the same frame twice gives 0).
 const MIN_SCENE_CHANGE: f64 = 0.005;
 /// Where the recording's blueprint puts the 3D view in the shot (fractions of width and
 /// height: left, top, right, bottom), clear of the viewer's notifications at the top right.

@@ -28,12 +28,19 @@ mkdir -p "$(dirname "$out")"
 # The blueprint that follows the newest data (and shows TAB), given the recording's blueprint
 # id, and the slot after which the recording is cut so that the newest data is at TIME_S.
 read -r rid colours cut < <("$py" "$viewers_dir/rerun_seek.py" "$rrd" "$work/seek-random.rbl" "$time_s" ${tab:+"$tab"})
-rerun_cli() { "$venv/bin/rerun" "$@" 2>>"$work/cli.log"; }
+# The Rerun CLI, its log kept aside; a failure says which command failed and how.
+rerun_cli() {
+    "$venv/bin/rerun" "$@" 2>>"$work/cli.log" && return 0
+    echo "rerun-screenshot: 'rerun $1 $2' failed; its log ends:" >&2
+    tail -5 "$work/cli.log" >&2
+    return 1
+}
 # The entity paths of FILE's chunks; those of the blueprint store (the viewer's own).
 entities() { rerun_cli rrd print "$1" | sed -n 's/^Chunk(.*) - \(\/[^ ]*\) - .*/\1/p' | sort -u; }
 blueprint_entity='^/(container|view|viewport|time_panel|selection_panel)(/|$)'
 drop_args() { local e; for e in "$@"; do printf -- '--drop-entity\n%s\n' "$e"; done; }
-shown="$rrd"
+# What the viewer opens: the recording, or at an earlier time its cut and its blueprint.
+shown=("$rrd")
 if [[ $cut != end ]]; then
     # Slots 0..cut-1 and the static data, without the blueprint (a split file sends its
     # blueprint's activation before the blueprint itself, and the viewer then shows a default
@@ -44,12 +51,12 @@ if [[ $cut != end ]]; then
     mapfile -t drop < <(drop_args $(entities "$first" | grep -E "$blueprint_entity"))
     rerun_cli rrd filter "$first" "${drop[@]}" -o "$work/cut-data.rrd"
     rerun_cli rrd route --recording-id "$rid" "$work/cut-data.rrd" -o "$work/cut.rrd"
-    shown="$work/cut.rrd"
+    # The recording's blueprint on its own (every data entity dropped).
+    mapfile -t drop < <(drop_args $(entities "$rrd" | grep -Ev "$blueprint_entity"))
+    rerun_cli rrd filter "$rrd" "${drop[@]}" -o "$work/blueprint.rrd"
+    shown=("$work/cut.rrd" "$work/blueprint.rrd")
 fi
-# The recording's blueprint on its own (every data entity dropped), and the seek blueprint
-# under the recording's blueprint id.
-mapfile -t drop < <(drop_args $(entities "$rrd" | grep -Ev "$blueprint_entity"))
-rerun_cli rrd filter "$rrd" "${drop[@]}" -o "$work/blueprint.rrd"
+# The seek blueprint under the recording's blueprint id.
 rerun_cli rrd route --recording-id "$rid" "$work/seek-random.rbl" -o "$work/seek.rbl"
 
 display=$(free_display)
@@ -61,7 +68,7 @@ mkdir -p "$work/xdg"
 # The viewer exits 102 after saving the shot (0.36.3: "Failed to take store hub"), so its
 # status says nothing; the shot and the log do.
 DISPLAY=":$display" XDG_RUNTIME_DIR="$work/xdg" WGPU_BACKEND=vulkan RERUN_ANALYTICS=0 \
-    timeout 300 "$venv/bin/rerun" --new "$shown" "$work/blueprint.rrd" "$work/seek.rbl" --window-size "$size" \
+    timeout 300 "$venv/bin/rerun" --new "${shown[@]}" "$work/seek.rbl" --window-size "$size" \
     --screenshot-to "$out" >"$out.log" 2>&1 || true
 if [[ ! -s $out ]]; then
     echo "rerun-screenshot: no screenshot; the viewer's log ends:" >&2
