@@ -27,7 +27,11 @@
 //! The solver runs quietly (`verbose = false`). Default tolerances ([`ConicSettings`]): absolute
 //! and relative duality gap and primal/dual feasibility `1e-9` (Clarabel's default is `1e-8`;
 //! the tighter value keeps speed and zone constraints within `1e-9`, far inside the planner's
-//! audit tolerance of `1e-7`), at most 200 interior-point iterations.
+//! audit tolerance of `1e-7`), at most 200 interior-point iterations, Clarabel's iterative
+//! refinement of each linear solve on. The `eh-aware` joint step turns the refinement off
+//! ([`ConicSettings::refine`]): its solution is only a proposal that the true ASR and the audit
+//! judge, and without it each of its solves takes about a third less time
+//! (docs/performance.md, "Planner speed").
 
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
@@ -106,6 +110,8 @@ pub struct ConicSettings {
     /// Primal and dual feasibility tolerance.
     pub tol_feas: f64,
     pub max_iter: u32,
+    /// Clarabel's iterative refinement of every linear solve.
+    pub refine: bool,
 }
 
 impl Default for ConicSettings {
@@ -114,6 +120,7 @@ impl Default for ConicSettings {
             tol_gap: 1e-9,
             tol_feas: 1e-9,
             max_iter: 200,
+            refine: true,
         }
     }
 }
@@ -388,6 +395,7 @@ impl ConicProblem {
             tol_gap_abs: settings.tol_gap,
             tol_gap_rel: settings.tol_gap,
             tol_feas: settings.tol_feas,
+            iterative_refinement_enable: settings.refine,
             ..DefaultSettings::default()
         };
         match DefaultSolver::new(&p, &self.q, &a, &self.b, &self.cones, clarabel_settings) {

@@ -62,7 +62,7 @@ const DISC_GAUSS_U: [(f64, f64); 4] = [
 ];
 const DISC_ANGLES: usize = 8;
 /// How far the plan at the planning gains climbs from the nominal plan: two iterations of the
-/// joint loop, no mode search. On the paper mission (5% / 5% / 25%, FUJ) a third iteration
+/// joint loop in each pass (explore, then refine: docs/planner.md), no mode search. On the paper mission (5% / 5% / 25%, FUJ) a third iteration
 /// changed the delivered ASR by 1e-4 bits/s/Hz and the mode search not at all, for 3 times the
 /// time (docs/outage.md).
 const OUTAGE_CLIMB: Climb = Climb {

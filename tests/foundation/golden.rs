@@ -8,9 +8,21 @@
 //!   (`--rates adaptive`, `simulation.rates = "adaptive"` in sweeps), with the fields and
 //!   columns added since removed ([`ADDED_PLAN_FIELDS`], [`ADDED_SUMMARY_FIELDS`],
 //!   [`ADDED_SWEEP_COLUMNS`]) and re-serialised, must equal the same canonical form of the
-//!   files written by the binary of 569d17e, the commit before the restructuring. One plan is
-//!   not identical and is named in [`KNOWN_PLAN_DIFFERENCES`] with its cause; for it only the
-//!   design (everything but the history's numbers) is compared.
+//!   files written by the binary of 569d17e, the commit before the restructuring. This suite
+//!   covers the methods whose outputs nothing has changed on purpose since: `baseline` and
+//!   `paper` ([`PRE_REFACTOR_METHODS`]). `eh-aware` was in it, and identical but for one plan
+//!   (below), until the planner-speed issue (14) changed how it climbs (an explore pass and a
+//!   refine pass); its plans are now held by their quality instead: tests/planner/yardstick.rs
+//!   checks every scheme's true ASR on the five missions against the values before that
+//!   change (minus at most 1e-4) and against the yardstick.
+//!
+//!   The one difference `eh-aware` had with 569d17e: the restructuring put the least power
+//!   that meets EH in one function (`LinkModel::least_power_for_eh`). Before it, eh-aware's
+//!   power step had its own copy, `[deficit / gain]_+`, while Algorithm 1's counted a deficit
+//!   of at most 1e-15 mW as none. In `eve_moved` one GJT slot's deficit lies in that range, so
+//!   one grid candidate moved by ~1e-17 mW in a slot whose secrecy rate is clipped at 0; the
+//!   design, status and summary were identical, and with the old copy put back the plan was
+//!   byte-identical.
 //!
 //! History. At the restructuring the MCAP recordings were compared too (their digests of that
 //! commit: `tests/data/golden-569d17e.json`) and were identical but for the same case; the
@@ -54,24 +66,17 @@ const ADDED_PLAN_FIELDS: [&str; 2] = ["codeword_rate_bps_hz", "secrecy_rate_bps_
 /// Summary fields added since 569d17e, per scheme.
 const ADDED_SUMMARY_FIELDS: [&str; 2] = ["connection_outage_probability", "rates"];
 
-/// The plans of the pre-refactor suite that are not identical, with the reason. The
-/// restructuring put the least power that meets EH in one function
-/// (`LinkModel::least_power_for_eh`). Before it, eh-aware's power step had its own copy,
-/// `[deficit / gain]_+`, while Algorithm 1's counted a deficit of at most `EH_ROUNDING_MW`
-/// (1e-15 mW) as none. In this case one GJT slot's deficit lies in that range at iteration 2,
-/// so one grid candidate moves by ~1e-17 mW, in a slot whose secrecy rate is clipped at 0: the
-/// ASR is unchanged but the smooth objective of that history entry, and the next joint steps'
-/// values, differ after the 12th digit. The design, status and summary are identical. (With the
-/// old copy put back into the restructured power step, the plan was byte-identical.)
-const KNOWN_PLAN_DIFFERENCES: [(&str, &str); 1] = [(
-    "eve_moved/eh-aware",
-    "eh-aware's own EH bound [deficit/gain]_+ replaced by LinkModel::least_power_for_eh",
-)];
+/// The methods of the pre-refactor suite (plans and the sweep): those whose outputs have not
+/// changed on purpose since 569d17e.
+const PRE_REFACTOR_METHODS: [&str; 2] = ["baseline", "paper"];
 
 /// One golden suite: where its digests live, the extra arguments of its runs and the sweep
 /// files' extra lines, and how an output is put in canonical form before it is hashed.
 struct Suite {
     data: &'static str,
+    /// The planning methods of its plan-and-fly cases and of its sweeps.
+    methods: &'static [&'static str],
+    sweep_methods: &'static [&'static str],
     plan_args: &'static [&'static str],
     sweep_lines: &'static str,
     canonical_plan: fn(&[u8]) -> Vec<Vec<u8>>,
@@ -98,6 +103,8 @@ impl Suite {
 /// Today's outputs, as written.
 const TODAY: Suite = Suite {
     data: "tests/data/golden.json",
+    methods: &METHODS,
+    sweep_methods: &SWEEP_METHODS,
     plan_args: &[],
     sweep_lines: "",
     canonical_plan: |b| vec![serialise(&plan_without_wall_clock(b))],
@@ -108,6 +115,8 @@ const TODAY: Suite = Suite {
 /// Today's outputs with 569d17e's rate model and without the fields added since.
 const PRE_REFACTOR: Suite = Suite {
     data: "tests/data/golden-569d17e-projected.json",
+    methods: &PRE_REFACTOR_METHODS,
+    sweep_methods: &["paper"],
     plan_args: &["--rates", "adaptive"],
     sweep_lines: "set = [\"simulation.rates=\\\"adaptive\\\"\"]\n",
     canonical_plan: |b| {
@@ -286,14 +295,14 @@ type Digests = BTreeMap<String, BTreeMap<String, String>>;
 fn all_digests(suite: &Suite) -> Digests {
     let mut all = BTreeMap::new();
     for (mission, sets) in MISSIONS {
-        for method in METHODS {
+        for &method in suite.methods {
             all.insert(
                 format!("{mission}/{method}"),
                 plan_and_fly_digests(suite, mission, sets, method),
             );
         }
     }
-    for method in SWEEP_METHODS {
+    for &method in suite.sweep_methods {
         let mut d = BTreeMap::new();
         d.insert("results.csv".into(), sweep_digest(suite, method));
         all.insert(format!("sweep/{method}"), d);
@@ -345,22 +354,10 @@ fn pre_refactor_outputs_are_kept() {
     let Some((want, differ)) = check(&PRE_REFACTOR) else {
         return;
     };
-    let known: Vec<String> = KNOWN_PLAN_DIFFERENCES
-        .iter()
-        .map(|(case, _)| format!("{case} plan"))
-        .collect();
-    let unexplained: Vec<&String> = differ.iter().filter(|d| !known.contains(d)).collect();
     assert!(
-        unexplained.is_empty(),
-        "outputs differ from 569d17e's (tests/data/golden-569d17e-projected.json): {unexplained:?}"
+        differ.is_empty(),
+        "outputs differ from 569d17e's (tests/data/golden-569d17e-projected.json): {differ:?}"
     );
-    // A known difference that disappeared is news: the list must say what is true.
-    for k in &known {
-        assert!(
-            differ.contains(k),
-            "{k} is identical now: drop it from KNOWN_PLAN_DIFFERENCES"
-        );
-    }
     assert!(want
         .iter()
         .filter(|(case, _)| !case.starts_with("sweep/"))

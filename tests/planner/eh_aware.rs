@@ -1,4 +1,4 @@
-//! The `eh-aware` method (src/plan/eh_aware.rs): its plans pass the audit and beat both the
+//! The `eh-aware` method (src/plan/eh_aware/mod.rs): its plans pass the audit and beat both the
 //! baseline and Algorithm 1 on paper.toml and two variants; its history never lowers the true
 //! ASR within a start; zeta is eliminated consistently with the link model; the power step's
 //! dual allocation meets both budgets, and its hull reduction keeps every price's maximiser.
@@ -199,4 +199,42 @@ fn eh_aware_is_the_default_method() {
         .iter()
         .any(|h| h.block == Block::PowerStep));
     std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// A plan with its wall-clock fields set to 0, as JSON.
+fn plan_without_seconds(plan: &uavsim::plan::SchemePlan) -> serde_json::Value {
+    let mut v = serde_json::to_value(plan).unwrap();
+    v["plan_seconds"] = 0.0.into();
+    for h in v["history"].as_array_mut().unwrap() {
+        h["seconds"] = 0.0.into();
+    }
+    v
+}
+
+#[test]
+fn plans_and_histories_do_not_depend_on_the_thread_count() {
+    // The starts climb side by side and the mode search runs its trials in groups of the
+    // pool's size: GJT has both (four starts, boundaries between transmitting and
+    // energy-only runs).
+    let m = mission(&["time.slots=50"]);
+    let on = |threads: usize| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(|| plan_scheme(&m, Scheme::Gjt, Method::EhAware).unwrap())
+    };
+    let (one, three) = (on(1), on(3));
+    assert!(
+        one.history.iter().any(|e| e.block == Block::Mode),
+        "the case must exercise the mode search"
+    );
+    assert!(
+        one.history
+            .iter()
+            .filter(|e| e.block == Block::Init)
+            .count()
+            >= 3
+    );
+    assert_eq!(plan_without_seconds(&one), plan_without_seconds(&three));
 }

@@ -1,6 +1,6 @@
-//! The joint trust-region step and the mode search of `eh-aware` (src/plan/joint.rs,
-//! src/plan/mode_search.rs): the EH surrogate is a global lower bound of the received power,
-//! tight at the expansion point; every candidate of the joint program passes the audit (the
+//! The joint trust-region step and the mode search of `eh-aware`
+//! (src/plan/eh_aware/joint.rs, src/plan/eh_aware/mode_search.rs): the EH surrogate is a
+//! global lower bound of the received power, tight at the expansion point; every candidate of the joint program passes the audit (the
 //! constraints are conservative) on random designs of five missions; the finite-difference
 //! model returns a quadratic's gradient and concave part; the loop never lowers the ASR and
 //! escapes the EH freeze of the baseline; a solver failure is reported; and mode switches keep

@@ -3,6 +3,10 @@
 //! plan reaches at least the yardstick's stored best true ASR minus 0.2 % (the issue's bar), and
 //! passes the audit. The stored results are tools/yardstick/results/*.json (their README says
 //! how they were made); each names its own overrides, so the missions come from the files.
+//!
+//! The same plans are held to the planner's own earlier quality: at least the true ASR that
+//! `eh-aware` reached at commit 98b5e66, before the planner-speed work (issue 14), minus
+//! [`QUALITY_SLACK_BPS_HZ`] (tests/data/eh-aware-asr-98b5e66.json).
 
 use uavsim::mission::Method;
 use uavsim::mission::{Mission, Override};
@@ -11,9 +15,17 @@ use uavsim::Scheme;
 
 const RESULTS: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tools/yardstick/results");
 const VARIANTS: [&str; 5] = ["paper", "eve_close", "radius05", "alpha3", "n300"];
+const BEFORE_SPEED: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/tests/data/eh-aware-asr-98b5e66.json"
+);
+/// How far below its value of 98b5e66 a scheme's true ASR may fall (bits/s/Hz).
+const QUALITY_SLACK_BPS_HZ: f64 = 1e-4;
 
 #[test]
 fn eh_aware_is_within_a_fifth_of_a_percent_of_the_yardstick_or_above() {
+    let before: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(BEFORE_SPEED).expect(BEFORE_SPEED)).unwrap();
     let mut rows = Vec::new();
     for name in VARIANTS {
         let path = format!("{RESULTS}/{name}.json");
@@ -43,12 +55,22 @@ fn eh_aware_is_within_a_fifth_of_a_percent_of_the_yardstick_or_above() {
             let best = y["best_asr_bps_hz"].as_f64().unwrap();
             assert!(plan.audit.passes(1e-6), "{name} {}", plan.scheme);
             let rel = plan.asr_bps_hz / best - 1.0;
+            let earlier = before["asr_bps_hz"][name][plan.scheme.name()]
+                .as_f64()
+                .unwrap_or_else(|| panic!("{BEFORE_SPEED}: no {name} {}", plan.scheme));
             rows.push(format!(
-                "{name:10} {} eh-aware {:.5} yardstick {best:.5} ({:+.3} %)",
+                "{name:10} {} eh-aware {:.7} yardstick {best:.5} ({:+.3} %), 98b5e66 {earlier:.7} ({:+.2e})",
                 plan.scheme,
                 plan.asr_bps_hz,
-                100.0 * rel
+                100.0 * rel,
+                plan.asr_bps_hz - earlier
             ));
+            assert!(
+                plan.asr_bps_hz >= earlier - QUALITY_SLACK_BPS_HZ,
+                "{name} {}: eh-aware {} is more than {QUALITY_SLACK_BPS_HZ} below its {earlier} of 98b5e66",
+                plan.scheme,
+                plan.asr_bps_hz
+            );
             assert!(
                 rel >= -0.002,
                 "{name} {}: eh-aware {} is more than 0.2 % below the yardstick's {best}",

@@ -6,10 +6,14 @@ use super::{plan_and_fly, read_json, scratch};
 use serde_json::Value;
 use std::path::Path;
 
-/// `uavsim plan-and-fly --runs 300 --record-runs 0` (the paper mission, `eh-aware`) by the binary
-/// of 569d17e, before fixed-rate coding: the simulator then let the source adapt its rate to
-/// each slot's realised channels.
-const REFERENCE: &str = "tests/data/summary-569d17e-paper-300-runs.json";
+/// `uavsim plan-and-fly --set planner.method="paper" --runs 300 --record-runs 0` (the paper
+/// mission, Algorithm 1) by the binary of 569d17e, before fixed-rate coding: the simulator then
+/// let the source adapt its rate to each slot's realised channels. Algorithm 1's plans are
+/// byte-identical since (tests/foundation/golden.rs); `eh-aware`'s changed on purpose with the
+/// planner-speed work (issue 14), so the comparison of the two simulators uses Algorithm 1.
+const REFERENCE: &str = "tests/data/summary-569d17e-paper-method-paper-300-runs.json";
+/// The planning method of the reference run.
+const REFERENCE_METHOD: &str = "planner.method=\"paper\"";
 
 /// Every field of `want` is in `got` with the same value (recursively); `format_version` may
 /// differ, and `got` may have more fields.
@@ -39,7 +43,11 @@ fn same_fields(want: &Value, got: &Value, path: &str, differ: &mut Vec<String>) 
 #[test]
 fn adaptive_rates_reproduce_the_summary_before_fixed_rate_coding() {
     let dir = scratch("adaptive");
-    let out = plan_and_fly(&dir, &[], &["--runs", "300", "--rates", "adaptive"]);
+    let out = plan_and_fly(
+        &dir,
+        &[REFERENCE_METHOD],
+        &["--runs", "300", "--rates", "adaptive"],
+    );
     assert!(
         out.status.success(),
         "{}",

@@ -83,6 +83,12 @@ impl Layout {
     }
 }
 
+/// How far a position can move within the trust region `rho` (the box's half diagonal, in
+/// length units; positions are scaled by `step`).
+fn reach(rho: f64, step: f64) -> f64 {
+    rho * step * std::f64::consts::SQRT_2
+}
+
 /// One slot's point and scales.
 struct SlotPoint {
     x0: Vec<f64>,
@@ -358,8 +364,15 @@ impl<'a> JointProgram<'a> {
         models
     }
 
-    /// The trust region `|delta_i| <= rho`, and the launch slot's positions fixed.
-    fn add_trust_region(&mut self, rho: f64) {
+    /// The trust region `|delta_i| <= rho` (for a power intersected with `0 <= P <= P_hat`,
+    /// `P_hat` relaxed to the current value if over: one pair of rows per variable), and the
+    /// launch slot's positions fixed.
+    fn add_box(&mut self, rho: f64) {
+        let m = self.mission;
+        let mut peaks = vec![(self.layout.p_s(), m.source.peak_power_mw)];
+        if let Some(i) = self.layout.p_j() {
+            peaks.push((i, m.jammer.peak_power_mw));
+        }
         for n in 0..self.slots() {
             for i in 0..self.layout.per_slot() {
                 let v = self.var(n, i);
@@ -368,34 +381,33 @@ impl<'a> JointProgram<'a> {
                     self.p.zero(Affine::new(&[(v, 1.0)], 0.0));
                     continue;
                 }
-                self.p.nonneg(Affine::new(&[(v, -1.0)], rho));
-                self.p.nonneg(Affine::new(&[(v, 1.0)], rho));
+                let (mut lo, mut hi) = (-rho, rho);
+                if let Some(&(_, peak)) = peaks.iter().find(|(k, _)| *k == i) {
+                    let (x0, s) = (self.points[n].x0[i], self.points[n].scale[i]);
+                    lo = lo.max(-x0 / s);
+                    hi = hi.min((peak.max(x0) - x0) / s);
+                }
+                self.p.nonneg(Affine::new(&[(v, 1.0)], -lo));
+                self.p.nonneg(Affine::new(&[(v, -1.0)], hi));
             }
         }
     }
 
-    /// Powers: `0 <= P <= P_hat` and the budget, each relaxed to the current value if over.
-    fn add_power_limits(&mut self) {
+    /// The power budgets, each relaxed to the current total if over.
+    fn add_budgets(&mut self) {
         let m = self.mission;
-        let mut rows = vec![(
-            self.layout.p_s(),
-            m.source.peak_power_mw,
-            m.source.average_power_mw,
-        )];
+        let mut rows = vec![(self.layout.p_s(), m.source.average_power_mw)];
         if let Some(i) = self.layout.p_j() {
-            rows.push((i, m.jammer.peak_power_mw, m.jammer.average_power_mw));
+            rows.push((i, m.jammer.average_power_mw));
         }
         let n_slots = self.slots();
-        for (i, peak, average) in rows {
+        for (i, average) in rows {
             let mut budget_terms = Vec::with_capacity(n_slots);
             let mut current = 0.0;
             for n in 0..n_slots {
                 let (x0, s) = (self.points[n].x0[i], self.points[n].scale[i]);
-                let v = self.var(n, i);
                 current += x0;
-                self.p.nonneg(Affine::new(&[(v, s)], x0));
-                self.p.nonneg(Affine::new(&[(v, -s)], peak.max(x0) - x0));
-                budget_terms.push((v, -s));
+                budget_terms.push((self.var(n, i), -s));
             }
             let budget = (average * n_slots as f64).max(current);
             self.p.nonneg(Affine::new(&budget_terms, budget - current));
@@ -435,6 +447,9 @@ impl<'a> JointProgram<'a> {
                 let y = delta.at(n * per_slot + i + 1);
                 SlotPosition::free(x, y, step, Some(route[n]))
             };
+            // Every zone disc stays, even where the trust region cannot reach it: without the
+            // discs out of reach Clarabel failed on a third of the steps of GJT with the
+            // eavesdropper at [0.8, 0] (docs/performance.md, "Planner speed").
             for n in 0..n_slots {
                 rc.add_move(&mut self.p, n, pos);
                 if n > 0 {
@@ -444,8 +459,9 @@ impl<'a> JointProgram<'a> {
         }
     }
 
-    /// The safety distance, linearised (an inner approximation), relaxed to the current value.
-    fn add_safety(&mut self) {
+    /// The safety distance, linearised (an inner approximation), relaxed to the current value;
+    /// left out in a slot where no point of the trust region `rho` can break it.
+    fn add_safety(&mut self, rho: f64) {
         let (Some(j), true) = (self.layout.q_j(), self.scheme.has_jammer()) else {
             return;
         };
@@ -455,6 +471,10 @@ impl<'a> JointProgram<'a> {
         for n in 1..self.slots() {
             let e = self.design.q_s[n] - self.design.q_j[n];
             let need = (safety * safety).min(e.norm_squared());
+            // |2 e' (dq_S - dq_J)| <= 2 ||e|| * 2 * reach over the trust region.
+            if e.norm_squared() - 4.0 * e.norm() * reach(rho, s) > need {
+                continue;
+            }
             let terms = [
                 (self.var(n, i), 2.0 * e.x * s),
                 (self.var(n, i + 1), 2.0 * e.y * s),
@@ -597,10 +617,10 @@ pub fn joint_step(
 ) -> JointStep {
     let mut program = JointProgram::new(planning, scheme, design);
     let models = program.add_objective(active);
-    program.add_trust_region(rho);
-    program.add_power_limits();
+    program.add_box(rho);
+    program.add_budgets();
     program.add_routes();
-    program.add_safety();
+    program.add_safety(rho);
     program.add_eh();
     program.solve(&models, conic)
 }

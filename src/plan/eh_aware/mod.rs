@@ -12,11 +12,13 @@
 //! - **Joint step** (`joint`, [`joint`]): every power and both routes at once, one
 //!   Clarabel program per trust-region step with conservative constraints.
 //! - **Starts**: the baseline (EH-tight), Algorithm 1's result (when it moved), and the baseline
-//!   with the source hovering [`HOVER_OFFSETS`] beyond D away from `w_E_hat`; the best end
-//!   point then goes through the **mode search** ([`mode_search`]), which moves the
-//!   boundaries between transmitting and energy-only runs. Every accepted step passes the
-//!   audit (<= [`AUDIT_TOLERANCE`]) and raises the true ASR, so within a start the history's
-//!   ASR never decreases.
+//!   with the source hovering [`HOVER_OFFSETS`] beyond D away from `w_E_hat`, climbed side by
+//!   side; the best end point then goes through the **mode search** ([`mode_search`]), which
+//!   moves the boundaries between transmitting and energy-only runs. Both run in the
+//!   [`Pass::Explore`] pass; the search's result is climbed once more in the [`Pass::Refine`]
+//!   pass, to the method's full precision. Every accepted step passes the audit (<=
+//!   [`AUDIT_TOLERANCE`]) and raises the true ASR, so within a start the history's ASR never
+//!   decreases.
 
 pub mod joint;
 pub mod mode_search;
@@ -31,32 +33,68 @@ use crate::design::Design;
 use crate::link::{LinkModel, Scheme};
 use crate::mission::Mission;
 use joint::{polish, ActiveSet, PolishSettings};
+use mode_search::SearchSettings;
 use power_step::power_step;
+use rayon::prelude::*;
 use std::time::Instant;
 
+/// The name of the refine pass's start in the history.
+const REFINE_START: &str = "refine: the best point of the explore pass";
 /// Offsets of the extra hover starts beyond D, away from `w_E_hat` (length units).
 pub const HOVER_OFFSETS: [f64; 2] = [0.3, 0.6];
 /// A step is accepted when it raises the ASR by more than this (bits/s/Hz).
 pub const MIN_GAIN_BPS_HZ: f64 = 1e-9;
-/// The run stops when an iteration raises the ASR by less than this (bits/s/Hz).
+/// The refine pass stops when an iteration raises the ASR by less than this (bits/s/Hz).
 pub const STOP_GAIN_BPS_HZ: f64 = 1e-6;
+/// The explore pass (every start, the mode search's trials) stops when an iteration raises
+/// the ASR by less than this (bits/s/Hz).
+pub const EXPLORE_STOP_GAIN_BPS_HZ: f64 = 1e-5;
 /// Outer iterations per start.
 pub const MAX_ITERATIONS: usize = 30;
 /// Joint trust-region steps after the block ascent of each start.
 pub const JOINT_STEPS: usize = 200;
-/// The joint loop stops when the model predicts less than this share of
-/// [`STOP_GAIN_BPS_HZ`].
+/// The joint loop stops when the model predicts less than this share of its pass's
+/// iteration stop gain.
 const JOINT_STOP_SHARE: f64 = 0.1;
 
-/// The joint polish's settings in this method.
-pub fn polish_settings() -> PolishSettings {
-    PolishSettings {
-        max_steps: JOINT_STEPS,
-        min_gain: MIN_GAIN_BPS_HZ,
-        stop_gain: STOP_GAIN_BPS_HZ * JOINT_STOP_SHARE,
-        audit_tolerance: AUDIT_TOLERANCE,
-        conic: super::conic::ConicSettings::default(),
+/// How precisely one climb converges. The method climbs every start and runs the mode
+/// search in the [`Pass::Explore`] pass, which stops where the remaining gains are small
+/// (below [`EXPLORE_STOP_GAIN_BPS_HZ`] per iteration), then climbs the winner once more in
+/// the [`Pass::Refine`] pass to the full precision ([`STOP_GAIN_BPS_HZ`]): the long tails of
+/// the trust-region loops are paid once, not once per start and trial.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Pass {
+    Explore,
+    Refine,
+}
+
+impl Pass {
+    /// An iteration that raises the ASR by less than this ends the climb (bits/s/Hz).
+    pub fn stop_gain_bps_hz(self) -> f64 {
+        match self {
+            Pass::Explore => EXPLORE_STOP_GAIN_BPS_HZ,
+            Pass::Refine => STOP_GAIN_BPS_HZ,
+        }
     }
+
+    /// The joint loop's settings in this pass.
+    pub fn polish_settings(self) -> PolishSettings {
+        PolishSettings {
+            max_steps: JOINT_STEPS,
+            min_gain: MIN_GAIN_BPS_HZ,
+            stop_gain: self.stop_gain_bps_hz() * JOINT_STOP_SHARE,
+            audit_tolerance: AUDIT_TOLERANCE,
+            conic: super::conic::ConicSettings {
+                refine: false,
+                ..super::conic::ConicSettings::default()
+            },
+        }
+    }
+}
+
+/// The joint polish's settings of the refine pass (the method's full precision).
+pub fn polish_settings() -> PolishSettings {
+    Pass::Refine.polish_settings()
 }
 
 /// The true ASR at the planning gains, the objective of every accepting step of this method.
@@ -85,14 +123,14 @@ fn power_step_note(start_note: &str, verdict: &Verdict, value: f64) -> String {
 /// loop (`joint`: all powers and both routes at once). Returns the end design, the iterations
 /// used and how it ended: `Converged` (the stopping rule), `MaxIterations` (the cap) or
 /// `SolverFailure` (a joint loop ended on Clarabel failures; the design is the last good
-/// iterate).
+/// iterate). `pass` says how precisely it converges.
 pub fn ascend(
     planning: &Planning,
     scheme: Scheme,
-    start: Design,
-    start_name: &str,
+    (start, start_name): (Design, &str),
     history: &mut Vec<HistoryEntry>,
     max_iterations: usize,
+    pass: Pass,
 ) -> (Design, usize, PlanStatus) {
     let t0 = Instant::now();
     let note = format!("start: {start_name}");
@@ -143,13 +181,13 @@ pub fn ascend(
             scheme,
             it.design.clone(),
             &ActiveSet::Transmitting,
-            &polish_settings(),
+            &pass.polish_settings(),
             Some((history, k, &note)),
         );
         solver_failed |= status == PlanStatus::SolverFailure;
         it.value = planning.asr(scheme, &polished);
         it.design = polished;
-        if it.value - at_start < STOP_GAIN_BPS_HZ {
+        if it.value - at_start < pass.stop_gain_bps_hz() {
             converged = true;
             break;
         }
@@ -229,9 +267,46 @@ impl Climb {
     }
 }
 
-/// The ascent from each of `starts` (name, design), then the mode search from the best end
-/// point, as far as `climb` says; `started` is when planning began (the run's seconds count
-/// from it).
+/// One start's climb in the explore pass.
+struct StartClimb {
+    design: Design,
+    iterations: usize,
+    ended: PlanStatus,
+    history: Vec<HistoryEntry>,
+}
+
+/// The explore pass from one start (zeta made EH-tight first); `None` when the start breaks
+/// the audit.
+fn climb_start(
+    planning: &Planning,
+    scheme: Scheme,
+    (mut start, name): (Design, &str),
+    max_iterations: usize,
+) -> Option<StartClimb> {
+    planning.set_eh_tight_psr(scheme, &mut start);
+    if !planning.audit(scheme, &start).passes(AUDIT_TOLERANCE) {
+        return None;
+    }
+    let mut history = Vec::new();
+    let (design, iterations, ended) = ascend(
+        planning,
+        scheme,
+        (start, name),
+        &mut history,
+        max_iterations,
+        Pass::Explore,
+    );
+    Some(StartClimb {
+        design,
+        iterations,
+        ended,
+        history,
+    })
+}
+
+/// The ascent from each of `starts` (name, design) and the mode search from the best end
+/// point in the explore pass, then the refine pass from the search's result, as far as
+/// `climb` says; `started` is when planning began (the run's seconds count from it).
 pub fn plan_from(
     planning: &Planning,
     scheme: Scheme,
@@ -239,28 +314,35 @@ pub fn plan_from(
     climb: Climb,
     started: Instant,
 ) -> anyhow::Result<(Design, PlannerRun)> {
+    // The starts climb side by side (each is deterministic); their histories and results
+    // are then taken in the order of `starts`, so the plan does not depend on the threads.
+    let climbs: Vec<Option<StartClimb>> = starts
+        .into_par_iter()
+        .map(|(name, start)| climb_start(planning, scheme, (start, &name), climb.max_iterations))
+        .collect();
     let mut history = Vec::new();
     let mut best: Option<(f64, Design)> = None;
     let mut iterations = 0;
-    // The plan's status: solver-failure if any start's joint loop ended on Clarabel failures
-    // (its history says where), else max-iterations if any start hit the cap.
+    // The plan's status: solver-failure if any climb's joint loop ended on Clarabel failures
+    // (its history says where), else max-iterations if any climb hit the cap.
     let mut status = PlanStatus::Converged;
-    for (name, mut start) in starts {
-        planning.set_eh_tight_psr(scheme, &mut start);
-        if !planning.audit(scheme, &start).passes(AUDIT_TOLERANCE) {
-            continue;
-        }
-        let cap = climb.max_iterations;
-        let (d, it, ended) = ascend(planning, scheme, start, &name, &mut history, cap);
-        iterations += it;
-        status = status.combine(ended);
-        let a = planning.asr(scheme, &d);
+    let cap = climb.max_iterations;
+    for c in climbs.into_iter().flatten() {
+        history.extend(c.history);
+        iterations += c.iterations;
+        status = status.combine(c.ended);
+        let a = planning.asr(scheme, &c.design);
         if best.as_ref().is_none_or(|(b, _)| a > *b) {
-            best = Some((a, d));
+            best = Some((a, c.design));
         }
     }
     let Some((_, design)) = best else {
         anyhow::bail!("{scheme}: eh-aware found no feasible start");
+    };
+    let search = SearchSettings {
+        polish: Pass::Explore.polish_settings(),
+        keep_gain_bps_hz: Pass::Explore.stop_gain_bps_hz(),
+        rounds: climb.mode_rounds,
     };
     let design = mode_search::mode_search(
         planning,
@@ -268,9 +350,18 @@ pub fn plan_from(
         design,
         iterations + 1,
         &mut history,
-        &polish_settings(),
-        climb.mode_rounds,
+        &search,
     );
+    let (design, it, ended) = ascend(
+        planning,
+        scheme,
+        (design, REFINE_START),
+        &mut history,
+        cap,
+        Pass::Refine,
+    );
+    iterations += it;
+    status = status.combine(ended);
     Ok((
         design,
         PlannerRun {

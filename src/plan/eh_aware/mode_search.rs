@@ -12,9 +12,13 @@
 //!    repaired (the excess taken from every slot's power above its EH bound, in proportion);
 //! 2. the joint trust-region loop ([`super::joint::polish`]) maximises the smooth rate summed
 //!    over the new pattern's transmitting slots, then the true ASR;
-//! 3. the trial replaces the plan when its true ASR is higher (by more than
-//!    [`super::MIN_GAIN_BPS_HZ`]) and it passes the audit; the search then starts
-//!    over from it, until no move helps or [`MAX_ROUNDS`] rounds have run.
+//! 3. the trial replaces the plan when its true ASR is higher (by more than the search's
+//!    keep gain: the explore pass's stopping gain, [`super::EXPLORE_STOP_GAIN_BPS_HZ`]) and it
+//!    passes the audit; the search then starts over from it, until no move helps or
+//!    [`MAX_ROUNDS`] rounds have run.
+//!
+//! The trials of a round run side by side in groups of the thread pool's size and are judged
+//! in order ([`try_moves`]), so the plan and its history do not depend on the thread count.
 
 use super::joint::{polish, ActiveSet, PolishSettings};
 use super::power_step::{jammer_eh_bound, source_eh_bound};
@@ -24,6 +28,7 @@ use crate::link::{Scheme, SlotGains};
 use crate::plan::executor::{AcceptRule, Iterate, Verdict};
 use crate::plan::history::{Block, HistoryEntry, PlanStatus, StepStatus};
 use crate::plan::planning::Planning;
+use rayon::prelude::*;
 use std::time::Instant;
 
 /// Rounds of the search (each accepts at most one move).
@@ -179,15 +184,13 @@ fn describe(round: usize, mv: &ModeMove) -> String {
     )
 }
 
+/// A trial's polished design and whether its last polish converged, or why it was not made.
+type TrialResult = Result<(Design, bool), &'static str>;
+
 /// The trial of `mv` from `best`: the switched design, polished on the new pattern, then on
 /// the true ASR; `Err(why)` when the switched design cannot be made (budgets) or breaks the
 /// audit. The flag says whether the last polish converged.
-fn trial(
-    it: &Iterate,
-    mode: &[bool],
-    mv: &ModeMove,
-    settings: &PolishSettings,
-) -> Result<(Design, bool), &'static str> {
+fn trial(it: &Iterate, mode: &[bool], mv: &ModeMove, settings: &PolishSettings) -> TrialResult {
     let (planning, scheme) = (it.planning, it.scheme);
     let Some(start) = switch_slots(planning, scheme, &it.design, &mv.moved, mv.from) else {
         return Err("; budgets cannot be met");
@@ -221,21 +224,121 @@ fn trial(
     Ok((d, status == PlanStatus::Converged))
 }
 
-/// The search from `design` (feasible, zeta EH-tight) with the joint loop's `settings` (whose
-/// `min_gain` and `audit_tolerance` also decide whether a trial is kept): returns the best
-/// design found. It opens the history with an "init" entry (the design it starts from); every
-/// trial is recorded as block "mode" (accepted when it became the plan).
+/// One round of the search: the trials of every move of `mode`, in order, until one is
+/// accepted (then `it` holds it and the result is `true`). The trials run side by side in
+/// groups of the pool's size; the results of a group are judged in order and those after an
+/// accepted one are dropped unrecorded, so the history and the plan are those of trying the
+/// moves one by one, on any number of threads.
+fn try_moves(
+    it: &mut Iterate,
+    round: usize,
+    mode: &[bool],
+    settings: &PolishSettings,
+    (history, iteration): (&mut Vec<HistoryEntry>, usize),
+) -> bool {
+    let (planning, scheme) = (it.planning, it.scheme);
+    let all = moves(mode);
+    let group = rayon::current_num_threads().max(1);
+    for moves in all.chunks(group) {
+        let trials: Vec<(TrialResult, f64)> = {
+            let at: &Iterate = it;
+            moves
+                .par_iter()
+                .map(|mv| {
+                    let t = Instant::now();
+                    let r = trial(at, mode, mv, settings);
+                    (r, t.elapsed().as_secs_f64())
+                })
+                .collect()
+        };
+        for (mv, (result, seconds)) in moves.iter().zip(trials) {
+            let t = Instant::now();
+            let mut note = describe(round, mv);
+            let (candidate, converged) = match result {
+                Ok((d, converged)) => (Some(d), converged),
+                Err(why) => {
+                    note.push_str(why);
+                    let mut e = it.entry(
+                        iteration,
+                        Block::Mode,
+                        StepStatus::JointLoop,
+                        t,
+                        false,
+                        note,
+                    );
+                    e.seconds += seconds;
+                    history.push(e);
+                    continue;
+                }
+            };
+            let judged = it.judge(candidate, true_asr(planning, scheme));
+            let accepted = judged.verdict.accepted();
+            if !accepted {
+                note.push_str(&rejection_note(&judged.verdict, judged.value, converged));
+            }
+            let mut e = it.entry(
+                iteration,
+                Block::Mode,
+                StepStatus::JointLoop,
+                t,
+                accepted,
+                note,
+            );
+            e.seconds += seconds;
+            history.push(e);
+            if accepted {
+                return true;
+            }
+        }
+    }
+    false
+}
+
+/// Why a trial was not kept, for its history note.
+fn rejection_note(verdict: &Verdict, value: f64, converged: bool) -> String {
+    format!(
+        "; rejected: ASR would be {value:.6}{}{}",
+        if matches!(verdict, Verdict::BreaksAudit(_)) {
+            ", audit fails"
+        } else {
+            ""
+        },
+        if converged {
+            ""
+        } else {
+            " (polish hit its step cap)"
+        }
+    )
+}
+
+/// How the search runs: the joint loop's settings for every trial, the gain by which a
+/// trial must raise the true ASR to be kept, and the most rounds.
+#[derive(Debug, Clone)]
+pub struct SearchSettings {
+    pub polish: PolishSettings,
+    /// A trial is kept when it raises the true ASR by more than this (bits/s/Hz). A kept move
+    /// starts a new round of every trial, so a move worth less than the pass's stopping gain
+    /// is not worth keeping.
+    pub keep_gain_bps_hz: f64,
+    pub rounds: usize,
+}
+
+/// The search from `design` (feasible, zeta EH-tight): returns the best design found. It
+/// opens the history with an "init" entry (the design it starts from); every trial is
+/// recorded as block "mode" (accepted when it became the plan). A trial is kept when it
+/// passes the audit (`search.polish.audit_tolerance`) and gains more than
+/// `search.keep_gain_bps_hz`.
 pub fn mode_search(
     planning: &Planning,
     scheme: Scheme,
     design: Design,
     iteration: usize,
     history: &mut Vec<HistoryEntry>,
-    settings: &PolishSettings,
-    rounds: usize,
+    search: &SearchSettings,
 ) -> Design {
     let t0 = Instant::now();
-    let rule = AcceptRule::improves(settings.min_gain);
+    let settings = &search.polish;
+    let rule = AcceptRule::improves(search.keep_gain_bps_hz);
     let tol = settings.audit_tolerance;
     let mut it = Iterate::new(
         planning,
@@ -255,59 +358,9 @@ pub fn mode_search(
         true,
         note,
     ));
-    for round in 0..rounds {
+    for round in 0..search.rounds {
         let mode = transmitting(planning, scheme, &it.design);
-        let mut improved = false;
-        for mv in moves(&mode) {
-            let t = Instant::now();
-            let mut note = describe(round, &mv);
-            let (candidate, converged) = match trial(&it, &mode, &mv, settings) {
-                Ok((d, converged)) => (Some(d), converged),
-                Err(why) => {
-                    note.push_str(why);
-                    history.push(it.entry(
-                        iteration,
-                        Block::Mode,
-                        StepStatus::JointLoop,
-                        t,
-                        false,
-                        note,
-                    ));
-                    continue;
-                }
-            };
-            let judged = it.judge(candidate, true_asr(planning, scheme));
-            let accepted = judged.verdict.accepted();
-            if !accepted {
-                note.push_str(&format!(
-                    "; rejected: ASR would be {:.6}{}{}",
-                    judged.value,
-                    if matches!(judged.verdict, Verdict::BreaksAudit(_)) {
-                        ", audit fails"
-                    } else {
-                        ""
-                    },
-                    if converged {
-                        ""
-                    } else {
-                        " (polish hit its step cap)"
-                    }
-                ));
-            }
-            history.push(it.entry(
-                iteration,
-                Block::Mode,
-                StepStatus::JointLoop,
-                t,
-                accepted,
-                note,
-            ));
-            if accepted {
-                improved = true;
-                break;
-            }
-        }
-        if !improved {
+        if !try_moves(&mut it, round, &mode, settings, (history, iteration)) {
             break;
         }
     }
