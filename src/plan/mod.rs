@@ -16,6 +16,7 @@
 //!
 //! docs/derivation.md derives every surrogate; docs/planner.md says what each method reaches.
 
+pub mod banded;
 pub mod baseline;
 pub mod conic;
 pub mod eh_aware;

@@ -9,9 +9,11 @@
 use super::common::{mission, missions, random_design, rng};
 use rand::RngExt;
 use uavsim::audit::audit;
+use uavsim::plan::banded::BandedSettings;
 use uavsim::plan::conic::ConicSettings;
 use uavsim::plan::eh_aware::joint::{
-    concave_model, joint_step, polish, ActiveSet, PolishSettings, ReceivedTermBound,
+    concave_model, joint_step, polish, ActiveSet, JointSolvers, PolishSettings,
+    ReceivedTermBound,
 };
 use uavsim::plan::eh_aware::mode_search::{moves, switch_slots};
 use uavsim::plan::eh_aware::polish_settings;
@@ -90,8 +92,9 @@ fn concave_model_returns_a_quadratics_gradient_and_concave_part() {
 
 #[test]
 fn joint_candidates_pass_the_audit_on_random_designs() {
-    let conic = ConicSettings::default();
+    let solvers = JointSolvers::default();
     let mut solved = 0;
+    let mut banded = 0;
     for (name, m) in missions() {
         for &scheme in Scheme::all() {
             for (seed, rho) in [(81, 0.05), (82, 0.5), (83, 4.0)] {
@@ -102,8 +105,9 @@ fn joint_candidates_pass_the_audit_on_random_designs() {
                     &d,
                     &ActiveSet::Transmitting,
                     rho,
-                    &conic,
+                    &solvers,
                 );
+                banded += usize::from(step.status == StepStatus::Banded);
                 let cand = step.candidate.unwrap_or_else(|| {
                     panic!("{name} {scheme} rho {rho}: not solved ({})", step.status)
                 });
@@ -123,6 +127,54 @@ fn joint_candidates_pass_the_audit_on_random_designs() {
         }
     }
     assert_eq!(solved, 45);
+    // Clarabel takes over only where the banded method fails: it should be rare.
+    assert!(banded >= 40, "the banded method solved only {banded} of 45");
+}
+
+/// Both solvers of the joint step on the same programs: the banded method's optimum has the
+/// objective Clarabel's has (the model's predicted gain) and the same candidate.
+#[test]
+fn the_banded_method_and_clarabel_reach_the_same_joint_optimum() {
+    let clarabel_only = JointSolvers {
+        banded: BandedSettings {
+            max_iterations: 0,
+            ..BandedSettings::default()
+        },
+        ..JointSolvers::default()
+    };
+    let mut compared = 0;
+    for (name, m) in missions() {
+        let planning = Planning::nominal(&m);
+        for &scheme in Scheme::all() {
+            for (seed, rho) in [(84, 0.05), (85, 0.5), (86, 4.0)] {
+                let d = tight_random_design(&m, scheme, seed);
+                let step = |s: &JointSolvers| {
+                    joint_step(&planning, scheme, &d, &ActiveSet::Transmitting, rho, s)
+                };
+                let (banded, clarabel) = (step(&JointSolvers::default()), step(&clarabel_only));
+                assert_ne!(clarabel.status, StepStatus::Banded);
+                if banded.status != StepStatus::Banded || clarabel.candidate.is_none() {
+                    continue;
+                }
+                compared += 1;
+                let (pb, pc) = (banded.predicted_gain_bps_hz, clarabel.predicted_gain_bps_hz);
+                assert!(
+                    (pb - pc).abs() <= 1e-7 * pc.abs().max(1e-3),
+                    "{name} {scheme} rho {rho}: predicted gain {pb} (banded) vs {pc} (Clarabel)"
+                );
+                let (b, c) = (banded.candidate.unwrap(), clarabel.candidate.unwrap());
+                let route_gap = b
+                    .q_s
+                    .iter()
+                    .zip(&c.q_s)
+                    .chain(b.q_j.iter().zip(&c.q_j))
+                    .map(|(x, y)| (x - y).norm())
+                    .fold(0.0, f64::max);
+                assert!(route_gap < 1e-4, "{name} {scheme} rho {rho}: routes {route_gap}");
+            }
+        }
+    }
+    assert!(compared >= 40, "compared only {compared} of 45");
 }
 
 #[test]
@@ -165,9 +217,15 @@ fn polish_never_lowers_the_asr_and_escapes_the_eh_freeze() {
 fn a_failed_joint_solve_is_reported_not_used() {
     let m = mission(&["time.slots=30"]);
     let d = tight_random_design(&m, Scheme::Gjt, 91);
-    let capped = ConicSettings {
-        max_iter: 1,
-        ..ConicSettings::default()
+    let capped = JointSolvers {
+        banded: BandedSettings {
+            max_iterations: 1,
+            ..BandedSettings::default()
+        },
+        conic: ConicSettings {
+            max_iter: 1,
+            ..ConicSettings::default()
+        },
     };
     let step = joint_step(
         &Planning::nominal(&m),
@@ -186,9 +244,15 @@ fn a_joint_loop_whose_solver_always_fails_reports_it_and_keeps_its_start() {
     let m = mission(&["time.slots=30"]);
     let start = tight_random_design(&m, Scheme::Fuj, 92);
     let settings = PolishSettings {
-        conic: ConicSettings {
-            max_iter: 1,
-            ..ConicSettings::default()
+        solvers: JointSolvers {
+            banded: BandedSettings {
+                max_iterations: 1,
+                ..BandedSettings::default()
+            },
+            conic: ConicSettings {
+                max_iter: 1,
+                ..ConicSettings::default()
+            },
         },
         ..polish_settings()
     };

@@ -32,11 +32,12 @@ use crate::design::Design;
 use crate::geom::Vec2;
 use crate::link::{LinkModel, Scheme};
 use crate::mission::Mission;
-use crate::plan::conic::{Affine, ConicProblem, ConicSettings, Var, VarBlock};
+use crate::plan::banded::{BandedProgram, BandedSettings, BandedStatus, ConvexRow, LogTerm, Square};
+use crate::plan::conic::ConicSettings;
 use crate::plan::executor::{AcceptRule, Iterate, TrustRegion, Verdict};
 use crate::plan::history::{Block, HistoryEntry, PlanStatus, StepStatus};
 use crate::plan::planning::Planning;
-use crate::plan::route::{RouteConstraints, SlotPosition};
+use crate::plan::route::RouteConstraints;
 use nalgebra::{DMatrix, SymmetricEigen};
 use std::time::Instant;
 
@@ -83,10 +84,22 @@ impl Layout {
     }
 }
 
+/// Positions are scaled by the distance flown at full speed in this share of the mission
+/// (`V T / 100`: one slot's move at N = 100). The scale does not shrink with the slot length:
+/// a slot's model is as good over a length at every N, so a trust region reaches as far at
+/// N = 1000 as at N = 100 (scaled by the slot's move, the loop needed about N / 100 times as
+/// many steps to move a route as far).
+pub const POSITION_SCALE_SHARE: f64 = 0.01;
+
+/// The length of one scaled position unit ([`POSITION_SCALE_SHARE`]).
+pub fn position_scale(mission: &Mission) -> f64 {
+    mission.geometry.max_speed * mission.time.duration_s * POSITION_SCALE_SHARE
+}
+
 /// How far a position can move within the trust region `rho` (the box's half diagonal, in
-/// length units; positions are scaled by `step`).
-fn reach(rho: f64, step: f64) -> f64 {
-    rho * step * std::f64::consts::SQRT_2
+/// length units; positions are scaled by `scale`).
+fn reach(rho: f64, scale: f64) -> f64 {
+    rho * scale * std::f64::consts::SQRT_2
 }
 
 /// One slot's point and scales.
@@ -96,7 +109,7 @@ struct SlotPoint {
 }
 
 fn slot_point(mission: &Mission, layout: Layout, design: &Design, n: usize) -> SlotPoint {
-    let step = mission.step();
+    let step = position_scale(mission);
     let floor_s = POWER_SCALE_FLOOR * mission.source.average_power_mw;
     let floor_j = POWER_SCALE_FLOOR * mission.jammer.average_power_mw;
     let mut x0 = vec![design.p_s_mw[n]];
@@ -204,6 +217,28 @@ impl ActiveSet {
     }
 }
 
+/// The solvers of a joint step: the banded interior-point method, then Clarabel on the same
+/// program where the first does not solve it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct JointSolvers {
+    pub banded: BandedSettings,
+    pub conic: ConicSettings,
+}
+
+impl Default for JointSolvers {
+    /// The banded method's defaults; Clarabel without iterative refinement (a joint step's
+    /// solution is only a proposal that the true ASR and the audit judge).
+    fn default() -> Self {
+        JointSolvers {
+            banded: BandedSettings::default(),
+            conic: ConicSettings {
+                refine: false,
+                ..ConicSettings::default()
+            },
+        }
+    }
+}
+
 /// The settings of a [`polish`] run.
 #[derive(Debug, Clone)]
 pub struct PolishSettings {
@@ -213,8 +248,8 @@ pub struct PolishSettings {
     /// The loop stops when the model predicts less than this (bits/s/Hz).
     pub stop_gain: f64,
     pub audit_tolerance: f64,
-    /// Clarabel's settings for every joint solve.
-    pub conic: ConicSettings,
+    /// The solvers of every joint step.
+    pub solvers: JointSolvers,
 }
 
 /// The concave lower bound of one received-power term `P g(u)`, `g(u) = beta_bar u^(-a)`,
@@ -269,12 +304,14 @@ pub struct JointStep {
     pub candidate: Option<Design>,
     /// The model's predicted gain in the ASR (bits/s/Hz).
     pub predicted_gain_bps_hz: f64,
-    /// Clarabel's status.
+    /// The solver's status (the banded method's, or Clarabel's where it took over).
     pub status: StepStatus,
 }
 
 /// The program of one joint step under construction: the scaled change `delta` of every
-/// slot's variables about the current point.
+/// slot's variables about the current point, variable `n k + i` the `i`-th of slot `n`
+/// ([`Layout`]). Every row is scaled so that its values are of order 1 (the banded
+/// solver's tolerances are in those units).
 struct JointProgram<'a> {
     planning: &'a Planning<'a>,
     mission: &'a Mission,
@@ -283,12 +320,14 @@ struct JointProgram<'a> {
     design: &'a Design,
     layout: Layout,
     points: Vec<SlotPoint>,
-    p: ConicProblem,
-    delta: VarBlock,
+    p: BandedProgram,
 }
 
 /// Per slot, the concave quadratic model (gradient, Hessian) of a slot in the objective.
 type SlotModels = Vec<Option<(Vec<f64>, DMatrix<f64>)>>;
+
+/// One coordinate of a position as sparse terms and a constant.
+type Coordinate = (Vec<(usize, f64)>, f64);
 
 impl<'a> JointProgram<'a> {
     fn new(planning: &'a Planning<'a>, scheme: Scheme, design: &'a Design) -> JointProgram<'a> {
@@ -300,8 +339,6 @@ impl<'a> JointProgram<'a> {
         let points = (0..n_slots)
             .map(|n| slot_point(mission, layout, design, n))
             .collect();
-        let mut p = ConicProblem::new();
-        let delta = p.add_block("delta", layout.per_slot() * n_slots);
         JointProgram {
             planning,
             mission,
@@ -310,17 +347,28 @@ impl<'a> JointProgram<'a> {
             design,
             layout,
             points,
-            p,
-            delta,
+            p: BandedProgram::new(n_slots, layout.per_slot()),
         }
     }
 
-    fn var(&self, n: usize, i: usize) -> Var {
-        self.delta.at(n * self.layout.per_slot() + i)
+    fn var(&self, n: usize, i: usize) -> usize {
+        n * self.layout.per_slot() + i
     }
 
     fn slots(&self) -> usize {
         self.points.len()
+    }
+
+    /// The position of slot `n` whose x coordinate is variable `i` of the slot, relative to
+    /// `origin`: `(x, y)` as coordinates.
+    fn position(&self, n: usize, i: usize, origin: Vec2) -> [Coordinate; 2] {
+        let sp = &self.points[n];
+        [0, 1].map(|c| {
+            (
+                vec![(self.var(n, i + c), sp.scale[i + c])],
+                sp.x0[i + c] - origin[c],
+            )
+        })
     }
 
     /// The objective over the active slots: each slot's concave quadratic model.
@@ -349,15 +397,14 @@ impl<'a> JointProgram<'a> {
                 None
             };
             if let Some((g, h)) = &model {
-                let vars: Vec<Var> = (0..k).map(|i| self.var(n, i)).collect();
-                for (i, v) in vars.iter().enumerate() {
-                    self.p.minimize_linear(*v, -g[i]);
+                for (i, gi) in g.iter().enumerate() {
+                    self.p.minimize_linear(self.var(n, i), -gi);
                 }
                 let m: Vec<f64> = (0..k)
                     .flat_map(|i| (0..k).map(move |j| (i, j)))
                     .map(|(i, j)| -h[(i, j)])
                     .collect();
-                self.p.minimize_quadratic_form(&vars, &m);
+                self.p.minimize_quadratic_form(n, &m);
             }
             models.push(model);
         }
@@ -365,8 +412,8 @@ impl<'a> JointProgram<'a> {
     }
 
     /// The trust region `|delta_i| <= rho` (for a power intersected with `0 <= P <= P_hat`,
-    /// `P_hat` relaxed to the current value if over: one pair of rows per variable), and the
-    /// launch slot's positions fixed.
+    /// `P_hat` relaxed to the current value if over: one pair of rows per variable, each per
+    /// the box's width), and the launch slot's positions fixed.
     fn add_box(&mut self, rho: f64) {
         let m = self.mission;
         let mut peaks = vec![(self.layout.p_s(), m.source.peak_power_mw)];
@@ -377,23 +424,26 @@ impl<'a> JointProgram<'a> {
             for i in 0..self.layout.per_slot() {
                 let v = self.var(n, i);
                 let is_position = i >= self.layout.q_s();
-                if n == 0 && is_position {
-                    self.p.zero(Affine::new(&[(v, 1.0)], 0.0));
-                    continue;
-                }
                 let (mut lo, mut hi) = (-rho, rho);
                 if let Some(&(_, peak)) = peaks.iter().find(|(k, _)| *k == i) {
                     let (x0, s) = (self.points[n].x0[i], self.points[n].scale[i]);
                     lo = lo.max(-x0 / s);
                     hi = hi.min((peak.max(x0) - x0) / s);
                 }
-                self.p.nonneg(Affine::new(&[(v, 1.0)], -lo));
-                self.p.nonneg(Affine::new(&[(v, -1.0)], hi));
+                if (n == 0 && is_position) || hi <= lo {
+                    self.p.fix(v);
+                    continue;
+                }
+                let per_width = 1.0 / (hi - lo);
+                self.p
+                    .add_row(ConvexRow::linear(vec![(v, -1.0)], lo).scaled(per_width));
+                self.p
+                    .add_row(ConvexRow::linear(vec![(v, 1.0)], -hi).scaled(per_width));
             }
         }
     }
 
-    /// The power budgets, each relaxed to the current total if over.
+    /// The power budgets, each relaxed to the current total if over (per the budget).
     fn add_budgets(&mut self) {
         let m = self.mission;
         let mut rows = vec![(self.layout.p_s(), m.source.average_power_mw)];
@@ -407,14 +457,16 @@ impl<'a> JointProgram<'a> {
             for n in 0..n_slots {
                 let (x0, s) = (self.points[n].x0[i], self.points[n].scale[i]);
                 current += x0;
-                budget_terms.push((self.var(n, i), -s));
+                budget_terms.push((self.var(n, i), s));
             }
             let budget = (average * n_slots as f64).max(current);
-            self.p.nonneg(Affine::new(&budget_terms, budget - current));
+            let row = ConvexRow::linear(budget_terms, current - budget);
+            self.p.add_row(row.scaled(1.0 / budget.max(f64::MIN_POSITIVE)));
         }
     }
 
-    /// Routes: speed, landing and zone, exact (no EH discs: EH is [`Self::add_eh`]).
+    /// Routes: speed, landing and zone, exact (no EH discs: EH is [`Self::add_eh`]); each row
+    /// per its squared bound.
     fn add_routes(&mut self) {
         let m = self.mission;
         let mut routes = vec![(
@@ -429,6 +481,7 @@ impl<'a> JointProgram<'a> {
         let n_slots = self.slots();
         let no_disc = vec![f64::INFINITY; n_slots];
         let step = m.step();
+        let origin = Vec2::new(0.0, 0.0);
         for (i, start, end, route) in routes {
             let rc = RouteConstraints::new(
                 start,
@@ -440,20 +493,30 @@ impl<'a> JointProgram<'a> {
                 route.to_vec(),
                 None,
             );
-            let delta = self.delta;
-            let per_slot = self.layout.per_slot();
-            let pos = |n: usize| {
-                let x = delta.at(n * per_slot + i);
-                let y = delta.at(n * per_slot + i + 1);
-                SlotPosition::free(x, y, step, Some(route[n]))
-            };
-            // Every zone disc stays, even where the trust region cannot reach it: without the
-            // discs out of reach Clarabel failed on a third of the steps of GJT with the
-            // eavesdropper at [0.8, 0] (docs/performance.md, "Planner speed").
             for n in 0..n_slots {
-                rc.add_move(&mut self.p, n, pos);
-                if n > 0 {
-                    rc.add_disc(&mut self.p, n, pos(n));
+                // Move n: from slot n to slot n + 1, or to the landing site.
+                let from = self.position(n, i, origin);
+                let to = if n + 1 < n_slots {
+                    self.position(n + 1, i, origin)
+                } else {
+                    [(Vec::new(), rc.end.x), (Vec::new(), rc.end.y)]
+                };
+                let parts = to
+                    .into_iter()
+                    .zip(from)
+                    .map(|((mut t, bt), (f, bf))| {
+                        t.extend(f.into_iter().map(|(j, a)| (j, -a)));
+                        (t, bt - bf)
+                    })
+                    .collect();
+                let bound = rc.move_bound[n];
+                self.p
+                    .add_row(ConvexRow::norm_le(parts, bound).scaled(1.0 / (bound * bound)));
+                if n > 0 && rc.radius[n].is_finite() {
+                    let r = rc.radius[n];
+                    let parts = self.position(n, i, rc.center).to_vec();
+                    self.p
+                        .add_row(ConvexRow::norm_le(parts, r).scaled(1.0 / (r * r)));
                 }
             }
         }
@@ -466,7 +529,7 @@ impl<'a> JointProgram<'a> {
             return;
         };
         let i = self.layout.q_s();
-        let s = self.mission.step();
+        let s = position_scale(self.mission);
         let safety = self.mission.geometry.safety_distance;
         for n in 1..self.slots() {
             let e = self.design.q_s[n] - self.design.q_j[n];
@@ -475,13 +538,16 @@ impl<'a> JointProgram<'a> {
             if e.norm_squared() - 4.0 * e.norm() * reach(rho, s) > need {
                 continue;
             }
-            let terms = [
-                (self.var(n, i), 2.0 * e.x * s),
-                (self.var(n, i + 1), 2.0 * e.y * s),
-                (self.var(n, j), -2.0 * e.x * s),
-                (self.var(n, j + 1), -2.0 * e.y * s),
+            // -(||e||^2 - need + 2 e' (dq_S - dq_J)) <= 0.
+            let terms = vec![
+                (self.var(n, i), -2.0 * e.x * s),
+                (self.var(n, i + 1), -2.0 * e.y * s),
+                (self.var(n, j), 2.0 * e.x * s),
+                (self.var(n, j + 1), 2.0 * e.y * s),
             ];
-            self.p.nonneg(Affine::new(&terms, e.norm_squared() - need));
+            let row = ConvexRow::linear(terms, need - e.norm_squared());
+            self.p
+                .add_row(row.scaled(1.0 / (safety * safety).max(f64::MIN_POSITIVE)));
         }
     }
 
@@ -509,67 +575,70 @@ impl<'a> JointProgram<'a> {
         terms
     }
 
-    /// EH through the concave lower bound of each received-power term.
+    /// EH through the concave lower bound of each received-power term, per slot
+    /// `sum_terms [c + c_t ln(P / P0) + c_w (||q - w_D||^2 + H^2)] >= need`, as a row per the
+    /// bound's value at the current point.
     fn add_eh(&mut self) {
         let need_mw = self.link.eh_power_needed_mw();
         let h2 = self.link.altitude * self.link.altitude;
         let w_d = self.mission.geometry.destination;
         let n_slots = self.slots();
-        let eh_terms = self.eh_terms();
-        let aux = self.p.add_block("eh", 2 * eh_terms.len());
-        let mut by_slot: Vec<Vec<(Var, f64)>> = vec![Vec::new(); n_slots];
-        let mut constant = vec![0.0; n_slots];
+        let mut rows: Vec<ConvexRow> = vec![ConvexRow::default(); n_slots];
         // Per slot, the bound's value at the current point: the sum of its terms' V0.
         let mut current = vec![0.0; n_slots];
-        for (m, &(n, pi, qi, bound)) in eh_terms.iter().enumerate() {
-            let (t, w) = (aux.at(2 * m), aux.at(2 * m + 1));
+        for (n, pi, qi, bound) in self.eh_terms() {
             let sp = &self.points[n];
-            let (vp, vx, vy) = (self.var(n, pi), self.var(n, qi), self.var(n, qi + 1));
-            // exp(t) <= P / P0 = 1 + (s / P0) delta_P.
-            self.p.exp_le(
-                Affine::new(&[(t, 1.0)], 0.0),
-                Affine::new(&[(vp, sp.scale[pi] / sp.x0[pi])], 1.0),
-            );
-            // w - H^2 >= ||q - w_D||^2 (rotated cone): ||(2 (q - w_D), y - 1)|| <= y + 1.
-            let s = sp.scale[qi];
-            let off = Vec2::new(sp.x0[qi], sp.x0[qi + 1]) - w_d;
-            self.p.soc(
-                Affine::new(&[(w, 1.0)], 1.0 - h2),
-                &[
-                    Affine::new(&[(vx, 2.0 * s)], 2.0 * off.x),
-                    Affine::new(&[(vy, 2.0 * s)], 2.0 * off.y),
-                    Affine::new(&[(w, 1.0)], -1.0 - h2),
-                ],
-            );
             let (c, ct, cw) = bound.coefficients();
-            by_slot[n].push((t, ct));
-            by_slot[n].push((w, cw));
-            constant[n] += c;
+            let row = &mut rows[n];
+            row.constant -= c + cw * h2;
+            row.logs.push(LogTerm {
+                var: self.var(n, pi),
+                coef: ct,
+                alpha: sp.scale[pi] / sp.x0[pi],
+            });
+            row.squares.push(Square {
+                weight: -cw,
+                parts: self.position(n, qi, w_d).to_vec(),
+            });
             current[n] += bound.v0;
         }
-        for n in 0..n_slots {
-            // Relaxed to the current value where the design meets EH only to rounding.
-            let rhs = need_mw.min(current[n]);
-            if by_slot[n].is_empty() {
+        for (n, mut row) in rows.into_iter().enumerate() {
+            if row.logs.is_empty() {
                 continue;
             }
-            self.p.nonneg(Affine::new(&by_slot[n], constant[n] - rhs));
+            // Relaxed to the current value where the design meets EH only to rounding.
+            row.constant += need_mw.min(current[n]);
+            self.p.add_row(row.scaled(1.0 / current[n]));
         }
     }
 
-    /// Solve, and read the candidate design and the model's predicted gain.
-    fn solve(self, models: &SlotModels, conic: &ConicSettings) -> JointStep {
-        let sol = self.p.solve(conic);
-        let status = StepStatus::from(sol.status);
-        if !sol.is_usable() {
-            return JointStep {
-                candidate: None,
-                predicted_gain_bps_hz: 0.0,
-                status,
-            };
-        }
+    /// Solve (the banded interior-point method; Clarabel on the same program where it fails),
+    /// and read the candidate design and the model's predicted gain.
+    fn solve(self, models: &SlotModels, solvers: &JointSolvers) -> JointStep {
+        let banded = self.p.solve(&solvers.banded);
+        let banded_status = match banded.status {
+            BandedStatus::Solved => Some(StepStatus::Banded),
+            BandedStatus::AlmostSolved => Some(StepStatus::BandedAlmostSolved),
+            BandedStatus::MaxIterations | BandedStatus::NumericalError => None,
+        };
+        let (x, status) = if let Some(status) = banded_status {
+            (banded.x, status)
+        } else {
+            let (problem, block) = self.p.to_conic();
+            let sol = problem.solve(&solvers.conic);
+            let status = StepStatus::from(sol.status);
+            if !sol.is_usable() {
+                return JointStep {
+                    candidate: None,
+                    predicted_gain_bps_hz: 0.0,
+                    status,
+                };
+            }
+            let x = (0..block.len()).map(|j| sol.value(block.at(j))).collect();
+            (x, status)
+        };
         let k = self.layout.per_slot();
-        let delta = |n: usize, i: usize| sol.value(self.var(n, i));
+        let delta = |n: usize, i: usize| x[n * k + i];
         let mut predicted = 0.0;
         for (n, model) in models.iter().enumerate() {
             if let Some((gr, h)) = model {
@@ -613,7 +682,7 @@ pub fn joint_step(
     design: &Design,
     active: &ActiveSet,
     rho: f64,
-    conic: &ConicSettings,
+    solvers: &JointSolvers,
 ) -> JointStep {
     let mut program = JointProgram::new(planning, scheme, design);
     let models = program.add_objective(active);
@@ -622,7 +691,7 @@ pub fn joint_step(
     program.add_routes();
     program.add_safety(rho);
     program.add_eh();
-    program.solve(&models, conic)
+    program.solve(&models, solvers)
 }
 
 /// The note of a joint step that was not kept.
@@ -661,7 +730,7 @@ pub fn polish(
     for _ in 0..settings.max_steps {
         let t = Instant::now();
         let rho = region.rho;
-        let step = joint_step(planning, scheme, &it.design, active, rho, &settings.conic);
+        let step = joint_step(planning, scheme, &it.design, active, rho, &settings.solvers);
         let failed = step.candidate.is_none();
         let predicted = step.predicted_gain_bps_hz;
         let judged = it.judge(step.candidate, objective);
@@ -686,4 +755,19 @@ pub fn polish(
         }
     }
     (it.design, PlanStatus::MaxIterations)
+}
+#[cfg(test)]
+mod debug_tests {
+    use super::*;
+    #[test]
+    fn debug_joint() {
+        let m = Mission::load(None, &[]).unwrap();
+        let planning = Planning::nominal(&m);
+        let scheme = Scheme::Gjt;
+        let d = crate::plan::paper::initial_design(&m, scheme, crate::plan::paper::InitialPsr::EhTight);
+        let mut h = Vec::new();
+        let (_, st) = polish(&planning, scheme, d, &ActiveSet::Transmitting, &crate::plan::eh_aware::polish_settings(), Some((&mut h, 1, "x")));
+        for e in &h { eprintln!("{:?} {} {}", e.solver_status, e.asr_bps_hz, e.note); }
+        eprintln!("{st:?}");
+    }
 }

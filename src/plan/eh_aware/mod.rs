@@ -84,10 +84,7 @@ impl Pass {
             min_gain: MIN_GAIN_BPS_HZ,
             stop_gain: self.stop_gain_bps_hz() * JOINT_STOP_SHARE,
             audit_tolerance: AUDIT_TOLERANCE,
-            conic: super::conic::ConicSettings {
-                refine: false,
-                ..super::conic::ConicSettings::default()
-            },
+            solvers: joint::JointSolvers::default(),
         }
     }
 }
