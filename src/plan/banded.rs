@@ -34,7 +34,6 @@
 
 use super::conic::{Affine, ConicProblem, Var, VarBlock};
 
-thread_local! { static DEBUG_LOG: std::cell::RefCell<Vec<String>> = const { std::cell::RefCell::new(Vec::new()) }; }
 /// The share of the distance to the boundary of `s > 0`, `z > 0` a step may take.
 pub const STEP_TO_BOUNDARY: f64 = 0.995;
 /// The least initial slack of a row (rows are scaled so that their values are of order 1).
@@ -159,7 +158,7 @@ impl ConvexRow {
     }
 
     /// Add `weight` times the row's Hessian at `x` to `band`.
-    fn add_hessian(&self, x: &[f64], weight: f64, band: &mut Band) {
+    fn add_hessian(&self, x: &[f64], weight: f64, band: &mut Band<'_>) {
         for s in &self.squares {
             for (t, _) in &s.parts {
                 band.add_outer(t, 2.0 * weight * s.weight);
@@ -175,28 +174,31 @@ impl ConvexRow {
 /// A symmetric block-tridiagonal matrix: `diag[n]` (slot n with itself) and `upper[n]` (slot n
 /// with slot n + 1), `k x k` each, row-major in two flat arrays.
 #[derive(Debug, Clone)]
-struct Band {
+struct Band<'a> {
     k: usize,
     slots: usize,
     diag: Vec<f64>,
     upper: Vec<f64>,
+    /// Per variable `j`: `(j / k, j % k)`, looked up (the divisions cost more).
+    place: &'a [(usize, usize)],
 }
 
-impl Band {
-    fn zeros(slots: usize, k: usize) -> Band {
+impl<'a> Band<'a> {
+    fn zeros(slots: usize, k: usize, place: &'a [(usize, usize)]) -> Band<'a> {
         Band {
             k,
             slots,
             diag: vec![0.0; slots * k * k],
             upper: vec![0.0; slots.saturating_sub(1) * k * k],
+            place,
         }
     }
 
     /// Add `v` at `(i, j)`; the caller adds `(j, i)` too (only the upper block is stored).
     fn add(&mut self, i: usize, j: usize, v: f64) {
         let k = self.k;
-        let (si, sj) = (i / k, j / k);
-        let at = si * k * k + (i % k) * k + j % k;
+        let ((si, ii), (sj, jj)) = (self.place[i], self.place[j]);
+        let at = si * k * k + ii * k + jj;
         if si == sj {
             self.diag[at] += v;
         } else if sj == si + 1 {
@@ -404,7 +406,7 @@ impl Default for BandedSettings {
     fn default() -> Self {
         BandedSettings {
             tolerance: 1e-8,
-            max_iterations: 60,
+            max_iterations: 100,
         }
     }
 }
@@ -427,6 +429,8 @@ pub struct BandedProgram {
     quadratic: Vec<Vec<f64>>,
     fixed: Vec<bool>,
     rows: Vec<ConvexRow>,
+    /// Per variable: its slot and its index in the slot.
+    place: Vec<(usize, usize)>,
 }
 
 /// The iterate of the interior-point method.
@@ -481,6 +485,9 @@ impl BandedProgram {
             quadratic: vec![vec![0.0; per_slot * per_slot]; slots],
             fixed: vec![false; slots * per_slot],
             rows: Vec::new(),
+            place: (0..slots * per_slot)
+                .map(|j| (j / per_slot, j % per_slot))
+                .collect(),
         }
     }
 
@@ -689,9 +696,6 @@ impl BandedProgram {
                 (ended, iterations) = (BandedStatus::MaxIterations, iteration);
                 break;
             }
-            if std::env::var("BANDED_DEBUG").is_ok() {
-                DEBUG_LOG.with(|l| l.borrow_mut().push(format!("it {iteration} mu {mu:.3e} rp {:.3e} rd {:.3e} (scale {q_scale:.2e})", max_abs(&r_p), max_abs(&r_d))));
-            }
             let Some(newton) = self.newton_matrix(&pt, &lin) else {
                 (ended, iterations) = (BandedStatus::NumericalError, iteration);
                 break;
@@ -731,10 +735,6 @@ impl BandedProgram {
                 (ended, iterations) = (BandedStatus::NumericalError, iteration);
                 break;
             }
-            if std::env::var("BANDED_DEBUG").is_ok() {
-                let (ip, id) = (argmin_step(&pt.s, &d.ds), argmin_step(&pt.z, &d.dz));
-                DEBUG_LOG.with(|l| l.borrow_mut().push(format!("   a_p {a_p:.2e} a_d {a_d:.2e} p-row {ip} s {:.2e} ds {:.2e} z {:.2e} dz {:.2e} | d-row {id} s {:.2e} z {:.2e} dz {:.2e} ds {:.2e}; c {:.2e}", pt.s[ip], d.ds[ip], pt.z[ip], d.dz[ip], pt.s[id], pt.z[id], d.dz[id], d.ds[id], lin.c[ip])));
-            }
             pt.x = x_new;
             for i in 0..m {
                 pt.s[i] += a_p * d.ds[i];
@@ -749,15 +749,6 @@ impl BandedProgram {
     }
 
     fn ended(&self, x: Vec<f64>, status: BandedStatus, iterations: usize) -> BandedSolution {
-        DEBUG_LOG.with(|l| {
-            let mut l = l.borrow_mut();
-            if std::env::var("BANDED_DEBUG").is_ok() { eprintln!("ENDED {status:?} after {iterations}"); }
-            if status != BandedStatus::Solved && std::env::var("BANDED_DEBUG").is_ok() {
-                eprintln!("FAILED {status:?} after {iterations}: rows {}", self.rows.len());
-                for line in l.iter().rev().take(8).rev() { eprintln!("  {line}"); }
-            }
-            l.clear();
-        });
         BandedSolution {
             x,
             status,
@@ -768,7 +759,7 @@ impl BandedProgram {
     /// The reduced Newton matrix `P + sum z_i H_i + J' Z S^-1 J` (all rows local), factored.
     fn newton_matrix<'a>(&'a self, pt: &Point, lin: &Linearisation) -> Option<Newton<'a>> {
         let k = self.k;
-        let mut band = Band::zeros(self.slots, k);
+        let mut band = Band::zeros(self.slots, k, &self.place);
         for (n, m) in self.quadratic.iter().enumerate() {
             for (d, v) in band.diag[n * k * k..(n + 1) * k * k].iter_mut().zip(m) {
                 *d += v;
@@ -912,12 +903,6 @@ impl Newton<'_> {
             .collect();
         Direction { dx, ds, dz }
     }
-}
-
-fn argmin_step(v: &[f64], dv: &[f64]) -> usize {
-    let mut best = (f64::INFINITY, 0);
-    for i in 0..v.len() { if dv[i] < 0.0 { let a = -v[i]/dv[i]; if a < best.0 { best = (a, i); } } }
-    best.1
 }
 
 fn dot_dense(a: &[f64], b: &[f64]) -> f64 {

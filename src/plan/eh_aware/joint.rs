@@ -756,18 +756,3 @@ pub fn polish(
     }
     (it.design, PlanStatus::MaxIterations)
 }
-#[cfg(test)]
-mod debug_tests {
-    use super::*;
-    #[test]
-    fn debug_joint() {
-        let m = Mission::load(None, &[]).unwrap();
-        let planning = Planning::nominal(&m);
-        let scheme = Scheme::Gjt;
-        let d = crate::plan::paper::initial_design(&m, scheme, crate::plan::paper::InitialPsr::EhTight);
-        let mut h = Vec::new();
-        let (_, st) = polish(&planning, scheme, d, &ActiveSet::Transmitting, &crate::plan::eh_aware::polish_settings(), Some((&mut h, 1, "x")));
-        for e in &h { eprintln!("{:?} {} {}", e.solver_status, e.asr_bps_hz, e.note); }
-        eprintln!("{st:?}");
-    }
-}

@@ -20,13 +20,13 @@ use crate::plan::AUDIT_TOLERANCE;
 /// Grid points per power axis in the joint (P_S, P_J) step.
 pub const JOINT_GRID: usize = 33;
 /// Grid points in the one-dimensional refinement passes.
-pub const FINE_GRID: usize = 801;
+pub const FINE_GRID: usize = 201;
 /// Rounds of the one-dimensional refinement (source, then jammer).
 const REFINE_ROUNDS: usize = 2;
 /// Bisection steps on the source multiplier lambda.
-const SOURCE_BISECTION_STEPS: usize = 60;
+const SOURCE_BISECTION_STEPS: usize = 36;
 /// Bisection steps on the jammer multiplier mu.
-const JAMMER_BISECTION_STEPS: usize = 40;
+const JAMMER_BISECTION_STEPS: usize = 24;
 /// Growths (by 4x, from 1) of a multiplier's bracket before giving up.
 const BRACKET_GROWTHS: usize = 40;
 /// A relative margin on the least power that meets EH, so that the EH-tight zeta is >= 0
@@ -97,7 +97,14 @@ pub fn upper_hull(points: &[(f64, f64)]) -> Vec<usize> {
 
 /// [`upper_hull`] of the points visited in `order`, which must be ascending in `x`.
 fn upper_hull_in_order(points: &[(f64, f64)], order: &[usize]) -> Vec<usize> {
-    let mut hull: Vec<usize> = Vec::with_capacity(order.len());
+    let mut hull = Vec::with_capacity(order.len());
+    upper_hull_into(points, order, &mut hull);
+    hull
+}
+
+/// [`upper_hull_in_order`] into `hull` (cleared first; no allocation once it is large enough).
+fn upper_hull_into(points: &[(f64, f64)], order: &[usize], hull: &mut Vec<usize>) {
+    hull.clear();
     for &c in order {
         let (cx, cy) = points[c];
         if let Some(&last) = hull.last() {
@@ -128,7 +135,6 @@ fn upper_hull_in_order(points: &[(f64, f64)], order: &[usize]) -> Vec<usize> {
         .map(|(k, _)| k)
         .unwrap_or(0);
     hull.truncate((top + 1).min(hull.len()));
-    hull
 }
 
 /// Keep only the candidates a linear price can select: within each run of equal `P_J`
@@ -206,12 +212,12 @@ fn responses_at_jammer_price(
 ) -> Option<Vec<usize>> {
     let mut reduced = Vec::with_capacity(cands.len());
     let mut index = Vec::with_capacity(cands.len());
+    let mut pts: Vec<(f64, f64)> = Vec::new();
     for (c, order) in cands.iter().zip(orders) {
-        let pts: Vec<(f64, f64)> = c
-            .iter()
-            .map(|k| (k.p_s_mw, k.value_bps_hz - mu * k.p_j_mw))
-            .collect();
-        let hull = upper_hull_in_order(&pts, order);
+        pts.clear();
+        pts.extend(c.iter().map(|k| (k.p_s_mw, k.value_bps_hz - mu * k.p_j_mw)));
+        let mut hull = Vec::new();
+        upper_hull_into(&pts, order, &mut hull);
         reduced.push(
             hull.iter()
                 .map(|&i| PowerCandidate {
