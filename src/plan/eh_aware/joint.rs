@@ -39,6 +39,7 @@ use crate::plan::history::{Block, HistoryEntry, PlanStatus, StepStatus};
 use crate::plan::planning::Planning;
 use crate::plan::route::RouteConstraints;
 use nalgebra::{DMatrix, SymmetricEigen};
+use std::ops::Range;
 use std::time::Instant;
 
 /// Central-difference step in scaled units.
@@ -250,6 +251,8 @@ pub struct PolishSettings {
     pub audit_tolerance: f64,
     /// The solvers of every joint step.
     pub solvers: JointSolvers,
+    /// The slots that move (`None`: all).
+    pub window: Option<Range<usize>>,
 }
 
 /// The concave lower bound of one received-power term `P g(u)`, `g(u) = beta_bar u^(-a)`,
@@ -320,6 +323,8 @@ struct JointProgram<'a> {
     design: &'a Design,
     layout: Layout,
     points: Vec<SlotPoint>,
+    /// The slots that move; the others stay as they are (constants of the program).
+    window: Range<usize>,
     p: BandedProgram,
 }
 
@@ -330,7 +335,12 @@ type SlotModels = Vec<Option<(Vec<f64>, DMatrix<f64>)>>;
 type Coordinate = (Vec<(usize, f64)>, f64);
 
 impl<'a> JointProgram<'a> {
-    fn new(planning: &'a Planning<'a>, scheme: Scheme, design: &'a Design) -> JointProgram<'a> {
+    fn new(
+        planning: &'a Planning<'a>,
+        scheme: Scheme,
+        design: &'a Design,
+        window: Range<usize>,
+    ) -> JointProgram<'a> {
         let mission = planning.mission;
         let layout = Layout {
             has_jammer: scheme.has_jammer(),
@@ -347,12 +357,15 @@ impl<'a> JointProgram<'a> {
             design,
             layout,
             points,
-            p: BandedProgram::new(n_slots, layout.per_slot()),
+            p: BandedProgram::new(window.len(), layout.per_slot()),
+            window,
         }
     }
 
+    /// The variable `i` of slot `n` (in the window).
     fn var(&self, n: usize, i: usize) -> usize {
-        n * self.layout.per_slot() + i
+        debug_assert!(self.window.contains(&n));
+        (n - self.window.start) * self.layout.per_slot() + i
     }
 
     fn slots(&self) -> usize {
@@ -363,11 +376,14 @@ impl<'a> JointProgram<'a> {
     /// `origin`: `(x, y)` as coordinates.
     fn position(&self, n: usize, i: usize, origin: Vec2) -> [Coordinate; 2] {
         let sp = &self.points[n];
+        let moves = self.window.contains(&n);
         [0, 1].map(|c| {
-            (
-                vec![(self.var(n, i + c), sp.scale[i + c])],
-                sp.x0[i + c] - origin[c],
-            )
+            let terms = if moves {
+                vec![(self.var(n, i + c), sp.scale[i + c])]
+            } else {
+                Vec::new()
+            };
+            (terms, sp.x0[i + c] - origin[c])
         })
     }
 
@@ -387,10 +403,11 @@ impl<'a> JointProgram<'a> {
                     delta,
                 )
             };
-            let in_objective = match active {
-                ActiveSet::Transmitting => value(&vec![0.0; k]).is_some_and(|v| v > 0.0),
-                ActiveSet::Slots(mask) => mask[n],
-            };
+            let in_objective = self.window.contains(&n)
+                && match active {
+                    ActiveSet::Transmitting => value(&vec![0.0; k]).is_some_and(|v| v > 0.0),
+                    ActiveSet::Slots(mask) => mask[n],
+                };
             let model = if in_objective {
                 concave_model(value, k)
             } else {
@@ -404,7 +421,7 @@ impl<'a> JointProgram<'a> {
                     .flat_map(|i| (0..k).map(move |j| (i, j)))
                     .map(|(i, j)| -h[(i, j)])
                     .collect();
-                self.p.minimize_quadratic_form(n, &m);
+                self.p.minimize_quadratic_form(n - self.window.start, &m);
             }
             models.push(model);
         }
@@ -420,7 +437,7 @@ impl<'a> JointProgram<'a> {
         if let Some(i) = self.layout.p_j() {
             peaks.push((i, m.jammer.peak_power_mw));
         }
-        for n in 0..self.slots() {
+        for n in self.window.clone() {
             for i in 0..self.layout.per_slot() {
                 let v = self.var(n, i);
                 let is_position = i >= self.layout.q_s();
@@ -457,7 +474,9 @@ impl<'a> JointProgram<'a> {
             for n in 0..n_slots {
                 let (x0, s) = (self.points[n].x0[i], self.points[n].scale[i]);
                 current += x0;
-                budget_terms.push((self.var(n, i), s));
+                if self.window.contains(&n) {
+                    budget_terms.push((self.var(n, i), s));
+                }
             }
             let budget = (average * n_slots as f64).max(current);
             let row = ConvexRow::linear(budget_terms, current - budget);
@@ -494,7 +513,11 @@ impl<'a> JointProgram<'a> {
                 None,
             );
             for n in 0..n_slots {
-                // Move n: from slot n to slot n + 1, or to the landing site.
+                // Move n: from slot n to slot n + 1, or to the landing site; a move between
+                // two slots outside the window stays as it is.
+                if !self.window.contains(&n) && !self.window.contains(&(n + 1)) {
+                    continue;
+                }
                 let from = self.position(n, i, origin);
                 let to = if n + 1 < n_slots {
                     self.position(n + 1, i, origin)
@@ -512,7 +535,7 @@ impl<'a> JointProgram<'a> {
                 let bound = rc.move_bound[n];
                 self.p
                     .add_row(ConvexRow::norm_le(parts, bound).scaled(1.0 / (bound * bound)));
-                if n > 0 && rc.radius[n].is_finite() {
+                if n > 0 && self.window.contains(&n) && rc.radius[n].is_finite() {
                     let r = rc.radius[n];
                     let parts = self.position(n, i, rc.center).to_vec();
                     self.p
@@ -531,7 +554,7 @@ impl<'a> JointProgram<'a> {
         let i = self.layout.q_s();
         let s = position_scale(self.mission);
         let safety = self.mission.geometry.safety_distance;
-        for n in 1..self.slots() {
+        for n in self.window.clone().filter(|&n| n >= 1) {
             let e = self.design.q_s[n] - self.design.q_j[n];
             let need = (safety * safety).min(e.norm_squared());
             // |2 e' (dq_S - dq_J)| <= 2 ||e|| * 2 * reach over the trust region.
@@ -557,7 +580,8 @@ impl<'a> JointProgram<'a> {
         let h2 = self.link.altitude * self.link.altitude;
         let w_d = self.mission.geometry.destination;
         let mut terms = Vec::new();
-        for (n, sp) in self.points.iter().enumerate() {
+        for n in self.window.clone() {
+            let sp = &self.points[n];
             let mut pairs = vec![(self.layout.p_s(), self.layout.q_s())];
             if let (Some(pj), Some(qj)) = (self.layout.p_j(), self.layout.q_j()) {
                 pairs.push((pj, qj));
@@ -638,7 +662,8 @@ impl<'a> JointProgram<'a> {
             (x, status)
         };
         let k = self.layout.per_slot();
-        let delta = |n: usize, i: usize| x[n * k + i];
+        let lo = self.window.start;
+        let delta = |n: usize, i: usize| x[(n - lo) * k + i];
         let mut predicted = 0.0;
         for (n, model) in models.iter().enumerate() {
             if let Some((gr, h)) = model {
@@ -653,7 +678,8 @@ impl<'a> JointProgram<'a> {
         }
         let layout = self.layout;
         let mut cand = self.design.clone();
-        for (n, sp) in self.points.iter().enumerate() {
+        for n in self.window.clone() {
+            let sp = &self.points[n];
             let v = |i: usize| sp.x0[i] + sp.scale[i] * delta(n, i);
             cand.p_s_mw[n] = v(layout.p_s()).max(0.0);
             if let Some(i) = layout.p_j() {
@@ -684,7 +710,20 @@ pub fn joint_step(
     rho: f64,
     solvers: &JointSolvers,
 ) -> JointStep {
-    let mut program = JointProgram::new(planning, scheme, design);
+    joint_step_in(planning, scheme, design, active, rho, solvers, 0..design.slots())
+}
+
+/// [`joint_step`] moving only the slots of `window` (the others stay as they are).
+pub fn joint_step_in(
+    planning: &Planning,
+    scheme: Scheme,
+    design: &Design,
+    active: &ActiveSet,
+    rho: f64,
+    solvers: &JointSolvers,
+    window: Range<usize>,
+) -> JointStep {
+    let mut program = JointProgram::new(planning, scheme, design, window);
     let models = program.add_objective(active);
     program.add_box(rho);
     program.add_budgets();
@@ -730,7 +769,16 @@ pub fn polish(
     for _ in 0..settings.max_steps {
         let t = Instant::now();
         let rho = region.rho;
-        let step = joint_step(planning, scheme, &it.design, active, rho, &settings.solvers);
+        let window = settings.window.clone().unwrap_or(0..it.design.slots());
+        let step = joint_step_in(
+            planning,
+            scheme,
+            &it.design,
+            active,
+            rho,
+            &settings.solvers,
+            window,
+        );
         let failed = step.candidate.is_none();
         let predicted = step.predicted_gain_bps_hz;
         let judged = it.judge(step.candidate, objective);

@@ -85,6 +85,7 @@ impl Pass {
             stop_gain: self.stop_gain_bps_hz() * JOINT_STOP_SHARE,
             audit_tolerance: AUDIT_TOLERANCE,
             solvers: joint::JointSolvers::default(),
+            window: None,
         }
     }
 }
@@ -218,8 +219,11 @@ pub fn plan_with_starts(
         paper::initial_design(mission, scheme, paper::InitialPsr::EhTight),
     )];
     if let Ok((d, _)) = paper::plan(mission, scheme) {
-        // Algorithm 1 often returns its start (the EH freeze): no need to climb twice.
-        if planning.asr(scheme, &d) > planning.asr(scheme, &starts[0].1) + MIN_GAIN_BPS_HZ {
+        // Algorithm 1 often returns its start (the EH freeze) or a point barely above it: its
+        // climb would repeat the baseline's, so it is a start only when it gains more than an
+        // explore iteration must.
+        let gain = planning.asr(scheme, &d) - planning.asr(scheme, &starts[0].1);
+        if gain > EXPLORE_STOP_GAIN_BPS_HZ {
             starts.push(("paper".into(), d));
         }
     }

@@ -33,6 +33,9 @@ use std::time::Instant;
 
 /// Rounds of the search (each accepts at most one move).
 pub const MAX_ROUNDS: usize = 12;
+/// The least number of slots on each side of a trial's moved slots that its polish moves
+/// ([`trial_window`]).
+pub const TRIAL_WINDOW_MARGIN: usize = 16;
 /// The relative margin by which a budget repair takes more than the excess.
 const BUDGET_REPAIR_MARGIN: f64 = 1.0 + 1e-12;
 
@@ -184,6 +187,17 @@ fn describe(round: usize, mv: &ModeMove) -> String {
     )
 }
 
+/// The slots a trial's polish moves: the moved slots and, on each side, as many more as were
+/// moved, at least [`TRIAL_WINDOW_MARGIN`]. A move changes the plan near the boundary it
+/// shifts; the slots far from it keep their values in the trial (the refine pass after the
+/// search moves every slot again), so a trial costs what its window does, not what N does.
+fn trial_window(mv: &ModeMove, slots: usize) -> std::ops::Range<usize> {
+    let lo = mv.moved.iter().copied().min().unwrap_or(mv.from).min(mv.from);
+    let hi = mv.moved.iter().copied().max().unwrap_or(mv.from).max(mv.from) + 1;
+    let margin = mv.moved.len().max(TRIAL_WINDOW_MARGIN);
+    lo.saturating_sub(margin)..(hi + margin).min(slots)
+}
+
 /// A trial's polished design and whether its last polish converged, or why it was not made.
 type TrialResult = Result<(Design, bool), &'static str>;
 
@@ -205,6 +219,10 @@ fn trial(it: &Iterate, mode: &[bool], mv: &ModeMove, settings: &PolishSettings) 
     for &m in &mv.moved {
         pattern[m] = mv.to_transmitting;
     }
+    let settings = &PolishSettings {
+        window: Some(trial_window(mv, mode.len())),
+        ..settings.clone()
+    };
     let (d, _) = polish(
         planning,
         scheme,
