@@ -36,6 +36,11 @@ use super::conic::{Affine, ConicProblem, Var, VarBlock};
 
 /// The share of the distance to the boundary of `s > 0`, `z > 0` a step may take.
 pub const STEP_TO_BOUNDARY: f64 = 0.995;
+/// Every row's initial multiplier. The joint program's objective gradients are of order 10 to
+/// 50 per scaled unit; multipliers of that order balance the dual residual from the start
+/// (measured on the paper mission: GJT's 124 solves took 1684 interior-point iterations with
+/// 1, 1336 with 30; FUJ's 18 took 258 and 162).
+pub const INITIAL_MULTIPLIER: f64 = 30.0;
 /// The least initial slack of a row (rows are scaled so that their values are of order 1).
 pub const INITIAL_SLACK_FLOOR: f64 = 1e-2;
 /// A point whose residuals are within this multiple of the tolerance is
@@ -658,7 +663,7 @@ impl BandedProgram {
             return self.ended(x, BandedStatus::NumericalError, 0);
         }
         let s: Vec<f64> = lin.c.iter().map(|c| (-c).max(INITIAL_SLACK_FLOOR)).collect();
-        let z = vec![1.0; m];
+        let z = vec![INITIAL_MULTIPLIER; m];
         let mut pt = Point { x, s, z };
         let mut lin = lin;
         let q_scale = self.linear.iter().fold(1.0_f64, |a, v| a.max(v.abs()));

@@ -18,7 +18,7 @@ use crate::plan::planning::Planning;
 use crate::plan::AUDIT_TOLERANCE;
 
 /// Grid points per power axis in the joint (P_S, P_J) step.
-pub const JOINT_GRID: usize = 33;
+pub const JOINT_GRID: usize = 25;
 /// Grid points in the one-dimensional refinement passes.
 pub const FINE_GRID: usize = 201;
 /// Rounds of the one-dimensional refinement (source, then jammer).
