@@ -37,6 +37,7 @@
 //!     paper/                        Algorithm 1 and its blocks (power, trajectories)
 //!     eh_aware/                     power step, joint trust-region step, mode search
 //!     conic.rs, route.rs            the Clarabel builder; route constraints as cones
+//!     banded.rs                     the interior-point method for programs banded in the slots
 //!     executor.rs, history.rs       audit / accept / record of every step; typed history
 //!     multiplier.rs                 budget-multiplier bisection
 //!   sim/                          the simulator: flight (fly-through), Monte Carlo and summary

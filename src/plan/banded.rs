@@ -135,7 +135,11 @@ impl ConvexRow {
     pub fn value(&self, x: &[f64]) -> f64 {
         let mut c = self.constant + dot(&self.linear, x);
         for s in &self.squares {
-            c += s.weight * s.parts.iter().map(|(t, b)| (dot(t, x) + b).powi(2)).sum::<f64>();
+            c += s.weight
+                * s.parts
+                    .iter()
+                    .map(|(t, b)| (dot(t, x) + b).powi(2))
+                    .sum::<f64>();
         }
         for l in &self.logs {
             let arg = 1.0 + l.alpha * x[l.var];
@@ -171,7 +175,11 @@ impl ConvexRow {
         }
         for l in &self.logs {
             let arg = 1.0 + l.alpha * x[l.var];
-            band.add(l.var, l.var, weight * l.coef * l.alpha * l.alpha / (arg * arg));
+            band.add(
+                l.var,
+                l.var,
+                weight * l.coef * l.alpha * l.alpha / (arg * arg),
+            );
         }
     }
 }
@@ -365,7 +373,11 @@ impl BandFactor {
                     rest[i] -= (0..k).map(|p| vp[p * k + i] * prev[p]).sum::<f64>();
                 }
             }
-            forward_solve(&self.chol[n * kk..(n + 1) * kk], k, &mut w[n * k..(n + 1) * k]);
+            forward_solve(
+                &self.chol[n * kk..(n + 1) * kk],
+                k,
+                &mut w[n * k..(n + 1) * k],
+            );
         }
         for n in (0..slots).rev() {
             if n + 1 < slots {
@@ -377,7 +389,11 @@ impl BandFactor {
                     yn[i] -= (0..k).map(|p| vn[i * k + p] * next[p]).sum::<f64>();
                 }
             }
-            backward_solve(&self.chol[n * kk..(n + 1) * kk], k, &mut w[n * k..(n + 1) * k]);
+            backward_solve(
+                &self.chol[n * kk..(n + 1) * kk],
+                k,
+                &mut w[n * k..(n + 1) * k],
+            );
         }
         w
     }
@@ -443,6 +459,14 @@ struct Point {
     x: Vec<f64>,
     s: Vec<f64>,
     z: Vec<f64>,
+}
+
+/// The residuals of a point ([`BandedProgram::residuals`]).
+struct Residuals {
+    r_d: Vec<f64>,
+    r_p: Vec<f64>,
+    mu: f64,
+    worst: f64,
 }
 
 /// One Newton direction.
@@ -528,9 +552,9 @@ impl BandedProgram {
 
     /// Whether the row touches slots more than one apart.
     fn is_dense(&self, row: &ConvexRow) -> bool {
-        let (lo, hi) = row
-            .variables()
-            .fold((usize::MAX, 0), |(lo, hi), j| (lo.min(j / self.k), hi.max(j / self.k)));
+        let (lo, hi) = row.variables().fold((usize::MAX, 0), |(lo, hi), j| {
+            (lo.min(j / self.k), hi.max(j / self.k))
+        });
         hi > lo + 1 && lo != usize::MAX
     }
 
@@ -658,99 +682,134 @@ impl BandedProgram {
     fn solve_local(&self, settings: &BandedSettings) -> BandedSolution {
         let m = self.rows.len();
         let x = vec![0.0; self.variables()];
-        let lin = self.linearise(&x);
+        let mut lin = self.linearise(&x);
         if lin.c.iter().any(|c| !c.is_finite()) {
             return self.ended(x, BandedStatus::NumericalError, 0);
         }
-        let s: Vec<f64> = lin.c.iter().map(|c| (-c).max(INITIAL_SLACK_FLOOR)).collect();
-        let z = vec![INITIAL_MULTIPLIER; m];
-        let mut pt = Point { x, s, z };
-        let mut lin = lin;
-        let q_scale = self.linear.iter().fold(1.0_f64, |a, v| a.max(v.abs()));
-        // The best point so far and its residual (the largest of the three measures).
+        let s = lin
+            .c
+            .iter()
+            .map(|c| (-c).max(INITIAL_SLACK_FLOOR))
+            .collect();
+        let mut pt = Point {
+            x,
+            s,
+            z: vec![INITIAL_MULTIPLIER; m],
+        };
+        // The best point so far and its residual.
         let mut best: (f64, Vec<f64>) = (f64::INFINITY, pt.x.clone());
-        let mut ended = BandedStatus::MaxIterations;
-        let mut iterations = settings.max_iterations;
+        let (mut ended, mut iterations) = (BandedStatus::MaxIterations, settings.max_iterations);
         let mut improved_at = 0;
         for iteration in 0..settings.max_iterations {
-            let mut r_d = self.objective_gradient(&pt.x);
-            for (g, zi) in lin.grads().zip(&pt.z) {
-                for &(j, a) in g {
-                    r_d[j] += zi * a;
-                }
-            }
-            for (j, f) in self.fixed.iter().enumerate() {
-                if *f {
-                    r_d[j] = 0.0;
-                }
-            }
-            let r_p: Vec<f64> = lin.c.iter().zip(&pt.s).map(|(c, s)| c + s).collect();
-            let mu = dot_dense(&pt.s, &pt.z) / m.max(1) as f64;
-            let residual = max_abs(&r_p).max(max_abs(&r_d) / q_scale).max(mu);
-            if residual <= settings.tolerance {
+            let res = self.residuals(&pt, &lin);
+            if res.worst <= settings.tolerance {
                 return self.ended(pt.x, BandedStatus::Solved, iteration);
             }
-            if residual < 0.5 * best.0 {
+            if res.worst < 0.5 * best.0 {
                 improved_at = iteration;
             }
-            if residual < best.0 {
-                best = (residual, pt.x.clone());
+            if res.worst < best.0 {
+                best = (res.worst, pt.x.clone());
             }
             let near = best.0 <= ALMOST_SOLVED_SHARE * settings.tolerance;
-            if near && iteration >= improved_at + STAGNATION_WINDOW {
-                (ended, iterations) = (BandedStatus::MaxIterations, iteration);
-                break;
-            }
-            let Some(newton) = self.newton_matrix(&pt, &lin) else {
-                (ended, iterations) = (BandedStatus::NumericalError, iteration);
+            let stalled = near && iteration >= improved_at + STAGNATION_WINDOW;
+            let next = if stalled {
+                None
+            } else {
+                self.advance(&mut pt, &lin, &res, settings.tolerance)
+            };
+            let Some(next) = next else {
+                let status = if stalled {
+                    BandedStatus::MaxIterations
+                } else {
+                    BandedStatus::NumericalError
+                };
+                (ended, iterations) = (status, iteration);
                 break;
             };
-            // Predictor (target 0), then the corrector with Mehrotra's centring.
-            let target: Vec<f64> = pt.s.iter().zip(&pt.z).map(|(s, z)| -s * z).collect();
-            let aff = newton.direction(&pt, &lin, &r_d, &r_p, &target);
-            let a_p = step_to_boundary(&pt.s, &aff.ds);
-            let a_d = step_to_boundary(&pt.z, &aff.dz);
-            let mu_aff = (0..m)
-                .map(|i| (pt.s[i] + a_p * aff.ds[i]) * (pt.z[i] + a_d * aff.dz[i]))
-                .sum::<f64>()
-                / m.max(1) as f64;
-            let sigma = (mu_aff / mu).clamp(0.0, 1.0).powi(3);
-            // The centring target never drops below a share of the tolerance: where the rows'
-            // curvature keeps the primal residual behind, complementarity far below it only
-            // ruins the conditioning of the next factorisation.
-            let mu_target = (sigma * mu).max(MU_FLOOR_SHARE * settings.tolerance);
-            let target: Vec<f64> = (0..m)
-                .map(|i| mu_target - pt.s[i] * pt.z[i] - aff.ds[i] * aff.dz[i])
-                .collect();
-            let d = newton.direction(&pt, &lin, &r_d, &r_p, &target);
-            let mut a_p = step_to_boundary(&pt.s, &d.ds);
-            let a_d = step_to_boundary(&pt.z, &d.dz);
-            // Stay inside the logarithms' domain.
-            let moved = |a: f64| -> Vec<f64> {
-                pt.x.iter().zip(&d.dx).map(|(x, dx)| x + a * dx).collect()
-            };
-            let mut x_new = moved(a_p);
-            let mut next = self.linearise(&x_new);
-            while next.c.iter().any(|c| !c.is_finite()) && a_p >= STALLED_STEP {
-                a_p *= 0.5;
-                x_new = moved(a_p);
-                next = self.linearise(&x_new);
-            }
-            if a_p < STALLED_STEP && a_d < STALLED_STEP || next.c.iter().any(|c| !c.is_finite()) {
-                (ended, iterations) = (BandedStatus::NumericalError, iteration);
-                break;
-            }
-            pt.x = x_new;
-            for i in 0..m {
-                pt.s[i] += a_p * d.ds[i];
-                pt.z[i] += a_d * d.dz[i];
-            }
             lin = next;
         }
         if best.0 <= ALMOST_SOLVED_SHARE * settings.tolerance {
             ended = BandedStatus::AlmostSolved;
         }
         self.ended(best.1, ended, iterations)
+    }
+
+    /// The residuals at `pt`: dual `grad f + J' z` (zero at the fixed variables), primal
+    /// `c + s`, the mean complementarity, and the largest of the three measures (the dual one
+    /// relative to the objective's largest linear coefficient).
+    fn residuals(&self, pt: &Point, lin: &Linearisation) -> Residuals {
+        let mut r_d = self.objective_gradient(&pt.x);
+        for (g, zi) in lin.grads().zip(&pt.z) {
+            for &(j, a) in g {
+                r_d[j] += zi * a;
+            }
+        }
+        for (j, _) in self.fixed.iter().enumerate().filter(|(_, f)| **f) {
+            r_d[j] = 0.0;
+        }
+        let r_p: Vec<f64> = lin.c.iter().zip(&pt.s).map(|(c, s)| c + s).collect();
+        let mu = dot_dense(&pt.s, &pt.z) / pt.s.len().max(1) as f64;
+        let q_scale = self.linear.iter().fold(1.0_f64, |a, v| a.max(v.abs()));
+        let worst = max_abs(&r_p).max(max_abs(&r_d) / q_scale).max(mu);
+        Residuals {
+            r_d,
+            r_p,
+            mu,
+            worst,
+        }
+    }
+
+    /// One predictor-corrector iteration from `pt` (moved in place); the linearisation at the
+    /// new point, or `None` when the factorisation fails or the step stalls.
+    fn advance(
+        &self,
+        pt: &mut Point,
+        lin: &Linearisation,
+        res: &Residuals,
+        tolerance: f64,
+    ) -> Option<Linearisation> {
+        let m = pt.s.len();
+        let newton = self.newton_matrix(pt, lin)?;
+        // Predictor (target 0), then the corrector with Mehrotra's centring.
+        let target: Vec<f64> = pt.s.iter().zip(&pt.z).map(|(s, z)| -s * z).collect();
+        let aff = newton.direction(pt, lin, res, &target);
+        let a_p = step_to_boundary(&pt.s, &aff.ds);
+        let a_d = step_to_boundary(&pt.z, &aff.dz);
+        let mu_aff = (0..m)
+            .map(|i| (pt.s[i] + a_p * aff.ds[i]) * (pt.z[i] + a_d * aff.dz[i]))
+            .sum::<f64>()
+            / m.max(1) as f64;
+        let sigma = (mu_aff / res.mu).clamp(0.0, 1.0).powi(3);
+        // The centring target never drops below a share of the tolerance: where the rows'
+        // curvature keeps the primal residual behind, complementarity far below it only ruins
+        // the conditioning of the next factorisation.
+        let mu_target = (sigma * res.mu).max(MU_FLOOR_SHARE * tolerance);
+        let target: Vec<f64> = (0..m)
+            .map(|i| mu_target - pt.s[i] * pt.z[i] - aff.ds[i] * aff.dz[i])
+            .collect();
+        let d = newton.direction(pt, lin, res, &target);
+        let mut a_p = step_to_boundary(&pt.s, &d.ds);
+        let a_d = step_to_boundary(&pt.z, &d.dz);
+        // Stay inside the logarithms' domain.
+        let moved =
+            |a: f64| -> Vec<f64> { pt.x.iter().zip(&d.dx).map(|(x, dx)| x + a * dx).collect() };
+        let mut x_new = moved(a_p);
+        let mut next = self.linearise(&x_new);
+        while next.c.iter().any(|c| !c.is_finite()) && a_p >= STALLED_STEP {
+            a_p *= 0.5;
+            x_new = moved(a_p);
+            next = self.linearise(&x_new);
+        }
+        if a_p < STALLED_STEP && a_d < STALLED_STEP || next.c.iter().any(|c| !c.is_finite()) {
+            return None;
+        }
+        pt.x = x_new;
+        for i in 0..m {
+            pt.s[i] += a_p * d.ds[i];
+            pt.z[i] += a_d * d.dz[i];
+        }
+        Some(next)
     }
 
     fn ended(&self, x: Vec<f64>, status: BandedStatus, iterations: usize) -> BandedSolution {
@@ -827,13 +886,17 @@ impl BandedProgram {
                 && row.constant < 0.0;
             if single_cone {
                 let sq = &row.squares[0];
-                let parts: Vec<Vec<(Var, f64)>> = sq.parts.iter().map(|(t, _)| vars(t, 1.0)).collect();
+                let parts: Vec<Vec<(Var, f64)>> =
+                    sq.parts.iter().map(|(t, _)| vars(t, 1.0)).collect();
                 let affine: Vec<Affine> = parts
                     .iter()
                     .zip(&sq.parts)
                     .map(|(t, (_, b))| Affine::new(t, *b))
                     .collect();
-                p.soc(Affine::constant((-row.constant / sq.weight).sqrt()), &affine);
+                p.soc(
+                    Affine::constant((-row.constant / sq.weight).sqrt()),
+                    &affine,
+                );
                 continue;
             }
             // -c(x) >= 0 with helpers for the squares and the logarithms.
@@ -842,7 +905,8 @@ impl BandedProgram {
             for (m, sq) in row.squares.iter().enumerate() {
                 let h = helpers.at(m);
                 // h >= ||u||^2:  ||(2 u, h - 1)|| <= h + 1.
-                let parts: Vec<Vec<(Var, f64)>> = sq.parts.iter().map(|(t, _)| vars(t, 2.0)).collect();
+                let parts: Vec<Vec<(Var, f64)>> =
+                    sq.parts.iter().map(|(t, _)| vars(t, 2.0)).collect();
                 let mut affine: Vec<Affine> = parts
                     .iter()
                     .zip(&sq.parts)
@@ -879,10 +943,10 @@ impl Newton<'_> {
         &self,
         pt: &Point,
         lin: &Linearisation,
-        r_d: &[f64],
-        r_p: &[f64],
+        res: &Residuals,
         target: &[f64],
     ) -> Direction {
+        let (r_d, r_p) = (&res.r_d, &res.r_p);
         let p = self.program;
         let m = p.rows.len();
         // rhs = -r_d - J' S^-1 (w + Z r_p)
@@ -945,11 +1009,18 @@ mod tests {
             p.add_row(ConvexRow::norm_le(parts, 0.2).scaled(1.0 / 0.04));
         }
         // A dense row: the x coordinates sum to at most 10.
-        p.add_row(ConvexRow::linear((0..slots).map(|n| (2 * n, 1.0)).collect(), -10.0));
+        p.add_row(ConvexRow::linear(
+            (0..slots).map(|n| (2 * n, 1.0)).collect(),
+            -10.0,
+        ));
         let sol = p.solve(&BandedSettings::default());
         assert_eq!(sol.status, BandedStatus::Solved);
         for row in p.rows() {
-            assert!(row.value(&sol.x) <= 1e-8, "row broken: {}", row.value(&sol.x));
+            assert!(
+                row.value(&sol.x) <= 1e-8,
+                "row broken: {}",
+                row.value(&sol.x)
+            );
         }
         let f0 = p.objective(&sol.x);
         // No feasible point nearby is better: shrink random moves into the feasible set.
@@ -975,10 +1046,17 @@ mod tests {
             p.minimize_linear(j, -1.0);
             p.add_row(ConvexRow::linear(vec![(j, -1.0)], 0.0));
         }
-        p.add_row(ConvexRow::linear((0..slots).map(|j| (j, 1.0)).collect(), -1.0));
+        p.add_row(ConvexRow::linear(
+            (0..slots).map(|j| (j, 1.0)).collect(),
+            -1.0,
+        ));
         let sol = p.solve(&BandedSettings::default());
         assert_eq!(sol.status, BandedStatus::Solved);
-        assert!((p.objective(&sol.x) + 1.0).abs() < 1e-7, "{}", p.objective(&sol.x));
+        assert!(
+            (p.objective(&sol.x) + 1.0).abs() < 1e-7,
+            "{}",
+            p.objective(&sol.x)
+        );
         assert!(sol.x.iter().all(|&x| x >= -1e-9));
     }
 
@@ -1004,6 +1082,10 @@ mod tests {
         let (conic, x) = p.to_conic();
         let c = conic.solve(&crate::plan::conic::ConicSettings::default());
         assert!(c.is_usable());
-        assert!((c.value(x.at(0)) - want).abs() < 1e-6, "Clarabel: {}", c.value(x.at(0)));
+        assert!(
+            (c.value(x.at(0)) - want).abs() < 1e-6,
+            "Clarabel: {}",
+            c.value(x.at(0))
+        );
     }
 }

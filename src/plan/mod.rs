@@ -5,9 +5,11 @@
 //! - [`paper`]: the paper's Algorithm 1 (the `paper` method) and its blocks: power (P_S: P2,
 //!   P_J: P3/P4), zeta (P6, closed form), source and jammer trajectories (P9/P11, P14).
 //! - [`eh_aware`]: the `eh-aware` method (the default): true ASR with zeta eliminated; its
-//!   power step, joint trust-region step (all powers and both routes in one Clarabel
-//!   program) and mode search over the boundaries between transmitting and energy-only slots.
-//! - Shared by the methods: [`conic`] (the builder over Clarabel), [`route`] (the route
+//!   power step, joint trust-region step (all powers and both routes in one convex program,
+//!   solved by [`banded`]) and mode search over the boundaries between transmitting and
+//!   energy-only slots.
+//! - Shared by the methods: [`conic`] (the builder over Clarabel), [`banded`] (the
+//!   interior-point method for programs banded in the slots), [`route`] (the route
 //!   constraints as cones), [`multiplier`] (budget-multiplier bisection), [`executor`] (the
 //!   one place that audits, accepts or rejects a candidate and records it) and [`history`]
 //!   (the typed history).

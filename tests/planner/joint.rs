@@ -12,7 +12,7 @@ use uavsim::audit::audit;
 use uavsim::plan::banded::BandedSettings;
 use uavsim::plan::conic::ConicSettings;
 use uavsim::plan::eh_aware::joint::{
-    concave_model, joint_step, polish, ActiveSet, JointSolvers, PolishSettings,
+    concave_model, joint_step, joint_step_in, polish, ActiveSet, JointSolvers, PolishSettings,
     ReceivedTermBound,
 };
 use uavsim::plan::eh_aware::mode_search::{moves, switch_slots};
@@ -132,7 +132,7 @@ fn joint_candidates_pass_the_audit_on_random_designs() {
 }
 
 /// Both solvers of the joint step on the same programs: the banded method's optimum has the
-/// objective Clarabel's has (the model's predicted gain) and the same candidate.
+/// objective Clarabel's has (the model's predicted gain), and its candidate passes the audit.
 #[test]
 fn the_banded_method_and_clarabel_reach_the_same_joint_optimum() {
     let clarabel_only = JointSolvers {
@@ -153,24 +153,30 @@ fn the_banded_method_and_clarabel_reach_the_same_joint_optimum() {
                 };
                 let (banded, clarabel) = (step(&JointSolvers::default()), step(&clarabel_only));
                 assert_ne!(clarabel.status, StepStatus::Banded);
-                if banded.status != StepStatus::Banded || clarabel.candidate.is_none() {
+                // Full accuracy, or reduced (its residuals 100 times the tolerance).
+                let share = match banded.status {
+                    StepStatus::Banded => 1e-7,
+                    StepStatus::BandedAlmostSolved => 1e-5,
+                    _ => continue,
+                };
+                if clarabel.candidate.is_none() {
                     continue;
                 }
                 compared += 1;
                 let (pb, pc) = (banded.predicted_gain_bps_hz, clarabel.predicted_gain_bps_hz);
                 assert!(
-                    (pb - pc).abs() <= 1e-7 * pc.abs().max(1e-3),
+                    (pb - pc).abs() <= share * pc.abs().max(1e-3),
                     "{name} {scheme} rho {rho}: predicted gain {pb} (banded) vs {pc} (Clarabel)"
                 );
-                let (b, c) = (banded.candidate.unwrap(), clarabel.candidate.unwrap());
-                let route_gap = b
-                    .q_s
-                    .iter()
-                    .zip(&c.q_s)
-                    .chain(b.q_j.iter().zip(&c.q_j))
-                    .map(|(x, y)| (x - y).norm())
-                    .fold(0.0, f64::max);
-                assert!(route_gap < 1e-4, "{name} {scheme} rho {rho}: routes {route_gap}");
+                // The optimum need not be unique (slots outside the objective, flat model
+                // directions): both candidates are feasible, with the same model value.
+                let b = banded.candidate.unwrap();
+                let a = audit(&m, scheme, &b);
+                assert!(
+                    a.passes(AUDIT_TOLERANCE),
+                    "{name} {scheme} rho {rho}: {:?}",
+                    a.worst()
+                );
             }
         }
     }
@@ -210,6 +216,51 @@ fn polish_never_lowers_the_asr_and_escapes_the_eh_freeze() {
             last = e.asr_bps_hz;
         }
         assert_eq!(last, a1);
+    }
+}
+
+/// A step restricted to a window of slots (the mode search's trials) moves those slots only,
+/// and its candidate still passes the audit: the slots outside are constants of its program
+/// (their moves to and from the window, the budgets' remainders).
+#[test]
+fn a_windowed_joint_step_moves_only_its_slots_and_stays_feasible() {
+    for (name, m) in missions() {
+        let planning = Planning::nominal(&m);
+        for &scheme in Scheme::all() {
+            let d = tight_random_design(&m, scheme, 87);
+            let window = 10..25;
+            let step = joint_step_in(
+                &planning,
+                scheme,
+                &d,
+                &ActiveSet::Transmitting,
+                4.0,
+                &JointSolvers::default(),
+                window.clone(),
+            );
+            let cand = step
+                .candidate
+                .unwrap_or_else(|| panic!("{name} {scheme}: not solved ({})", step.status));
+            let a = audit(&m, scheme, &cand);
+            assert!(
+                a.passes(AUDIT_TOLERANCE),
+                "{name} {scheme}: {:?}",
+                a.worst()
+            );
+            let mut moved = false;
+            for n in 0..d.slots() {
+                let same = cand.q_s[n] == d.q_s[n]
+                    && cand.q_j[n] == d.q_j[n]
+                    && cand.p_s_mw[n] == d.p_s_mw[n]
+                    && cand.p_j_mw[n] == d.p_j_mw[n];
+                if !window.contains(&n) {
+                    assert!(same, "{name} {scheme}: slot {n} outside the window moved");
+                } else {
+                    moved |= !same;
+                }
+            }
+            assert!(moved, "{name} {scheme}: nothing in the window moved");
+        }
     }
 }
 

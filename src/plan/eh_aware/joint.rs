@@ -5,23 +5,30 @@
 //! feeding D can only fly farther from D if its power rises at the same time, and the power
 //! can only rise where another slot's falls. The joint step sees those moves. With zeta
 //! EH-tight (eliminated) and the transmitting slots `A` (secrecy rate > 0) fixed, it solves
-//! one convex program (Clarabel) in the scaled change `delta` of every slot's `(P_S, P_J,
-//! q_S, q_J)`:
+//! one convex program in the scaled change `delta` of every slot's `(P_S, P_J, q_S, q_J)`,
+//! with the banded interior-point method of [`crate::plan::banded`] (every row touches one
+//! slot or two neighbours, apart from the two budgets; Clarabel solves the same rows where
+//! that method fails, [`JointSolvers`]):
 //!
 //! - **objective**: the quadratic model `sum_{n in A} g_n' delta_n + (1/2) delta_n' H_n^- delta_n`
 //!   of `sum_n [I_M(zeta*) - I_E_max]` — gradient and Hessian by central differences of the
 //!   link model's slot value (`LinkModel::eh_tight_secrecy_from_gains`), the Hessian's
 //!   positive eigenvalues dropped so that the model is concave;
 //! - **constraints, all conservative** (every point the program allows is feasible for (P1)
-//!   with zeta*): budgets and peaks (linear), speed, landing and zone (second-order cones,
+//!   with zeta*): budgets and peaks (linear), speed, landing and zone (squared distances,
 //!   exact), the safety distance linearised (`||e||^2 + 2 e'(dq_S - dq_J) >= D^2`, an inner
 //!   approximation because `||.||^2` is convex), and EH through a concave lower bound of each
 //!   received-power term, tight at the current point:
 //!   `P u^(-a) >= V0 (1 + ln(P / P0) - a (u - u0) / u0)` with `u = ||q - w_D||^2 + H^2`,
-//!   `a = alpha / 2`, `V0 = P0 u0^(-a)` (exponential cone for the logarithm, rotated
-//!   second-order cone for `u`);
-//! - **trust region** `|delta_i| <= rho` in scaled units (positions per `d_tilde`, powers per
-//!   `max(P0, POWER_SCALE_FLOOR P_bar)`).
+//!   `a = alpha / 2`, `V0 = P0 u0^(-a)`: one smooth concave row per slot (for Clarabel an
+//!   exponential cone for each logarithm and a rotated second-order cone for each `u`);
+//! - **trust region** `|delta_i| <= rho` in scaled units (positions per
+//!   [`position_scale`], `V T / 100` at every N; powers per `max(P0, POWER_SCALE_FLOOR P_bar)`).
+//!
+//! Every row is scaled so that its values are of order 1 (per its bound, budget, or the EH
+//! bound's current value): the banded method's tolerances are in those units. A **window**
+//! ([`joint_step_in`], [`PolishSettings::window`]) restricts the step to a run of slots; the
+//! others are constants of the program (the mode search's trials).
 //!
 //! [`polish`] runs the classical trust-region loop: a step is accepted when the true ASR rises
 //! (by more than [`super::MIN_GAIN_BPS_HZ`]) and the audit passes; `rho` grows after a
@@ -32,7 +39,9 @@ use crate::design::Design;
 use crate::geom::Vec2;
 use crate::link::{LinkModel, Scheme};
 use crate::mission::Mission;
-use crate::plan::banded::{BandedProgram, BandedSettings, BandedStatus, ConvexRow, LogTerm, Square};
+use crate::plan::banded::{
+    BandedProgram, BandedSettings, BandedStatus, ConvexRow, LogTerm, Square,
+};
 use crate::plan::conic::ConicSettings;
 use crate::plan::executor::{AcceptRule, Iterate, TrustRegion, Verdict};
 use crate::plan::history::{Block, HistoryEntry, PlanStatus, StepStatus};
@@ -480,7 +489,8 @@ impl<'a> JointProgram<'a> {
             }
             let budget = (average * n_slots as f64).max(current);
             let row = ConvexRow::linear(budget_terms, current - budget);
-            self.p.add_row(row.scaled(1.0 / budget.max(f64::MIN_POSITIVE)));
+            self.p
+                .add_row(row.scaled(1.0 / budget.max(f64::MIN_POSITIVE)));
         }
     }
 
@@ -710,7 +720,15 @@ pub fn joint_step(
     rho: f64,
     solvers: &JointSolvers,
 ) -> JointStep {
-    joint_step_in(planning, scheme, design, active, rho, solvers, 0..design.slots())
+    joint_step_in(
+        planning,
+        scheme,
+        design,
+        active,
+        rho,
+        solvers,
+        0..design.slots(),
+    )
 }
 
 /// [`joint_step`] moving only the slots of `window` (the others stay as they are).

@@ -9,9 +9,11 @@
 //! - **Power step** (`p_eh`, [`power_step`]): per-slot grids of `(P_S, P_J)` with the budgets
 //!   dualised; it chooses each slot's mode (transmitting or energy-only) and moves budget
 //!   between slots far.
-//! - **Joint step** (`joint`, [`joint`]): every power and both routes at once, one
-//!   Clarabel program per trust-region step with conservative constraints.
-//! - **Starts**: the baseline (EH-tight), Algorithm 1's result (when it moved), and the baseline
+//! - **Joint step** (`joint`, [`joint`]): every power and both routes at once, one convex
+//!   program per trust-region step with conservative constraints, solved by the banded
+//!   interior-point method (`plan::banded`; Clarabel where it fails).
+//! - **Starts**: the baseline (EH-tight), Algorithm 1's result (when it gains more than
+//!   [`EXPLORE_STOP_GAIN_BPS_HZ`] on it), and the baseline
 //!   with the source hovering [`HOVER_OFFSETS`] beyond D away from `w_E_hat`, climbed side by
 //!   side; the best end point then goes through the **mode search** ([`mode_search`]), which
 //!   moves the boundaries between transmitting and energy-only runs. Both run in the
@@ -120,7 +122,7 @@ fn power_step_note(start_note: &str, verdict: &Verdict, value: f64) -> String {
 /// step (`p_eh`: per-slot modes and both budgets at fixed routes), then the joint trust-region
 /// loop (`joint`: all powers and both routes at once). Returns the end design, the iterations
 /// used and how it ended: `Converged` (the stopping rule), `MaxIterations` (the cap) or
-/// `SolverFailure` (a joint loop ended on Clarabel failures; the design is the last good
+/// `SolverFailure` (a joint loop ended on solver failures; the design is the last good
 /// iterate). `pass` says how precisely it converges.
 pub fn ascend(
     planning: &Planning,
@@ -324,7 +326,7 @@ pub fn plan_from(
     let mut history = Vec::new();
     let mut best: Option<(f64, Design)> = None;
     let mut iterations = 0;
-    // The plan's status: solver-failure if any climb's joint loop ended on Clarabel failures
+    // The plan's status: solver-failure if any climb's joint loop ended on solver failures
     // (its history says where), else max-iterations if any climb hit the cap.
     let mut status = PlanStatus::Converged;
     let cap = climb.max_iterations;

@@ -11,7 +11,9 @@
 //!    repaired (the source power raised to its EH bound where needed) and the budgets are
 //!    repaired (the excess taken from every slot's power above its EH bound, in proportion);
 //! 2. the joint trust-region loop ([`super::joint::polish`]) maximises the smooth rate summed
-//!    over the new pattern's transmitting slots, then the true ASR;
+//!    over the new pattern's transmitting slots, then the true ASR, both moving only the
+//!    slots of [`trial_window`] (the others stay as they are: a trial costs what its window
+//!    does, not what N does; the refine pass after the search moves every slot again);
 //! 3. the trial replaces the plan when its true ASR is higher (by more than the search's
 //!    keep gain: the explore pass's stopping gain, [`super::EXPLORE_STOP_GAIN_BPS_HZ`]) and it
 //!    passes the audit; the search then starts over from it, until no move helps or
@@ -192,8 +194,21 @@ fn describe(round: usize, mv: &ModeMove) -> String {
 /// shifts; the slots far from it keep their values in the trial (the refine pass after the
 /// search moves every slot again), so a trial costs what its window does, not what N does.
 fn trial_window(mv: &ModeMove, slots: usize) -> std::ops::Range<usize> {
-    let lo = mv.moved.iter().copied().min().unwrap_or(mv.from).min(mv.from);
-    let hi = mv.moved.iter().copied().max().unwrap_or(mv.from).max(mv.from) + 1;
+    let lo = mv
+        .moved
+        .iter()
+        .copied()
+        .min()
+        .unwrap_or(mv.from)
+        .min(mv.from);
+    let hi = mv
+        .moved
+        .iter()
+        .copied()
+        .max()
+        .unwrap_or(mv.from)
+        .max(mv.from)
+        + 1;
     let margin = mv.moved.len().max(TRIAL_WINDOW_MARGIN);
     lo.saturating_sub(margin)..(hi + margin).min(slots)
 }
