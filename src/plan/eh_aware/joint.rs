@@ -178,17 +178,18 @@ pub fn concave_model(
     let f0 = at(&[])?;
     let mut g = vec![0.0; k];
     let mut hess = DMatrix::zeros(k, k);
+    let (mut fp, mut fm) = (vec![0.0; k], vec![0.0; k]);
     for i in 0..k {
-        let fp = at(&[(i, h)])?;
-        let fm = at(&[(i, -h)])?;
-        g[i] = (fp - fm) / (2.0 * h);
-        hess[(i, i)] = (fp - 2.0 * f0 + fm) / (h * h);
+        fp[i] = at(&[(i, h)])?;
+        fm[i] = at(&[(i, -h)])?;
+        g[i] = (fp[i] - fm[i]) / (2.0 * h);
+        hess[(i, i)] = (fp[i] - 2.0 * f0 + fm[i]) / (h * h);
+        // The mixed partial from the two diagonal points and the axis points already
+        // evaluated (second order, like the four-point stencil, with two evaluations less).
         for j in 0..i {
             let fpp = at(&[(i, h), (j, h)])?;
-            let fpm = at(&[(i, h), (j, -h)])?;
-            let fmp = at(&[(i, -h), (j, h)])?;
             let fmm = at(&[(i, -h), (j, -h)])?;
-            let c = (fpp - fpm - fmp + fmm) / (4.0 * h * h);
+            let c = (fpp - fp[i] - fp[j] + 2.0 * f0 - fm[i] - fm[j] + fmm) / (2.0 * h * h);
             hess[(i, j)] = c;
             hess[(j, i)] = c;
         }
