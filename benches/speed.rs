@@ -12,8 +12,9 @@
 //!    runs between the repetitions, so both medians come from one run on one machine state,
 //!    and the bench prints their ratio.
 //! 2. **Cost growth**: each scheme alone on a one-thread pool at N = each of `--slots` (T = 2
-//!    s), once per N; the exponent of the least-squares fit of `ln seconds` on `ln N`, and the
-//!    end-to-end exponent `ln(t_last / t_first) / ln(N_last / N_first)`.
+//!    s), the median of `R` runs per N (the short runs at N = 100 are the noisiest, and the
+//!    exponents hinge on them); the exponent of the least-squares fit of `ln seconds` on
+//!    `ln N`, and the end-to-end exponent `ln(t_last / t_first) / ln(N_last / N_first)`.
 //! 3. **Sweep rate**: with `--sweep-points K` (default 0: skipped), the first `K` points of
 //!    missions/sweeps/eve-radius.toml with `method = "eh-aware"`, run by the `uavsim sweep`
 //!    binary on the machine's cores; points per minute.
@@ -136,12 +137,12 @@ fn fitted_exponent(points: &[(f64, f64)]) -> f64 {
     sxy / sxx
 }
 
-fn cost_growth(slots: &[usize]) {
+fn cost_growth(slots: &[usize], reps: usize) {
     let one_thread = rayon::ThreadPoolBuilder::new()
         .num_threads(1)
         .build()
         .unwrap();
-    println!("one scheme, one thread, T = 2 s (seconds, ASR):");
+    println!("one scheme, one thread, T = 2 s (median seconds of {reps}, ASR):");
     for &scheme in Scheme::all() {
         let mut points = Vec::new();
         let mut row = Vec::new();
@@ -151,11 +152,17 @@ fn cost_growth(slots: &[usize]) {
                 &[Override::parse(&format!("time.slots={n}")).unwrap()],
             )
             .unwrap();
-            let t = Instant::now();
-            let p = one_thread.install(|| plan_scheme(&m, scheme, Method::EhAware).unwrap());
-            let s = t.elapsed().as_secs_f64();
+            let mut runs = Vec::with_capacity(reps);
+            let mut asr = 0.0;
+            for _ in 0..reps.max(1) {
+                let t = Instant::now();
+                let p = one_thread.install(|| plan_scheme(&m, scheme, Method::EhAware).unwrap());
+                runs.push(t.elapsed().as_secs_f64());
+                asr = p.asr_bps_hz;
+            }
+            let s = median(runs);
             points.push((n as f64, s));
-            row.push(format!("N={n} {s:.2} s ({:.6})", p.asr_bps_hz));
+            row.push(format!("N={n} {s:.2} s ({asr:.6})"));
         }
         let (first, last) = (points[0], points[points.len() - 1]);
         println!(
@@ -222,7 +229,7 @@ fn sweep_rate(points: usize) {
 fn main() {
     let o = options();
     plan_all(o.reps, o.yardstick);
-    cost_growth(&o.slots);
+    cost_growth(&o.slots, o.reps);
     if o.sweep_points > 0 {
         sweep_rate(o.sweep_points);
     }
