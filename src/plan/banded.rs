@@ -409,8 +409,8 @@ pub enum BandedStatus {
     AlmostSolved,
     /// The iteration cap was reached first.
     MaxIterations,
-    /// A factorisation failed, the step stalled, or the start lies outside a logarithm's
-    /// domain.
+    /// A factorisation failed, the step stalled, the start lies outside a logarithm's
+    /// domain, or a dense row is not linear.
     NumericalError,
 }
 
@@ -606,6 +606,11 @@ impl BandedProgram {
             .collect();
         if dense.is_empty() {
             return self.solve_local(settings);
+        }
+        // Only a linear row can be chained: a dense row with a square or a logarithm is not a
+        // program of this method (none is built; Clarabel would take it).
+        if dense.iter().any(|&i| !self.rows[i].is_linear()) {
+            return self.ended(vec![0.0; self.variables()], BandedStatus::NumericalError, 0);
         }
         let chained = self.chained(&dense);
         let mut sol = chained.solve_local(settings);
@@ -1087,5 +1092,18 @@ mod tests {
             "Clarabel: {}",
             c.value(x.at(0))
         );
+    }
+
+    /// A dense row that is not linear cannot be chained: the method says so (the joint step
+    /// then hands the program to Clarabel) instead of dropping the row's curvature.
+    #[test]
+    fn a_dense_nonlinear_row_is_refused_not_dropped() {
+        let slots = 5;
+        let mut p = BandedProgram::new(slots, 1);
+        let parts = vec![(vec![(0, 1.0), (slots - 1, 1.0)], 0.0)];
+        p.add_row(ConvexRow::norm_le(parts, 1.0));
+        let sol = p.solve(&BandedSettings::default());
+        assert_eq!(sol.status, BandedStatus::NumericalError);
+        assert_eq!(sol.iterations, 0);
     }
 }
