@@ -264,11 +264,9 @@ fn a_windowed_joint_step_moves_only_its_slots_and_stays_feasible() {
     }
 }
 
-#[test]
-fn a_failed_joint_solve_is_reported_not_used() {
-    let m = mission(&["time.slots=30"]);
-    let d = tight_random_design(&m, Scheme::Gjt, 91);
-    let capped = JointSolvers {
+/// Both solvers of the joint step allowed one iteration: every solve fails.
+fn capped_solvers() -> JointSolvers {
+    JointSolvers {
         banded: BandedSettings {
             max_iterations: 1,
             ..BandedSettings::default()
@@ -277,7 +275,14 @@ fn a_failed_joint_solve_is_reported_not_used() {
             max_iter: 1,
             ..ConicSettings::default()
         },
-    };
+    }
+}
+
+#[test]
+fn a_failed_joint_solve_is_reported_not_used() {
+    let m = mission(&["time.slots=30"]);
+    let d = tight_random_design(&m, Scheme::Gjt, 91);
+    let capped = capped_solvers();
     let step = joint_step(
         &Planning::nominal(&m),
         Scheme::Gjt,
@@ -295,16 +300,7 @@ fn a_joint_loop_whose_solver_always_fails_reports_it_and_keeps_its_start() {
     let m = mission(&["time.slots=30"]);
     let start = tight_random_design(&m, Scheme::Fuj, 92);
     let settings = PolishSettings {
-        solvers: JointSolvers {
-            banded: BandedSettings {
-                max_iterations: 1,
-                ..BandedSettings::default()
-            },
-            conic: ConicSettings {
-                max_iter: 1,
-                ..ConicSettings::default()
-            },
-        },
+        solvers: capped_solvers(),
         ..polish_settings()
     };
     let mut history = Vec::new();
