@@ -701,12 +701,13 @@ impl BandedProgram {
             s,
             z: vec![INITIAL_MULTIPLIER; m],
         };
+        let dual_scale = self.linear.iter().fold(1.0_f64, |a, v| a.max(v.abs()));
         // The best point so far and its residual.
         let mut best: (f64, Vec<f64>) = (f64::INFINITY, pt.x.clone());
         let (mut ended, mut iterations) = (BandedStatus::MaxIterations, settings.max_iterations);
         let mut improved_at = 0;
         for iteration in 0..settings.max_iterations {
-            let res = self.residuals(&pt, &lin);
+            let res = self.residuals(&pt, &lin, dual_scale);
             if res.worst <= settings.tolerance {
                 return self.ended(pt.x, BandedStatus::Solved, iteration);
             }
@@ -742,8 +743,8 @@ impl BandedProgram {
 
     /// The residuals at `pt`: dual `grad f + J' z` (zero at the fixed variables), primal
     /// `c + s`, the mean complementarity, and the largest of the three measures (the dual one
-    /// relative to the objective's largest linear coefficient).
-    fn residuals(&self, pt: &Point, lin: &Linearisation) -> Residuals {
+    /// per `dual_scale`, the objective's largest linear coefficient and at least 1).
+    fn residuals(&self, pt: &Point, lin: &Linearisation, dual_scale: f64) -> Residuals {
         let mut r_d = self.objective_gradient(&pt.x);
         for (g, zi) in lin.grads().zip(&pt.z) {
             for &(j, a) in g {
@@ -755,8 +756,7 @@ impl BandedProgram {
         }
         let r_p: Vec<f64> = lin.c.iter().zip(&pt.s).map(|(c, s)| c + s).collect();
         let mu = dot_dense(&pt.s, &pt.z) / pt.s.len().max(1) as f64;
-        let q_scale = self.linear.iter().fold(1.0_f64, |a, v| a.max(v.abs()));
-        let worst = max_abs(&r_p).max(max_abs(&r_d) / q_scale).max(mu);
+        let worst = max_abs(&r_p).max(max_abs(&r_d) / dual_scale).max(mu);
         Residuals {
             r_d,
             r_p,

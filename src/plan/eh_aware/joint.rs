@@ -119,7 +119,7 @@ struct SlotPoint {
 }
 
 fn slot_point(mission: &Mission, layout: Layout, design: &Design, n: usize) -> SlotPoint {
-    let step = position_scale(mission);
+    let position = position_scale(mission);
     let floor_s = POWER_SCALE_FLOOR * mission.source.average_power_mw;
     let floor_j = POWER_SCALE_FLOOR * mission.jammer.average_power_mw;
     let mut x0 = vec![design.p_s_mw[n]];
@@ -129,10 +129,10 @@ fn slot_point(mission: &Mission, layout: Layout, design: &Design, n: usize) -> S
         scale.push(design.p_j_mw[n].max(floor_j));
     }
     x0.extend([design.q_s[n].x, design.q_s[n].y]);
-    scale.extend([step, step]);
+    scale.extend([position, position]);
     if layout.has_jammer {
         x0.extend([design.q_j[n].x, design.q_j[n].y]);
-        scale.extend([step, step]);
+        scale.extend([position, position]);
     }
     SlotPoint { x0, scale }
 }
