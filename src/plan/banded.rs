@@ -166,66 +166,105 @@ impl ConvexRow {
         }
     }
 
-    /// Add `weight` times the row's Hessian at `x` to `band`.
-    fn add_hessian(&self, x: &[f64], weight: f64, band: &mut Band<'_>) {
+    /// `c(x)`, and its gradient appended to `out` as [`ConvexRow::gradient`] does, in one
+    /// pass; `c` is infinite outside the logarithms' domain.
+    fn value_and_gradient(&self, x: &[f64], out: &mut Vec<(usize, f64)>) -> f64 {
+        // The same operations in the same order as `value` and `gradient`: the same bits.
+        let mut c = self.constant + dot(&self.linear, x);
+        out.extend_from_slice(&self.linear);
         for s in &self.squares {
-            for (t, _) in &s.parts {
-                band.add_outer(t, 2.0 * weight * s.weight);
+            let mut sum = 0.0;
+            for (t, b) in &s.parts {
+                let r = dot(t, x) + b;
+                sum += r * r;
+                let g = 2.0 * s.weight * r;
+                out.extend(t.iter().map(|&(j, a)| (j, g * a)));
             }
+            c += s.weight * sum;
         }
+        let mut outside = false;
         for l in &self.logs {
             let arg = 1.0 + l.alpha * x[l.var];
-            band.add(
-                l.var,
-                l.var,
-                weight * l.coef * l.alpha * l.alpha / (arg * arg),
-            );
+            outside |= arg <= 0.0;
+            c -= l.coef * arg.ln();
+            out.push((l.var, -l.coef * l.alpha / arg));
+        }
+        if outside {
+            f64::INFINITY
+        } else {
+            c
         }
     }
 }
 
-/// A symmetric block-tridiagonal matrix: `diag[n]` (slot n with itself) and `upper[n]` (slot n
-/// with slot n + 1), `k x k` each, row-major in two flat arrays.
+/// A symmetric block-tridiagonal matrix: the diagonal blocks (slot n with itself), then the
+/// upper ones (slot n with slot n + 1), `k x k` each, row-major, in one flat array.
 #[derive(Debug, Clone)]
-struct Band<'a> {
+struct Band {
     k: usize,
     slots: usize,
-    diag: Vec<f64>,
-    upper: Vec<f64>,
-    /// Per variable `j`: `(j / k, j % k)`, looked up (the divisions cost more).
-    place: &'a [(usize, usize)],
+    data: Vec<f64>,
 }
 
-impl<'a> Band<'a> {
-    fn zeros(slots: usize, k: usize, place: &'a [(usize, usize)]) -> Band<'a> {
+/// The [`Band::position`]s of a program's rows ([`BandedProgram::assembly`]): row `i`'s are
+/// `positions[start[i]..start[i + 1]]`.
+struct Assembly {
+    positions: Vec<usize>,
+    start: Vec<usize>,
+}
+
+/// A [`Band`] position that is not stored (a lower block: its mirror in the upper one is).
+const NOT_STORED: usize = usize::MAX;
+
+impl Band {
+    fn zeros(slots: usize, k: usize) -> Band {
         Band {
             k,
             slots,
-            diag: vec![0.0; slots * k * k],
-            upper: vec![0.0; slots.saturating_sub(1) * k * k],
-            place,
+            data: vec![0.0; (2 * slots).saturating_sub(1) * k * k],
         }
     }
 
-    /// Add `v` at `(i, j)`; the caller adds `(j, i)` too (only the upper block is stored).
-    fn add(&mut self, i: usize, j: usize, v: f64) {
-        let k = self.k;
-        let ((si, ii), (sj, jj)) = (self.place[i], self.place[j]);
-        let at = si * k * k + ii * k + jj;
+    fn diag(&self, n: usize) -> &[f64] {
+        let kk = self.k * self.k;
+        &self.data[n * kk..(n + 1) * kk]
+    }
+
+    fn diag_mut(&mut self, n: usize) -> &mut [f64] {
+        let kk = self.k * self.k;
+        &mut self.data[n * kk..(n + 1) * kk]
+    }
+
+    fn upper(&self, n: usize) -> &[f64] {
+        let kk = self.k * self.k;
+        let at = (self.slots + n) * kk;
+        &self.data[at..at + kk]
+    }
+
+    fn upper_mut(&mut self, n: usize) -> &mut [f64] {
+        let kk = self.k * self.k;
+        let at = (self.slots + n) * kk;
+        &mut self.data[at..at + kk]
+    }
+
+    /// Where entry `(i, j)` (variables `i = (slot, index)`, likewise `j`) is stored, or
+    /// [`NOT_STORED`]: only `(j, i)` is, or the slots are further apart.
+    fn position(&self, (si, ii): (usize, usize), (sj, jj): (usize, usize)) -> usize {
+        let kk = self.k * self.k;
+        let within = ii * self.k + jj;
         if si == sj {
-            self.diag[at] += v;
+            si * kk + within
         } else if sj == si + 1 {
-            self.upper[at] += v;
+            (self.slots + si) * kk + within
+        } else {
+            NOT_STORED
         }
     }
 
-    /// Add `w g g'` for the sparse vector `g` (local: its slots at most one apart).
-    fn add_outer(&mut self, g: &[(usize, f64)], w: f64) {
-        for &(i, a) in g {
-            let wa = w * a;
-            for &(j, b) in g {
-                self.add(i, j, wa * b);
-            }
+    /// Add `v` at a [`Band::position`].
+    fn add_at(&mut self, position: usize, v: f64) {
+        if position != NOT_STORED {
+            self.data[position] += v;
         }
     }
 
@@ -234,17 +273,17 @@ impl<'a> Band<'a> {
         let k = self.k;
         for (j, _) in fixed.iter().enumerate().filter(|(_, f)| **f) {
             let (s, i) = (j / k, j % k);
-            let d = &mut self.diag[s * k * k..(s + 1) * k * k];
+            let d = self.diag_mut(s);
             for c in 0..k {
                 d[i * k + c] = 0.0;
                 d[c * k + i] = 0.0;
             }
             d[i * k + i] = 1.0;
             if s + 1 < self.slots {
-                self.upper[s * k * k + i * k..s * k * k + (i + 1) * k].fill(0.0);
+                self.upper_mut(s)[i * k..(i + 1) * k].fill(0.0);
             }
             if s > 0 {
-                let u = &mut self.upper[(s - 1) * k * k..s * k * k];
+                let u = self.upper_mut(s - 1);
                 for r in 0..k {
                     u[r * k + i] = 0.0;
                 }
@@ -262,18 +301,20 @@ impl<'a> Band<'a> {
         let mut v = vec![0.0; slots.saturating_sub(1) * kk];
         let mut s = vec![0.0; kk];
         for n in 0..slots {
-            s.copy_from_slice(&self.diag[n * kk..(n + 1) * kk]);
+            s.copy_from_slice(self.diag(n));
             for i in 0..k {
                 s[i * k + i] += regularisation;
             }
             if n > 0 {
-                let vp = &v[(n - 1) * kk..n * kk];
-                for i in 0..k {
-                    for j in 0..=i {
-                        let acc: f64 = (0..k).map(|r| vp[r * k + i] * vp[r * k + j]).sum();
-                        s[i * k + j] -= acc;
-                        if j != i {
-                            s[j * k + i] -= acc;
+                // S_n -= V_{n-1}' V_{n-1}, row by row of V (the lower triangle only: the
+                // Cholesky factorisation reads no more).
+                for row in v[(n - 1) * kk..n * kk].chunks_exact(k) {
+                    for (i, &a) in row.iter().enumerate() {
+                        if a != 0.0 {
+                            let si = &mut s[i * k..i * k + i + 1];
+                            for (sij, &b) in si.iter_mut().zip(row) {
+                                *sij -= a * b;
+                            }
                         }
                     }
                 }
@@ -283,18 +324,20 @@ impl<'a> Band<'a> {
             if n + 1 < slots {
                 // V_n = L_n^-1 B_n, by forward substitution on all columns at once.
                 let vn = &mut v[n * kk..(n + 1) * kk];
-                vn.copy_from_slice(&self.upper[n * kk..(n + 1) * kk]);
+                vn.copy_from_slice(self.upper(n));
                 for i in 0..k {
-                    for p in 0..i {
+                    let (done, rest) = vn.split_at_mut(i * k);
+                    let vi = &mut rest[..k];
+                    for (p, vp) in done.chunks_exact(k).enumerate() {
                         let lip = l[i * k + p];
-                        for j in 0..k {
-                            vn[i * k + j] -= lip * vn[p * k + j];
+                        if lip != 0.0 {
+                            for (a, &b) in vi.iter_mut().zip(vp) {
+                                *a -= lip * b;
+                            }
                         }
                     }
                     let d = l[i * k + i];
-                    for j in 0..k {
-                        vn[i * k + j] /= d;
-                    }
+                    vi.iter_mut().for_each(|a| *a /= d);
                 }
             }
         }
@@ -366,11 +409,14 @@ impl BandFactor {
         let mut w = r.to_vec();
         for n in 0..slots {
             if n > 0 {
+                // y_n = r_n - V_{n-1}' y_{n-1}, by rows of V.
                 let vp = &self.v[(n - 1) * kk..n * kk];
                 let (done, rest) = w.split_at_mut(n * k);
-                let prev = &done[(n - 1) * k..];
-                for i in 0..k {
-                    rest[i] -= (0..k).map(|p| vp[p * k + i] * prev[p]).sum::<f64>();
+                let (prev, yn) = (&done[(n - 1) * k..], &mut rest[..k]);
+                for (row, &a) in vp.chunks_exact(k).zip(prev) {
+                    for (y, &b) in yn.iter_mut().zip(row) {
+                        *y -= b * a;
+                    }
                 }
             }
             forward_solve(
@@ -385,8 +431,8 @@ impl BandFactor {
                 let (head, tail) = w.split_at_mut((n + 1) * k);
                 let next = &tail[..k];
                 let yn = &mut head[n * k..];
-                for i in 0..k {
-                    yn[i] -= (0..k).map(|p| vn[i * k + p] * next[p]).sum::<f64>();
+                for (y, row) in yn.iter_mut().zip(vn.chunks_exact(k)) {
+                    *y -= dot_dense(row, next);
                 }
             }
             backward_solve(
@@ -450,8 +496,6 @@ pub struct BandedProgram {
     quadratic: Vec<Vec<f64>>,
     fixed: Vec<bool>,
     rows: Vec<ConvexRow>,
-    /// Per variable: its slot and its index in the slot.
-    place: Vec<(usize, usize)>,
 }
 
 /// The iterate of the interior-point method.
@@ -514,9 +558,6 @@ impl BandedProgram {
             quadratic: vec![vec![0.0; per_slot * per_slot]; slots],
             fixed: vec![false; slots * per_slot],
             rows: Vec::new(),
-            place: (0..slots * per_slot)
-                .map(|j| (j / per_slot, j % per_slot))
-                .collect(),
         }
     }
 
@@ -591,8 +632,7 @@ impl BandedProgram {
         let mut c = Vec::with_capacity(self.rows.len());
         for row in &self.rows {
             start.push(terms.len());
-            row.gradient(x, &mut terms);
-            c.push(row.value(x));
+            c.push(row.value_and_gradient(x, &mut terms));
         }
         start.push(terms.len());
         Linearisation { c, terms, start }
@@ -702,6 +742,7 @@ impl BandedProgram {
             z: vec![INITIAL_MULTIPLIER; m],
         };
         let dual_scale = self.linear.iter().fold(1.0_f64, |a, v| a.max(v.abs()));
+        let assembly = self.assembly();
         // The best point so far and its residual.
         let mut best: (f64, Vec<f64>) = (f64::INFINITY, pt.x.clone());
         let (mut ended, mut iterations) = (BandedStatus::MaxIterations, settings.max_iterations);
@@ -722,7 +763,7 @@ impl BandedProgram {
             let next = if stalled {
                 None
             } else {
-                self.advance(&mut pt, &lin, &res, settings.tolerance)
+                self.advance(&mut pt, &lin, &res, &assembly, settings.tolerance)
             };
             let Some(next) = next else {
                 let status = if stalled {
@@ -772,10 +813,11 @@ impl BandedProgram {
         pt: &mut Point,
         lin: &Linearisation,
         res: &Residuals,
+        assembly: &Assembly,
         tolerance: f64,
     ) -> Option<Linearisation> {
         let m = pt.s.len();
-        let newton = self.newton_matrix(pt, lin)?;
+        let newton = self.newton_matrix(pt, lin, assembly)?;
         // Predictor (target 0), then the corrector with Mehrotra's centring.
         let target: Vec<f64> = pt.s.iter().zip(&pt.z).map(|(s, z)| -s * z).collect();
         let aff = newton.direction(pt, lin, res, &target);
@@ -825,18 +867,80 @@ impl BandedProgram {
         }
     }
 
+    /// Where every row's Hessian and gradient products land in the [`Band`] of the reduced
+    /// Newton matrix, in the order [`BandedProgram::newton_matrix`] adds them: per row the
+    /// pairs of each square's parts, its logarithms' diagonal entries, then the pairs of its
+    /// gradient's terms (in [`ConvexRow::gradient`]'s order).
+    fn assembly(&self) -> Assembly {
+        let band = Band::zeros(0, self.k);
+        let band = Band {
+            slots: self.slots,
+            ..band
+        };
+        let place = |j: usize| (j / self.k, j % self.k);
+        let mut positions = Vec::new();
+        let mut start = Vec::with_capacity(self.rows.len() + 1);
+        let (mut grad, zero) = (Vec::new(), vec![0.0; self.variables()]);
+        for row in &self.rows {
+            start.push(positions.len());
+            for sq in &row.squares {
+                for (t, _) in &sq.parts {
+                    for &(i, _) in t {
+                        positions.extend(t.iter().map(|&(j, _)| band.position(place(i), place(j))));
+                    }
+                }
+            }
+            positions.extend(
+                row.logs
+                    .iter()
+                    .map(|l| band.position(place(l.var), place(l.var))),
+            );
+            grad.clear();
+            row.gradient(&zero, &mut grad);
+            for &(i, _) in &grad {
+                positions.extend(grad.iter().map(|&(j, _)| band.position(place(i), place(j))));
+            }
+        }
+        start.push(positions.len());
+        Assembly { positions, start }
+    }
+
     /// The reduced Newton matrix `P + sum z_i H_i + J' Z S^-1 J` (all rows local), factored.
-    fn newton_matrix<'a>(&'a self, pt: &Point, lin: &Linearisation) -> Option<Newton<'a>> {
+    fn newton_matrix<'a>(
+        &'a self,
+        pt: &Point,
+        lin: &Linearisation,
+        assembly: &Assembly,
+    ) -> Option<Newton<'a>> {
         let k = self.k;
-        let mut band = Band::zeros(self.slots, k, &self.place);
+        let mut band = Band::zeros(self.slots, k);
         for (n, m) in self.quadratic.iter().enumerate() {
-            for (d, v) in band.diag[n * k * k..(n + 1) * k * k].iter_mut().zip(m) {
+            for (d, v) in band.diag_mut(n).iter_mut().zip(m) {
                 *d += v;
             }
         }
         for (i, row) in self.rows.iter().enumerate() {
-            row.add_hessian(&pt.x, pt.z[i], &mut band);
-            band.add_outer(lin.grad(i), pt.z[i] / pt.s[i]);
+            let mut at = assembly.positions[assembly.start[i]..assembly.start[i + 1]].iter();
+            let mut add = |v: f64| band.add_at(*at.next().expect("an assembly position"), v);
+            let z = pt.z[i];
+            for sq in &row.squares {
+                let w = 2.0 * z * sq.weight;
+                for (t, _) in &sq.parts {
+                    for &(_, a) in t {
+                        let wa = w * a;
+                        t.iter().for_each(|&(_, b)| add(wa * b));
+                    }
+                }
+            }
+            for l in &row.logs {
+                let arg = 1.0 + l.alpha * pt.x[l.var];
+                add(z * l.coef * l.alpha * l.alpha / (arg * arg));
+            }
+            let (g, w) = (lin.grad(i), z / pt.s[i]);
+            for &(_, a) in g {
+                let wa = w * a;
+                g.iter().for_each(|&(_, b)| add(wa * b));
+            }
         }
         band.fix(&self.fixed);
         let mut reg = REGULARISATION;

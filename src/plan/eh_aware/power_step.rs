@@ -158,31 +158,6 @@ pub fn prune_to_hull(cands: Vec<PowerCandidate>) -> Vec<PowerCandidate> {
     out
 }
 
-/// Per slot, the index of the candidate that maximises `value - lambda P_S - mu P_J`.
-fn best_responses(cands: &[Vec<PowerCandidate>], lambda: f64, mu: f64) -> Vec<usize> {
-    cands
-        .iter()
-        .map(|c| {
-            let mut best = 0;
-            let mut best_v = f64::NEG_INFINITY;
-            for (i, k) in c.iter().enumerate() {
-                let v = k.value_bps_hz - lambda * k.p_s_mw - mu * k.p_j_mw;
-                if v > best_v {
-                    best_v = v;
-                    best = i;
-                }
-            }
-            best
-        })
-        .collect()
-}
-
-fn spend(cands: &[Vec<PowerCandidate>], pick: &[usize]) -> (f64, f64) {
-    pick.iter().enumerate().fold((0.0, 0.0), |(s, j), (n, &i)| {
-        (s + cands[n][i].p_s_mw, j + cands[n][i].p_j_mw)
-    })
-}
-
 /// The multiplier bisections of the power step: bracket from 1, growing 4x.
 fn bisection(steps: usize) -> Bisection {
     Bisection {
@@ -193,45 +168,90 @@ fn bisection(steps: usize) -> Bisection {
     }
 }
 
-/// The source multiplier: the least `lambda` (to bisection accuracy) whose best responses
-/// spend at most `budget_s`; `None` when no `lambda` does.
-fn source_multiplier(cands: &[Vec<PowerCandidate>], budget_s: f64) -> Option<f64> {
-    least_fitting(bisection(SOURCE_BISECTION_STEPS), |l| {
-        spend(cands, &best_responses(cands, l, 0.0)).0 <= budget_s
-    })
+/// For one jammer price `mu`, per slot the upper hull of `(P_S, value - mu P_J)` (a best
+/// response to `(lambda, mu)` lies on it), all slots in flat arrays; the buffers are reused
+/// from price to price.
+#[derive(Debug, Default)]
+struct PricedHulls {
+    /// Slot `n`'s vertices are `start[n]..start[n + 1]`, in ascending `P_S`.
+    start: Vec<usize>,
+    p_s_mw: Vec<f64>,
+    value: Vec<f64>,
+    /// Each vertex's index in its slot's candidate list.
+    index: Vec<usize>,
+    points: Vec<(f64, f64)>,
+    hull: Vec<usize>,
 }
 
-/// For a jammer price `mu`: reduce each slot to the upper hull of `(P_S, value - mu P_J)` (a
-/// best response to `(lambda, mu)` lies on it), find `lambda` on the reduced lists and map the
-/// picks back; `None` when no `lambda` meets the source budget.
-fn responses_at_jammer_price(
-    cands: &[Vec<PowerCandidate>],
-    orders: &[Vec<usize>],
-    mu: f64,
-    budget_s: f64,
-) -> Option<Vec<usize>> {
-    let mut reduced = Vec::with_capacity(cands.len());
-    let mut index = Vec::with_capacity(cands.len());
-    let mut pts: Vec<(f64, f64)> = Vec::new();
-    for (c, order) in cands.iter().zip(orders) {
-        pts.clear();
-        pts.extend(c.iter().map(|k| (k.p_s_mw, k.value_bps_hz - mu * k.p_j_mw)));
-        let mut hull = Vec::new();
-        upper_hull_into(&pts, order, &mut hull);
-        reduced.push(
-            hull.iter()
-                .map(|&i| PowerCandidate {
-                    p_s_mw: c[i].p_s_mw,
-                    p_j_mw: 0.0,
-                    value_bps_hz: pts[i].1,
-                })
-                .collect::<Vec<_>>(),
-        );
-        index.push(hull);
+impl PricedHulls {
+    fn build(&mut self, cands: &[Vec<PowerCandidate>], orders: &[Vec<usize>], mu: f64) {
+        self.start.clear();
+        self.p_s_mw.clear();
+        self.value.clear();
+        self.index.clear();
+        for (c, order) in cands.iter().zip(orders) {
+            self.start.push(self.index.len());
+            self.points.clear();
+            self.points
+                .extend(c.iter().map(|k| (k.p_s_mw, k.value_bps_hz - mu * k.p_j_mw)));
+            upper_hull_into(&self.points, order, &mut self.hull);
+            for &i in &self.hull {
+                self.p_s_mw.push(self.points[i].0);
+                self.value.push(self.points[i].1);
+                self.index.push(i);
+            }
+        }
+        self.start.push(self.index.len());
     }
-    let l = source_multiplier(&reduced, budget_s)?;
-    let pick = best_responses(&reduced, l, 0.0);
-    Some(pick.iter().enumerate().map(|(n, &i)| index[n][i]).collect())
+
+    /// Slot `n`'s best response to the source price `lambda`: the vertex (its position in
+    /// `start[n]..`) that maximises `value - lambda P_S`, the first of equal ones. Along a
+    /// concave hull that value rises and then falls, so a binary search finds the first
+    /// vertex not below its successor.
+    fn best_response(&self, n: usize, lambda: f64) -> usize {
+        let (lo, hi) = (self.start[n], self.start[n + 1]);
+        let at = |i: usize| self.value[i] - lambda * self.p_s_mw[i];
+        let (mut a, mut b) = (lo, hi.saturating_sub(1).max(lo));
+        while a < b {
+            let mid = a + (b - a) / 2;
+            if at(mid + 1) > at(mid) {
+                a = mid + 1;
+            } else {
+                b = mid;
+            }
+        }
+        a
+    }
+
+    fn slots(&self) -> usize {
+        self.start.len() - 1
+    }
+
+    fn source_spend(&self, lambda: f64) -> f64 {
+        (0..self.slots())
+            .map(|n| self.p_s_mw[self.best_response(n, lambda)])
+            .sum()
+    }
+
+    /// The source multiplier: the least `lambda` (to bisection accuracy) whose best
+    /// responses spend at most `budget_s`, and the responses (indices into the candidate
+    /// lists); `None` when no `lambda` does.
+    fn responses(&self, budget_s: f64) -> Option<Vec<usize>> {
+        let lambda = least_fitting(bisection(SOURCE_BISECTION_STEPS), |l| {
+            self.source_spend(l) <= budget_s
+        })?;
+        Some(
+            (0..self.slots())
+                .map(|n| self.index[self.best_response(n, lambda)])
+                .collect(),
+        )
+    }
+}
+
+fn spend(cands: &[Vec<PowerCandidate>], pick: &[usize]) -> (f64, f64) {
+    pick.iter().enumerate().fold((0.0, 0.0), |(s, j), (n, &i)| {
+        (s + cands[n][i].p_s_mw, j + cands[n][i].p_j_mw)
+    })
 }
 
 /// Choose one candidate per slot: dual decomposition of the two budgets with nested bisection
@@ -253,7 +273,11 @@ pub fn dual_allocate(
             o
         })
         .collect();
-    let at = |mu: f64| responses_at_jammer_price(cands, &orders, mu, budget_s_mw);
+    let mut hulls = PricedHulls::default();
+    let mut at = |mu: f64| {
+        hulls.build(cands, &orders, mu);
+        hulls.responses(budget_s_mw)
+    };
     let fits_j = |pick: &[usize]| spend(cands, pick).1 <= budget_j_mw;
     if !jammer_varies {
         return at(0.0).filter(|p| fits_j(p));
