@@ -12,9 +12,11 @@
 //!    runs between the repetitions, so both medians come from one run on one machine state,
 //!    and the bench prints their ratio.
 //! 2. **Cost growth**: each scheme alone on a one-thread pool at N = each of `--slots` (T = 2
-//!    s), the median of `R` runs per N (the short runs at N = 100 are the noisiest, and the
-//!    exponents hinge on them); the exponent of the least-squares fit of `ln seconds` on
-//!    `ln N`, and the end-to-end exponent `ln(t_last / t_first) / ln(N_last / N_first)`.
+//!    s), the median of at least `R` runs per N, more while one N's runs add up to less than
+//!    3 s (at most 25: the short runs at N = 100 are the noisiest, and the exponents hinge on
+//!    them), the N taken in turn round by round so that a slow spell of the machine falls on
+//!    all N alike; the exponent of the least-squares fit of `ln seconds` on `ln N`, and the
+//!    end-to-end exponent `ln(t_last / t_first) / ln(N_last / N_first)`.
 //! 3. **Sweep rate**: with `--sweep-points K` (default 0: skipped), the first `K` points of
 //!    missions/sweeps/eve-radius.toml with `method = "eh-aware"`, run by the `uavsim sweep`
 //!    binary on the machine's cores; points per minute.
@@ -137,32 +139,57 @@ fn fitted_exponent(points: &[(f64, f64)]) -> f64 {
     sxy / sxx
 }
 
+/// Runs of one N in the cost-growth part: at least `reps`, and more while they add up to less
+/// than this (the small N, whose seconds are the noisiest and weigh most in the fit).
+const MIN_SECONDS_PER_N: f64 = 3.0;
+/// The most runs of one N.
+const MAX_RUNS_PER_N: usize = 25;
+
 fn cost_growth(slots: &[usize], reps: usize) {
     let one_thread = rayon::ThreadPoolBuilder::new()
         .num_threads(1)
         .build()
         .unwrap();
-    println!("one scheme, one thread, T = 2 s (median seconds of {reps}, ASR):");
-    for &scheme in Scheme::all() {
-        let mut points = Vec::new();
-        let mut row = Vec::new();
-        for &n in slots {
-            let m = Mission::load(
+    println!(
+        "one scheme, one thread, T = 2 s (median seconds of at least {reps} runs per N, more \
+         until {MIN_SECONDS_PER_N} s, at most {MAX_RUNS_PER_N}; the N taken in turn; ASR):"
+    );
+    let missions: Vec<Mission> = slots
+        .iter()
+        .map(|n| {
+            Mission::load(
                 None,
                 &[Override::parse(&format!("time.slots={n}")).unwrap()],
             )
-            .unwrap();
-            let mut runs = Vec::with_capacity(reps);
-            let mut asr = 0.0;
-            for _ in 0..reps.max(1) {
-                let t = Instant::now();
-                let p = one_thread.install(|| plan_scheme(&m, scheme, Method::EhAware).unwrap());
-                runs.push(t.elapsed().as_secs_f64());
-                asr = p.asr_bps_hz;
+            .unwrap()
+        })
+        .collect();
+    for &scheme in Scheme::all() {
+        // Round by round, one run of every N that still needs one, so that a slow spell of
+        // the machine falls on all N alike.
+        let mut runs: Vec<Vec<f64>> = vec![Vec::new(); slots.len()];
+        let mut asr = vec![0.0; slots.len()];
+        let needs_more = |r: &Vec<f64>| {
+            r.len() < reps.max(1)
+                || (r.iter().sum::<f64>() < MIN_SECONDS_PER_N && r.len() < MAX_RUNS_PER_N)
+        };
+        while runs.iter().any(needs_more) {
+            for (i, m) in missions.iter().enumerate() {
+                if needs_more(&runs[i]) {
+                    let t = Instant::now();
+                    let p = one_thread.install(|| plan_scheme(m, scheme, Method::EhAware).unwrap());
+                    runs[i].push(t.elapsed().as_secs_f64());
+                    asr[i] = p.asr_bps_hz;
+                }
             }
-            let s = median(runs);
+        }
+        let mut points = Vec::new();
+        let mut row = Vec::new();
+        for (i, &n) in slots.iter().enumerate() {
+            let count = runs[i].len();
+            let s = median(runs[i].clone());
             points.push((n as f64, s));
-            row.push(format!("N={n} {s:.2} s ({asr:.6})"));
+            row.push(format!("N={n} {s:.3} s ({count} runs, {:.6})", asr[i]));
         }
         let (first, last) = (points[0], points[points.len() - 1]);
         println!(
