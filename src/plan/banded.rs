@@ -872,10 +872,11 @@ impl BandedProgram {
     /// pairs of each square's parts, its logarithms' diagonal entries, then the pairs of its
     /// gradient's terms (in [`ConvexRow::gradient`]'s order).
     fn assembly(&self) -> Assembly {
-        let band = Band::zeros(0, self.k);
+        // Only the shape matters for positions.
         let band = Band {
+            k: self.k,
             slots: self.slots,
-            ..band
+            data: Vec::new(),
         };
         let place = |j: usize| (j / self.k, j % self.k);
         let mut positions = Vec::new();

@@ -204,8 +204,8 @@ impl PricedHulls {
         self.start.push(self.index.len());
     }
 
-    /// Slot `n`'s best response to the source price `lambda`: the vertex (its position in
-    /// `start[n]..`) that maximises `value - lambda P_S`, the first of equal ones. Along a
+    /// Slot `n`'s best response to the source price `lambda`: the vertex (its index in the
+    /// flat arrays, within `start[n]..start[n + 1]`) that maximises `value - lambda P_S`, the first of equal ones. Along a
     /// concave hull that value rises and then falls, so a binary search finds the first
     /// vertex not below its successor.
     fn best_response(&self, n: usize, lambda: f64) -> usize {
@@ -486,4 +486,60 @@ pub fn power_step(planning: &Planning, scheme: Scheme, design: &Design) -> Optio
         refine(&pb, &mut current, &jam, &mut best);
     }
     best.0.map(|(_, d)| d)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        /// The binary search along each slot's hull picks, for any prices, a candidate whose
+        /// `value - lambda P_S - mu P_J` is the maximum over all the slot's candidates (the
+        /// first of equal ones along the hull), as a scan of every candidate finds it.
+        #[test]
+        fn best_response_is_the_maximiser_over_all_candidates(
+            slots in prop::collection::vec(
+                prop::collection::vec((0.0..10.0_f64, 0.0..3.0_f64, -1.0..5.0_f64), 1..30),
+                1..6,
+            ),
+            mu in 0.0..2.0_f64,
+            lambda in 0.0..3.0_f64,
+        ) {
+            let cands: Vec<Vec<PowerCandidate>> = slots
+                .iter()
+                .map(|c| {
+                    c.iter()
+                        .map(|&(p_s_mw, p_j_mw, value_bps_hz)| PowerCandidate {
+                            p_s_mw,
+                            p_j_mw,
+                            value_bps_hz,
+                        })
+                        .collect()
+                })
+                .collect();
+            let orders: Vec<Vec<usize>> = cands
+                .iter()
+                .map(|c| {
+                    let mut o: Vec<usize> = (0..c.len()).collect();
+                    o.sort_by(|&a, &b| c[a].p_s_mw.total_cmp(&c[b].p_s_mw));
+                    o
+                })
+                .collect();
+            let mut hulls = PricedHulls::default();
+            hulls.build(&cands, &orders, mu);
+            let pay = |k: &PowerCandidate| k.value_bps_hz - lambda * k.p_s_mw - mu * k.p_j_mw;
+            for (n, c) in cands.iter().enumerate() {
+                let best = c.iter().map(pay).fold(f64::NEG_INFINITY, f64::max);
+                let at = hulls.best_response(n, lambda);
+                prop_assert!(at >= hulls.start[n] && at < hulls.start[n + 1]);
+                let picked = pay(&c[hulls.index[at]]);
+                prop_assert!(picked >= best - 1e-9, "picked {picked}, best {best}");
+                // No earlier vertex along the hull pays more.
+                for i in hulls.start[n]..at {
+                    prop_assert!(hulls.value[i] - lambda * hulls.p_s_mw[i] < hulls.value[at] - lambda * hulls.p_s_mw[at] + 1e-12);
+                }
+            }
+        }
+    }
 }
