@@ -173,6 +173,8 @@ fn bisection(steps: usize) -> Bisection {
 /// from price to price.
 #[derive(Debug, Default)]
 struct PricedHulls {
+    /// Per slot, its candidates in ascending `P_S` (an order that does not depend on `mu`).
+    orders: Vec<Vec<usize>>,
     /// Slot `n`'s vertices are `start[n]..start[n + 1]`, in ascending `P_S`.
     start: Vec<usize>,
     p_s_mw: Vec<f64>,
@@ -184,12 +186,29 @@ struct PricedHulls {
 }
 
 impl PricedHulls {
-    fn build(&mut self, cands: &[Vec<PowerCandidate>], orders: &[Vec<usize>], mu: f64) {
+    /// The hulls of `cands`, sorted once; [`PricedHulls::build`] prices them.
+    fn of(cands: &[Vec<PowerCandidate>]) -> PricedHulls {
+        let orders = cands
+            .iter()
+            .map(|c| {
+                let mut o: Vec<usize> = (0..c.len()).collect();
+                o.sort_by(|&a, &b| c[a].p_s_mw.total_cmp(&c[b].p_s_mw));
+                o
+            })
+            .collect();
+        PricedHulls {
+            orders,
+            ..PricedHulls::default()
+        }
+    }
+
+    /// The hulls at the jammer price `mu` (`cands` those of [`PricedHulls::of`]).
+    fn build(&mut self, cands: &[Vec<PowerCandidate>], mu: f64) {
         self.start.clear();
         self.p_s_mw.clear();
         self.value.clear();
         self.index.clear();
-        for (c, order) in cands.iter().zip(orders) {
+        for (c, order) in cands.iter().zip(&self.orders) {
             self.start.push(self.index.len());
             self.points.clear();
             self.points
@@ -264,18 +283,9 @@ pub fn dual_allocate(
     let jammer_varies = cands
         .iter()
         .any(|c| c.iter().any(|k| (k.p_j_mw - c[0].p_j_mw).abs() > 0.0));
-    // The order by P_S does not depend on mu: sort once.
-    let orders: Vec<Vec<usize>> = cands
-        .iter()
-        .map(|c| {
-            let mut o: Vec<usize> = (0..c.len()).collect();
-            o.sort_by(|&a, &b| c[a].p_s_mw.total_cmp(&c[b].p_s_mw));
-            o
-        })
-        .collect();
-    let mut hulls = PricedHulls::default();
+    let mut hulls = PricedHulls::of(cands);
     let mut at = |mu: f64| {
-        hulls.build(cands, &orders, mu);
+        hulls.build(cands, mu);
         hulls.responses(budget_s_mw)
     };
     let fits_j = |pick: &[usize]| spend(cands, pick).1 <= budget_j_mw;
@@ -518,16 +528,8 @@ mod tests {
                         .collect()
                 })
                 .collect();
-            let orders: Vec<Vec<usize>> = cands
-                .iter()
-                .map(|c| {
-                    let mut o: Vec<usize> = (0..c.len()).collect();
-                    o.sort_by(|&a, &b| c[a].p_s_mw.total_cmp(&c[b].p_s_mw));
-                    o
-                })
-                .collect();
-            let mut hulls = PricedHulls::default();
-            hulls.build(&cands, &orders, mu);
+            let mut hulls = PricedHulls::of(&cands);
+            hulls.build(&cands, mu);
             let pay = |k: &PowerCandidate| k.value_bps_hz - lambda * k.p_s_mw - mu * k.p_j_mw;
             for (n, c) in cands.iter().enumerate() {
                 let best = c.iter().map(pay).fold(f64::NEG_INFINITY, f64::max);
