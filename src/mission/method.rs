@@ -15,8 +15,8 @@ pub enum Method {
     Paper,
     /// Ascent on the true ASR with zeta eliminated (EH-tight): a power step (per-slot grid,
     /// dualised budgets), a joint trust-region step over all powers and both routes (a banded
-    /// interior-point method), several starts, then a search over the boundaries between transmitting and
-    /// energy-only slots (`plan::eh_aware`).
+    /// interior-point method), several starts, then a search over the boundaries between
+    /// transmitting and energy-only slots (`plan::eh_aware`).
     EhAware,
 }
 

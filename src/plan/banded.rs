@@ -117,7 +117,8 @@ impl ConvexRow {
         self
     }
 
-    /// Every variable the row touches.
+    /// Every variable the row touches, in the order of its gradient's terms: the linear
+    /// ones, each square's parts, the logarithms (an index may repeat).
     fn variables(&self) -> impl Iterator<Item = usize> + '_ {
         let lin = self.linear.iter().map(|t| t.0);
         let sq = self
@@ -151,25 +152,11 @@ impl ConvexRow {
         c
     }
 
-    /// Append the gradient at `x` to `out` as sparse terms (an index may repeat; the terms
-    /// add up).
-    fn gradient(&self, x: &[f64], out: &mut Vec<(usize, f64)>) {
-        out.extend_from_slice(&self.linear);
-        for s in &self.squares {
-            for (t, b) in &s.parts {
-                let r = 2.0 * s.weight * (dot(t, x) + b);
-                out.extend(t.iter().map(|&(j, a)| (j, r * a)));
-            }
-        }
-        for l in &self.logs {
-            out.push((l.var, -l.coef * l.alpha / (1.0 + l.alpha * x[l.var])));
-        }
-    }
-
-    /// `c(x)`, and its gradient appended to `out` as [`ConvexRow::gradient`] does, in one
-    /// pass; `c` is infinite outside the logarithms' domain.
+    /// `c(x)`, and its gradient at `x` appended to `out` as sparse terms, one per variable of
+    /// [`ConvexRow::variables`] in its order (an index may repeat; the terms add up); `c` is
+    /// infinite outside the logarithms' domain.
     fn value_and_gradient(&self, x: &[f64], out: &mut Vec<(usize, f64)>) -> f64 {
-        // The same operations in the same order as `value` and `gradient`: the same bits.
+        // The value by the same operations in the same order as `value`: the same bits.
         let mut c = self.constant + dot(&self.linear, x);
         out.extend_from_slice(&self.linear);
         for s in &self.squares {
@@ -870,7 +857,7 @@ impl BandedProgram {
     /// Where every row's Hessian and gradient products land in the [`Band`] of the reduced
     /// Newton matrix, in the order [`BandedProgram::newton_matrix`] adds them: per row the
     /// pairs of each square's parts, its logarithms' diagonal entries, then the pairs of its
-    /// gradient's terms (in [`ConvexRow::gradient`]'s order).
+    /// gradient's terms (one per variable of [`ConvexRow::variables`], in its order).
     fn assembly(&self) -> Assembly {
         // Only the shape matters for positions.
         let band = Band {
@@ -881,7 +868,7 @@ impl BandedProgram {
         let place = |j: usize| (j / self.k, j % self.k);
         let mut positions = Vec::new();
         let mut start = Vec::with_capacity(self.rows.len() + 1);
-        let (mut grad, zero) = (Vec::new(), vec![0.0; self.variables()]);
+        let mut vars = Vec::new();
         for row in &self.rows {
             start.push(positions.len());
             for sq in &row.squares {
@@ -896,10 +883,10 @@ impl BandedProgram {
                     .iter()
                     .map(|l| band.position(place(l.var), place(l.var))),
             );
-            grad.clear();
-            row.gradient(&zero, &mut grad);
-            for &(i, _) in &grad {
-                positions.extend(grad.iter().map(|&(j, _)| band.position(place(i), place(j))));
+            vars.clear();
+            vars.extend(row.variables());
+            for &i in &vars {
+                positions.extend(vars.iter().map(|&j| band.position(place(i), place(j))));
             }
         }
         start.push(positions.len());
