@@ -224,9 +224,9 @@ impl PricedHulls {
     }
 
     /// Slot `n`'s best response to the source price `lambda`: the vertex (its index in the
-    /// flat arrays, within `start[n]..start[n + 1]`) that maximises `value - lambda P_S`, the first of equal ones. Along a
-    /// concave hull that value rises and then falls, so a binary search finds the first
-    /// vertex not below its successor.
+    /// flat arrays, within `start[n]..start[n + 1]`) that maximises `value - lambda P_S`, the
+    /// first of equal ones. Along a concave hull that value rises and then falls, so a binary
+    /// search finds the first vertex not below its successor.
     fn best_response(&self, n: usize, lambda: f64) -> usize {
         let (lo, hi) = (self.start[n], self.start[n + 1]);
         let at = |i: usize| self.value[i] - lambda * self.p_s_mw[i];
