@@ -39,7 +39,7 @@ fn main() {
         .and_then(|v| v.parse().ok())
         .unwrap_or(7);
     let m = Mission::paper();
-    let om = OutageModel::new(&m, ChannelMode::Stochastic);
+    let om = OutageModel::new(&m, &m.link_model(), ChannelMode::Stochastic);
     let s = SlotDesign {
         p_s: 1.0,
         p_j: 0.8,

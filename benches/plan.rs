@@ -12,6 +12,7 @@
 
 mod common;
 use common::median;
+use uavsim::plan::Planning;
 
 use std::time::Instant;
 use uavsim::mission::Method;
@@ -50,9 +51,18 @@ fn main() {
                 for _ in 0..n {
                     let t = Instant::now();
                     if workload == "tight/2" {
-                        let init = initial_design(&m, scheme, InitialPsr::ScaledTight(0.5));
-                        let (d, r) =
-                            run(&m, scheme, init, &Algorithm1Options::from_mission(&m)).unwrap();
+                        let init = initial_design(
+                            &Planning::nominal(&m),
+                            scheme,
+                            InitialPsr::ScaledTight(0.5),
+                        );
+                        let (d, r) = run(
+                            &Planning::nominal(&m),
+                            scheme,
+                            init,
+                            &Algorithm1Options::from_mission(&Planning::nominal(&m)),
+                        )
+                        .unwrap();
                         last = (r.iterations, d.asr(&m.link_model(), scheme));
                     } else {
                         let method = Method::parse(workload).unwrap();

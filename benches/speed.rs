@@ -1,4 +1,4 @@
-//! Planner-speed benchmark of `eh-aware` (docs/performance.md, "Planner speed"; issue 14):
+//! Planner-speed benchmark of `eh-aware` (docs/performance.md, "Planner speed"):
 //!
 //! ```text
 //! cargo bench --bench speed [-- [--reps R] [--slots 100,200,400,1000] [--yardstick]

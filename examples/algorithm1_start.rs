@@ -13,7 +13,8 @@
 
 use uavsim::mission::{Mission, Override};
 use uavsim::plan::paper::{initial_design, run, Algorithm1Options, InitialPsr};
-use uavsim::plan::{HistoryEntry, PlannerRun};
+use uavsim::plan::Planning;
+use uavsim::plan_file::{HistoryEntry, PlannerRun};
 use uavsim::Scheme;
 
 /// The kept iterate's (objective, ASR) at the end of iteration `k`.
@@ -65,7 +66,7 @@ fn main() -> anyhow::Result<()> {
         ("tight/2", InitialPsr::ScaledTight(0.5)),
         ("3 tight/4", InitialPsr::ScaledTight(0.75)),
     ];
-    let paper = Algorithm1Options::from_mission(&mission);
+    let paper = Algorithm1Options::from_mission(&Planning::nominal(&mission));
     let long = Algorithm1Options {
         tolerance: 0.0,
         max_iterations: 10,
@@ -80,13 +81,18 @@ fn main() -> anyhow::Result<()> {
         println!("|---|---|---|---|---|---|---|");
         let mut runs = Vec::new();
         for (name, psr) in starts {
-            let initial = initial_design(&mission, scheme, psr);
+            let initial = initial_design(&Planning::nominal(&mission), scheme, psr);
             let (a0, o0) = (
                 initial.asr(&link, scheme),
                 initial.smooth_objective(&link, scheme),
             );
-            let (_, r) = run(&mission, scheme, initial.clone(), &paper)?;
-            let (_, r10) = run(&mission, scheme, initial, &long)?;
+            let (_, r) = run(
+                &Planning::nominal(&mission),
+                scheme,
+                initial.clone(),
+                &paper,
+            )?;
+            let (_, r10) = run(&Planning::nominal(&mission), scheme, initial, &long)?;
             let (o1, a1) = end_of(&r.history, 1);
             let (of, af) = end_of(&r.history, r.iterations);
             let (o10, a10) = end_of(&r10.history, r10.iterations);

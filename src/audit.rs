@@ -6,7 +6,7 @@
 
 use crate::design::Design;
 use crate::geom::Vec2;
-use crate::link::{Scheme, SlotDesign};
+use crate::link::{LinkModel, Scheme, SlotDesign};
 use crate::mission::Mission;
 use serde::{Deserialize, Serialize};
 
@@ -20,6 +20,29 @@ pub struct ConstraintCheck {
     pub violation: f64,
     /// 0-based slot where the violation is largest (none for whole-mission constraints).
     pub worst_slot: Option<usize>,
+}
+
+impl ConstraintCheck {
+    /// Where the constraint is broken, in words: ` at slot 66` (1-based, as the paper counts
+    /// slots), or ` over the whole mission` for the budgets.
+    pub fn where_broken(&self) -> String {
+        match self.worst_slot {
+            Some(n) => format!(" at slot {}", n + 1),
+            None => " over the whole mission".into(),
+        }
+    }
+
+    /// The constraint, what it says and how far it is broken where:
+    /// `C11 (safety distance ...) broken by 1.2e-3 at slot 66`.
+    pub fn describe(&self) -> String {
+        format!(
+            "{} ({}) broken by {:.3e}{}",
+            self.id,
+            self.description,
+            self.violation,
+            self.where_broken()
+        )
+    }
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -62,21 +85,30 @@ fn worst_over(n: usize, f: impl Fn(usize) -> f64) -> (f64, Option<usize>) {
 
 /// Audit `design` against C1-C15 of `mission` for `scheme`.
 pub fn audit(mission: &Mission, scheme: Scheme, design: &Design) -> Audit {
-    let link = mission.link_model();
-    audit_with_harvest(mission, scheme, design, |_, s| {
+    audit_with_link(mission, &mission.link_model(), scheme, design)
+}
+
+/// [`audit`] with the mission's link model `link` already built.
+pub fn audit_with_link(
+    mission: &Mission,
+    link: &LinkModel,
+    scheme: Scheme,
+    design: &Design,
+) -> Audit {
+    audit_with_harvest(mission, link, scheme, design, |_, s| {
         link.harvested_power(scheme, s)
     })
 }
 
 /// [`audit`] with C15 checking the harvested power `harvested(n, slot)` (mW) of slot `n`: the planners' own
-/// planning gains (`plan::planning`).
+/// planning gains (`plan::context`).
 pub fn audit_with_harvest(
     mission: &Mission,
+    link: &LinkModel,
     scheme: Scheme,
     design: &Design,
     harvested: impl Fn(usize, &SlotDesign) -> f64,
 ) -> Audit {
-    let link = mission.link_model();
     let n = design.slots();
     let d = mission.step();
     let mut out = Vec::with_capacity(15);

@@ -64,6 +64,8 @@ pub struct TableReader<'a> {
     origins: Origins<'a>,
     /// The format's documentation page, named in "required" and "unknown key" messages.
     docs: &'static str,
+    /// The keys asked for so far: the keys this table knows, for "did you mean" hints.
+    asked: Vec<String>,
 }
 
 impl<'a> TableReader<'a> {
@@ -78,6 +80,7 @@ impl<'a> TableReader<'a> {
             prefix: prefix.into(),
             origins,
             docs,
+            asked: Vec::new(),
         }
     }
 
@@ -108,16 +111,22 @@ impl<'a> TableReader<'a> {
 
     /// Remove and return `key`.
     pub fn take(&mut self, key: &str) -> Option<Value> {
+        self.asked.push(key.to_string());
         self.table.remove(key)
     }
 
-    /// Remove and return `key`, which must be present.
+    /// Remove and return `key`, which must be present. When it is missing and a key still
+    /// unread is spelt like it, the message names that key.
     pub fn required(&mut self, key: &str) -> Result<Value, InputError> {
         self.take(key).ok_or_else(|| {
+            let near = crate::error::nearest_name(key, self.table.keys().map(String::as_str));
+            let hint = near
+                .map(|k| format!("; the table has {}, is it misspelt?", self.full(k)))
+                .unwrap_or_default();
             self.err(
                 key,
                 "(missing)",
-                format!("this key is required (see {})", self.docs),
+                format!("this key is required (see {}){hint}", self.docs),
             )
         })
     }
@@ -284,10 +293,17 @@ impl<'a> TableReader<'a> {
     /// Fail on the first key left unread.
     pub fn finish(self) -> Result<(), InputError> {
         if let Some((key, value)) = self.table.iter().next() {
+            let near = crate::error::nearest_name(key, self.asked.iter().map(String::as_str));
+            let hint = near
+                .map(|k| format!("; did you mean {}?", self.full(k)))
+                .unwrap_or_default();
             return Err(self.err(
                 key,
                 value.to_string(),
-                format!("unknown key (see {} for the keys of each table)", self.docs),
+                format!(
+                    "unknown key (see {} for the keys of each table){hint}",
+                    self.docs
+                ),
             ));
         }
         Ok(())

@@ -175,14 +175,7 @@ pub fn read_versioned_json(
 ) -> Result<serde_json::Value, crate::error::InputError> {
     use crate::error::InputError;
     let origin = path.display().to_string();
-    let text = fs::read_to_string(path).map_err(|e| {
-        InputError::new(
-            &origin,
-            "(file)",
-            "(unreadable)",
-            format!("cannot read the {what}: {e}"),
-        )
-    })?;
+    let text = fs::read_to_string(path).map_err(|e| InputError::unreadable(path, what, &e))?;
     let value: serde_json::Value = serde_json::from_str(&text).map_err(|e| {
         InputError::new(&origin, "(JSON)", "(text)", format!("not valid JSON: {e}"))
     })?;

@@ -31,15 +31,19 @@
 //!   mission/                      mission file, --set overrides, validation, the planner method
 //!   channel/                      the simulator's LoS/NLoS and fading channel, beta0, and the
 //!                                 exact outage laws of its draws (docs/outage.md)
+//!   solve/                        the optimisation layer, which knows nothing of UAVs: the
+//!                                 conic builder over Clarabel, the banded interior-point
+//!                                 method, budget-multiplier bisection
 //!   design.rs, audit.rs           the decision variables of all slots; C1-C15
-//!   plan/                         the planners and the plan file
+//!   plan_file/                    the plan file format: a scheme's plan, the typed history,
+//!                                 the outage predictions, reading and checking a plan file
+//!   plan/                         the planners, each taking the planning context
+//!     context.rs                    the context: mission, link model (built once), gains
 //!     baseline.rs                   the initial point (also the `baseline` method)
 //!     paper/                        Algorithm 1 and its blocks (power, trajectories)
 //!     eh_aware/                     power step, joint trust-region step, mode search
-//!     conic.rs, route.rs            the Clarabel builder; route constraints as cones
-//!     banded.rs                     the interior-point method for programs banded in the slots
-//!     executor.rs, history.rs       audit / accept / record of every step; typed history
-//!     multiplier.rs                 budget-multiplier bisection
+//!     reliable.rs                   plans with outage targets
+//!     route.rs, executor.rs         route constraints as cones; audit / accept / record
 //!   sim/                          the simulator: flight (fly-through), Monte Carlo and summary
 //!   report.rs                     what `uavsim check` prints
 //!   bound/                        the certified upper bound on (P1)'s optimum: reachable sets,
@@ -69,9 +73,11 @@ pub mod named;
 pub mod output;
 pub mod plan;
 pub mod plan_and_fly;
+pub mod plan_file;
 pub mod record;
 pub mod report;
 pub mod sim;
+pub mod solve;
 pub mod sweep;
 
 pub use design::Design;

@@ -121,7 +121,7 @@ impl WiretapCode {
 
 /// The gains one slot is planned with: the mean gains of its positions
 /// ([`LinkModel::slot_gains`]), or, with outage targets, each link's gain at the quantile its
-/// target allows (`plan::planning`). The main link and the harvester see the same S-D and J-D
+/// target allows (`plan::context`). The main link and the harvester see the same S-D and J-D
 /// links but may be planned at different quantiles, hence their own fields.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SlotGains {

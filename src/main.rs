@@ -1,17 +1,16 @@
 //! The `uavsim` command line: parse, dispatch, map errors to exit codes (see the README).
 
-use anyhow::Result;
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use std::path::{Path, PathBuf};
 use uavsim::channel::ChannelMode;
 use uavsim::error::InputError;
-use uavsim::error::{exit_code, exit_code_for};
+use uavsim::error::{exit_code, Result};
 use uavsim::input::check_runs;
 use uavsim::link::RateModel;
 use uavsim::mission::Method;
 use uavsim::mission::{Mission, Override};
-use uavsim::plan::PlanFile;
 use uavsim::plan_and_fly;
+use uavsim::plan_file::PlanFile;
 use uavsim::sim::montecarlo::MonteCarloOptions;
 use uavsim::sim::montecarlo::{self};
 use uavsim::Scheme;
@@ -378,9 +377,12 @@ fn plan(
         let report = uavsim::bound::report::bound_plans(&file.mission, &file.schemes, &options);
         out!("{}", report.to_text());
     }
-    if let Some(path) = output {
-        uavsim::output::write_json(path, &file)?;
-        outln!("wrote {}", uavsim::output::shown(path));
+    match output {
+        Some(path) => {
+            uavsim::output::write_json(path, &file)?;
+            outln!("wrote {}", uavsim::output::shown(path));
+        }
+        None => errln!("note: no plan file written (give -o PLAN.json to write one)"),
     }
     Ok(())
 }
@@ -404,7 +406,7 @@ fn fly_plan(plan: &Path, fly: &FlyArgs, json: Option<&Path>, csv: Option<&Path>)
     let file = PlanFile::read(plan)?;
     file.check_feasible(
         &plan.display().to_string(),
-        uavsim::plan::FLY_AUDIT_TOLERANCE,
+        uavsim::plan_file::FLY_AUDIT_TOLERANCE,
     )?;
     uavsim::plan::warn_solver_failures(&file.schemes);
     let options = fly.options(&file.mission)?;
@@ -560,7 +562,7 @@ fn main() {
         }
     };
     if let Err(err) = run(cli) {
-        errln!("error: {err:#}");
-        std::process::exit(exit_code_for(&err));
+        errln!("error: {err}");
+        std::process::exit(err.exit_code());
     }
 }

@@ -38,9 +38,9 @@
 //! there, and a 0 would claim a run that did not finish. Any other failure to write stdout
 //! (`uavsim check > /dev/full`) is an error naming standard output, exit 1.
 
+use crate::error::Context;
 use crate::error::{exit_code, InputError};
 use crate::io::{exit_removing_temporaries, Temporary};
-use anyhow::Context;
 use std::fmt;
 use std::fs;
 use std::io::{self, Write};
@@ -160,12 +160,12 @@ pub fn claim_stdout(outputs: &[(&str, Option<&Path>)]) -> Result<(), InputError>
 }
 
 /// Write `bytes` to `path` under the policy of the module docs; the error names the path.
-pub fn write(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
+pub fn write(path: &Path, bytes: &[u8]) -> crate::error::Result<()> {
     write_to(path, bytes).with_context(|| format!("writing {}", shown(path)))
 }
 
 /// Write `value` as pretty-printed JSON with a final newline, like [`write`].
-pub fn write_json(path: &Path, value: &impl serde::Serialize) -> anyhow::Result<()> {
+pub fn write_json(path: &Path, value: &impl serde::Serialize) -> crate::error::Result<()> {
     let text = serde_json::to_string_pretty(value)? + "\n";
     write(path, text.as_bytes())
 }
@@ -220,11 +220,11 @@ pub struct Staged {
 impl Staged {
     /// Create the (empty) temporary file for the output `path`. Standard output is refused: a
     /// streamed output is one of several files written as a set.
-    pub fn create(path: &Path) -> anyhow::Result<Staged> {
+    pub fn create(path: &Path) -> crate::error::Result<Staged> {
         let destination =
             Destination::of(path).with_context(|| format!("writing {}", shown(path)))?;
         let beside = match &destination {
-            Destination::Stdout => anyhow::bail!(
+            Destination::Stdout => crate::bail!(
                 "writing {}: a recording cannot go to standard output",
                 shown(path)
             ),
@@ -257,7 +257,7 @@ impl Staged {
     /// Put the finished temporary file in place: renamed over a regular file (the directory
     /// synced), or copied whole into a FIFO or device (a FIFO's reader receives the whole
     /// file once every file of the set is finished).
-    pub fn commit(self) -> anyhow::Result<()> {
+    pub fn commit(self) -> crate::error::Result<()> {
         let done = match &self.destination {
             Destination::Replace(file) => self.tmp.persist(file),
             Destination::Stream(p) => fs::File::open(self.tmp.path()).and_then(|mut from| {

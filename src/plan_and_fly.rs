@@ -15,16 +15,17 @@
 //! redone: they depend only on the plan, the mission, the runs and the seed, so a resumed run
 //! writes the same summary and recordings as an uninterrupted one.
 
+use crate::error::Result;
 use crate::io;
 use crate::link::Scheme;
 use crate::mission::Method;
 use crate::mission::Mission;
 use crate::output;
-use crate::plan::{warn_solver_failures, PlanFile, SchemePlan, FLY_AUDIT_TOLERANCE};
+use crate::plan::warn_solver_failures;
+use crate::plan_file::{PlanFile, SchemePlan, FLY_AUDIT_TOLERANCE};
 use crate::record::{self, Format};
 use crate::sim::montecarlo::MonteCarloOptions;
 use crate::sim::montecarlo::{self, MonteCarlo};
-use anyhow::Result;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -273,7 +274,7 @@ pub fn fly_and_record(
     options: MonteCarloOptions,
     runs_per_scheme: usize,
 ) -> Result<(MonteCarlo, Vec<PathBuf>)> {
-    use anyhow::Context;
+    use crate::error::Context;
     let selection = record::Selection::monte_carlo(file, &options, runs_per_scheme);
     let mut recorder = record::Recorder::create(
         &outputs.dir,

@@ -5,6 +5,7 @@ use crate::audit::{audit, Audit};
 use crate::link::Scheme;
 use crate::mission::Mission;
 use crate::plan::baseline;
+use crate::plan::Planning;
 use serde::Serialize;
 use std::fmt::Write as _;
 
@@ -91,7 +92,7 @@ pub fn check_report(m: &Mission) -> CheckReport {
     let baseline = Scheme::all()
         .iter()
         .map(|&scheme| {
-            let design = baseline(m, scheme);
+            let design = baseline(&Planning::nominal(&m), scheme);
             BaselineRow {
                 scheme,
                 asr_bps_hz: design.asr(&link, scheme),
@@ -128,10 +129,16 @@ impl CheckReport {
             "  slots {} of {:.4} s, step d_tilde {:.4}, beta_bar {:.4e}, N0 {:.4e} mW, Psi_H {:.4e} mW",
             self.mission.time.slots, d.slot_s, d.step, d.beta_bar, d.noise_mw, d.eh_threshold_mw
         );
+        let (m, t) = (&self.mission, self.mission.time.duration_s);
         let _ = writeln!(
             s,
-            "  budgets: source {:.3} mW, jammer {:.3} mW in all",
-            d.source_budget_mw, d.jammer_budget_mw
+            "  power budgets (C1-C2): the slots' powers may sum to {:.3} mW for the source and {:.3} mW for the jammer (averages {:.3} and {:.3} mW; energies {:.4} and {:.4} mJ over T = {t} s)",
+            d.source_budget_mw,
+            d.jammer_budget_mw,
+            m.source.average_power_mw,
+            m.jammer.average_power_mw,
+            m.source.average_power_mw * t,
+            m.jammer.average_power_mw * t,
         );
         let _ = writeln!(
             s,
@@ -157,7 +164,7 @@ impl CheckReport {
                 .audit
                 .worst()
                 .filter(|c| c.violation > 1e-9)
-                .map(|c| format!("{} at slot {:?}", c.id, c.worst_slot.map(|n| n + 1)))
+                .map(|c| format!("{} ({}){}", c.id, c.description, c.where_broken()))
                 .unwrap_or_else(|| "-".into());
             let _ = writeln!(
                 s,

@@ -6,7 +6,7 @@ use super::prices::SearchOptions;
 use super::{gap, scheme_bound, SchemeBound};
 use crate::link::Scheme;
 use crate::mission::{Method, Mission};
-use crate::plan::SchemePlan;
+use crate::plan_file::SchemePlan;
 use serde::Serialize;
 
 /// One scheme's row.

@@ -503,10 +503,11 @@ pub struct EveLaws {
 }
 
 impl OutageModel {
-    /// The model of `mission` with the simulator's channel in `mode` (calibrates `beta0`).
-    pub fn new(mission: &Mission, mode: ChannelMode) -> OutageModel {
+    /// The model of `mission`, whose link model is `link`, with the simulator's channel in
+    /// `mode` (calibrates `beta0`).
+    pub fn new(mission: &Mission, link: &LinkModel, mode: ChannelMode) -> OutageModel {
         OutageModel {
-            link: mission.link_model(),
+            link: *link,
             channel: Channel::new(mission, mode),
         }
     }

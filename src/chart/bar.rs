@@ -11,7 +11,7 @@ use super::draw::{
 use super::line::{finite_range, tick_decimals, TITLE_PX};
 use super::output::{cell, Figure, Table};
 use super::style::{AXIS_FONT_PX, FONT_FAMILY, GREY, INK, LEGEND_FONT_PX};
-use anyhow::Result;
+use crate::error::Result;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};

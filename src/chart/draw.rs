@@ -5,17 +5,15 @@ use super::style::{
     marker_size, Dash, Marker, Stroke, AXIS_FONT_PX, BOLD_GRID_GREY, FONT_FAMILY, GREY, GRID_GREY,
     INK, LEGEND_FONT_PX, NOTE_FONT_PX, TICK_FONT_PX, TITLE_FONT_PX,
 };
-use anyhow::{anyhow, Result};
+use crate::error::{Error, Result};
 use plotters::coord::{CoordTranslate, Shift};
 use plotters::element::DashedPathElement;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 /// The error of a plotters drawing call.
-pub fn drawing_error<E: std::error::Error + Send + Sync>(
-    e: DrawingAreaErrorKind<E>,
-) -> anyhow::Error {
-    anyhow!("drawing failed: {e:?}")
+pub fn drawing_error<E: std::error::Error + Send + Sync>(e: DrawingAreaErrorKind<E>) -> Error {
+    Error::other(format!("drawing failed: {e:?}"))
 }
 
 /// The style of a stroke's line (or of its filled markers when `filled`).

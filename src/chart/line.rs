@@ -15,7 +15,7 @@ use super::draw::{
 };
 use super::output::{cell, Figure, Table};
 use super::style::{Stroke, FONT_FAMILY, PANEL_TITLE_FONT_PX};
-use anyhow::Result;
+use crate::error::Result;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 

@@ -16,7 +16,7 @@ use super::draw::{
 use super::line::{finite_range, padded, tick_decimals, TITLE_PX};
 use super::output::{cell, Figure, Table};
 use super::style::{Marker, Stroke, FONT_FAMILY, INK, LEGEND_FONT_PX};
-use anyhow::Result;
+use crate::error::Result;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};

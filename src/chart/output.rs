@@ -5,7 +5,7 @@
 //! (`f64` `Display`), so a value read back is the value drawn, bit for bit.
 
 use super::style::register_fonts;
-use anyhow::Result;
+use crate::error::Result;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::{Path, PathBuf};
@@ -32,7 +32,7 @@ impl Table {
         for r in &self.rows {
             w.write_record(r)?;
         }
-        w.into_inner().map_err(|e| anyhow::anyhow!("{e}"))
+        w.into_inner().map_err(|e| crate::error::Error::from(e))
     }
 }
 

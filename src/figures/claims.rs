@@ -12,7 +12,7 @@ use super::measure::{paper_hpe_percent, status_name, Measurements, SchemeMeasure
 use super::sweeps::{SweepCurve, SweepMeasurements};
 use crate::link::Scheme;
 use crate::mission::Method;
-use crate::plan::PlanStatus;
+use crate::plan_file::PlanStatus;
 use crate::sweep::plots::Fit;
 
 /// Standard errors a slope must be from zero to count as a trend.

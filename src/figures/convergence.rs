@@ -11,7 +11,7 @@
 use super::set::Context;
 use crate::chart::style::{GREY, INK, ORANGE, PURPLE, SKY_BLUE};
 use crate::chart::{scheme_colour, Columns, Curve, Dash, LineChart, Marker, Panel, Stroke};
-use crate::plan::{Block, HistoryEntry, SchemePlan};
+use crate::plan_file::{Block, HistoryEntry, SchemePlan};
 
 /// The last history row of every iteration: (iteration, true ASR, smooth objective).
 pub fn per_iteration(history: &[HistoryEntry]) -> Vec<(usize, f64, f64)> {
@@ -186,7 +186,7 @@ mod tests {
             block,
             asr_bps_hz: asr,
             objective_bps_hz: asr,
-            solver_status: crate::plan::StepStatus::ClosedForm,
+            solver_status: crate::plan_file::StepStatus::ClosedForm,
             seconds: 0.0,
             accepted: true,
             note: note.into(),

@@ -15,7 +15,7 @@ use super::set::Context;
 use crate::chart::style::{GREY, INK, LIGHT_GREY, ORANGE, PURPLE, SKY_BLUE};
 use crate::chart::{hover_stretches, scheme_colour, Dash, MapChart, MapItem, Marker, Stroke};
 use crate::geom::Vec2;
-use crate::plan::SchemePlan;
+use crate::plan_file::SchemePlan;
 
 /// Arrows per route (one every N / ARROW_EVERY slots).
 pub const ARROW_EVERY: usize = 10;

@@ -5,7 +5,7 @@
 //! method, runs and seed, and a digest of the plans.
 //!
 //! **Plan digest.** The SHA-256 of the canonical JSON of the plan file of the figures' plans
-//! with the wall-clock fields zeroed ([`crate::plan::PlanFile::without_wall_clock`]): planning
+//! with the wall-clock fields zeroed ([`crate::plan_file::PlanFile::without_wall_clock`]): planning
 //! the stored mission again with the current planner gives the same digest exactly when the
 //! stored figures are up to date with the planner (tests/figures/fresh.rs).
 //!
@@ -20,7 +20,7 @@ use crate::channel::ChannelMode;
 use crate::link::{average, LinkModel, RateModel, Scheme};
 use crate::mission::Method;
 use crate::mission::Mission;
-use crate::plan::{Block, PlanFile, PlanStatus, SchemePlan};
+use crate::plan_file::{Block, PlanFile, PlanStatus, SchemePlan};
 use crate::sim::montecarlo::SchemeSummary;
 use serde::{Deserialize, Serialize};
 
@@ -444,19 +444,20 @@ pub fn measure(
 
 impl Measurements {
     /// Read a measurements.json, checking its format and version.
-    pub fn read(path: &std::path::Path) -> anyhow::Result<Measurements> {
+    pub fn read(path: &std::path::Path) -> crate::error::Result<Measurements> {
         let value = crate::io::read_versioned_json(
             path,
             "measurements file",
             MEASUREMENTS_FORMAT,
             MEASUREMENTS_FORMAT_VERSION,
         )?;
-        serde_json::from_value(value)
-            .map_err(|e| anyhow::anyhow!("{}: not a measurements file: {e}", path.display()))
+        serde_json::from_value(value).map_err(|e| {
+            crate::error::Error::other(format!("{}: not a measurements file: {e}", path.display()))
+        })
     }
 
     /// The stored mission, validated again.
-    pub fn mission(&self) -> anyhow::Result<Mission> {
+    pub fn mission(&self) -> crate::error::Result<Mission> {
         Ok(Mission::from_table(
             self.mission_table.clone(),
             &format!("measurements of {:?} (mission_table)", self.mission),

@@ -33,10 +33,10 @@ fn number(c: &HashMap<&str, &str>, key: &str, d: usize) -> String {
 }
 
 /// The section in Markdown; `figures` is the figure root relative to the page.
-pub fn reliability_section(csv_text: &str, figures: &str) -> anyhow::Result<String> {
+pub fn reliability_section(csv_text: &str, figures: &str) -> crate::error::Result<String> {
     let mut reader = csv::Reader::from_reader(csv_text.as_bytes());
     let header = reader.headers()?.clone();
-    anyhow::ensure!(
+    crate::ensure!(
         header.iter().any(|h| h == TARGET_COLUMN),
         "the reliability sweep's results.csv has no {TARGET_COLUMN} column"
     );
@@ -89,12 +89,12 @@ pub fn page_with_reliability(
     sets: &[Measurements],
     provenance: &Provenance,
     figures_dir: &Path,
-) -> anyhow::Result<String> {
+) -> crate::error::Result<String> {
     let mut text = results_page(sets, provenance);
     let csv = figures_dir.join(RELIABILITY_DIR).join("results.csv");
     if csv.exists() {
         let csv_text =
-            std::fs::read_to_string(&csv).map_err(|e| anyhow::anyhow!("{}: {e}", csv.display()))?;
+            std::fs::read_to_string(&csv).map_err(|e| crate::error::Error::io(&csv, e))?;
         text.push_str(&reliability_section(&csv_text, &provenance.figures)?);
     }
     Ok(text)

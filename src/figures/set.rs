@@ -12,12 +12,13 @@ use super::measure::{self, Measurements};
 use super::{convergence, maps, monte_carlo, sweeps, time};
 use crate::channel::ChannelMode;
 use crate::chart::{write_figure, Figure};
+use crate::error::{Context as _, Result};
 use crate::link::{LinkModel, Scheme};
 use crate::mission::Method;
 use crate::mission::Mission;
-use crate::plan::{plan_schemes, SchemePlan};
+use crate::plan::plan_schemes;
+use crate::plan_file::SchemePlan;
 use crate::sim::montecarlo::{self, MonteCarlo};
-use anyhow::{Context as _, Result};
 use std::path::{Path, PathBuf};
 
 /// How the sweeps are run.

@@ -4,13 +4,13 @@
 //! (with standard errors) go into the measurements.
 
 use super::set::SweepOptions;
+use crate::error::{Context, Result};
 use crate::link::Scheme;
 use crate::mission::Method;
 use crate::mission::Mission;
 use crate::sweep::plots::{least_squares, x_value, Fit};
 use crate::sweep::spec::BaseMission;
 use crate::sweep::{RunOptions, Shard, Sweep};
-use anyhow::{Context, Result};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 

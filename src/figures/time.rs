@@ -17,7 +17,7 @@ use super::set::Context;
 use crate::chart::style::{GREY, INK};
 use crate::chart::{scheme_colour, Columns, Curve, Dash, LineChart, Marker, Panel, Stroke, YRange};
 use crate::link::{RateModel, SlotDesign};
-use crate::plan::SchemePlan;
+use crate::plan_file::SchemePlan;
 
 /// A marker every this many slots on per-slot curves.
 pub const MARKER_EVERY_SLOTS: usize = 10;

@@ -2,7 +2,7 @@
 //! does, with the key and the margin by which they fail (docs/model.md sections 2 and 5).
 //!
 //! Checked, in this order: start and landing sites inside the zone (C12-C13), landing reachable
-//! at max speed in the mission time (C5-C10), the UAVs apart by the safety distance at the
+//! at max speed in the mission time (C5-C10), the eavesdropper's disc smaller than the zone, the UAVs apart by the safety distance at the
 //! start and able to be at the landing (C11), and the corrected zone-edge EH bound with both UAVs
 //! at peak power (C15, docs/model.md section 2; with the launch sites inside the zone it also covers
 //! slot 1, which is fixed there). WoJ's own bound (source power only) is reported by `uavsim check` and enforced when
@@ -47,6 +47,19 @@ pub fn check(m: &Mission, origin: &str) -> Result<(), InputError> {
                 ),
             ));
         }
+    }
+
+    // The uncertainty disc is a region the planner guards against: a disc wider than the
+    // whole flying zone says the eavesdropper's position is not known at all.
+    let eve_radius = m.geometry.eve_radius;
+    if eve_radius >= zone {
+        return Err(err(
+            "geometry.eve_radius",
+            eve_radius.to_string(),
+            format!(
+                "the eavesdropper's uncertainty disc must be smaller than the flying zone (geometry.zone_radius = {zone}): a disc this wide says nothing of where the eavesdropper is"
+            ),
+        ));
     }
 
     let safety = m.geometry.safety_distance;

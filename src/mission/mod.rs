@@ -304,14 +304,8 @@ impl Mission {
             None => Mission::from_toml_str(PAPER_MISSION_TOML, EMBEDDED_ORIGIN, overrides),
             Some(path) => {
                 let origin = path.display().to_string();
-                let bytes = std::fs::read(path).map_err(|e| {
-                    InputError::new(
-                        &origin,
-                        "(file)",
-                        "(unreadable)",
-                        format!("cannot read the mission file: {e}"),
-                    )
-                })?;
+                let bytes = std::fs::read(path)
+                    .map_err(|e| InputError::unreadable(path, "mission file", &e))?;
                 let text = String::from_utf8(bytes).map_err(|e| {
                     InputError::new(
                         &origin,
@@ -352,6 +346,11 @@ impl Mission {
 
     /// The link model of this mission: the constants every rate and harvested power uses
     /// (docs/model.md, sections 2 and 4).
+    /// How an error about a resolved mission names where it came from: `mission NAME`.
+    pub fn origin(&self) -> String {
+        format!("mission {:?}", self.name)
+    }
+
     pub fn link_model(&self) -> LinkModel {
         LinkModel {
             altitude: self.geometry.altitude,

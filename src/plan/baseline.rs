@@ -4,10 +4,10 @@
 //! hover point, the UAV turns midway, at the point from which the rest of the time takes it
 //! straight to the landing site. Powers are the averages (WoJ: P_J = 0) and zeta makes EH tight.
 
+use super::context::Planning;
 use crate::design::Design;
 use crate::geom::Vec2;
 use crate::link::Scheme;
-use crate::mission::Mission;
 
 /// Positions q[1..N] of a UAV from `start` that aims at `hover`, with the N-th move landing on
 /// `end`, moving at most `step` per slot.
@@ -52,8 +52,9 @@ pub fn baseline_route(start: Vec2, hover: Vec2, end: Vec2, slots: usize, step: f
         .collect()
 }
 
-/// The baseline design of `scheme` on `mission`.
-pub fn baseline(mission: &Mission, scheme: Scheme) -> Design {
+/// The baseline design of `scheme` on the planning's mission.
+pub fn baseline(planning: &Planning, scheme: Scheme) -> Design {
+    let mission = planning.mission;
     let n = mission.time.slots;
     let d = mission.step();
     let g = &mission.geometry;
@@ -83,6 +84,6 @@ pub fn baseline(mission: &Mission, scheme: Scheme) -> Design {
         q_s,
         q_j,
     };
-    design.set_eh_tight_psr(&mission.link_model(), scheme);
+    design.set_eh_tight_psr(&planning.link, scheme);
     design
 }

@@ -15,11 +15,11 @@
 //! objective of the *kept* iterate, so a history's ASR never decreases under an accepting
 //! rule. [`TrustRegion`] is the radius bookkeeping of the trust-region loops.
 
-use super::history::{Block, HistoryEntry, StepStatus};
-use super::planning::Planning;
+use super::context::Planning;
 use crate::audit::Audit;
 use crate::design::Design;
 use crate::link::{LinkModel, Scheme};
+use crate::plan_file::history::{Block, HistoryEntry, StepStatus};
 use std::time::Instant;
 
 /// When a candidate that passes the audit replaces the current iterate.

@@ -1,146 +1,50 @@
-//! The planner: from a mission to a plan per scheme, and the plan file (docs/plan-format.md).
+//! The planners: from a mission to a plan per scheme. Each method is a folder or file of its
+//! own, and each takes the scheme's planning context ([`Planning`]: the mission, its link
+//! model built once, and the gains it plans at).
 //!
-//! Layout:
 //! - [`baseline`]: the initial point of docs/model.md, section 6 (also the `baseline` method).
 //! - [`paper`]: the paper's Algorithm 1 (the `paper` method) and its blocks: power (P_S: P2,
 //!   P_J: P3/P4), zeta (P6, closed form), source and jammer trajectories (P9/P11, P14).
 //! - [`eh_aware`]: the `eh-aware` method (the default): true ASR with zeta eliminated; its
 //!   power step, joint trust-region step (all powers and both routes in one convex program,
-//!   solved by [`banded`]) and mode search over the boundaries between transmitting and
+//!   solved by `solve::banded`) and mode search over the boundaries between transmitting and
 //!   energy-only slots.
-//! - Shared by the methods: [`conic`] (the builder over Clarabel), [`banded`] (the
-//!   interior-point method for programs banded in the slots), [`route`] (the route
-//!   constraints as cones), [`multiplier`] (budget-multiplier bisection), [`executor`] (the
-//!   one place that audits, accepts or rejects a candidate and records it) and [`history`]
-//!   (the typed history).
-//! - [`SchemePlan`] / [`PlanFile`]: what a planner returns and `uavsim plan` writes: the design,
-//!   its true ASR and smooth objective, the iteration history and the audit.
+//! - [`reliable`]: plans with outage targets (docs/outage.md), the eh-aware climb at
+//!   quantile gains.
+//! - Shared by the methods: [`context`] (the planning context), [`route`] (the route
+//!   constraints C6-C15 as cones, for the trajectory blocks) and [`executor`] (the one place
+//!   that audits, accepts or rejects a candidate and records it).
 //!
-//! docs/derivation.md derives every surrogate; docs/planner.md says what each method reaches.
+//! The general optimisation layer the methods build on (the conic builder over Clarabel, the
+//! banded interior-point method, budget-multiplier bisection) is `crate::solve`; what a
+//! planner returns and `uavsim plan` writes is `crate::plan_file`. docs/algorithm1.md derives
+//! Algorithm 1's surrogates, docs/eh-aware.md the eh-aware method; docs/planner.md says what
+//! each method reaches.
 
-pub mod banded;
 pub mod baseline;
-pub mod conic;
+pub mod context;
 pub mod eh_aware;
 pub mod executor;
-mod file;
-pub mod history;
-pub mod multiplier;
 pub mod paper;
-pub mod planning;
 pub mod reliable;
 pub mod route;
 
 pub use baseline::baseline;
-pub use file::PlanFile;
-pub use history::{Block, ConicStatus, HistoryEntry, PlanStatus, StepStatus};
+pub use context::Planning;
 
-use crate::audit::{audit, Audit};
 use crate::design::Design;
-use crate::error::InputError;
-use crate::link::{Scheme, WiretapCode};
+use crate::error::{Infeasible, InputError};
+use crate::link::Scheme;
 use crate::mission::{Method, Mission};
-use serde::{Deserialize, Serialize};
+use crate::plan_file::{Block, HistoryEntry, PlanStatus, PlannerRun, SchemePlan, StepStatus};
 use std::time::Instant;
 
-/// The plan file's format name and version; readers refuse other values.
-pub const PLAN_FORMAT: &str = "uavsim-plan";
-pub const PLAN_FORMAT_VERSION: u32 = 1;
-/// `uavsim fly` refuses a plan whose re-audited design breaks C1-C15 by more than this.
-pub const FLY_AUDIT_TOLERANCE: f64 = 1e-6;
 /// A planner's candidate that breaks a constraint by more than this is rejected (natural
 /// units: mW, length units).
 pub const AUDIT_TOLERANCE: f64 = 1e-7;
 
-/// How a planner's run went, besides the design it returns.
-#[derive(Debug, Clone, PartialEq)]
-pub struct PlannerRun {
-    pub status: PlanStatus,
-    pub history: Vec<HistoryEntry>,
-    pub iterations: usize,
-    pub plan_seconds: f64,
-}
-
-/// A planner's result for one scheme.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct SchemePlan {
-    pub scheme: Scheme,
-    pub method: Method,
-    pub status: PlanStatus,
-    /// True ASR `(1/N) sum [I_M - I_E_max]_+` of the design (bits/s/Hz).
-    pub asr_bps_hz: f64,
-    /// The paper's smooth objective `(1/N) sum (I_M - I_E_max)`.
-    pub smooth_objective_bps_hz: f64,
-    pub iterations: usize,
-    pub history: Vec<HistoryEntry>,
-    pub audit: Audit,
-    /// Wall-clock planning time (s).
-    pub plan_seconds: f64,
-    #[serde(flatten)]
-    pub design: Design,
-    /// Planned instantaneous secrecy rate `[I_M - I_E_max]_+` per slot (mean channel).
-    pub isr_bps_hz: Vec<f64>,
-    /// The fixed-rate wiretap code per slot: codeword rate `R_B` (bits/s/Hz). A nominal plan
-    /// has `R_B = I_M` of the mean channel (docs/model.md, section 9).
-    #[serde(default)]
-    pub codeword_rate_bps_hz: Vec<f64>,
-    /// The code's secrecy rate `R_S` per slot (bits/s/Hz); the source transmits where it is
-    /// > 0. A nominal plan has `R_S = [I_M - I_E_max]_+`.
-    #[serde(default)]
-    pub secrecy_rate_bps_hz: Vec<f64>,
-    /// Planned harvested power per slot (mW).
-    pub harvested_mw: Vec<f64>,
-    /// With outage targets: the targets and the exact predicted outages and delivered ASR of
-    /// the plan's codes (docs/outage.md).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub reliability: Option<reliable::Reliability>,
-}
-
-impl SchemePlan {
-    /// The plan's wiretap code, one per slot.
-    pub fn codes(&self) -> Vec<WiretapCode> {
-        self.codeword_rate_bps_hz
-            .iter()
-            .zip(&self.secrecy_rate_bps_hz)
-            .map(|(&b, &s)| WiretapCode {
-                codeword_bps_hz: b,
-                secrecy_bps_hz: s,
-            })
-            .collect()
-    }
-
-    /// Assemble a plan from a final design: computes ASR, smooth objective, per-slot series and
-    /// the audit with the link model.
-    pub fn from_design(
-        mission: &Mission,
-        scheme: Scheme,
-        method: Method,
-        design: Design,
-        run: PlannerRun,
-    ) -> SchemePlan {
-        let link = mission.link_model();
-        let rates = design.slot_rates(&link, scheme);
-        SchemePlan {
-            scheme,
-            method,
-            status: run.status,
-            asr_bps_hz: design.asr(&link, scheme),
-            smooth_objective_bps_hz: design.smooth_objective(&link, scheme),
-            iterations: run.iterations,
-            history: run.history,
-            audit: audit(mission, scheme, &design),
-            plan_seconds: run.plan_seconds,
-            isr_bps_hz: rates.iter().map(|r| r.secrecy_bps_hz).collect(),
-            codeword_rate_bps_hz: rates.iter().map(|r| r.main_bps_hz).collect(),
-            secrecy_rate_bps_hz: rates.iter().map(|r| r.secrecy_bps_hz).collect(),
-            reliability: None,
-            harvested_mw: rates.iter().map(|r| r.harvested_mw).collect(),
-            design,
-        }
-    }
-}
-
-/// Plan one scheme with `method`.
+/// Plan one scheme with `method`: builds the scheme's planning context (the mission's link
+/// model, once) and hands it to the method's planner.
 ///
 /// WoJ needs its own EH bound (the source alone powers D, docs/model.md section 2): a mission whose
 /// zone is too wide for it is refused here with an [`InputError`].
@@ -148,66 +52,86 @@ pub fn plan_scheme(
     mission: &Mission,
     scheme: Scheme,
     method: Method,
-) -> anyhow::Result<SchemePlan> {
+) -> crate::error::Result<SchemePlan> {
     let started = Instant::now();
+    let planning = Planning::nominal(mission);
     if !scheme.has_jammer() {
-        let link = mission.link_model();
-        let bound = link.eh_zone_radius_bound(mission.source.peak_power_mw);
-        let zone = mission.geometry.zone_radius;
-        if bound.is_none_or(|r| zone > r) {
-            return Err(InputError::new(
-                "(mission)",
-                "geometry.zone_radius",
-                zone.to_string(),
-                format!(
-                    "WoJ cannot harvest at the zone edge: with the source alone at peak power ({} mW) and zeta = 0 it needs zone_radius <= {} (docs/model.md section 2)",
-                    mission.source.peak_power_mw,
-                    bound.map(|r| format!("{r:.4}")).unwrap_or_else(|| "(unreachable)".into())
-                ),
-            )
-            .into());
-        }
+        check_woj_zone(&planning)?;
     }
     if mission.planner.targets.any() {
         if method != Method::EhAware {
             return Err(InputError::new(
-                "(mission)",
+                mission.origin(),
                 "planner.method",
                 method.to_string(),
                 "outage targets (planner.*_outage_max) are planned by the eh-aware method only",
             )
             .into());
         }
-        return reliable::plan(mission, scheme);
+        return reliable::plan(&planning, scheme);
     }
     let (design, run) = match method {
-        Method::Baseline => {
-            let design = baseline(mission, scheme);
-            let link = mission.link_model();
-            let init = HistoryEntry {
-                iteration: 0,
-                block: Block::Init,
-                asr_bps_hz: design.asr(&link, scheme),
-                objective_bps_hz: design.smooth_objective(&link, scheme),
-                solver_status: StepStatus::ClosedForm,
-                seconds: started.elapsed().as_secs_f64(),
-                accepted: true,
-                note: String::new(),
-            };
-            let run = PlannerRun {
-                status: PlanStatus::NotOptimised,
-                history: vec![init],
-                iterations: 0,
-                plan_seconds: started.elapsed().as_secs_f64(),
-            };
-            (design, run)
-        }
-        Method::Paper => paper::plan(mission, scheme)?,
-        Method::EhAware => eh_aware::plan(&planning::Planning::nominal(mission), scheme)?,
+        Method::Baseline => baseline_run(&planning, scheme, started),
+        Method::Paper => paper::plan(&planning, scheme)?,
+        Method::EhAware => eh_aware::plan(&planning, scheme)?,
     };
     Ok(SchemePlan::from_design(
-        mission, scheme, method, design, run,
+        mission,
+        &planning.link,
+        scheme,
+        method,
+        design,
+        run,
     ))
+}
+
+/// Refuse a mission whose zone is too wide for WoJ to harvest at its edge.
+fn check_woj_zone(planning: &Planning) -> Result<(), Infeasible> {
+    let mission = planning.mission;
+    let bound = planning
+        .link
+        .eh_zone_radius_bound(mission.source.peak_power_mw);
+    let zone = mission.geometry.zone_radius;
+    if bound.is_none_or(|r| zone > r) {
+        let at = InputError::new(
+            mission.origin(),
+            "geometry.zone_radius",
+            zone.to_string(),
+            format!(
+                "WoJ cannot harvest at the zone edge: with the source alone at peak power ({} mW) and zeta = 0 it needs zone_radius <= {} (docs/model.md section 2)",
+                mission.source.peak_power_mw,
+                bound.map(|r| format!("{r:.4}")).unwrap_or_else(|| "(unreachable)".into())
+            ),
+        );
+        return Err(Infeasible {
+            at,
+            reachable: bound,
+        });
+    }
+    Ok(())
+}
+
+/// The `baseline` method: the baseline design, not optimised, with its one history entry.
+fn baseline_run(planning: &Planning, scheme: Scheme, started: Instant) -> (Design, PlannerRun) {
+    let design = baseline(planning, scheme);
+    let link = &planning.link;
+    let init = HistoryEntry {
+        iteration: 0,
+        block: Block::Init,
+        asr_bps_hz: design.asr(link, scheme),
+        objective_bps_hz: design.smooth_objective(link, scheme),
+        solver_status: StepStatus::ClosedForm,
+        seconds: started.elapsed().as_secs_f64(),
+        accepted: true,
+        note: String::new(),
+    };
+    let run = PlannerRun {
+        status: PlanStatus::NotOptimised,
+        history: vec![init],
+        iterations: 0,
+        plan_seconds: started.elapsed().as_secs_f64(),
+    };
+    (design, run)
 }
 
 /// Plan `schemes` with `method`. The schemes are independent: they are planned in parallel
@@ -217,8 +141,8 @@ pub fn plan_schemes(
     mission: &Mission,
     schemes: &[Scheme],
     method: Method,
-) -> anyhow::Result<Vec<SchemePlan>> {
-    use anyhow::Context;
+) -> crate::error::Result<Vec<SchemePlan>> {
+    use crate::error::Context;
     use rayon::prelude::*;
     let plans = schemes
         .par_iter()
@@ -226,12 +150,13 @@ pub fn plan_schemes(
             plan_scheme(mission, s, method)
                 .with_context(|| format!("planning {s} with the {method} method"))
         })
-        .collect::<anyhow::Result<Vec<_>>>()?;
+        .collect::<crate::error::Result<Vec<_>>>()?;
     warn_solver_failures(&plans);
     Ok(plans)
 }
 
-/// Warn on stderr about each plan whose solver failed (it holds the last good iterate).
+/// Warn on stderr about each plan whose solver failed (it holds the last good iterate) and
+/// each plan that never transmits (its secrecy rate is 0 in every slot).
 pub fn warn_solver_failures(plans: &[SchemePlan]) {
     for p in plans {
         if p.status == PlanStatus::SolverFailure {
@@ -240,7 +165,26 @@ pub fn warn_solver_failures(plans: &[SchemePlan]) {
                 p.scheme
             );
         }
+        if let Some(why) = never_transmits(p) {
+            crate::errln!("warning: {}: {why}", p.scheme);
+        }
     }
+}
+
+/// Why a plan never transmits, in words, or `None` when some slot carries a secret.
+pub fn never_transmits(plan: &SchemePlan) -> Option<String> {
+    if plan.secrecy_rate_bps_hz.iter().any(|&r| r > 0.0) {
+        return None;
+    }
+    let n = plan.secrecy_rate_bps_hz.len();
+    Some(match &plan.reliability {
+        Some(_) => format!(
+            "the plan never transmits: at these outage targets no slot's code has a positive secrecy rate (0 of {n} slots), so it delivers nothing; loosen planner.secrecy_outage_max or planner.connection_outage_max (docs/outage.md)"
+        ),
+        None => format!(
+            "the plan never transmits: the worst-case eavesdropper's rate is at least the main rate in all {n} slots, so its ASR is 0"
+        ),
+    })
 }
 
 /// The summary table `uavsim plan` prints: one row per scheme.

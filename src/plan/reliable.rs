@@ -28,18 +28,18 @@
 //! `R_B = I_M` of the mean channel, without `secrecy_outage_max` the threshold is `I_E_max`,
 //! without `eh_outage_max` zeta is EH-tight for the mean channel.
 
+use super::context::{GainModel, Planning};
 use super::eh_aware::{self, Climb};
-use super::planning::{GainModel, Planning};
-use super::{PlannerRun, SchemePlan};
 use crate::channel::outage::{GainLaw, OutageModel};
 use crate::channel::{Channel, ChannelMode};
 use crate::design::Design;
-use crate::error::InputError;
+use crate::error::{Infeasible, InputError};
 use crate::geom::Vec2;
 use crate::link::{LinkModel, Scheme, SlotGains, WiretapCode};
-use crate::mission::{Method, Mission, OutageTargets};
+use crate::mission::{Method, OutageTargets};
+use crate::plan_file::{PlannerRun, Reliability, SchemePlan};
 use rayon::prelude::*;
-use serde::{Deserialize, Serialize};
+
 use std::sync::Arc;
 
 /// A slot's EH level is at least its floor plus this (probability): the floor is reached only
@@ -71,37 +71,6 @@ const OUTAGE_CLIMB: Climb = Climb {
 };
 /// Bisection steps on the common EH level `e*`.
 const LEVEL_BISECTION_STEPS: usize = 60;
-
-/// What a plan with outage targets predicts (the plan file's `reliability`).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct Reliability {
-    /// The targets (absent ones absent) and the margin.
-    pub targets: OutageTargets,
-    /// Predicted share of transmitting slots that D cannot decode.
-    pub connection_outage: f64,
-    /// Predicted share of transmitting slots whose secret leaks to the worst eavesdropper of
-    /// the disc (the value `secrecy_outage_max` binds).
-    pub secrecy_outage_worst: f64,
-    /// The same for an eavesdropper uniform in the disc, as the simulator draws it.
-    pub secrecy_outage: f64,
-    /// Predicted share of all slots that harvest less than Psi_H.
-    pub eh_outage: f64,
-    /// Predicted securely delivered ASR `(1/N) sum R_S (1 - p_conn)(1 - p_secrecy)`
-    /// (bits/s/Hz), the eavesdropper uniform in the disc.
-    pub delivered_asr_bps_hz: f64,
-    /// Slots in which the source transmits (`R_S > 0`).
-    pub transmitting_slots: usize,
-    /// Each slot's EH outage level `e_n` the plan was made for.
-    pub eh_levels: Vec<f64>,
-    /// Which candidate delivers more and is the plan: `outage-planned` (D1) or `nominal` (D0
-    /// with exact codes and zeta at the EH levels).
-    pub candidate: String,
-    /// The back-off baseline: the nominal plan (routes, powers, zeta unchanged) with its codes
-    /// at the same quantiles; its predicted delivered ASR (bits/s/Hz) and EH outage (it keeps
-    /// the mean-channel zeta, so it does not try to meet the EH target).
-    pub backoff_delivered_asr_bps_hz: f64,
-    pub backoff_eh_outage: f64,
-}
 
 /// The planned outage levels of the targets: `(1 - margin)` times each target.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -200,13 +169,13 @@ impl GainModel for OutageGains {
 impl OutageGains {
     /// The tables of `scheme` at the planned levels, and the harvest factors.
     fn new(
-        mission: &Mission,
+        planning: &Planning,
         channel: &Channel,
         scheme: Scheme,
         levels: &Levels,
         harvest_factor: Vec<f64>,
     ) -> OutageGains {
-        let range = distance_range(&mission.link_model(), mission.geometry.zone_radius);
+        let range = distance_range(&planning.link, planning.mission.geometry.zone_radius);
         let table = |p: Option<f64>, share: f64, upper: bool| {
             p.map(|p| QuantileTable::new(channel, range, p * share, upper))
         };
@@ -488,12 +457,12 @@ fn harvest_factors(
 
 /// Refuse a plan that cannot reach the EH target: the key, the target and the smallest target
 /// this planner reaches on the mission.
-fn unreachable_eh(mission: &Mission, scheme: Scheme, smallest_share: f64) -> InputError {
-    let t = &mission.planner.targets;
+fn unreachable_eh(planning: &Planning, scheme: Scheme, smallest_share: f64) -> Infeasible {
+    let t = &planning.mission.planner.targets;
     // Rounded up to the 4 decimals shown, so that the value shown is itself reachable.
     let smallest = (smallest_share / (1.0 - t.outage_margin) * 1e4).ceil() / 1e4;
-    InputError::new(
-        "(mission)",
+    let at = InputError::new(
+        planning.mission.origin(),
         "planner.eh_outage_max",
         t.eh_outage_max.map(|x| x.to_string()).unwrap_or_default(),
         format!(
@@ -501,34 +470,38 @@ fn unreachable_eh(mission: &Mission, scheme: Scheme, smallest_share: f64) -> Inp
             smallest.min(1.0),
             t.outage_margin
         ),
-    )
+    );
+    Infeasible {
+        at,
+        reachable: Some(smallest.min(1.0)),
+    }
 }
 
-/// Plan `scheme` on `mission` with its outage targets (module docs); the plan's method is
-/// `eh-aware`.
-pub fn plan(mission: &Mission, scheme: Scheme) -> anyhow::Result<SchemePlan> {
+/// Plan `scheme` on the nominal planning's mission with its outage targets (module docs); the
+/// plan's method is `eh-aware`.
+pub fn plan(nominal: &Planning, scheme: Scheme) -> crate::error::Result<SchemePlan> {
     let started = std::time::Instant::now();
+    let mission = nominal.mission;
     let targets = mission.planner.targets;
     let levels = Levels::of(&targets);
-    let model = OutageModel::new(mission, ChannelMode::Stochastic);
-    let nominal = Planning::nominal(mission);
-    let (d0, _) = eh_aware::plan(&nominal, scheme)?;
+    let model = OutageModel::new(mission, &nominal.link, ChannelMode::Stochastic);
+    let (d0, _) = eh_aware::plan(nominal, scheme)?;
     let n = d0.slots();
     let eh_levels = match levels.eh {
         Some(share) => levels_for_share(&eh_floors(&model, scheme, &d0), share)
-            .map_err(|smallest| unreachable_eh(mission, scheme, smallest))?,
+            .map_err(|smallest| unreachable_eh(nominal, scheme, smallest))?,
         None => vec![1.0; n],
     };
     let factors = match levels.eh {
         Some(_) => harvest_factors(&model, scheme, &d0, &eh_levels),
         None => vec![1.0; n],
     };
-    let gains = OutageGains::new(mission, &model.channel, scheme, &levels, factors);
-    let planning = Planning::with_model(mission, Arc::new(gains));
+    let gains = OutageGains::new(nominal, &model.channel, scheme, &levels, factors);
+    let planning = nominal.with_model(Arc::new(gains));
     let start = vec![("nominal plan".into(), d0.clone())];
     // D1's climb (one thread: the conic solves) beside D0's exact codes and the back-off
     // baseline (the rest of the pool); each is deterministic, so the pair is too.
-    let (climbed, (nominal, backoff)) = rayon::join(
+    let (climbed, (nominal_codes, backoff)) = rayon::join(
         || eh_aware::plan_from(&planning, scheme, start, OUTAGE_CLIMB, started),
         || {
             (
@@ -552,11 +525,12 @@ pub fn plan(mission: &Mission, scheme: Scheme) -> anyhow::Result<SchemePlan> {
     // The one that delivers more (D0 on a tie).
     let (candidate, mut best) = match outage_planned {
         Some(p)
-            if p.reliability.delivered_asr_bps_hz > nominal.reliability.delivered_asr_bps_hz =>
+            if p.reliability.delivered_asr_bps_hz
+                > nominal_codes.reliability.delivered_asr_bps_hz =>
         {
             ("outage-planned", p)
         }
-        _ => ("nominal", nominal),
+        _ => ("nominal", nominal_codes),
     };
     best.reliability.candidate = candidate.to_string();
     best.reliability.backoff_delivered_asr_bps_hz = backoff.delivered_asr_bps_hz;
@@ -565,7 +539,14 @@ pub fn plan(mission: &Mission, scheme: Scheme) -> anyhow::Result<SchemePlan> {
         plan_seconds: started.elapsed().as_secs_f64(),
         ..run
     };
-    let mut plan = SchemePlan::from_design(mission, scheme, Method::EhAware, best.design, run);
+    let mut plan = SchemePlan::from_design(
+        mission,
+        &nominal.link,
+        scheme,
+        Method::EhAware,
+        best.design,
+        run,
+    );
     plan.codeword_rate_bps_hz = best.codes.iter().map(|c| c.codeword_bps_hz).collect();
     plan.secrecy_rate_bps_hz = best.codes.iter().map(|c| c.secrecy_bps_hz).collect();
     plan.reliability = Some(best.reliability);

@@ -28,10 +28,10 @@
 //! next solve could be infeasible outright (with EH tight the discs and the speed limits leave
 //! a single point) and fail.
 
-use super::conic::{Affine, ConicProblem, Var, VarBlock};
 use super::AUDIT_TOLERANCE;
 use crate::geom::Vec2;
 use crate::link::{LinkModel, Scheme, SlotDesign};
+use crate::solve::conic::{Affine, ConicProblem, Var, VarBlock};
 
 /// `ln(1 + e^x)`, without overflow.
 pub fn softplus(x: f64) -> f64 {

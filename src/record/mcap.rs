@@ -36,9 +36,9 @@ use super::colors;
 use super::proto::{self, Schema};
 use super::series::{scheme_color, Shade};
 use super::{MissionRecord, PlannedSlotRecord, RecordEnd, SchemeRecord, Sink};
+use crate::error::{Context, Error, Result};
 use crate::geom::Vec2;
 use crate::sim::flight::FlownRun;
-use anyhow::{Context, Result};
 use foxglove::messages::{
     line_primitive, packed_element_field::NumericType, Color, CubePrimitive, CylinderPrimitive,
     Duration, FrameTransform, FrameTransforms, LinePrimitive, PackedElementField, Point3,
@@ -341,10 +341,10 @@ impl McapSink {
 
     fn write_foxglove_to<T: Encode>(&mut self, ch: usize, time_ns: u64, msg: &T) -> Result<()>
     where
-        T::Error: Send + Sync + 'static,
+        T::Error: std::fmt::Display,
     {
         self.buf.clear();
-        msg.encode(&mut self.buf)?;
+        msg.encode(&mut self.buf).map_err(Error::other)?;
         self.write_buf_to(ch, time_ns)
     }
 

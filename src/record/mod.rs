@@ -33,12 +33,12 @@ pub mod rerun_blueprint;
 pub mod series;
 
 use crate::channel::ChannelMode;
+use crate::error::{Context, Result};
 use crate::geom::Vec2;
 use crate::link::{LinkModel, Scheme, SlotRates, WiretapCode};
 use crate::mission::Mission;
-use crate::plan::{PlanFile, SchemePlan};
+use crate::plan_file::{PlanFile, SchemePlan};
 use crate::sim::flight::FlownRun;
-use anyhow::{Context, Result};
 use rayon::prelude::*;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -485,7 +485,7 @@ impl<'a> Recorder<'a> {
     ) -> Result<Recorder<'a>> {
         check_name(name)?;
         check_plan(plan)?;
-        anyhow::ensure!(
+        crate::ensure!(
             selection.runs.len() == plan.schemes.len(),
             "a run selection for each of the {} schemes",
             plan.schemes.len()
@@ -549,13 +549,13 @@ impl<'a> Recorder<'a> {
             .headers
             .get(self.done)
             .with_context(|| format!("{scheme}: every scheme was recorded already"))?;
-        anyhow::ensure!(
+        crate::ensure!(
             header.scheme() == scheme,
             "{scheme} given where the plan's next scheme is {}",
             header.scheme()
         );
         let given: Vec<usize> = runs.iter().map(|r| r.run).collect();
-        anyhow::ensure!(
+        crate::ensure!(
             given == header.runs && runs.iter().all(|r| r.scheme == scheme),
             "{scheme}: runs {given:?} given, {:?} selected",
             header.runs
@@ -565,7 +565,7 @@ impl<'a> Recorder<'a> {
             .iter()
             .find(|r| r.slots.len() != n || r.slots.iter().enumerate().any(|(k, s)| s.slot != k))
         {
-            anyhow::bail!("{scheme} run {}: not slots 0..{n} in order", r.run);
+            crate::bail!("{scheme} run {}: not slots 0..{n} in order", r.run);
         }
         for r in runs {
             let key = (
@@ -593,7 +593,7 @@ impl<'a> Recorder<'a> {
 
     /// Finish every sink, then rename every file into place; returns the final paths.
     pub fn finish(self) -> Result<Vec<PathBuf>> {
-        anyhow::ensure!(
+        crate::ensure!(
             self.done == self.headers.len(),
             "{} of {} schemes recorded",
             self.done,

@@ -32,6 +32,7 @@
 
 use super::series::{self, scheme_color, series_name, Family, Quantity, Shade};
 use super::{colors, MissionRecord, PlannedSlotRecord, RecordEnd, SchemeRecord, Sink};
+use crate::error::{Context, Result};
 use crate::geom::Vec2;
 use crate::link::Scheme;
 use crate::sim::flight::{FlownRun, FlownSlot};
@@ -43,7 +44,6 @@ use ::rerun::{
     AnyValues, Color, Ellipsoids3D, LineStrips3D, Points3D, Radius, RecordingStream, Scalars,
     SeriesLines, TextDocument, TimeColumn,
 };
-use anyhow::{Context, Result};
 use std::fs::File;
 use std::io::{BufWriter, Write as _};
 use std::ops::Range;
@@ -569,7 +569,7 @@ impl RerunSink {
             };
             let values = groups.remove(&group).unwrap_or_default();
             let field = ::rerun::ComponentIdentifier::try_new(&field)
-                .map_err(|e| anyhow::anyhow!("property {key}: {e}"))?;
+                .map_err(|e| crate::error::Error::other(format!("property {key}: {e}")))?;
             let values =
                 values.with_component::<::rerun::components::Text>(field, [value.as_str()]);
             groups.insert(group, values);
@@ -672,9 +672,9 @@ impl Sink for RerunSink {
         self.send_run_links(s, others, "other_runs")?;
         self.send_plots(s)?;
         // At most one scheme's data in flight: wait until the file sink has encoded it.
-        self.rec
-            .flush_blocking()
-            .map_err(|e| anyhow::anyhow!("writing {}: {e}", self.path.display()))
+        self.rec.flush_blocking().map_err(|e| {
+            crate::error::Error::other(format!("writing {}: {e}", self.path.display()))
+        })
     }
 
     fn finish(self: Box<Self>, end: &RecordEnd) -> Result<()> {
@@ -705,11 +705,11 @@ impl Sink for RerunSink {
             )?;
         }
         rec.flush_blocking()
-            .map_err(|e| anyhow::anyhow!("writing {}: {e}", path.display()))?;
+            .map_err(|e| crate::error::Error::other(format!("writing {}: {e}", path.display())))?;
         drop(rec);
         let mut s = state.lock().unwrap_or_else(|p| p.into_inner());
         if let Some(e) = s.error.take() {
-            anyhow::bail!("writing {}: {e}", path.display());
+            crate::bail!("writing {}: {e}", path.display());
         }
         let mut encoder = s
             .encoder

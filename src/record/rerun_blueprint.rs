@@ -19,6 +19,7 @@
 use super::rerun::{entity, KEY_ENTITY};
 use super::series::Family;
 use super::MissionRecord;
+use crate::error::{Context, Result};
 use crate::geom::Vec2;
 use ::rerun::external::re_sdk_types::blueprint::archetypes::{
     ContainerBlueprint, EyeControls3D, PanelBlueprint, PlotLegend, TimePanelBlueprint,
@@ -31,7 +32,6 @@ use ::rerun::external::re_sdk_types::blueprint::components::{
 };
 use ::rerun::external::re_sdk_types::components::{Name, Position3D, Vector3D, Visible};
 use ::rerun::external::re_sdk_types::datatypes::{Bool, Float32, Uuid};
-use anyhow::{Context, Result};
 
 /// Share of the width the 3D view takes beside the plots.
 const SCENE_SHARE: f32 = 0.55;

@@ -250,7 +250,7 @@ impl Flight {
     /// A plan file's scheme: its design and its wiretap codes.
     pub fn of_plan(
         mission: &Mission,
-        plan: &crate::plan::SchemePlan,
+        plan: &crate::plan_file::SchemePlan,
         rates: RateModel,
         channel: Channel,
     ) -> Flight {

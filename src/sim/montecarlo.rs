@@ -23,8 +23,8 @@ use crate::link::RateModel;
 use crate::link::Scheme;
 use crate::mission::Method;
 use crate::mission::{Environment, Mission, SmallScale};
-use crate::plan::reliable::Reliability;
-use crate::plan::SchemePlan;
+use crate::plan_file::Reliability;
+use crate::plan_file::SchemePlan;
 use crate::sim::flight::{draw_eve_position, run_rng, Flight, FlownRun, FlownSlot};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rayon::prelude::*;
@@ -614,7 +614,7 @@ impl Summary {
 
 impl MonteCarlo {
     /// Every run's outcome as CSV (one row per scheme and run).
-    pub fn per_run_csv(&self) -> anyhow::Result<Vec<u8>> {
+    pub fn per_run_csv(&self) -> crate::error::Result<Vec<u8>> {
         let mut w = csv::Writer::from_writer(Vec::new());
         w.write_record([
             "scheme",
@@ -648,6 +648,6 @@ impl MonteCarlo {
                 ])?;
             }
         }
-        w.into_inner().map_err(|e| anyhow::anyhow!("{e}"))
+        w.into_inner().map_err(|e| crate::error::Error::from(e))
     }
 }

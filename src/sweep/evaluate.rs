@@ -14,7 +14,8 @@ use crate::channel::Channel;
 use crate::link::{average, Scheme};
 use crate::mission::Method;
 use crate::mission::Mission;
-use crate::plan::{plan_scheme, SchemePlan};
+use crate::plan::plan_scheme;
+use crate::plan_file::SchemePlan;
 use crate::sim::flight::Flight;
 use crate::sim::montecarlo::{run_flight, summarise_scheme};
 use indicatif::ProgressBar;
@@ -113,7 +114,7 @@ struct SchemeOutcome {
 }
 
 /// Run `f`, turning a panic into an error message.
-fn guarded<T>(what: &str, f: impl FnOnce() -> anyhow::Result<T>) -> Result<T, String> {
+fn guarded<T>(what: &str, f: impl FnOnce() -> crate::error::Result<T>) -> Result<T, String> {
     match catch_unwind(AssertUnwindSafe(f)) {
         Ok(Ok(v)) => Ok(v),
         Ok(Err(e)) => Err(format!("{what}: {e:#}")),
@@ -316,7 +317,7 @@ mod tests {
     #[test]
     fn errors_and_panics_become_messages() {
         assert_eq!(guarded("x", || Ok(3)), Ok(3));
-        let e = guarded::<()>("planner", || anyhow::bail!("no plan")).unwrap_err();
+        let e = guarded::<()>("planner", || crate::bail!("no plan")).unwrap_err();
         assert_eq!(e, "planner: no plan");
         let e = guarded::<()>("simulator", || panic!("index out of range")).unwrap_err();
         assert_eq!(e, "simulator panicked: index out of range");

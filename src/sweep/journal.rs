@@ -10,7 +10,7 @@
 use super::evaluate::PointRecord;
 use super::shard::Shard;
 use crate::error::InputError;
-use anyhow::{Context, Result};
+use crate::error::{Context, Result};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::fs::{File, OpenOptions};

@@ -11,7 +11,7 @@ use super::manifest::Manifest;
 use super::output::{write_output, MANIFEST_FILE, RESULTS_FILE, TIMINGS_FILE};
 use super::shard::Shard;
 use crate::error::InputError;
-use anyhow::{Context, Result};
+use crate::error::{Context, Result};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 

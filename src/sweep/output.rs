@@ -6,8 +6,8 @@
 use super::evaluate::{results_header, PointRecord, TIMING_COLUMNS};
 use super::manifest::Manifest;
 use super::plots;
+use crate::error::Result;
 use crate::output;
-use anyhow::Result;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
@@ -25,7 +25,7 @@ pub fn csv_bytes<'a>(
     for r in rows {
         w.write_record(r)?;
     }
-    w.into_inner().map_err(|e| anyhow::anyhow!("{e}"))
+    w.into_inner().map_err(|e| crate::error::Error::from(e))
 }
 
 /// Write the output files of `records` (sorted by point; rows within a point are in scheme

@@ -16,8 +16,8 @@ use super::spec::{PlotQuantity, PlotSpec, SweepSpec};
 use crate::chart::{
     scheme_colour, write_figure, BandStyle, Columns, Curve, Dash, LineChart, Marker, Panel, Stroke,
 };
+use crate::error::Result;
 use crate::link::Scheme;
-use anyhow::Result;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 

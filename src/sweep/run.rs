@@ -14,7 +14,7 @@ use super::output::write_output;
 use super::shard::Shard;
 use super::spec::Sweep;
 use crate::error::InputError;
-use anyhow::{Context, Result};
+use crate::error::{Context, Result};
 use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 use std::collections::BTreeMap;

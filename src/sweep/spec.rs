@@ -514,14 +514,8 @@ impl Sweep {
     /// Read and validate a sweep file.
     pub fn load(path: &Path) -> Result<Sweep, InputError> {
         let origin = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| {
-            InputError::new(
-                &origin,
-                "(file)",
-                "(unreadable)",
-                format!("cannot read the sweep file: {e}"),
-            )
-        })?;
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| InputError::unreadable(path, "sweep file", &e))?;
         let dir = path.parent().unwrap_or(Path::new(""));
         Sweep::from_toml_str(&text, &origin, dir)
     }

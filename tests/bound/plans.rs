@@ -7,6 +7,7 @@ use uavsim::audit::audit;
 use uavsim::bound::{gap, scheme_bound};
 use uavsim::mission::{Method, Mission, Override};
 use uavsim::plan::plan_schemes;
+use uavsim::plan::Planning;
 use uavsim::{Design, Scheme};
 
 const RESULTS: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tools/yardstick/results");
@@ -82,7 +83,7 @@ fn yardstick_design(m: &Mission, scheme: Scheme, s: &serde_json::Value) -> Desig
             .collect()
     };
     let q_j = if s["q_j"].is_null() {
-        uavsim::plan::baseline(m, scheme).q_j
+        uavsim::plan::baseline(&Planning::nominal(&m), scheme).q_j
     } else {
         route("q_j")
     };

@@ -7,7 +7,7 @@ use super::{read_csv, run_figures, scratch, BIN, SHORT};
 use std::collections::HashMap;
 use std::path::Path;
 use std::process::Command;
-use uavsim::plan::{PlanFile, SchemePlan};
+use uavsim::plan_file::{PlanFile, SchemePlan};
 
 fn num(s: &str) -> f64 {
     s.parse().unwrap_or_else(|_| panic!("not a number: {s:?}"))

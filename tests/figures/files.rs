@@ -32,7 +32,7 @@ fn png_colours<const K: usize>(
     path: &Path,
     colours: &[[u8; 3]; K],
 ) -> (u32, u32, [usize; K], usize) {
-    let (pixels, width, height) = crate::pixels::rgb_pixels(path);
+    let (pixels, width, height) = crate::support::pixels::rgb_pixels(path);
     let mut counts = [0usize; K];
     let mut distinct = HashSet::new();
     for rgb in pixels {

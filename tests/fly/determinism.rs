@@ -200,7 +200,7 @@ fn plan_and_fly_works_with_the_default_method() {
         ],
         "2",
     );
-    let plan = uavsim::plan::PlanFile::read(&dir.join("paper.plan.json")).unwrap();
+    let plan = uavsim::plan_file::PlanFile::read(&dir.join("paper.plan.json")).unwrap();
     assert_eq!(plan.schemes.len(), 3);
     let summary: serde_json::Value =
         serde_json::from_slice(&std::fs::read(dir.join("paper.summary.json")).unwrap()).unwrap();

@@ -5,6 +5,7 @@ use uavsim::audit::audit;
 use uavsim::geom::Vec2;
 use uavsim::mission::Mission;
 use uavsim::plan::baseline;
+use uavsim::plan::Planning;
 use uavsim::{Design, Scheme};
 
 fn assert_violation(
@@ -33,7 +34,7 @@ fn baseline_passes_the_audit_for_every_scheme() {
         super::paper_with(&["time.slots=40", "geometry.max_speed=10.0"]),
     ] {
         for &scheme in Scheme::all() {
-            let a = audit(&m, scheme, &baseline(&m, scheme));
+            let a = audit(&m, scheme, &baseline(&Planning::nominal(&m), scheme));
             assert_eq!(a.constraints.len(), 15);
             assert!(a.max_violation < 1e-12, "{scheme}: {:?}", a.worst());
         }
@@ -44,7 +45,7 @@ fn baseline_passes_the_audit_for_every_scheme() {
 fn baseline_with_short_time_turns_midway_and_stays_feasible() {
     // 60 moves of 0.1 (6.0 in all) cannot reach D and come back (7.21): the source turns midway.
     let m = super::paper_with(&["time.slots=60", "time.duration_s=1.2"]);
-    let d = baseline(&m, Scheme::Fuj);
+    let d = baseline(&Planning::nominal(&m), Scheme::Fuj);
     assert!(audit(&m, Scheme::Fuj, &d).max_violation < 1e-9);
     let closest = d.q_s.iter().map(|q| q.norm()).fold(f64::INFINITY, f64::min);
     assert!(closest > 0.1, "the source should not reach D: {closest}");
@@ -57,7 +58,7 @@ fn baseline_with_short_time_turns_midway_and_stays_feasible() {
 #[test]
 fn power_constraints_c1_to_c4() {
     let m = Mission::paper();
-    let base = baseline(&m, Scheme::Gjt);
+    let base = baseline(&Planning::nominal(&m), Scheme::Gjt);
     let mut d = base.clone();
     d.p_s_mw.iter_mut().for_each(|p| *p += 0.1);
     assert_violation(&m, Scheme::Gjt, &d, "C1", 0.1, None);
@@ -74,7 +75,7 @@ fn power_constraints_c1_to_c4() {
     d.p_j_mw[7] = 2.25;
     assert_violation(&m, Scheme::Gjt, &d, "C4", 0.25, Some(7));
     // WoJ: any jammer power is a violation of C4.
-    let mut d = baseline(&m, Scheme::Woj);
+    let mut d = baseline(&Planning::nominal(&m), Scheme::Woj);
     d.p_j_mw[3] = 0.2;
     assert_violation(&m, Scheme::Woj, &d, "C4", 0.2, Some(3));
 }
@@ -82,7 +83,7 @@ fn power_constraints_c1_to_c4() {
 #[test]
 fn motion_constraints_c5_to_c10() {
     let m = Mission::paper();
-    let base = baseline(&m, Scheme::Fuj);
+    let base = baseline(&Planning::nominal(&m), Scheme::Fuj);
     let mut d = base.clone();
     d.q_s[0].x += 0.01;
     assert_violation(&m, Scheme::Fuj, &d, "C5", 0.01, Some(0));
@@ -110,7 +111,7 @@ fn motion_constraints_c5_to_c10() {
 #[test]
 fn safety_and_zone_constraints_c11_to_c13() {
     let m = Mission::paper();
-    let base = baseline(&m, Scheme::Gjt);
+    let base = baseline(&Planning::nominal(&m), Scheme::Gjt);
     let mut d = base.clone();
     d.q_j[50] = d.q_s[50] + Vec2::new(0.05, 0.0);
     assert_violation(&m, Scheme::Gjt, &d, "C11", 0.1, Some(50));
@@ -122,7 +123,7 @@ fn safety_and_zone_constraints_c11_to_c13() {
     d.q_j[2] = d.q_j[2] * (3.9 / d.q_j[2].norm());
     assert_violation(&m, Scheme::Gjt, &d, "C13", 0.15, Some(2));
     // WoJ ignores the silent jammer's route.
-    let mut d = baseline(&m, Scheme::Woj);
+    let mut d = baseline(&Planning::nominal(&m), Scheme::Woj);
     d.q_j[50] = d.q_s[50];
     assert_eq!(
         audit(&m, Scheme::Woj, &d).get("C11").unwrap().violation,
@@ -133,7 +134,7 @@ fn safety_and_zone_constraints_c11_to_c13() {
 #[test]
 fn psr_and_harvesting_constraints_c14_c15() {
     let m = Mission::paper();
-    let base = baseline(&m, Scheme::Gjt);
+    let base = baseline(&Planning::nominal(&m), Scheme::Gjt);
     let mut d = base.clone();
     d.zeta[5] = -0.1;
     assert_violation(&m, Scheme::Gjt, &d, "C14", 0.1, Some(5));

@@ -18,6 +18,7 @@
 use uavsim::geom::Vec2;
 use uavsim::link::{LinkModel, Scheme, SlotDesign};
 use uavsim::mission::Mission;
+use uavsim::plan::Planning;
 
 fn link() -> LinkModel {
     Mission::paper().link_model()
@@ -146,7 +147,7 @@ fn baseline_asr_matches_model_md_cross_check() {
         (Scheme::Gjt, 0.469),
         (Scheme::Woj, 0.718),
     ] {
-        let asr = uavsim::plan::baseline(&m, scheme).asr(&l, scheme);
+        let asr = uavsim::plan::baseline(&Planning::nominal(&m), scheme).asr(&l, scheme);
         assert!(
             (asr - expected).abs() < 1e-3,
             "{scheme}: {asr} vs {expected}"

@@ -18,8 +18,8 @@ use std::os::unix::process::ExitStatusExt;
 use std::path::{Path, PathBuf};
 use std::process::{Command, ExitStatus, Stdio};
 use std::time::{Duration, Instant};
-use uavsim::plan::{PlanFile, FLY_AUDIT_TOLERANCE};
 use uavsim::plan_and_fly::Outputs;
+use uavsim::plan_file::{PlanFile, FLY_AUDIT_TOLERANCE};
 
 fn scratch(name: &str) -> PathBuf {
     let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR"))

@@ -183,7 +183,7 @@ fn a_fifo_reader_receives_the_whole_file_and_the_fifo_stays() {
     ok(&args);
     let plan = dir.join("plan.json");
     std::fs::write(&plan, reader.received()).unwrap();
-    uavsim::plan::PlanFile::read(&plan).expect("the FIFO's reader got a whole plan file");
+    uavsim::plan_file::PlanFile::read(&plan).expect("the FIFO's reader got a whole plan file");
 
     let plain = dir.join("plain");
     ok(&["record", s(&plan), "--out", s(&plain), "--name", "r"]);
@@ -216,7 +216,7 @@ fn dev_stdout_and_dash_put_the_file_alone_on_stdout() {
     let out = ok(&args);
     let plan = dir.join("plan.json");
     std::fs::write(&plan, &out.stdout).unwrap();
-    uavsim::plan::PlanFile::read(&plan).expect("stdout holds the plan file alone");
+    uavsim::plan_file::PlanFile::read(&plan).expect("stdout holds the plan file alone");
     assert!(text(&out.stderr).contains("wrote standard output"));
     // fly --json - and --csv -, one at a time; both at once are refused.
     let summary = dir.join("summary.json");

@@ -5,8 +5,9 @@
 use std::path::Path;
 use uavsim::mission::Method;
 use uavsim::mission::{Mission, Override};
-use uavsim::plan::{plan_schemes, PlanFile};
+use uavsim::plan::plan_schemes;
 use uavsim::plan_and_fly::reusable_plan;
+use uavsim::plan_file::PlanFile;
 use uavsim::Scheme;
 
 fn mission(sets: &[&str]) -> Mission {

@@ -6,10 +6,11 @@
 
 use uavsim::mission::Method;
 use uavsim::mission::{Mission, Override};
-use uavsim::plan::conic::ConicSettings;
 use uavsim::plan::paper::{initial_design, run, Algorithm1Options, InitialPsr};
-use uavsim::plan::{ConicStatus, StepStatus};
-use uavsim::plan::{PlanFile, PlanStatus, SchemePlan, FLY_AUDIT_TOLERANCE};
+use uavsim::plan::Planning;
+use uavsim::plan_file::{ConicStatus, StepStatus};
+use uavsim::plan_file::{PlanFile, PlanStatus, SchemePlan, FLY_AUDIT_TOLERANCE};
+use uavsim::solve::conic::ConicSettings;
 use uavsim::Scheme;
 
 #[test]
@@ -20,12 +21,16 @@ fn a_solver_failure_is_marked_in_the_plan_file_and_flagged_by_fly() {
             max_iter: 2,
             ..ConicSettings::default()
         },
-        ..Algorithm1Options::from_mission(&m)
+        ..Algorithm1Options::from_mission(&Planning::nominal(&m))
     };
-    let initial = initial_design(&m, Scheme::Fuj, InitialPsr::ScaledTight(0.5));
-    let (design, r) = run(&m, Scheme::Fuj, initial, &options).unwrap();
+    let initial = initial_design(
+        &Planning::nominal(&m),
+        Scheme::Fuj,
+        InitialPsr::ScaledTight(0.5),
+    );
+    let (design, r) = run(&Planning::nominal(&m), Scheme::Fuj, initial, &options).unwrap();
     assert_eq!(r.status, PlanStatus::SolverFailure);
-    let plan = SchemePlan::from_design(&m, Scheme::Fuj, Method::Paper, design, r);
+    let plan = SchemePlan::from_design(&m, &m.link_model(), Scheme::Fuj, Method::Paper, design, r);
     let dir = std::env::temp_dir().join(format!("uavsim-solver-failure-{}", std::process::id()));
     let path = dir.join("failed.plan.json");
     uavsim::output::write_json(&path, &PlanFile::new(m, vec![plan])).unwrap();

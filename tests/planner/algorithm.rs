@@ -5,13 +5,16 @@
 use super::common::mission;
 use uavsim::audit::audit;
 use uavsim::mission::Method;
-use uavsim::plan::conic::ConicSettings;
 use uavsim::plan::paper::{
     block_sequence, initial_design, run, Algorithm1Options, InitialPsr, ROUNDING_TOLERANCE,
 };
-use uavsim::plan::{plan_scheme, HistoryEntry, PlanStatus};
-use uavsim::plan::{Block, AUDIT_TOLERANCE};
-use uavsim::plan::{ConicStatus, StepStatus};
+use uavsim::plan::plan_scheme;
+use uavsim::plan::Planning;
+use uavsim::plan::AUDIT_TOLERANCE;
+use uavsim::plan_file::Block;
+use uavsim::plan_file::{ConicStatus, StepStatus};
+use uavsim::plan_file::{HistoryEntry, PlanStatus};
+use uavsim::solve::conic::ConicSettings;
 use uavsim::Scheme;
 
 /// Every block of every iteration is in the history in order; accepted entries never lower the
@@ -100,9 +103,15 @@ fn from_half_the_tight_zeta_one_productive_iteration_then_frozen() {
     let m = mission(&[]);
     let link = m.link_model();
     for &scheme in Scheme::all() {
-        let initial = initial_design(&m, scheme, InitialPsr::ScaledTight(0.5));
+        let initial = initial_design(&Planning::nominal(&m), scheme, InitialPsr::ScaledTight(0.5));
         let before = initial.smooth_objective(&link, scheme);
-        let (design, r) = run(&m, scheme, initial, &Algorithm1Options::from_mission(&m)).unwrap();
+        let (design, r) = run(
+            &Planning::nominal(&m),
+            scheme,
+            initial,
+            &Algorithm1Options::from_mission(&Planning::nominal(&m)),
+        )
+        .unwrap();
         assert_eq!(r.status, PlanStatus::Converged, "{scheme}");
         check_history(scheme, &r.history, r.iterations);
         let end_of = |k: usize| {
@@ -129,9 +138,15 @@ fn from_half_the_tight_zeta_one_productive_iteration_then_frozen() {
 #[test]
 fn an_infeasible_start_is_refused() {
     let m = mission(&[]);
-    let mut d = initial_design(&m, Scheme::Gjt, InitialPsr::EhTight);
+    let mut d = initial_design(&Planning::nominal(&m), Scheme::Gjt, InitialPsr::EhTight);
     d.p_s_mw[3] = 5.0; // above the peak
-    let err = run(&m, Scheme::Gjt, d, &Algorithm1Options::from_mission(&m)).unwrap_err();
+    let err = run(
+        &Planning::nominal(&m),
+        Scheme::Gjt,
+        d,
+        &Algorithm1Options::from_mission(&Planning::nominal(&m)),
+    )
+    .unwrap_err();
     assert!(err.to_string().contains("C2"), "{err}");
 }
 
@@ -144,10 +159,14 @@ fn a_solver_failure_is_recorded_and_keeps_the_last_good_iterate() {
             max_iter: 2,
             ..ConicSettings::default()
         },
-        ..Algorithm1Options::from_mission(&m)
+        ..Algorithm1Options::from_mission(&Planning::nominal(&m))
     };
-    let initial = initial_design(&m, Scheme::Fuj, InitialPsr::ScaledTight(0.5));
-    let (design, r) = run(&m, Scheme::Fuj, initial, &options).unwrap();
+    let initial = initial_design(
+        &Planning::nominal(&m),
+        Scheme::Fuj,
+        InitialPsr::ScaledTight(0.5),
+    );
+    let (design, r) = run(&Planning::nominal(&m), Scheme::Fuj, initial, &options).unwrap();
     assert_eq!(r.status, PlanStatus::SolverFailure);
     let last = r.history.last().unwrap();
     assert!(
@@ -176,7 +195,14 @@ fn woj_with_a_zone_too_wide_for_the_source_alone_is_refused() {
     // 8.0 is inside the two-UAV bound (9.43) but outside WoJ's (7.08): docs/model.md section 2.
     let m = mission(&["geometry.zone_radius=8.0"]);
     let err = plan_scheme(&m, Scheme::Woj, Method::Paper).unwrap_err();
-    assert!(err.downcast_ref::<uavsim::InputError>().is_some(), "{err}");
+    match err.innermost() {
+        uavsim::error::Error::Infeasible(e) => {
+            let reachable = e.reachable.expect("the largest zone WoJ reaches");
+            assert!((reachable - 7.08).abs() < 0.005, "{reachable}");
+        }
+        other => panic!("not an infeasible mission: {other}"),
+    }
+    assert_eq!(err.exit_code(), uavsim::error::exit_code::BAD_INPUT);
     assert!(err.to_string().contains("7.08"), "{err}");
 }
 
@@ -190,9 +216,15 @@ fn the_other_missions_plan_feasibly() {
     ] {
         let m = mission(&sets);
         for &scheme in Scheme::all() {
-            let initial = initial_design(&m, scheme, InitialPsr::ScaledTight(0.5));
-            let (design, r) =
-                run(&m, scheme, initial, &Algorithm1Options::from_mission(&m)).unwrap();
+            let initial =
+                initial_design(&Planning::nominal(&m), scheme, InitialPsr::ScaledTight(0.5));
+            let (design, r) = run(
+                &Planning::nominal(&m),
+                scheme,
+                initial,
+                &Algorithm1Options::from_mission(&Planning::nominal(&m)),
+            )
+            .unwrap();
             assert_ne!(r.status, PlanStatus::SolverFailure, "{sets:?} {scheme}");
             check_history(scheme, &r.history, r.iterations);
             assert!(
@@ -207,15 +239,19 @@ fn the_other_missions_plan_feasibly() {
 fn the_initial_point_is_the_baseline_unless_it_cannot_harvest() {
     let m = mission(&[]);
     for &scheme in Scheme::all() {
-        let d = initial_design(&m, scheme, InitialPsr::EhTight);
-        assert_eq!(d, uavsim::plan::baseline(&m, scheme), "{scheme}");
+        let d = initial_design(&Planning::nominal(&m), scheme, InitialPsr::EhTight);
+        assert_eq!(
+            d,
+            uavsim::plan::baseline(&Planning::nominal(&m), scheme),
+            "{scheme}"
+        );
     }
     // alpha = 3: the average source power cannot power D alone near the launch site (WoJ), so
     // the source power is levelled; the budget is kept and EH met.
     let m = mission(&["link.path_loss_exponent=3.0"]);
-    let base = uavsim::plan::baseline(&m, Scheme::Woj);
+    let base = uavsim::plan::baseline(&Planning::nominal(&m), Scheme::Woj);
     assert!(audit(&m, Scheme::Woj, &base).get("C15").unwrap().violation > 1e-3);
-    let d = initial_design(&m, Scheme::Woj, InitialPsr::EhTight);
+    let d = initial_design(&Planning::nominal(&m), Scheme::Woj, InitialPsr::EhTight);
     let a = audit(&m, Scheme::Woj, &d);
     assert!(a.max_violation <= 1e-9, "{:?}", a.worst());
     let mean = d.p_s_mw.iter().sum::<f64>() / d.slots() as f64;

@@ -1,7 +1,7 @@
 //! `uavsim plan`: the plan file and the summary table.
 
 use std::process::Command;
-use uavsim::plan::PlanFile;
+use uavsim::plan_file::PlanFile;
 
 fn uavsim() -> Command {
     Command::new(env!("CARGO_BIN_EXE_uavsim"))

@@ -7,13 +7,13 @@
 use super::common::{mission, missions, random_design, rng};
 use rand::RngExt;
 use uavsim::mission::Method;
+use uavsim::plan::context::Planning;
 use uavsim::plan::eh_aware::power_step::{
     dual_allocate, eh_tight_slot_value, power_step, upper_hull, PowerCandidate,
 };
 use uavsim::plan::eh_aware::MIN_GAIN_BPS_HZ;
 use uavsim::plan::plan_scheme;
-use uavsim::plan::planning::Planning;
-use uavsim::plan::Block;
+use uavsim::plan_file::Block;
 use uavsim::{audit::audit, Scheme};
 
 /// The audit tolerance the issue asks of every plan.
@@ -192,7 +192,7 @@ fn eh_aware_is_the_default_method() {
         String::from_utf8_lossy(&out.stderr)
     );
     assert!(String::from_utf8_lossy(&out.stdout).contains("eh-aware"));
-    let file = uavsim::plan::PlanFile::read(&path).unwrap();
+    let file = uavsim::plan_file::PlanFile::read(&path).unwrap();
     assert_eq!(file.schemes[0].method, Method::EhAware);
     assert!(file.schemes[0]
         .history
@@ -202,7 +202,7 @@ fn eh_aware_is_the_default_method() {
 }
 
 /// A plan with its wall-clock fields set to 0, as JSON.
-fn plan_without_seconds(plan: &uavsim::plan::SchemePlan) -> serde_json::Value {
+fn plan_without_seconds(plan: &uavsim::plan_file::SchemePlan) -> serde_json::Value {
     let mut v = serde_json::to_value(plan).unwrap();
     v["plan_seconds"] = 0.0.into();
     for h in v["history"].as_array_mut().unwrap() {

@@ -13,10 +13,11 @@ use rand::RngExt;
 use uavsim::audit::audit;
 use uavsim::geom::Vec2;
 use uavsim::mission::Mission;
-use uavsim::plan::conic::ConicSettings;
 use uavsim::plan::paper::jammer_trajectory::JammerTrajectorySurrogate;
 use uavsim::plan::paper::source_trajectory::SourceTrajectorySurrogate;
 use uavsim::plan::route::{sigmoid, softplus, RouteConstraints};
+use uavsim::plan::Planning;
+use uavsim::solve::conic::ConicSettings;
 use uavsim::{Design, Scheme};
 
 /// Value, gradient and Hessian of a smooth function of a few of the variables (sparse:
@@ -278,7 +279,7 @@ fn source_block_agrees_with_a_barrier_method() {
                 "{scheme}: start not feasible: {:?}",
                 a.worst()
             );
-            let sur = SourceTrajectorySurrogate::new(&m, scheme, &d);
+            let sur = SourceTrajectorySurrogate::new(&Planning::nominal(&m), scheme, &d);
             let clarabel = sur.solve(&ConicSettings::default());
             assert!(clarabel.solution.is_usable());
 
@@ -377,7 +378,7 @@ fn jammer_block_agrees_with_a_barrier_method() {
         for seed in 0..3 {
             let d = interior_design(&m, scheme, 200 + seed);
             assert!(audit(&m, scheme, &d).max_violation == 0.0);
-            let sur = JammerTrajectorySurrogate::new(&m, scheme, &d);
+            let sur = JammerTrajectorySurrogate::new(&Planning::nominal(&m), scheme, &d);
             let clarabel = sur.solve(&ConicSettings::default());
             assert!(clarabel.solution.is_usable());
 

@@ -9,8 +9,7 @@
 use super::common::{mission, missions, random_design, rng};
 use rand::RngExt;
 use uavsim::audit::audit;
-use uavsim::plan::banded::BandedSettings;
-use uavsim::plan::conic::ConicSettings;
+use uavsim::plan::context::Planning;
 use uavsim::plan::eh_aware::joint::{
     concave_model, joint_step, joint_step_in, polish, ActiveSet, JointSolvers, PolishSettings,
     ReceivedTermBound,
@@ -18,10 +17,11 @@ use uavsim::plan::eh_aware::joint::{
 use uavsim::plan::eh_aware::mode_search::{moves, switch_slots};
 use uavsim::plan::eh_aware::polish_settings;
 use uavsim::plan::paper::{initial_design, InitialPsr};
-use uavsim::plan::planning::Planning;
-use uavsim::plan::PlanStatus;
 use uavsim::plan::AUDIT_TOLERANCE;
-use uavsim::plan::{Block, ConicStatus, StepStatus};
+use uavsim::plan_file::PlanStatus;
+use uavsim::plan_file::{Block, ConicStatus, StepStatus};
+use uavsim::solve::banded::BandedSettings;
+use uavsim::solve::conic::ConicSettings;
 use uavsim::{Design, Scheme};
 
 /// A random design with zeta EH-tight (as every design of `eh-aware` is).
@@ -190,7 +190,7 @@ fn polish_never_lowers_the_asr_and_escapes_the_eh_freeze() {
     let m = mission(&["time.slots=40"]);
     let link = m.link_model();
     for &scheme in Scheme::all() {
-        let start = initial_design(&m, scheme, InitialPsr::EhTight);
+        let start = initial_design(&Planning::nominal(&m), scheme, InitialPsr::EhTight);
         let a0 = start.asr(&link, scheme);
         let mut history = Vec::new();
         let (end, _) = polish(

@@ -8,6 +8,7 @@ use uavsim::audit::audit;
 use uavsim::plan::paper::power::{
     allocate_source_power, jammer_power_block, source_power_block, SourcePowerSlot,
 };
+use uavsim::plan::Planning;
 use uavsim::{Design, Scheme};
 
 const SAMPLES: u64 = 4;
@@ -26,7 +27,7 @@ fn source_power_is_globally_optimal_for_p2() {
             for k in 0..SAMPLES {
                 let mut r = rng(11, k);
                 let d = random_design(&m, scheme, &mut r);
-                let (slots, alloc) = source_power_block(&m, scheme, &d);
+                let (slots, alloc) = source_power_block(&Planning::nominal(&m), scheme, &d);
                 let p = &alloc.power_mw;
                 let lambda = alloc.multiplier;
                 // Feasible: EH lower bound, peak, budget.
@@ -92,7 +93,7 @@ fn source_power_beats_a_brute_force_dual_search() {
     for &scheme in Scheme::all() {
         for k in 0..2 {
             let d = random_design(m, scheme, &mut rng(12, k));
-            let (slots, alloc) = source_power_block(m, scheme, &d);
+            let (slots, alloc) = source_power_block(&Planning::nominal(&m), scheme, &d);
             let brute = |lambda: f64| -> Vec<f64> {
                 slots
                     .iter()
@@ -181,7 +182,7 @@ fn jammer_surrogate_is_a_tight_lower_bound_and_solved_exactly() {
             for k in 0..SAMPLES {
                 let mut r = rng(13, k);
                 let d = random_design(&m, scheme, &mut r);
-                let (slots, alloc) = jammer_power_block(&m, scheme, &d);
+                let (slots, alloc) = jammer_power_block(&Planning::nominal(&m), scheme, &d);
                 let nu = alloc.multiplier;
                 let p = &alloc.power_mw;
                 for (n, s) in slots.iter().enumerate() {
@@ -229,7 +230,7 @@ fn source_power_block_keeps_the_audit_and_the_objective() {
         for &scheme in Scheme::all() {
             for k in 0..SAMPLES {
                 let d = random_design(&m, scheme, &mut rng(14, k));
-                let (_, alloc) = source_power_block(&m, scheme, &d);
+                let (_, alloc) = source_power_block(&Planning::nominal(&m), scheme, &d);
                 let after = Design {
                     p_s_mw: alloc.power_mw,
                     ..d.clone()

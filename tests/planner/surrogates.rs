@@ -6,9 +6,10 @@ use super::common::{missions, perturb, random_design, rng, with_q_j, with_q_s};
 use rand::RngExt;
 use uavsim::audit::audit;
 use uavsim::geom::Vec2;
-use uavsim::plan::conic::ConicSettings;
 use uavsim::plan::paper::jammer_trajectory::JammerTrajectorySurrogate;
 use uavsim::plan::paper::source_trajectory::SourceTrajectorySurrogate;
+use uavsim::plan::Planning;
+use uavsim::solve::conic::ConicSettings;
 use uavsim::Scheme;
 
 const SAMPLES: u64 = 3;
@@ -21,7 +22,7 @@ fn source_surrogate_is_a_global_lower_bound_tight_at_the_expansion_point() {
             for k in 0..SAMPLES {
                 let mut r = rng(21, k);
                 let d = random_design(&m, scheme, &mut r);
-                let sur = SourceTrajectorySurrogate::new(&m, scheme, &d);
+                let sur = SourceTrajectorySurrogate::new(&Planning::nominal(&m), scheme, &d);
                 let at = sur.objective(&d.q_s);
                 let truth = d.smooth_objective(&link, scheme);
                 assert!(
@@ -63,7 +64,7 @@ fn jammer_surrogate_is_a_global_lower_bound_tight_at_the_expansion_point() {
             for k in 0..SAMPLES {
                 let mut r = rng(22, k);
                 let d = random_design(&m, scheme, &mut r);
-                let sur = JammerTrajectorySurrogate::new(&m, scheme, &d);
+                let sur = JammerTrajectorySurrogate::new(&Planning::nominal(&m), scheme, &d);
                 let at = sur.objective(&d.q_j);
                 let truth = d.smooth_objective(&link, scheme);
                 assert!(
@@ -105,10 +106,10 @@ fn route_constraints_are_inner_approximations() {
         for scheme in [Scheme::Fuj, Scheme::Gjt, Scheme::Woj] {
             let mut r = rng(23, 0);
             let d = random_design(&m, scheme, &mut r);
-            let src = SourceTrajectorySurrogate::new(&m, scheme, &d);
+            let src = SourceTrajectorySurrogate::new(&Planning::nominal(&m), scheme, &d);
             let jam = scheme
                 .has_jammer()
-                .then(|| JammerTrajectorySurrogate::new(&m, scheme, &d));
+                .then(|| JammerTrajectorySurrogate::new(&Planning::nominal(&m), scheme, &d));
             let mut inside = 0;
             for n in 1..d.slots() {
                 for _ in 0..40 {
@@ -166,7 +167,7 @@ fn trajectory_blocks_keep_the_audit_and_do_not_lower_the_objective() {
             for k in 0..2 {
                 let d = random_design(&m, scheme, &mut rng(24, k));
                 let before = d.smooth_objective(&link, scheme);
-                let sur = SourceTrajectorySurrogate::new(&m, scheme, &d);
+                let sur = SourceTrajectorySurrogate::new(&Planning::nominal(&m), scheme, &d);
                 let solve = sur.solve(&settings);
                 assert!(
                     solve.solution.is_usable(),
@@ -200,7 +201,7 @@ fn trajectory_blocks_keep_the_audit_and_do_not_lower_the_objective() {
                 }
                 let d = after;
                 let before = t;
-                let sur = JammerTrajectorySurrogate::new(&m, scheme, &d);
+                let sur = JammerTrajectorySurrogate::new(&Planning::nominal(&m), scheme, &d);
                 let solve = sur.solve(&settings);
                 assert!(
                     solve.solution.is_usable(),

@@ -9,7 +9,8 @@ use uavsim::geom::Vec2;
 use uavsim::link::{RateModel, Scheme};
 use uavsim::mission::Method;
 use uavsim::mission::{Mission, Override};
-use uavsim::plan::{plan_scheme, PlanFile};
+use uavsim::plan::plan_scheme;
+use uavsim::plan_file::PlanFile;
 use uavsim::sim::flight::{evaluate_slot, FlownRun, LinkLos, RealisedGains};
 
 /// The embedded paper mission with `planner.method = "baseline"` and `overrides` on top.

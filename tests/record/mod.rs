@@ -9,10 +9,10 @@
 pub mod fixture;
 pub mod viewers;
 
-use anyhow::Result;
 use std::path::{Path, PathBuf};
 use std::process::Command;
-use uavsim::plan::PlanFile;
+use uavsim::error::Result;
+use uavsim::plan_file::PlanFile;
 use uavsim::record::{
     write_recordings, write_recordings_with, Format, MissionRecord, RecordEnd, SchemeRecord, Sink,
 };
@@ -182,7 +182,7 @@ impl Sink for FailAt {
     }
     fn scheme(&mut self, r: &SchemeRecord) -> Result<()> {
         if self.0 == 0 {
-            anyhow::bail!("interrupted at {}", r.scheme());
+            uavsim::bail!("interrupted at {}", r.scheme());
         }
         self.0 -= 1;
         Ok(())
@@ -245,10 +245,7 @@ fn an_error_leaves_no_file_under_a_final_name() {
     bad[0].slots.truncate(10);
     let fresh = dir.join("fresh");
     let err = write_recordings(&fresh, "paper", &inputs.plan, &bad, &formats).unwrap_err();
-    assert!(
-        err.downcast_ref::<uavsim::InputError>().is_some(),
-        "{err:#}"
-    );
+    assert!(err.input().is_some(), "{err}");
     assert!(!fresh.exists() || files_in(&fresh).is_empty());
 }
 

@@ -10,7 +10,7 @@
 //! sets it); otherwise they say that they were skipped and how to run them.
 
 use super::{fixture, recording, scratch, REPO};
-use crate::pixels::rgb_pixels;
+use crate::support::pixels::rgb_pixels;
 use std::io::Write as _;
 use std::path::Path;
 use std::process::Command;

@@ -1,12 +1,12 @@
 //! The joint trust-region step of the `eh-aware` method: all powers and both routes move at
-//! once (docs/derivation.md, "The joint trust-region step").
+//! once (docs/eh-aware.md, "The joint trust-region step").
 //!
 //! Block ascent cannot make a move that needs two blocks at once: a slot that must keep
 //! feeding D can only fly farther from D if its power rises at the same time, and the power
 //! can only rise where another slot's falls. The joint step sees those moves. With zeta
 //! EH-tight (eliminated) and the transmitting slots `A` (secrecy rate > 0) fixed, it solves
 //! one convex program in the scaled change `delta` of every slot's `(P_S, P_J, q_S, q_J)`,
-//! with the banded interior-point method of [`crate::plan::banded`] (every row touches one
+//! with the banded interior-point method of [`crate::solve::banded`] (every row touches one
 //! slot or two neighbours, apart from the two budgets; Clarabel solves the same rows where
 //! that method fails, [`JointSolvers`]):
 //!
@@ -39,14 +39,14 @@ use crate::design::Design;
 use crate::geom::Vec2;
 use crate::link::{LinkModel, Scheme};
 use crate::mission::Mission;
-use crate::plan::banded::{
+use crate::plan::context::Planning;
+use crate::plan::executor::{AcceptRule, Iterate, TrustRegion, Verdict};
+use crate::plan::route::RouteConstraints;
+use crate::plan_file::history::{Block, HistoryEntry, PlanStatus, StepStatus};
+use crate::solve::banded::{
     BandedProgram, BandedSettings, BandedStatus, ConvexRow, LogTerm, Square,
 };
-use crate::plan::conic::ConicSettings;
-use crate::plan::executor::{AcceptRule, Iterate, TrustRegion, Verdict};
-use crate::plan::history::{Block, HistoryEntry, PlanStatus, StepStatus};
-use crate::plan::planning::Planning;
-use crate::plan::route::RouteConstraints;
+use crate::solve::conic::ConicSettings;
 use nalgebra::{DMatrix, SymmetricEigen};
 use std::ops::Range;
 use std::time::Instant;
@@ -102,7 +102,8 @@ impl Layout {
 pub const POSITION_SCALE_SHARE: f64 = 0.01;
 
 /// The length of one scaled position unit ([`POSITION_SCALE_SHARE`]).
-pub fn position_scale(mission: &Mission) -> f64 {
+pub fn position_scale(planning: &Planning) -> f64 {
+    let mission = planning.mission;
     mission.geometry.max_speed * mission.time.duration_s * POSITION_SCALE_SHARE
 }
 
@@ -118,8 +119,9 @@ struct SlotPoint {
     scale: Vec<f64>,
 }
 
-fn slot_point(mission: &Mission, layout: Layout, design: &Design, n: usize) -> SlotPoint {
-    let position = position_scale(mission);
+fn slot_point(planning: &Planning, layout: Layout, design: &Design, n: usize) -> SlotPoint {
+    let mission = planning.mission;
+    let position = position_scale(planning);
     let floor_s = POWER_SCALE_FLOOR * mission.source.average_power_mw;
     let floor_j = POWER_SCALE_FLOOR * mission.jammer.average_power_mw;
     let mut x0 = vec![design.p_s_mw[n]];
@@ -357,7 +359,7 @@ impl<'a> JointProgram<'a> {
         };
         let n_slots = design.slots();
         let points = (0..n_slots)
-            .map(|n| slot_point(mission, layout, design, n))
+            .map(|n| slot_point(planning, layout, design, n))
             .collect();
         JointProgram {
             planning,
@@ -563,7 +565,7 @@ impl<'a> JointProgram<'a> {
             return;
         };
         let i = self.layout.q_s();
-        let s = position_scale(self.mission);
+        let s = position_scale(self.planning);
         let safety = self.mission.geometry.safety_distance;
         for n in self.window.clone().filter(|&n| n >= 1) {
             let e = self.design.q_s[n] - self.design.q_j[n];

@@ -1,6 +1,6 @@
 //! The `eh-aware` planner: ascent on the **true** ASR `(1/N) sum [I_M - I_E_max]_+` with the
 //! PSR eliminated, so that the energy-harvesting constraint stops pinning the variables
-//! (docs/planner.md, "eh-aware"; docs/derivation.md, "zeta eliminated" and "the joint
+//! (docs/planner.md, "eh-aware"; docs/eh-aware.md, "zeta eliminated" and "the joint
 //! trust-region step").
 //!
 //! - zeta is never a variable: for any powers and positions the optimal zeta is the EH-tight
@@ -11,7 +11,7 @@
 //!   between slots far.
 //! - **Joint step** (`joint`, [`joint`]): every power and both routes at once, one convex
 //!   program per trust-region step with conservative constraints, solved by the banded
-//!   interior-point method (`plan::banded`; Clarabel where it fails).
+//!   interior-point method (`solve::banded`; Clarabel where it fails).
 //! - **Starts**: the baseline (EH-tight), Algorithm 1's result (when it gains more than
 //!   [`EXPLORE_STOP_GAIN_BPS_HZ`] on it), and the baseline
 //!   with the source hovering [`HOVER_OFFSETS`] beyond D away from `w_E_hat`, climbed side by
@@ -27,13 +27,14 @@ pub mod mode_search;
 pub mod power_step;
 
 use super::baseline::baseline_route;
+use super::context::Planning;
 use super::executor::{AcceptRule, Iterate, Verdict};
-use super::history::{Block, HistoryEntry, PlanStatus, StepStatus};
-use super::planning::Planning;
-use super::{paper, PlannerRun, AUDIT_TOLERANCE};
+use super::{paper, AUDIT_TOLERANCE};
 use crate::design::Design;
+use crate::error::SolverFailure;
 use crate::link::{LinkModel, Scheme};
-use crate::mission::Mission;
+use crate::plan_file::history::{Block, HistoryEntry, PlanStatus, StepStatus};
+use crate::plan_file::PlannerRun;
 use joint::{polish, ActiveSet, PolishSettings};
 use mode_search::SearchSettings;
 use power_step::power_step;
@@ -204,7 +205,7 @@ pub fn ascend(
 
 /// The `eh-aware` method at the gains of `planning`: the ascent from the baseline and from
 /// Algorithm 1's result; the best end point.
-pub fn plan(planning: &Planning, scheme: Scheme) -> anyhow::Result<(Design, PlannerRun)> {
+pub fn plan(planning: &Planning, scheme: Scheme) -> crate::error::Result<(Design, PlannerRun)> {
     plan_with_starts(planning, scheme, Vec::new())
 }
 
@@ -213,14 +214,14 @@ pub fn plan_with_starts(
     planning: &Planning,
     scheme: Scheme,
     extra: Vec<(String, Design)>,
-) -> anyhow::Result<(Design, PlannerRun)> {
+) -> crate::error::Result<(Design, PlannerRun)> {
     let started = Instant::now();
     let mission = planning.mission;
     let mut starts: Vec<(String, Design)> = vec![(
         "baseline".into(),
-        paper::initial_design(mission, scheme, paper::InitialPsr::EhTight),
+        paper::initial_design(planning, scheme, paper::InitialPsr::EhTight),
     )];
-    if let Ok((d, _)) = paper::plan(mission, scheme) {
+    if let Ok((d, _)) = paper::plan(&planning.as_nominal(), scheme) {
         // Algorithm 1 often returns its start (the EH freeze) or a point barely above it: its
         // climb would repeat the baseline's, so it is a start only when it gains more than an
         // explore iteration must.
@@ -248,7 +249,7 @@ pub fn plan_with_starts(
         }
     }
     starts.extend(extra);
-    plan_from(planning, scheme, starts, Climb::full(mission), started)
+    plan_from(planning, scheme, starts, Climb::full(planning), started)
 }
 
 /// How far [`plan_from`] climbs: the joint loop's iteration cap per start and the rounds of
@@ -262,9 +263,9 @@ pub struct Climb {
 impl Climb {
     /// The method's own: the mission's iteration cap (at most [`MAX_ITERATIONS`]) and
     /// [`mode_search::MAX_ROUNDS`].
-    pub fn full(mission: &Mission) -> Climb {
+    pub fn full(planning: &Planning) -> Climb {
         Climb {
-            max_iterations: mission.planner.max_iterations.min(MAX_ITERATIONS),
+            max_iterations: planning.mission.planner.max_iterations.min(MAX_ITERATIONS),
             mode_rounds: mode_search::MAX_ROUNDS,
         }
     }
@@ -316,7 +317,7 @@ pub fn plan_from(
     starts: Vec<(String, Design)>,
     climb: Climb,
     started: Instant,
-) -> anyhow::Result<(Design, PlannerRun)> {
+) -> crate::error::Result<(Design, PlannerRun)> {
     // The starts climb side by side (each is deterministic); their histories and results
     // are then taken in the order of `starts`, so the plan does not depend on the threads.
     let climbs: Vec<Option<StartClimb>> = starts
@@ -340,7 +341,12 @@ pub fn plan_from(
         }
     }
     let Some((_, design)) = best else {
-        anyhow::bail!("{scheme}: eh-aware found no feasible start");
+        return Err(SolverFailure {
+            scheme: scheme.to_string(),
+            block: "eh-aware's starts".into(),
+            status: "no start is feasible".into(),
+        }
+        .into());
     };
     let search = SearchSettings {
         polish: Pass::Explore.polish_settings(),

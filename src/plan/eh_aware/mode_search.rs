@@ -27,9 +27,9 @@ use super::power_step::{jammer_eh_bound, source_eh_bound};
 use super::true_asr;
 use crate::design::Design;
 use crate::link::{Scheme, SlotGains};
+use crate::plan::context::Planning;
 use crate::plan::executor::{AcceptRule, Iterate, Verdict};
-use crate::plan::history::{Block, HistoryEntry, PlanStatus, StepStatus};
-use crate::plan::planning::Planning;
+use crate::plan_file::history::{Block, HistoryEntry, PlanStatus, StepStatus};
 use rayon::prelude::*;
 use std::time::Instant;
 

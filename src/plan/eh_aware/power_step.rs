@@ -6,16 +6,16 @@
 //! The budgets are dualised: per slot the candidate that maximises `value - lambda P_S - mu
 //! P_J`, `lambda` by bisection on the source budget for each `mu` (over each slot's upper hull
 //! of `(P_S, value - mu P_J)`), `mu` by bisection on the jammer budget; the feasible side of
-//! each bracket is kept ([`crate::plan::multiplier`]). A fine one-dimensional pass per power
+//! each bracket is kept ([`crate::solve::multiplier`]). A fine one-dimensional pass per power
 //! (the other fixed) then refines. This step chooses each slot's mode (transmitting or
 //! energy-only) and moves budget between slots far; the problem is not concave, so it is a
 //! heuristic, accepted only when it raises the ASR.
 
 use crate::design::Design;
 use crate::link::{LinkModel, Scheme, SlotGains};
-use crate::plan::multiplier::{least_fitting, Bisection};
-use crate::plan::planning::Planning;
+use crate::plan::context::Planning;
 use crate::plan::AUDIT_TOLERANCE;
+use crate::solve::multiplier::{least_fitting, Bisection};
 
 /// Grid points per power axis in the joint (P_S, P_J) step.
 pub const JOINT_GRID: usize = 25;

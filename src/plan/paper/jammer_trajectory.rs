@@ -1,5 +1,5 @@
 //! The jammer trajectory block of Algorithm 1 (the paper's P14, FUJ and GJT), with docs/model.md's
-//! corrections, solved as one conic program with Clarabel. docs/derivation.md has the
+//! corrections, solved as one conic program with Clarabel. docs/algorithm1.md has the
 //! derivation. With powers, zeta and the source route fixed, slot n contributes (nats)
 //!
 //! ```text
@@ -28,12 +28,12 @@ use super::source_trajectory::{route_objective_bps_hz, TrajectorySolve};
 use crate::design::Design;
 use crate::geom::Vec2;
 use crate::link::{LinkModel, Scheme, SlotDesign, SlotGains};
-use crate::mission::Mission;
-use crate::plan::conic::{Affine, ConicProblem, ConicSettings, VarBlock};
+use crate::plan::context::Planning;
 use crate::plan::route::{
     sigmoid, slot_eh_disc_radius, slot_vars, softplus, Mover, RouteConstraints, Separation,
     NEGLIGIBLE_NATS,
 };
+use crate::solve::conic::{Affine, ConicProblem, ConicSettings, VarBlock};
 
 /// The main-link term of slot n (GJT, when both `a > 0` and `b > 0`).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -179,9 +179,10 @@ fn jammer_slot(link: &LinkModel, scheme: Scheme, s: &SlotDesign) -> JammerSlot {
 
 impl JammerTrajectorySurrogate {
     /// The surrogate of `design`'s q_J block (FUJ or GJT), expanded at `design.q_j`.
-    pub fn new(mission: &Mission, scheme: Scheme, design: &Design) -> JammerTrajectorySurrogate {
+    pub fn new(planning: &Planning, scheme: Scheme, design: &Design) -> JammerTrajectorySurrogate {
+        let mission = planning.mission;
         debug_assert!(scheme.has_jammer());
-        let link = mission.link_model();
+        let link = planning.link;
         let slots = design
             .slot_iter()
             .map(|s| jammer_slot(&link, scheme, &s))

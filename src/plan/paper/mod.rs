@@ -21,15 +21,16 @@ pub mod jammer_trajectory;
 pub mod power;
 pub mod source_trajectory;
 
-use super::conic::ConicSettings;
+use super::context::Planning;
 use super::executor::{AcceptRule, Iterate, Verdict};
-use super::history::{Block, ConicStatus, PlanStatus, StepStatus};
-use super::planning::Planning;
-use super::{baseline, PlannerRun, AUDIT_TOLERANCE};
-use crate::audit::{audit, Audit};
+use super::{baseline, AUDIT_TOLERANCE};
+use crate::audit::Audit;
 use crate::design::Design;
+use crate::error::SolverFailure;
 use crate::link::{LinkModel, Scheme};
-use crate::mission::Mission;
+use crate::plan_file::history::{Block, ConicStatus, PlanStatus, StepStatus};
+use crate::plan_file::PlannerRun;
+use crate::solve::conic::ConicSettings;
 use jammer_trajectory::JammerTrajectorySurrogate;
 use power::{jammer_power_block, source_power_block};
 use source_trajectory::{SourceTrajectorySurrogate, TrajectorySolve};
@@ -65,7 +66,8 @@ pub struct Algorithm1Options {
 }
 
 impl Algorithm1Options {
-    pub fn from_mission(mission: &Mission) -> Algorithm1Options {
+    pub fn from_mission(planning: &Planning) -> Algorithm1Options {
+        let mission = planning.mission;
         Algorithm1Options {
             tolerance: mission.planner.tolerance,
             max_iterations: mission.planner.max_iterations,
@@ -90,9 +92,10 @@ pub enum InitialPsr {
 /// `P_S[n] = max(lb_n, c)` with `lb_n` the least power that meets EH at zeta = 0 and `c` the
 /// level that spends the budget. When the baseline meets EH everywhere, `c = P_bar_S` and the
 /// powers are the averages unchanged.
-pub fn initial_design(mission: &Mission, scheme: Scheme, psr: InitialPsr) -> Design {
-    let mut design = baseline(mission, scheme);
-    let link = mission.link_model();
+pub fn initial_design(planning: &Planning, scheme: Scheme, psr: InitialPsr) -> Design {
+    let mission = planning.mission;
+    let mut design = baseline(planning, scheme);
+    let link = planning.link;
     let zero_psr = Design {
         zeta: vec![0.0; design.slots()],
         ..design.clone()
@@ -183,7 +186,7 @@ fn conic_result(design: &Design, solve: TrajectorySolve, source: bool) -> BlockR
 
 /// Run one block of Algorithm 1 on `design` (which it leaves unchanged).
 pub fn run_block(
-    mission: &Mission,
+    planning: &Planning,
     scheme: Scheme,
     block: Block,
     design: &Design,
@@ -197,14 +200,14 @@ pub fn run_block(
     };
     match block {
         Block::SourcePower => {
-            let (_, alloc) = source_power_block(mission, scheme, design);
+            let (_, alloc) = source_power_block(planning, scheme, design);
             closed(Design {
                 p_s_mw: alloc.power_mw,
                 ..design.clone()
             })
         }
         Block::JammerPower => {
-            let (_, alloc) = jammer_power_block(mission, scheme, design);
+            let (_, alloc) = jammer_power_block(planning, scheme, design);
             closed(Design {
                 p_j_mw: alloc.power_mw,
                 ..design.clone()
@@ -213,18 +216,18 @@ pub fn run_block(
         Block::Psr => {
             // P6 in closed form: the EH-tight zeta of every slot (exact, no surrogate).
             let mut candidate = design.clone();
-            candidate.set_eh_tight_psr(&mission.link_model(), scheme);
+            candidate.set_eh_tight_psr(&planning.link, scheme);
             closed(candidate)
         }
         Block::SourceTrajectory => {
-            let surrogate = SourceTrajectorySurrogate::new(mission, scheme, design);
+            let surrogate = SourceTrajectorySurrogate::new(planning, scheme, design);
             if surrogate.route.pinned.iter().all(|&p| p) {
                 return pinned(design);
             }
             conic_result(design, surrogate.solve(conic), true)
         }
         Block::JammerTrajectory => {
-            let surrogate = JammerTrajectorySurrogate::new(mission, scheme, design);
+            let surrogate = JammerTrajectorySurrogate::new(planning, scheme, design);
             if surrogate.route.pinned.iter().all(|&p| p) {
                 return pinned(design);
             }
@@ -236,15 +239,7 @@ pub fn run_block(
 
 fn describe_violation(a: &Audit) -> String {
     match a.worst() {
-        Some(c) => format!(
-            "{} ({}) broken by {:.3e}{}",
-            c.id,
-            c.description,
-            c.violation,
-            c.worst_slot
-                .map(|n| format!(" at slot {}", n + 1))
-                .unwrap_or_default()
-        ),
+        Some(c) => c.describe(),
         None => "no constraint".into(),
     }
 }
@@ -270,25 +265,29 @@ fn block_note(remark: String, verdict: &Verdict, value: f64, previous: f64, asr:
 /// Run Algorithm 1 from a feasible `initial` design. Fails (before iterating) when the
 /// initial design breaks the audit by more than [`AUDIT_TOLERANCE`].
 pub fn run(
-    mission: &Mission,
+    planning: &Planning,
     scheme: Scheme,
     initial: Design,
     options: &Algorithm1Options,
-) -> anyhow::Result<(Design, PlannerRun)> {
+) -> crate::error::Result<(Design, PlannerRun)> {
     let started = Instant::now();
-    let initial_audit = audit(mission, scheme, &initial);
+    let initial_audit = planning.audit(scheme, &initial);
     if !initial_audit.passes(AUDIT_TOLERANCE) {
-        anyhow::bail!(
-            "{scheme}: Algorithm 1 needs a feasible initial point, but the initial design has {}",
-            describe_violation(&initial_audit)
-        );
+        return Err(SolverFailure {
+            scheme: scheme.to_string(),
+            block: "Algorithm 1's start".into(),
+            status: format!(
+                "Algorithm 1 needs a feasible initial point, but the initial design has {}",
+                describe_violation(&initial_audit)
+            ),
+        }
+        .into());
     }
     let smooth = |link: &LinkModel, d: &Design| d.smooth_objective(link, scheme);
     let rule = AcceptRule::NotWorse {
         rounding: ROUNDING_TOLERANCE,
     };
-    let planning = Planning::nominal(mission);
-    let mut it = Iterate::new(&planning, scheme, initial, AUDIT_TOLERANCE, rule, smooth);
+    let mut it = Iterate::new(planning, scheme, initial, AUDIT_TOLERANCE, rule, smooth);
     let init = it.entry(
         0,
         Block::Init,
@@ -305,7 +304,7 @@ pub fn run(
         let at_start = it.value;
         for &block in block_sequence(scheme) {
             let t0 = Instant::now();
-            let result = run_block(mission, scheme, block, &it.design, &options.conic);
+            let result = run_block(planning, scheme, block, &it.design, &options.conic);
             let asr_of = result
                 .candidate
                 .as_ref()
@@ -344,11 +343,11 @@ pub fn run(
 
 /// Algorithm 1 from the paper's initial point (baseline, average powers, EH-tight zeta) with
 /// the mission's planner settings.
-pub fn plan(mission: &Mission, scheme: Scheme) -> anyhow::Result<(Design, PlannerRun)> {
+pub fn plan(planning: &Planning, scheme: Scheme) -> crate::error::Result<(Design, PlannerRun)> {
     run(
-        mission,
+        planning,
         scheme,
-        initial_design(mission, scheme, InitialPsr::EhTight),
-        &Algorithm1Options::from_mission(mission),
+        initial_design(planning, scheme, InitialPsr::EhTight),
+        &Algorithm1Options::from_mission(planning),
     )
 }

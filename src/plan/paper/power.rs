@@ -21,10 +21,10 @@
 //! `c d / ((dP+1)(dP+1+c)) = nu - A^_n`, clipped to `[lb_n, P_hat_J]` with the EH bound
 //! `lb_n = [(Psi_H - E_n) / F_n]_+`; bisection on `nu` meets the budget.
 
-use super::super::multiplier::{least_fitting, Bisection};
 use crate::design::Design;
 use crate::link::{LinkModel, Scheme};
-use crate::mission::Mission;
+use crate::plan::context::Planning;
+use crate::solve::multiplier::{least_fitting, Bisection};
 
 /// Bisection steps on a multiplier (halving the bracket; far more than f64 needs).
 const BISECTION_STEPS: usize = 200;
@@ -275,11 +275,11 @@ pub fn allocate_jammer_power(
 
 /// The source power block: the per-slot data of `design` and the optimum of P2.
 pub fn source_power_block(
-    mission: &Mission,
+    planning: &Planning,
     scheme: Scheme,
     design: &Design,
 ) -> (Vec<SourcePowerSlot>, PowerAllocation) {
-    let link = mission.link_model();
+    let (mission, link) = (planning.mission, planning.link);
     let slots: Vec<SourcePowerSlot> = (0..design.slots())
         .map(|n| SourcePowerSlot::new(&link, scheme, design, n))
         .collect();
@@ -291,12 +291,12 @@ pub fn source_power_block(
 /// The jammer power block: the per-slot data of `design` (expansion point: its P_J) and the
 /// optimum of the surrogate P4. Not defined for WoJ.
 pub fn jammer_power_block(
-    mission: &Mission,
+    planning: &Planning,
     scheme: Scheme,
     design: &Design,
 ) -> (Vec<JammerPowerSlot>, PowerAllocation) {
     debug_assert!(scheme.has_jammer());
-    let link = mission.link_model();
+    let (mission, link) = (planning.mission, planning.link);
     let slots: Vec<JammerPowerSlot> = (0..design.slots())
         .map(|n| JammerPowerSlot::new(&link, scheme, design, n))
         .collect();
@@ -313,10 +313,11 @@ mod tests {
 
     #[test]
     fn source_coefficients_reproduce_the_link_model() {
-        let m = Mission::paper();
-        let link = m.link_model();
+        let m = crate::mission::Mission::paper();
+        let planning = Planning::nominal(&m);
+        let link = planning.link;
         for &scheme in Scheme::all() {
-            let d = baseline(&m, scheme);
+            let d = baseline(&planning, scheme);
             for n in [0, 17, 50, 99] {
                 let c = SourcePowerSlot::new(&link, scheme, &d, n);
                 let s = d.slot(n);
@@ -330,10 +331,11 @@ mod tests {
 
     #[test]
     fn jammer_coefficients_reproduce_the_link_model() {
-        let m = Mission::paper();
-        let link = m.link_model();
+        let m = crate::mission::Mission::paper();
+        let planning = Planning::nominal(&m);
+        let link = planning.link;
         for scheme in [Scheme::Fuj, Scheme::Gjt] {
-            let d = baseline(&m, scheme);
+            let d = baseline(&planning, scheme);
             for n in [0, 17, 50, 99] {
                 let c = JammerPowerSlot::new(&link, scheme, &d, n);
                 let s = d.slot(n);

@@ -1,5 +1,5 @@
 //! The source trajectory block of Algorithm 1 (the paper's P9 for FUJ/GJT, P11 for WoJ), with
-//! docs/model.md's corrections, solved as one conic program with Clarabel. docs/derivation.md has
+//! docs/model.md's corrections, solved as one conic program with Clarabel. docs/algorithm1.md has
 //! the derivation; in short, with the powers, zeta and the jammer route fixed, slot n
 //! contributes (nats)
 //!
@@ -24,12 +24,12 @@
 use crate::design::Design;
 use crate::geom::Vec2;
 use crate::link::{LinkModel, Scheme, SlotDesign};
-use crate::mission::Mission;
-use crate::plan::conic::{Affine, ConicProblem, ConicSettings, ConicSolution, VarBlock};
+use crate::plan::context::Planning;
 use crate::plan::route::{
     read_route, slot_eh_disc_radius, slot_vars, Mover, RouteConstraints, Separation,
     NEGLIGIBLE_NATS,
 };
+use crate::solve::conic::{Affine, ConicProblem, ConicSettings, ConicSolution, VarBlock};
 
 /// The per-slot data of the surrogate.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -161,8 +161,9 @@ fn source_slot(link: &LinkModel, scheme: Scheme, s: &SlotDesign) -> SourceSlot {
 
 impl SourceTrajectorySurrogate {
     /// The surrogate of `design`'s q_S block, expanded at `design.q_s`.
-    pub fn new(mission: &Mission, scheme: Scheme, design: &Design) -> SourceTrajectorySurrogate {
-        let link = mission.link_model();
+    pub fn new(planning: &Planning, scheme: Scheme, design: &Design) -> SourceTrajectorySurrogate {
+        let mission = planning.mission;
+        let link = planning.link;
         let slots = design
             .slot_iter()
             .map(|s| source_slot(&link, scheme, &s))

@@ -1,6 +1,6 @@
 //! A primal-dual interior-point method for the smooth convex programs whose variables come in
 //! **slots** coupled only to their neighbours: the `eh-aware` joint step
-//! (docs/derivation.md, "The banded interior-point solver").
+//! (docs/banded.md).
 //!
 //! The program, in `x = (x_0, ..., x_{N-1})`, `k` variables per slot:
 //!
@@ -1177,7 +1177,7 @@ mod tests {
         let want = (std::f64::consts::E - 1.0) / 2.0;
         assert!((sol.x[0] - want).abs() < 1e-7, "{} vs {want}", sol.x[0]);
         let (conic, x) = p.to_conic();
-        let c = conic.solve(&crate::plan::conic::ConicSettings::default());
+        let c = conic.solve(&crate::solve::conic::ConicSettings::default());
         assert!(c.is_usable());
         assert!(
             (c.value(x.at(0)) - want).abs() < 1e-6,

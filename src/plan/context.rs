@@ -42,7 +42,8 @@ pub struct Planning<'m> {
 }
 
 impl<'m> Planning<'m> {
-    /// Nominal planning of `mission`: the mean channel.
+    /// Nominal planning of `mission`: the mean channel. The one place the planners build the
+    /// mission's link model.
     pub fn nominal(mission: &'m Mission) -> Planning<'m> {
         Planning {
             mission,
@@ -51,12 +52,19 @@ impl<'m> Planning<'m> {
         }
     }
 
-    /// Planning of `mission` at the gains of `model`.
-    pub fn with_model(mission: &'m Mission, model: Arc<dyn GainModel>) -> Planning<'m> {
+    /// The same mission and link model, planned at the gains of `model`.
+    pub fn with_model(&self, model: Arc<dyn GainModel>) -> Planning<'m> {
         Planning {
-            mission,
-            link: mission.link_model(),
             gains: Gains::Model(model),
+            ..self.clone()
+        }
+    }
+
+    /// The same mission and link model, planned at the mean channel.
+    pub fn as_nominal(&self) -> Planning<'m> {
+        Planning {
+            gains: Gains::Mean,
+            ..self.clone()
         }
     }
 
@@ -152,7 +160,7 @@ impl<'m> Planning<'m> {
 
     /// C1-C15 of `design`, with C15 (EH) at the planning gains.
     pub fn audit(&self, scheme: Scheme, design: &Design) -> Audit {
-        audit_with_harvest(self.mission, scheme, design, |n, s| {
+        audit_with_harvest(self.mission, &self.link, scheme, design, |n, s| {
             self.harvested_power(scheme, n, s)
         })
     }

@@ -52,10 +52,10 @@ impl PlanFile {
                     origin,
                     format!("schemes[{i}] ({})", s.scheme),
                     format!(
-                        "{} violated by {:.3e} at slot {:?}",
+                        "{} violated by {:.3e}{}",
                         worst.id,
                         worst.violation,
-                        worst.worst_slot.map(|n| n + 1)
+                        worst.where_broken()
                     ),
                     format!(
                         "a plan to fly must satisfy C1-C15 within {tolerance:e} ({})",

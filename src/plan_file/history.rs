@@ -99,10 +99,10 @@ pub enum StepStatus {
     /// A mode-search trial, solved by the joint trust-region loop.
     #[serde(rename = "joint")]
     JointLoop,
-    /// The banded interior-point method solved the joint program (`plan::banded`).
+    /// The banded interior-point method solved the joint program (`solve::banded`).
     #[serde(rename = "banded")]
     Banded,
-    /// The banded method ended at reduced accuracy (`plan::banded`): its best point is the
+    /// The banded method ended at reduced accuracy (`solve::banded`): its best point is the
     /// candidate, which the audit judges as every other.
     #[serde(rename = "banded-almost-solved")]
     BandedAlmostSolved,

@@ -1,5 +1,5 @@
 //! A small builder for conic programs solved with Clarabel, shared by every conic block of the
-//! planner (the trajectory blocks P9/P11 and P14).
+//! planners (Algorithm 1's trajectory blocks P9/P11 and P14, and the fallback of the banded method).
 //!
 //! Clarabel solves
 //!
@@ -31,7 +31,7 @@
 //! refinement of each linear solve on. The `eh-aware` joint step turns the refinement off
 //! ([`ConicSettings::refine`]): its solution is only a proposal that the true ASR and the audit
 //! judge, and without it each of its solves takes about a third less time
-//! (docs/performance.md, "Planner speed").
+//! (docs/algorithm1.md, "Solver settings").
 
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};

@@ -1,0 +1,3 @@
+//! Helpers shared by the test folders (not tests themselves).
+
+pub mod pixels;
