@@ -31,8 +31,7 @@ targets=(--set planner.connection_outage_max=0.05 --set planner.secrecy_outage_m
 for r in 1 2; do for scheme in fuj gjt woj; do
     run_both "targets $scheme rep$r" plan --scheme "$scheme" "${targets[@]}"
 done; done
-sed -e 's/^method = "paper"/method = "eh-aware"/' \
-    -e "s|^mission = .*|mission = \"$root/missions/paper.toml\"|" \
+sed -e "s|^mission = .*|mission = \"$root/missions/paper.toml\"|" \
     "$root/missions/sweeps/eve-radius.toml" > "$scratch/eve-radius-eh-aware.toml"
 for side in before after; do
     bin="${!side}"

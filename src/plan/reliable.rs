@@ -37,7 +37,7 @@ use crate::error::{Infeasible, InputError};
 use crate::geom::Vec2;
 use crate::link::{LinkModel, Scheme, SlotGains, WiretapCode};
 use crate::mission::{Method, OutageTargets};
-use crate::plan_file::{PlannerRun, Reliability, SchemePlan};
+use crate::plan_file::{PlanStatus, PlannerRun, Reliability, SchemePlan};
 use rayon::prelude::*;
 
 use std::sync::Arc;
@@ -485,7 +485,7 @@ pub fn plan(nominal: &Planning, scheme: Scheme) -> crate::error::Result<SchemePl
     let targets = mission.planner.targets;
     let levels = Levels::of(&targets);
     let model = OutageModel::new(mission, &nominal.link, ChannelMode::Stochastic);
-    let (d0, _) = eh_aware::plan(nominal, scheme)?;
+    let (d0, nominal_run) = eh_aware::plan(nominal, scheme)?;
     let n = d0.slots();
     let eh_levels = match levels.eh {
         Some(share) => levels_for_share(&eh_floors(&model, scheme, &d0), share)
@@ -535,7 +535,15 @@ pub fn plan(nominal: &Planning, scheme: Scheme) -> crate::error::Result<SchemePl
     best.reliability.candidate = candidate.to_string();
     best.reliability.backoff_delivered_asr_bps_hz = backoff.delivered_asr_bps_hz;
     best.reliability.backoff_eh_outage = backoff.eh_outage;
+    // The status says how the design that is the plan was made: the nominal plan's own, or
+    // the fixed climb's (unless a solver failed in it).
+    let status = match (candidate, run.status) {
+        ("nominal", _) => nominal_run.status,
+        (_, PlanStatus::SolverFailure) => PlanStatus::SolverFailure,
+        _ => PlanStatus::FixedIterations,
+    };
     let run = PlannerRun {
+        status,
         plan_seconds: started.elapsed().as_secs_f64(),
         ..run
     };

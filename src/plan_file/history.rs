@@ -154,6 +154,9 @@ pub enum PlanStatus {
     NotOptimised,
     /// A solver failed; the plan holds the last good iterate and `history` says where.
     SolverFailure,
+    /// The method ran the fixed number of iterations it always runs (the outage planner's
+    /// climb at quantile gains, docs/outage.md), by design, whatever `max_iterations` says.
+    FixedIterations,
 }
 
 impl PlanStatus {
@@ -164,6 +167,7 @@ impl PlanStatus {
         match (self, other) {
             (SolverFailure, _) | (_, SolverFailure) => SolverFailure,
             (MaxIterations, _) | (_, MaxIterations) => MaxIterations,
+            (FixedIterations, _) | (_, FixedIterations) => FixedIterations,
             _ => Converged,
         }
     }

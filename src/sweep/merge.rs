@@ -30,7 +30,10 @@ fn read_csv(path: &Path) -> Result<(Vec<String>, Vec<Vec<String>>), InputError> 
     let mut r = csv::ReaderBuilder::new()
         .has_headers(true)
         .from_path(path)
-        .map_err(|e| InputError::new(&origin, "(file)", "(unreadable)", e.to_string()))?;
+        .map_err(|e| match e.kind() {
+            csv::ErrorKind::Io(io) => InputError::unreadable(path, "results file", io),
+            _ => InputError::new(&origin, "(header)", "(text)", e.to_string()),
+        })?;
     let header: Vec<String> = r
         .headers()
         .map_err(|e| InputError::new(&origin, "(header)", "(text)", e.to_string()))?

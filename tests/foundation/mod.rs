@@ -5,6 +5,7 @@ mod cli;
 mod golden;
 mod layout;
 mod link;
+mod messages;
 mod names;
 mod validation;
 

@@ -140,7 +140,7 @@ fn fly_refuses_corrupt_and_infeasible_plans() {
     let (code, err) = fly(&p);
     assert_eq!(code, Some(2), "{err}");
     assert!(
-        err.contains("schemes[1] (GJT)") && err.contains("C2 violated by 3.000e0 at slot Some(4)"),
+        err.contains("schemes[1] (GJT)") && err.contains("C2 violated by 3.000e0 at slot 4"),
         "{err}"
     );
     std::fs::remove_dir_all(&dir).unwrap();

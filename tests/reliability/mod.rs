@@ -154,7 +154,9 @@ fn targets_are_met_and_predictions_agree_on_five_missions() {
 
 /// The key and the smallest target of a refusal: "... planner.eh_outage_max = 0.25: ... the
 /// smallest target this planner reaches is X ...".
-fn refusal(err: &str) -> Option<(String, f64)> {
+fn refusal(stderr: &str) -> Option<(String, f64)> {
+    // The refusal is the error line (warnings about other schemes may come before it).
+    let err = stderr.lines().find(|l| l.starts_with("error:"))?;
     let key = err
         .split_whitespace()
         .find(|w| w.starts_with("planner.") && w.ends_with("_outage_max"))?
