@@ -15,7 +15,7 @@ use serde::{Deserialize, Serialize};
 pub struct ConstraintCheck {
     /// "C1" ... "C15".
     pub id: String,
-    pub description: String,
+    pub(crate) description: String,
     /// How far the constraint is broken (0 when it holds), in natural units.
     pub violation: f64,
     /// 0-based slot where the violation is largest (none for whole-mission constraints).
@@ -25,7 +25,7 @@ pub struct ConstraintCheck {
 impl ConstraintCheck {
     /// Where the constraint is broken, in words: ` at slot 66` (1-based, as the paper counts
     /// slots), or ` over the whole mission` for the budgets.
-    pub fn where_broken(&self) -> String {
+    pub(crate) fn where_broken(&self) -> String {
         match self.worst_slot {
             Some(n) => format!(" at slot {}", n + 1),
             None => " over the whole mission".into(),
@@ -34,7 +34,7 @@ impl ConstraintCheck {
 
     /// The constraint, what it says and how far it is broken where:
     /// `C11 (safety distance ...) broken by 1.2e-3 at slot 66`.
-    pub fn describe(&self) -> String {
+    pub(crate) fn describe(&self) -> String {
         format!(
             "{} ({}) broken by {:.3e}{}",
             self.id,
@@ -89,7 +89,7 @@ pub fn audit(mission: &Mission, scheme: Scheme, design: &Design) -> Audit {
 }
 
 /// [`audit`] with the mission's link model `link` already built.
-pub fn audit_with_link(
+pub(crate) fn audit_with_link(
     mission: &Mission,
     link: &LinkModel,
     scheme: Scheme,
@@ -102,7 +102,7 @@ pub fn audit_with_link(
 
 /// [`audit`] with C15 checking the harvested power `harvested(n, slot)` (mW) of slot `n`: the planners' own
 /// planning gains (`plan::context`).
-pub fn audit_with_harvest(
+pub(crate) fn audit_with_harvest(
     mission: &Mission,
     link: &LinkModel,
     scheme: Scheme,

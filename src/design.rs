@@ -28,7 +28,7 @@ impl Design {
     }
 
     /// Whether every per-slot array has the same length.
-    pub fn is_consistent(&self) -> bool {
+    pub(crate) fn is_consistent(&self) -> bool {
         let n = self.p_s_mw.len();
         self.p_j_mw.len() == n && self.zeta.len() == n && self.q_s.len() == n && self.q_j.len() == n
     }
@@ -49,7 +49,7 @@ impl Design {
     }
 
     /// Per-slot rates and harvested power under the mean channel.
-    pub fn slot_rates(&self, link: &LinkModel, scheme: Scheme) -> Vec<SlotRates> {
+    pub(crate) fn slot_rates(&self, link: &LinkModel, scheme: Scheme) -> Vec<SlotRates> {
         self.slot_iter()
             .map(|s| link.slot_rates(scheme, &s))
             .collect()

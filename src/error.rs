@@ -92,7 +92,10 @@ const SUGGESTION_SIMILARITY_MIN: f64 = 0.7;
 
 /// The name among `known` nearest to `name` (Jaro-Winkler similarity at least
 /// [`SUGGESTION_SIMILARITY_MIN`]), for "did you mean" hints.
-pub fn nearest_name<'k>(name: &str, known: impl IntoIterator<Item = &'k str>) -> Option<&'k str> {
+pub(crate) fn nearest_name<'k>(
+    name: &str,
+    known: impl IntoIterator<Item = &'k str>,
+) -> Option<&'k str> {
     known
         .into_iter()
         .filter(|k| *k != name)
@@ -318,7 +321,7 @@ pub mod exit_code {
     /// Success.
     pub const OK: i32 = 0;
     /// Anything else: a solver failure that leaves no usable plan, an I/O error, ...
-    pub const FAILURE: i32 = 1;
+    pub(crate) const FAILURE: i32 = 1;
     /// Bad input or usage, or a target that cannot be reached: the message names the file,
     /// the key, the value and the rule.
     pub const BAD_INPUT: i32 = 2;

@@ -8,33 +8,33 @@
 pub type Vec2 = nalgebra::Vector2<f64>;
 
 /// Serialize a [`Vec2`] as `[x, y]`.
-pub mod vec2_serde {
+pub(crate) mod vec2_serde {
     use super::Vec2;
     use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
-    pub fn serialize<S: Serializer>(v: &Vec2, s: S) -> Result<S::Ok, S::Error> {
+    pub(crate) fn serialize<S: Serializer>(v: &Vec2, s: S) -> Result<S::Ok, S::Error> {
         [v.x, v.y].serialize(s)
     }
 
-    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Vec2, D::Error> {
+    pub(crate) fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Vec2, D::Error> {
         let [x, y] = <[f64; 2]>::deserialize(d)?;
         Ok(Vec2::new(x, y))
     }
 }
 
 /// Serialize a `Vec<Vec2>` as `[[x, y], ...]`.
-pub mod vec2_list_serde {
+pub(crate) mod vec2_list_serde {
     use super::Vec2;
     use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
-    pub fn serialize<S: Serializer>(v: &[Vec2], s: S) -> Result<S::Ok, S::Error> {
+    pub(crate) fn serialize<S: Serializer>(v: &[Vec2], s: S) -> Result<S::Ok, S::Error> {
         v.iter()
             .map(|p| [p.x, p.y])
             .collect::<Vec<_>>()
             .serialize(s)
     }
 
-    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<Vec2>, D::Error> {
+    pub(crate) fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<Vec2>, D::Error> {
         let v = Vec::<[f64; 2]>::deserialize(d)?;
         Ok(v.into_iter().map(|[x, y]| Vec2::new(x, y)).collect())
     }

@@ -15,12 +15,12 @@ use toml::Value;
 pub const MAX_RUNS: usize = 10_000_000;
 
 /// The rule of a name that becomes a file name stem.
-pub const FILE_SAFE_RULE: &str =
+pub(crate) const FILE_SAFE_RULE: &str =
     "must be a non-empty file-name-safe word (letters, digits, - _ .), not starting with '.'";
 
 /// Whether `name` is usable as a file name stem: letters, digits, `-`, `_`, `.`, not empty
 /// and not starting with `.`.
-pub fn is_file_safe(name: &str) -> bool {
+pub(crate) fn is_file_safe(name: &str) -> bool {
     !name.is_empty()
         && !name.starts_with('.')
         && name
@@ -29,7 +29,7 @@ pub fn is_file_safe(name: &str) -> bool {
 }
 
 /// Parse TOML text into a table; a syntax error names `origin` and the parser's message.
-pub fn parse_table(text: &str, origin: &str) -> Result<toml::Table, InputError> {
+pub(crate) fn parse_table(text: &str, origin: &str) -> Result<toml::Table, InputError> {
     toml::from_str(text).map_err(|e| {
         InputError::new(
             origin,
@@ -54,10 +54,10 @@ pub fn check_runs(origin: &str, key: &str, runs: u64) -> Result<usize, InputErro
 }
 
 /// Where a (full, dotted) key's value came from, for messages.
-pub type Origins<'a> = &'a dyn Fn(&str) -> String;
+pub(crate) type Origins<'a> = &'a dyn Fn(&str) -> String;
 
 /// One TOML table being read; see the module docs.
-pub struct TableReader<'a> {
+pub(crate) struct TableReader<'a> {
     table: toml::Table,
     /// The table's own key (`geometry`, `parameter[0]`), or empty at the top level.
     prefix: String,
@@ -85,7 +85,7 @@ impl<'a> TableReader<'a> {
     }
 
     /// A reader of `table`, which sits at `key` inside this one (a sub-table or an array entry).
-    pub fn nested(&self, key: &str, table: toml::Table) -> TableReader<'a> {
+    pub(crate) fn nested(&self, key: &str, table: toml::Table) -> TableReader<'a> {
         TableReader::new(table, self.full(key), self.origins, self.docs)
     }
 
@@ -105,7 +105,7 @@ impl<'a> TableReader<'a> {
     }
 
     /// The table's keys and values still unread.
-    pub fn remaining(&self) -> &toml::Table {
+    pub(crate) fn remaining(&self) -> &toml::Table {
         &self.table
     }
 
@@ -168,7 +168,7 @@ impl<'a> TableReader<'a> {
     }
 
     /// A whole number in `[lo, hi]`, or `None` when absent.
-    pub fn optional_integer(
+    pub(crate) fn optional_integer(
         &mut self,
         key: &str,
         lo: u64,
@@ -191,7 +191,7 @@ impl<'a> TableReader<'a> {
     }
 
     /// A whole number in `[lo, hi]`; `default` when absent (required when `None`).
-    pub fn integer(
+    pub(crate) fn integer(
         &mut self,
         key: &str,
         default: Option<u64>,
@@ -237,7 +237,7 @@ impl<'a> TableReader<'a> {
     }
 
     /// A string, or `None` when absent.
-    pub fn optional_string(&mut self, key: &str) -> Result<Option<String>, InputError> {
+    pub(crate) fn optional_string(&mut self, key: &str) -> Result<Option<String>, InputError> {
         match self.take(key) {
             None => Ok(None),
             Some(Value::String(s)) => Ok(Some(s)),
@@ -254,7 +254,7 @@ impl<'a> TableReader<'a> {
     }
 
     /// A name usable as a file name stem ([`is_file_safe`]), which must be present.
-    pub fn file_safe_name(&mut self, key: &str) -> Result<String, InputError> {
+    pub(crate) fn file_safe_name(&mut self, key: &str) -> Result<String, InputError> {
         match self.required(key)? {
             Value::String(s) if is_file_safe(&s) => Ok(s),
             Value::String(s) => Err(self.err(key, format!("{s:?}"), FILE_SAFE_RULE)),
@@ -263,7 +263,7 @@ impl<'a> TableReader<'a> {
     }
 
     /// One of a [`Named`] enum's names, or `None` when absent.
-    pub fn optional_choice<T: Named>(&mut self, key: &str) -> Result<Option<T>, InputError> {
+    pub(crate) fn optional_choice<T: Named>(&mut self, key: &str) -> Result<Option<T>, InputError> {
         let Some(name) = self.optional_string(key)? else {
             return Ok(None);
         };
@@ -282,7 +282,7 @@ impl<'a> TableReader<'a> {
     }
 
     /// An array, or `None` when absent.
-    pub fn optional_array(&mut self, key: &str) -> Result<Option<Vec<Value>>, InputError> {
+    pub(crate) fn optional_array(&mut self, key: &str) -> Result<Option<Vec<Value>>, InputError> {
         match self.take(key) {
             None => Ok(None),
             Some(Value::Array(a)) => Ok(Some(a)),
@@ -320,7 +320,7 @@ pub fn positive(x: f64) -> Result<(), String> {
 }
 
 /// `x >= 0`.
-pub fn non_negative(x: f64) -> Result<(), String> {
+pub(crate) fn non_negative(x: f64) -> Result<(), String> {
     if x >= 0.0 {
         Ok(())
     } else {
@@ -340,7 +340,7 @@ pub fn within(lo: f64, hi: f64) -> impl Fn(f64) -> Result<(), String> {
 }
 
 /// `lo < x <= hi`.
-pub fn above_up_to(lo: f64, hi: f64) -> impl Fn(f64) -> Result<(), String> {
+pub(crate) fn above_up_to(lo: f64, hi: f64) -> impl Fn(f64) -> Result<(), String> {
     move |x| {
         if x > lo && x <= hi {
             Ok(())

@@ -17,7 +17,7 @@ use std::path::{Path, PathBuf};
 use std::sync::{Mutex, MutexGuard};
 
 /// The temporary name used while `path` is being written.
-pub fn temporary_path(path: &Path) -> PathBuf {
+pub(crate) fn temporary_path(path: &Path) -> PathBuf {
     let name = path
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
@@ -26,7 +26,7 @@ pub fn temporary_path(path: &Path) -> PathBuf {
 }
 
 /// The exit code of a process interrupted by SIGINT, SIGTERM or SIGHUP (128 + SIGINT).
-pub const INTERRUPTED_EXIT_CODE: i32 = 130;
+pub(crate) const INTERRUPTED_EXIT_CODE: i32 = 130;
 
 /// This process's temporary files that exist now. Created and removed under the lock, so the
 /// interrupt handler (which keeps the lock until the process exits) sees every one.
@@ -39,14 +39,14 @@ fn in_progress() -> MutexGuard<'static, Vec<PathBuf>> {
 /// A temporary file beside a final path, registered for removal on interruption. Dropping it
 /// removes the file unless [`Temporary::persist`] renamed it into place.
 #[derive(Debug)]
-pub struct Temporary {
+pub(crate) struct Temporary {
     path: PathBuf,
 }
 
 impl Temporary {
     /// Create the (empty) temporary file for `final_path`, creating its directory, and register
     /// it. Stale temporaries of `final_path` left by dead processes are removed first.
-    pub fn create(final_path: &Path) -> std::io::Result<(Temporary, fs::File)> {
+    pub(crate) fn create(final_path: &Path) -> std::io::Result<(Temporary, fs::File)> {
         if let Some(dir) = final_path.parent().filter(|d| !d.as_os_str().is_empty()) {
             fs::create_dir_all(dir)?;
         }
@@ -65,7 +65,7 @@ impl Temporary {
 
     /// Rename the finished (synced) file to `final_path`, then sync the directory so that the
     /// rename is on disk too.
-    pub fn persist(self, final_path: &Path) -> std::io::Result<()> {
+    pub(crate) fn persist(self, final_path: &Path) -> std::io::Result<()> {
         fs::rename(&self.path, final_path)?;
         sync_parent_dir(final_path)
     }
@@ -82,7 +82,7 @@ impl Drop for Temporary {
 
 /// Sync the directory holding `path` (after a rename into it). A file system that cannot sync
 /// a directory (`EINVAL`) is taken as having nothing to sync; any other error is returned.
-pub fn sync_parent_dir(path: &Path) -> std::io::Result<()> {
+pub(crate) fn sync_parent_dir(path: &Path) -> std::io::Result<()> {
     let dir = match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d,
         _ => Path::new("."),
@@ -97,7 +97,7 @@ pub fn sync_parent_dir(path: &Path) -> std::io::Result<()> {
 /// `code`. The lock on the list is kept until the exit, so no new temporary file can appear
 /// after the removal. Used on interruption and when standard output is closed
 /// (the `output` module).
-pub fn exit_removing_temporaries(code: i32, note: Option<&str>) -> ! {
+pub(crate) fn exit_removing_temporaries(code: i32, note: Option<&str>) -> ! {
     let list = in_progress();
     for p in list.iter() {
         let _ = fs::remove_file(p);
@@ -167,7 +167,7 @@ pub fn remove_stale_temporaries(final_path: &Path) -> Vec<PathBuf> {
 /// Read a JSON file that names its format and version (`"format"`, `"format_version"`), as
 /// the plan file and the sweep manifest do; refuse another format or version. `what` names the
 /// kind of file in messages ("plan file", "sweep manifest").
-pub fn read_versioned_json(
+pub(crate) fn read_versioned_json(
     path: &Path,
     what: &str,
     format: &str,

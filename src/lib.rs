@@ -60,7 +60,7 @@
 pub mod audit;
 pub mod bound;
 pub mod channel;
-pub mod chart;
+pub(crate) mod chart;
 pub mod design;
 pub mod error;
 pub mod figures;

@@ -53,7 +53,7 @@ impl Scheme {
     }
 
     /// Whether the jamming interferes at the destination.
-    pub fn jamming_hits_destination(self) -> bool {
+    pub(crate) fn jamming_hits_destination(self) -> bool {
         matches!(self, Scheme::Gjt)
     }
 }
@@ -77,9 +77,9 @@ pub struct SlotRates {
     /// Main-link rate I_M (bits/s/Hz).
     pub main_bps_hz: f64,
     /// Worst-case bound on the eavesdropper's rate I_E_max (bits/s/Hz).
-    pub eve_bound_bps_hz: f64,
+    pub(crate) eve_bound_bps_hz: f64,
     /// Smooth secrecy rate I_M - I_E_max (may be negative).
-    pub smooth_secrecy_bps_hz: f64,
+    pub(crate) smooth_secrecy_bps_hz: f64,
     /// Instantaneous secrecy rate [I_M - I_E_max]_+.
     pub secrecy_bps_hz: f64,
     /// Harvested power E_H (mW).
@@ -114,7 +114,7 @@ impl WiretapCode {
 
     /// The eavesdropper rate the code's redundancy absorbs, `R_B - R_S`: a realised
     /// eavesdropper rate above it is a secrecy outage.
-    pub fn redundancy_bps_hz(&self) -> f64 {
+    pub(crate) fn redundancy_bps_hz(&self) -> f64 {
         self.codeword_bps_hz - self.secrecy_bps_hz
     }
 }
@@ -130,13 +130,13 @@ pub struct SlotGains {
     /// Jammer to D, for the main link (GJT's interference).
     pub h_jd: f64,
     /// Source to the worst-case eavesdropper (nearest point of the disc).
-    pub h_se: f64,
+    pub(crate) h_se: f64,
     /// Jammer to the worst-case eavesdropper (farthest point of the disc).
-    pub h_je: f64,
+    pub(crate) h_je: f64,
     /// Source to D, for the harvester.
-    pub harvest_sd: f64,
+    pub(crate) harvest_sd: f64,
     /// Jammer to D, for the harvester.
-    pub harvest_jd: f64,
+    pub(crate) harvest_jd: f64,
 }
 
 /// The constants of the link model, taken from a mission.
@@ -158,15 +158,15 @@ pub struct LinkModel {
 }
 
 /// Harvested power (mW) by which a design may miss Psi_H through rounding alone.
-pub const EH_ROUNDING_MW: f64 = 1e-15;
+pub(crate) const EH_ROUNDING_MW: f64 = 1e-15;
 
 /// `log2(1 + x)`, accurate for small x.
-pub fn log2_1p(x: f64) -> f64 {
+pub(crate) fn log2_1p(x: f64) -> f64 {
     x.ln_1p() / std::f64::consts::LN_2
 }
 
 /// `2^r - 1`, the inverse of [`log2_1p`], accurate for small r.
-pub fn exp2_m1(r: f64) -> f64 {
+pub(crate) fn exp2_m1(r: f64) -> f64 {
     (r * std::f64::consts::LN_2).exp_m1()
 }
 
@@ -205,7 +205,7 @@ impl LinkModel {
 
     /// Mean power gain `h(r) = beta_bar (r^2 + H^2)^(-alpha/2)` to a ground point at horizontal
     /// distance `r`: decreasing in `r`.
-    pub fn mean_gain_at(&self, r: f64) -> f64 {
+    pub(crate) fn mean_gain_at(&self, r: f64) -> f64 {
         self.mean_gain_for_squared_distance(self.squared_distance_at(r))
     }
 
@@ -230,7 +230,7 @@ impl LinkModel {
 
     /// [`LinkModel::worst_case_eve_distances`] from the UAVs' horizontal distances to the disc's
     /// centre `w_E_hat`: `(max(s - R_E, 0), j + R_E)`, non-decreasing in each.
-    pub fn worst_case_eve_distances_from(
+    pub(crate) fn worst_case_eve_distances_from(
         &self,
         source_to_centre: f64,
         jammer_to_centre: f64,
@@ -242,7 +242,13 @@ impl LinkModel {
 
     /// The jamming power at D's decoder (after the splitter), `zeta P_J h_JD`: only in GJT,
     /// where the jamming is unknown at D; 0 in FUJ (cancelled) and WoJ (no jammer).
-    pub fn destination_jamming_mw(&self, scheme: Scheme, p_j: f64, zeta: f64, h_jd: f64) -> f64 {
+    pub(crate) fn destination_jamming_mw(
+        &self,
+        scheme: Scheme,
+        p_j: f64,
+        zeta: f64,
+        h_jd: f64,
+    ) -> f64 {
         if scheme.jamming_hits_destination() {
             zeta * p_j * h_jd
         } else {
@@ -251,7 +257,7 @@ impl LinkModel {
     }
 
     /// The jamming power at the eavesdropper, `P_J h_JE`: in every scheme with a jammer.
-    pub fn eve_jamming_mw(&self, scheme: Scheme, p_j: f64, h_je: f64) -> f64 {
+    pub(crate) fn eve_jamming_mw(&self, scheme: Scheme, p_j: f64, h_je: f64) -> f64 {
         if scheme.has_jammer() {
             p_j * h_je
         } else {
@@ -434,12 +440,12 @@ impl LinkModel {
     }
 
     /// [`LinkModel::eh_tight_psr`] for a received power `C` (mW) before splitting.
-    pub fn eh_tight_psr_for_received(&self, received_mw: f64) -> f64 {
+    pub(crate) fn eh_tight_psr_for_received(&self, received_mw: f64) -> f64 {
         (1.0 - self.eh_threshold_mw / (self.eh_efficiency * received_mw)).max(0.0)
     }
 
     /// The received power at D before splitting from power gains, `P_S h_SD + P_J h_JD + N0`.
-    pub fn received_power_from_gains(
+    pub(crate) fn received_power_from_gains(
         &self,
         scheme: Scheme,
         p_s: f64,
@@ -497,7 +503,7 @@ impl LinkModel {
     }
 
     /// All per-slot quantities at once.
-    pub fn slot_rates(&self, scheme: Scheme, s: &SlotDesign) -> SlotRates {
+    pub(crate) fn slot_rates(&self, scheme: Scheme, s: &SlotDesign) -> SlotRates {
         let main = self.main_rate(scheme, s);
         let eve = self.worst_case_eve_rate(scheme, s);
         SlotRates {
@@ -511,7 +517,7 @@ impl LinkModel {
 
     /// The nominal code of a slot, made for the mean channel: `R_B = I_M` and
     /// `R_S = [I_M - I_E_max]_+` (docs/model.md, section 9).
-    pub fn nominal_code(&self, scheme: Scheme, s: &SlotDesign) -> WiretapCode {
+    pub(crate) fn nominal_code(&self, scheme: Scheme, s: &SlotDesign) -> WiretapCode {
         let r = self.slot_rates(scheme, s);
         WiretapCode {
             codeword_bps_hz: r.main_bps_hz,
@@ -520,7 +526,7 @@ impl LinkModel {
     }
 
     /// Power the scheme transmits in a slot, `P_S + P_J` (`P_S` alone in WoJ), mW.
-    pub fn transmitted_power(&self, scheme: Scheme, s: &SlotDesign) -> f64 {
+    pub(crate) fn transmitted_power(&self, scheme: Scheme, s: &SlotDesign) -> f64 {
         s.p_s + if scheme.has_jammer() { s.p_j } else { 0.0 }
     }
 
@@ -562,7 +568,7 @@ impl LinkModel {
     /// `per_gain_mw` harvested per unit of `d2^(-alpha/2)`, `d2 = r^2 + H^2`, it is
     /// `sqrt((per_gain / deficit)^(2/alpha) - H^2)`; `None` when even right above D it falls
     /// short.
-    pub fn eh_reach_radius(&self, per_gain_mw: f64, deficit_mw: f64) -> Option<f64> {
+    pub(crate) fn eh_reach_radius(&self, per_gain_mw: f64, deficit_mw: f64) -> Option<f64> {
         let d2 = (per_gain_mw / deficit_mw).powf(2.0 / self.path_loss_exponent);
         let r2 = d2 - self.altitude * self.altitude;
         (r2 >= 0.0).then(|| r2.sqrt())

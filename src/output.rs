@@ -51,14 +51,14 @@ use std::sync::atomic::{AtomicBool, Ordering};
 pub const BROKEN_PIPE_EXIT_CODE: i32 = 141;
 
 /// The path that means standard output wherever one file is written.
-pub const STDOUT_PATH: &str = "-";
+pub(crate) const STDOUT_PATH: &str = "-";
 
 /// Symbolic links followed before giving up (Linux's own limit, `ELOOP`).
 const MAX_SYMLINKS: usize = 40;
 
 /// How an output path is written (see the module docs).
 #[derive(Debug, Clone, PartialEq, Eq)]
-pub enum Destination {
+pub(crate) enum Destination {
     /// `-` or `/dev/stdout`: the process's standard output.
     Stdout,
     /// A FIFO, device, socket or open descriptor: opened and written straight through.
@@ -121,7 +121,7 @@ fn names_a_descriptor(p: &Path) -> bool {
 }
 
 /// Whether `path` stands for standard output (`-` or `/dev/stdout`).
-pub fn is_stdout(path: &Path) -> bool {
+pub(crate) fn is_stdout(path: &Path) -> bool {
     path == Path::new(STDOUT_PATH) || path == Path::new("/dev/stdout")
 }
 
@@ -211,7 +211,7 @@ fn keep_permissions(replaced: &Path, f: &fs::File) -> io::Result<()> {
 /// [`Staged::path`], a temporary file; [`Staged::commit`] then puts the finished file in place
 /// under the module's policy. Dropping it uncommitted removes the temporary file.
 #[derive(Debug)]
-pub struct Staged {
+pub(crate) struct Staged {
     named: PathBuf,
     destination: Destination,
     tmp: Temporary,
@@ -220,7 +220,7 @@ pub struct Staged {
 impl Staged {
     /// Create the (empty) temporary file for the output `path`. Standard output is refused: a
     /// streamed output is one of several files written as a set.
-    pub fn create(path: &Path) -> crate::error::Result<Staged> {
+    pub(crate) fn create(path: &Path) -> crate::error::Result<Staged> {
         let destination =
             Destination::of(path).with_context(|| format!("writing {}", shown(path)))?;
         let beside = match &destination {

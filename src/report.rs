@@ -11,14 +11,14 @@ use std::fmt::Write as _;
 
 #[derive(Debug, Clone, Serialize)]
 pub struct Derived {
-    pub slot_s: f64,
+    pub(crate) slot_s: f64,
     /// Largest move per slot d_tilde.
     pub step: f64,
     pub beta_bar: f64,
     pub noise_mw: f64,
     pub eh_threshold_mw: f64,
-    pub source_budget_mw: f64,
-    pub jammer_budget_mw: f64,
+    pub(crate) source_budget_mw: f64,
+    pub(crate) jammer_budget_mw: f64,
 }
 
 /// Margins of the necessary conditions checked at load time (positive: holds by that much).
@@ -27,19 +27,19 @@ pub struct Margins {
     /// Corrected zone-edge EH bound with both UAVs at peak power (FUJ, GJT).
     pub eh_zone_radius_bound: f64,
     /// The same with the source alone (WoJ).
-    pub eh_zone_radius_bound_woj: f64,
+    pub(crate) eh_zone_radius_bound_woj: f64,
     pub zone_radius: f64,
     /// `bound - zone_radius`, with jammer and for WoJ.
-    pub eh_zone_margin: f64,
-    pub eh_zone_margin_woj: f64,
+    pub(crate) eh_zone_margin: f64,
+    pub(crate) eh_zone_margin_woj: f64,
     /// Flying reach `N d_tilde` minus the start-to-landing distance, per UAV.
-    pub source_reach_margin: f64,
-    pub jammer_reach_margin: f64,
+    pub(crate) source_reach_margin: f64,
+    pub(crate) jammer_reach_margin: f64,
     /// Distance between the launch sites minus the safety distance.
-    pub start_separation_margin: f64,
+    pub(crate) start_separation_margin: f64,
     /// Harvested power at the launch sites at peak power and zeta = 0, minus Psi_H (mW).
-    pub slot1_eh_margin_mw: f64,
-    pub slot1_eh_margin_woj_mw: f64,
+    pub(crate) slot1_eh_margin_mw: f64,
+    pub(crate) slot1_eh_margin_woj_mw: f64,
 }
 
 #[derive(Debug, Clone, Serialize)]

@@ -17,7 +17,7 @@ use rayon::prelude::*;
 
 /// Absolute upward margin on the dual value (bits/s/Hz) for the rounding of the sum over
 /// slots (N terms below 60 each, relative rounding `N * 1.1e-16`).
-pub const SUM_MARGIN: f64 = 1e-9;
+pub(crate) const SUM_MARGIN: f64 = 1e-9;
 
 /// One scheme's relaxed problem: the link model, the limits and the distinct slot sets.
 #[derive(Debug, Clone)]
@@ -25,10 +25,10 @@ pub struct SchemeProblem {
     pub link: LinkModel,
     pub scheme: Scheme,
     pub slots: usize,
-    pub average_s_mw: f64,
-    pub average_j_mw: f64,
-    pub peak_s_mw: f64,
-    pub peak_j_mw: f64,
+    pub(crate) average_s_mw: f64,
+    pub(crate) average_j_mw: f64,
+    pub(crate) peak_s_mw: f64,
+    pub(crate) peak_j_mw: f64,
     pub zone_radius: f64,
     /// The distinct slot sets, each with the (0-based) slots that have it.
     pub groups: Vec<(SlotSets, Vec<usize>)>,
@@ -43,9 +43,9 @@ pub struct DualValue {
     /// `lambda . P_bar + mean of the best values found`: what the bound would be if every inner
     /// solve were exact at its best point (not rigorous; the bound's distance to it is the
     /// branch and bound's share of the gap).
-    pub estimate_bps_hz: f64,
+    pub(crate) estimate_bps_hz: f64,
     /// The subgradient of `g` at the best points: `(P_bar_S - mean P_S*, P_bar_J - mean P_J*)`.
-    pub subgradient: (f64, f64),
+    pub(crate) subgradient: (f64, f64),
     /// One inner solution per group of [`SchemeProblem::groups`].
     pub inner: Vec<InnerSolution>,
 }
@@ -113,7 +113,7 @@ impl SchemeProblem {
 
     /// The dual function at `prices`, each group's solve seeded with `starts[group]` (points
     /// from an earlier evaluation; may be empty).
-    pub fn evaluate(
+    pub(crate) fn evaluate(
         &self,
         prices: Prices,
         options: &InnerOptions,

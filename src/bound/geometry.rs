@@ -22,7 +22,7 @@ use crate::geom::Vec2;
 /// Relative slack of the membership test and of the returned distances (times the region's
 /// length scale `1 + max |centre| + max radius + |p|`): four orders of magnitude above the
 /// largest candidate error (about `1.5e-8` of the scale at tangency).
-pub const GEOMETRY_SLACK: f64 = 1e-7;
+pub(crate) const GEOMETRY_SLACK: f64 = 1e-7;
 /// Relative threshold (times the squared scale) under which a negative squared half-chord of
 /// two circles counts as tangency: the rounding of that quantity is about `1e-15`.
 const TANGENCY: f64 = 1e-12;

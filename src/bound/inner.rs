@@ -34,15 +34,15 @@ use std::collections::{BinaryHeap, HashMap};
 
 /// Relative outward margin on every gain (upper ends up, lower ends down): `powf` and the few
 /// operations around it are accurate to a few units in the last place (about `1e-15`).
-pub const GAIN_MARGIN: f64 = 1e-12;
+pub(crate) const GAIN_MARGIN: f64 = 1e-12;
 /// Absolute upward margin on the EH-tight zeta, whose rounding is below `4e-16`.
-pub const ZETA_MARGIN: f64 = 1e-15;
+pub(crate) const ZETA_MARGIN: f64 = 1e-15;
 /// Absolute upward margin on every cell's rate bound (bits/s/Hz): the rates are below 60
 /// bits/s/Hz and computed to a relative `1e-15`.
-pub const RATE_MARGIN: f64 = 1e-9;
+pub(crate) const RATE_MARGIN: f64 = 1e-9;
 /// Relative margin of the EH test: a cell is cut only when its best harvest falls short of
 /// `Psi_H (1 - EH_MARGIN)`.
-pub const EH_MARGIN: f64 = 1e-12;
+pub(crate) const EH_MARGIN: f64 = 1e-12;
 
 /// The coordinates of a cell.
 const RHO_S: usize = 0;
@@ -70,8 +70,8 @@ pub struct SlotSets {
 pub struct SlotModel<'a> {
     pub link: &'a LinkModel,
     pub scheme: Scheme,
-    pub peak_s_mw: f64,
-    pub peak_j_mw: f64,
+    pub(crate) peak_s_mw: f64,
+    pub(crate) peak_j_mw: f64,
     pub zone_radius: f64,
 }
 
@@ -116,7 +116,7 @@ pub struct InnerSolution {
     pub converged: bool,
     /// Points met on the way, the best per power bucket, sorted by power: each gives a lower
     /// bound `secrecy - lambda . P` of this slot's term at any other price.
-    pub archive: Vec<SlotPoint>,
+    pub(crate) archive: Vec<SlotPoint>,
 }
 
 /// Power buckets per axis of the archive.

@@ -62,7 +62,7 @@ pub struct SchemeBound {
     pub upper_bound_bps_hz: f64,
     /// The dual value if every inner maximum were its best point found (not rigorous): the
     /// bound's distance above it is the branch and bound's share.
-    pub dual_estimate_bps_hz: f64,
+    pub(crate) dual_estimate_bps_hz: f64,
     /// The price of the source's budget (bits/s/Hz per mW).
     pub lambda_s: f64,
     /// The price of the jammer's budget (0 in WoJ).
@@ -70,10 +70,10 @@ pub struct SchemeBound {
     /// Evaluations of the dual.
     pub evaluations: usize,
     /// Distinct slot sets (inner problems per evaluation).
-    pub inner_problems: usize,
+    pub(crate) inner_problems: usize,
     /// Inner problems of the final evaluation that stopped at the cell cap (their bound is
     /// valid but looser than the tolerance).
-    pub capped_inner_problems: usize,
+    pub(crate) capped_inner_problems: usize,
     pub seconds: f64,
 }
 

@@ -15,7 +15,7 @@ pub struct BoundRow {
     pub scheme: Scheme,
     pub method: Method,
     pub upper_bound_bps_hz: f64,
-    pub plan_asr_bps_hz: f64,
+    pub(crate) plan_asr_bps_hz: f64,
     /// `(upper - plan) / upper`.
     pub gap: f64,
     pub lambda_s: f64,
@@ -24,10 +24,10 @@ pub struct BoundRow {
     pub seconds: f64,
     /// Seconds the planner took.
     pub plan_seconds: f64,
-    pub dual_estimate_bps_hz: f64,
+    pub(crate) dual_estimate_bps_hz: f64,
     pub evaluations: usize,
-    pub inner_problems: usize,
-    pub capped_inner_problems: usize,
+    pub(crate) inner_problems: usize,
+    pub(crate) capped_inner_problems: usize,
 }
 
 /// The JSON `uavsim bound --json` writes.

@@ -43,11 +43,11 @@ const TAIL_EXPONENT: f64 = 40.0;
 pub struct Marcum {
     pub q: f64,
     pub p: f64,
-    pub scaled_i0: f64,
+    pub(crate) scaled_i0: f64,
 }
 
 /// Start index of Miller's backward recurrence for argument `z`.
-pub fn miller_start(z: f64) -> usize {
+pub(crate) fn miller_start(z: f64) -> usize {
     (MILLER_BASE_TERMS + MILLER_SQRT_TERMS * z.sqrt()).ceil() as usize
 }
 
@@ -180,13 +180,13 @@ impl RicianPower {
     }
 
     /// Laplace transform `E[exp(-s |g|^2)] = (K+1)/(K+1+s) exp(-K s/(K+1+s))`, `s >= 0`.
-    pub fn laplace(&self, s: f64) -> f64 {
+    pub(crate) fn laplace(&self, s: f64) -> f64 {
         let k1 = 0.5 * self.two_k_plus_1;
         k1 / (k1 + s) * (-self.k * s / (k1 + s)).exp()
     }
 
     /// Standard deviation of the power, `sqrt(2K+1)/(K+1)`.
-    pub fn std_dev(&self) -> f64 {
+    pub(crate) fn std_dev(&self) -> f64 {
         (2.0 * self.k + 1.0).sqrt() / (0.5 * self.two_k_plus_1)
     }
 }

@@ -42,7 +42,7 @@ pub const CALIBRATION_SAMPLES: usize = 100_000;
 
 /// The ChaCha8 stream of the mission seed reserved for the `beta0` calibration; Monte Carlo
 /// runs use the streams `0..runs`, which never reach it.
-pub const CALIBRATION_STREAM: u64 = u64::MAX;
+pub(crate) const CALIBRATION_STREAM: u64 = u64::MAX;
 
 /// How the simulator draws channels.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, ValueEnum)]
@@ -59,12 +59,12 @@ display_by_name!(ChannelMode);
 
 /// Elevation angle `asin(H / d)` in degrees of a UAV at altitude `altitude` and 3-D distance
 /// `distance` from a ground node.
-pub fn elevation_deg(altitude: f64, distance: f64) -> f64 {
+pub(crate) fn elevation_deg(altitude: f64, distance: f64) -> f64 {
     (altitude / distance).min(1.0).asin().to_degrees()
 }
 
 /// Al-Hourani's LoS probability `1 / (1 + a exp(-b (theta - a)))`, theta in degrees.
-pub fn los_probability(los_a: f64, los_b: f64, theta_deg: f64) -> f64 {
+pub(crate) fn los_probability(los_a: f64, los_b: f64, theta_deg: f64) -> f64 {
     1.0 / (1.0 + los_a * (-los_b * (theta_deg - los_a)).exp())
 }
 
@@ -130,7 +130,7 @@ pub struct Channel {
     /// NLoS excess loss (linear); 1 in average mode.
     pub kappa: f64,
     /// Rician factor K (linear).
-    pub rician_k: f64,
+    pub(crate) rician_k: f64,
     /// Small-scale fading; `None` in average mode.
     pub small_scale: SmallScale,
     /// Gain at unit distance: calibrated in stochastic mode, `beta_bar` in average mode.

@@ -45,15 +45,15 @@ use crate::mission::{Mission, SmallScale};
 
 /// Absolute tolerance of every numerical integral (probability units), on the sum of the
 /// panels' `|K15 - G7|` estimates (the K15 value returned is far more accurate).
-pub const INTEGRAL_TOLERANCE: f64 = 1e-10;
+pub(crate) const INTEGRAL_TOLERANCE: f64 = 1e-10;
 /// Tolerance of quantiles in the log of a gain (relative 1e-13).
 const LOG_GAIN_TOLERANCE: f64 = 1e-13;
 /// Tolerance of rate quantiles (bits/s/Hz).
-pub const RATE_TOLERANCE_BPS_HZ: f64 = 1e-9;
+pub(crate) const RATE_TOLERANCE_BPS_HZ: f64 = 1e-9;
 /// `e^-41.5 < 1e-18`: the truncation of the unit exponential law.
 const EXPONENTIAL_UPPER_LIMIT: f64 = 41.5;
 /// Angular nodes of the disc rule (trapezoidal, spectrally accurate for a periodic integrand).
-pub const DISC_ANGLE_NODES: usize = 16;
+pub(crate) const DISC_ANGLE_NODES: usize = 16;
 /// Corner values closer than this count as a tie ([`WorstOutage::at_nearest_farthest_corner`]).
 const CORNER_TIE_TOLERANCE: f64 = 1e-12;
 /// Bracket expansion factor and most steps when searching a quantile's bracket.
@@ -62,7 +62,7 @@ const BRACKET_STEPS: usize = 200;
 
 /// The unit law of one mixture component.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Shape {
+pub(crate) enum Shape {
     /// A point mass at 1 (fading `none`, or the average channel).
     Point,
     /// `|g|^2 ~ Exp(1)` (Rayleigh, NLoS).
@@ -76,7 +76,7 @@ pub enum Shape {
 pub struct Component {
     pub weight: f64,
     pub scale: f64,
-    pub shape: Shape,
+    pub(crate) shape: Shape,
 }
 
 /// Which probability of `X` against a threshold.
@@ -196,7 +196,7 @@ impl GainLaw {
     }
 
     /// The same components with LoS weight `p_los` (the worst-point bound's corners).
-    pub fn with_los_weight(channel: &Channel, d2: f64, p_los: f64) -> GainLaw {
+    pub(crate) fn with_los_weight(channel: &Channel, d2: f64, p_los: f64) -> GainLaw {
         let path = channel.path_gain(d2);
         let (los, nlos) = match channel.small_scale {
             SmallScale::None => (Shape::Point, Shape::Point),
@@ -513,7 +513,7 @@ impl OutageModel {
     }
 
     /// The law of a link of squared 3-D distance `d2`.
-    pub fn gain_law(&self, d2: f64) -> GainLaw {
+    pub(crate) fn gain_law(&self, d2: f64) -> GainLaw {
         GainLaw::new(&self.channel, d2)
     }
 
@@ -654,7 +654,7 @@ impl SlotLaws {
     /// connection quantile is the interference-free link-model rate at this gain with
     /// `rho = zeta P_J / N0`: it depends on the powers only through `rho`, so a planner can
     /// tabulate it per position against `log rho` and interpolate.
-    pub fn interfered_gain_quantile(&self, rho: f64, eps: f64) -> f64 {
+    pub(crate) fn interfered_gain_quantile(&self, rho: f64, eps: f64) -> f64 {
         let (sd, jd) = (&self.source_destination, &self.jammer_destination);
         if eps <= 0.0 {
             return 0.0;
@@ -784,7 +784,7 @@ pub struct WorstEve {
     /// `P_LoS` of S-E over the disc: (farthest point, nearest point).
     pub source_los_range: (f64, f64),
     /// `P_LoS` of J-E over the disc: (farthest point, nearest point).
-    pub jammer_los_range: (f64, f64),
+    pub(crate) jammer_los_range: (f64, f64),
 }
 
 /// The worst-point bound at one rate.

@@ -42,7 +42,7 @@ const WG: [f64; 4] = [
 ];
 
 /// Most intervals the adaptive integrator keeps (it stops refining there).
-pub const MAX_INTERVALS: usize = 64;
+pub(crate) const MAX_INTERVALS: usize = 64;
 /// Most iterations of [`brent_root`].
 const BRENT_MAX_ITERATIONS: usize = 200;
 
@@ -95,14 +95,14 @@ fn gauss_kronrod(f: &mut impl FnMut(f64) -> f64, lo: f64, hi: f64) -> Panel {
 
 /// Result of [`integrate`]: the value and the sum of the panels' error estimates.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Integral {
+pub(crate) struct Integral {
     pub value: f64,
     pub error: f64,
 }
 
 /// `int f` over the consecutive intervals of `breaks` (ascending), adaptive to the absolute
 /// tolerance `abs_tol` on the summed error estimate.
-pub fn integrate(mut f: impl FnMut(f64) -> f64, breaks: &[f64], abs_tol: f64) -> Integral {
+pub(crate) fn integrate(mut f: impl FnMut(f64) -> f64, breaks: &[f64], abs_tol: f64) -> Integral {
     let mut panels = [Panel {
         lo: 0.0,
         hi: 0.0,
@@ -141,7 +141,7 @@ pub fn integrate(mut f: impl FnMut(f64) -> f64, breaks: &[f64], abs_tol: f64) ->
 }
 
 /// The 15 nodes and weights of the Kronrod rule on `[lo, hi]` (a fixed rule of degree 22).
-pub fn kronrod_nodes(lo: f64, hi: f64) -> [(f64, f64); 15] {
+pub(crate) fn kronrod_nodes(lo: f64, hi: f64) -> [(f64, f64); 15] {
     let centre = 0.5 * (lo + hi);
     let half = 0.5 * (hi - lo);
     let mut out = [(centre, WGK[7] * half); 15];
@@ -155,7 +155,7 @@ pub fn kronrod_nodes(lo: f64, hi: f64) -> [(f64, f64); 15] {
 /// A root of `f` in `[lo, hi]` where `f(lo) = f_lo` and `f(hi) = f_hi` have opposite signs
 /// (or one is zero), to within `x_tol` (Brent's method). The root returned is the end of the
 /// final bracket at which `f >= 0`, so for an increasing `f` it is at or just above the root.
-pub fn brent_root(
+pub(crate) fn brent_root(
     mut f: impl FnMut(f64) -> f64,
     lo: f64,
     hi: f64,

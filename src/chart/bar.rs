@@ -21,7 +21,7 @@ const LEGEND_PX: u32 = 300;
 
 /// How a series' bars are filled.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum BarFill {
+pub(crate) enum BarFill {
     Solid,
     /// The group colour at 40% opacity.
     Light,
@@ -31,26 +31,26 @@ pub enum BarFill {
 
 /// One bar per group; `None` where a group has no value.
 #[derive(Debug, Clone, PartialEq)]
-pub struct BarSeries {
-    pub label: String,
-    pub fill: BarFill,
-    pub values: Vec<Option<f64>>,
+pub(crate) struct BarSeries {
+    pub(crate) label: String,
+    pub(crate) fill: BarFill,
+    pub(crate) values: Vec<Option<f64>>,
     /// (low, high) per group, or empty.
-    pub intervals: Vec<Option<(f64, f64)>>,
+    pub(crate) intervals: Vec<Option<(f64, f64)>>,
 }
 
 #[derive(Debug, Clone, PartialEq)]
-pub struct BarChart {
-    pub title: String,
-    pub y_label: String,
+pub(crate) struct BarChart {
+    pub(crate) title: String,
+    pub(crate) y_label: String,
     /// Group names and colours.
-    pub groups: Vec<(String, RGBColor)>,
-    pub series: Vec<BarSeries>,
+    pub(crate) groups: Vec<(String, RGBColor)>,
+    pub(crate) series: Vec<BarSeries>,
     /// Digits after the point in the value printed above a bar.
-    pub value_decimals: usize,
+    pub(crate) value_decimals: usize,
     /// CSV column names: group, value, low, high (with units).
-    pub columns: [String; 4],
-    pub notes: Vec<String>,
+    pub(crate) columns: [String; 4],
+    pub(crate) notes: Vec<String>,
 }
 
 impl BarChart {

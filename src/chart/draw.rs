@@ -12,12 +12,14 @@ use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 /// The error of a plotters drawing call.
-pub fn drawing_error<E: std::error::Error + Send + Sync>(e: DrawingAreaErrorKind<E>) -> Error {
+pub(crate) fn drawing_error<E: std::error::Error + Send + Sync>(
+    e: DrawingAreaErrorKind<E>,
+) -> Error {
     Error::other(format!("drawing failed: {e:?}"))
 }
 
 /// The style of a stroke's line (or of its filled markers when `filled`).
-pub fn shape_style(colour: RGBColor, opacity: f64, width: u32, filled: bool) -> ShapeStyle {
+pub(crate) fn shape_style(colour: RGBColor, opacity: f64, width: u32, filled: bool) -> ShapeStyle {
     let style = colour.mix(opacity).stroke_width(width);
     if filled {
         style.filled()
@@ -27,7 +29,7 @@ pub fn shape_style(colour: RGBColor, opacity: f64, width: u32, filled: bool) -> 
 }
 
 /// Draw one marker of `size` (px, half-width) centred at `at`.
-pub fn draw_marker<DB, CS>(
+pub(crate) fn draw_marker<DB, CS>(
     area: &DrawingArea<DB, CS>,
     at: CS::From,
     marker: Marker,
@@ -63,7 +65,7 @@ where
 
 /// Draw `points` with `stroke`: joined by a line in its width, dash and colour (none for a
 /// width of 0), then a marker at every `marker_every`-th point (none for 0).
-pub fn draw_stroke<DB, CS>(
+pub(crate) fn draw_stroke<DB, CS>(
     area: &DrawingArea<DB, CS>,
     points: &[CS::From],
     stroke: &Stroke,
@@ -100,7 +102,7 @@ where
 }
 
 /// A vertical error bar from `low` to `high` at `x` with caps (no centre mark).
-pub fn draw_error_bar<DB, X, Y>(
+pub(crate) fn draw_error_bar<DB, X, Y>(
     area: &DrawingArea<DB, Cartesian2d<X, Y>>,
     x: X::ValueType,
     (low, high): (Y::ValueType, Y::ValueType),
@@ -130,7 +132,7 @@ where
 }
 
 /// Text at `at` (pixels of `area`) with its anchor.
-pub fn draw_text<DB: DrawingBackend>(
+pub(crate) fn draw_text<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     text: &str,
     at: (i32, i32),
@@ -150,7 +152,7 @@ where
 
 /// Fill `root` white and draw `title` centred in a band of `band_px` at its top; returns the
 /// area below the band.
-pub fn draw_title<DB: DrawingBackend>(
+pub(crate) fn draw_title<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     title: &str,
     band_px: u32,
@@ -167,7 +169,7 @@ where
 }
 
 /// The house style of a chart's axes: fonts, a light grid without sub-lines.
-pub fn house_mesh<X, Y, DB>(mesh: &mut plotters::chart::MeshStyle<'_, '_, X, Y, DB>)
+pub(crate) fn house_mesh<X, Y, DB>(mesh: &mut plotters::chart::MeshStyle<'_, '_, X, Y, DB>)
 where
     X: plotters::coord::ranged1d::Ranged,
     Y: plotters::coord::ranged1d::Ranged,
@@ -182,7 +184,7 @@ where
 
 /// What a legend entry shows before its label.
 #[derive(Debug, Clone, PartialEq)]
-pub enum Swatch {
+pub(crate) enum Swatch {
     /// A short line in the stroke's style, with one marker in its middle.
     Line(Stroke),
     /// A filled box (a confidence band, a bar).
@@ -198,13 +200,13 @@ pub enum Swatch {
 
 /// One entry of a legend.
 #[derive(Debug, Clone, PartialEq)]
-pub struct LegendEntry {
-    pub label: String,
-    pub swatch: Swatch,
+pub(crate) struct LegendEntry {
+    pub(crate) label: String,
+    pub(crate) swatch: Swatch,
 }
 
 /// Width (px) of a legend column that fits `entries`' labels, within `bounds`.
-pub fn legend_width(entries: &[LegendEntry], bounds: (u32, u32)) -> u32 {
+pub(crate) fn legend_width(entries: &[LegendEntry], bounds: (u32, u32)) -> u32 {
     let chars = entries
         .iter()
         .map(|e| e.label.chars().count())
@@ -215,13 +217,13 @@ pub fn legend_width(entries: &[LegendEntry], bounds: (u32, u32)) -> u32 {
 }
 
 /// Height of one legend row (px).
-pub const LEGEND_ROW_PX: i32 = 22;
+pub(crate) const LEGEND_ROW_PX: i32 = 22;
 /// Width of a swatch (px).
 const SWATCH_PX: i32 = 38;
 
 /// Draw a legend into `area` (the column right of a plot): entries from the top, then the
 /// notes in grey, wrapped to the column's width.
-pub fn draw_legend<DB: DrawingBackend>(
+pub(crate) fn draw_legend<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     entries: &[LegendEntry],
     notes: &[String],
@@ -309,7 +311,7 @@ where
 }
 
 /// Greedy word wrap to lines of at most `width` characters.
-pub fn wrap(text: &str, width: usize) -> Vec<String> {
+pub(crate) fn wrap(text: &str, width: usize) -> Vec<String> {
     let mut lines = Vec::new();
     let mut line = String::new();
     for word in text.split_whitespace() {

@@ -10,8 +10,8 @@
 //! band's low and high.
 
 use super::draw::{
-    draw_error_bar, draw_legend, draw_stroke, draw_title, drawing_error, house_mesh, legend_width,
-    shape_style, LegendEntry, Swatch,
+    draw_legend, draw_stroke, draw_title, drawing_error, house_mesh, legend_width, shape_style,
+    LegendEntry, Swatch,
 };
 use super::output::{cell, Figure, Table};
 use super::style::{Stroke, FONT_FAMILY, PANEL_TITLE_FONT_PX};
@@ -20,43 +20,41 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 /// Width of the plot column (px) and the bounds of the legend column's (fitted to its labels).
-pub const PLOT_WIDTH_PX: u32 = 720;
-pub const LEGEND_PX: (u32, u32) = (240, 420);
+pub(crate) const PLOT_WIDTH_PX: u32 = 720;
+pub(crate) const LEGEND_PX: (u32, u32) = (240, 420);
 /// Height of the figure title band and of the x-axis description below the last panel.
-pub const TITLE_PX: u32 = 44;
+pub(crate) const TITLE_PX: u32 = 44;
 const X_DESC_PX: u32 = 30;
 /// Opacity of a 95% band.
-pub const BAND_OPACITY: f64 = 0.22;
+pub(crate) const BAND_OPACITY: f64 = 0.22;
 /// Relative tolerance under which two curves count as coinciding.
-pub const COINCIDE_RELATIVE: f64 = 1e-6;
+pub(crate) const COINCIDE_RELATIVE: f64 = 1e-6;
 
 /// How a curve's interval is drawn.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum BandStyle {
+pub(crate) enum BandStyle {
     /// A translucent band between low and high.
     Band,
-    /// Vertical error bars with caps.
-    ErrorBars,
 }
 
 /// One curve of a panel.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Curve {
+pub(crate) struct Curve {
     /// Legend label (and the CSV's `series`).
-    pub label: String,
-    pub stroke: Stroke,
+    pub(crate) label: String,
+    pub(crate) stroke: Stroke,
     /// (x, y) in drawing order.
-    pub points: Vec<(f64, f64)>,
+    pub(crate) points: Vec<(f64, f64)>,
     /// (low, high) per point (same length as `points`), or empty.
-    pub band: Vec<(f64, f64)>,
-    pub band_style: BandStyle,
+    pub(crate) band: Vec<(f64, f64)>,
+    pub(crate) band_style: BandStyle,
     /// Legend label of the band, when there is one.
-    pub band_label: String,
+    pub(crate) band_label: String,
 }
 
 impl Curve {
     /// A curve without a band.
-    pub fn new(label: impl Into<String>, stroke: Stroke, points: Vec<(f64, f64)>) -> Curve {
+    pub(crate) fn new(label: impl Into<String>, stroke: Stroke, points: Vec<(f64, f64)>) -> Curve {
         Curve {
             label: label.into(),
             stroke,
@@ -68,7 +66,7 @@ impl Curve {
     }
 
     /// With a (low, high) interval per point.
-    pub fn with_band(
+    pub(crate) fn with_band(
         mut self,
         band: Vec<(f64, f64)>,
         style: BandStyle,
@@ -84,32 +82,34 @@ impl Curve {
 
 /// How a panel's y range is chosen.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub enum YRange {
+pub(crate) enum YRange {
     /// The data's range, padded.
     Auto,
     /// From zero (for non-negative data) to the padded maximum.
     FromZero,
-    /// Exactly this range.
-    Fixed(f64, f64),
 }
 
 /// One panel: a y axis and its curves.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Panel {
+pub(crate) struct Panel {
     /// The panel's name in the CSV's `panel` column (e.g. the scheme).
-    pub key: String,
+    pub(crate) key: String,
     /// Drawn above the panel (empty: none).
-    pub title: String,
+    pub(crate) title: String,
     /// The y-axis description, with units.
-    pub y_label: String,
-    pub curves: Vec<Curve>,
-    pub y_range: YRange,
+    pub(crate) y_label: String,
+    pub(crate) curves: Vec<Curve>,
+    pub(crate) y_range: YRange,
     /// Shown under the legend (in addition to the coinciding-curves note).
-    pub notes: Vec<String>,
+    pub(crate) notes: Vec<String>,
 }
 
 impl Panel {
-    pub fn new(key: impl Into<String>, y_label: impl Into<String>, curves: Vec<Curve>) -> Panel {
+    pub(crate) fn new(
+        key: impl Into<String>,
+        y_label: impl Into<String>,
+        curves: Vec<Curve>,
+    ) -> Panel {
         let key = key.into();
         Panel {
             title: key.clone(),
@@ -124,17 +124,17 @@ impl Panel {
 
 /// The CSV's column names (with units).
 #[derive(Debug, Clone, PartialEq, Eq)]
-pub struct Columns {
+pub(crate) struct Columns {
     /// The index of a point within its series (e.g. `slot`), or none.
-    pub index: Option<String>,
-    pub x: String,
-    pub y: String,
+    pub(crate) index: Option<String>,
+    pub(crate) x: String,
+    pub(crate) y: String,
     /// Names of the band's low and high columns.
-    pub band: Option<(String, String)>,
+    pub(crate) band: Option<(String, String)>,
 }
 
 impl Columns {
-    pub fn new(x: &str, y: &str) -> Columns {
+    pub(crate) fn new(x: &str, y: &str) -> Columns {
         Columns {
             index: None,
             x: x.into(),
@@ -143,12 +143,12 @@ impl Columns {
         }
     }
 
-    pub fn indexed(mut self, index: &str) -> Columns {
+    pub(crate) fn indexed(mut self, index: &str) -> Columns {
         self.index = Some(index.into());
         self
     }
 
-    pub fn with_band(mut self, low: &str, high: &str) -> Columns {
+    pub(crate) fn with_band(mut self, low: &str, high: &str) -> Columns {
         self.band = Some((low.into(), high.into()));
         self
     }
@@ -156,20 +156,20 @@ impl Columns {
 
 /// A chart of stacked panels over one x axis.
 #[derive(Debug, Clone, PartialEq)]
-pub struct LineChart {
-    pub title: String,
+pub(crate) struct LineChart {
+    pub(crate) title: String,
     /// The x-axis description, with units.
-    pub x_label: String,
-    pub panels: Vec<Panel>,
-    pub columns: Columns,
+    pub(crate) x_label: String,
+    pub(crate) panels: Vec<Panel>,
+    pub(crate) columns: Columns,
     /// Whole-number x ticks (iterations, steps).
-    pub integer_x: bool,
+    pub(crate) integer_x: bool,
     /// One x range for every panel (else each panel has its own).
-    pub shared_x: bool,
+    pub(crate) shared_x: bool,
 }
 
 /// Pairs of curve labels whose points are the same within [`COINCIDE_RELATIVE`].
-pub fn coinciding(curves: &[Curve]) -> Vec<(String, String)> {
+pub(crate) fn coinciding(curves: &[Curve]) -> Vec<(String, String)> {
     let mut out = Vec::new();
     for (i, a) in curves.iter().enumerate() {
         for b in &curves[i + 1..] {
@@ -196,7 +196,7 @@ pub fn coinciding(curves: &[Curve]) -> Vec<(String, String)> {
 
 /// For each panel, the key of an earlier panel whose curves are the same (same labels, points
 /// within [`COINCIDE_RELATIVE`]), if any.
-pub fn same_as_earlier(panels: &[Panel]) -> Vec<Option<String>> {
+pub(crate) fn same_as_earlier(panels: &[Panel]) -> Vec<Option<String>> {
     let same = |a: &Panel, b: &Panel| {
         a.curves.len() == b.curves.len()
             && a.curves.iter().zip(&b.curves).all(|(c, d)| {
@@ -223,7 +223,7 @@ pub fn same_as_earlier(panels: &[Panel]) -> Vec<Option<String>> {
 }
 
 /// The (min, max) of the finite values, or `None`.
-pub fn finite_range(values: impl IntoIterator<Item = f64>) -> Option<(f64, f64)> {
+pub(crate) fn finite_range(values: impl IntoIterator<Item = f64>) -> Option<(f64, f64)> {
     values
         .into_iter()
         .filter(|v| v.is_finite())
@@ -235,7 +235,7 @@ pub fn finite_range(values: impl IntoIterator<Item = f64>) -> Option<(f64, f64)>
 
 /// `(lo, hi)` widened by `fraction` of its span on each side; a flat range is widened by 5% of
 /// its value (or 0.5 at zero) so that a constant curve is drawn as a flat line.
-pub fn padded((lo, hi): (f64, f64), fraction: f64) -> (f64, f64) {
+pub(crate) fn padded((lo, hi): (f64, f64), fraction: f64) -> (f64, f64) {
     let span = hi - lo;
     if span <= 1e-9 * (1.0 + lo.abs().max(hi.abs())) {
         let w = if lo.abs() > 0.0 { 0.05 * lo.abs() } else { 0.5 };
@@ -245,7 +245,7 @@ pub fn padded((lo, hi): (f64, f64), fraction: f64) -> (f64, f64) {
 }
 
 /// Decimals that tell ticks about an eighth of `span` apart.
-pub fn tick_decimals(span: f64) -> usize {
+pub(crate) fn tick_decimals(span: f64) -> usize {
     if !(span.is_finite() && span > 0.0) {
         return 1;
     }
@@ -268,7 +268,6 @@ impl Panel {
         });
         let data = finite_range(ys).unwrap_or((0.0, 1.0));
         match self.y_range {
-            YRange::Fixed(lo, hi) => (lo, hi),
             YRange::Auto => padded(data, 0.06),
             YRange::FromZero if data.0 >= 0.0 => (0.0, padded((0.0, data.1), 0.06).1),
             YRange::FromZero => padded(data, 0.06),
@@ -412,12 +411,6 @@ where
                 shape_style(c.stroke.colour, BAND_OPACITY, 1, true),
             ))
             .map_err(drawing_error)
-        }
-        BandStyle::ErrorBars => {
-            for (p, b) in c.points.iter().zip(&c.band) {
-                draw_error_bar(area, p.0, *b, c.stroke.colour)?;
-            }
-            Ok(())
         }
     }
 }

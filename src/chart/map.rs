@@ -38,16 +38,20 @@ const ARROW_PX: f64 = 7.0;
 
 /// A stretch of consecutive slots in which a route moves less than a threshold per slot.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Hover {
-    pub first_slot: usize,
-    pub last_slot: usize,
+pub(crate) struct Hover {
+    pub(crate) first_slot: usize,
+    pub(crate) last_slot: usize,
     /// The mean position over the stretch.
-    pub at: (f64, f64),
+    pub(crate) at: (f64, f64),
 }
 
 /// The hover stretches of `points`: maximal runs of at least `min_slots` slots in which each
 /// move to the next slot is shorter than `max_move`.
-pub fn hover_stretches(points: &[(f64, f64)], max_move: f64, min_slots: usize) -> Vec<Hover> {
+pub(crate) fn hover_stretches(
+    points: &[(f64, f64)],
+    max_move: f64,
+    min_slots: usize,
+) -> Vec<Hover> {
     let still = |i: usize| {
         i + 1 < points.len()
             && (points[i + 1].0 - points[i].0).hypot(points[i + 1].1 - points[i].1) < max_move
@@ -82,7 +86,7 @@ pub fn hover_stretches(points: &[(f64, f64)], max_move: f64, min_slots: usize) -
 
 /// One element of a map (positions in the map's length unit).
 #[derive(Debug, Clone, PartialEq)]
-pub enum MapItem {
+pub(crate) enum MapItem {
     /// A route, one point per slot.
     Route {
         label: String,
@@ -122,15 +126,15 @@ pub enum MapItem {
 
 /// A top view.
 #[derive(Debug, Clone, PartialEq)]
-pub struct MapChart {
-    pub title: String,
-    pub x_label: String,
-    pub y_label: String,
-    pub items: Vec<MapItem>,
+pub(crate) struct MapChart {
+    pub(crate) title: String,
+    pub(crate) x_label: String,
+    pub(crate) y_label: String,
+    pub(crate) items: Vec<MapItem>,
     /// CSV column names of x, y and radius, with units.
-    pub columns: [String; 3],
+    pub(crate) columns: [String; 3],
     /// Shown under the legend.
-    pub notes: Vec<String>,
+    pub(crate) notes: Vec<String>,
 }
 
 fn circle_points(centre: (f64, f64), radius: f64) -> Vec<(f64, f64)> {

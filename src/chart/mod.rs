@@ -16,15 +16,15 @@
 //! Adding a figure: build a [`LineChart`], [`MapChart`] or [`BarChart`] from the numbers and
 //! call [`write_figure`]; its CSV comes with it.
 
-pub mod bar;
-pub mod draw;
-pub mod line;
-pub mod map;
+pub(crate) mod bar;
+pub(crate) mod draw;
+pub(crate) mod line;
+pub(crate) mod map;
 pub mod output;
-pub mod style;
+pub(crate) mod style;
 
-pub use bar::{BarChart, BarFill, BarSeries};
-pub use line::{BandStyle, Columns, Curve, LineChart, Panel, YRange};
-pub use map::{hover_stretches, Hover, MapChart, MapItem};
-pub use output::{write_figure, Figure, Table};
-pub use style::{scheme_colour, Dash, Marker, Stroke};
+pub(crate) use bar::{BarChart, BarFill, BarSeries};
+pub(crate) use line::{BandStyle, Columns, Curve, LineChart, Panel, YRange};
+pub(crate) use map::{hover_stretches, MapChart, MapItem};
+pub(crate) use output::{write_figure, Figure};
+pub(crate) use style::{scheme_colour, Dash, Marker, Stroke};

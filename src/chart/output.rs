@@ -26,7 +26,7 @@ impl Table {
     }
 
     /// CSV bytes (RFC 4180 quoting by the `csv` crate).
-    pub fn to_csv(&self) -> Result<Vec<u8>> {
+    pub(crate) fn to_csv(&self) -> Result<Vec<u8>> {
         let mut w = csv::Writer::from_writer(Vec::new());
         w.write_record(&self.header)?;
         for r in &self.rows {
@@ -37,7 +37,7 @@ impl Table {
 }
 
 /// A number as a CSV cell: shortest round-trip form, empty for NaN.
-pub fn cell(v: f64) -> String {
+pub(crate) fn cell(v: f64) -> String {
     if v.is_nan() {
         String::new()
     } else {
@@ -46,7 +46,7 @@ pub fn cell(v: f64) -> String {
 }
 
 /// Anything drawn on a plotters area and written as SVG, PNG and CSV.
-pub trait Figure {
+pub(crate) trait Figure {
     /// Size in pixels (SVG user units and PNG pixels).
     fn size(&self) -> (u32, u32);
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<()>
@@ -58,7 +58,7 @@ pub trait Figure {
 
 /// Draw `figure` as `<stem>.svg`, `<stem>.png` and `<stem>.csv`, each written atomically;
 /// returns the three paths.
-pub fn write_figure<F: Figure>(figure: &F, stem: &Path) -> Result<[PathBuf; 3]> {
+pub(crate) fn write_figure<F: Figure>(figure: &F, stem: &Path) -> Result<[PathBuf; 3]> {
     register_fonts();
     let with_ext = |ext: &str| {
         let mut name = stem.as_os_str().to_os_string();

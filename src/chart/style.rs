@@ -15,19 +15,19 @@ use std::sync::Once;
 /// DejaVu Sans (Bitstream Vera licence, assets/fonts/DejaVuSans-LICENSE.txt).
 const FONT: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
 /// The font family every text uses.
-pub const FONT_FAMILY: &str = "sans-serif";
+pub(crate) const FONT_FAMILY: &str = "sans-serif";
 /// Font sizes (pixels).
-pub const TITLE_FONT_PX: u32 = 22;
-pub const PANEL_TITLE_FONT_PX: u32 = 17;
-pub const AXIS_FONT_PX: u32 = 17;
-pub const TICK_FONT_PX: u32 = 15;
-pub const LEGEND_FONT_PX: u32 = 14;
-pub const NOTE_FONT_PX: u32 = 13;
+pub(crate) const TITLE_FONT_PX: u32 = 22;
+pub(crate) const PANEL_TITLE_FONT_PX: u32 = 17;
+pub(crate) const AXIS_FONT_PX: u32 = 17;
+pub(crate) const TICK_FONT_PX: u32 = 15;
+pub(crate) const LEGEND_FONT_PX: u32 = 14;
+pub(crate) const NOTE_FONT_PX: u32 = 13;
 
 static FONT_INIT: Once = Once::new();
 
 /// Register the embedded font as "sans-serif" (idempotent).
-pub fn register_fonts() {
+pub(crate) fn register_fonts() {
     FONT_INIT.call_once(|| {
         register_font(FONT_FAMILY, FontStyle::Normal, FONT)
             .unwrap_or_else(|_| panic!("the embedded DejaVu Sans font is a valid TTF"));
@@ -35,27 +35,27 @@ pub fn register_fonts() {
 }
 
 /// Okabe-Ito blue: FUJ.
-pub const BLUE: RGBColor = RGBColor(0, 114, 178);
+pub(crate) const BLUE: RGBColor = RGBColor(0, 114, 178);
 /// Okabe-Ito vermillion: GJT.
-pub const VERMILLION: RGBColor = RGBColor(213, 94, 0);
+pub(crate) const VERMILLION: RGBColor = RGBColor(213, 94, 0);
 /// Okabe-Ito bluish green: WoJ.
-pub const GREEN: RGBColor = RGBColor(0, 158, 115);
+pub(crate) const GREEN: RGBColor = RGBColor(0, 158, 115);
 /// Okabe-Ito orange: the jammer J on maps.
-pub const ORANGE: RGBColor = RGBColor(230, 159, 0);
+pub(crate) const ORANGE: RGBColor = RGBColor(230, 159, 0);
 /// Okabe-Ito sky blue: the destination D on maps.
-pub const SKY_BLUE: RGBColor = RGBColor(86, 180, 233);
+pub(crate) const SKY_BLUE: RGBColor = RGBColor(86, 180, 233);
 /// Okabe-Ito reddish purple: the eavesdropper E (estimate and disc).
-pub const PURPLE: RGBColor = RGBColor(204, 121, 167);
+pub(crate) const PURPLE: RGBColor = RGBColor(204, 121, 167);
 /// Black: the source S on maps, second curves (P_J) in a scheme's panel.
-pub const INK: RGBColor = RGBColor(0, 0, 0);
+pub(crate) const INK: RGBColor = RGBColor(0, 0, 0);
 /// Greys: references, samples, the flying zone, the grid.
-pub const GREY: RGBColor = RGBColor(110, 110, 110);
-pub const LIGHT_GREY: RGBColor = RGBColor(170, 170, 170);
-pub const GRID_GREY: RGBColor = RGBColor(232, 232, 232);
-pub const BOLD_GRID_GREY: RGBColor = RGBColor(215, 215, 215);
+pub(crate) const GREY: RGBColor = RGBColor(110, 110, 110);
+pub(crate) const LIGHT_GREY: RGBColor = RGBColor(170, 170, 170);
+pub(crate) const GRID_GREY: RGBColor = RGBColor(232, 232, 232);
+pub(crate) const BOLD_GRID_GREY: RGBColor = RGBColor(215, 215, 215);
 
 /// The fixed colour of a scheme.
-pub fn scheme_colour(scheme: Scheme) -> RGBColor {
+pub(crate) fn scheme_colour(scheme: Scheme) -> RGBColor {
     match scheme {
         Scheme::Fuj => BLUE,
         Scheme::Gjt => VERMILLION,
@@ -65,7 +65,7 @@ pub fn scheme_colour(scheme: Scheme) -> RGBColor {
 
 /// A line's dash pattern.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Dash {
+pub(crate) enum Dash {
     Solid,
     /// Long dashes (10 px on, 6 px off).
     Dashed,
@@ -75,7 +75,7 @@ pub enum Dash {
 
 /// A marker shape drawn at points.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Marker {
+pub(crate) enum Marker {
     None,
     Circle,
     Square,
@@ -88,21 +88,21 @@ pub enum Marker {
 
 /// How a curve or route is drawn.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Stroke {
-    pub colour: RGBColor,
+pub(crate) struct Stroke {
+    pub(crate) colour: RGBColor,
     /// Line width (px); 0 draws no line (markers only).
-    pub width: u32,
-    pub dash: Dash,
-    pub marker: Marker,
+    pub(crate) width: u32,
+    pub(crate) dash: Dash,
+    pub(crate) marker: Marker,
     /// A marker at every `marker_every`-th point (0: none), counted from the first.
-    pub marker_every: usize,
+    pub(crate) marker_every: usize,
     /// Opacity of line and markers, 0 to 1.
-    pub opacity: f64,
+    pub(crate) opacity: f64,
 }
 
 impl Stroke {
     /// A solid line of `colour` and `width`, no markers, opaque.
-    pub const fn line(colour: RGBColor, width: u32) -> Stroke {
+    pub(crate) const fn line(colour: RGBColor, width: u32) -> Stroke {
         Stroke {
             colour,
             width,
@@ -113,12 +113,12 @@ impl Stroke {
         }
     }
 
-    pub const fn dashed(self, dash: Dash) -> Stroke {
+    pub(crate) const fn dashed(self, dash: Dash) -> Stroke {
         Stroke { dash, ..self }
     }
 
     /// A marker every `every` points.
-    pub const fn marked(self, marker: Marker, every: usize) -> Stroke {
+    pub(crate) const fn marked(self, marker: Marker, every: usize) -> Stroke {
         Stroke {
             marker,
             marker_every: every,
@@ -126,12 +126,12 @@ impl Stroke {
         }
     }
 
-    pub const fn faded(self, opacity: f64) -> Stroke {
+    pub(crate) const fn faded(self, opacity: f64) -> Stroke {
         Stroke { opacity, ..self }
     }
 }
 
 /// Marker size (px, half-width) for a line of `width`.
-pub fn marker_size(width: u32) -> u32 {
+pub(crate) fn marker_size(width: u32) -> u32 {
     3 + width
 }

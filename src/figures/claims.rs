@@ -16,12 +16,12 @@ use crate::plan_file::PlanStatus;
 use crate::sweep::plots::Fit;
 
 /// Standard errors a slope must be from zero to count as a trend.
-pub const TREND_SE: f64 = 2.0;
+pub(crate) const TREND_SE: f64 = 2.0;
 /// "Approximately" in the paper's numbers: within this factor.
-pub const APPROX_FACTOR: f64 = 2.0;
+pub(crate) const APPROX_FACTOR: f64 = 2.0;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Verdict {
+pub(crate) enum Verdict {
     Holds,
     Partly,
     DoesNotHold,
@@ -29,7 +29,7 @@ pub enum Verdict {
 }
 
 impl Verdict {
-    pub fn text(self) -> &'static str {
+    pub(crate) fn text(self) -> &'static str {
         match self {
             Verdict::Holds => "holds",
             Verdict::Partly => "partly",
@@ -41,12 +41,12 @@ impl Verdict {
 
 /// One row of the claims table.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Claim {
-    pub figure: &'static str,
-    pub claim: &'static str,
-    pub measured: String,
-    pub verdict: Verdict,
-    pub why: String,
+pub(crate) struct Claim {
+    pub(crate) figure: &'static str,
+    pub(crate) claim: &'static str,
+    pub(crate) measured: String,
+    pub(crate) verdict: Verdict,
+    pub(crate) why: String,
 }
 
 /// One tested part of a claim: whether it holds, and what to say when it does not.
@@ -105,14 +105,14 @@ fn judged(
 
 /// The direction of a least-squares slope, judged with its standard error.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Trend {
+pub(crate) enum Trend {
     Falls,
     Flat,
     Rises,
 }
 
 impl Trend {
-    pub fn of(fit: &Fit) -> Trend {
+    pub(crate) fn of(fit: &Fit) -> Trend {
         let margin = fit.slope_se.map_or(0.0, |se| TREND_SE * se);
         if fit.slope < -margin {
             Trend::Falls
@@ -636,7 +636,7 @@ fn fig10(m: &Measurements) -> Claim {
 }
 
 /// The nine claims of Section VI (Figs. 2-10) on `m`.
-pub fn claims(m: &Measurements) -> Vec<Claim> {
+pub(crate) fn claims(m: &Measurements) -> Vec<Claim> {
     vec![
         fig2(m),
         fig3(m),

@@ -14,7 +14,7 @@ use crate::chart::{scheme_colour, Columns, Curve, Dash, LineChart, Marker, Panel
 use crate::plan_file::{Block, HistoryEntry, SchemePlan};
 
 /// The last history row of every iteration: (iteration, true ASR, smooth objective).
-pub fn per_iteration(history: &[HistoryEntry]) -> Vec<(usize, f64, f64)> {
+pub(crate) fn per_iteration(history: &[HistoryEntry]) -> Vec<(usize, f64, f64)> {
     let mut out: Vec<(usize, f64, f64)> = Vec::new();
     for h in history {
         match out.last_mut() {
@@ -28,7 +28,7 @@ pub fn per_iteration(history: &[HistoryEntry]) -> Vec<(usize, f64, f64)> {
 }
 
 /// Paper Fig. 2 for Algorithm 1.
-pub fn asr_vs_iteration(cx: &Context) -> LineChart {
+pub(crate) fn asr_vs_iteration(cx: &Context) -> LineChart {
     let panels = cx
         .plans
         .iter()
@@ -78,7 +78,7 @@ pub fn asr_vs_iteration(cx: &Context) -> LineChart {
 }
 
 /// One start of a multi-start history: its name and the rows from its `init` row on.
-pub fn starts(history: &[HistoryEntry]) -> Vec<(String, &[HistoryEntry])> {
+pub(crate) fn starts(history: &[HistoryEntry]) -> Vec<(String, &[HistoryEntry])> {
     let mut bounds: Vec<usize> = history
         .iter()
         .enumerate()
@@ -106,7 +106,7 @@ pub fn starts(history: &[HistoryEntry]) -> Vec<(String, &[HistoryEntry])> {
 }
 
 /// Best-so-far true ASR against the step within a start (step 0: the start's design).
-pub fn best_so_far(rows: &[HistoryEntry]) -> Vec<(f64, f64)> {
+pub(crate) fn best_so_far(rows: &[HistoryEntry]) -> Vec<(f64, f64)> {
     let mut best = f64::NEG_INFINITY;
     rows.iter()
         .enumerate()
@@ -133,7 +133,7 @@ fn start_stroke(k: usize, steps: usize) -> Stroke {
 }
 
 /// Paper Fig. 2 for a multi-start planner (`eh-aware`).
-pub fn asr_vs_step(cx: &Context) -> LineChart {
+pub(crate) fn asr_vs_step(cx: &Context) -> LineChart {
     let mut names: Vec<String> = Vec::new();
     for p in &cx.plans {
         for (name, _) in starts(&p.history) {

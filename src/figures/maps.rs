@@ -18,13 +18,13 @@ use crate::geom::Vec2;
 use crate::plan_file::SchemePlan;
 
 /// Arrows per route (one every N / ARROW_EVERY slots).
-pub const ARROW_EVERY: usize = 10;
+pub(crate) const ARROW_EVERY: usize = 10;
 /// A move shorter than this fraction of `V_max dt` counts as hovering.
-pub const HOVER_MOVE_FRACTION: f64 = 0.1;
+pub(crate) const HOVER_MOVE_FRACTION: f64 = 0.1;
 /// Shortest hover stretch marked (slots).
-pub const HOVER_MIN_SLOTS: usize = 3;
+pub(crate) const HOVER_MIN_SLOTS: usize = 3;
 /// Most sampled true eavesdroppers drawn on a map.
-pub const MAX_DRAWN_EAVESDROPPERS: usize = 300;
+pub(crate) const MAX_DRAWN_EAVESDROPPERS: usize = 300;
 
 const MAP_COLUMNS: [&str; 3] = ["x_lu", "y_lu", "radius_lu"];
 const X_LABEL: &str = "x (length units)";
@@ -98,7 +98,7 @@ fn ground_markers(cx: &Context) -> Vec<MapItem> {
 }
 
 /// One scheme's map.
-pub fn scheme(cx: &Context, p: &SchemePlan) -> MapChart {
+pub(crate) fn scheme(cx: &Context, p: &SchemePlan) -> MapChart {
     let b = cx.baseline_of(p.scheme);
     let samples: Vec<(f64, f64)> = cx
         .mc
@@ -192,7 +192,7 @@ fn same_routes(cx: &Context) -> Vec<String> {
 }
 
 /// Every scheme's routes in one map.
-pub fn all_schemes(cx: &Context) -> MapChart {
+pub(crate) fn all_schemes(cx: &Context) -> MapChart {
     let mut items = vec![zone(cx)];
     for p in &cx.plans {
         let colour = scheme_colour(p.scheme);

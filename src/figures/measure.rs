@@ -26,13 +26,13 @@ use serde::{Deserialize, Serialize};
 
 /// The file's name, format and version.
 pub const MEASUREMENTS_FILE: &str = "measurements.json";
-pub const MEASUREMENTS_FORMAT: &str = "uavsim-measurements";
-pub const MEASUREMENTS_FORMAT_VERSION: u32 = 1;
+pub(crate) const MEASUREMENTS_FORMAT: &str = "uavsim-measurements";
+pub(crate) const MEASUREMENTS_FORMAT_VERSION: u32 = 1;
 /// The "start of the mission" of the power claim (paper Fig. 8): this share of the slots.
-pub const START_FRACTION: f64 = 0.1;
+pub(crate) const START_FRACTION: f64 = 0.1;
 
 /// The paper's harvested power efficiency of totals (Section VI, Fig. 10 text), %.
-pub fn paper_hpe_percent(scheme: Scheme) -> f64 {
+pub(crate) fn paper_hpe_percent(scheme: Scheme) -> f64 {
     match scheme {
         Scheme::Fuj => 6.8,
         Scheme::Gjt => 1.8,
@@ -47,12 +47,12 @@ pub struct SchemeMeasurements {
     pub planner_status: PlanStatus,
     pub iterations: usize,
     /// Rows of the planner's history and its starts (`init` rows).
-    pub history_steps: usize,
+    pub(crate) history_steps: usize,
     pub starts: usize,
     /// Planned (worst-case bound, mean channel) ASR of the method's and the baseline's plan.
     pub planned_asr_bps_hz: f64,
     pub baseline_planned_asr_bps_hz: f64,
-    pub monte_carlo: MonteCarloNumbers,
+    pub(crate) monte_carlo: MonteCarloNumbers,
     pub trajectory: TrajectoryNumbers,
     pub per_slot: SlotNumbers,
     pub energy: EnergyNumbers,
@@ -61,19 +61,19 @@ pub struct SchemeMeasurements {
 /// The Monte Carlo: realised ASR, secrecy outage (share of transmitting slots), EH outage
 /// (share of all slots), means with 95% intervals.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct MonteCarloNumbers {
+pub(crate) struct MonteCarloNumbers {
     pub realised_asr_mean_bps_hz: f64,
     pub realised_asr_ci95_bps_hz: [f64; 2],
     /// How the simulated source set its rates (the plan's fixed codes or the adaptive genie).
     pub rates: RateModel,
     /// Share of transmitting slots D could not decode (fixed rates: `I_M < R_B`).
     pub connection_outage_probability: Option<f64>,
-    pub connection_outage_ci95: Option<[f64; 2]>,
+    pub(crate) connection_outage_ci95: Option<[f64; 2]>,
     /// Share of transmitting slots whose secret leaked (fixed rates: `I_E > R_B - R_S`).
     pub secrecy_outage_probability: Option<f64>,
-    pub secrecy_outage_ci95: Option<[f64; 2]>,
+    pub(crate) secrecy_outage_ci95: Option<[f64; 2]>,
     pub eh_outage_probability: f64,
-    pub eh_outage_ci95: [f64; 2],
+    pub(crate) eh_outage_ci95: [f64; 2],
     pub slots: usize,
     pub transmitting_slots: usize,
 }
@@ -82,52 +82,52 @@ pub struct MonteCarloNumbers {
 /// first hover, hover slots (no jammer values in WoJ).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct TrajectoryNumbers {
-    pub min_distance_s_d_lu: f64,
-    pub s_route_length_lu: f64,
-    pub s_hover_slots: usize,
-    pub j_route_length_lu: Option<f64>,
-    pub j_distance_before_first_hover_lu: Option<f64>,
-    pub j_first_hover_slot: Option<usize>,
-    pub j_hover_slots: Option<usize>,
+    pub(crate) min_distance_s_d_lu: f64,
+    pub(crate) s_route_length_lu: f64,
+    pub(crate) s_hover_slots: usize,
+    pub(crate) j_route_length_lu: Option<f64>,
+    pub(crate) j_distance_before_first_hover_lu: Option<f64>,
+    pub(crate) j_first_hover_slot: Option<usize>,
+    pub(crate) j_hover_slots: Option<usize>,
 }
 
 /// Figs. 4, 7, 8 and 9, from the planned per-slot values.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SlotNumbers {
-    pub isr_first_slot_bps_hz: f64,
-    pub isr_last_slot_bps_hz: f64,
-    pub isr_min_bps_hz: f64,
-    pub zero_isr_slots_at_start: usize,
-    pub zero_isr_slots_at_end: usize,
+    pub(crate) isr_first_slot_bps_hz: f64,
+    pub(crate) isr_last_slot_bps_hz: f64,
+    pub(crate) isr_min_bps_hz: f64,
+    pub(crate) zero_isr_slots_at_start: usize,
+    pub(crate) zero_isr_slots_at_end: usize,
     /// Mean over the middle half of the slots of the method's ISR minus the baseline's.
-    pub isr_gain_middle_bps_hz: f64,
+    pub(crate) isr_gain_middle_bps_hz: f64,
     /// Mean ISEE, and its Pearson correlation over the transmitting slots with the S-D and
     /// J-`w_E_hat` distances.
-    pub isee_mean_bps_hz_per_mw: f64,
-    pub isee_corr_distance_s_d: Option<f64>,
-    pub isee_corr_distance_j_e: Option<f64>,
+    pub(crate) isee_mean_bps_hz_per_mw: f64,
+    pub(crate) isee_corr_distance_s_d: Option<f64>,
+    pub(crate) isee_corr_distance_j_e: Option<f64>,
     /// Mean powers over the mission and over its first [`START_FRACTION`]; Pearson
     /// correlation of P_S with the S-D mean channel gain.
-    pub p_s_mean_mw: f64,
-    pub p_s_start_mean_mw: f64,
-    pub p_j_mean_mw: Option<f64>,
-    pub p_j_start_mean_mw: Option<f64>,
-    pub p_s_corr_gain_s_d: Option<f64>,
-    pub zeta_mean: f64,
+    pub(crate) p_s_mean_mw: f64,
+    pub(crate) p_s_start_mean_mw: f64,
+    pub(crate) p_j_mean_mw: Option<f64>,
+    pub(crate) p_j_start_mean_mw: Option<f64>,
+    pub(crate) p_s_corr_gain_s_d: Option<f64>,
+    pub(crate) zeta_mean: f64,
 }
 
 /// Fig. 10: harvested power efficiency of totals (planned; realised with its interval), the
 /// mean of the per-slot ratios, the smallest planned `P_H / Psi_H`, harvested powers.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct EnergyNumbers {
-    pub hpe_total_planned_percent: f64,
-    pub hpe_total_realised_percent: f64,
-    pub hpe_total_realised_ci95_percent: [f64; 2],
-    pub hpe_per_slot_mean_percent: f64,
-    pub planned_min_harvested_over_threshold: f64,
-    pub planned_average_harvested_mw: f64,
-    pub realised_average_harvested_mw: f64,
-    pub realised_average_harvested_ci95_mw: [f64; 2],
+    pub(crate) hpe_total_planned_percent: f64,
+    pub(crate) hpe_total_realised_percent: f64,
+    pub(crate) hpe_total_realised_ci95_percent: [f64; 2],
+    pub(crate) hpe_per_slot_mean_percent: f64,
+    pub(crate) planned_min_harvested_over_threshold: f64,
+    pub(crate) planned_average_harvested_mw: f64,
+    pub(crate) realised_average_harvested_mw: f64,
+    pub(crate) realised_average_harvested_ci95_mw: [f64; 2],
 }
 
 /// The numbers of docs/results.md, written as `measurements.json`.
@@ -135,7 +135,7 @@ pub struct EnergyNumbers {
 pub struct Measurements {
     pub format: String,
     pub format_version: u32,
-    pub uavsim_version: String,
+    pub(crate) uavsim_version: String,
     /// The source revision that made the figures (`None`: unknown).
     pub commit: Option<String>,
     pub mission: String,
@@ -155,7 +155,7 @@ pub struct Measurements {
 }
 
 /// The plan file's name of a status (`converged`, `max-iterations`, ...).
-pub fn status_name(s: &PlanStatus) -> String {
+pub(crate) fn status_name(s: &PlanStatus) -> String {
     serde_json::to_value(s)
         .ok()
         .and_then(|v| v.as_str().map(str::to_string))
@@ -175,7 +175,7 @@ pub fn plan_digest(mission: &Mission, plans: &[SchemePlan]) -> String {
 /// The current git revision (`git rev-parse HEAD` in the working directory), with
 /// `+uncommitted` when the sources (src/, Cargo files, missions/, assets/) have uncommitted
 /// changes; `None` outside a git checkout.
-pub fn source_commit() -> Option<String> {
+pub(crate) fn source_commit() -> Option<String> {
     let git = |args: &[&str]| {
         std::process::Command::new("git")
             .args(args)
@@ -197,7 +197,7 @@ pub fn source_commit() -> Option<String> {
 }
 
 /// `sum P_H / sum (P_S + P_J)` of a plan under the mean channel, %.
-pub fn hpe_of_totals_percent(link: &LinkModel, p: &SchemePlan) -> f64 {
+pub(crate) fn hpe_of_totals_percent(link: &LinkModel, p: &SchemePlan) -> f64 {
     let (mut harvested, mut sent) = (0.0, 0.0);
     for s in p.design.slot_iter() {
         harvested += link.harvested_power(p.scheme, &s);
@@ -221,7 +221,7 @@ fn summary_of<'a>(cx: &'a Context, scheme: Scheme) -> &'a SchemeSummary {
 
 /// The realised ratio of totals: the Monte Carlo's mean harvested power over the plan's mean
 /// transmitted power, %, with its 95% interval.
-pub fn realised_hpe_of_totals_percent(cx: &Context, p: &SchemePlan) -> (f64, [f64; 2]) {
+pub(crate) fn realised_hpe_of_totals_percent(cx: &Context, p: &SchemePlan) -> (f64, [f64; 2]) {
     let sent = average(
         p.design
             .slot_iter()
@@ -233,7 +233,7 @@ pub fn realised_hpe_of_totals_percent(cx: &Context, p: &SchemePlan) -> (f64, [f6
 }
 
 /// Pearson's correlation of `x` and `y`; `None` when either is constant or too short.
-pub fn pearson(x: &[f64], y: &[f64]) -> Option<f64> {
+pub(crate) fn pearson(x: &[f64], y: &[f64]) -> Option<f64> {
     let n = x.len().min(y.len());
     if n < 3 {
         return None;

@@ -20,16 +20,16 @@
 //! Adding a figure: write a function that builds a chart from the [`set::Context`] and add one
 //! line to [`set::make`]; its CSV comes with it.
 
-pub mod claims;
-pub mod convergence;
-pub mod maps;
+pub(crate) mod claims;
+pub(crate) mod convergence;
+pub(crate) mod maps;
 pub mod measure;
-pub mod monte_carlo;
+pub(crate) mod monte_carlo;
 pub mod page;
 pub mod reliability;
-pub mod set;
-pub mod sweeps;
-pub mod time;
+pub(crate) mod set;
+pub(crate) mod sweeps;
+pub(crate) mod time;
 
 pub use measure::Measurements;
 pub use set::{make, Options, Report, SweepOptions};

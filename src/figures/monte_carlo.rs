@@ -16,10 +16,10 @@ use crate::chart::{
 };
 
 /// Bins of each scheme's realised-ASR distribution.
-pub const HISTOGRAM_BINS: usize = 30;
+pub(crate) const HISTOGRAM_BINS: usize = 30;
 
 /// (bin centres, share of runs per bin, bin width) of `values` on `[lo, hi]`.
-pub fn histogram(values: &[f64], lo: f64, hi: f64, bins: usize) -> (Vec<(f64, f64)>, f64) {
+pub(crate) fn histogram(values: &[f64], lo: f64, hi: f64, bins: usize) -> (Vec<(f64, f64)>, f64) {
     let width = if hi > lo {
         (hi - lo) / bins as f64
     } else {
@@ -40,7 +40,7 @@ pub fn histogram(values: &[f64], lo: f64, hi: f64, bins: usize) -> (Vec<(f64, f6
 }
 
 /// The realised-ASR distribution per scheme.
-pub fn asr_histogram(cx: &Context) -> LineChart {
+pub(crate) fn asr_histogram(cx: &Context) -> LineChart {
     let panels = cx
         .plans
         .iter()
@@ -114,7 +114,7 @@ fn tight_note(cx: &Context) -> Option<String> {
 }
 
 /// The harvested power efficiency of totals per scheme, planned, realised and the paper's.
-pub fn hpe_total(cx: &Context) -> BarChart {
+pub(crate) fn hpe_total(cx: &Context) -> BarChart {
     let planned = cx
         .plans
         .iter()

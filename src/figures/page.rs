@@ -151,7 +151,7 @@ fn headline(out: &mut String, sets: &[&Measurements]) {
 }
 
 /// "FUJ > GJT > WoJ" planned and realised, and whether that is the paper's order.
-pub fn ranking(m: &Measurements) -> String {
+pub(crate) fn ranking(m: &Measurements) -> String {
     let order = |key: fn(&super::measure::SchemeMeasurements) -> f64| {
         let mut v: Vec<_> = m.schemes.iter().collect();
         v.sort_by(|a, b| key(b).total_cmp(&key(a)));
@@ -281,7 +281,7 @@ const FIGURES: [(&str, &str); 17] = [
 ];
 
 /// The caption of a figure file stem (the stem itself for one not in [`FIGURES`]).
-pub fn caption(stem: &str) -> String {
+pub(crate) fn caption(stem: &str) -> String {
     let base = stem.rsplit('/').next().unwrap_or(stem);
     FIGURES
         .iter()

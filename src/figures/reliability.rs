@@ -13,7 +13,7 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 /// The sweep's results.csv below the figure root, and its plot.
-pub const RELIABILITY_DIR: &str = "reliability";
+pub(crate) const RELIABILITY_DIR: &str = "reliability";
 const TARGET_COLUMN: &str = "planner.secrecy_outage_max";
 
 /// One row of the table: the CSV cells by column name.

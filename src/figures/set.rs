@@ -58,11 +58,11 @@ pub struct Context<'a> {
     pub link: LinkModel,
     /// The method's plans and the baseline's, in scheme order.
     pub plans: Vec<SchemePlan>,
-    pub baselines: Vec<SchemePlan>,
+    pub(crate) baselines: Vec<SchemePlan>,
     pub mc: MonteCarlo,
     /// Per-slot secrecy outage of each plan over the Monte Carlo's runs (`None`: not
     /// transmitting).
-    pub slot_outage: Vec<Vec<Option<f64>>>,
+    pub(crate) slot_outage: Vec<Vec<Option<f64>>>,
     /// `t = n dt` of every slot (s).
     pub times: Vec<f64>,
     pub seed: u64,
@@ -74,7 +74,7 @@ impl Context<'_> {
         format!("({} method)", self.method)
     }
 
-    pub fn baseline_of(&self, scheme: Scheme) -> &SchemePlan {
+    pub(crate) fn baseline_of(&self, scheme: Scheme) -> &SchemePlan {
         self.baselines
             .iter()
             .find(|b| b.scheme == scheme)

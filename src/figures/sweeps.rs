@@ -15,7 +15,7 @@ use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
 /// The sweeps of missions/sweeps/ (embedded: `figures` runs them wherever it is started).
-pub const SWEEPS: [(&str, &str); 2] = [
+pub(crate) const SWEEPS: [(&str, &str); 2] = [
     (
         "eve-radius",
         include_str!("../../missions/sweeps/eve-radius.toml"),
@@ -32,23 +32,23 @@ pub struct SweepCurve {
     pub scheme: Scheme,
     pub x: Vec<f64>,
     pub planned_asr_bps_hz: Vec<f64>,
-    pub realised_asr_bps_hz: Vec<f64>,
+    pub(crate) realised_asr_bps_hz: Vec<f64>,
     pub realised_asr_ci95_bps_hz: Vec<[f64; 2]>,
-    pub planned_average_harvested_mw: Vec<f64>,
-    pub realised_average_harvested_mw: Vec<f64>,
+    pub(crate) planned_average_harvested_mw: Vec<f64>,
+    pub(crate) realised_average_harvested_mw: Vec<f64>,
     /// Least-squares lines against x (slope per unit of x, with its standard error).
-    pub planned_asr_fit: Option<Fit>,
+    pub(crate) planned_asr_fit: Option<Fit>,
     pub realised_asr_fit: Option<Fit>,
-    pub planned_harvested_fit: Option<Fit>,
-    pub realised_harvested_fit: Option<Fit>,
+    pub(crate) planned_harvested_fit: Option<Fit>,
+    pub(crate) realised_harvested_fit: Option<Fit>,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SweepMeasurements {
     pub name: String,
     /// The swept mission key (and component, for a point).
-    pub x_key: String,
-    pub x_component: Option<usize>,
+    pub(crate) x_key: String,
+    pub(crate) x_component: Option<usize>,
     pub runs: usize,
     /// The plots drawn (file stems under `sweeps/<name>/`).
     pub plots: Vec<String>,
@@ -56,7 +56,7 @@ pub struct SweepMeasurements {
 }
 
 /// `k` evenly spaced indices of `0..len`, first and last included.
-pub fn spaced_indices(len: usize, k: usize) -> Vec<usize> {
+pub(crate) fn spaced_indices(len: usize, k: usize) -> Vec<usize> {
     if k >= len || len <= 1 {
         return (0..len).collect();
     }
@@ -70,7 +70,7 @@ pub fn spaced_indices(len: usize, k: usize) -> Vec<usize> {
 
 /// One of the figures' sweeps: an embedded sweep file of missions/sweeps/ run on the figures'
 /// mission, with their method, seed, runs and points.
-pub struct FigureSweep<'a> {
+pub(crate) struct FigureSweep<'a> {
     pub name: &'a str,
     pub text: &'a str,
     pub mission: &'a Mission,

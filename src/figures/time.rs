@@ -20,7 +20,7 @@ use crate::link::{RateModel, SlotDesign};
 use crate::plan_file::SchemePlan;
 
 /// A marker every this many slots on per-slot curves.
-pub const MARKER_EVERY_SLOTS: usize = 10;
+pub(crate) const MARKER_EVERY_SLOTS: usize = 10;
 const TIME_LABEL: &str = "time t = n dt (s)";
 
 /// The method's curve of a scheme: solid, the scheme's colour, dots.
@@ -50,7 +50,7 @@ fn time_chart(cx: &Context, title: &str, panels: Vec<Panel>, y_column: &str) -> 
 }
 
 /// Paper Fig. 4: the planned ISR, method and baseline.
-pub fn isr(cx: &Context) -> LineChart {
+pub(crate) fn isr(cx: &Context) -> LineChart {
     let panels = cx
         .plans
         .iter()
@@ -86,7 +86,7 @@ pub fn isr(cx: &Context) -> LineChart {
 }
 
 /// Paper Fig. 7: the ISEE.
-pub fn secrecy_energy_efficiency(cx: &Context) -> LineChart {
+pub(crate) fn secrecy_energy_efficiency(cx: &Context) -> LineChart {
     let panels = cx
         .plans
         .iter()
@@ -117,7 +117,7 @@ fn reference(cx: &Context, label: String, y: f64, dash: Dash) -> Curve {
 }
 
 /// Paper Fig. 8: the transmit powers, with each UAV's peak and average.
-pub fn power(cx: &Context) -> LineChart {
+pub(crate) fn power(cx: &Context) -> LineChart {
     let m = cx.mission;
     let panels = cx
         .plans
@@ -158,7 +158,7 @@ pub fn power(cx: &Context) -> LineChart {
 }
 
 /// Paper Fig. 9: the PSR.
-pub fn zeta(cx: &Context) -> LineChart {
+pub(crate) fn zeta(cx: &Context) -> LineChart {
     let panels = cx
         .plans
         .iter()
@@ -179,7 +179,7 @@ pub fn zeta(cx: &Context) -> LineChart {
 }
 
 /// Paper Fig. 10 per slot: `E_H / (P_S + P_J)` in %, the ratio of totals in the title.
-pub fn hpe(cx: &Context) -> LineChart {
+pub(crate) fn hpe(cx: &Context) -> LineChart {
     let panels = cx
         .plans
         .iter()
@@ -218,7 +218,7 @@ fn leak_label(rates: RateModel) -> &'static str {
 
 /// The Monte Carlo share of runs in secrecy outage, per transmitting slot (markers only: the
 /// energy-only slots have no value).
-pub fn secrecy_outage(cx: &Context) -> LineChart {
+pub(crate) fn secrecy_outage(cx: &Context) -> LineChart {
     let panels = cx
         .plans
         .iter()

@@ -11,7 +11,7 @@
 use super::Mission;
 use crate::error::InputError;
 
-pub fn check(m: &Mission, origin: &str) -> Result<(), InputError> {
+pub(crate) fn check(m: &Mission, origin: &str) -> Result<(), InputError> {
     let err = |key: &str, value: String, rule: String| InputError::new(origin, key, value, rule);
     let fmt_pt = |p: &super::Vec2| format!("[{}, {}]", p.x, p.y);
     let w_d = m.geometry.destination;

@@ -10,7 +10,7 @@
 //! Units: powers in mW (dBm in the `[link]` keys, converted once here), lengths in the
 //! paper's normalised length unit, time in seconds. `beta_bar = gamma0 * N0`.
 
-pub mod feasibility;
+pub(crate) mod feasibility;
 mod method;
 mod reader;
 
@@ -28,7 +28,7 @@ use crate::geom::{vec2_serde, Vec2};
 /// The paper's mission, embedded so that every command works without a file.
 pub const PAPER_MISSION_TOML: &str = include_str!("../../missions/paper.toml");
 /// The origin name used in messages about the embedded mission.
-pub const EMBEDDED_ORIGIN: &str = "<embedded paper mission>";
+pub(crate) const EMBEDDED_ORIGIN: &str = "<embedded paper mission>";
 
 /// Largest number of slots a mission may ask for (memory and solve time grow with it).
 pub const MAX_SLOTS: usize = 10_000;
@@ -94,7 +94,7 @@ pub struct LinkConfig {
     /// Receiver noise power N0 (dBm), the same at D and E.
     pub noise_dbm: f64,
     /// Reference SNR gamma0 = beta_bar / N0 (dB).
-    pub gamma0_db: f64,
+    pub(crate) gamma0_db: f64,
     /// Path-loss exponent alpha.
     pub path_loss_exponent: f64,
     /// Energy-harvesting threshold Psi_H (dBm).
@@ -120,7 +120,7 @@ display_by_name!(Environment, SmallScale);
 impl Environment {
     /// The preset's `(a, b)` of `P_LoS = 1 / (1 + a exp(-b (theta - a)))`, theta in degrees
     /// (docs/model.md, section 7).
-    pub fn los_parameters(self) -> Option<(f64, f64)> {
+    pub(crate) fn los_parameters(self) -> Option<(f64, f64)> {
         match self {
             Environment::Suburban => Some((4.88, 0.43)),
             Environment::Urban => Some((9.61, 0.16)),
@@ -188,11 +188,11 @@ pub struct OutageTargets {
         default = "default_outage_margin",
         skip_serializing_if = "is_default_outage_margin"
     )]
-    pub outage_margin: f64,
+    pub(crate) outage_margin: f64,
 }
 
 /// The default [`OutageTargets::outage_margin`].
-pub const DEFAULT_OUTAGE_MARGIN: f64 = 0.05;
+pub(crate) const DEFAULT_OUTAGE_MARGIN: f64 = 0.05;
 
 fn default_outage_margin() -> f64 {
     DEFAULT_OUTAGE_MARGIN
@@ -204,7 +204,7 @@ fn is_default_outage_margin(m: &f64) -> bool {
 
 /// Mission keys that may be absent (no default value to show): the outage targets. A sweep may
 /// vary them like any real-valued key.
-pub const OPTIONAL_REAL_KEYS: [&str; 3] = [
+pub(crate) const OPTIONAL_REAL_KEYS: [&str; 3] = [
     "planner.connection_outage_max",
     "planner.secrecy_outage_max",
     "planner.eh_outage_max",
@@ -366,7 +366,7 @@ impl Mission {
     }
 
     /// Slot length dt = T / N (s).
-    pub fn slot_s(&self) -> f64 {
+    pub(crate) fn slot_s(&self) -> f64 {
         self.time.duration_s / self.time.slots as f64
     }
 
@@ -396,10 +396,10 @@ impl Mission {
     }
 }
 
-pub fn dbm_to_mw(dbm: f64) -> f64 {
+pub(crate) fn dbm_to_mw(dbm: f64) -> f64 {
     10f64.powf(dbm / 10.0)
 }
 
-pub fn db_to_linear(db: f64) -> f64 {
+pub(crate) fn db_to_linear(db: f64) -> f64 {
     10f64.powf(db / 10.0)
 }

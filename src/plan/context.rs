@@ -53,7 +53,7 @@ impl<'m> Planning<'m> {
     }
 
     /// The same mission and link model, planned at the gains of `model`.
-    pub fn with_model(&self, model: Arc<dyn GainModel>) -> Planning<'m> {
+    pub(crate) fn with_model(&self, model: Arc<dyn GainModel>) -> Planning<'m> {
         Planning {
             gains: Gains::Model(model),
             ..self.clone()
@@ -61,16 +61,11 @@ impl<'m> Planning<'m> {
     }
 
     /// The same mission and link model, planned at the mean channel.
-    pub fn as_nominal(&self) -> Planning<'m> {
+    pub(crate) fn as_nominal(&self) -> Planning<'m> {
         Planning {
             gains: Gains::Mean,
             ..self.clone()
         }
-    }
-
-    /// Whether this is nominal (mean-channel) planning.
-    pub fn is_nominal(&self) -> bool {
-        matches!(self.gains, Gains::Mean)
     }
 
     /// The gains of slot `n` (0-based) with its UAVs at `q_s`, `q_j`.
@@ -82,7 +77,7 @@ impl<'m> Planning<'m> {
     }
 
     /// The harvester's gain in slot `n` of a UAV at squared distance `d2` from D.
-    pub fn harvest_gain(&self, n: usize, d2: f64) -> f64 {
+    pub(crate) fn harvest_gain(&self, n: usize, d2: f64) -> f64 {
         match &self.gains {
             Gains::Mean => self.link.mean_gain_for_squared_distance(d2),
             Gains::Model(m) => m.harvest_gain(&self.link, n, d2),
@@ -124,7 +119,7 @@ impl<'m> Planning<'m> {
     }
 
     /// The smooth secrecy rate `I_M - I_E_max` of slot `n` at the planning gains (bits/s/Hz).
-    pub fn smooth_secrecy(&self, scheme: Scheme, n: usize, s: &SlotDesign) -> f64 {
+    pub(crate) fn smooth_secrecy(&self, scheme: Scheme, n: usize, s: &SlotDesign) -> f64 {
         match &self.gains {
             Gains::Mean => self.link.smooth_secrecy_rate(scheme, s),
             Gains::Model(_) => {

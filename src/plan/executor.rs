@@ -24,7 +24,7 @@ use std::time::Instant;
 
 /// When a candidate that passes the audit replaces the current iterate.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub enum AcceptRule {
+pub(crate) enum AcceptRule {
     /// Its objective is higher by more than `min_gain` (an ascent step).
     Improves { min_gain: f64 },
     /// Its objective is lower by at most `rounding` (a block that may recompute the current
@@ -34,7 +34,7 @@ pub enum AcceptRule {
 
 impl AcceptRule {
     /// [`AcceptRule::Improves`] with this least gain.
-    pub const fn improves(min_gain: f64) -> AcceptRule {
+    pub(crate) const fn improves(min_gain: f64) -> AcceptRule {
         AcceptRule::Improves { min_gain }
     }
 
@@ -48,7 +48,7 @@ impl AcceptRule {
 
 /// What [`Iterate::judge`] decided.
 #[derive(Debug, Clone, PartialEq)]
-pub enum Verdict {
+pub(crate) enum Verdict {
     Accepted,
     /// The method produced no candidate.
     NoCandidate,
@@ -59,37 +59,37 @@ pub enum Verdict {
 }
 
 impl Verdict {
-    pub fn accepted(&self) -> bool {
+    pub(crate) fn accepted(&self) -> bool {
         *self == Verdict::Accepted
     }
 }
 
 /// The outcome of judging one candidate.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Judgement {
-    pub verdict: Verdict,
+pub(crate) struct Judgement {
+    pub(crate) verdict: Verdict,
     /// The candidate's objective value (NaN without a candidate).
-    pub value: f64,
+    pub(crate) value: f64,
     /// The current value before the step.
-    pub previous: f64,
+    pub(crate) previous: f64,
 }
 
 /// The current iterate of a planner loop: the design, its objective value, and what judging
 /// needs (the planning model, scheme, tolerance, rule).
-pub struct Iterate<'m> {
-    pub planning: &'m Planning<'m>,
-    pub scheme: Scheme,
-    pub link: LinkModel,
-    pub audit_tolerance: f64,
-    pub rule: AcceptRule,
-    pub design: Design,
+pub(crate) struct Iterate<'m> {
+    pub(crate) planning: &'m Planning<'m>,
+    pub(crate) scheme: Scheme,
+    pub(crate) link: LinkModel,
+    pub(crate) audit_tolerance: f64,
+    pub(crate) rule: AcceptRule,
+    pub(crate) design: Design,
     /// The objective the loop maximises, at `design`.
-    pub value: f64,
+    pub(crate) value: f64,
 }
 
 impl<'m> Iterate<'m> {
     /// The iterate `design` of a loop that maximises `objective`.
-    pub fn new(
+    pub(crate) fn new(
         planning: &'m Planning<'m>,
         scheme: Scheme,
         design: Design,
@@ -111,7 +111,7 @@ impl<'m> Iterate<'m> {
     }
 
     /// Judge `candidate` (see the module docs); on acceptance it becomes the iterate.
-    pub fn judge(
+    pub(crate) fn judge(
         &mut self,
         candidate: Option<Design>,
         objective: impl Fn(&LinkModel, &Design) -> f64,
@@ -143,13 +143,13 @@ impl<'m> Iterate<'m> {
     }
 
     /// The ASR of the iterate at the planning gains (the true ASR for nominal planning).
-    pub fn asr(&self) -> f64 {
+    pub(crate) fn asr(&self) -> f64 {
         self.planning.asr(self.scheme, &self.design)
     }
 
     /// The history entry of a step that started at `started`: the kept iterate's true ASR and
     /// smooth objective.
-    pub fn entry(
+    pub(crate) fn entry(
         &self,
         iteration: usize,
         block: Block,
@@ -175,29 +175,29 @@ impl<'m> Iterate<'m> {
 /// step that gained at least [`TrustRegion::GOOD_RATIO`] of the model's prediction, shrink after
 /// one that gained less than [`TrustRegion::POOR_RATIO`], cut after a rejected or failed one.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct TrustRegion {
-    pub rho: f64,
-    pub rho_max: f64,
+pub(crate) struct TrustRegion {
+    pub(crate) rho: f64,
+    pub(crate) rho_max: f64,
 }
 
 impl TrustRegion {
     /// A step that gained at least this share of the predicted gain grows the radius.
-    pub const GOOD_RATIO: f64 = 0.75;
+    pub(crate) const GOOD_RATIO: f64 = 0.75;
     /// A step that gained less than this share of the predicted gain shrinks it.
-    pub const POOR_RATIO: f64 = 0.25;
+    pub(crate) const POOR_RATIO: f64 = 0.25;
     /// The radius grows by this factor (up to `rho_max`).
-    pub const GROW: f64 = 2.0;
+    pub(crate) const GROW: f64 = 2.0;
     /// A poor accepted step shrinks it by this factor.
-    pub const SHRINK: f64 = 0.5;
+    pub(crate) const SHRINK: f64 = 0.5;
     /// A rejected or failed step cuts it by this factor.
-    pub const CUT: f64 = 0.25;
+    pub(crate) const CUT: f64 = 0.25;
 
-    pub fn new(rho: f64, rho_max: f64) -> TrustRegion {
+    pub(crate) fn new(rho: f64, rho_max: f64) -> TrustRegion {
         TrustRegion { rho, rho_max }
     }
 
     /// After an accepted step that gained `gain` where the model predicted `predicted`.
-    pub fn accepted(&mut self, gain: f64, predicted: f64) {
+    pub(crate) fn accepted(&mut self, gain: f64, predicted: f64) {
         if gain >= Self::GOOD_RATIO * predicted {
             self.rho = (Self::GROW * self.rho).min(self.rho_max);
         } else if gain < Self::POOR_RATIO * predicted {
@@ -206,7 +206,7 @@ impl TrustRegion {
     }
 
     /// After a rejected step or a failed solve.
-    pub fn rejected(&mut self) {
+    pub(crate) fn rejected(&mut self) {
         self.rho *= Self::CUT;
     }
 }

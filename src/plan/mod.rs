@@ -24,9 +24,9 @@
 pub mod baseline;
 pub mod context;
 pub mod eh_aware;
-pub mod executor;
+pub(crate) mod executor;
 pub mod paper;
-pub mod reliable;
+pub(crate) mod reliable;
 pub mod route;
 
 pub use baseline::baseline;
@@ -172,7 +172,7 @@ pub fn warn_solver_failures(plans: &[SchemePlan]) {
 }
 
 /// Why a plan never transmits, in words, or `None` when some slot carries a secret.
-pub fn never_transmits(plan: &SchemePlan) -> Option<String> {
+pub(crate) fn never_transmits(plan: &SchemePlan) -> Option<String> {
     if plan.secrecy_rate_bps_hz.iter().any(|&r| r > 0.0) {
         return None;
     }

@@ -44,10 +44,10 @@ use std::sync::Arc;
 
 /// A slot's EH level is at least its floor plus this (probability): the floor is reached only
 /// at zeta = 0, so the slack leaves the decoder some power.
-pub const EH_FLOOR_SLACK: f64 = 0.02;
+pub(crate) const EH_FLOOR_SLACK: f64 = 0.02;
 /// The share of a ratio's outage budget given to its numerator (S-D, S-E); the rest goes to
 /// the denominator's jamming (J-D in GJT, J-E).
-pub const NUMERATOR_SHARE: f64 = 0.8;
+pub(crate) const NUMERATOR_SHARE: f64 = 0.8;
 /// Points of each gain-quantile table (uniform in `ln d2`).
 const TABLE_POINTS: usize = 65;
 /// The tables reach this factor beyond the farthest distance a planned link can have.
@@ -133,7 +133,7 @@ impl QuantileTable {
 }
 
 /// The planning gains of outage-constrained planning (see the module docs).
-pub struct OutageGains {
+pub(crate) struct OutageGains {
     /// S-D for the main link; J-D upper (GJT); S-E upper; J-E lower: `None` where nominal.
     main_sd: Option<QuantileTable>,
     main_jd: Option<QuantileTable>,
@@ -219,10 +219,10 @@ fn distance_range(link: &LinkModel, zone_radius: f64) -> (f64, f64) {
 }
 
 /// The exact codes, zeta and predictions of `design` (module docs, step 5).
-pub struct ExactPlan {
-    pub design: Design,
-    pub codes: Vec<WiretapCode>,
-    pub reliability: Reliability,
+pub(crate) struct ExactPlan {
+    pub(crate) design: Design,
+    pub(crate) codes: Vec<WiretapCode>,
+    pub(crate) reliability: Reliability,
 }
 
 /// How a slot's zeta is set when its code is made exactly.
@@ -287,7 +287,7 @@ fn exact_slot(
 /// The secrecy outage `P(C_E > threshold)` of slot `s` for an eavesdropper uniform in the
 /// disc, by the rule of [`DISC_GAUSS_U`] (32 points; docs/outage.md compares it with the finer
 /// rule of `OutageModel::eve_outage_uniform`).
-pub fn uniform_disc_outage(
+pub(crate) fn uniform_disc_outage(
     model: &OutageModel,
     scheme: Scheme,
     s: &crate::link::SlotDesign,
@@ -310,7 +310,7 @@ pub fn uniform_disc_outage(
 }
 
 /// Exact codes and predictions of `design` for `scheme` at the EH levels `eh_levels`.
-pub fn exact_codes(
+pub(crate) fn exact_codes(
     model: &OutageModel,
     targets: &OutageTargets,
     scheme: Scheme,
@@ -330,7 +330,7 @@ pub fn exact_codes(
 /// The back-off baseline of the outage-constrained planner: `design` (routes, powers and
 /// zeta unchanged, e.g. a nominal plan) with its codes set to the exact quantiles of the same
 /// targets, and its predictions.
-pub fn backoff_codes(
+pub(crate) fn backoff_codes(
     model: &OutageModel,
     targets: &OutageTargets,
     scheme: Scheme,
@@ -479,7 +479,7 @@ fn unreachable_eh(planning: &Planning, scheme: Scheme, smallest_share: f64) -> I
 
 /// Plan `scheme` on the nominal planning's mission with its outage targets (module docs); the
 /// plan's method is `eh-aware`.
-pub fn plan(nominal: &Planning, scheme: Scheme) -> crate::error::Result<SchemePlan> {
+pub(crate) fn plan(nominal: &Planning, scheme: Scheme) -> crate::error::Result<SchemePlan> {
     let started = std::time::Instant::now();
     let mission = nominal.mission;
     let targets = mission.planner.targets;

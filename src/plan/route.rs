@@ -51,7 +51,7 @@ pub fn sigmoid(x: f64) -> f64 {
 /// How far (length units for positions, mW for EH) the current iterate may break a route
 /// constraint and still have the block's constraint relaxed to admit it: the planner's audit
 /// tolerance.
-pub const CURRENT_SLACK: f64 = AUDIT_TOLERANCE;
+pub(crate) const CURRENT_SLACK: f64 = AUDIT_TOLERANCE;
 
 /// The radius of the disc about D that keeps `E + F d2^(-alpha/2) >= Psi_H`, for
 /// `d2 = r^2 + H^2`: `sqrt((F / (Psi_H - E))^(2/alpha) - H^2)`; infinite when `E >= Psi_H` or
@@ -61,7 +61,7 @@ pub const CURRENT_SLACK: f64 = AUDIT_TOLERANCE;
 /// meets EH in this slot up to [`CURRENT_SLACK`]: then the disc is never smaller than the
 /// present distance (see the module docs; also, when the UAV contributes little and
 /// `Psi_H - E` is at rounding level, the quotient is noise).
-pub fn eh_disc_radius(
+pub(crate) fn eh_disc_radius(
     link: &LinkModel,
     rest_mw: f64,
     per_gain_mw: f64,
@@ -82,7 +82,7 @@ pub fn eh_disc_radius(
 
 /// Which UAV a trajectory block moves.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Mover {
+pub(crate) enum Mover {
     Source,
     Jammer,
 }
@@ -90,7 +90,12 @@ pub enum Mover {
 /// The EH disc of slot `s` for the UAV that moves ([`eh_disc_radius`]), everything else of the
 /// slot fixed: the harvest without that UAV's signal and the harvest per unit of its path
 /// gain `d2^(-alpha/2)`, from the link model.
-pub fn slot_eh_disc_radius(link: &LinkModel, scheme: Scheme, s: &SlotDesign, mover: Mover) -> f64 {
+pub(crate) fn slot_eh_disc_radius(
+    link: &LinkModel,
+    scheme: Scheme,
+    s: &SlotDesign,
+    mover: Mover,
+) -> f64 {
     let (h_sd, h_jd) = link.gains_to_destination(s);
     let harvest = |g: f64| match mover {
         Mover::Source => link.harvested_from_gains(scheme, s.p_s, s.p_j, s.zeta, g, h_jd),
@@ -114,14 +119,14 @@ pub fn slot_eh_disc_radius(link: &LinkModel, scheme: Scheme, s: &SlotDesign, mov
 /// A slot term whose whole range over the flying zone is below this (nats) is replaced by its
 /// least value, a constant: a global lower bound tight to within this at the expansion point,
 /// and no badly scaled cones (the coefficients of such terms are of order 1e-15).
-pub const NEGLIGIBLE_NATS: f64 = 1e-12;
+pub(crate) const NEGLIGIBLE_NATS: f64 = 1e-12;
 
 /// A disc this small pins its slot (length units); see the module docs.
-pub const PINNED_RADIUS: f64 = 1e-7;
+pub(crate) const PINNED_RADIUS: f64 = 1e-7;
 
 /// A slot whose disc and the reach of an already pinned neighbour overlap in a lens thinner
 /// than this (length units) is pinned too; see the module docs.
-pub const PINNED_LENS: f64 = 1e-8;
+pub(crate) const PINNED_LENS: f64 = 1e-8;
 
 /// The safety-distance data of a block: the other UAV's fixed route and the expansion point.
 #[derive(Debug, Clone, PartialEq)]
@@ -162,7 +167,7 @@ pub struct RouteConstraints {
     /// The current route (where a pinned slot stays).
     pub current: Vec<Vec2>,
     /// Per slot: whether it is pinned (slot 0, the launch site, always is).
-    pub pinned: Vec<bool>,
+    pub(crate) pinned: Vec<bool>,
     /// Linearised C11 (FUJ, GJT); `None` in WoJ.
     pub separation: Option<Separation>,
 }
@@ -171,7 +176,7 @@ pub struct RouteConstraints {
 /// (no variables). An absent offset is exactly zero (the constant terms are then written
 /// without a subtraction, so they are the same bits as the offset-free form).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct SlotPosition {
+pub(crate) struct SlotPosition {
     vars: Option<(Var, Var, f64)>,
     offset: Option<Vec2>,
 }
@@ -221,13 +226,18 @@ fn add_distance_le(p: &mut ConicProblem, a: SlotPosition, b: SlotPosition, bound
 }
 
 /// The variables `(x, y)` of slot `n >= 1` in the route block `q` (2 per slot, slots 1..N-1).
-pub fn slot_vars(q: VarBlock, n: usize) -> (Var, Var) {
+pub(crate) fn slot_vars(q: VarBlock, n: usize) -> (Var, Var) {
     debug_assert!(n >= 1);
     (q.at(2 * (n - 1)), q.at(2 * (n - 1) + 1))
 }
 
 /// Read the route from a solution vector (slot 0 is the start).
-pub fn read_route(q: VarBlock, start: Vec2, slots: usize, value: impl Fn(Var) -> f64) -> Vec<Vec2> {
+pub(crate) fn read_route(
+    q: VarBlock,
+    start: Vec2,
+    slots: usize,
+    value: impl Fn(Var) -> f64,
+) -> Vec<Vec2> {
     (0..slots)
         .map(|n| {
             if n == 0 {
@@ -323,7 +333,12 @@ impl RouteConstraints {
 
     /// Add move `n`'s cone: from slot `n` to slot `n + 1` (or to the landing site after the
     /// last slot) within its bound, the slots at `pos`.
-    pub fn add_move(&self, p: &mut ConicProblem, n: usize, pos: impl Fn(usize) -> SlotPosition) {
+    pub(crate) fn add_move(
+        &self,
+        p: &mut ConicProblem,
+        n: usize,
+        pos: impl Fn(usize) -> SlotPosition,
+    ) {
         let to = if n + 1 < self.slots() {
             pos(n + 1)
         } else {
@@ -333,7 +348,7 @@ impl RouteConstraints {
     }
 
     /// Add slot `n`'s disc (zone, and EH where it binds) at position `at`, when bounded.
-    pub fn add_disc(&self, p: &mut ConicProblem, n: usize, at: SlotPosition) {
+    pub(crate) fn add_disc(&self, p: &mut ConicProblem, n: usize, at: SlotPosition) {
         if self.radius[n].is_finite() {
             add_distance_le(p, at, SlotPosition::fixed(self.center), self.radius[n]);
         }
@@ -376,7 +391,7 @@ impl RouteConstraints {
     }
 
     /// The route block: 2 variables per slot after the launch site (pinned ones included).
-    pub fn add_block(&self, p: &mut ConicProblem) -> VarBlock {
+    pub(crate) fn add_block(&self, p: &mut ConicProblem) -> VarBlock {
         p.add_block("q", 2 * self.slots().saturating_sub(1))
     }
 

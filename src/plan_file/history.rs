@@ -162,7 +162,7 @@ pub enum PlanStatus {
 impl PlanStatus {
     /// The status of a plan made of several runs (starts): a solver failure anywhere wins,
     /// then a run that hit its cap, else converged.
-    pub fn combine(self, other: PlanStatus) -> PlanStatus {
+    pub(crate) fn combine(self, other: PlanStatus) -> PlanStatus {
         use PlanStatus::*;
         match (self, other) {
             (SolverFailure, _) | (_, SolverFailure) => SolverFailure,

@@ -9,7 +9,7 @@
 //! them. Nothing here plans.
 
 mod file;
-pub mod history;
+pub(crate) mod history;
 
 pub use file::PlanFile;
 pub use history::{Block, ConicStatus, HistoryEntry, PlanStatus, StepStatus};
@@ -21,8 +21,8 @@ use crate::mission::{Method, Mission, OutageTargets};
 use serde::{Deserialize, Serialize};
 
 /// The plan file's format name and version; readers refuse other values.
-pub const PLAN_FORMAT: &str = "uavsim-plan";
-pub const PLAN_FORMAT_VERSION: u32 = 1;
+pub(crate) const PLAN_FORMAT: &str = "uavsim-plan";
+pub(crate) const PLAN_FORMAT_VERSION: u32 = 1;
 /// `uavsim fly` refuses a plan whose re-audited design breaks C1-C15 by more than this.
 pub const FLY_AUDIT_TOLERANCE: f64 = 1e-6;
 
@@ -134,7 +134,7 @@ pub struct Reliability {
     /// Slots in which the source transmits (`R_S > 0`).
     pub transmitting_slots: usize,
     /// Each slot's EH outage level `e_n` the plan was made for.
-    pub eh_levels: Vec<f64>,
+    pub(crate) eh_levels: Vec<f64>,
     /// Which candidate delivers more and is the plan: `outage-planned` (D1) or `nominal` (D0
     /// with exact codes and zeta at the EH levels).
     pub candidate: String,

@@ -52,7 +52,7 @@ use std::io::BufWriter;
 use std::path::{Path, PathBuf};
 
 /// The root frame of every scene.
-pub const WORLD_FRAME: &str = "world";
+pub(crate) const WORLD_FRAME: &str = "world";
 
 /// Sphere diameters of the source, the jammer and a ground node in the 3D scene.
 const SOURCE_DIAMETER: f64 = 0.24;
@@ -74,7 +74,7 @@ const ZSTD_LEVEL: u32 = 1;
 const ROUTE_ALPHA: f64 = 0.8;
 
 /// The MCAP sink; see the module docs for its topics.
-pub struct McapSink {
+pub(crate) struct McapSink {
     path: PathBuf,
     writer: mcap::Writer<BufWriter<File>>,
     /// Channels in the order added; `topics` maps a topic to its index here.
@@ -243,7 +243,7 @@ fn at(q: Vec2, z: f64) -> [f64; 3] {
 
 impl McapSink {
     /// Create the file at `path` (the caller renames it into place once finished).
-    pub fn create(path: &Path) -> Result<McapSink> {
+    pub(crate) fn create(path: &Path) -> Result<McapSink> {
         let file = File::create(path).with_context(|| format!("creating {}", path.display()))?;
         let writer = mcap::WriteOptions::new()
             .compression(Some(mcap::Compression::Zstd))

@@ -24,13 +24,13 @@
 //! name, and only when all have finished are they renamed; on any error the temporary files
 //! are removed and no file appears under a final name.
 
-pub mod mcap;
-pub mod proto;
+pub(crate) mod mcap;
+pub(crate) mod proto;
 #[cfg(feature = "rerun")]
-pub mod rerun;
+pub(crate) mod rerun;
 #[cfg(feature = "rerun")]
-pub mod rerun_blueprint;
-pub mod series;
+pub(crate) mod rerun_blueprint;
+pub(crate) mod series;
 
 use crate::channel::ChannelMode;
 use crate::error::{Context, Result};
@@ -97,7 +97,7 @@ impl RunSource {
     }
 
     /// In words, for the recordings' properties.
-    pub fn describe(&self) -> String {
+    pub(crate) fn describe(&self) -> String {
         match self {
             RunSource::MonteCarlo {
                 seed,
@@ -129,7 +129,7 @@ impl SchemeHeader<'_> {
     }
 
     /// The run the viewers feature (drawn and plotted by default): the first recorded one.
-    pub fn featured_run(&self) -> Option<usize> {
+    pub(crate) fn featured_run(&self) -> Option<usize> {
         self.runs.first().copied()
     }
 }
@@ -142,13 +142,13 @@ pub struct MissionRecord<'a> {
     pub schemes: Vec<SchemeHeader<'a>>,
     pub source: RunSource,
     /// A fixed identifier of this recording: [`recording_id`].
-    pub recording_id: String,
+    pub(crate) recording_id: String,
 }
 
 impl MissionRecord<'_> {
     /// The recording's properties as (key, value) pairs: mission, seed, N, T, where the runs
     /// come from, and per scheme its method, planned ASR, number of recorded runs and colour.
-    pub fn properties(&self) -> Vec<(String, String)> {
+    pub(crate) fn properties(&self) -> Vec<(String, String)> {
         let m = self.mission;
         let mut out = vec![
             ("mission".to_string(), m.name.clone()),
@@ -179,7 +179,7 @@ pub struct PlannedSlotRecord {
     /// 0-based slot index n.
     pub slot: usize,
     /// Mission time `t_n` in nanoseconds ([`slot_time_ns`]).
-    pub time_ns: u64,
+    pub(crate) time_ns: u64,
     pub q_s: Vec2,
     pub q_j: Vec2,
     pub p_s_mw: f64,
@@ -215,7 +215,7 @@ pub struct TrueEve {
     /// The schemes whose run `run` has its eavesdropper here (plan order).
     pub schemes: Vec<Scheme>,
     /// Whether `run` is the featured run of these schemes ([`SchemeHeader::featured_run`]).
-    pub featured: bool,
+    pub(crate) featured: bool,
 }
 
 impl TrueEve {
@@ -237,7 +237,7 @@ pub struct RecordEnd {
     /// By run, then position.
     pub eavesdroppers: Vec<TrueEve>,
     /// How many schemes recorded runs ([`TrueEve::label`]).
-    pub recorded_schemes: usize,
+    pub(crate) recorded_schemes: usize,
 }
 
 /// A consumer of the record stream. Implementations must not compute model quantities: every
@@ -253,7 +253,7 @@ pub trait Sink: Send {
 
 /// Mission time of slot `n`'s start, `n T / N`, in whole nanoseconds (MCAP log and publish
 /// time, Foxglove message timestamps and Rerun's `mission_time` timeline all use it).
-pub fn slot_time_ns(mission: &Mission, n: usize) -> u64 {
+pub(crate) fn slot_time_ns(mission: &Mission, n: usize) -> u64 {
     (n as f64 * mission.slot_s() * 1e9).round() as u64
 }
 
@@ -264,7 +264,7 @@ pub fn slot_time_ns(mission: &Mission, n: usize) -> u64 {
 /// different plans of one
 /// mission name get different ids while the same inputs (two runs of the same command, say)
 /// always get the same one.
-pub fn recording_id(plan: &PlanFile, seed: u64, runs_key: &[u8]) -> String {
+pub(crate) fn recording_id(plan: &PlanFile, seed: u64, runs_key: &[u8]) -> String {
     let mut hash = Fnv1a::new();
     hash.write(
         serde_json::to_string(&plan.without_wall_clock())
@@ -427,7 +427,7 @@ fn planned_slots(mission: &Mission, link: &LinkModel, plan: &SchemePlan) -> Vec<
 
 /// Which runs a recording holds and where they come from.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Selection {
+pub(crate) struct Selection {
     /// The recorded runs of each scheme of the plan, in plan order (sorted when recorded).
     pub runs: Vec<Vec<usize>>,
     pub source: RunSource,
@@ -437,7 +437,7 @@ pub struct Selection {
 
 impl Selection {
     /// Runs `0..runs_per_scheme` of every scheme of the Monte Carlo with `options`.
-    pub fn monte_carlo(
+    pub(crate) fn monte_carlo(
         plan: &PlanFile,
         options: &crate::sim::montecarlo::MonteCarloOptions,
         runs_per_scheme: usize,
@@ -475,7 +475,7 @@ pub struct Recorder<'a> {
 impl<'a> Recorder<'a> {
     /// Check the inputs, create the temporary files, open the sinks of `formats` (then the
     /// `extra` ones, fed the same stream) and begin the stream.
-    pub fn create(
+    pub(crate) fn create(
         dir: &Path,
         name: &str,
         formats: &[Format],
@@ -695,7 +695,7 @@ pub fn read_runs(path: &Path) -> Result<Vec<FlownRun>, crate::InputError> {
 }
 
 /// Build the sink of `format` writing to `path`.
-pub fn open_sink(format: Format, path: &Path) -> Result<Box<dyn Sink>> {
+pub(crate) fn open_sink(format: Format, path: &Path) -> Result<Box<dyn Sink>> {
     Ok(match format {
         Format::Mcap => Box::new(mcap::McapSink::create(path)?),
         #[cfg(feature = "rerun")]
@@ -763,20 +763,20 @@ pub fn write_recordings_with(
 }
 
 /// Colours shared by the sinks (RGBA in 0..1); scheme colours are in [`series`].
-pub mod colors {
+pub(crate) mod colors {
     /// D: near-white, apart from every scheme colour.
-    pub const DESTINATION: [f64; 4] = [0.95, 0.95, 0.95, 1.0];
+    pub(crate) const DESTINATION: [f64; 4] = [0.95, 0.95, 0.95, 1.0];
     /// The estimated eavesdropper and its disc's outline.
-    pub const EVE_ESTIMATE: [f64; 4] = [0.84, 0.15, 0.16, 1.0];
+    pub(crate) const EVE_ESTIMATE: [f64; 4] = [0.84, 0.15, 0.16, 1.0];
     /// The disc's fill (translucent, so the ground and links show through).
-    pub const EVE_DISC_FILL: [f64; 4] = [0.84, 0.15, 0.16, 0.3];
+    pub(crate) const EVE_DISC_FILL: [f64; 4] = [0.84, 0.15, 0.16, 0.3];
     /// A true eavesdropper.
-    pub const EVE_TRUE: [f64; 4] = [0.89, 0.47, 0.76, 1.0];
-    pub const ZONE: [f64; 4] = [0.6, 0.6, 0.6, 0.8];
-    pub const LINK_LOS: [f64; 4] = [0.0, 0.75, 0.2, 0.9];
-    pub const LINK_NLOS: [f64; 4] = [0.85, 0.1, 0.1, 0.9];
+    pub(crate) const EVE_TRUE: [f64; 4] = [0.89, 0.47, 0.76, 1.0];
+    pub(crate) const ZONE: [f64; 4] = [0.6, 0.6, 0.6, 0.8];
+    pub(crate) const LINK_LOS: [f64; 4] = [0.0, 0.75, 0.2, 0.9];
+    pub(crate) const LINK_NLOS: [f64; 4] = [0.85, 0.1, 0.1, 0.9];
     /// Alpha of a planned link (drawn in its scheme's colour).
-    pub const LINK_PLANNED_ALPHA: f64 = 0.6;
+    pub(crate) const LINK_PLANNED_ALPHA: f64 = 0.6;
 
     /// The colour of a flown link by its LoS state.
     pub fn link(los: bool) -> [f64; 4] {
@@ -788,14 +788,14 @@ pub mod colors {
     }
 
     /// As 8-bit RGBA (Rerun).
-    pub fn rgba8(c: [f64; 4]) -> [u8; 4] {
+    pub(crate) fn rgba8(c: [f64; 4]) -> [u8; 4] {
         c.map(|v| (v.clamp(0.0, 1.0) * 255.0).round() as u8)
     }
 }
 
 /// Points of a closed circle of `radius` about `center` at height `z` (first point repeated
 /// at the end), for the uncertainty disc and the flying zone.
-pub fn circle_points(center: Vec2, radius: f64, z: f64, segments: usize) -> Vec<[f64; 3]> {
+pub(crate) fn circle_points(center: Vec2, radius: f64, z: f64, segments: usize) -> Vec<[f64; 3]> {
     (0..=segments)
         .map(|i| {
             let a = std::f64::consts::TAU * i as f64 / segments as f64;
@@ -805,7 +805,7 @@ pub fn circle_points(center: Vec2, radius: f64, z: f64, segments: usize) -> Vec<
 }
 
 /// Segments used for circles.
-pub const CIRCLE_SEGMENTS: usize = 64;
+pub(crate) const CIRCLE_SEGMENTS: usize = 64;
 
 /// A link drawn in a scene: its name, end points (3-D: UAVs at the altitude H, ground nodes
 /// at 0) and LoS state (`None` for planned links: the plan assumes the mean channel).
@@ -834,15 +834,6 @@ impl Links {
         self.len += 1;
     }
 }
-
-/// Names of the flown links in the order [`links`] gives them (S-D, S-E, then J-D, J-E when
-/// the scheme has a jammer).
-pub const FLOWN_LINK_NAMES: [&str; 4] = [
-    "source_destination",
-    "source_eve",
-    "jammer_destination",
-    "jammer_eve",
-];
 
 /// The links drawn for a slot: S-D (and J-D when the scheme has a jammer) for the plan; with a
 /// true eavesdropper S-D, S-E (and J-D, J-E), with their LoS states.

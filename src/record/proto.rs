@@ -14,22 +14,22 @@ use super::series;
 use super::PlannedSlotRecord;
 use crate::geom::Vec2;
 use crate::sim::flight::FlownSlot;
-use prost::encoding::{self, WireType};
+use prost::encoding;
 use prost::Message as _;
 use prost_types::field_descriptor_proto::{Label, Type};
 use prost_types::{DescriptorProto, FieldDescriptorProto, FileDescriptorProto, FileDescriptorSet};
 
 /// The package of uavsim's messages.
-pub const PACKAGE: &str = "uavsim";
+pub(crate) const PACKAGE: &str = "uavsim";
 /// The `.proto` file name inside the descriptor.
-pub const FILE_NAME: &str = "uavsim/record.proto";
+pub(crate) const FILE_NAME: &str = "uavsim/record.proto";
 /// Message names (the MCAP schema names are `uavsim.<name>`).
-pub const PLANNED_SLOT: &str = "PlannedSlot";
-pub const FLOWN_SLOT: &str = "FlownSlot";
+pub(crate) const PLANNED_SLOT: &str = "PlannedSlot";
+pub(crate) const FLOWN_SLOT: &str = "FlownSlot";
 
 /// One field's value.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Value {
+pub(crate) enum Value {
     U32(u32),
     F64(f64),
     Bool(bool),
@@ -37,7 +37,7 @@ pub enum Value {
 
 /// The fields of a planned slot, in order: `slot`, `mission_time_s` (s), every quantity of
 /// [`series::PLANNED`], the source and jammer positions and the altitude H.
-pub fn visit_planned(
+pub(crate) fn visit_planned(
     r: &PlannedSlotRecord,
     altitude: f64,
     visit: &mut dyn FnMut(&'static str, Value),
@@ -57,7 +57,7 @@ pub fn visit_planned(
 /// The fields of a flown slot of run `run`, in order: `run`, `slot`, `mission_time_s` (s),
 /// every quantity of [`series::FLOWN`], `transmitting`, the LoS state of each link and the true
 /// eavesdropper's position.
-pub fn visit_flown(
+pub(crate) fn visit_flown(
     run: usize,
     f: &FlownSlot,
     time_ns: u64,
@@ -87,16 +87,16 @@ pub fn visit_flown(
 
 /// A message's schema: its name and the serialized `FileDescriptorSet` that defines it.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Schema {
+pub(crate) struct Schema {
     /// Fully qualified name, e.g. `uavsim.PlannedSlot`.
-    pub full_name: String,
-    pub descriptor_set: Vec<u8>,
-    pub fields: Vec<&'static str>,
+    pub(crate) full_name: String,
+    pub(crate) descriptor_set: Vec<u8>,
+    pub(crate) fields: Vec<&'static str>,
 }
 
 impl Schema {
     /// The schema of message `name` whose fields `walk` visits (with any record's values).
-    pub fn of(name: &str, walk: impl FnOnce(&mut dyn FnMut(&'static str, Value))) -> Schema {
+    pub(crate) fn of(name: &str, walk: impl FnOnce(&mut dyn FnMut(&'static str, Value))) -> Schema {
         let mut fields = Vec::new();
         walk(&mut |field, value| fields.push((field, value)));
         let message = DescriptorProto {
@@ -137,7 +137,7 @@ impl Schema {
 }
 
 /// Encode the fields `walk` visits into `buf` (cleared first), numbered 1, 2, ... in order.
-pub fn encode(buf: &mut Vec<u8>, walk: impl FnOnce(&mut dyn FnMut(&'static str, Value))) {
+pub(crate) fn encode(buf: &mut Vec<u8>, walk: impl FnOnce(&mut dyn FnMut(&'static str, Value))) {
     buf.clear();
     let mut tag = 0u32;
     walk(&mut |_, value| {
@@ -152,11 +152,12 @@ pub fn encode(buf: &mut Vec<u8>, walk: impl FnOnce(&mut dyn FnMut(&'static str, 
     });
 }
 
-/// The wire type of a field (for tests and readers).
-pub fn wire_type(value: Value) -> WireType {
+/// The wire type of a field (for the tests).
+#[cfg(test)]
+pub(crate) fn wire_type(value: Value) -> encoding::WireType {
     match value {
-        Value::U32(_) | Value::Bool(_) => WireType::Varint,
-        Value::F64(_) => WireType::SixtyFourBit,
+        Value::U32(_) | Value::Bool(_) => encoding::WireType::Varint,
+        Value::F64(_) => encoding::WireType::SixtyFourBit,
     }
 }
 

@@ -51,12 +51,12 @@ use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
 
 /// The application id of every uavsim recording.
-pub const APPLICATION_ID: &str = "uavsim";
+pub(crate) const APPLICATION_ID: &str = "uavsim";
 /// Timeline names.
-pub const MISSION_TIME: &str = "mission_time";
-pub const SLOT: &str = "slot";
+pub(crate) const MISSION_TIME: &str = "mission_time";
+pub(crate) const SLOT: &str = "slot";
 /// The entity of the colour key shown beside the plots.
-pub const KEY_ENTITY: &str = "/key";
+pub(crate) const KEY_ENTITY: &str = "/key";
 
 /// Point radii in scene units (the paper's normalised length).
 const SOURCE_RADIUS: f32 = 0.08;
@@ -82,13 +82,13 @@ const OTHER_RUN_WIDTH: f32 = 0.75;
 const OTHER_RUN_ALPHA: f64 = 0.25;
 
 /// Entity paths shared with the blueprint.
-pub mod entity {
+pub(crate) mod entity {
     use super::Family;
     use crate::link::Scheme;
 
     /// The true eavesdroppers of the runs that are not featured.
-    pub const OTHER_EVES: &str = "/world/true_eve/other_runs";
-    pub const FEATURED_EVES: &str = "/world/true_eve/featured";
+    pub(crate) const OTHER_EVES: &str = "/world/true_eve/other_runs";
+    pub(crate) const FEATURED_EVES: &str = "/world/true_eve/featured";
 
     /// A run's source name, `run_<k>`.
     pub fn run(k: usize) -> String {
@@ -110,7 +110,7 @@ struct RrdFile {
 
 /// A Rerun log sink that encodes every message into a file as it arrives (Rerun's encoder,
 /// the viewer's version and default compression), keeping the first error.
-pub struct RrdFileSink {
+pub(crate) struct RrdFileSink {
     state: Arc<Mutex<RrdFile>>,
 }
 
@@ -159,7 +159,7 @@ struct Scene {
 }
 
 /// The Rerun sink; see the module docs for its entities.
-pub struct RerunSink {
+pub(crate) struct RerunSink {
     path: PathBuf,
     state: Arc<Mutex<RrdFile>>,
     rec: RecordingStream,
@@ -181,7 +181,7 @@ fn f3(p: [f64; 3]) -> [f32; 3] {
 
 impl RerunSink {
     /// A sink streaming to `path` (created now; the recording starts at [`Sink::begin`]).
-    pub fn create(path: &Path) -> Result<RerunSink> {
+    pub(crate) fn create(path: &Path) -> Result<RerunSink> {
         let file = File::create(path).with_context(|| format!("creating {}", path.display()))?;
         let encoder = Encoder::new_eager(
             CrateVersion::LOCAL,

@@ -317,7 +317,7 @@ fn scheme_tab(m: &MissionRecord, s: &super::SchemeHeader) -> Node {
 }
 
 /// Log the blueprint of `m` to a blueprint stream and send it through `rec`, active and default.
-pub fn send(rec: &::rerun::RecordingStream, m: &MissionRecord) -> Result<()> {
+pub(crate) fn send(rec: &::rerun::RecordingStream, m: &MissionRecord) -> Result<()> {
     let (bp, storage) = ::rerun::RecordingStreamBuilder::new(super::rerun::APPLICATION_ID)
         .recording_id(m.recording_id.clone())
         .blueprint()

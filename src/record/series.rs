@@ -14,7 +14,7 @@ use crate::sim::flight::FlownSlot;
 
 /// A group of quantities shown in one plot, with one axis unit.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
-pub enum Family {
+pub(crate) enum Family {
     /// The secrecy rate: planned `[I_M - I_E_max]_+`, realised `[I_M - I_E]_+`.
     SecrecyRate,
     /// The main-link rate and the eavesdropper's rate (its bound in the plan).
@@ -33,7 +33,7 @@ pub enum Family {
 
 impl Family {
     /// Every family, in the order the viewers show them.
-    pub const ALL: [Family; 7] = [
+    pub(crate) const ALL: [Family; 7] = [
         Family::SecrecyRate,
         Family::Rates,
         Family::Code,
@@ -44,7 +44,7 @@ impl Family {
     ];
 
     /// The family's entity name (`plots/<name>/...` in Rerun).
-    pub fn name(self) -> &'static str {
+    pub(crate) fn name(self) -> &'static str {
         match self {
             Family::SecrecyRate => "secrecy_rate",
             Family::Rates => "rates",
@@ -57,7 +57,7 @@ impl Family {
     }
 
     /// What the family's plot shows, in words.
-    pub fn title(self) -> &'static str {
+    pub(crate) fn title(self) -> &'static str {
         match self {
             Family::SecrecyRate => "secrecy rate",
             Family::Rates => "I_M and I_E",
@@ -70,7 +70,7 @@ impl Family {
     }
 
     /// The unit of the family's axis (`1` for a ratio).
-    pub fn unit(self) -> &'static str {
+    pub(crate) fn unit(self) -> &'static str {
         match self {
             Family::SecrecyRate | Family::Rates | Family::Code => "bits/s/Hz",
             Family::Powers | Family::Harvested => "mW",
@@ -79,7 +79,7 @@ impl Family {
     }
 
     /// The plot title with its unit, e.g. `secrecy rate (bits/s/Hz)`.
-    pub fn title_with_unit(self) -> String {
+    pub(crate) fn title_with_unit(self) -> String {
         format!("{} ({})", self.title(), self.unit())
     }
 }
@@ -87,29 +87,29 @@ impl Family {
 /// Which shade of its scheme's colour a series takes: the family's first quantity in the full
 /// colour, the second in a lighter tint (I_M vs I_E, P_S vs P_J).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Shade {
+pub(crate) enum Shade {
     Full,
     Light,
 }
 
 /// One per-slot quantity of records of type `T`.
 #[derive(Debug, Clone, Copy)]
-pub struct Quantity<T: 'static> {
+pub(crate) struct Quantity<T: 'static> {
     /// Field name with its unit suffix: the MCAP field, the Rerun series id (`p_s_mw`).
-    pub field: &'static str,
+    pub(crate) field: &'static str,
     /// The symbol in legends (`P_S`).
-    pub symbol: &'static str,
+    pub(crate) symbol: &'static str,
     /// The plot it belongs to; `None`: carried in the MCAP message, not plotted.
-    pub family: Option<Family>,
-    pub shade: Shade,
+    pub(crate) family: Option<Family>,
+    pub(crate) shade: Shade,
     /// Only for schemes with a jammer (P_J is meaningless in WoJ).
-    pub jammer_only: bool,
-    pub value: fn(&T) -> f64,
+    pub(crate) jammer_only: bool,
+    pub(crate) value: fn(&T) -> f64,
 }
 
 impl<T> Quantity<T> {
     /// Whether scheme `s` shows this quantity in a plot.
-    pub fn plotted_for(&self, s: Scheme) -> bool {
+    pub(crate) fn plotted_for(&self, s: Scheme) -> bool {
         self.family.is_some() && (!self.jammer_only || s.has_jammer())
     }
 }
@@ -138,7 +138,7 @@ fn indicator(flag: bool) -> f64 {
 
 /// The quantities of a planned slot (under the mean channel, from the link model, and the
 /// plan's wiretap code), in MCAP field order after `slot` and `mission_time_s`.
-pub const PLANNED: [Quantity<PlannedSlotRecord>; 10] = [
+pub(crate) const PLANNED: [Quantity<PlannedSlotRecord>; 10] = [
     plotted("p_s_mw", "P_S", Family::Powers, Shade::Full, |r| r.p_s_mw),
     Quantity {
         jammer_only: true,
@@ -192,7 +192,7 @@ pub const PLANNED: [Quantity<PlannedSlotRecord>; 10] = [
 /// The quantities of a flown slot (the simulator's record), in MCAP field order after `run`,
 /// `slot` and `mission_time_s`. `secrecy_bps_hz` is the securely delivered rate of the slot
 /// (R_S when neither outage happens, with fixed rates).
-pub const FLOWN: [Quantity<FlownSlot>; 6] = [
+pub(crate) const FLOWN: [Quantity<FlownSlot>; 6] = [
     plotted("main_bps_hz", "I_M", Family::Rates, Shade::Full, |f| {
         f.main_bps_hz
     }),
@@ -227,14 +227,14 @@ pub const FLOWN: [Quantity<FlownSlot>; 6] = [
 
 /// A series' legend name: quantity, scheme and source, e.g. `P_J · FUJ · plan`,
 /// `I_E · GJT · run 0`.
-pub fn series_name(symbol: &str, scheme: Scheme, source: &str) -> String {
+pub(crate) fn series_name(symbol: &str, scheme: Scheme, source: &str) -> String {
     format!("{symbol} · {} · {source}", scheme.name())
 }
 
 /// The fixed colour of each scheme in every view (sRGB 0..255): FUJ blue, GJT orange, WoJ
 /// purple (from the matplotlib "tab10" palette, far apart in hue and clear of the link
 /// colours green and red).
-pub fn scheme_rgb(s: Scheme) -> [u8; 3] {
+pub(crate) fn scheme_rgb(s: Scheme) -> [u8; 3] {
     match s {
         Scheme::Fuj => [31, 119, 180],
         Scheme::Gjt => [255, 127, 14],
@@ -243,10 +243,10 @@ pub fn scheme_rgb(s: Scheme) -> [u8; 3] {
 }
 
 /// Share of white mixed into a scheme's colour for its [`Shade::Light`] series.
-pub const LIGHT_TINT: f64 = 0.5;
+pub(crate) const LIGHT_TINT: f64 = 0.5;
 
 /// A scheme's colour in `shade`, with alpha `alpha` (0..1), as RGBA in 0..1.
-pub fn scheme_color(s: Scheme, shade: Shade, alpha: f64) -> [f64; 4] {
+pub(crate) fn scheme_color(s: Scheme, shade: Shade, alpha: f64) -> [f64; 4] {
     let t = match shade {
         Shade::Full => 0.0,
         Shade::Light => LIGHT_TINT,
@@ -256,7 +256,7 @@ pub fn scheme_color(s: Scheme, shade: Shade, alpha: f64) -> [f64; 4] {
 }
 
 /// A scheme's colour as a CSS hex string `#rrggbb` (Foxglove layouts).
-pub fn scheme_hex(s: Scheme, shade: Shade) -> String {
+pub(crate) fn scheme_hex(s: Scheme, shade: Shade) -> String {
     let c = scheme_color(s, shade, 1.0).map(|v| (v * 255.0).round() as u8);
     format!("#{:02x}{:02x}{:02x}", c[0], c[1], c[2])
 }

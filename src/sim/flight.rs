@@ -193,14 +193,14 @@ pub struct Flight {
     pub link: LinkModel,
     pub channel: Channel,
     /// Slot length dt (s).
-    pub slot_s: f64,
+    pub(crate) slot_s: f64,
     /// How the source sets its rates in flight.
     pub rates: RateModel,
     /// The planned ASR `(1/N) sum R_S` of the plan's codes (bits/s/Hz); for a nominal plan
     /// `(1/N) sum [I_M - I_E_max]_+`.
     pub planned_asr_bps_hz: f64,
     /// The planned average harvested power (mW).
-    pub planned_average_harvested_mw: f64,
+    pub(crate) planned_average_harvested_mw: f64,
     slots: Vec<SlotGeometry>,
 }
 

@@ -33,11 +33,11 @@ use std::fmt::Write as _;
 use std::io::IsTerminal;
 
 /// The summary file's format name and version.
-pub const SUMMARY_FORMAT: &str = "uavsim-summary";
-pub const SUMMARY_FORMAT_VERSION: u32 = 1;
+pub(crate) const SUMMARY_FORMAT: &str = "uavsim-summary";
+pub(crate) const SUMMARY_FORMAT_VERSION: u32 = 1;
 
 /// Show a progress bar only for at least this many slot evaluations (about a second's work).
-pub const PROGRESS_MIN_SLOT_EVALUATIONS: u64 = 5_000_000;
+pub(crate) const PROGRESS_MIN_SLOT_EVALUATIONS: u64 = 5_000_000;
 
 /// Relative shortfall below Psi_H that counts as an EH outage (rounding of an EH-tight plan
 /// is not an outage).
@@ -80,7 +80,7 @@ pub struct RunOutcome {
     pub secrecy_outage_probability: Option<f64>,
     pub eh_outage_probability: f64,
     pub average_harvested_mw: f64,
-    pub harvested_energy_mj: f64,
+    pub(crate) harvested_energy_mj: f64,
 }
 
 /// Fly run `run` of `seed` and reduce it to its outcome (no allocation).
@@ -89,7 +89,7 @@ pub fn run_outcome(flight: &Flight, seed: u64, run: usize) -> RunOutcome {
 }
 
 /// [`run_outcome`], handing every flown slot to `visit` too (to keep the run).
-pub fn run_outcome_visiting(
+pub(crate) fn run_outcome_visiting(
     flight: &Flight,
     seed: u64,
     run: usize,
@@ -128,7 +128,7 @@ pub fn run_outcome_visiting(
 }
 
 /// All runs `0..runs` of one flight, in parallel on the current rayon pool, in run order.
-pub fn run_flight(
+pub(crate) fn run_flight(
     flight: &Flight,
     runs: usize,
     seed: u64,
@@ -138,7 +138,7 @@ pub fn run_flight(
 }
 
 /// [`run_flight`], also keeping runs `0..keep` slot by slot (the same flights, not flown again).
-pub fn run_flight_keeping(
+pub(crate) fn run_flight_keeping(
     flight: &Flight,
     runs: usize,
     seed: u64,
@@ -212,12 +212,12 @@ pub fn slot_secrecy_outage(flight: &Flight, runs: usize, seed: u64) -> Vec<Optio
 
 /// Percentiles of a sample.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct Percentiles {
-    pub p05: f64,
-    pub p25: f64,
-    pub p50: f64,
-    pub p75: f64,
-    pub p95: f64,
+pub(crate) struct Percentiles {
+    pub(crate) p05: f64,
+    pub(crate) p25: f64,
+    pub(crate) p50: f64,
+    pub(crate) p75: f64,
+    pub(crate) p95: f64,
 }
 
 /// A quantity over runs.
@@ -227,10 +227,10 @@ pub struct Distribution {
     /// Sample standard deviation (0 for a single run).
     pub std: f64,
     /// 95% confidence interval of the mean, `mean +- 1.96 std / sqrt(runs)`.
-    pub ci95: [f64; 2],
+    pub(crate) ci95: [f64; 2],
     pub min: f64,
     pub max: f64,
-    pub percentiles: Percentiles,
+    pub(crate) percentiles: Percentiles,
 }
 
 /// The `p`-quantile (0..1) of sorted values, linear between order statistics.
@@ -285,7 +285,7 @@ pub struct Distributions {
     pub secrecy_outage_probability: Option<Distribution>,
     pub eh_outage_probability: Distribution,
     pub average_harvested_mw: Distribution,
-    pub harvested_energy_mj: Distribution,
+    pub(crate) harvested_energy_mj: Distribution,
 }
 
 /// One scheme's line of the summary.
@@ -301,8 +301,8 @@ pub struct SchemeSummary {
     pub planned_asr_bps_hz: f64,
     pub realised_asr_mean_bps_hz: f64,
     pub realised_asr_ci95_bps_hz: [f64; 2],
-    pub realised_asr_std_bps_hz: f64,
-    pub realised_asr_percentiles_bps_hz: Percentiles,
+    pub(crate) realised_asr_std_bps_hz: f64,
+    pub(crate) realised_asr_percentiles_bps_hz: Percentiles,
     /// Share of the transmitting slots over all runs that D could not decode (0 with
     /// adaptive rates); `None` when the plan transmits in no slot.
     pub connection_outage_probability: Option<f64>,
@@ -314,9 +314,9 @@ pub struct SchemeSummary {
     /// Mean over runs of the average harvested power (mW).
     pub average_harvested_mw: f64,
     /// The plan's average harvested power under the mean channel (mW).
-    pub planned_average_harvested_mw: f64,
+    pub(crate) planned_average_harvested_mw: f64,
     /// Mean over runs of the energy harvested over the mission (mJ).
-    pub harvested_energy_mj: f64,
+    pub(crate) harvested_energy_mj: f64,
     pub slots: usize,
     /// Slots in which the source sends confidential data (planned secrecy rate > 0).
     pub transmitting_slots: usize,
@@ -366,7 +366,7 @@ pub struct MonteCarlo {
 }
 
 /// Summarise one scheme's runs.
-pub fn summarise_scheme(
+pub(crate) fn summarise_scheme(
     flight: &Flight,
     method: Option<Method>,
     outcomes: &[RunOutcome],
@@ -416,7 +416,7 @@ pub fn summarise_scheme(
 
 /// A progress bar on stderr for `runs` runs of `slot_evaluations` slot evaluations in all;
 /// hidden when stderr is not a terminal or the work is small.
-pub fn progress_bar(runs: u64, slot_evaluations: u64) -> ProgressBar {
+pub(crate) fn progress_bar(runs: u64, slot_evaluations: u64) -> ProgressBar {
     if !std::io::stderr().is_terminal() || slot_evaluations < PROGRESS_MIN_SLOT_EVALUATIONS {
         return ProgressBar::hidden();
     }
@@ -455,7 +455,7 @@ pub fn simulate_flights(
 /// [`simulate`], handing runs `0..keep` of each plan, slot by slot, to `kept` as soon as that
 /// plan's runs are flown (plan by plan, in order; dropped after the call): a recorder's runs
 /// are the Monte Carlo's own, and no more than one plan's kept runs are held at once.
-pub fn simulate_keeping(
+pub(crate) fn simulate_keeping(
     mission: &Mission,
     plans: &[SchemePlan],
     options: MonteCarloOptions,
@@ -479,7 +479,7 @@ pub fn simulate_keeping(
 }
 
 /// [`simulate_flights`] with the kept runs of [`simulate_keeping`].
-pub fn simulate_flights_keeping(
+pub(crate) fn simulate_flights_keeping(
     mission: &Mission,
     flights: &[(Option<Method>, Flight)],
     options: MonteCarloOptions,

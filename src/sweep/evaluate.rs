@@ -24,7 +24,7 @@ use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::time::Instant;
 
 /// The columns of results.csv after `point` and the parameter columns.
-pub const RESULT_COLUMNS: [&str; 22] = [
+pub(crate) const RESULT_COLUMNS: [&str; 22] = [
     "scheme",
     "method",
     "rates",
@@ -50,11 +50,11 @@ pub const RESULT_COLUMNS: [&str; 22] = [
 ];
 
 /// The columns of timings.csv (wall-clock seconds: not deterministic).
-pub const TIMING_COLUMNS: [&str; 4] = ["point", "scheme", "plan_seconds", "fly_seconds"];
+pub(crate) const TIMING_COLUMNS: [&str; 4] = ["point", "scheme", "plan_seconds", "fly_seconds"];
 
 /// The header of results.csv for a sweep: `point`, one column per parameter key, then
 /// [`RESULT_COLUMNS`].
-pub fn results_header(spec: &SweepSpec) -> Vec<String> {
+pub(crate) fn results_header(spec: &SweepSpec) -> Vec<String> {
     std::iter::once("point".to_string())
         .chain(spec.parameters.iter().map(|p| p.key.clone()))
         .chain(RESULT_COLUMNS.iter().map(|c| c.to_string()))
@@ -63,17 +63,17 @@ pub fn results_header(spec: &SweepSpec) -> Vec<String> {
 
 /// A finished point: its rows, formatted, as journaled and written.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct PointRecord {
-    pub point: usize,
+pub(crate) struct PointRecord {
+    pub(crate) point: usize,
     /// One row of results.csv per scheme, in scheme order.
-    pub rows: Vec<Vec<String>>,
+    pub(crate) rows: Vec<Vec<String>>,
     /// One row of timings.csv per scheme.
-    pub timings: Vec<Vec<String>>,
+    pub(crate) timings: Vec<Vec<String>>,
 }
 
 impl PointRecord {
     /// How many of the point's rows are error rows.
-    pub fn failed_rows(&self) -> usize {
+    pub(crate) fn failed_rows(&self) -> usize {
         self.rows
             .iter()
             .filter(|r| column_from_end(r, "outcome") == Some("error"))
@@ -83,7 +83,7 @@ impl PointRecord {
 
 /// The cell of `row` under one of [`RESULT_COLUMNS`] (counted from the end, so it does not
 /// depend on the number of parameter columns).
-pub fn column_from_end<'a>(row: &'a [String], column: &str) -> Option<&'a str> {
+pub(crate) fn column_from_end<'a>(row: &'a [String], column: &str) -> Option<&'a str> {
     let pos = RESULT_COLUMNS.iter().position(|c| *c == column)?;
     let from_end = RESULT_COLUMNS.len() - pos;
     row.len().checked_sub(from_end).map(|i| row[i].as_str())
@@ -91,15 +91,15 @@ pub fn column_from_end<'a>(row: &'a [String], column: &str) -> Option<&'a str> {
 
 /// The Monte Carlo summary of a flown plan (the realised columns).
 #[derive(Debug, Clone, PartialEq)]
-pub struct Realised {
-    pub asr_mean_bps_hz: f64,
-    pub asr_ci95_bps_hz: (f64, f64),
+pub(crate) struct Realised {
+    pub(crate) asr_mean_bps_hz: f64,
+    pub(crate) asr_ci95_bps_hz: (f64, f64),
     /// `None` when the plan transmits in no slot (the probability is undefined).
-    pub connection_outage_probability: Option<f64>,
+    pub(crate) connection_outage_probability: Option<f64>,
     /// `None` when the plan transmits in no slot (the probability is undefined).
-    pub secrecy_outage_probability: Option<f64>,
-    pub eh_outage_probability: f64,
-    pub average_harvested_mw: f64,
+    pub(crate) secrecy_outage_probability: Option<f64>,
+    pub(crate) eh_outage_probability: f64,
+    pub(crate) average_harvested_mw: f64,
 }
 
 /// What happened to one scheme at one point.
@@ -207,7 +207,7 @@ fn evaluate_mission(spec: &SweepSpec, mission: &Mission) -> Vec<SchemeOutcome> {
 
 /// A number for a CSV cell: the shortest text that parses back to the same `f64`, in
 /// exponent form outside [1e-4, 1e15) (so tiny audit violations stay short).
-pub fn num(x: f64) -> String {
+pub(crate) fn num(x: f64) -> String {
     if x == 0.0 || !x.is_finite() || (1e-4..1e15).contains(&x.abs()) {
         format!("{x}")
     } else {
@@ -221,7 +221,7 @@ fn one_line(s: &str) -> String {
 }
 
 /// Evaluate a point: every scheme of the sweep, in scheme order.
-pub fn evaluate(spec: &SweepSpec, point: &Point) -> PointRecord {
+pub(crate) fn evaluate(spec: &SweepSpec, point: &Point) -> PointRecord {
     let outcomes: Vec<SchemeOutcome> = match &point.mission {
         Err(e) => spec
             .schemes

@@ -23,31 +23,31 @@ use toml::Value;
 
 /// One point of the grid.
 #[derive(Debug, Clone)]
-pub struct Point {
+pub(crate) struct Point {
     /// 0-based index in the row-major grid order.
-    pub index: usize,
+    pub(crate) index: usize,
     /// The value of each parameter, in parameter order.
-    pub values: Vec<Value>,
+    pub(crate) values: Vec<Value>,
     /// The seed the point flies with.
-    pub seed: u64,
+    pub(crate) seed: u64,
     /// The resolved mission, or why the point's mission breaks the mission rules.
-    pub mission: Result<Mission, InputError>,
+    pub(crate) mission: Result<Mission, InputError>,
 }
 
 /// What the manifest records of a point.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct PointEntry {
-    pub index: usize,
-    pub values: Vec<Value>,
-    pub seed: u64,
+pub(crate) struct PointEntry {
+    pub(crate) index: usize,
+    pub(crate) values: Vec<Value>,
+    pub(crate) seed: u64,
     /// SHA-256 of the canonical JSON of the resolved mission ([`mission_hash`]).
-    pub mission_hash: Option<String>,
+    pub(crate) mission_hash: Option<String>,
     /// Why the point's mission is invalid (then no hash).
-    pub error: Option<String>,
+    pub(crate) error: Option<String>,
 }
 
 impl Point {
-    pub fn entry(&self) -> PointEntry {
+    pub(crate) fn entry(&self) -> PointEntry {
         PointEntry {
             index: self.index,
             values: self.values.clone(),
@@ -59,7 +59,7 @@ impl Point {
 }
 
 /// The SplitMix64 output function (Steele, Lea & Flood 2014): a bijective 64-bit mix.
-pub fn splitmix64(x: u64) -> u64 {
+pub(crate) fn splitmix64(x: u64) -> u64 {
     let mut z = x.wrapping_add(0x9E37_79B9_7F4A_7C15);
     z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
     z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
@@ -67,7 +67,7 @@ pub fn splitmix64(x: u64) -> u64 {
 }
 
 /// The seed of point `index` of a sweep with seed `seed`.
-pub fn point_seed(seed: u64, index: usize, streams: Streams) -> u64 {
+pub(crate) fn point_seed(seed: u64, index: usize, streams: Streams) -> u64 {
     match streams {
         Streams::Common => seed,
         Streams::PerPoint => splitmix64(seed ^ splitmix64(index as u64)) >> 1,
@@ -75,7 +75,7 @@ pub fn point_seed(seed: u64, index: usize, streams: Streams) -> u64 {
 }
 
 /// Lower-case hex SHA-256 of `bytes`.
-pub fn sha256_hex(bytes: &[u8]) -> String {
+pub(crate) fn sha256_hex(bytes: &[u8]) -> String {
     Sha256::digest(bytes)
         .iter()
         .map(|b| format!("{b:02x}"))
@@ -84,7 +84,7 @@ pub fn sha256_hex(bytes: &[u8]) -> String {
 
 /// SHA-256 of the canonical JSON of a mission (serde_json of [`Mission`], fields in declaration
 /// order, numbers in shortest round-trip form).
-pub fn mission_hash(m: &Mission) -> String {
+pub(crate) fn mission_hash(m: &Mission) -> String {
     sha256_hex(
         serde_json::to_string(m)
             .expect("a mission serializes")
@@ -93,7 +93,7 @@ pub fn mission_hash(m: &Mission) -> String {
 }
 
 /// The parameter value indices of point `index` (row-major, last parameter fastest).
-pub fn value_indices(counts: &[usize], mut index: usize) -> Vec<usize> {
+pub(crate) fn value_indices(counts: &[usize], mut index: usize) -> Vec<usize> {
     let mut out = vec![0; counts.len()];
     for (k, &n) in counts.iter().enumerate().rev() {
         out[k] = index % n;
@@ -103,7 +103,7 @@ pub fn value_indices(counts: &[usize], mut index: usize) -> Vec<usize> {
 }
 
 /// Every point of the sweep, in index order.
-pub fn points(sweep: &Sweep) -> Vec<Point> {
+pub(crate) fn points(sweep: &Sweep) -> Vec<Point> {
     let spec = &sweep.spec;
     let counts: Vec<usize> = spec.parameters.iter().map(|p| p.values.len()).collect();
     let total = sweep.point_count();

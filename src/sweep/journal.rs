@@ -17,18 +17,18 @@ use std::fs::{File, OpenOptions};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
-pub const JOURNAL_FORMAT: &str = "uavsim-sweep-journal";
-pub const JOURNAL_FILE: &str = "journal.jsonl";
+pub(crate) const JOURNAL_FORMAT: &str = "uavsim-sweep-journal";
+pub(crate) const JOURNAL_FILE: &str = "journal.jsonl";
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct Header {
-    pub format: String,
-    pub sweep_hash: String,
-    pub shard: Shard,
+pub(crate) struct Header {
+    pub(crate) format: String,
+    pub(crate) sweep_hash: String,
+    pub(crate) shard: Shard,
 }
 
 impl Header {
-    pub fn new(sweep_hash: &str, shard: Shard) -> Header {
+    pub(crate) fn new(sweep_hash: &str, shard: Shard) -> Header {
         Header {
             format: JOURNAL_FORMAT.into(),
             sweep_hash: sweep_hash.into(),
@@ -39,17 +39,17 @@ impl Header {
 
 /// What a journal file holds.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Contents {
-    pub header: Option<Header>,
+pub(crate) struct Contents {
+    pub(crate) header: Option<Header>,
     /// Finished points by index.
-    pub points: BTreeMap<usize, PointRecord>,
+    pub(crate) points: BTreeMap<usize, PointRecord>,
     /// Length in bytes of the complete lines (a cut-short last line lies beyond it).
-    pub complete_len: u64,
+    pub(crate) complete_len: u64,
 }
 
 /// Parse a journal's bytes. A complete line that is not valid is an error (the journal is
 /// damaged); an incomplete last line is ignored.
-pub fn parse(bytes: &[u8], origin: &str) -> Result<Contents, InputError> {
+pub(crate) fn parse(bytes: &[u8], origin: &str) -> Result<Contents, InputError> {
     let mut contents = Contents {
         header: None,
         points: BTreeMap::new(),
@@ -87,14 +87,14 @@ pub fn parse(bytes: &[u8], origin: &str) -> Result<Contents, InputError> {
 }
 
 /// An open journal, appending.
-pub struct Journal {
+pub(crate) struct Journal {
     file: File,
     path: PathBuf,
 }
 
 impl Journal {
     /// Start a new journal at `path` (which must not hold one), writing the header.
-    pub fn create(path: &Path, header: &Header) -> Result<Journal> {
+    pub(crate) fn create(path: &Path, header: &Header) -> Result<Journal> {
         let file = File::create(path).with_context(|| format!("creating {}", path.display()))?;
         let mut j = Journal {
             file,
@@ -107,7 +107,10 @@ impl Journal {
     /// Open the journal at `path` to resume: check it is this sweep's and shard's, drop a
     /// cut-short last line, and return the finished points. A missing or empty journal starts
     /// a new one.
-    pub fn resume(path: &Path, header: &Header) -> Result<(Journal, BTreeMap<usize, PointRecord>)> {
+    pub(crate) fn resume(
+        path: &Path,
+        header: &Header,
+    ) -> Result<(Journal, BTreeMap<usize, PointRecord>)> {
         let bytes = match std::fs::read(path) {
             Ok(b) => b,
             Err(e) if e.kind() == std::io::ErrorKind::NotFound => Vec::new(),
@@ -183,7 +186,7 @@ impl Journal {
     }
 
     /// Append a finished point, flushed and synced to disk before returning.
-    pub fn append(&mut self, record: &PointRecord) -> Result<()> {
+    pub(crate) fn append(&mut self, record: &PointRecord) -> Result<()> {
         self.append_line(&serde_json::to_string(record)?)
     }
 }

@@ -15,20 +15,20 @@ use crate::error::InputError;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
-pub const MANIFEST_FORMAT: &str = "uavsim-sweep-manifest";
-pub const MANIFEST_FORMAT_VERSION: u32 = 1;
+pub(crate) const MANIFEST_FORMAT: &str = "uavsim-sweep-manifest";
+pub(crate) const MANIFEST_FORMAT_VERSION: u32 = 1;
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct Manifest {
-    pub format: String,
-    pub format_version: u32,
-    pub uavsim_version: String,
-    pub sweep_hash: String,
+pub(crate) struct Manifest {
+    pub(crate) format: String,
+    pub(crate) format_version: u32,
+    pub(crate) uavsim_version: String,
+    pub(crate) sweep_hash: String,
     /// Which points this output holds: `0/1` for a whole sweep and for a merge.
-    pub shard: Shard,
-    pub sweep: SweepSpec,
-    pub points_total: usize,
-    pub points: Vec<PointEntry>,
+    pub(crate) shard: Shard,
+    pub(crate) sweep: SweepSpec,
+    pub(crate) points_total: usize,
+    pub(crate) points: Vec<PointEntry>,
 }
 
 /// The hashed part of a manifest.
@@ -43,7 +43,7 @@ struct HashInput<'a> {
 }
 
 impl Manifest {
-    pub fn new(sweep: &Sweep, points: &[Point], shard: Shard) -> Manifest {
+    pub(crate) fn new(sweep: &Sweep, points: &[Point], shard: Shard) -> Manifest {
         let mut m = Manifest {
             format: MANIFEST_FORMAT.into(),
             format_version: MANIFEST_FORMAT_VERSION,
@@ -59,7 +59,7 @@ impl Manifest {
     }
 
     /// The hash of this manifest's content (equal to `sweep_hash` unless it was edited).
-    pub fn computed_hash(&self) -> String {
+    pub(crate) fn computed_hash(&self) -> String {
         let input = HashInput {
             format: &self.format,
             format_version: self.format_version,
@@ -75,12 +75,12 @@ impl Manifest {
         )
     }
 
-    pub fn to_json(&self) -> String {
+    pub(crate) fn to_json(&self) -> String {
         serde_json::to_string_pretty(self).expect("a manifest serializes") + "\n"
     }
 
     /// Read and check a manifest: format, version, and that its hash matches its content.
-    pub fn read(path: &Path) -> Result<Manifest, InputError> {
+    pub(crate) fn read(path: &Path) -> Result<Manifest, InputError> {
         let origin = path.display().to_string();
         let value = crate::io::read_versioned_json(
             path,

@@ -14,18 +14,17 @@
 //! sorted by point then scheme, so any thread count, any sharding followed by `merge`, and any
 //! interruption followed by `--resume` give the same bytes.
 
-pub mod evaluate;
-pub mod grid;
-pub mod journal;
-pub mod manifest;
+pub(crate) mod evaluate;
+pub(crate) mod grid;
+pub(crate) mod journal;
+pub(crate) mod manifest;
 pub mod merge;
 pub mod output;
-pub mod plots;
+pub(crate) mod plots;
 pub mod run;
 pub mod shard;
 pub mod spec;
 
-pub use manifest::Manifest;
 pub use merge::{merge, MergeReport};
 pub use run::{run, RunOptions, RunReport};
 pub use shard::Shard;

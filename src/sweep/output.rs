@@ -11,12 +11,12 @@ use crate::output;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-pub const RESULTS_FILE: &str = "results.csv";
-pub const TIMINGS_FILE: &str = "timings.csv";
-pub const MANIFEST_FILE: &str = "manifest.json";
+pub(crate) const RESULTS_FILE: &str = "results.csv";
+pub(crate) const TIMINGS_FILE: &str = "timings.csv";
+pub(crate) const MANIFEST_FILE: &str = "manifest.json";
 
 /// CSV bytes of a header and rows.
-pub fn csv_bytes<'a>(
+pub(crate) fn csv_bytes<'a>(
     header: &[String],
     rows: impl IntoIterator<Item = &'a Vec<String>>,
 ) -> Result<Vec<u8>> {
@@ -30,7 +30,7 @@ pub fn csv_bytes<'a>(
 
 /// Write the output files of `records` (sorted by point; rows within a point are in scheme
 /// order) into `dir`; returns the files written.
-pub fn write_output(
+pub(crate) fn write_output(
     dir: &Path,
     manifest: &Manifest,
     records: &BTreeMap<usize, PointRecord>,

@@ -23,7 +23,7 @@ use std::path::{Path, PathBuf};
 
 /// The x value of a row: the parameter cell (TOML text), or one component of it (also used by
 /// `figures` to read sweep results).
-pub fn x_value(cell: &str, component: Option<usize>) -> Option<f64> {
+pub(crate) fn x_value(cell: &str, component: Option<usize>) -> Option<f64> {
     let v: toml::Value = toml::from_str::<toml::Table>(&format!("v = {cell}"))
         .ok()?
         .remove("v")?;
@@ -42,15 +42,15 @@ pub fn x_value(cell: &str, component: Option<usize>) -> Option<f64> {
 /// A least-squares line `y = intercept + slope x`.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Fit {
-    pub slope: f64,
+    pub(crate) slope: f64,
     /// Standard error of the slope; `None` with fewer than three points.
-    pub slope_se: Option<f64>,
-    pub intercept: f64,
-    pub points: usize,
+    pub(crate) slope_se: Option<f64>,
+    pub(crate) intercept: f64,
+    pub(crate) points: usize,
 }
 
 /// Ordinary least squares of `y` on `x`; `None` with fewer than two distinct x.
-pub fn least_squares(x: &[f64], y: &[f64]) -> Option<Fit> {
+pub(crate) fn least_squares(x: &[f64], y: &[f64]) -> Option<Fit> {
     let n = x.len().min(y.len());
     if n < 2 {
         return None;
@@ -86,7 +86,7 @@ pub fn least_squares(x: &[f64], y: &[f64]) -> Option<Fit> {
 impl Fit {
     /// `-0.091 ± 0.036`: the standard error to two significant digits and the slope to the
     /// same decimals (`± n/a` without a standard error; `0 (exact)` for a flat exact line).
-    pub fn text(&self) -> String {
+    pub(crate) fn text(&self) -> String {
         let digits =
             |v: f64, sig: i32| (sig - 1 - v.abs().log10().floor() as i32).clamp(0, 9) as usize;
         match self.slope_se {
@@ -109,7 +109,7 @@ fn cell_f64(row: &[String], column: &str) -> Option<f64> {
 
 /// The CSV name of a plot's x column: the key (and component), with the unit of `x_label`'s
 /// last parenthesis as a suffix when it is a known one (`geometry.eve_radius_lu`).
-pub fn x_column(plot: &PlotSpec) -> String {
+pub(crate) fn x_column(plot: &PlotSpec) -> String {
     let mut name = plot.x.clone();
     if let Some(c) = plot.x_component {
         name.push_str(&format!("[{c}]"));
@@ -242,7 +242,7 @@ fn scheme_panel(
 }
 
 /// The chart of one plot.
-pub fn chart(
+pub(crate) fn chart(
     spec: &SweepSpec,
     plot: &PlotSpec,
     header: &[String],
@@ -273,7 +273,7 @@ pub fn chart(
 }
 
 /// Draw every plot of the sweep into `dir`; returns the files written.
-pub fn draw(
+pub(crate) fn draw(
     dir: &Path,
     spec: &SweepSpec,
     header: &[String],

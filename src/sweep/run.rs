@@ -23,7 +23,7 @@ use std::sync::Mutex;
 
 /// A testing aid: milliseconds to sleep before each point (so that an interruption test can
 /// catch a sweep part-way). Documented in docs/sweep-format.md; unset in normal use.
-pub const POINT_DELAY_ENV: &str = "UAVSIM_SWEEP_POINT_DELAY_MS";
+pub(crate) const POINT_DELAY_ENV: &str = "UAVSIM_SWEEP_POINT_DELAY_MS";
 
 #[derive(Debug, Clone)]
 pub struct RunOptions {

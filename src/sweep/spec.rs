@@ -23,7 +23,7 @@ use toml::Value;
 const DOCS: &str = "docs/sweep-format.md";
 
 /// Largest number of points (product of the parameters' value counts) a sweep may have.
-pub const MAX_POINTS: usize = 100_000;
+pub(crate) const MAX_POINTS: usize = 100_000;
 
 /// How each point's random streams are seeded (docs/sweep-format.md).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, ValueEnum)]
@@ -65,17 +65,17 @@ pub struct PlotSpec {
     /// The parameter on the x axis.
     pub x: String,
     /// For a point-valued parameter (`[x, y]`), which component is plotted (0 or 1).
-    pub x_component: Option<usize>,
+    pub(crate) x_component: Option<usize>,
     pub x_label: String,
     pub y: PlotQuantity,
-    pub title: String,
+    pub(crate) title: String,
 }
 
 /// A validated sweep file, with the values it leaves to the base mission resolved.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SweepSpec {
     pub name: String,
-    pub description: String,
+    pub(crate) description: String,
     /// The base mission as written in the sweep file (relative to it), or `None` for the
     /// embedded paper mission.
     pub mission: Option<String>,

@@ -41,7 +41,10 @@ fn a_misspelt_required_key_names_the_key_it_resembles() {
     assert_eq!(out.status.code(), Some(2));
     let err = stderr(&out);
     assert!(err.contains("geometry.eve_radius = (missing)"), "{err}");
-    assert!(err.contains("geometry.eve_raduis"), "the misspelt key is named: {err}");
+    assert!(
+        err.contains("geometry.eve_raduis"),
+        "the misspelt key is named: {err}"
+    );
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
@@ -65,7 +68,10 @@ fn a_missing_mission_file_is_named_with_the_file_beside_it() {
     let out = uavsim(&["check", missing.to_str().unwrap()]);
     assert_eq!(out.status.code(), Some(2));
     let err = stderr(&out);
-    assert!(!err.contains("(unreadable)") && !err.contains("(file)"), "{err}");
+    assert!(
+        !err.contains("(unreadable)") && !err.contains("(file)"),
+        "{err}"
+    );
     assert!(err.contains("cannot read this mission file"), "{err}");
     assert!(err.contains("did you mean"), "{err}");
     assert!(err.contains("missions/paper.toml?"), "{err}");
@@ -89,8 +95,14 @@ fn check_states_the_budgets_as_sums_of_powers_and_as_energies() {
     assert!(out.status.success(), "{}", stderr(&out));
     let text = String::from_utf8(out.stdout).unwrap();
     // The paper mission: P_bar_S = P_bar_J = 0.5 mW over 100 slots of T = 2 s.
-    assert!(text.contains("may sum to 50.000 mW for the source and 50.000 mW"), "{text}");
-    assert!(text.contains("energies 1.0000 and 1.0000 mJ over T = 2 s"), "{text}");
+    assert!(
+        text.contains("may sum to 50.000 mW for the source and 50.000 mW"),
+        "{text}"
+    );
+    assert!(
+        text.contains("energies 1.0000 and 1.0000 mJ over T = 2 s"),
+        "{text}"
+    );
     assert!(!text.contains("Some(") && !text.contains("None"), "{text}");
 }
 
@@ -108,7 +120,7 @@ fn a_broken_constraint_is_named_with_its_slot_in_words() {
         plan.to_str().unwrap(),
     ]);
     assert!(out.status.success(), "{}", stderr(&out));
-    // Move the source's 50th position onto the jammer's: C11 (safety distance) breaks there.
+    // Move the source's 50th position onto the jammer's.
     let mut file: serde_json::Value =
         serde_json::from_slice(&std::fs::read(&plan).unwrap()).unwrap();
     let scheme = &mut file["schemes"][0];
@@ -117,7 +129,12 @@ fn a_broken_constraint_is_named_with_its_slot_in_words() {
     let out = uavsim(&["fly", plan.to_str().unwrap(), "--runs", "2"]);
     assert_eq!(out.status.code(), Some(2));
     let err = stderr(&out);
-    assert!(err.contains("at slot 50"), "{err}");
+    // The move onto the jammer breaks the speed limit (C6) into or out of slot 50 first.
+    assert!(err.contains("C6 violated by"), "{err}");
+    assert!(
+        err.contains("at slot 49") || err.contains("at slot 50"),
+        "{err}"
+    );
     assert!(!err.contains("Some(") && !err.contains("None"), "{err}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
@@ -126,7 +143,11 @@ fn a_broken_constraint_is_named_with_its_slot_in_words() {
 fn plan_without_an_output_file_says_that_it_wrote_none() {
     let out = uavsim(&["plan", "--method", "baseline", "--scheme", "gjt"]);
     assert!(out.status.success(), "{}", stderr(&out));
-    assert!(stderr(&out).contains("no plan file written (give -o PLAN.json"), "{}", stderr(&out));
+    assert!(
+        stderr(&out).contains("no plan file written (give -o PLAN.json"),
+        "{}",
+        stderr(&out)
+    );
 }
 
 #[test]
@@ -173,9 +194,14 @@ fn an_outage_plan_states_how_its_design_was_made() {
     let scheme = &file["schemes"][0];
     let status = scheme["status"].as_str().unwrap();
     let candidate = scheme["reliability"]["candidate"].as_str().unwrap();
-    let max_iterations = file["mission"]["planner"]["max_iterations"].as_u64().unwrap();
+    let max_iterations = file["mission"]["planner"]["max_iterations"]
+        .as_u64()
+        .unwrap();
     let iterations = scheme["iterations"].as_u64().unwrap();
-    assert!(iterations < max_iterations, "{iterations} of {max_iterations}");
+    assert!(
+        iterations < max_iterations,
+        "{iterations} of {max_iterations}"
+    );
     match candidate {
         "outage-planned" => assert_eq!(status, "fixed-iterations"),
         "nominal" => assert_eq!(status, "converged"),

@@ -111,7 +111,11 @@ fn merge_refuses_truncated_and_foreign_version_parts_naming_the_file() {
     let bad = copy_part(&p1, &dir.join("no-results"));
     std::fs::remove_file(bad.join("results.csv")).unwrap();
     let file = bad.join("results.csv").display().to_string();
-    refused(&[&p0, &bad], &out, &[&file, "cannot read this results file"]);
+    refused(
+        &[&p0, &bad],
+        &out,
+        &[&file, "cannot read this results file"],
+    );
     let empty = dir.join("empty");
     std::fs::create_dir_all(&empty).unwrap();
     let file = empty.join("manifest.json").display().to_string();

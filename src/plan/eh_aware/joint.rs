@@ -52,13 +52,13 @@ use std::ops::Range;
 use std::time::Instant;
 
 /// Central-difference step in scaled units.
-pub const FD_STEP: f64 = 1e-4;
+pub(crate) const FD_STEP: f64 = 1e-4;
 /// Powers are scaled by `max(P0, POWER_SCALE_FLOOR * P_bar)`.
-pub const POWER_SCALE_FLOOR: f64 = 0.05;
+pub(crate) const POWER_SCALE_FLOOR: f64 = 0.05;
 /// Initial, smallest and largest trust-region radius (scaled units).
-pub const RHO_START: f64 = 0.5;
-pub const RHO_MIN: f64 = 1e-6;
-pub const RHO_MAX: f64 = 4.0;
+pub(crate) const RHO_START: f64 = 0.5;
+pub(crate) const RHO_MIN: f64 = 1e-6;
+pub(crate) const RHO_MAX: f64 = 4.0;
 /// A received-power term smaller than this share of the EH need is bounded below by 0.
 const NEGLIGIBLE_TERM: f64 = 1e-9;
 
@@ -99,10 +99,10 @@ impl Layout {
 /// a slot's model is as good over a length at every N, so a trust region reaches as far at
 /// N = 1000 as at N = 100 (scaled by the slot's move, the loop needed about N / 100 times as
 /// many steps to move a route as far).
-pub const POSITION_SCALE_SHARE: f64 = 0.01;
+pub(crate) const POSITION_SCALE_SHARE: f64 = 0.01;
 
 /// The length of one scaled position unit ([`POSITION_SCALE_SHARE`]).
-pub fn position_scale(planning: &Planning) -> f64 {
+pub(crate) fn position_scale(planning: &Planning) -> f64 {
     let mission = planning.mission;
     mission.geometry.max_speed * mission.time.duration_s * POSITION_SCALE_SHARE
 }
@@ -255,12 +255,12 @@ impl Default for JointSolvers {
 /// The settings of a [`polish`] run.
 #[derive(Debug, Clone)]
 pub struct PolishSettings {
-    pub max_steps: usize,
+    pub(crate) max_steps: usize,
     /// A step is accepted when it raises the objective by more than this (bits/s/Hz).
-    pub min_gain: f64,
+    pub(crate) min_gain: f64,
     /// The loop stops when the model predicts less than this (bits/s/Hz).
-    pub stop_gain: f64,
-    pub audit_tolerance: f64,
+    pub(crate) stop_gain: f64,
+    pub(crate) audit_tolerance: f64,
     /// The solvers of every joint step.
     pub solvers: JointSolvers,
     /// The slots that move (`None`: all).
@@ -279,7 +279,7 @@ pub struct PolishSettings {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ReceivedTermBound {
     /// `V0 = P0 g(u0)` (mW).
-    pub v0: f64,
+    pub(crate) v0: f64,
     /// `u0`, the squared distance at the expansion point.
     pub u0: f64,
     /// `a = alpha / 2`.
@@ -298,7 +298,7 @@ impl ReceivedTermBound {
     }
 
     /// The bound as `constant + coef_t t + coef_w w` with `t = ln(P / P0)`, `w = u`.
-    pub fn coefficients(&self) -> (f64, f64, f64) {
+    pub(crate) fn coefficients(&self) -> (f64, f64, f64) {
         (
             self.v0 * (1.0 + self.a),
             self.v0,

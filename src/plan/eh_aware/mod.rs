@@ -44,18 +44,18 @@ use std::time::Instant;
 /// The name of the refine pass's start in the history.
 const REFINE_START: &str = "refine: the best point of the explore pass";
 /// Offsets of the extra hover starts beyond D, away from `w_E_hat` (length units).
-pub const HOVER_OFFSETS: [f64; 2] = [0.3, 0.6];
+pub(crate) const HOVER_OFFSETS: [f64; 2] = [0.3, 0.6];
 /// A step is accepted when it raises the ASR by more than this (bits/s/Hz).
 pub const MIN_GAIN_BPS_HZ: f64 = 1e-9;
 /// The refine pass stops when an iteration raises the ASR by less than this (bits/s/Hz).
-pub const STOP_GAIN_BPS_HZ: f64 = 1e-6;
+pub(crate) const STOP_GAIN_BPS_HZ: f64 = 1e-6;
 /// The explore pass (every start, the mode search's trials) stops when an iteration raises
 /// the ASR by less than this (bits/s/Hz).
-pub const EXPLORE_STOP_GAIN_BPS_HZ: f64 = 1e-5;
+pub(crate) const EXPLORE_STOP_GAIN_BPS_HZ: f64 = 1e-5;
 /// Outer iterations per start.
-pub const MAX_ITERATIONS: usize = 30;
+pub(crate) const MAX_ITERATIONS: usize = 30;
 /// Joint trust-region steps after the block ascent of each start.
-pub const JOINT_STEPS: usize = 200;
+pub(crate) const JOINT_STEPS: usize = 200;
 /// The joint loop stops when the model predicts less than this share of its pass's
 /// iteration stop gain.
 const JOINT_STOP_SHARE: f64 = 0.1;
@@ -66,14 +66,14 @@ const JOINT_STOP_SHARE: f64 = 0.1;
 /// the [`Pass::Refine`] pass to the full precision ([`STOP_GAIN_BPS_HZ`]): the long tails of
 /// the trust-region loops are paid once, not once per start and trial.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Pass {
+pub(crate) enum Pass {
     Explore,
     Refine,
 }
 
 impl Pass {
     /// An iteration that raises the ASR by less than this ends the climb (bits/s/Hz).
-    pub fn stop_gain_bps_hz(self) -> f64 {
+    pub(crate) fn stop_gain_bps_hz(self) -> f64 {
         match self {
             Pass::Explore => EXPLORE_STOP_GAIN_BPS_HZ,
             Pass::Refine => STOP_GAIN_BPS_HZ,
@@ -99,7 +99,7 @@ pub fn polish_settings() -> PolishSettings {
 }
 
 /// The true ASR at the planning gains, the objective of every accepting step of this method.
-pub fn true_asr<'p>(
+pub(crate) fn true_asr<'p>(
     planning: &'p Planning<'p>,
     scheme: Scheme,
 ) -> impl Fn(&LinkModel, &Design) -> f64 + 'p {
@@ -125,7 +125,7 @@ fn power_step_note(start_note: &str, verdict: &Verdict, value: f64) -> String {
 /// used and how it ended: `Converged` (the stopping rule), `MaxIterations` (the cap) or
 /// `SolverFailure` (a joint loop ended on solver failures; the design is the last good
 /// iterate). `pass` says how precisely it converges.
-pub fn ascend(
+pub(crate) fn ascend(
     planning: &Planning,
     scheme: Scheme,
     (start, start_name): (Design, &str),
@@ -210,7 +210,7 @@ pub fn plan(planning: &Planning, scheme: Scheme) -> crate::error::Result<(Design
 }
 
 /// [`plan`] with `extra` starts (name, design) tried after the usual ones.
-pub fn plan_with_starts(
+pub(crate) fn plan_with_starts(
     planning: &Planning,
     scheme: Scheme,
     extra: Vec<(String, Design)>,
@@ -255,9 +255,9 @@ pub fn plan_with_starts(
 /// How far [`plan_from`] climbs: the joint loop's iteration cap per start and the rounds of
 /// the mode search.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Climb {
+pub(crate) struct Climb {
     pub max_iterations: usize,
-    pub mode_rounds: usize,
+    pub(crate) mode_rounds: usize,
 }
 
 impl Climb {
@@ -311,7 +311,7 @@ fn climb_start(
 /// The ascent from each of `starts` (name, design) and the mode search from the best end
 /// point in the explore pass, then the refine pass from the search's result, as far as
 /// `climb` says; `started` is when planning began (the run's seconds count from it).
-pub fn plan_from(
+pub(crate) fn plan_from(
     planning: &Planning,
     scheme: Scheme,
     starts: Vec<(String, Design)>,

@@ -34,10 +34,10 @@ use rayon::prelude::*;
 use std::time::Instant;
 
 /// Rounds of the search (each accepts at most one move).
-pub const MAX_ROUNDS: usize = 12;
+pub(crate) const MAX_ROUNDS: usize = 12;
 /// The least number of slots on each side of a trial's moved slots that its polish moves
 /// ([`trial_window`]).
-pub const TRIAL_WINDOW_MARGIN: usize = 16;
+pub(crate) const TRIAL_WINDOW_MARGIN: usize = 16;
 /// The relative margin by which a budget repair takes more than the excess.
 const BUDGET_REPAIR_MARGIN: f64 = 1.0 + 1e-12;
 
@@ -56,7 +56,7 @@ pub fn boundaries(mode: &[bool]) -> Vec<usize> {
 }
 
 /// The boundary shifts tried: 1, 2, 4, ... slots, up to a tenth of the mission (at least 1).
-pub fn shift_sizes(slots: usize) -> Vec<usize> {
+pub(crate) fn shift_sizes(slots: usize) -> Vec<usize> {
     let cap = (slots / 10).max(1);
     std::iter::successors(Some(1usize), |k| Some(k * 2))
         .take_while(|&k| k <= cap)
@@ -352,8 +352,8 @@ pub struct SearchSettings {
     /// A trial is kept when it raises the true ASR by more than this (bits/s/Hz). A kept move
     /// starts a new round of every trial, so a move worth less than the pass's stopping gain
     /// is not worth keeping.
-    pub keep_gain_bps_hz: f64,
-    pub rounds: usize,
+    pub(crate) keep_gain_bps_hz: f64,
+    pub(crate) rounds: usize,
 }
 
 /// The search from `design` (feasible, zeta EH-tight): returns the best design found. It

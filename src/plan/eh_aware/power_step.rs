@@ -18,9 +18,9 @@ use crate::plan::AUDIT_TOLERANCE;
 use crate::solve::multiplier::{least_fitting, Bisection};
 
 /// Grid points per power axis in the joint (P_S, P_J) step.
-pub const JOINT_GRID: usize = 25;
+pub(crate) const JOINT_GRID: usize = 25;
 /// Grid points in the one-dimensional refinement passes.
-pub const FINE_GRID: usize = 201;
+pub(crate) const FINE_GRID: usize = 201;
 /// Rounds of the one-dimensional refinement (source, then jammer).
 const REFINE_ROUNDS: usize = 2;
 /// Bisection steps on the source multiplier lambda.
@@ -142,7 +142,7 @@ fn upper_hull_into(points: &[(f64, f64)], order: &[usize], hull: &mut Vec<usize>
 /// `lambda, mu >= 0` the maximum of `value - lambda P_S - mu P_J` over a row is attained at
 /// such a vertex, so the dual choice is unchanged (up to ties) and the allocation is many
 /// times cheaper.
-pub fn prune_to_hull(cands: Vec<PowerCandidate>) -> Vec<PowerCandidate> {
+pub(crate) fn prune_to_hull(cands: Vec<PowerCandidate>) -> Vec<PowerCandidate> {
     let mut out = Vec::with_capacity(cands.len());
     let mut i = 0;
     while i < cands.len() {

@@ -109,7 +109,7 @@ impl JammerEveTerm {
     }
     /// The least `v` the linearised constraint allows for a squared distance `V`:
     /// `V <= e^(v^k)(1 + v - v^k)`.
-    pub fn least_log(&self, v_true: f64) -> f64 {
+    pub(crate) fn least_log(&self, v_true: f64) -> f64 {
         self.expansion_log_d2 - 1.0 + v_true * (-self.expansion_log_d2).exp()
     }
 }

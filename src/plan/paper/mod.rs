@@ -131,7 +131,7 @@ pub fn initial_design(planning: &Planning, scheme: Scheme, psr: InitialPsr) -> D
 }
 
 /// What one block produced.
-pub struct BlockResult {
+pub(crate) struct BlockResult {
     /// The candidate design, when the block produced one.
     pub candidate: Option<Design>,
     /// Closed form, pinned or the Clarabel status.
@@ -185,7 +185,7 @@ fn conic_result(design: &Design, solve: TrajectorySolve, source: bool) -> BlockR
 }
 
 /// Run one block of Algorithm 1 on `design` (which it leaves unchanged).
-pub fn run_block(
+pub(crate) fn run_block(
     planning: &Planning,
     scheme: Scheme,
     block: Block,

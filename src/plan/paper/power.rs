@@ -76,13 +76,13 @@ impl SourcePowerSlot {
     }
 
     /// Its derivative `(A - B) / ((1 + A P)(1 + B P))`.
-    pub fn marginal(&self, p_mw: f64) -> f64 {
+    pub(crate) fn marginal(&self, p_mw: f64) -> f64 {
         let (a, b) = (self.main_per_mw, self.eve_per_mw);
         (a - b) / ((1.0 + a * p_mw) * (1.0 + b * p_mw))
     }
 
     /// The maximiser over `[lb, peak]` of the slot's Lagrangian `objective(P) - lambda P`.
-    pub fn best_response(&self, lambda: f64, peak_mw: f64) -> f64 {
+    pub(crate) fn best_response(&self, lambda: f64, peak_mw: f64) -> f64 {
         let (a, b) = (self.main_per_mw, self.eve_per_mw);
         if a <= b {
             return self.lower_mw;
@@ -104,13 +104,13 @@ impl SourcePowerSlot {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct JammerPowerSlot {
     /// Main-link SNR without jamming, `a_n` (`I_M = ln(1 + a / (b P_J + 1))`).
-    pub main_snr: f64,
+    pub(crate) main_snr: f64,
     /// Jamming-to-noise ratio at D per mW of jammer power (times zeta), `b_n`; 0 in FUJ.
-    pub main_jam_per_mw: f64,
+    pub(crate) main_jam_per_mw: f64,
     /// Worst-case eavesdropper SNR without jamming, `c_n` (`I_E = ln(1 + c / (d P_J + 1))`).
-    pub eve_snr: f64,
+    pub(crate) eve_snr: f64,
     /// Jamming-to-noise ratio at the worst-case eavesdropper per mW, `d_n`.
-    pub eve_jam_per_mw: f64,
+    pub(crate) eve_jam_per_mw: f64,
     /// Harvested power without the jammer, `E_n` (mW).
     pub harvest_rest_mw: f64,
     /// Harvested power per mW of jammer power, `F_n`.
@@ -118,9 +118,9 @@ pub struct JammerPowerSlot {
     /// The EH lower bound `[(Psi_H - E_n) / F_n]_+` (mW).
     pub lower_mw: f64,
     /// The expansion point `P_J^k` (mW).
-    pub expansion_mw: f64,
+    pub(crate) expansion_mw: f64,
     /// Slope of the tangent of the convex first term at `P^k`, `A^_n <= 0`.
-    pub tangent_slope: f64,
+    pub(crate) tangent_slope: f64,
 }
 
 impl JammerPowerSlot {
@@ -183,7 +183,7 @@ impl JammerPowerSlot {
     }
 
     /// The maximiser over `[lb, peak]` of `surrogate(P) - nu P` (the paper's Pjstar).
-    pub fn best_response(&self, nu: f64, peak_mw: f64) -> f64 {
+    pub(crate) fn best_response(&self, nu: f64, peak_mw: f64) -> f64 {
         let (c, d) = (self.eve_snr, self.eve_jam_per_mw);
         let mu = nu - self.tangent_slope;
         let hi = peak_mw.max(self.lower_mw);
@@ -259,7 +259,7 @@ pub fn allocate_source_power(
 }
 
 /// Solve P4 for the given per-slot data.
-pub fn allocate_jammer_power(
+pub(crate) fn allocate_jammer_power(
     slots: &[JammerPowerSlot],
     budget_mw: f64,
     peak_mw: f64,

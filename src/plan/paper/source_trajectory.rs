@@ -35,7 +35,7 @@ use crate::solve::conic::{Affine, ConicProblem, ConicSettings, ConicSolution, Va
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SourceSlot {
     /// `A_n`: main-link SINR per unit of `T^(-alpha/2)`.
-    pub main_per_gain: f64,
+    pub(crate) main_per_gain: f64,
     /// `T^k`, the squared distance to D at the expansion point.
     pub expansion_d2: f64,
     /// `ln(1 + A_n (T^k)^(-a))` (nats).
@@ -73,7 +73,7 @@ pub struct SourceTrajectorySurrogate {
 
 /// A trajectory surrogate of the smooth objective, `(1/N) sum_n` of the slots' surrogates
 /// (nats) converted to bits/s/Hz.
-pub fn route_objective_bps_hz(slots: usize, slot_nats: impl Fn(usize) -> f64) -> f64 {
+pub(crate) fn route_objective_bps_hz(slots: usize, slot_nats: impl Fn(usize) -> f64) -> f64 {
     let sum: f64 = (0..slots).map(slot_nats).sum();
     sum / (slots as f64 * std::f64::consts::LN_2)
 }
@@ -87,7 +87,7 @@ pub struct TrajectorySolve {
     pub solver_surrogate_nats: f64,
     pub solution: ConicSolution,
     /// [`ConicProblem::summary`] of the program solved.
-    pub problem_summary: String,
+    pub(crate) problem_summary: String,
 }
 
 impl TrajectorySolve {
