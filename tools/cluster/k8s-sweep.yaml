@@ -2,12 +2,10 @@
 #
 #   tools/cluster/k8s-sweep.sh [tools/cluster/k8s-sweep.yaml]
 #
-# applies this file, waits for every shard, then releases the merge Job (created suspended)
-# and waits for it. By hand:
-#   kubectl apply -f tools/cluster/k8s-sweep.yaml
-#   kubectl wait --for=condition=complete --timeout=48h job/uavsim-sweep-shards
-#   kubectl patch job uavsim-sweep-merge --type=merge -p '{"spec":{"suspend":false}}'
-#   kubectl wait --for=condition=complete --timeout=1h job/uavsim-sweep-merge
+# checks that SHARDS (ConfigMap) equals the shards Job's `completions`, deletes the Jobs of an
+# earlier run (so that a rerun does not return their old results), applies this file, waits
+# for every shard (until the Job is Complete or Failed: a failed Job ends the script at once,
+# exit 1), then releases the merge Job (created suspended) and waits for it the same way.
 #
 # Pod K (K = $JOB_COMPLETION_INDEX, 0-based) runs
 #   uavsim sweep $SWEEP --shard K/$SHARDS --out $OUT/parts/K --resume
@@ -16,8 +14,16 @@
 #
 # Adapt before use: `image` (an image holding the uavsim binary and the sweep files),
 # the ConfigMap (SWEEP, SHARDS, OUT), `completions` and `parallelism` (completions must equal
-# SHARDS), the CPU requests (RAYON_NUM_THREADS follows the CPU limit), and the
-# ReadWriteMany PersistentVolumeClaim `uavsim-sweeps` that every pod mounts at /data.
+# SHARDS: k8s-sweep.sh refuses the manifest otherwise, naming both values), the CPU requests
+# (RAYON_NUM_THREADS follows the CPU limit), and the ReadWriteMany PersistentVolumeClaim
+# `uavsim-sweeps` that every pod mounts at /data.
+#
+# Retries: each shard index is retried up to 3 times on its own (backoffLimitPerIndex:
+# Kubernetes 1.29 or newer, where it is on by default; GA in 1.33), so one failing shard
+# neither uses up the others' retries nor stops them; exit code 2 (a bad sweep file, journal
+# or shard: a retry cannot help) fails the index at once, and an eviction or pre-emption
+# (DisruptionTarget) is not counted. The Job ends Failed once every index has ended and one
+# has failed; k8s-sweep.sh then exits 1 and names the failed indexes.
 apiVersion: v1
 kind: ConfigMap
 metadata:
@@ -35,10 +41,16 @@ spec:
   completionMode: Indexed
   completions: 4 # = SHARDS
   parallelism: 4
-  backoffLimit: 8
+  backoffLimitPerIndex: 3
+  podFailurePolicy:
+    rules:
+      - action: Ignore # evicted or pre-empted: not counted as a failure of the shard
+        onPodConditions: [{ type: DisruptionTarget, status: "True" }]
+      - action: FailIndex # a bad sweep file, journal or shard (exit 2): no retry can help
+        onExitCodes: { containerName: shard, operator: In, values: [2] }
   template:
     spec:
-      restartPolicy: OnFailure
+      restartPolicy: Never # required by backoffLimitPerIndex and podFailurePolicy
       containers:
         - name: shard
           image: uavsim:latest
@@ -73,6 +85,10 @@ metadata:
 spec:
   suspend: true # released by k8s-sweep.sh once every shard has completed
   backoffLimit: 2
+  podFailurePolicy:
+    rules:
+      - action: FailJob # merge refused the parts (exit 2): a retry cannot help
+        onExitCodes: { containerName: merge, operator: In, values: [2] }
   template:
     spec:
       restartPolicy: Never

@@ -20,7 +20,11 @@
 # stop: cancels every job (job processes outlive slurmd), waits for them to end, then stops
 # (SIGTERM, then SIGKILL after 10 s) only the daemons recorded by start, by their pid files.
 #
-# Environment: STATE_DIR (default /var/lib/uavsim-slurm-local): spool, state and daemon logs.
+# Environment: STATE_DIR (default /var/lib/uavsim-slurm-local): spool, state and daemon logs;
+# MIN_JOB_AGE (default 300, Slurm's own default): slurm.conf's MinJobAge, the seconds Slurm
+# keeps a finished job's record (scontrol, squeue) before dropping it. tests/cluster/slurm.rs
+# starts the cluster with a few seconds, to check that slurm-sweep.sh --wait reports jobs
+# Slurm has already forgotten.
 set -euo pipefail
 
 state="${STATE_DIR:-/var/lib/uavsim-slurm-local}"
@@ -32,6 +36,7 @@ packages=(slurmctld slurmd slurm-client munge)
 declare -A pidfile=([munged]=/run/munge/munged.pid [slurmctld]=/run/slurmctld.pid
   [slurmd]=/run/slurmd.pid)
 wait_s=60
+min_job_age="${MIN_JOB_AGE:-300}"
 
 say() { echo "slurm-local: $*" >&2; }
 die() {
@@ -68,10 +73,13 @@ write_config() {
   if [[ -e "$conf" ]] && ! head -n 1 "$conf" | grep -qF "$marker"; then
     die "$conf exists and was not written by this script: not touching it"
   fi
+  [[ "$min_job_age" =~ ^[0-9]+$ ]] || die "MIN_JOB_AGE must be a whole number of seconds, not '$min_job_age'"
   cpus="$(nproc)"
   mem="$(slurmd -C | sed -n 's/.*RealMemory=\([0-9]*\).*/\1/p')"
   [[ -n "$mem" ]] || die "slurmd -C gave no RealMemory"
   install -d "$state/ctld" "$state/d" /etc/slurm
+  local old=""
+  [[ -e "$conf" ]] && old="$(cat "$conf")"
   cat >"$conf" <<EOF
 $marker (start); removed by its stop.
 ClusterName=uavsim-local
@@ -89,7 +97,7 @@ JobCompType=jobcomp/none
 SelectType=select/cons_tres
 SelectTypeParameters=CR_Core
 ReturnToService=2
-MinJobAge=300
+MinJobAge=$min_job_age
 StateSaveLocation=$state/ctld
 SlurmdSpoolDir=$state/d
 SlurmctldPidFile=${pidfile[slurmctld]}
@@ -99,6 +107,11 @@ SlurmdLogFile=$state/slurmd.log
 NodeName=$host CPUs=$cpus RealMemory=$mem State=UNKNOWN
 PartitionName=debug Nodes=ALL Default=YES MaxTime=INFINITE State=UP
 EOF
+  # A running slurmctld (left alone by start) rereads a changed slurm.conf.
+  if [[ -n "$old" && "$old" != "$(cat "$conf")" ]] && running slurmctld; then
+    say "slurm.conf changed: scontrol reconfigure"
+    scontrol reconfigure
+  fi
 }
 
 start_daemon() { # NAME COMMAND...: start it unless it runs, and record that this script did

@@ -6,10 +6,12 @@
 #
 #   tools/cluster/validate-k8s.sh [MANIFEST.yaml]
 #
-# Checked against K8S_VERSIONS (default "1.25.0 1.37.0": the oldest and newest schemas the
-# tool ships; Indexed Jobs and suspended Jobs are GA since 1.24). PYTHON (default python3)
-# makes the venv. Exit 0 when every resource validates against every version, else the
-# validator's code.
+# Checked against K8S_VERSIONS (default "1.29.0 1.37.0": the oldest Kubernetes the manifest
+# supports and the newest schema the tool ships; backoffLimitPerIndex and podFailurePolicy's
+# FailIndex are on by default since 1.29, GA in 1.33; Indexed and suspended Jobs since 1.24),
+# then SHARDS against `completions` (k8s-sweep.sh --check). PYTHON (default python3) makes
+# the venv. Exit 0 when every resource validates against every version and the shard counts
+# agree, else the validator's code (2 for the shard counts).
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 repo="$(cd "$here/../.." && pwd)"
@@ -28,7 +30,8 @@ if ! cmp -s "$here/requirements.txt" "$stamp" 2>/dev/null; then
 fi
 flock -u 9
 
-for version in ${K8S_VERSIONS:-1.25.0 1.37.0}; do
+for version in ${K8S_VERSIONS:-1.29.0 1.37.0}; do
   "$venv/bin/kubernetes-validate" --strict --quiet -k "$version" "$manifest"
   echo "validated $manifest against Kubernetes $version (strict)"
 done
+"$here/k8s-sweep.sh" --check "$manifest"
