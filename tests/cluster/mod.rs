@@ -2,6 +2,8 @@
 //! Slurm cluster that tools/cluster/slurm-local.sh starts (opt-in: root, and it installs
 //! packages and writes /etc/slurm). tests/sweep/cluster.rs checks the same script against a
 //! stand-in sbatch on any machine; the Kubernetes manifest is checked by
-//! tools/cluster/validate-k8s.sh in CI.
+//! tools/cluster/validate-k8s.sh in CI, and k8s-sweep.sh against a stand-in kubectl here
+//! (`k8s`).
 
+mod k8s;
 mod slurm;

@@ -1,6 +1,8 @@
 //! tools/cluster/slurm-sweep.sh against a stand-in `sbatch` that records its calls: the
-//! submission it makes, then its array tasks and merge job run the way Slurm would run them
-//! (with an empty environment, as `--export=NONE` gives). tests/cluster/slurm.rs runs the
+//! submission it makes (each job's own options from SBATCH_ARRAY_ARGS and SBATCH_MERGE_ARGS,
+//! --throttle), then its array tasks and merge job run the way Slurm would run them (with an
+//! empty environment, as `--export=NONE` gives) and write their state files; options the
+//! script owns and bad arguments are refused before sbatch. tests/cluster/slurm.rs runs the
 //! same script on a real Slurm cluster.
 
 use super::*;
@@ -28,19 +30,24 @@ fn the_slurm_script_submits_an_array_and_a_dependent_merge_that_reproduce_the_sw
             calls.display()
         ),
     );
+    // No queue: the stand-in squeue lists nothing (every earlier job has ended).
+    write(&bin, "squeue", "#!/usr/bin/env bash\nexit 0\n");
     Command::new("chmod")
         .arg("+x")
         .arg(bin.join("sbatch"))
+        .arg(bin.join("squeue"))
         .status()
         .unwrap();
     let path = format!("{}:{}", bin.display(), std::env::var("PATH").unwrap());
     let out = dir.join("out");
     let submit = Command::new("bash")
         .arg(&script)
-        .args([s(&sweep), "3", s(&out)])
+        .args(["--throttle", "2", s(&sweep), "3", s(&out)])
         .env("PATH", &path)
         .env("UAVSIM", BIN)
         .env("SBATCH_ARGS", "--partition=short")
+        .env("SBATCH_ARRAY_ARGS", "--time=02:00:00")
+        .env("SBATCH_MERGE_ARGS", "--time=00:10:00 --job-name=my-merge")
         .output()
         .unwrap();
     assert!(
@@ -57,10 +64,12 @@ fn the_slurm_script_submits_an_array_and_a_dependent_merge_that_reproduce_the_sw
     assert_eq!(jobs.len(), 2, "{log}");
     let (array, merge) = (&jobs[0], &jobs[1]);
     for option in [
-        "--array=0-2",
+        "--array=0-2%2",
         "--partition=short",
         "--cpus-per-task=1",
         "--open-mode=append",
+        "--job-name=uavsim-out",
+        "--time=02:00:00",
     ] {
         assert!(array.contains(&option), "{option}: {array:?}");
     }
@@ -68,9 +77,22 @@ fn the_slurm_script_submits_an_array_and_a_dependent_merge_that_reproduce_the_sw
         "--dependency=afterok:4200",
         "--kill-on-invalid-dep=yes",
         "--open-mode=append",
+        "--partition=short",
+        "--time=00:10:00",
+        "--job-name=my-merge",
     ] {
         assert!(merge.contains(&option), "{option}: {merge:?}");
     }
+    // Each job gets its own options only, and one --array and one --dependency (the
+    // script's).
+    assert!(!array.contains(&"--time=00:10:00"), "{array:?}");
+    assert!(!merge.contains(&"--time=02:00:00"), "{merge:?}");
+    assert!(!merge.iter().any(|o| o.starts_with("--array")), "{merge:?}");
+    assert_eq!(
+        array.iter().filter(|o| o.starts_with("--array")).count(),
+        1,
+        "{array:?}"
+    );
     // The job script and its arguments follow the options.
     let job_args = |job: &Vec<&str>| -> Vec<String> {
         let i = job
@@ -104,6 +126,7 @@ fn the_slurm_script_submits_an_array_and_a_dependent_merge_that_reproduce_the_sw
             &task_args,
             &[
                 ("SLURM_ARRAY_TASK_ID", k),
+                ("SLURM_ARRAY_JOB_ID", "4200"),
                 ("SLURM_ARRAY_TASK_COUNT", count),
                 ("SLURM_CPUS_PER_TASK", "2"),
             ],
@@ -113,7 +136,20 @@ fn the_slurm_script_submits_an_array_and_a_dependent_merge_that_reproduce_the_sw
             "{log}"
         );
     }
-    job(&job_args(merge), &[]);
+    job(&job_args(merge), &[("SLURM_JOB_ID", "4201")]);
+    // Each job wrote its final state beside the parts, for --wait to read once Slurm has
+    // forgotten the job.
+    for (file, job) in [
+        ("4200.0.state", "4200_0"),
+        ("4200.2.state", "4200_2"),
+        ("4201.merge.state", "4201"),
+    ] {
+        let state = std::fs::read_to_string(out.join("slurm").join(file)).unwrap();
+        assert!(
+            state.contains("state=COMPLETED\nexit=0\n") && state.contains(&format!("job={job}\n")),
+            "{file}: {state}"
+        );
+    }
 
     let whole = dir.join("whole");
     uavsim_ok(&["sweep", s(&sweep), "--out", s(&whole)], &[]);
@@ -134,26 +170,80 @@ fn the_slurm_script_submits_an_array_and_a_dependent_merge_that_reproduce_the_sw
     let log = std::fs::read_to_string(&calls).unwrap();
     assert!(log.lines().any(|l| l == "--array=1"), "{log}");
     assert_eq!(log.matches("--kill-on-invalid-dep=yes").count(), 1, "{log}");
+    // The new merge waits for the new array only (the stand-in numbers it 4200 again), not
+    // for tasks of an earlier one: their parts are finished and nothing of it is queued.
+    assert!(
+        log.lines().any(|l| l == "--dependency=afterok:4200"),
+        "{log}"
+    );
 
     // Refused before anything is submitted (exit 2, sbatch never called): bad shard counts,
     // a task that does not exist, and a sweep file uavsim refuses (named, with its key).
     std::fs::remove_file(&calls).unwrap();
     let bad = write(&dir, "bad.toml", &small_sweep("bad", 5, "[0.1, \"wide\"]"));
-    for args in [
-        vec![s(&sweep), "0"],
-        vec!["--tasks", "3", s(&sweep), "3"],
-        vec!["--cpus", "0", s(&sweep), "3"],
-        vec![s(&bad), "3"],
-    ] {
-        let r = Command::new("bash")
-            .arg(&script)
+    let fresh = dir.join("fresh");
+    let fresh_args = [s(&sweep), "3", s(&fresh)];
+    let cases: [(Vec<&str>, &str, &str, &str); 9] = [
+        (vec![s(&sweep), "0"], "", "", "SHARDS must be"),
+        (
+            vec!["--tasks", "3", s(&sweep), "3"],
+            "",
+            "",
+            "task 3 does not exist",
+        ),
+        (
+            vec!["--cpus", "0", s(&sweep), "3"],
+            "",
+            "",
+            "--cpus must be",
+        ),
+        (
+            vec!["--wait-limit", "soon", s(&sweep), "3"],
+            "",
+            "",
+            "--wait-limit must be",
+        ),
+        (vec![s(&bad), "3"], "", "", "parameter[0].values[1]"),
+        // Options the script sets itself, in any of the three variables.
+        (
+            fresh_args.to_vec(),
+            "SBATCH_ARGS",
+            "--partition=short --dependency=afterany:7",
+            "SBATCH_ARGS: '--dependency=afterany:7' sets --dependency",
+        ),
+        (
+            fresh_args.to_vec(),
+            "SBATCH_ARRAY_ARGS",
+            "--array=0-2%1",
+            "use --throttle N",
+        ),
+        (
+            fresh_args.to_vec(),
+            "SBATCH_MERGE_ARGS",
+            "-a 0",
+            "SBATCH_MERGE_ARGS: '-a' sets --array",
+        ),
+        (
+            fresh_args.to_vec(),
+            "SBATCH_ARGS",
+            "--dep=afterok:7",
+            "sets --dependency",
+        ),
+    ];
+    for (args, var, value, message) in cases {
+        let mut c = Command::new("bash");
+        c.arg(&script)
             .args(&args)
             .env("PATH", &path)
-            .env("UAVSIM", BIN)
-            .output()
-            .unwrap();
-        assert_eq!(r.status.code(), Some(2), "{args:?}");
-        assert!(!calls.exists(), "{args:?} submitted a job");
+            .env("UAVSIM", BIN);
+        if !var.is_empty() {
+            c.env(var, value);
+        }
+        let r = c.output().unwrap();
+        let err = String::from_utf8_lossy(&r.stderr);
+        assert_eq!(r.status.code(), Some(2), "{args:?} {var}={value}: {err}");
+        assert!(err.contains(message), "{args:?} {var}={value}: {err}");
+        assert!(!calls.exists(), "{args:?} {var}={value} submitted a job");
     }
     let r = Command::new("bash")
         .arg(&script)

@@ -44,7 +44,7 @@
 #                 other tasks of OUT_DIR still run, not while a listed task is still queued;
 #                 the new merge waits for the new tasks and for every other task still
 #                 queued; any other task must have a finished part (OUT_DIR/parts/K with its
-#                 manifest.json), else it is refused. A pending merge job of an earlier
+#                 manifest.json, its task's last run completed), else it is refused. A pending merge job of an earlier
 #                 submission is cancelled (the new one replaces it); a running one is waited
 #                 for (refused).
 #   --merge-only  submit only a merge job, with the same rules as --tasks (for a merge that
@@ -337,6 +337,18 @@ else
     refuse "the merge job $active_merge of an earlier submission is $active_merge_state: wait for it"
   fi
 fi
+# A part is finished when it holds its manifest.json, and the last run of its task (its
+# newest state file) completed, or the part is newer than that run (redone by hand).
+part_finished() { # K
+  local m="$out/parts/$1/manifest.json" latest="" f
+  [[ -f "$m" ]] || return 1
+  for f in "$out"/slurm/*."$1".state; do
+    [[ -f "$f" ]] || continue
+    if [[ -z "$latest" || "$f" -nt "$latest" ]]; then latest="$f"; fi
+  done
+  [[ -n "$latest" && ! "$m" -nt "$latest" ]] || return 0
+  grep -qx 'state=COMPLETED' "$latest" && grep -qx 'exit=0' "$latest"
+}
 declare -A submitting=()
 for k in "${submit_tasks[@]}"; do submitting[$k]=1; done
 after=() earlier_done=() missing=()
@@ -344,7 +356,7 @@ for ((k = 0; k < shards; k++)); do
   [[ -z "${submitting[$k]:-}" ]] || continue
   if [[ -n "${active_task[$k]:-}" ]]; then
     after+=("${active_task[$k]}")
-  elif [[ -f "$out/parts/$k/manifest.json" ]]; then
+  elif part_finished "$k"; then
     earlier_done+=("$k")
   else
     missing+=("$k")
@@ -353,11 +365,13 @@ done
 if [[ ${#missing[@]} -gt 0 ]]; then
   list="$(join_by , "${missing[@]}")"
   if [[ "$merge_only" == 1 ]]; then
-    refuse "cannot merge: task(s) $list have no finished part ($out/parts/K/manifest.json)" \
-      "and no job of $out runs them; redo them with --tasks $list"
+    refuse "cannot merge: task(s) $list have no finished part (no $out/parts/K/manifest.json," \
+      "or the task's last run did not complete) and no job of $out runs them; redo them with" \
+      "--tasks $list"
   fi
-  refuse "--tasks $tasks: task(s) $list have no finished part ($out/parts/K/manifest.json)" \
-    "and no job of $out runs them; add them: --tasks $tasks,$list"
+  refuse "--tasks $tasks: task(s) $list have no finished part (no $out/parts/K/manifest.json," \
+    "or the task's last run did not complete) and no job of $out runs them; add them:" \
+    "--tasks $tasks,$list"
 fi
 if [[ -n "$active_merge" ]]; then
   scancel "$active_merge"
