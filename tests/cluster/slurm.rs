@@ -611,6 +611,11 @@ fn c_a_task_redone_while_the_others_run(dir: &Path) {
     }
     assert!(report.contains("merge: COMPLETED, exit 0"), "{report}");
     assert_merge_is_the_unsharded_run(dir, &sweep, &out);
+    let second_merge = report
+        .lines()
+        .find(|l| l.starts_with("submitted array job "))
+        .map(merge_id)
+        .unwrap_or_else(|| panic!("no submission line: {report}"));
     let (code, report, err) = first.finish();
     assert_eq!(code, Some(1), "{report}\n{err}");
     assert!(
@@ -618,7 +623,9 @@ fn c_a_task_redone_while_the_others_run(dir: &Path) {
         "{report}"
     );
     assert!(
-        report.contains(&format!("merge: CANCELLED, exit 0 (replaced by merge job")),
+        report.contains(&format!(
+            "merge: CANCELLED, exit 0 (replaced by merge job {second_merge} of a later submission)"
+        )),
         "{report}"
     );
 

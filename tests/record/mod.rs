@@ -4,7 +4,8 @@
 //!
 //! The checker is required: when it cannot run (no python3, no network for its first
 //! install) these tests fail, they do not skip. The tests that open the recordings in the real
-//! viewers (`viewers`) are gated behind `UAVSIM_VIEWER_TESTS=1` and say so when skipped.
+//! viewers (`viewers`) are `#[ignore]`d (listed as ignored by `cargo test`); `.ci/run` runs
+//! them with `--ignored`.
 
 pub mod fixture;
 pub mod viewers;

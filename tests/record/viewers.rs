@@ -6,33 +6,16 @@
 //! tools/foxglove-layout.json must raise no page error and list no problem.
 //!
 //! They install Debian packages (xvfb, mesa-vulkan-drivers, chromium) and npm packages on
-//! first use and take a minute each, so they run only with `UAVSIM_VIEWER_TESTS=1` (`.ci/run`
-//! sets it); otherwise they say that they were skipped and how to run them.
+//! first use and take a minute each, so they are `#[ignore]`d: `cargo test` lists them as
+//! ignored (not as passed), and `.ci/run` runs them with `--ignored`:
+//!   cargo test --release --all-features --test lib -- record::viewers --ignored
+//! Run so where a viewer cannot start, they fail and say why.
 
 use super::{fixture, recording, scratch, REPO};
 use crate::pixels::rgb_pixels;
-use std::io::Write as _;
 use std::path::Path;
 use std::process::Command;
 use uavsim::record::{write_recordings, Format};
-
-/// The environment variable that turns the viewer tests on.
-pub const GATE: &str = "UAVSIM_VIEWER_TESTS";
-
-/// Whether the viewer tests run; when not, says so on stderr (past the test harness's output
-/// capture, so that a plain `cargo test` shows it).
-fn enabled(test: &str) -> bool {
-    if std::env::var(GATE).is_ok_and(|v| v == "1") {
-        return true;
-    }
-    let _ = writeln!(
-        std::io::stderr(),
-        "skipped {test}: it opens the recordings in the real viewers; run it with \
-         {GATE}=1 cargo test --release --test lib -- record::viewers (installs xvfb, \
-         mesa-vulkan-drivers and chromium with apt, and Foxglove Studio from npm, on first use)"
-    );
-    false
-}
 
 /// The paper mission's recordings (baseline plans, 3 runs per scheme) in a fresh directory.
 fn paper_recordings(name: &str, formats: &[Format]) -> std::path::PathBuf {
@@ -67,10 +50,9 @@ const MIDDLE_S: &str = "1.0";
 
 #[cfg(feature = "rerun")]
 #[test]
+#[ignore = "opens the real Rerun viewer (installs xvfb, mesa-vulkan-drivers, rerun-sdk on \
+            first use): .ci/run runs it with --ignored"]
 fn the_paper_rrd_opens_in_the_rerun_viewer_at_the_start_and_middle() {
-    if !enabled("the_paper_rrd_opens_in_the_rerun_viewer_at_the_start_and_middle") {
-        return;
-    }
     let dir = paper_recordings("viewer-rerun", &[Format::Rerun]);
     let rrd = recording(&dir, "rrd");
     for (time, tab, png) in [
@@ -133,10 +115,9 @@ fn scene_change(a: &Path, b: &Path) -> f64 {
 }
 
 #[test]
+#[ignore = "opens Foxglove Studio in headless Chromium (installs chromium and npm packages on \
+            first use): .ci/run runs it with --ignored"]
 fn the_paper_mcap_opens_in_foxglove_with_the_layout_at_the_start_and_middle() {
-    if !enabled("the_paper_mcap_opens_in_foxglove_with_the_layout_at_the_start_and_middle") {
-        return;
-    }
     let dir = paper_recordings("viewer-foxglove", &[Format::Mcap]);
     let mcap = recording(&dir, "mcap");
     let layout = Path::new(REPO).join("tools/foxglove-layout.json");
