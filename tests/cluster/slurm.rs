@@ -478,17 +478,19 @@ fn a_forgotten_failed_task_is_reported(dir: &Path) {
 fn b_a_sweep_forgotten_between_two_looks_is_reported(dir: &Path) {
     let values = "[0.1, 0.2, 0.3]";
     let sweep = write(dir, "gone.toml", &small_sweep("gone", 17, values));
-    let out = dir.join("gone");
+    let (out, failing) = (dir.join("gone"), dir.join("gone-failed"));
+    // Two sweeps at once: one that succeeds, and one whose task 1 fails (its merge never
+    // runs and leaves nothing).
+    foreign_part(dir, &failing, "gone", values, 1, 2);
     let start = Instant::now();
-    let r = sweep_script(
-        &["--wait", s(&sweep), "2", s(&out)],
-        &[("POLL_S", POLL_S_B)],
-    );
-    let report = text(&r.stdout);
-    assert_eq!(r.status.code(), Some(0), "{report}\n{}", text(&r.stderr));
-    let poll: u64 = POLL_S_B.parse().unwrap();
+    let poll = [("POLL_S", POLL_S_B)];
+    let good = Background::spawn(&["--wait", s(&sweep), "2", s(&out)], &poll);
+    let bad = Background::spawn(&["--wait", s(&sweep), "2", s(&failing)], &poll);
+    let (code, report, err) = good.finish();
+    assert_eq!(code, Some(0), "{report}\n{err}");
+    let poll_s: u64 = POLL_S_B.parse().unwrap();
     assert!(
-        start.elapsed() < Duration::from_secs(3 * poll),
+        start.elapsed() < Duration::from_secs(3 * poll_s),
         "--wait ended after its second look"
     );
     let forgotten = "(Slurm no longer lists the job: from its state file)";
@@ -510,16 +512,8 @@ fn b_a_sweep_forgotten_between_two_looks_is_reported(dir: &Path) {
     );
     assert_merge_is_the_unsharded_run(dir, &sweep, &out);
 
-    // The same with task 1 failing: its failure from its state file, and a merge that never
-    // ran and left nothing.
-    let out = dir.join("gone-failed");
-    foreign_part(dir, &out, "gone", values, 1, 2);
-    let r = sweep_script(
-        &["--wait", s(&sweep), "2", s(&out)],
-        &[("POLL_S", POLL_S_B)],
-    );
-    let report = text(&r.stdout);
-    assert_eq!(r.status.code(), Some(1), "{report}\n{}", text(&r.stderr));
+    let (code, report, err) = bad.finish();
+    assert_eq!(code, Some(1), "{report}\n{err}");
     assert!(
         report.contains("task 1 (shard 1/2): FAILED, exit 2") && report.contains(forgotten),
         "{report}"
