@@ -301,8 +301,11 @@ active_merge="" active_merge_state=""
 if [[ -s "$record" ]]; then
   mapfile -t earlier < <(grep -o '\(array\|merge\)=[0-9]*' "$record" | cut -d= -f2 | sort -u)
   if [[ ${#earlier[@]} -gt 0 ]]; then
+    # squeue -j with only ids Slurm has forgotten: "Invalid job id specified", exit 1.
     queue="$(squeue -h -r -j "$(join_by , "${earlier[@]}")" -o '%F|%K|%i|%T' 2>&1)" ||
+      [[ "$queue" == *"Invalid job id specified"* ]] ||
       { echo "$me: cannot read the queue (squeue): $queue" >&2; exit 1; }
+    [[ "$queue" != *"Invalid job id specified"* ]] || queue=""
     while IFS='|' read -r array_job task id state; do
       [[ -n "$array_job" ]] || continue
       if [[ "$task" =~ ^[0-9]+$ ]]; then
