@@ -31,9 +31,11 @@
 #   --wait        wait for every task and the merge, then print each one's state and exit
 #                 code (and the last line its run wrote to its log when it failed); exit 0
 #                 only if all succeeded, 1 if one did not, 3 if --wait-limit ran out. While
-#                 waiting it reports on stderr each change of state, and every minute what is
-#                 still pending and why (Slurm's reason: a requeued task is held about two
-#                 minutes; a job that cannot start as submitted says so).
+#                 waiting it reports on stderr each change of state (with more than 20 tasks,
+#                 only failures), and every WAIT_REPORT_S seconds (default 60) how many tasks
+#                 ended and what is still pending and why (Slurm's reason, in words: a
+#                 requeued task is held about two minutes; a job that cannot start as
+#                 submitted says so).
 #   --wait-limit DURATION
 #                 how long --wait waits at most (seconds, or with a unit: 90s, 30m, 12h, 2d;
 #                 default 24h); then it reports what it knows and exits 3: the jobs go on
@@ -451,7 +453,10 @@ parse_records() {
 note() { # KEY STATE CODE REASON
   local key="$1" state="$2" what="task $1 (job ${watched[$1]:-}_$1)"
   [[ "$key" != merge ]] || what="merge (job $merge_id)"
-  if [[ "${seen[$key]:-}" != "$state" || ("$state" == PENDING && "${seen_reason[$key]:-}" != "$4") ]]; then
+  # Each change of state; with more than 20 tasks only the merge's and the tasks' failures
+  # (the minute's summary tells the rest).
+  if [[ "${seen[$key]:-}" != "$state" || ("$state" == PENDING && "${seen_reason[$key]:-}" != "$4") ]] &&
+    [[ ${#watched[@]} -le 20 || "$key" == merge || ("$state" =~ $terminal && "$state" != COMPLETED) ]]; then
     echo "wait: $(hms $((SECONDS - t0))) $what: $state$([[ "$state" != PENDING ]] || echo " ($4$(explain "$4"))")" >&2
   fi
   seen[$key]="$state" seen_reason[$key]="$4"
@@ -540,18 +545,27 @@ all_final() {
   for k in "${!watched[@]}" merge; do [[ -n "${final[$k]:-}" ]] || return 1; done
 }
 heartbeat() {
-  local k running=() pending=() line
+  local k running=() pending=() done_=0 line
   for k in $(tasks_sorted); do
-    [[ -z "${final[$k]:-}" ]] || continue
-    if [[ "${seen[$k]:-}" == PENDING ]]; then
+    if [[ -n "${final[$k]:-}" ]]; then
+      done_=$((done_ + 1))
+    elif [[ "${seen[$k]:-}" == PENDING ]]; then
       pending+=("$k (${seen_reason[$k]}$(explain "${seen_reason[$k]}"))")
     else
       running+=("$k")
     fi
   done
-  line="wait: $(hms $((SECONDS - t0))) of at most $(hms "$wait_limit_s"):"
-  [[ ${#running[@]} -eq 0 ]] || line+=" task(s) $(join_by , "${running[@]}") running;"
-  [[ ${#pending[@]} -eq 0 ]] || line+=" pending: task $(join_by '; task ' "${pending[@]}");"
+  line="wait: $(hms $((SECONDS - t0))) of at most $(hms "$wait_limit_s"): $done_ of ${#watched[@]} task(s) ended;"
+  if [[ ${#running[@]} -gt 10 ]]; then
+    line+=" ${#running[@]} running;"
+  elif [[ ${#running[@]} -gt 0 ]]; then
+    line+=" task(s) $(join_by , "${running[@]}") running;"
+  fi
+  if [[ ${#pending[@]} -gt 5 ]]; then
+    line+=" ${#pending[@]} pending, e.g. task $(join_by '; task ' "${pending[@]:0:5}");"
+  elif [[ ${#pending[@]} -gt 0 ]]; then
+    line+=" pending: task $(join_by '; task ' "${pending[@]}");"
+  fi
   line+=" merge ${seen[merge]:-not listed yet}"
   [[ "${seen[merge]:-}" != PENDING ]] || line+=" (${seen_reason[merge]}$(explain "${seen_reason[merge]}"))"
   echo "$line" >&2
@@ -571,7 +585,7 @@ while :; do
     timed_out=1
     break
   fi
-  if ((SECONDS - last_beat >= 60)); then
+  if ((SECONDS - last_beat >= ${WAIT_REPORT_S:-60})); then
     heartbeat
     last_beat=$SECONDS
   fi
