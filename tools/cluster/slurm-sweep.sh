@@ -13,7 +13,8 @@
 #      the cores Slurm gave it and no more. --resume: a requeued, pre-empted or resubmitted
 #      task continues from its journal; without one it starts afresh;
 #   2. a merge job that starts once every task has succeeded (--dependency=afterok), and is
-#      cancelled by Slurm when a task fails or is cancelled (--kill-on-invalid-dep=yes):
+#      cancelled by Slurm when a task fails or is cancelled (--kill-on-invalid-dep=yes; Slurm
+#      decides once the array's other tasks have ended):
 #        UAVSIM merge OUT_DIR/parts/0 ... OUT_DIR/parts/(SHARDS-1) --out OUT_DIR/merged
 #      which refuses missing, unfinished or foreign parts (docs/sweep-format.md).
 # The jobs are named uavsim-NAME and uavsim-NAME-merge, NAME being OUT_DIR's last component
@@ -45,10 +46,10 @@
 #                 with a new merge job: to redo failed or cancelled tasks. Allowed while
 #                 other tasks of OUT_DIR still run, not while a listed task is still queued;
 #                 the new merge waits for the new tasks and for every other task still
-#                 queued; any other task must have a finished part (OUT_DIR/parts/K with its
-#                 manifest.json, its task's last run completed), else it is refused. A pending merge job of an earlier
-#                 submission is cancelled (the new one replaces it); a running one is waited
-#                 for (refused).
+#                 queued; any other task must have a finished part (OUT_DIR/parts/K with
+#                 its manifest.json, its task's last run completed), else it is refused. A
+#                 pending merge job of an earlier submission is cancelled (the new one
+#                 replaces it); while one runs, --tasks is refused.
 #   --merge-only  submit only a merge job, with the same rules as --tasks (for a merge that
 #                 was cancelled or failed, or a merged output removed)
 # OUT_DIR defaults to recordings/sweeps/<sweep file stem>.
