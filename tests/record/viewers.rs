@@ -12,7 +12,7 @@
 //! Run so where a viewer cannot start, they fail and say why.
 
 use super::{fixture, recording, scratch, REPO};
-use crate::pixels::rgb_pixels;
+use crate::support::pixels::rgb_pixels;
 use std::path::Path;
 use std::process::Command;
 use uavsim::record::{write_recordings, Format};
