@@ -28,7 +28,7 @@
 
 use super::geometry::Region;
 use crate::geom::Vec2;
-use crate::link::{exp2_m1, LinkModel, Scheme};
+use crate::link::{exp2_m1, log2_1p, LinkModel, Scheme};
 use std::cmp::Ordering;
 use std::collections::{BinaryHeap, HashMap};
 
@@ -128,6 +128,17 @@ fn archive_points(archive: &HashMap<(u32, u32), SlotPoint>) -> Vec<SlotPoint> {
     v.into_iter().map(|(_, p)| *p).collect()
 }
 
+/// A cell of one slot as [`SlotModel::cell_upper`] takes it: intervals `(lower, upper)` of the
+/// source's distance to D, its power, the jammer's distance to D and its power (the jammer's
+/// `(0, 0)` in WoJ).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CellBox {
+    pub rho_s: (f64, f64),
+    pub p_s: (f64, f64),
+    pub rho_j: (f64, f64),
+    pub p_j: (f64, f64),
+}
+
 /// A cell: lower and upper ends of `(rho_S, P_S, rho_J, P_J)`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct Cell {
@@ -220,6 +231,48 @@ fn enclose_uav(link: &LinkModel, region: &Region, uav: Uav, rho: (f64, f64)) -> 
 }
 
 impl<'a> SlotModel<'a> {
+    /// The root cell: the whole zone and the powers up to the peaks (the jammer's coordinates
+    /// 0 in WoJ).
+    fn root(&self) -> Cell {
+        let jammer = self.scheme.has_jammer();
+        Cell {
+            lo: [0.0; 4],
+            hi: [
+                self.zone_radius,
+                self.peak_s_mw,
+                if jammer { self.zone_radius } else { 0.0 },
+                if jammer { self.peak_j_mw } else { 0.0 },
+            ],
+        }
+    }
+
+    /// A fresh branch and bound over `sets` at `prices`.
+    fn search<'s>(&'s self, sets: &'s SlotSets, prices: Prices) -> Search<'s, 'a> {
+        Search {
+            model: self,
+            sets,
+            prices,
+            root: self.root(),
+            best: None,
+            cells: 0,
+            source_cells: HashMap::new(),
+            jammer_cells: HashMap::new(),
+            archive: HashMap::new(),
+        }
+    }
+
+    /// The bound of one cell (the enclosure the branch and bound uses): at or above
+    /// `[I_M - I_E_max]_+ - lambda . P` at every feasible point of `sets` whose distances to D
+    /// and powers lie in `cell`; `None` when the cell holds no feasible point.
+    pub fn cell_upper(&self, sets: &SlotSets, prices: Prices, cell: &CellBox) -> Option<f64> {
+        let mut search = self.search(sets, prices);
+        let cell = Cell {
+            lo: [cell.rho_s.0, cell.p_s.0, cell.rho_j.0, cell.p_j.0],
+            hi: [cell.rho_s.1, cell.p_s.1, cell.rho_j.1, cell.p_j.1],
+        };
+        search.evaluate(cell).map(|node| node.upper)
+    }
+
     /// The enclosed maximum of the slot's Lagrangian term at `prices`, starting from the best of
     /// `starts` (points of this slot, e.g. a neighbour's solution checked against these sets).
     pub fn solve(
@@ -229,34 +282,8 @@ impl<'a> SlotModel<'a> {
         options: &InnerOptions,
         starts: &[SlotPoint],
     ) -> InnerSolution {
-        let root = Cell {
-            lo: [0.0; 4],
-            hi: [
-                self.zone_radius,
-                self.peak_s_mw,
-                if self.scheme.has_jammer() {
-                    self.zone_radius
-                } else {
-                    0.0
-                },
-                if self.scheme.has_jammer() {
-                    self.peak_j_mw
-                } else {
-                    0.0
-                },
-            ],
-        };
-        let mut search = Search {
-            model: self,
-            sets,
-            prices,
-            root,
-            best: None,
-            cells: 0,
-            source_cells: HashMap::new(),
-            jammer_cells: HashMap::new(),
-            archive: HashMap::new(),
-        };
+        let root = self.root();
+        let mut search = self.search(sets, prices);
         for s in starts {
             search.offer(*s);
         }
@@ -415,7 +442,8 @@ impl Search<'_, '_> {
     }
 
     /// Offer the exact value at `node`'s witness positions (the points attaining its distance
-    /// enclosures) with the cell's middle and upper powers.
+    /// enclosures) with the cell's middle and upper source power and its middle, upper and lower
+    /// jammer power.
     fn witness(&mut self, node: &Node) {
         let cell = node.cell;
         let Some(source) = self.uav_cell(Uav::Source, (cell.lo[RHO_S], cell.hi[RHO_S])) else {
@@ -432,7 +460,13 @@ impl Search<'_, '_> {
             (true, None) => return,
         };
         let mid = |d: usize| 0.5 * (cell.lo[d] + cell.hi[d]);
-        for (p_s, p_j) in [(mid(P_S), mid(P_J)), (cell.hi[P_S], cell.hi[P_J])] {
+        let (lo, hi) = (cell.lo, cell.hi);
+        for (p_s, p_j) in [
+            (mid(P_S), mid(P_J)),
+            (hi[P_S], hi[P_J]),
+            (hi[P_S], lo[P_J]),
+            (mid(P_S), lo[P_J]),
+        ] {
             if let Some(point) = self.model.point(p_s, p_j, q_s, q_j) {
                 self.offer(point);
             }
@@ -463,7 +497,9 @@ impl Search<'_, '_> {
     }
 
     /// The cell's bound from its optimistic corner; `None` when even that corner cannot
-    /// harvest `Psi_H`.
+    /// harvest `Psi_H`. In GJT the smaller of two valid bounds: the corner's (the jammer's
+    /// power at its lower end where it jams D, at its upper end where it jams E) and
+    /// [`Search::coupled_upper`]'s (one jammer power for both).
     fn corner_bound(&self, cell: &Cell, source: &UavCell, jammer: Option<&UavCell>) -> Option<f64> {
         let link = self.model.link;
         let scheme = self.model.scheme;
@@ -487,9 +523,79 @@ impl Search<'_, '_> {
         };
         let price = self.prices.source;
         let value = |p: f64| (main(p) - eve(p)).max(0.0) - price * p;
-        let best = snr.concave_upper(price, (p_s_lo, p_s_hi), value);
-        Some(best + RATE_MARGIN - self.prices.jammer * p_j_lo)
+        let corner =
+            snr.concave_upper(price, (p_s_lo, p_s_hi), value) - self.prices.jammer * p_j_lo;
+        let gains = OptimisticGains {
+            sd: h_sd_hi,
+            se: source.h_e,
+            jd: h_jd.0,
+            je: h_je_hi,
+        };
+        let (p_s, p_j) = ((p_s_lo, p_s_hi), (p_j_lo, p_j_hi));
+        let mut upper = corner;
+        if scheme.jamming_hits_destination() && zeta > 0.0 {
+            // [s]_+ - price = max(s - price, -price), the second largest at the lower powers.
+            let silent = -price * p_s_lo - self.prices.jammer * p_j_lo;
+            upper = upper.min(self.coupled_upper(p_s, p_j, zeta, gains).max(silent));
+        }
+        Some(upper + RATE_MARGIN)
     }
+
+    /// GJT's bound of `sup (I_M - I_E_max - lambda_S P_S - lambda_J P_J)` over the power box with
+    /// the gains and zeta at their optimistic ends and one jammer power `P_J` for both links
+    /// (docs/bound.md, "The jammer power"). The rate splits as `I_M - I_E_max = A(P_S, P_J) +
+    /// B(P_J)` with
+    ///
+    /// ```text
+    /// B(P_J) = log2(zeta) + log2(1 + P_J h_JE / N0) - log2(1 + zeta P_J h_JD / N0)
+    /// A      = I_M - I_E_max - B = log2((P_S h_SD + P_J h_JD + N0/zeta) / (P_S h_SE + P_J h_JE + N0))
+    /// ```
+    ///
+    /// `A` is monotone in `P_J` for fixed `P_S` (a ratio of affine functions), so its part is the
+    /// larger of the two ends' concave bounds in `P_S`; `B - lambda_J P_J` has the form of the
+    /// source power's secrecy rate (concave where increasing).
+    fn coupled_upper(
+        &self,
+        p_s: (f64, f64),
+        p_j: (f64, f64),
+        zeta: f64,
+        h: OptimisticGains,
+    ) -> f64 {
+        let link = self.model.link;
+        let scheme = self.model.scheme;
+        let noise = link.noise_mw;
+        let at_e = |j: f64| link.eve_jamming_mw(scheme, j, h.je) / noise;
+        let at_d = |j: f64| link.destination_jamming_mw(scheme, j, zeta, h.jd) / noise;
+        let b = |j: f64| zeta.log2() + log2_1p(at_e(j)) - log2_1p(at_d(j));
+        let main = |s: f64, j: f64| link.main_rate_from_gains(scheme, s, j, zeta, h.sd, h.jd);
+        let eve = |s: f64, j: f64| link.eve_rate_from_gains(scheme, s, j, h.se, h.je);
+        let (price_s, price_j) = (self.prices.source, self.prices.jammer);
+        let jamming = SnrPerMw {
+            main: at_e(1.0),
+            eve: at_d(1.0),
+        };
+        let b_part = jamming.concave_upper(price_j, p_j, |j| b(j) - price_j * j);
+        let a_part = |j: f64| {
+            let snr = SnrPerMw {
+                main: exp2_m1(main(1.0, j)),
+                eve: exp2_m1(eve(1.0, j)),
+            };
+            snr.concave_upper(price_s, p_s, |s| {
+                main(s, j) - eve(s, j) - b(j) - price_s * s
+            })
+        };
+        a_part(p_j.0).max(a_part(p_j.1)) + b_part
+    }
+}
+
+/// A cell's gains at their optimistic ends: the source's to D (upper) and to the worst-case
+/// eavesdropper (lower), the jammer's to D (lower) and to the worst-case eavesdropper (upper).
+#[derive(Debug, Clone, Copy)]
+struct OptimisticGains {
+    sd: f64,
+    se: f64,
+    jd: f64,
+    je: f64,
 }
 
 /// The SNRs per mW of source power of the main link and of the worst-case eavesdropper, with
@@ -524,10 +630,11 @@ impl SnrPerMw {
         2.0 * (k - 1.0) / (root + a + b)
     }
 
-    /// An upper bound of `value(P) = [log2(1 + a P) - log2(1 + b P)]_+ - price P` over
-    /// `[lo, hi]`: for `a <= b` the rate part is 0 and the maximum is `value(lo)`; for `a > b`
-    /// `value` is concave, so its tangent at the (rounded) stationary point `c`, clamped to the
-    /// interval, bounds it: `value(c) + max(s (lo - c), s (hi - c))` with `s` the slope at `c`.
+    /// An upper bound over `[lo, hi]` of `value(P) = k + s(P) - price P`, with `k` a constant
+    /// and `s(P)` either `log2(1 + a P) - log2(1 + b P)` or its positive part: for `a <= b`,
+    /// `s` is non-increasing and the maximum is `value(lo)`; for `a > b` `value` is concave (and
+    /// `s > 0` for `P > 0`), so its tangent at the (rounded) stationary point `c`, clamped to the
+    /// interval, bounds it: `value(c) + max(t (lo - c), t (hi - c))` with `t` the slope at `c`.
     fn concave_upper(&self, price: f64, (lo, hi): (f64, f64), value: impl Fn(f64) -> f64) -> f64 {
         if self.main <= self.eve {
             return value(lo);

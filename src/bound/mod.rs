@@ -74,6 +74,12 @@ pub struct SchemeBound {
     /// Inner problems of the final evaluation that stopped at the cell cap (their bound is
     /// valid but looser than the tolerance).
     pub capped_inner_problems: usize,
+    /// The cell cap of the final evaluation (cells per inner problem).
+    pub cell_cap: usize,
+    /// What the capped inner problems add to the bound at most: the mean over slots of their
+    /// bound's excess over their best point found (bits/s/Hz). Solving them exactly could lower
+    /// the bound by this much, never more.
+    pub capped_cost_bps_hz: f64,
     pub seconds: f64,
 }
 
@@ -92,6 +98,8 @@ pub fn scheme_bound(mission: &Mission, scheme: Scheme, options: &SearchOptions) 
         evaluations: result.evaluations,
         inner_problems: problem.groups.len(),
         capped_inner_problems: best.inner.iter().filter(|s| !s.converged).count(),
+        cell_cap: options.fine.max_cells,
+        capped_cost_bps_hz: capped_cost(&problem, best),
         seconds: started.elapsed().as_secs_f64(),
     }
 }
@@ -104,4 +112,20 @@ pub fn gap(upper_bps_hz: f64, plan_bps_hz: f64) -> f64 {
     } else {
         0.0
     }
+}
+
+/// The mean over slots of the capped inner problems' excess of their bound over their best
+/// point found (bits/s/Hz): how much of `value`'s bound is owed to the cell cap at most.
+fn capped_cost(problem: &dual::SchemeProblem, value: &dual::DualValue) -> f64 {
+    let excess: f64 = problem
+        .groups
+        .iter()
+        .zip(&value.inner)
+        .filter(|(_, s)| !s.converged)
+        .map(|((_, members), s)| {
+            let found = s.best.map_or(f64::NEG_INFINITY, |b| b.value(value.prices));
+            members.len() as f64 * (s.upper_bps_hz - found).max(0.0)
+        })
+        .sum();
+    excess / problem.slots as f64
 }

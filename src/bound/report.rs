@@ -28,6 +28,10 @@ pub struct BoundRow {
     pub evaluations: usize,
     pub inner_problems: usize,
     pub capped_inner_problems: usize,
+    /// The cell cap per inner problem of the final evaluation.
+    pub cell_cap: usize,
+    /// What the capped inner problems add to the bound at most (bits/s/Hz).
+    pub capped_cost_bps_hz: f64,
 }
 
 /// The JSON `uavsim bound --json` writes.
@@ -53,7 +57,31 @@ impl BoundRow {
             evaluations: bound.evaluations,
             inner_problems: bound.inner_problems,
             capped_inner_problems: bound.capped_inner_problems,
+            cell_cap: bound.cell_cap,
+            capped_cost_bps_hz: bound.capped_cost_bps_hz,
         }
+    }
+}
+
+impl BoundRow {
+    /// The plain-words note on the cell cap: what it is and what it costs the bound.
+    pub fn cap_note(&self) -> String {
+        let share = if self.upper_bound_bps_hz > 0.0 {
+            100.0 * self.capped_cost_bps_hz / self.upper_bound_bps_hz
+        } else {
+            0.0
+        };
+        format!(
+            "{:<7} note: {} of {} slot problems used up their budget of {} search cells before \
+             reaching the tolerance. The bound is still valid; those slots make it at most \
+             {:.4} bits/s/Hz ({:.2} % of the bound) higher than solving them exactly could.",
+            self.scheme,
+            self.capped_inner_problems,
+            self.inner_problems,
+            self.cell_cap,
+            self.capped_cost_bps_hz,
+            share
+        )
     }
 }
 
@@ -91,11 +119,7 @@ impl BoundReport {
                 r.seconds
             );
             if r.capped_inner_problems > 0 {
-                let _ = writeln!(
-                    s,
-                    "{:<7} {} of {} inner problems stopped at the cell cap: the bound is valid but looser",
-                    r.scheme, r.capped_inner_problems, r.inner_problems
-                );
+                let _ = writeln!(s, "{}", r.cap_note());
             }
         }
         s

@@ -7,7 +7,7 @@ use super::common::{mission, rng};
 use rand::RngExt;
 use uavsim::bound::dual::SchemeProblem;
 use uavsim::bound::geometry::Region;
-use uavsim::bound::inner::{InnerOptions, Prices, SlotSets};
+use uavsim::bound::inner::{CellBox, InnerOptions, Prices, SlotSets};
 use uavsim::geom::Vec2;
 use uavsim::Scheme;
 
@@ -182,4 +182,209 @@ fn extreme_distances_enclose_dense_samples_tightly() {
             );
         }
     }
+}
+
+/// A random point of the annulus `rho` about `centre` that lies in `region`; `None` after many
+/// misses (a cell that misses the region).
+fn sample_annulus(
+    r: &mut rand::rngs::ChaCha8Rng,
+    region: &Region,
+    centre: Vec2,
+    (lo, hi): (f64, f64),
+) -> Option<Vec2> {
+    (0..4_000)
+        .map(|_| {
+            // Uniform in area: the radius's square uniform between the ends' squares.
+            let rho = r.random_range(lo * lo..=hi * hi).sqrt();
+            let angle = r.random_range(0.0..std::f64::consts::TAU);
+            centre + Vec2::new(rho * angle.cos(), rho * angle.sin())
+        })
+        .find(|&q| region.contains(q))
+}
+
+/// A random sub-interval of `[0, top]`: its width a random power of ten (from `1e-4` to the
+/// whole) times `top`, a fifth of them reaching down to 0.
+fn random_interval(r: &mut rand::rngs::ChaCha8Rng, top: f64) -> (f64, f64) {
+    let width = top * 10f64.powf(r.random_range(-4.0..0.0));
+    let lo = if r.random_range(0..5) == 0 {
+        0.0
+    } else {
+        r.random_range(0.0..top - width)
+    };
+    (lo, lo + width)
+}
+
+/// The enclosure of every cell against dense sampling of the cell: the bound the branch and
+/// bound gives a cell (distances to D and powers in intervals, positions in the slot's sets) is
+/// at or above the value of every sampled point of it; cells whose bound says "no feasible
+/// point" hold no feasible sample; and small cells' bounds are within a few hundredths of a
+/// bit of their best sample (the enclosures are not trivially loose).
+#[test]
+fn cell_bounds_are_never_below_dense_samples_of_their_cells() {
+    let m = mission(&["time.slots=40"]);
+    let g = &m.geometry;
+    let prices = [
+        Prices {
+            source: 0.0,
+            jammer: 0.0,
+        },
+        Prices {
+            source: 0.7,
+            jammer: 0.05,
+        },
+        Prices {
+            source: 2.0,
+            jammer: 1.0,
+        },
+    ];
+    for &scheme in Scheme::all() {
+        let problem = SchemeProblem::new(&m, scheme);
+        let model = problem.slot_model();
+        let groups = &problem.groups;
+        let mut r = rng(28, scheme as u64);
+        let mut tight = 0;
+        for trial in 0..150 {
+            let (sets, _) = &groups[r.random_range(0..groups.len())];
+            let price = prices[trial % prices.len()];
+            let cell = if trial % 3 == 0 {
+                small_cell(&mut r, &m, scheme, sets)
+            } else {
+                let jammer = |r: &mut rand::rngs::ChaCha8Rng, top: f64| {
+                    if scheme.has_jammer() {
+                        random_interval(r, top)
+                    } else {
+                        (0.0, 0.0)
+                    }
+                };
+                CellBox {
+                    rho_s: random_interval(&mut r, g.zone_radius),
+                    p_s: random_interval(&mut r, m.source.peak_power_mw),
+                    rho_j: jammer(&mut r, g.zone_radius),
+                    p_j: jammer(&mut r, m.jammer.peak_power_mw),
+                }
+            };
+            let upper = model.cell_upper(sets, price, &cell);
+            let mut best = f64::NEG_INFINITY;
+            for _ in 0..400 {
+                let Some(q_s) = sample_annulus(&mut r, &sets.source, g.destination, cell.rho_s)
+                else {
+                    break;
+                };
+                let q_j = match &sets.jammer {
+                    Some(region) => {
+                        match sample_annulus(&mut r, region, g.destination, cell.rho_j) {
+                            Some(q) => q,
+                            None => break,
+                        }
+                    }
+                    None => q_s,
+                };
+                let p_s = r.random_range(cell.p_s.0..=cell.p_s.1);
+                let p_j = r.random_range(cell.p_j.0..=cell.p_j.1);
+                if let Some(p) = model.point(p_s, p_j, q_s, q_j) {
+                    best = best.max(p.value(price));
+                }
+            }
+            match upper {
+                None => assert!(
+                    best == f64::NEG_INFINITY,
+                    "{scheme} trial {trial}: cell {cell:?} said empty, sample {best}"
+                ),
+                Some(u) => {
+                    assert!(
+                        u >= best,
+                        "{scheme} trial {trial} at {price:?}: cell {cell:?} bound {u} below the sample {best}"
+                    );
+                    if trial % 3 == 0 && best.is_finite() {
+                        // Random samples of a thin annulus rarely meet the best angle of both
+                        // UAVs at once: add the annuli's extreme points (the source's farthest
+                        // from w_E_hat, the jammer's nearest) for this comparison.
+                        let near = extreme_value(&model, &m, sets, &cell, price, &mut r);
+                        let best = best.max(near);
+                        tight += 1;
+                        assert!(
+                            u - best < 0.05,
+                            "{scheme} trial {trial}: cell {cell:?} bound {u} far above its best point {best}"
+                        );
+                    }
+                }
+            }
+        }
+        eprintln!("{scheme}: {tight} small cells checked for tightness");
+    }
+}
+
+/// A small cell (distances within `1e-3`, powers within `1e-3` of the peak) about a random
+/// point of the slot's sets.
+fn small_cell(
+    r: &mut rand::rngs::ChaCha8Rng,
+    m: &uavsim::Mission,
+    scheme: Scheme,
+    sets: &SlotSets,
+) -> CellBox {
+    let g = &m.geometry;
+    let about = |r: &mut rand::rngs::ChaCha8Rng, region: &Region, top: f64| {
+        let x = sample_in(r, region, g.destination, g.zone_radius)
+            .map_or(0.0, |q| (q - g.destination).norm());
+        ((x - 5e-4).max(0.0), (x + 5e-4).min(top))
+    };
+    let jammer = scheme.has_jammer();
+    // Powers away from 0, where a cell of width 1e-3 of the peak spans a small ratio.
+    let power = |r: &mut rand::rngs::ChaCha8Rng, peak: f64| {
+        let x = r.random_range(0.1..1.0) * peak;
+        (x - 5e-4 * peak, x + 5e-4 * peak)
+    };
+    CellBox {
+        rho_s: about(r, &sets.source, g.zone_radius),
+        p_s: power(r, m.source.peak_power_mw),
+        rho_j: match &sets.jammer {
+            Some(region) => about(r, region, g.zone_radius),
+            None => (0.0, 0.0),
+        },
+        p_j: if jammer {
+            power(r, m.jammer.peak_power_mw)
+        } else {
+            (0.0, 0.0)
+        },
+    }
+}
+
+/// The best value over 50 sampled power pairs of the cell at the annuli's extreme points: the
+/// source's point farthest from `w_E_hat`, the jammer's nearest (inside the sets up to the
+/// geometry's slack; `-inf` when the cell misses a set).
+fn extreme_value(
+    model: &uavsim::bound::inner::SlotModel,
+    m: &uavsim::Mission,
+    sets: &SlotSets,
+    cell: &CellBox,
+    price: Prices,
+    r: &mut rand::rngs::ChaCha8Rng,
+) -> f64 {
+    let g = &m.geometry;
+    let point = |region: &Region, (lo, hi): (f64, f64), far: bool| {
+        let cut = region.annulus(g.destination, lo, hi);
+        let e = if far {
+            cut.farthest_from(g.eve_estimate)
+        } else {
+            cut.nearest_to(g.eve_estimate)
+        };
+        e.and_then(|e| e.point)
+    };
+    let Some(q_s) = point(&sets.source, cell.rho_s, true) else {
+        return f64::NEG_INFINITY;
+    };
+    let q_j = match &sets.jammer {
+        Some(region) => match point(region, cell.rho_j, false) {
+            Some(q) => q,
+            None => return f64::NEG_INFINITY,
+        },
+        None => q_s,
+    };
+    (0..50)
+        .filter_map(|_| {
+            let p_s = r.random_range(cell.p_s.0..=cell.p_s.1);
+            let p_j = r.random_range(cell.p_j.0..=cell.p_j.1);
+            model.point(p_s, p_j, q_s, q_j).map(|p| p.value(price))
+        })
+        .fold(f64::NEG_INFINITY, f64::max)
 }
