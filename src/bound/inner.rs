@@ -17,7 +17,13 @@
 //! source's gain to D and in the jammer's gain to E, non-increasing in the source's gain to E;
 //! in GJT the jammer's power and gain to D are taken at their upper end where they feed the
 //! harvester (zeta) and at their lower end where they jam D. The bound is valid for the whole
-//! cell, so no sampling is involved; margins [`GAIN_MARGIN`], [`ZETA_MARGIN`],
+//! cell, so no sampling is involved. In GJT a second bound keeps one jammer power for both
+//! links (docs/bound.md, "The jammer's power (GJT)"): with the gains and zeta at their
+//! optimistic ends, `I_M - I_E_max = A(P_S, P_J) + B(P_J)` with
+//! `A = log2((P_S h_SD + P_J h_JD + N0/zeta) / (P_S h_SE + P_J h_JE + N0))` monotone in `P_J`
+//! (so at one end of it) and concave-bounded in `P_S`, and
+//! `B = log2((P_J h_JE + N0) / (P_J h_JD + N0/zeta))` concave-bounded in `P_J`; the cell keeps
+//! the smaller of the two bounds. Margins [`GAIN_MARGIN`], [`ZETA_MARGIN`],
 //! [`RATE_MARGIN`] and [`EH_MARGIN`] dominate the rounding of the point functions.
 //!
 //! Best-first search: the cell with the largest bound is split in the coordinate whose halves
