@@ -6,7 +6,7 @@ use super::prices::SearchOptions;
 use super::{gap, scheme_bound, SchemeBound};
 use crate::link::Scheme;
 use crate::mission::{Method, Mission};
-use crate::plan_file::SchemePlan;
+use crate::plan::SchemePlan;
 use serde::Serialize;
 
 /// One scheme's row.
@@ -15,7 +15,7 @@ pub struct BoundRow {
     pub scheme: Scheme,
     pub method: Method,
     pub upper_bound_bps_hz: f64,
-    pub(crate) plan_asr_bps_hz: f64,
+    pub plan_asr_bps_hz: f64,
     /// `(upper - plan) / upper`.
     pub gap: f64,
     pub lambda_s: f64,
@@ -24,10 +24,14 @@ pub struct BoundRow {
     pub seconds: f64,
     /// Seconds the planner took.
     pub plan_seconds: f64,
-    pub(crate) dual_estimate_bps_hz: f64,
+    pub dual_estimate_bps_hz: f64,
     pub evaluations: usize,
     pub(crate) inner_problems: usize,
     pub(crate) capped_inner_problems: usize,
+    /// The cell cap per inner problem of the final evaluation.
+    pub(crate) cell_cap: usize,
+    /// What the capped inner problems add to the bound at most (bits/s/Hz).
+    pub(crate) capped_cost_bps_hz: f64,
 }
 
 /// The JSON `uavsim bound --json` writes.
@@ -53,7 +57,31 @@ impl BoundRow {
             evaluations: bound.evaluations,
             inner_problems: bound.inner_problems,
             capped_inner_problems: bound.capped_inner_problems,
+            cell_cap: bound.cell_cap,
+            capped_cost_bps_hz: bound.capped_cost_bps_hz,
         }
+    }
+}
+
+impl BoundRow {
+    /// The plain-words note on the cell cap: what it is and what it costs the bound.
+    pub fn cap_note(&self) -> String {
+        let share = if self.upper_bound_bps_hz > 0.0 {
+            100.0 * self.capped_cost_bps_hz / self.upper_bound_bps_hz
+        } else {
+            0.0
+        };
+        format!(
+            "{:<7} note: {} of {} slot problems used up their budget of {} search cells before \
+             reaching the tolerance. The bound is still valid; those slots make it at most \
+             {:.4} bits/s/Hz ({:.2} % of the bound) higher than solving them exactly could.",
+            self.scheme,
+            self.capped_inner_problems,
+            self.inner_problems,
+            self.cell_cap,
+            self.capped_cost_bps_hz,
+            share
+        )
     }
 }
 
@@ -91,11 +119,7 @@ impl BoundReport {
                 r.seconds
             );
             if r.capped_inner_problems > 0 {
-                let _ = writeln!(
-                    s,
-                    "{:<7} {} of {} inner problems stopped at the cell cap: the bound is valid but looser",
-                    r.scheme, r.capped_inner_problems, r.inner_problems
-                );
+                let _ = writeln!(s, "{}", r.cap_note());
             }
         }
         s
