@@ -95,6 +95,55 @@ pub enum RateModel {
     Fixed,
     /// The genie reference: rates adapted to the realised channels, `[C_M - C_E]_+`.
     Adaptive,
+    /// Channel feedback from D (docs/model.md, "Channel feedback from D"): D sets its power
+    /// split EH-tight for its realised received power and S sends at the realised main rate
+    /// with the plan's eavesdropper margin; in an EH outage D harvests all and S sends nothing.
+    Feedback,
+    /// [`RateModel::Feedback`], but in an EH outage D decodes with zeta = 1 (and harvests
+    /// nothing), and S sends whenever that rate beats the margin.
+    FeedbackDecode,
+}
+
+impl RateModel {
+    /// With channel feedback from D, what D does in an EH outage; `None` for the modes
+    /// without feedback.
+    pub fn eh_outage_policy(self) -> Option<EhOutagePolicy> {
+        match self {
+            RateModel::Fixed | RateModel::Adaptive => None,
+            RateModel::Feedback => Some(EhOutagePolicy::HarvestFirst),
+            RateModel::FeedbackDecode => Some(EhOutagePolicy::Decode),
+        }
+    }
+
+    /// Whether D feeds its channel back (the two feedback modes).
+    pub fn is_feedback(self) -> bool {
+        self.eh_outage_policy().is_some()
+    }
+}
+
+/// With channel feedback, what D does in a slot whose realised received power cannot feed
+/// the harvester (`eta C < Psi_H`, an EH outage).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum EhOutagePolicy {
+    /// D harvests all (zeta = 0) and S sends nothing (the default).
+    HarvestFirst,
+    /// D decodes all (zeta = 1, nothing harvested) and S sends at that rate.
+    Decode,
+}
+
+/// One slot under channel feedback from D ([`LinkModel::feedback_split`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FeedbackSplit {
+    /// The power split D sets from its realised received power.
+    pub zeta: f64,
+    /// The realised main rate `C_M` under that split: the codeword rate S sends at
+    /// (bits/s/Hz).
+    pub main_bps_hz: f64,
+    /// Whether the received power feeds the harvester, `eta C >= Psi_H`.
+    pub eh_kept: bool,
+    /// Whether S may send: EH kept, or D decodes in an EH outage ([`EhOutagePolicy::Decode`]).
+    pub may_send: bool,
 }
 
 /// The fixed-rate wiretap code of one slot (docs/model.md, section 9): codeword rate `R_B` and
@@ -436,6 +485,33 @@ impl LinkModel {
     /// [`LinkModel::eh_tight_psr`] for a received power `C` (mW) before splitting.
     pub fn eh_tight_psr_for_received(&self, received_mw: f64) -> f64 {
         (1.0 - self.eh_threshold_mw / (self.eh_efficiency * received_mw)).max(0.0)
+    }
+
+    /// Channel feedback from D: from the realised gains of a slot, the EH-tight split
+    /// `zeta = 1 - Psi_H / (eta C)` where `eta C >= Psi_H` (else 0 or 1 by `policy`) and the
+    /// realised main rate under it, which S sends at (docs/model.md, "Channel feedback from D").
+    pub fn feedback_split(
+        &self,
+        scheme: Scheme,
+        p_s: f64,
+        p_j: f64,
+        h_sd: f64,
+        h_jd: f64,
+        policy: EhOutagePolicy,
+    ) -> FeedbackSplit {
+        let received = self.received_power_from_gains(scheme, p_s, p_j, h_sd, h_jd);
+        let eh_kept = self.eh_efficiency * received >= self.eh_threshold_mw;
+        let zeta = match (eh_kept, policy) {
+            (true, _) => self.eh_tight_psr_for_received(received),
+            (false, EhOutagePolicy::HarvestFirst) => 0.0,
+            (false, EhOutagePolicy::Decode) => 1.0,
+        };
+        FeedbackSplit {
+            zeta,
+            main_bps_hz: self.main_rate_from_gains(scheme, p_s, p_j, zeta, h_sd, h_jd),
+            eh_kept,
+            may_send: eh_kept || policy == EhOutagePolicy::Decode,
+        }
     }
 
     /// The received power at D before splitting from power gains, `P_S h_SD + P_J h_JD + N0`.

@@ -61,9 +61,11 @@ struct FlyArgs {
     /// Channel: `stochastic` (LoS/NLoS, excess loss, fading) or `average` (the mean channel).
     #[arg(long, value_name = "MODE", value_enum, default_value_t = ChannelMode::Stochastic)]
     channel: ChannelMode,
-    /// Rates: `fixed` (the plan's wiretap codes: connection and secrecy outages) or
-    /// `adaptive` (the genie reference, rates adapted to the realised channel); default: the
-    /// mission's `simulation.rates`.
+    /// Rates: `fixed` (the plan's wiretap codes: connection and secrecy outages), `adaptive`
+    /// (the genie reference, rates adapted to the realised channel), `feedback` (D feeds its
+    /// channel back: zeta and R_B set per slot, R_S = [R_B - r_E]_+; in an EH outage D
+    /// harvests all) or `feedback-decode` (the same, but in an EH outage D decodes with
+    /// zeta = 1); default: the mission's `simulation.rates`.
     #[arg(long, value_name = "MODEL", value_enum)]
     rates: Option<RateModel>,
 }
@@ -166,6 +168,11 @@ enum Command {
         /// Write one row per scheme and run.
         #[arg(long, value_name = "PER_RUN.csv")]
         csv: Option<PathBuf>,
+        /// With feedback rates: fly every scheme with its eavesdropper margin r_E re-set, per
+        /// slot, to the worst-point quantile of secrecy outage EPS (in (0, 1)), routes and
+        /// powers unchanged.
+        #[arg(long, value_name = "EPS")]
+        eve_margin_quantile: Option<f64>,
     },
     /// Plan all three schemes with the mission's method, fly them, print a table and write
     /// DIR/<mission>.plan.json and DIR/<mission>.summary.json.
@@ -299,7 +306,13 @@ fn run(cli: Cli) -> Result<()> {
             fly,
             json,
             csv,
-        } => fly_plan(&plan, &fly, json.as_deref(), csv.as_deref()),
+            eve_margin_quantile,
+        } => fly_plan(
+            &plan,
+            &fly,
+            (json.as_deref(), csv.as_deref()),
+            eve_margin_quantile,
+        ),
         Command::PlanAndFly {
             mission,
             fly,
@@ -399,15 +412,23 @@ fn bound(mission: &MissionArgs, scheme: SchemeChoice, json: Option<&Path>) -> Re
     Ok(())
 }
 
-fn fly_plan(plan: &Path, fly: &FlyArgs, json: Option<&Path>, csv: Option<&Path>) -> Result<()> {
+fn fly_plan(
+    plan: &Path,
+    fly: &FlyArgs,
+    (json, csv): (Option<&Path>, Option<&Path>),
+    eve_margin_quantile: Option<f64>,
+) -> Result<()> {
     uavsim::output::claim_stdout(&[("--json", json), ("--csv", csv)])?;
-    let file = PlanFile::read(plan)?;
+    let mut file = PlanFile::read(plan)?;
     file.check_feasible(
         &plan.display().to_string(),
         uavsim::plan::FLY_AUDIT_TOLERANCE,
     )?;
     uavsim::plan::warn_solver_failures(&file.schemes);
     let options = fly.options(&file.mission)?;
+    if let Some(eps) = eve_margin_quantile {
+        uavsim::sim::feedback::remargin_at_quantile(&file.mission, &mut file.schemes, options, eps)?;
+    }
     let mc = montecarlo::simulate(&file.mission, &file.schemes, options, true);
     out!("{}", mc.summary.to_text());
     if let Some(path) = json {

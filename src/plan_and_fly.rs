@@ -181,7 +181,9 @@ pub fn plan_schemes(
         })
         .collect::<Result<Vec<_>>>();
     progress.finish();
-    Ok(plans?.into_iter().flatten().collect())
+    let mut plans: Vec<SchemePlan> = plans?.into_iter().flatten().collect();
+    crate::plan::feedback::attach_predictions(mission, &mut plans);
+    Ok(plans)
 }
 
 /// The planning spinner of [`plan_schemes`]: hidden until [`PROGRESS_DELAY`] has passed (a

@@ -43,6 +43,8 @@ use crate::geom::Vec2;
 use crate::link::{LinkModel, Scheme, SlotDesign};
 use crate::mission::{Mission, SmallScale};
 
+pub mod feedback;
+
 /// Absolute tolerance of every numerical integral (probability units), on the sum of the
 /// panels' `|K15 - G7|` estimates (the K15 value returned is far more accurate).
 pub const INTEGRAL_TOLERANCE: f64 = 1e-10;

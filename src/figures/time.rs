@@ -213,6 +213,7 @@ fn leak_label(rates: RateModel) -> &'static str {
     match rates {
         RateModel::Fixed => "P(I_E > R_B - R_S) over runs (fixed codes)",
         RateModel::Adaptive => "P(I_E >= I_M) over runs (adaptive rates)",
+        RateModel::Feedback | RateModel::FeedbackDecode => "P(I_E > r_E) over runs (feedback)",
     }
 }
 

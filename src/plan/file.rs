@@ -119,6 +119,7 @@ impl PlanFile {
                 ));
             }
             check_codes(&origin, i, s)?;
+            check_eve_margins(&origin, i, s)?;
         }
         Ok(PlanFile { mission, ..file })
     }
@@ -156,6 +157,28 @@ fn check_codes(origin: &str, i: usize, s: &SchemePlan) -> Result<(), InputError>
         }
     }
     Ok(())
+}
+
+/// The optional feedback margins: absent, or one finite non-negative rate per slot.
+fn check_eve_margins(origin: &str, i: usize, s: &SchemePlan) -> Result<(), InputError> {
+    let m = &s.eve_margin_bps_hz;
+    if !m.is_empty() && m.len() != s.design.slots() {
+        return Err(InputError::new(
+            origin,
+            format!("schemes[{i}].eve_margin_bps_hz"),
+            format!("{} entries", m.len()),
+            format!("must be absent or have time.slots = {} entries", s.design.slots()),
+        ));
+    }
+    match m.iter().position(|r| !(r.is_finite() && *r >= 0.0)) {
+        Some(n) => Err(InputError::new(
+            origin,
+            format!("schemes[{i}].eve_margin_bps_hz[{n}]"),
+            m[n].to_string(),
+            "an eavesdropper margin must be a finite rate >= 0 (bits/s/Hz)",
+        )),
+        None => Ok(()),
+    }
 }
 
 /// The value at a deserializer's error path, as an [`InputError`] shows it: a short JSON text

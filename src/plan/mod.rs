@@ -23,6 +23,7 @@ pub mod baseline;
 pub mod conic;
 pub mod eh_aware;
 pub mod executor;
+pub mod feedback;
 mod file;
 pub mod history;
 pub mod multiplier;
@@ -94,6 +95,15 @@ pub struct SchemePlan {
     /// the plan's codes (docs/outage.md).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub reliability: Option<reliable::Reliability>,
+    /// The eavesdropper margin `r_E` per slot (bits/s/Hz) that the source keeps when flown with
+    /// channel feedback (`--rates feedback`); absent: derived from the plan
+    /// ([`feedback::plan_margins`]).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub eve_margin_bps_hz: Vec<f64>,
+    /// Planned for `simulation.rates = "feedback"`: the exact predictions of the plan flown
+    /// with feedback (docs/feedback.md).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub feedback: Option<feedback::FeedbackPrediction>,
 }
 
 impl SchemePlan {
@@ -134,6 +144,8 @@ impl SchemePlan {
             codeword_rate_bps_hz: rates.iter().map(|r| r.main_bps_hz).collect(),
             secrecy_rate_bps_hz: rates.iter().map(|r| r.secrecy_bps_hz).collect(),
             reliability: None,
+            eve_margin_bps_hz: Vec::new(),
+            feedback: None,
             harvested_mw: rates.iter().map(|r| r.harvested_mw).collect(),
             design,
         }

@@ -191,8 +191,10 @@ pub const PLANNED: [Quantity<PlannedSlotRecord>; 10] = [
 
 /// The quantities of a flown slot (the simulator's record), in MCAP field order after `run`,
 /// `slot` and `mission_time_s`. `secrecy_bps_hz` is the securely delivered rate of the slot
-/// (R_S when neither outage happens, with fixed rates).
-pub const FLOWN: [Quantity<FlownSlot>; 6] = [
+/// (R_S when neither outage happens, with fixed rates); `zeta`, `codeword_rate_bps_hz` and
+/// `secrecy_rate_bps_hz` are the split and the code the flight used (the plan's, or with
+/// feedback those set from D's realised channel).
+pub const FLOWN: [Quantity<FlownSlot>; 9] = [
     plotted("main_bps_hz", "I_M", Family::Rates, Shade::Full, |f| {
         f.main_bps_hz
     }),
@@ -222,6 +224,21 @@ pub const FLOWN: [Quantity<FlownSlot>; 6] = [
         Family::Outages,
         Shade::Light,
         |f| indicator(f.secrecy_outage),
+    ),
+    plotted("zeta", "ζ", Family::Zeta, Shade::Full, |f| f.zeta),
+    plotted(
+        "codeword_rate_bps_hz",
+        "R_B",
+        Family::Code,
+        Shade::Full,
+        |f| f.codeword_rate_bps_hz,
+    ),
+    plotted(
+        "secrecy_rate_bps_hz",
+        "R_S",
+        Family::Code,
+        Shade::Light,
+        |f| f.secrecy_rate_bps_hz,
     ),
 ];
 

@@ -17,7 +17,10 @@
 //! `C_E > R_B - R_S` (E learns part of the secret), and delivers `R_S` when neither happens,
 //! else 0. [`RateModel::Adaptive`] is the genie upper reference: the source adapts to the
 //! realised channels of the slot, delivers `[C_M - C_E]_+`, never misses D, and a transmitting
-//! slot with `C_E >= C_M` is a secrecy outage.
+//! slot with `C_E >= C_M` is a secrecy outage. With [`RateModel::Feedback`] (and
+//! [`RateModel::FeedbackDecode`]) D feeds its channel back: D sets zeta EH-tight for its
+//! realised received power and S sends at the realised `C_M` with `R_S = [C_M - r_E]_+`, `r_E`
+//! the slot's eavesdropper margin ([`crate::sim::feedback`]).
 //!
 //! **Random stream.** Run `r` of seed `s` draws from ChaCha8 seeded with `s` on stream `r`
 //! ([`run_rng`]): first the true eavesdropper (uniform in the disc of radius R_E around
@@ -70,8 +73,20 @@ pub struct FlownSlot {
     /// adaptive rates).
     pub connection_outage: bool,
     /// A transmitting slot whose secret leaked (fixed rates: `I_E > R_B - R_S`; adaptive
-    /// rates: `I_E >= I_M`).
+    /// rates: `I_E >= I_M`; feedback: `I_E > r_E`).
     pub secrecy_outage: bool,
+    /// The power split D used: the plan's zeta, or with feedback the one D set from its
+    /// realised received power.
+    #[serde(default)]
+    pub zeta: f64,
+    /// The codeword rate R_B the source used (bits/s/Hz): the plan's (fixed rates), or the
+    /// realised `I_M` (adaptive rates, feedback).
+    #[serde(default)]
+    pub codeword_rate_bps_hz: f64,
+    /// The secrecy rate R_S the source sent at, before any leak (bits/s/Hz): the plan's
+    /// (fixed rates), `[I_M - I_E]_+` (adaptive), `[I_M - r_E]_+` (feedback).
+    #[serde(default)]
+    pub secrecy_rate_bps_hz: f64,
 }
 
 impl FlownSlot {
@@ -94,6 +109,9 @@ impl FlownSlot {
             transmitting: true,
             connection_outage: false,
             secrecy_outage: true,
+            zeta: 0.5,
+            codeword_rate_bps_hz: main_bps_hz,
+            secrecy_rate_bps_hz: 0.5 * main_bps_hz,
         }
     }
 }
@@ -134,7 +152,8 @@ pub struct RealisedGains {
 }
 
 /// One slot's realised record from its design, its realised gains and its code, under the
-/// rate model `rates`.
+/// rate model `rates`. With feedback the margin is the nominal one, `I_E_max` of the mean
+/// channel (a [`Flight`] uses its plan's margins: [`crate::sim::feedback::evaluate_slot`]).
 pub fn evaluate_slot(
     link: &LinkModel,
     scheme: Scheme,
@@ -148,6 +167,10 @@ pub fn evaluate_slot(
     let main = link.main_rate_from_gains(scheme, s.p_s, s.p_j, s.zeta, h_sd, h_jd);
     let eve = link.eve_rate_from_gains(scheme, s.p_s, s.p_j, gains.source_eve, gains.jammer_eve);
     let harvested = link.harvested_from_gains(scheme, s.p_s, s.p_j, s.zeta, h_sd, h_jd);
+    if let Some(policy) = rates.eh_outage_policy() {
+        let margin = link.worst_case_eve_rate(scheme, s);
+        return crate::sim::feedback::evaluate_slot(link, scheme, slot, s, gains, margin, policy);
+    }
     let transmitting = code.transmits();
     let (connection_outage, secrecy_outage, secrecy) = match rates {
         RateModel::Fixed => {
@@ -160,7 +183,13 @@ pub fn evaluate_slot(
             };
             (connection, leak, delivered)
         }
-        RateModel::Adaptive => (false, eve >= main, (main - eve).max(0.0)),
+        RateModel::Adaptive | RateModel::Feedback | RateModel::FeedbackDecode => {
+            (false, eve >= main, (main - eve).max(0.0))
+        }
+    };
+    let (codeword, sent) = match rates {
+        RateModel::Fixed => (code.codeword_bps_hz, code.secrecy_bps_hz),
+        _ => (main, (main - eve).max(0.0)),
     };
     FlownSlot {
         slot,
@@ -172,6 +201,9 @@ pub fn evaluate_slot(
         transmitting,
         connection_outage: transmitting && connection_outage,
         secrecy_outage: transmitting && secrecy_outage,
+        zeta: s.zeta,
+        codeword_rate_bps_hz: codeword,
+        secrecy_rate_bps_hz: if transmitting { sent } else { 0.0 },
     }
 }
 
@@ -184,6 +216,8 @@ struct SlotGeometry {
     p_los_sd: f64,
     p_los_jd: f64,
     code: WiretapCode,
+    /// The eavesdropper margin r_E the source keeps with feedback (bits/s/Hz).
+    eve_margin_bps_hz: f64,
 }
 
 /// A design ready to be flown on a channel: the per-slot geometry precomputed.
@@ -206,7 +240,8 @@ pub struct Flight {
 
 impl Flight {
     /// Prepare `design` of `scheme` on `mission`, with the wiretap code `codes` (one per slot)
-    /// and the rate model `rates`, for flights on `channel`.
+    /// and the rate model `rates`, for flights on `channel`. The feedback margins are the
+    /// nominal ones, `I_E_max` of the mean channel ([`Flight::with_eve_margins`] sets others).
     pub fn new(
         mission: &Mission,
         scheme: Scheme,
@@ -230,6 +265,7 @@ impl Flight {
                     p_los_sd: channel.los_probability_at(d2_sd),
                     p_los_jd: channel.los_probability_at(d2_jd),
                     code,
+                    eve_margin_bps_hz: link.worst_case_eve_rate(scheme, &s),
                 }
             })
             .collect();
@@ -247,21 +283,52 @@ impl Flight {
         }
     }
 
-    /// A plan file's scheme: its design and its wiretap codes.
+    /// A plan file's scheme: its design and its wiretap codes; with feedback, its eavesdropper
+    /// margins ([`crate::plan::feedback::plan_margins`]).
     pub fn of_plan(
         mission: &Mission,
         plan: &crate::plan::SchemePlan,
         rates: RateModel,
         channel: Channel,
     ) -> Flight {
-        Flight::new(
+        let flight = Flight::new(
             mission,
             plan.scheme,
             &plan.design,
             &plan.codes(),
             rates,
             channel,
-        )
+        );
+        if rates.is_feedback() {
+            let model = crate::channel::outage::OutageModel {
+                link: flight.link,
+                channel,
+            };
+            let margins = crate::plan::feedback::plan_margins(&model, plan);
+            flight.with_eve_margins(&margins)
+        } else {
+            flight
+        }
+    }
+
+    /// The same flight with the eavesdropper margins `margins` (bits/s/Hz, one per slot), used
+    /// with feedback.
+    pub fn with_eve_margins(mut self, margins: &[f64]) -> Flight {
+        assert_eq!(margins.len(), self.slots.len(), "one margin per slot");
+        for (g, &m) in self.slots.iter_mut().zip(margins) {
+            g.eve_margin_bps_hz = m;
+        }
+        self
+    }
+
+    /// The eavesdropper margin of every slot (bits/s/Hz).
+    pub fn eve_margins(&self) -> Vec<f64> {
+        self.slots.iter().map(|g| g.eve_margin_bps_hz).collect()
+    }
+
+    /// The design of slot `n`.
+    pub fn slot_design(&self, n: usize) -> SlotDesign {
+        self.slots[n].design
     }
 
     /// [`Flight::new`] with the design's nominal code (made for the mean channel,
@@ -286,14 +353,21 @@ impl Flight {
         self.slots.len()
     }
 
-    /// Number of slots in which the source sends confidential data.
+    /// Number of slots in which the source sends confidential data (with feedback: may send,
+    /// [`Flight::transmitting`]).
     pub fn transmitting_slots(&self) -> usize {
-        self.slots.iter().filter(|g| g.code.transmits()).count()
+        (0..self.slots.len()).filter(|&n| self.transmitting(n)).count()
     }
 
-    /// Whether the source sends confidential data in slot `n`.
+    /// Whether the source sends confidential data in slot `n`: the plan's `R_S > 0`; with
+    /// feedback, whether it may (it radiates, `P_S > 0`; whether it does depends on the draw).
     pub fn transmitting(&self, n: usize) -> bool {
-        self.slots[n].code.transmits()
+        let g = &self.slots[n];
+        if self.rates.is_feedback() {
+            g.design.p_s > 0.0
+        } else {
+            g.code.transmits()
+        }
     }
 
     /// Fly every slot with the eavesdropper at `eve`, drawing from `rng`, and hand each slot's
@@ -315,9 +389,18 @@ impl Flight {
             let je = ch.draw_link(ch.los_probability_at(d2_je), ch.path_gain(d2_je), rng);
             let gains = gains_of(sd, jd, se, je);
             let (link, scheme) = (&self.link, self.scheme);
-            visit(evaluate_slot(
-                link, scheme, n, s, &gains, &g.code, self.rates,
-            ));
+            visit(match self.rates.eh_outage_policy() {
+                Some(policy) => crate::sim::feedback::evaluate_slot(
+                    link,
+                    scheme,
+                    n,
+                    s,
+                    &gains,
+                    g.eve_margin_bps_hz,
+                    policy,
+                ),
+                None => evaluate_slot(link, scheme, n, s, &gains, &g.code, self.rates),
+            });
         }
     }
 

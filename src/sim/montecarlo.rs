@@ -81,6 +81,12 @@ pub struct RunOutcome {
     pub eh_outage_probability: f64,
     pub average_harvested_mw: f64,
     pub harvested_energy_mj: f64,
+    /// Slots in which the source transmitted (with feedback it varies from run to run).
+    #[serde(skip)]
+    pub transmitting_slots: usize,
+    /// Transmitting slots whose secret leaked.
+    #[serde(skip)]
+    pub secrecy_outage_slots: usize,
 }
 
 /// Fly run `run` of `seed` and reduce it to its outcome (no allocation).
@@ -124,6 +130,8 @@ pub fn run_outcome_visiting(
         eh_outage_probability: eh_outages as f64 / n,
         average_harvested_mw: harvested_sum / n,
         harvested_energy_mj: harvested_sum * flight.slot_s,
+        transmitting_slots: transmitting,
+        secrecy_outage_slots: secrecy_outages,
     }
 }
 
@@ -325,6 +333,9 @@ pub struct SchemeSummary {
     /// (its `reliability`), for comparison with the measured ones.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub predicted: Option<Reliability>,
+    /// With feedback rates: the exact predictions of the flight (docs/feedback.md).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub predicted_feedback: Option<crate::plan::feedback::FeedbackPrediction>,
 }
 
 /// The channel the runs were flown on.
@@ -382,6 +393,18 @@ pub fn summarise_scheme(
     };
     let connection = shares(|o| o.connection_outage_probability);
     let outage = shares(|o| o.secrecy_outage_probability);
+    // With feedback the transmitting slots vary from run to run: the share over all runs is
+    // pooled from the counts (otherwise it is the mean of the per-run shares, the same value).
+    let pooled = |count: fn(&RunOutcome) -> usize, d: &Option<Distribution>| {
+        let tx: usize = outcomes.iter().map(|o| o.transmitting_slots).sum();
+        if !flight.rates.is_feedback() {
+            d.as_ref().map(|d| d.mean)
+        } else {
+            (tx > 0).then(|| outcomes.iter().map(count).sum::<usize>() as f64 / tx as f64)
+        }
+    };
+    let connection_share = pooled(|_| 0, &connection);
+    let secrecy_share = pooled(|o| o.secrecy_outage_slots, &outage);
     let eh = col(|o| o.eh_outage_probability);
     let harvested = col(|o| o.average_harvested_mw);
     let energy = col(|o| o.harvested_energy_mj);
@@ -394,8 +417,8 @@ pub fn summarise_scheme(
         realised_asr_ci95_bps_hz: asr.ci95,
         realised_asr_std_bps_hz: asr.std,
         realised_asr_percentiles_bps_hz: asr.percentiles,
-        connection_outage_probability: connection.as_ref().map(|d| d.mean),
-        secrecy_outage_probability: outage.as_ref().map(|d| d.mean),
+        connection_outage_probability: connection_share,
+        secrecy_outage_probability: secrecy_share,
         eh_outage_probability: eh.mean,
         average_harvested_mw: harvested.mean,
         planned_average_harvested_mw: flight.planned_average_harvested_mw,
@@ -411,6 +434,7 @@ pub fn summarise_scheme(
             harvested_energy_mj: energy,
         },
         predicted: None,
+        predicted_feedback: None,
     }
 }
 
@@ -473,7 +497,17 @@ pub fn simulate_keeping(
         .collect();
     let mut mc = simulate_flights_keeping(mission, &flights, options, progress, keep, kept);
     for (summary, plan) in mc.summary.schemes.iter_mut().zip(plans) {
-        summary.predicted = plan.reliability.clone();
+        // The fixed-rate codes' predictions do not apply to a flight with feedback.
+        if !options.rates.is_feedback() {
+            summary.predicted = plan.reliability.clone();
+        }
+    }
+    let model = crate::channel::outage::OutageModel {
+        link: mission.link_model(),
+        channel,
+    };
+    for (summary, (_, flight)) in mc.summary.schemes.iter_mut().zip(&flights) {
+        summary.predicted_feedback = crate::sim::feedback::predict(&model, flight);
     }
     mc
 }
@@ -588,6 +622,22 @@ impl Summary {
             );
         }
         for r in &self.schemes {
+            if let Some(p) = &r.predicted_feedback {
+                let _ = writeln!(
+                    s,
+                    "{:<6} predicted ({}): delivered {:.4}, conn.out 0, sec.out {:.4} (worst point {:.4}), EH out {:.4}, transmitting {:.1} of {} slots on average",
+                    r.scheme,
+                    r.rates,
+                    p.delivered_asr_bps_hz,
+                    p.secrecy_outage,
+                    p.secrecy_outage_worst,
+                    p.eh_outage,
+                    p.transmitting_slots,
+                    r.slots
+                );
+            }
+        }
+        for r in &self.schemes {
             if let Some(p) = &r.predicted {
                 let _ = writeln!(
                     s,
@@ -608,6 +658,15 @@ impl Summary {
              conn.out, sec.out = outage shares of the transmitting slots; EH out = share of \
              slots below Psi_H"
         );
+        if self.schemes.iter().any(|r| r.predicted_feedback.is_some()) {
+            let _ = writeln!(
+                s,
+                "feedback: D sets zeta from its realised received power and S sends at the \
+                 realised I_M with R_S = [I_M - r_E]_+ (r_E the plan's eavesdropper margin); \
+                 sec.out = share of the transmitting slots with I_E > r_E, pooled over runs; \
+                 predicted = exact (docs/feedback.md)"
+            );
+        }
         s
     }
 }

@@ -3,6 +3,7 @@
 mod calibration;
 mod determinism;
 mod draws;
+mod feedback;
 mod hand;
 mod robustness;
 mod stochastic;

@@ -64,7 +64,8 @@ PLANNED_FIELDS = [
 ]
 FLOWN_FIELDS = [
     "run", "slot", "mission_time_s", "main_bps_hz", "eve_bps_hz", "secrecy_bps_hz",
-    "harvested_mw", "connection_outage", "secrecy_outage", "transmitting", "los_source_destination", "los_jammer_destination",
+    "harvested_mw", "connection_outage", "secrecy_outage", "zeta", "codeword_rate_bps_hz",
+    "secrecy_rate_bps_hz", "transmitting", "los_source_destination", "los_jammer_destination",
     "los_source_eve", "los_jammer_eve", "eve_x", "eve_y",
 ]
 LINKS = ["source_destination", "source_eve", "jammer_destination", "jammer_eve"]
@@ -77,7 +78,8 @@ PLANNED_SYMBOLS = {"P_S": "p_s_mw", "P_J": "p_j_mw", "ζ": "zeta", "I_M": "main_
                    "R_S": "secrecy_rate_bps_hz"}
 FLOWN_SYMBOLS = {"I_M": "main_bps_hz", "I_E": "eve_bps_hz", "secrecy rate": "secrecy_bps_hz",
                  "E_H": "harvested_mw", "connection outage": "connection_outage",
-                 "secrecy outage": "secrecy_outage"}
+                 "secrecy outage": "secrecy_outage", "ζ": "zeta", "R_B": "codeword_rate_bps_hz",
+                 "R_S": "secrecy_rate_bps_hz"}
 SERIES_NAME = re.compile(r"^(?P<symbol>.+) · (?P<scheme>FUJ|GJT|WoJ) · (?P<source>plan|run \d+)$")
 
 # Relative tolerance for values the Rust link model and the numpy yardstick compute
