@@ -427,7 +427,12 @@ fn fly_plan(
     uavsim::plan::warn_solver_failures(&file.schemes);
     let options = fly.options(&file.mission)?;
     if let Some(eps) = eve_margin_quantile {
-        uavsim::sim::feedback::remargin_at_quantile(&file.mission, &mut file.schemes, options, eps)?;
+        uavsim::sim::feedback::remargin_at_quantile(
+            &file.mission,
+            &mut file.schemes,
+            options,
+            eps,
+        )?;
     }
     let mc = montecarlo::simulate(&file.mission, &file.schemes, options, true);
     out!("{}", mc.summary.to_text());

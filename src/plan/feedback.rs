@@ -44,7 +44,12 @@ pub fn nominal_margins(link: &LinkModel, scheme: Scheme, design: &Design) -> Vec
 /// Margins at the worst point of the disc: per slot the exact `1 - eps` quantile of `C_E`
 /// bound ([`crate::channel::outage::WorstEve::rate_quantile`]), so that the secrecy outage is
 /// at most `eps` wherever E is in the disc. The design is not changed.
-pub fn quantile_margins(model: &OutageModel, scheme: Scheme, design: &Design, eps: f64) -> Vec<f64> {
+pub fn quantile_margins(
+    model: &OutageModel,
+    scheme: Scheme,
+    design: &Design,
+    eps: f64,
+) -> Vec<f64> {
     (0..design.slots())
         .into_par_iter()
         .map(|n| {
@@ -63,7 +68,8 @@ pub fn plan_margins(model: &OutageModel, plan: &SchemePlan) -> Vec<f64> {
     }
     let planned = plan.reliability.as_ref().and_then(|r| {
         let t = &r.targets;
-        t.secrecy_outage_max.map(|eps| eps * (1.0 - t.outage_margin))
+        t.secrecy_outage_max
+            .map(|eps| eps * (1.0 - t.outage_margin))
     });
     match planned {
         Some(eps) => quantile_margins(model, plan.scheme, &plan.design, eps),
@@ -173,7 +179,11 @@ pub fn summarise(policy: EhOutagePolicy, slots: Vec<FeedbackSlotPrediction>) -> 
     let tx: f64 = slots.iter().map(|s| s.transmit_probability).sum();
     let share = |p: fn(&FeedbackSlotPrediction) -> f64| {
         if tx > 0.0 {
-            slots.iter().map(|s| s.transmit_probability * p(s)).sum::<f64>() / tx
+            slots
+                .iter()
+                .map(|s| s.transmit_probability * p(s))
+                .sum::<f64>()
+                / tx
         } else {
             0.0
         }
@@ -200,6 +210,8 @@ pub fn attach_predictions(mission: &crate::mission::Mission, plans: &mut [Scheme
     let model = OutageModel::new(mission, crate::channel::ChannelMode::Stochastic);
     for p in plans.iter_mut() {
         let margins = plan_margins(&model, p);
-        p.feedback = Some(predict_design(&model, p.scheme, &p.design, &margins, policy));
+        p.feedback = Some(predict_design(
+            &model, p.scheme, &p.design, &margins, policy,
+        ));
     }
 }

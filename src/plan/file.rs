@@ -167,7 +167,10 @@ fn check_eve_margins(origin: &str, i: usize, s: &SchemePlan) -> Result<(), Input
             origin,
             format!("schemes[{i}].eve_margin_bps_hz"),
             format!("{} entries", m.len()),
-            format!("must be absent or have time.slots = {} entries", s.design.slots()),
+            format!(
+                "must be absent or have time.slots = {} entries",
+                s.design.slots()
+            ),
         ));
     }
     match m.iter().position(|r| !(r.is_finite() && *r >= 0.0)) {

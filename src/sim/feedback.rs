@@ -68,7 +68,15 @@ pub fn predict(model: &OutageModel, flight: &Flight) -> Option<FeedbackPredictio
     let margins = flight.eve_margins();
     let slots: Vec<FeedbackSlotPrediction> = (0..flight.slots())
         .into_par_iter()
-        .map(|n| predict_slot(model, flight.scheme, &flight.slot_design(n), margins[n], policy))
+        .map(|n| {
+            predict_slot(
+                model,
+                flight.scheme,
+                &flight.slot_design(n),
+                margins[n],
+                policy,
+            )
+        })
         .collect();
     Some(summarise(policy, slots))
 }
@@ -83,7 +91,12 @@ pub fn remargin_at_quantile(
     eps: f64,
 ) -> Result<(), crate::error::InputError> {
     let flag = |rule: &str| {
-        crate::error::InputError::new("command line", "--eve-margin-quantile", eps.to_string(), rule)
+        crate::error::InputError::new(
+            "command line",
+            "--eve-margin-quantile",
+            eps.to_string(),
+            rule,
+        )
     };
     if !(eps > 0.0 && eps < 1.0) {
         return Err(flag("must be a probability strictly between 0 and 1"));
@@ -100,4 +113,3 @@ pub fn remargin_at_quantile(
     }
     Ok(())
 }
-

@@ -356,7 +356,9 @@ impl Flight {
     /// Number of slots in which the source sends confidential data (with feedback: may send,
     /// [`Flight::transmitting`]).
     pub fn transmitting_slots(&self) -> usize {
-        (0..self.slots.len()).filter(|&n| self.transmitting(n)).count()
+        (0..self.slots.len())
+            .filter(|&n| self.transmitting(n))
+            .count()
     }
 
     /// Whether the source sends confidential data in slot `n`: the plan's `R_S > 0`; with

@@ -10,8 +10,8 @@ use uavsim::channel::outage::{Component, EveLaws, GainLaw, OutageModel, Shape, S
 use uavsim::channel::{Channel, ChannelMode};
 use uavsim::link::{EhOutagePolicy, LinkModel, RateModel, Scheme};
 use uavsim::mission::{Method, Mission};
-use uavsim::plan::{plan_scheme, SchemePlan};
 use uavsim::plan::feedback::{quantile_margins, FeedbackPrediction};
+use uavsim::plan::{plan_scheme, SchemePlan};
 use uavsim::sim::feedback::predict;
 use uavsim::sim::flight::Flight;
 use uavsim::sim::montecarlo::{simulate_flights, MonteCarloOptions, SchemeSummary};
@@ -146,7 +146,7 @@ fn simpson(g: impl Fn(f64) -> f64, a: f64, b: f64, n: usize) -> f64 {
 fn jammed_schemes_match_the_closed_form_over_the_jammer_gain() {
     let link = link_with_threshold(1e-30);
     let n0 = link.noise_mw;
-    let (p_s, p_j, r) = (1.5, 0.7, 1.3);
+    let (p_s, p_j, r): (f64, f64, f64) = (1.5, 0.7, 1.3);
     let (c_x, c_y) = (50.0 * n0 / p_s, 20.0 * n0 / p_j);
     let laws = SlotLaws {
         link,
@@ -162,7 +162,9 @@ fn jammed_schemes_match_the_closed_form_over_the_jammer_gain() {
     let gjt = over_v(&|v| p_s * c_x / (p_j * c_y * v + n0));
     let fuj = closed(p_s * c_x / n0);
     for (scheme, want) in [(Scheme::Gjt, gjt), (Scheme::Fuj, fuj)] {
-        let got = laws.feedback(&slot(scheme, p_s, p_j, r)).expected_rate_bps_hz;
+        let got = laws
+            .feedback(&slot(scheme, p_s, p_j, r))
+            .expected_rate_bps_hz;
         println!("{scheme}: {got:.10} vs {want:.10}");
         assert!((got - want).abs() < 1e-7, "{scheme}: {got} vs {want}");
     }
@@ -174,7 +176,7 @@ fn jammed_schemes_match_the_closed_form_over_the_jammer_gain() {
 fn binding_eh_threshold_matches_an_independent_quadrature() {
     let link = link_with_threshold(0.01);
     let (n0, eta, psi) = (link.noise_mw, link.eh_efficiency, link.eh_threshold_mw);
-    let (p_s, c, r) = (2.0, 0.008, 0.8);
+    let (p_s, c, r): (f64, f64, f64) = (2.0, 0.008, 0.8);
     let laws = SlotLaws {
         link,
         source_destination: rayleigh(c),
@@ -348,7 +350,11 @@ fn nominal_plans_flown_with_feedback_match_the_exact_predictions() {
     for (s, p) in fly(&m, &plans, RateModel::Feedback, Some(&at_quantile)) {
         report.push(compare("95% worst-point margin", &s, &p));
         // The worst-point margin bounds the outage at every point of the disc.
-        assert!(p.secrecy_outage_worst <= 0.05 + 1e-9, "{}", report.last().unwrap());
+        assert!(
+            p.secrecy_outage_worst <= 0.05 + 1e-9,
+            "{}",
+            report.last().unwrap()
+        );
     }
     println!("{}", report.join("\n"));
 }
@@ -400,12 +406,24 @@ fn average_channel_delivers_the_plan_exactly() {
             .sum::<f64>()
             / p.design.slots() as f64;
         assert!((prediction.delivered_asr_bps_hz - tight).abs() < 1e-9);
-        assert!(tight >= p.asr_bps_hz - 1e-9, "{}: {tight} < {}", p.scheme, p.asr_bps_hz);
+        assert!(
+            tight >= p.asr_bps_hz - 1e-9,
+            "{}: {tight} < {}",
+            p.scheme,
+            p.asr_bps_hz
+        );
         for run in 0..20 {
             let f = flight.flown_run(3, run);
             let asr = f.slots.iter().map(|s| s.secrecy_bps_hz).sum::<f64>() / f.slots.len() as f64;
-            assert!((asr - tight).abs() < 1e-9, "{}: run {run}: {asr} vs {tight}", p.scheme);
-            assert!(f.slots.iter().all(|s| !s.secrecy_outage && !s.connection_outage));
+            assert!(
+                (asr - tight).abs() < 1e-9,
+                "{}: run {run}: {asr} vs {tight}",
+                p.scheme
+            );
+            assert!(f
+                .slots
+                .iter()
+                .all(|s| !s.secrecy_outage && !s.connection_outage));
         }
         assert_eq!(prediction.secrecy_outage_worst, 0.0);
     }
@@ -497,7 +515,14 @@ fn bad_margin_quantiles_are_refused() {
     assert!(made.status.success());
     for (rates, eps) in [("feedback", "0"), ("feedback", "1.5"), ("fixed", "0.05")] {
         let out = Command::new(env!("CARGO_BIN_EXE_uavsim"))
-            .args(["fly", plan.to_str().unwrap(), "--runs", "10", "--rates", rates])
+            .args([
+                "fly",
+                plan.to_str().unwrap(),
+                "--runs",
+                "10",
+                "--rates",
+                rates,
+            ])
             .args(["--eve-margin-quantile", eps])
             .output()
             .unwrap();

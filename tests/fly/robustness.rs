@@ -186,7 +186,7 @@ fn average_channel_monte_carlo_has_no_outages_and_keeps_the_plan_in_every_run() 
         .iter()
         .map(|&s| plan_scheme(&m, s, Method::Baseline).unwrap())
         .collect();
-    for rates in [RateModel::Fixed, RateModel::Adaptive] {
+    for rates in [RateModel::Fixed, RateModel::Adaptive, RateModel::Feedback] {
         let options = MonteCarloOptions {
             runs: 500,
             seed: 4,
@@ -214,8 +214,10 @@ fn average_channel_monte_carlo_has_no_outages_and_keeps_the_plan_in_every_run() 
             );
             for o in runs {
                 match rates {
-                    // Fixed codes deliver exactly R_S in every slot: the plan's ASR.
-                    RateModel::Fixed => assert!(
+                    // Fixed codes deliver exactly R_S in every slot: the plan's ASR; with
+                    // feedback D's received power is the planned one, so its EH-tight zeta
+                    // and rate are the plan's too.
+                    RateModel::Fixed | RateModel::Feedback | RateModel::FeedbackDecode => assert!(
                         (o.asr_bps_hz - plan.asr_bps_hz).abs() <= 1e-12,
                         "{scheme} run {}: {} vs {}",
                         o.run,

@@ -157,7 +157,10 @@ impl SlotLaws {
         // EH kept: [x0, inf) with x0 the first x >= x_eh that beats the margin.
         let mut regions = Vec::with_capacity(2);
         if x_eh.is_finite() {
-            regions.push((first_sending(x_eh, f64::INFINITY, start, &sends), f64::INFINITY));
+            regions.push((
+                first_sending(x_eh, f64::INFINITY, start, &sends),
+                f64::INFINITY,
+            ));
         }
         // Decode policy below the EH boundary (zeta = 1).
         if f.policy == EhOutagePolicy::Decode && x_eh > 0.0 {
@@ -188,7 +191,13 @@ fn first_sending(lo: f64, hi: f64, start: f64, sends: &impl Fn(f64) -> bool) -> 
     if lo >= hi || sends(lo) {
         return lo.min(hi);
     }
-    let below_hi = |x: f64| if hi.is_finite() { x.min(hi * (1.0 - f64::EPSILON)) } else { x };
+    let below_hi = |x: f64| {
+        if hi.is_finite() {
+            x.min(hi * (1.0 - f64::EPSILON))
+        } else {
+            x
+        }
+    };
     let mut x = below_hi(start.max(lo));
     let (mut bottom, mut top) = (lo, None);
     if x > lo && sends(x) {
@@ -222,7 +231,14 @@ fn first_sending(lo: f64, hi: f64, start: f64, sends: &impl Fn(f64) -> bool) -> 
         return hi;
     };
     let g = |x: f64| if sends(x) { 1.0 } else { -1.0 };
-    brent_root(g, bottom, top, -1.0, 1.0, THRESHOLD_RELATIVE_TOLERANCE * top)
+    brent_root(
+        g,
+        bottom,
+        top,
+        -1.0,
+        1.0,
+        THRESHOLD_RELATIVE_TOLERANCE * top,
+    )
 }
 
 /// `E[g(X)]` for `X ~ law` continuous, `g` smooth on `(0, inf)` but for a kink near `kink`
