@@ -40,6 +40,7 @@
 //!     banded.rs                     the interior-point method for programs banded in the slots
 //!     executor.rs, history.rs       audit / accept / record of every step; typed history
 //!     multiplier.rs                 budget-multiplier bisection
+//!     feedback.rs                   channel feedback from D: margins, exact predictions
 //!   sim/                          the simulator: flight (fly-through), Monte Carlo and summary
 //!   report.rs                     what `uavsim check` prints
 //!   bound/                        the certified upper bound on (P1)'s optimum: reachable sets,

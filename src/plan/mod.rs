@@ -13,6 +13,8 @@
 //!   constraints as cones), [`multiplier`] (budget-multiplier bisection), [`executor`] (the
 //!   one place that audits, accepts or rejects a candidate and records it) and [`history`]
 //!   (the typed history).
+//! - [`feedback`]: channel feedback from D (`--rates feedback`): the eavesdropper margins a plan
+//!   flies with and the exact predictions of its flight (docs/feedback.md).
 //! - [`SchemePlan`] / [`PlanFile`]: what a planner returns and `uavsim plan` writes: the design,
 //!   its true ASR and smooth objective, the iteration history and the audit.
 //!

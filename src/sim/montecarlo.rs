@@ -5,6 +5,8 @@
 //! - realised ASR `(1/N) sum_n S[n]`, `S[n] = [I_M - I_E]_+` in transmitting slots, else 0;
 //! - secrecy outage probability `#{transmitting n: I_E >= I_M} / T_x` (undefined when
 //!   `T_x = 0`; `T_x` depends only on the plan, so it is then undefined for every run);
+//!   With channel feedback ([`crate::sim::feedback`]) the transmitting slots vary from run to
+//!   run; the summary's share is then pooled over all runs' transmitting slots.
 //! - EH outage probability `#{n: E_H[n] < Psi_H (1 - EH_OUTAGE_RELATIVE_TOLERANCE)} / N`
 //!   (a plan makes EH tight, so `E_H = Psi_H` up to rounding in many slots: without the
 //!   tolerance the mean channel would show rounding noise as outages);

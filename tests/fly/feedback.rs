@@ -5,7 +5,7 @@
 use super::mission_with;
 use std::path::PathBuf;
 use std::process::Command;
-use uavsim::channel::outage::feedback::{FeedbackSlot, FEEDBACK_TOLERANCE};
+use uavsim::channel::outage::feedback::FeedbackSlot;
 use uavsim::channel::outage::{Component, EveLaws, GainLaw, OutageModel, Shape, SlotLaws};
 use uavsim::channel::{Channel, ChannelMode};
 use uavsim::link::{EhOutagePolicy, LinkModel, RateModel, Scheme};
@@ -239,7 +239,6 @@ fn binding_eh_threshold_matches_an_independent_quadrature() {
         assert!((f.transmit_probability - want_tx).abs() < 1e-9);
         assert!((f.eh_outage - (1.0 - (-x_eh / c).exp())).abs() < 1e-12);
     }
-    assert!(FEEDBACK_TOLERANCE <= 1e-9);
 }
 
 /// The standard error of a measured mean (its 95% interval's half width / 1.96).
@@ -296,12 +295,15 @@ fn nominal_plans(m: &Mission) -> Vec<SchemePlan> {
         .collect()
 }
 
+/// A rule that re-margins a plan (one margin per slot).
+type MarginRule<'a> = &'a dyn Fn(&SchemePlan) -> Vec<f64>;
+
 /// Fly `plans` with feedback (`rates`), their margins replaced by `margins` when given.
 fn fly(
     m: &Mission,
     plans: &[SchemePlan],
     rates: RateModel,
-    margins: Option<&dyn Fn(&SchemePlan) -> Vec<f64>>,
+    margins: Option<MarginRule>,
 ) -> Vec<(SchemeSummary, FeedbackPrediction)> {
     let channel = Channel::new(m, ChannelMode::Stochastic);
     let model = OutageModel {

@@ -1,6 +1,6 @@
 //! Exact laws of one slot under channel feedback from D (docs/model.md, "Channel feedback from
 //! D"; docs/feedback.md): no Monte Carlo, the simulator's own gain laws ([`GainLaw`]) and the
-//! link model's forward formulas ([`LinkModel::feedback_split`]).
+//! link model's forward formulas ([`crate::link::LinkModel::feedback_split`]).
 //!
 //! In slot n, with realised gains `X = h_SD`, `Y = h_JD` (independent two-component mixtures),
 //! D receives `C = P_S X + P_J Y + N0` (the jammer's term where it transmits), sets
@@ -68,7 +68,7 @@ fn sent(laws: &SlotLaws, f: &FeedbackSlot, x: f64, y: f64) -> Option<f64> {
         .link
         .feedback_split(f.scheme, f.p_s, f.p_j, x, y, f.policy);
     (split.may_send && split.main_bps_hz > f.margin_bps_hz)
-        .then(|| split.main_bps_hz - f.margin_bps_hz)
+        .then_some(split.main_bps_hz - f.margin_bps_hz)
 }
 
 impl SlotLaws {
