@@ -533,3 +533,59 @@ fn bad_margin_quantiles_are_refused() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// The margins a plan flies with are the redundancy its own code carries where it transmits:
+/// `I_E_max` for a nominal plan, the planned worst-point quantile for a plan made with a
+/// secrecy target; a stored `eve_margin_bps_hz` wins.
+#[test]
+fn plans_fly_with_the_margins_their_codes_were_made_with() {
+    use uavsim::plan::feedback::plan_margins;
+    for sets in [&[][..], &["planner.secrecy_outage_max=0.05"][..]] {
+        let m = mission_with(sets);
+        let model = OutageModel::new(&m, ChannelMode::Stochastic);
+        let mut plan = plan_scheme(&m, Scheme::Fuj, Method::EhAware).unwrap();
+        let margins = plan_margins(&model, &plan);
+        let mut compared = 0;
+        for (n, c) in plan.codes().iter().enumerate() {
+            if c.transmits() {
+                let d = (margins[n] - c.redundancy_bps_hz()).abs();
+                assert!(
+                    d < 1e-9,
+                    "{sets:?} slot {n}: {} vs {}",
+                    margins[n],
+                    c.redundancy_bps_hz()
+                );
+                compared += 1;
+            }
+        }
+        assert!(
+            compared > 20,
+            "{sets:?}: only {compared} transmitting slots"
+        );
+        plan.eve_margin_bps_hz = vec![0.5; plan.design.slots()];
+        assert_eq!(plan_margins(&model, &plan), vec![0.5; plan.design.slots()]);
+    }
+}
+
+/// A stored margin array of the wrong length or with a negative or non-finite entry is bad
+/// input naming the key.
+#[test]
+fn bad_stored_margins_are_refused() {
+    let m = mission_with(&["planner.method=\"baseline\""]);
+    let plan = plan_scheme(&m, Scheme::Woj, Method::Baseline).unwrap();
+    let file = uavsim::plan::PlanFile::new(m, vec![plan]);
+    let dir = std::env::temp_dir().join(format!("uavsim-fly-margins-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let mut json: serde_json::Value = serde_json::to_value(&file).unwrap();
+    for (bad, key) in [
+        (serde_json::json!([0.1, 0.2]), "eve_margin_bps_hz"),
+        (serde_json::json!(vec![-0.1; 100]), "eve_margin_bps_hz[0]"),
+    ] {
+        json["schemes"][0]["eve_margin_bps_hz"] = bad;
+        let path = dir.join("bad.json");
+        std::fs::write(&path, serde_json::to_vec(&json).unwrap()).unwrap();
+        let err = uavsim::plan::PlanFile::read(&path).unwrap_err().to_string();
+        assert!(err.contains(key), "{err}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
