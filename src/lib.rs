@@ -44,6 +44,7 @@
 //!     eh_aware/                     power step, joint trust-region step, mode search
 //!     reliable.rs                   plans with outage targets
 //!     route.rs, executor.rs         route constraints as cones; audit / accept / record
+//!     feedback.rs                   channel feedback from D: margins, exact predictions
 //!   sim/                          the simulator: flight (fly-through), Monte Carlo and summary
 //!   report.rs                     what `uavsim check` prints
 //!   bound/                        the certified upper bound on (P1)'s optimum: reachable sets,

@@ -43,6 +43,8 @@ use crate::geom::Vec2;
 use crate::link::{LinkModel, Scheme, SlotDesign};
 use crate::mission::{Mission, SmallScale};
 
+pub mod feedback;
+
 /// Absolute tolerance of every numerical integral (probability units), on the sum of the
 /// panels' `|K15 - G7|` estimates (the K15 value returned is far more accurate).
 pub(crate) const INTEGRAL_TOLERANCE: f64 = 1e-10;
@@ -62,7 +64,7 @@ const BRACKET_STEPS: usize = 200;
 
 /// The unit law of one mixture component.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) enum Shape {
+pub enum Shape {
     /// A point mass at 1 (fading `none`, or the average channel).
     Point,
     /// `|g|^2 ~ Exp(1)` (Rayleigh, NLoS).
@@ -76,7 +78,7 @@ pub(crate) enum Shape {
 pub struct Component {
     pub weight: f64,
     pub scale: f64,
-    pub(crate) shape: Shape,
+    pub shape: Shape,
 }
 
 /// Which probability of `X` against a threshold.

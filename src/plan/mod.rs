@@ -14,6 +14,8 @@
 //! - Shared by the methods: [`context`] (the planning context), [`route`] (the route
 //!   constraints C6-C15 as cones, for the trajectory blocks) and [`executor`] (the one place
 //!   that audits, accepts or rejects a candidate and records it).
+//! - [`feedback`]: channel feedback from D (`--rates feedback`): the eavesdropper margins a plan
+//!   flies with and the exact predictions of its flight (docs/feedback.md).
 //!
 //! The general optimisation layer the methods build on (the conic builder over Clarabel, the
 //! banded interior-point method, budget-multiplier bisection) is `crate::solve`; what a
@@ -25,6 +27,7 @@ pub mod baseline;
 pub mod context;
 pub mod eh_aware;
 pub(crate) mod executor;
+pub mod feedback;
 pub mod paper;
 pub(crate) mod reliable;
 pub mod route;

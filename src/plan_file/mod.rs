@@ -16,7 +16,7 @@ pub use history::{Block, ConicStatus, HistoryEntry, PlanStatus, StepStatus};
 
 use crate::audit::{audit, Audit};
 use crate::design::Design;
-use crate::link::{LinkModel, Scheme, WiretapCode};
+use crate::link::{EhOutagePolicy, LinkModel, Scheme, WiretapCode};
 use crate::mission::{Method, Mission, OutageTargets};
 use serde::{Deserialize, Serialize};
 
@@ -68,6 +68,15 @@ pub struct SchemePlan {
     /// the plan's codes (docs/outage.md).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub reliability: Option<Reliability>,
+    /// The eavesdropper margin `r_E` per slot (bits/s/Hz) that the source keeps when flown with
+    /// channel feedback (`--rates feedback`); absent: derived from the plan
+    /// (`plan::feedback::plan_margins`).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub eve_margin_bps_hz: Vec<f64>,
+    /// Planned for `simulation.rates = "feedback"`: the exact predictions of the plan flown
+    /// with feedback (docs/feedback.md).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub feedback: Option<FeedbackPrediction>,
 }
 
 impl SchemePlan {
@@ -108,6 +117,8 @@ impl SchemePlan {
             codeword_rate_bps_hz: rates.iter().map(|r| r.main_bps_hz).collect(),
             secrecy_rate_bps_hz: rates.iter().map(|r| r.secrecy_bps_hz).collect(),
             reliability: None,
+            eve_margin_bps_hz: Vec::new(),
+            feedback: None,
             harvested_mw: rates.iter().map(|r| r.harvested_mw).collect(),
             design,
         }
@@ -143,4 +154,43 @@ pub struct Reliability {
     /// the mean-channel zeta, so it does not try to meet the EH target).
     pub backoff_delivered_asr_bps_hz: f64,
     pub backoff_eh_outage: f64,
+}
+
+/// The exact predictions of one slot flown with feedback.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct FeedbackSlotPrediction {
+    /// The eavesdropper margin r_E (bits/s/Hz).
+    pub eve_margin_bps_hz: f64,
+    /// `E[(C_M - r_E)_+ ; S may send]` (bits/s/Hz).
+    pub expected_rate_bps_hz: f64,
+    /// Probability that the source transmits (`R_S > 0`).
+    pub transmit_probability: f64,
+    /// `P(eta C < Psi_H)`.
+    pub eh_outage: f64,
+    /// `P(C_E > r_E)` bounded over the disc (its worst point).
+    pub secrecy_outage_worst: f64,
+    /// `P(C_E > r_E)` for E uniform in the disc.
+    pub secrecy_outage: f64,
+    /// The securely delivered rate `expected_rate (1 - secrecy_outage)` (bits/s/Hz).
+    pub delivered_bps_hz: f64,
+}
+
+/// The exact predictions of a flight with feedback (the plan file's `feedback`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FeedbackPrediction {
+    /// What D does in an EH outage.
+    pub policy: EhOutagePolicy,
+    /// Securely delivered ASR `(1/N) sum rate_n (1 - p_n)` (bits/s/Hz), E uniform in the disc.
+    pub delivered_asr_bps_hz: f64,
+    /// Share of all slots with `eta C < Psi_H`.
+    pub eh_outage: f64,
+    /// Share of transmitting slots whose secret leaks, E uniform in the disc.
+    pub secrecy_outage: f64,
+    /// The same at the worst point of the disc (an upper bound).
+    pub secrecy_outage_worst: f64,
+    /// Always 0: the source sends at the rate D measured.
+    pub connection_outage: f64,
+    /// Expected number of transmitting slots, `sum_n tx_n`.
+    pub transmitting_slots: f64,
+    pub slots: Vec<FeedbackSlotPrediction>,
 }

@@ -165,6 +165,7 @@ pub(crate) fn wire_type(value: Value) -> encoding::WireType {
 mod tests {
     use super::*;
     use crate::link::{Scheme, SlotRates};
+    use prost::encoding::WireType;
 
     fn planned() -> PlannedSlotRecord {
         PlannedSlotRecord {

@@ -255,12 +255,12 @@ impl Default for JointSolvers {
 /// The settings of a [`polish`] run.
 #[derive(Debug, Clone)]
 pub struct PolishSettings {
-    pub(crate) max_steps: usize,
+    pub max_steps: usize,
     /// A step is accepted when it raises the objective by more than this (bits/s/Hz).
-    pub(crate) min_gain: f64,
+    pub min_gain: f64,
     /// The loop stops when the model predicts less than this (bits/s/Hz).
-    pub(crate) stop_gain: f64,
-    pub(crate) audit_tolerance: f64,
+    pub stop_gain: f64,
+    pub audit_tolerance: f64,
     /// The solvers of every joint step.
     pub solvers: JointSolvers,
     /// The slots that move (`None`: all).
