@@ -92,7 +92,7 @@ pub fn check_report(m: &Mission) -> CheckReport {
     let baseline = Scheme::all()
         .iter()
         .map(|&scheme| {
-            let design = baseline(&Planning::nominal(&m), scheme);
+            let design = baseline(&Planning::nominal(m), scheme);
             BaselineRow {
                 scheme,
                 asr_bps_hz: design.asr(&link, scheme),

@@ -12,7 +12,7 @@
 use super::geometry::Region;
 use super::inner::{InnerOptions, InnerSolution, Prices, SlotModel, SlotPoint, SlotSets};
 use crate::link::{LinkModel, Scheme};
-use crate::mission::Mission;
+use crate::plan::Planning;
 use rayon::prelude::*;
 
 /// Absolute upward margin on the dual value (bits/s/Hz) for the rounding of the sum over
@@ -51,8 +51,9 @@ pub struct DualValue {
 }
 
 impl SchemeProblem {
-    /// The relaxation of `mission`'s (P1) for `scheme`.
-    pub fn new(mission: &Mission, scheme: Scheme) -> SchemeProblem {
+    /// The relaxation of the planning's mission's (P1) for `scheme`.
+    pub fn new(planning: &Planning, scheme: Scheme) -> SchemeProblem {
+        let mission = planning.mission;
         let n = mission.time.slots;
         let g = &mission.geometry;
         let step = mission.step();
@@ -80,7 +81,7 @@ impl SchemeProblem {
         }
         let has_jammer = scheme.has_jammer();
         SchemeProblem {
-            link: mission.link_model(),
+            link: planning.link,
             scheme,
             slots: n,
             average_s_mw: mission.source.average_power_mw,

@@ -27,7 +27,7 @@ pub mod prices;
 pub mod report;
 
 use crate::link::Scheme;
-use crate::mission::Mission;
+use crate::plan::Planning;
 use inner::InnerOptions;
 use prices::SearchOptions;
 use serde::Serialize;
@@ -84,9 +84,9 @@ pub struct SchemeBound {
 }
 
 /// The certified bound of `scheme` on `mission` with `options`.
-pub fn scheme_bound(mission: &Mission, scheme: Scheme, options: &SearchOptions) -> SchemeBound {
+pub fn scheme_bound(planning: &Planning, scheme: Scheme, options: &SearchOptions) -> SchemeBound {
     let started = Instant::now();
-    let problem = dual::SchemeProblem::new(mission, scheme);
+    let problem = dual::SchemeProblem::new(planning, scheme);
     let result = prices::search(&problem, options);
     let best = &result.best;
     SchemeBound {

@@ -93,7 +93,10 @@ pub fn bound_plans(
 ) -> BoundReport {
     let schemes = plans
         .iter()
-        .map(|p| BoundRow::new(&scheme_bound(mission, p.scheme, options), p))
+        .map(|p| {
+            let planning = crate::plan::Planning::nominal(mission);
+            BoundRow::new(&scheme_bound(&planning, p.scheme, options), p)
+        })
         .collect();
     BoundReport { schemes }
 }

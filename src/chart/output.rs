@@ -32,7 +32,7 @@ impl Table {
         for r in &self.rows {
             w.write_record(r)?;
         }
-        w.into_inner().map_err(|e| crate::error::Error::from(e))
+        w.into_inner().map_err(crate::error::Error::from)
     }
 }
 

@@ -709,6 +709,6 @@ impl MonteCarlo {
                 ])?;
             }
         }
-        w.into_inner().map_err(|e| crate::error::Error::from(e))
+        w.into_inner().map_err(crate::error::Error::from)
     }
 }

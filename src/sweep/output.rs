@@ -25,7 +25,7 @@ pub(crate) fn csv_bytes<'a>(
     for r in rows {
         w.write_record(r)?;
     }
-    w.into_inner().map_err(|e| crate::error::Error::from(e))
+    w.into_inner().map_err(crate::error::Error::from)
 }
 
 /// Write the output files of `records` (sorted by point; rows within a point are in scheme

@@ -156,7 +156,11 @@ fn bound_is_at_or_above_the_brute_force_grid_optimum_of_tiny_missions() {
             a.max_violation
         );
         assert!((design.asr(&m.link_model(), scheme) - asr).abs() < 1e-12);
-        let bound = scheme_bound(&m, scheme, &default_options());
+        let bound = scheme_bound(
+            &uavsim::plan::Planning::nominal(&m),
+            scheme,
+            &default_options(),
+        );
         eprintln!(
             "tiny {scheme}: grid optimum {asr:.5}, bound {:.5}",
             bound.upper_bound_bps_hz

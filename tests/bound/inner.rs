@@ -58,7 +58,7 @@ fn inner_maximum_is_never_below_the_best_dense_sample() {
         },
     ];
     for &scheme in Scheme::all() {
-        let problem = SchemeProblem::new(&m, scheme);
+        let problem = SchemeProblem::new(&uavsim::plan::Planning::nominal(&m), scheme);
         let model = problem.slot_model();
         let groups = &problem.groups;
         for (k, (sets, members)) in [
@@ -238,7 +238,7 @@ fn cell_bounds_are_never_below_dense_samples_of_their_cells() {
         },
     ];
     for &scheme in Scheme::all() {
-        let problem = SchemeProblem::new(&m, scheme);
+        let problem = SchemeProblem::new(&uavsim::plan::Planning::nominal(&m), scheme);
         let model = problem.slot_model();
         let groups = &problem.groups;
         let mut r = rng(28, scheme as u64);

@@ -16,7 +16,13 @@ const YARDSTICK: [&str; 5] = ["paper", "eve_close", "radius05", "alpha3", "n300"
 fn bounds(m: &Mission) -> Vec<(Scheme, f64)> {
     Scheme::all()
         .iter()
-        .map(|&s| (s, scheme_bound(m, s, &light_options()).upper_bound_bps_hz))
+        .map(|&s| {
+            (
+                s,
+                scheme_bound(&uavsim::plan::Planning::nominal(m), s, &light_options())
+                    .upper_bound_bps_hz,
+            )
+        })
         .collect()
 }
 
@@ -83,7 +89,7 @@ fn yardstick_design(m: &Mission, scheme: Scheme, s: &serde_json::Value) -> Desig
             .collect()
     };
     let q_j = if s["q_j"].is_null() {
-        uavsim::plan::baseline(&Planning::nominal(&m), scheme).q_j
+        uavsim::plan::baseline(&Planning::nominal(m), scheme).q_j
     } else {
         route("q_j")
     };
@@ -139,7 +145,7 @@ fn bound_is_the_same_on_one_and_two_threads() {
             Scheme::all()
                 .iter()
                 .map(|&s| {
-                    let b = scheme_bound(&m, s, &light_options());
+                    let b = scheme_bound(&uavsim::plan::Planning::nominal(&m), s, &light_options());
                     (
                         b.upper_bound_bps_hz.to_bits(),
                         b.lambda_s.to_bits(),

@@ -157,13 +157,15 @@ fn signatures(code: &str) -> Vec<(String, String)> {
 
 /// The planners and the bound take the planning context, never the mission: the only
 /// functions under `src/plan/` and `src/bound/` with a `Mission` parameter are the entries that
-/// build the context (`plan_scheme` and `plan_schemes`, once per scheme).
+/// build the context once per scheme (`plan_scheme`, `plan_schemes`, `bound_plans`) and the
+/// context's own constructor.
 #[test]
 fn planners_and_the_bound_take_the_context_not_the_mission() {
-    const ENTRIES: [(&str, &str); 3] = [
+    const ENTRIES: [(&str, &str); 4] = [
         ("plan/mod.rs", "plan_scheme"),
         ("plan/mod.rs", "plan_schemes"),
         ("plan/context.rs", "nominal"),
+        ("bound/report.rs", "bound_plans"),
     ];
     let root = src_root();
     let mut files = Vec::new();

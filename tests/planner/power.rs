@@ -93,7 +93,7 @@ fn source_power_beats_a_brute_force_dual_search() {
     for &scheme in Scheme::all() {
         for k in 0..2 {
             let d = random_design(m, scheme, &mut rng(12, k));
-            let (slots, alloc) = source_power_block(&Planning::nominal(&m), scheme, &d);
+            let (slots, alloc) = source_power_block(&Planning::nominal(m), scheme, &d);
             let brute = |lambda: f64| -> Vec<f64> {
                 slots
                     .iter()
