@@ -101,6 +101,9 @@ pub fn bound_plans(
     BoundReport { schemes }
 }
 
+/// The units of the table's columns, printed under it.
+const BOUND_UNITS: &str = "upper bound and plan ASR in bits/s/Hz; gap = (upper - plan) / upper; lambda_S, lambda_J: the prices of the source and jammer power budgets at which the bound was evaluated, in bits/s/Hz per mW (docs/bound.md)\n";
+
 impl BoundReport {
     /// The table `uavsim bound` prints.
     pub fn to_text(&self) -> String {
@@ -125,6 +128,7 @@ impl BoundReport {
                 let _ = writeln!(s, "{}", r.cap_note());
             }
         }
+        s.push_str(BOUND_UNITS);
         s
     }
 }
