@@ -1,5 +1,5 @@
 //! The general optimisation layer: solvers and builders that know nothing of UAVs, links or
-//! missions. The planners (`crate::plan`) state their convex programs in these terms.
+//! missions. The planners (the `plan` module) state their convex programs in these terms.
 //!
 //! - [`conic`]: a builder for conic programs (zero, nonnegative, second-order and exponential
 //!   cones) and its solve with Clarabel.
