@@ -16,6 +16,13 @@ fn stderr(out: &Output) -> String {
     String::from_utf8_lossy(&out.stderr).into_owned()
 }
 
+/// The error text of a run that must be refused as bad input (exit 2).
+fn refused(args: &[&str]) -> String {
+    let out = uavsim(args);
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+    stderr(&out)
+}
+
 fn scratch(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("uavsim-messages-{name}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
@@ -37,9 +44,7 @@ fn paper_edited(dir: &Path, from: &str, to: &str) -> PathBuf {
 fn a_misspelt_required_key_names_the_key_it_resembles() {
     let dir = scratch("misspelt");
     let path = paper_edited(&dir, "eve_radius", "eve_raduis");
-    let out = uavsim(&["check", path.to_str().unwrap()]);
-    assert_eq!(out.status.code(), Some(2));
-    let err = stderr(&out);
+    let err = refused(&["check", path.to_str().unwrap()]);
     assert!(err.contains("geometry.eve_radius = (missing)"), "{err}");
     assert!(
         err.contains("geometry.eve_raduis"),
@@ -50,24 +55,19 @@ fn a_misspelt_required_key_names_the_key_it_resembles() {
 
 #[test]
 fn an_unknown_key_suggests_the_nearest_known_key() {
-    let out = uavsim(&["check", "--set", "geometry.zone_raduis=3.0"]);
-    assert_eq!(out.status.code(), Some(2));
-    let err = stderr(&out);
+    let err = refused(&["check", "--set", "geometry.zone_raduis=3.0"]);
     assert!(err.contains("unknown key"), "{err}");
     assert!(err.contains("did you mean geometry.zone_radius?"), "{err}");
     // Nothing is suggested for a key like no other.
-    let out = uavsim(&["check", "--set", "geometry.qqqqqqqq=3.0"]);
-    assert_eq!(out.status.code(), Some(2));
-    assert!(!stderr(&out).contains("did you mean"), "{}", stderr(&out));
+    let err = refused(&["check", "--set", "geometry.qqqqqqqq=3.0"]);
+    assert!(!err.contains("did you mean"), "{err}");
 }
 
 #[test]
 fn a_missing_mission_file_is_named_with_the_file_beside_it() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let missing = root.join("missions/papr.toml");
-    let out = uavsim(&["check", missing.to_str().unwrap()]);
-    assert_eq!(out.status.code(), Some(2));
-    let err = stderr(&out);
+    let err = refused(&["check", missing.to_str().unwrap()]);
     assert!(
         !err.contains("(unreadable)") && !err.contains("(file)"),
         "{err}"
@@ -79,9 +79,7 @@ fn a_missing_mission_file_is_named_with_the_file_beside_it() {
 
 #[test]
 fn a_disc_wider_than_the_zone_is_refused() {
-    let out = uavsim(&["check", "--set", "geometry.eve_radius=5"]);
-    assert_eq!(out.status.code(), Some(2));
-    let err = stderr(&out);
+    let err = refused(&["check", "--set", "geometry.eve_radius=5"]);
     assert!(err.contains("geometry.eve_radius = 5"), "{err}");
     assert!(err.contains("smaller than the flying zone"), "{err}");
     // Just below the zone radius (3.75 on the paper mission) is a valid mission.
@@ -126,9 +124,7 @@ fn a_broken_constraint_is_named_with_its_slot_in_words() {
     let scheme = &mut file["schemes"][0];
     scheme["q_s"][49] = scheme["q_j"][49].clone();
     std::fs::write(&plan, serde_json::to_vec(&file).unwrap()).unwrap();
-    let out = uavsim(&["fly", plan.to_str().unwrap(), "--runs", "2"]);
-    assert_eq!(out.status.code(), Some(2));
-    let err = stderr(&out);
+    let err = refused(&["fly", plan.to_str().unwrap(), "--runs", "2"]);
     // The move onto the jammer breaks the speed limit (C6) into or out of slot 50 first.
     assert!(err.contains("C6 violated by"), "{err}");
     assert!(
