@@ -109,16 +109,17 @@ impl SlotLaws {
             .fold((0.0, 0.0), |(r, p), (dr, dp)| (r + dr, p + dp))
     }
 
+    /// What EH needs from the received power when D harvests all (zeta = 0): the link model's
+    /// threshold at `Psi_H`, shared by [`Self::eh_gain`] and [`Self::jammer_alone_gain`].
+    fn eh_need_at_zero_split(&self, f: &FeedbackSlot) -> crate::link::ReceivedThreshold {
+        self.link
+            .harvest_outage_threshold(f.scheme, f.p_s, f.p_j, 0.0, self.link.eh_threshold_mw)
+    }
+
     /// The S-D gain from which EH holds for a J-D gain `y`: `(s - P_J y) / P_S`, `s` the
     /// link model's harvesting need at zeta = 0 (infinite when nothing reaches D).
     fn eh_gain(&self, f: &FeedbackSlot, y: f64) -> f64 {
-        let t = self.link.harvest_outage_threshold(
-            f.scheme,
-            f.p_s,
-            f.p_j,
-            0.0,
-            self.link.eh_threshold_mw,
-        );
+        let t = self.eh_need_at_zero_split(f);
         if t.source_mw <= 0.0 {
             return if t.jammer_mw * y >= t.needed_mw {
                 0.0
@@ -131,13 +132,7 @@ impl SlotLaws {
 
     /// The J-D gain from which the jammer alone keeps EH (a kink of the outer integrand).
     fn jammer_alone_gain(&self, f: &FeedbackSlot) -> f64 {
-        let t = self.link.harvest_outage_threshold(
-            f.scheme,
-            f.p_s,
-            f.p_j,
-            0.0,
-            self.link.eh_threshold_mw,
-        );
+        let t = self.eh_need_at_zero_split(f);
         if t.jammer_mw > 0.0 {
             t.needed_mw / t.jammer_mw
         } else {
