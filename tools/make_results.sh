@@ -36,6 +36,10 @@ echo "== reliability"
 # The price of reliability (plans with outage targets; docs/outage.md), with the sweep's runs.
 rm -rf docs/figures/reliability
 "$TARGET/uavsim" sweep missions/sweeps/reliability.toml --out docs/figures/reliability
+echo "== feedback"
+# The value of channel feedback (fixed rates, feedback, the genie; docs/feedback.md).
+rm -rf docs/figures/feedback
+"$TARGET/uavsim" sweep missions/sweeps/feedback.toml --out docs/figures/feedback
 SECONDS_TAKEN=$(( $(date +%s) - START ))
 "$TARGET/examples/results_page" docs/figures docs/results.md "$COMMIT" "$(date -u +%Y-%m-%d)" "$SECONDS_TAKEN"
 echo "done in $SECONDS_TAKEN s"

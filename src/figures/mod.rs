@@ -22,6 +22,7 @@
 
 pub(crate) mod claims;
 pub(crate) mod convergence;
+pub mod feedback;
 pub(crate) mod maps;
 pub mod measure;
 pub(crate) mod monte_carlo;

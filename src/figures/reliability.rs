@@ -84,7 +84,9 @@ manifest.json, the plot and its CSV) are in `{figures}/{RELIABILITY_DIR}/`;
 }
 
 /// docs/results.md: [`results_page`] of `sets`, then this section when `figures_dir` holds the
-/// reliability sweep's results.csv (tools/make_results.sh runs it).
+/// reliability sweep's results.csv, and the value-of-feedback section
+/// ([`super::feedback::feedback_section`]) when it holds the feedback sweep's
+/// (tools/make_results.sh runs both).
 pub fn page_with_reliability(
     sets: &[Measurements],
     provenance: &Provenance,
@@ -96,6 +98,17 @@ pub fn page_with_reliability(
         let csv_text =
             std::fs::read_to_string(&csv).map_err(|e| crate::error::Error::io(&csv, e))?;
         text.push_str(&reliability_section(&csv_text, &provenance.figures)?);
+    }
+    let csv = figures_dir
+        .join(super::feedback::FEEDBACK_DIR)
+        .join("results.csv");
+    if csv.exists() {
+        let csv_text =
+            std::fs::read_to_string(&csv).map_err(|e| crate::error::Error::io(&csv, e))?;
+        text.push_str(&super::feedback::feedback_section(
+            &csv_text,
+            &provenance.figures,
+        )?);
     }
     Ok(text)
 }

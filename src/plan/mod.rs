@@ -14,8 +14,9 @@
 //! - Shared by the methods: [`context`] (the planning context), [`route`] (the route
 //!   constraints C6-C15 as cones, for the trajectory blocks) and [`executor`] (the one place
 //!   that audits, accepts or rejects a candidate and records it).
-//! - [`feedback`]: channel feedback from D (`--rates feedback`): the eavesdropper margins a plan
-//!   flies with and the exact predictions of its flight (docs/feedback.md).
+//! - [`feedback`]: channel feedback from D (`--rates feedback`): the feedback planner (plans with
+//!   outage targets for a mission flown with feedback), the eavesdropper margins a plan flies
+//!   with and the exact predictions of its flight (docs/feedback.md).
 //!
 //! The general optimisation layer the methods build on (the conic builder over Clarabel, the
 //! banded interior-point method, budget-multiplier bisection) is `crate::solve`; what a
@@ -24,6 +25,7 @@
 //! each method reaches.
 
 pub mod baseline;
+pub(crate) mod ceiling;
 pub mod context;
 pub mod eh_aware;
 pub(crate) mod executor;
@@ -70,6 +72,9 @@ pub fn plan_scheme(
                 "outage targets (planner.*_outage_max) are planned by the eh-aware method only",
             )
             .into());
+        }
+        if mission.simulation.rates.is_feedback() {
+            return feedback::plan(&planning, scheme);
         }
         return reliable::plan(&planning, scheme);
     }
@@ -176,10 +181,15 @@ pub fn warn_solver_failures(plans: &[SchemePlan]) {
 
 /// Why a plan never transmits, in words, or `None` when some slot carries a secret.
 pub(crate) fn never_transmits(plan: &SchemePlan) -> Option<String> {
+    let n = plan.secrecy_rate_bps_hz.len();
+    if let Some(f) = plan.reliability.as_ref().and(plan.feedback.as_ref()) {
+        return (f.transmitting_slots <= 0.0).then(|| format!(
+            "the plan never transmits: with feedback, at these outage targets no slot's measured main rate ever beats its eavesdropper margin (0 of {n} slots), so it delivers nothing; loosen planner.secrecy_outage_max (docs/feedback.md)"
+        ));
+    }
     if plan.secrecy_rate_bps_hz.iter().any(|&r| r > 0.0) {
         return None;
     }
-    let n = plan.secrecy_rate_bps_hz.len();
     Some(match &plan.reliability {
         Some(_) => format!(
             "the plan never transmits: at these outage targets no slot's code has a positive secrecy rate (0 of {n} slots), so it delivers nothing; loosen planner.secrecy_outage_max or planner.connection_outage_max (docs/outage.md)"
@@ -217,7 +227,22 @@ pub fn summary_table(plans: &[SchemePlan]) -> String {
         );
     }
     for p in plans {
-        if let Some(r) = &p.reliability {
+        if let Some(r) = p.reliability.as_ref().filter(|r| r.rates.is_feedback()) {
+            let _ = writeln!(
+                s,
+                "{:<7} feedback: delivered ASR {:.4} bits/s/Hz; predicted outages: secrecy {:.4} at the worst eavesdropper ({:.4} uniform in the disc), EH {:.4}; {:.1} of {} slots transmit on average; the {} candidate (the nominal plan at the worst-point quantile margins: {:.4} bits/s/Hz at EH outage {:.4})",
+                p.scheme,
+                r.delivered_asr_bps_hz,
+                r.secrecy_outage_worst,
+                r.secrecy_outage,
+                r.eh_outage,
+                p.feedback.as_ref().map_or(0.0, |f| f.transmitting_slots),
+                p.design.slots(),
+                r.candidate,
+                r.backoff_delivered_asr_bps_hz,
+                r.backoff_eh_outage
+            );
+        } else if let Some(r) = &p.reliability {
             let _ = writeln!(
                 s,
                 "{:<7} reliable: delivered ASR {:.4} bits/s/Hz; predicted outages: connection {:.4}, secrecy {:.4} at the worst eavesdropper ({:.4} uniform in the disc), EH {:.4}; {} of {} slots transmit; the {} candidate (back-off baseline: {:.4} bits/s/Hz at EH outage {:.4})",

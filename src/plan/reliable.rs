@@ -19,15 +19,19 @@
 //!    the planning EH constraint at `D0` is exactly the EH outage level `e_n`.
 //! 4. **The plan** `D1`: `eh-aware` at those gains, from its usual starts and `D0`.
 //! 5. **Exact codes** ([`exact_codes`]): for `D1` and `D0`, per slot the largest `zeta` with
-//!    EH outage `<= e_n` (never above the mean-channel EH-tight value), `R_B` the exact
-//!    `(1 - margin) eps_c` quantile of `C_M`, the secrecy threshold the exact worst-point
-//!    `(1 - margin) eps_s` quantile of `C_E`, `R_S = [R_B - threshold]_+`; and the predicted
-//!    outages and securely delivered ASR. The plan is the one that delivers more.
+//!    EH outage `<= e_n` (never above the mean-channel EH-tight value); `R_B` the exact
+//!    quantile of `C_M` at the connection level `p_c <= (1 - margin) eps_c` that maximises
+//!    `(R_B - t) (1 - p_c)` against the threshold `t` at its cap; then the secrecy threshold
+//!    the exact worst-point quantile of `C_E` at the level `p_s <= (1 - margin) eps_s` that
+//!    maximises `(R_B - t) (1 - p_s)`, what the code delivers with E at the worst point (the
+//!    targets are ceilings: [`super::ceiling`]); `R_S = [R_B - threshold]_+`; and the predicted outages and securely
+//!    delivered ASR. The plan is the one that delivers more.
 //!
 //! An absent target leaves its part nominal: without `connection_outage_max` the code's
 //! `R_B = I_M` of the mean channel, without `secrecy_outage_max` the threshold is `I_E_max`,
 //! without `eh_outage_max` zeta is EH-tight for the mean channel.
 
+use super::ceiling::best_level;
 use super::context::{GainModel, Planning};
 use super::eh_aware::{self, Climb};
 use crate::channel::outage::{GainLaw, OutageModel};
@@ -65,7 +69,7 @@ const DISC_ANGLES: usize = 8;
 /// joint loop in each pass (explore, then refine: docs/planner.md), no mode search. On the paper mission (5% / 5% / 25%, FUJ) a third iteration
 /// changed the delivered ASR by 1e-4 bits/s/Hz and the mode search not at all, for 3 times the
 /// time (docs/outage.md).
-const OUTAGE_CLIMB: Climb = Climb {
+pub(super) const OUTAGE_CLIMB: Climb = Climb {
     max_iterations: 2,
     mode_rounds: 0,
 };
@@ -74,14 +78,14 @@ const LEVEL_BISECTION_STEPS: usize = 60;
 
 /// The planned outage levels of the targets: `(1 - margin)` times each target.
 #[derive(Debug, Clone, Copy, PartialEq)]
-struct Levels {
-    connection: Option<f64>,
-    secrecy: Option<f64>,
-    eh: Option<f64>,
+pub(super) struct Levels {
+    pub(super) connection: Option<f64>,
+    pub(super) secrecy: Option<f64>,
+    pub(super) eh: Option<f64>,
 }
 
 impl Levels {
-    fn of(t: &OutageTargets) -> Levels {
+    pub(super) fn of(t: &OutageTargets) -> Levels {
         let planned = |x: Option<f64>| x.map(|x| x * (1.0 - t.outage_margin));
         Levels {
             connection: planned(t.connection_outage_max),
@@ -168,7 +172,7 @@ impl GainModel for OutageGains {
 
 impl OutageGains {
     /// The tables of `scheme` at the planned levels, and the harvest factors.
-    fn new(
+    pub(super) fn new(
         planning: &Planning,
         channel: &Channel,
         scheme: Scheme,
@@ -258,14 +262,34 @@ fn exact_slot(
         ZetaRule::Keep => s.zeta,
     };
     let slot = crate::link::SlotDesign { zeta, ..*s };
+    let worst = model.worst_eve(s.q_s, s.q_j);
+    let threshold_at = |p: f64| worst.rate_quantile(scheme, s.p_s, s.p_j, p);
+    // The targets are ceilings (`super::ceiling`): R_B at the connection level that delivers
+    // most against the threshold at its cap, then the threshold at the secrecy level that
+    // delivers most against that R_B, E at the worst point.
+    let t_cap = match levels.secrecy {
+        Some(eps) => threshold_at(eps),
+        None => link.worst_case_eve_rate(scheme, &slot),
+    };
     let r_b = match levels.connection {
-        Some(eps) => laws.connection_rate_quantile(scheme, s.p_s, s.p_j, zeta, eps),
+        Some(eps) => {
+            let code_at = |p: f64| {
+                let r = laws.connection_rate_quantile(scheme, s.p_s, s.p_j, zeta, p);
+                (r, (r - t_cap).max(0.0) * (1.0 - p))
+            };
+            best_level(eps, code_at, |c| c.1, |_| false).best.0
+        }
         None => link.main_rate(scheme, &slot),
     };
-    let worst = model.worst_eve(s.q_s, s.q_j);
     let threshold = match levels.secrecy {
-        Some(eps) => worst.rate_quantile(scheme, s.p_s, s.p_j, eps),
-        None => link.worst_case_eve_rate(scheme, &slot),
+        Some(eps) if r_b > t_cap => {
+            let threshold_value = |p: f64| {
+                let t = threshold_at(p);
+                (t, (r_b - t).max(0.0) * (1.0 - p))
+            };
+            best_level(eps, threshold_value, |c| c.1, |_| false).best.0
+        }
+        _ => t_cap,
     };
     let code = WiretapCode {
         codeword_bps_hz: r_b,
@@ -386,6 +410,7 @@ fn exact_codes_with(
         candidate: String::new(),
         backoff_delivered_asr_bps_hz: delivered,
         backoff_eh_outage: eh_outage,
+        rates: crate::link::RateModel::Fixed,
     };
     ExactPlan {
         design: d,
@@ -395,7 +420,7 @@ fn exact_codes_with(
 }
 
 /// Per slot of `design`, the exact EH outage with zeta = 0.
-fn eh_floors(model: &OutageModel, scheme: Scheme, design: &Design) -> Vec<f64> {
+pub(super) fn eh_floors(model: &OutageModel, scheme: Scheme, design: &Design) -> Vec<f64> {
     (0..design.slots())
         .into_par_iter()
         .map(|n| {
@@ -408,7 +433,7 @@ fn eh_floors(model: &OutageModel, scheme: Scheme, design: &Design) -> Vec<f64> {
 }
 
 /// The EH levels `max(e*, floor + slack)` whose mean is `share`, or `Err(smallest share)`.
-fn levels_for_share(floors: &[f64], share: f64) -> Result<Vec<f64>, f64> {
+pub(super) fn levels_for_share(floors: &[f64], share: f64) -> Result<Vec<f64>, f64> {
     let lowest: Vec<f64> = floors
         .iter()
         .map(|f| (f + EH_FLOOR_SLACK).min(1.0))
@@ -431,7 +456,7 @@ fn levels_for_share(floors: &[f64], share: f64) -> Result<Vec<f64>, f64> {
 }
 
 /// The per-slot harvest factors `m_n = E[R] / q_{e_n}(R)` of `design` (at least 1).
-fn harvest_factors(
+pub(super) fn harvest_factors(
     model: &OutageModel,
     scheme: Scheme,
     design: &Design,

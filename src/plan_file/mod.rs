@@ -16,7 +16,7 @@ pub use history::{Block, ConicStatus, HistoryEntry, PlanStatus, StepStatus};
 
 use crate::audit::{audit, Audit};
 use crate::design::Design;
-use crate::link::{EhOutagePolicy, LinkModel, Scheme, WiretapCode};
+use crate::link::{EhOutagePolicy, LinkModel, RateModel, Scheme, WiretapCode};
 use crate::mission::{Method, Mission, OutageTargets};
 use serde::{Deserialize, Serialize};
 
@@ -154,6 +154,18 @@ pub struct Reliability {
     /// the mean-channel zeta, so it does not try to meet the EH target).
     pub backoff_delivered_asr_bps_hz: f64,
     pub backoff_eh_outage: f64,
+    /// The rates the predictions are for: `fixed` (the plan's codes; absent in the file) or a
+    /// feedback mode (the feedback planner's, `crate::plan::feedback`).
+    #[serde(default = "fixed_rates", skip_serializing_if = "is_fixed_rates")]
+    pub rates: RateModel,
+}
+
+fn fixed_rates() -> RateModel {
+    RateModel::Fixed
+}
+
+fn is_fixed_rates(r: &RateModel) -> bool {
+    *r == RateModel::Fixed
 }
 
 /// The exact predictions of one slot flown with feedback.

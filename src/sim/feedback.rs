@@ -126,6 +126,10 @@ pub fn attach_predictions(mission: &crate::mission::Mission, plans: &mut [Scheme
         crate::channel::ChannelMode::Stochastic,
     );
     for p in plans.iter_mut() {
+        // The feedback planner's plans carry theirs.
+        if p.feedback.as_ref().is_some_and(|f| f.policy == policy) {
+            continue;
+        }
         let margins = crate::plan::feedback::plan_margins(&model, p);
         p.feedback = Some(crate::plan::feedback::predict_design(
             &model, p.scheme, &p.design, &margins, policy,

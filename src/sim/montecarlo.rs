@@ -499,9 +499,10 @@ pub(crate) fn simulate_keeping(
         .collect();
     let mut mc = simulate_flights_keeping(mission, &flights, options, progress, keep, kept);
     for (summary, plan) in mc.summary.schemes.iter_mut().zip(plans) {
-        // The fixed-rate codes' predictions do not apply to a flight with feedback.
+        // The fixed-rate codes' predictions do not apply to a flight with feedback, nor the
+        // feedback planner's to a flight without.
         if !options.rates.is_feedback() {
-            summary.predicted = plan.reliability.clone();
+            summary.predicted = plan.reliability.clone().filter(|r| !r.rates.is_feedback());
         }
     }
     let model = crate::channel::outage::OutageModel {

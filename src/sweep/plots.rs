@@ -137,10 +137,13 @@ pub(crate) fn x_column(plot: &PlotSpec) -> String {
 /// planned values are the predictions of plans with outage targets.
 type SchemePoints = (Vec<(f64, f64)>, Vec<(f64, f64, Option<(f64, f64)>)>, bool);
 
+/// A series of a plot: its column and the value (a cell's text) its rows have.
+type SeriesFilter<'a> = Option<(usize, &'a str)>;
+
 fn scheme_points(
     scheme: Scheme,
     plot: &PlotSpec,
-    x_col: usize,
+    (x_col, series): (usize, SeriesFilter),
     records: &BTreeMap<usize, PointRecord>,
 ) -> SchemePoints {
     let (planned_col, realised_col) = match plot.y {
@@ -153,6 +156,7 @@ fn scheme_points(
     let rows = records.values().flat_map(|r| r.rows.iter()).filter(|row| {
         column_from_end(row, "scheme").and_then(Scheme::parse) == Some(scheme)
             && column_from_end(row, "outcome") == Some("ok")
+            && series.is_none_or(|(c, v)| row[c] == v)
     });
     for row in rows {
         let Some(x) = x_value(&row[x_col], plot.x_component) else {
@@ -241,6 +245,59 @@ fn scheme_panel(
     panel
 }
 
+/// The markers and dashes of a plot's series, in order (cycled).
+const SERIES_MARKERS: [Marker; 6] = [
+    Marker::Circle,
+    Marker::Square,
+    Marker::Diamond,
+    Marker::Triangle,
+    Marker::Cross,
+    Marker::Ring,
+];
+const SERIES_DASHES: [Dash; 3] = [Dash::Solid, Dash::Dashed, Dash::Dotted];
+
+/// The panel of one scheme for a plot with a series: per value of the series, the realised
+/// Monte Carlo mean with its 95% interval (ASR), in the scheme's colour with the value's
+/// marker and dash.
+fn series_panel(scheme: Scheme, plot: &PlotSpec, series: Vec<(String, SchemePoints)>) -> Panel {
+    let colour = scheme_colour(scheme);
+    let y_label = match plot.y {
+        PlotQuantity::Asr => "ASR (bits/s/Hz)",
+        PlotQuantity::Harvested => "harvested power (mW)",
+    };
+    let key = plot.series.as_deref().unwrap_or_default();
+    let curves = series
+        .into_iter()
+        .enumerate()
+        .filter(|(_, (_, (_, realised, _)))| !realised.is_empty())
+        .map(|(i, (value, (_, realised, _)))| {
+            let stroke = Stroke::line(colour, 2)
+                .dashed(SERIES_DASHES[i % SERIES_DASHES.len()])
+                .marked(SERIES_MARKERS[i % SERIES_MARKERS.len()], 1);
+            let pts: Vec<(f64, f64)> = realised.iter().map(|r| (r.0, r.1)).collect();
+            let c = Curve::new(format!("{key} = {value} (Monte Carlo mean)"), stroke, pts);
+            if realised.iter().all(|r| r.2.is_some()) {
+                let band = realised.iter().filter_map(|r| r.2).collect();
+                c.with_band(band, BandStyle::Band, "95% CI of the mean")
+            } else {
+                c
+            }
+        })
+        .collect();
+    Panel::new(scheme.name(), y_label, curves)
+}
+
+/// The values of the series column `col` in the order of the points.
+fn series_values(col: usize, records: &BTreeMap<usize, PointRecord>) -> Vec<String> {
+    let mut values: Vec<String> = Vec::new();
+    for row in records.values().flat_map(|r| r.rows.iter()) {
+        if !values.contains(&row[col]) {
+            values.push(row[col].clone());
+        }
+    }
+    values
+}
+
 /// The chart of one plot.
 pub(crate) fn chart(
     spec: &SweepSpec,
@@ -252,10 +309,28 @@ pub(crate) fn chart(
         .iter()
         .position(|h| *h == plot.x)
         .expect("a plot's x is a parameter column");
+    let series_col = plot.series.as_ref().map(|k| {
+        header
+            .iter()
+            .position(|h| h == k)
+            .expect("a series is a parameter column")
+    });
     let panels = spec
         .schemes
         .iter()
-        .map(|&s| scheme_panel(s, plot, scheme_points(s, plot, x_col, records)))
+        .map(|&s| match series_col {
+            None => scheme_panel(s, plot, scheme_points(s, plot, (x_col, None), records)),
+            Some(c) => {
+                let series = series_values(c, records)
+                    .into_iter()
+                    .map(|v| {
+                        let pts = scheme_points(s, plot, (x_col, Some((c, v.as_str()))), records);
+                        (v, pts)
+                    })
+                    .collect();
+                series_panel(s, plot, series)
+            }
+        })
         .collect();
     let columns = match plot.y {
         PlotQuantity::Asr => Columns::new(&x_column(plot), "asr_bps_hz")

@@ -69,6 +69,10 @@ pub struct PlotSpec {
     pub x_label: String,
     pub y: PlotQuantity,
     pub(crate) title: String,
+    /// A second parameter drawn as one curve per value in each scheme's panel (the measured
+    /// delivered ASR; e.g. `simulation.rates`), or none.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub(crate) series: Option<String>,
 }
 
 /// A validated sweep file, with the values it leaves to the base mission resolved.
@@ -420,10 +424,12 @@ fn read_x_component(
     }
 }
 
-/// The plot's x parameter: one of the swept keys, every other parameter with one value.
+/// The plot's x parameter: one of the swept keys, every other parameter but the plot's
+/// `series` with one value.
 fn read_plot_x<'p>(
     pr: &mut TableReader,
     parameters: &'p [Parameter],
+    series: Option<&str>,
 ) -> Result<(String, &'p Parameter), InputError> {
     let x = match pr.required("x")? {
         Value::String(s) => s,
@@ -437,12 +443,13 @@ fn read_plot_x<'p>(
             format!("must be one of the parameter keys: {}", keys.join(", ")),
         ));
     };
-    if let Some(other) = parameters.iter().find(|q| q.key != x && q.values.len() > 1) {
+    let free = |q: &&Parameter| q.key != x && Some(q.key.as_str()) != series;
+    if let Some(other) = parameters.iter().filter(free).find(|q| q.values.len() > 1) {
         return Err(pr.err(
             "x",
             format!("{x:?}"),
             format!(
-                "a plot draws one curve per scheme, so every other parameter must have one value ({} has {})",
+                "a plot draws one curve per scheme (and per value of its series), so every other parameter must have one value ({} has {})",
                 other.key,
                 other.values.len()
             ),
@@ -465,7 +472,11 @@ fn read_plot(
             "plot names must be unique and not results or timings",
         ));
     }
-    let (x, param) = read_plot_x(&mut pr, parameters)?;
+    let series = read_plot_series(&mut pr, parameters)?;
+    let (x, param) = read_plot_x(&mut pr, parameters, series.as_deref())?;
+    if series.as_deref() == Some(x.as_str()) {
+        return Err(pr.err("series", format!("{x:?}"), "must not be the plot's x"));
+    }
     let x_component = read_x_component(&mut pr, &x, param)?;
     let y_name = match pr.required("y")? {
         Value::String(s) => s,
@@ -488,7 +499,27 @@ fn read_plot(
         x_label,
         y,
         title,
+        series,
     })
+}
+
+/// The plot's optional `series`: a parameter key.
+fn read_plot_series(
+    pr: &mut TableReader,
+    parameters: &[Parameter],
+) -> Result<Option<String>, InputError> {
+    let Some(series) = pr.optional_string("series")? else {
+        return Ok(None);
+    };
+    if !parameters.iter().any(|q| q.key == series) {
+        let keys: Vec<&str> = parameters.iter().map(|q| q.key.as_str()).collect();
+        return Err(pr.err(
+            "series",
+            format!("{series:?}"),
+            format!("must be one of the parameter keys: {}", keys.join(", ")),
+        ));
+    }
+    Ok(Some(series))
 }
 
 /// The `[[plot]]` tables (none when absent).

@@ -6,6 +6,7 @@
 //! shares over 4000 runs).
 
 mod baseline;
+mod feedback;
 mod nominal;
 
 use serde_json::Value;

@@ -5,7 +5,7 @@
 //! **Margins** ([`plan_margins`]): a plan's per-slot `eve_margin_bps_hz` when it stores one;
 //! else, for a plan made with a secrecy target, the exact worst-point quantile its secrecy
 //! threshold was set to (`WorstEve::rate_quantile` at `(1 - margin) eps_s`, what
-//! [`super::reliable`] computes); else the nominal margin, the mean channel's worst-case bound
+//! [`crate::plan::reliable`] computes); else the nominal margin, the mean channel's worst-case bound
 //! `I_E_max` (equal to the nominal code's `R_B - R_S` wherever `R_S > 0`; in the other slots
 //! the code does not carry it, so it is recomputed from the design). [`quantile_margins`]
 //! re-margins any design at a worst-point quantile without re-optimising it.
@@ -14,7 +14,7 @@
 //! `rate_n = E[(C_M - r_E)_+ ; S may send]`, `tx_n = P(S transmits)`, `eh_n = P(eta C < Psi_H)`
 //! (D's two fading laws, [`SlotLaws::feedback`]), and the secrecy outage at `r_E` for the worst
 //! point of the disc (`p_worst_n`, an upper bound at every point) and for E uniform in the disc
-//! (`p_n`, [`super::reliable::uniform_disc_outage`]). E's channel does not depend on D's, so
+//! (`p_n`, [`crate::plan::reliable::uniform_disc_outage`]). E's channel does not depend on D's, so
 //! for the plan
 //!
 //! ```text
@@ -85,24 +85,47 @@ pub fn predict_slot(
     margin: f64,
     policy: EhOutagePolicy,
 ) -> FeedbackSlotPrediction {
+    let law = slot_law(model, scheme, s, margin, policy);
+    complete_prediction(model, scheme, s, margin, law)
+}
+
+/// The laws of D's fading in one slot at margin `margin` ([`SlotLaws::feedback`]).
+pub(crate) fn slot_law(
+    model: &OutageModel,
+    scheme: Scheme,
+    s: &SlotDesign,
+    margin: f64,
+    policy: EhOutagePolicy,
+) -> FeedbackLaw {
     let laws: SlotLaws = model.slot_laws(s.q_s, s.q_j);
-    let f = FeedbackSlot {
+    laws.feedback(&FeedbackSlot {
         scheme,
         p_s: s.p_s,
         p_j: s.p_j,
         margin_bps_hz: margin,
         policy,
-    };
+    })
+}
+
+/// One slot's predictions from its law at `margin`: the secrecy outages (worst point and
+/// uniform in the disc) and the delivered rate.
+pub(crate) fn complete_prediction(
+    model: &OutageModel,
+    scheme: Scheme,
+    s: &SlotDesign,
+    margin: f64,
+    law: FeedbackLaw,
+) -> FeedbackSlotPrediction {
     let FeedbackLaw {
         expected_rate_bps_hz,
         transmit_probability,
         eh_outage,
-    } = laws.feedback(&f);
+    } = law;
     let (worst, uniform) = if transmit_probability > 0.0 {
         let worst = model.worst_eve(s.q_s, s.q_j);
         (
             worst.outage(scheme, s.p_s, s.p_j, margin).probability,
-            super::reliable::uniform_disc_outage(model, scheme, s, margin),
+            crate::plan::reliable::uniform_disc_outage(model, scheme, s, margin),
         )
     } else {
         (0.0, 0.0)

@@ -1,0 +1,328 @@
+//! Channel feedback from D, the plan's side (docs/model.md section 10; docs/feedback.md).
+//!
+//! - [`predict`]: the margins a plan flies with and the exact predictions of a plan flown with
+//!   feedback (the simulator's side, the per-slot rule, is `sim::feedback`).
+//! - [`margins`]: the margin each slot of a feedback plan chooses under its secrecy target.
+//! - This module: **the feedback planner** ([`plan`]), the planner of a mission with
+//!   `simulation.rates = "feedback"` (or `"feedback-decode"`) and outage targets.
+//!
+//! The planner maximises the predicted securely delivered ASR
+//! `(1/N) sum_n E[(C_M - r_E)_+ ; S may send] (1 - p_n(r_E))` with C1-C15 kept, the secrecy
+//! outage at the worst point of the disc at or under `(1 - margin) eps_s` in every slot (so the
+//! share over transmitting slots is too, wherever E is in the disc), and the EH outage share
+//! `(1/N) sum_n P(eta C_n < Psi_H)` at or under `(1 - margin) eps_EH`. The connection target
+//! does not apply: S sends at the rate D measured. Per scheme:
+//! 1. **The nominal plan** `D0` (`eh-aware` at the mean channel), with its best margins
+//!    ([`margins::best_margin`]) and their exact predictions. The same routes and powers with
+//!    every margin at the worst-point quantile of the planned level are the baseline the plan
+//!    reports (`backoff_*` in its `reliability`).
+//! 2. **Planning gains** (the fixed-rate planner's [`OutageGains`], connection nominal): the
+//!    eavesdropper's links at the worst-point quantiles of the secrecy level `D0`'s margins
+//!    reach (so a loose target plans at the level its margins stop at, not at the target), D's
+//!    links at the mean (S sends at the measured rate). Under feedback the EH outage of a slot
+//!    does not depend on zeta (D sets it), so EH needs nothing where `D0` meets its target;
+//!    where it does not, each slot gets a level `e_n = max(e*, floor_n + slack)` (the fixed-rate planner's levels) with
+//!    mean the planned share (`floor_n` the EH outage at `D0`'s positions with both UAVs at
+//!    peak power), and the slots above their level plan the harvester at the mean gain over the
+//!    factor `E[R] / q_{e_n}(R)` of `D0`.
+//! 3. **The plan** `D1`: the `eh-aware` climb at those gains from `D0`, then its best margins
+//!    and exact predictions. Where `D1` misses the EH share, the share planned for is lowered by
+//!    the miss and `D1` planned again ([`EH_ROUNDS`] rounds at most).
+//! 4. The candidate that meets the EH target and delivers more is the plan (`D0` on a tie);
+//!    when none meets it, the target is refused with the smallest EH share a candidate reached.
+
+pub(crate) mod margins;
+pub mod predict;
+
+pub use predict::{
+    nominal_margins, plan_margins, predict_design, predict_slot, quantile_margins, summarise,
+};
+
+use super::context::Planning;
+use super::eh_aware;
+use super::reliable::{harvest_factors, Levels, OutageGains, OUTAGE_CLIMB};
+use crate::channel::outage::OutageModel;
+use crate::channel::ChannelMode;
+use crate::design::Design;
+use crate::error::{Infeasible, InputError};
+use crate::link::{EhOutagePolicy, Scheme};
+use crate::mission::Method;
+use crate::plan_file::{FeedbackPrediction, PlanStatus, PlannerRun, Reliability, SchemePlan};
+use margins::MarginChoice;
+use rayon::prelude::*;
+use std::sync::Arc;
+use std::time::Instant;
+
+/// The candidates' names (the plan's `reliability.candidate`): `D0`; `D0` pressed below its
+/// own EH share; the rounds towards the EH target.
+const NOMINAL: &str = "nominal";
+const EH_PRESSED: &str = "eh-pressed";
+const EH_TARGET: &str = "eh-target";
+/// Rounds of `D1` at most when it misses the EH share (module docs, step 3).
+const EH_ROUNDS: usize = 3;
+/// Where D0 meets the EH target, one candidate is planned at this share of D0's EH outage.
+const VOLUNTARY_EH_SHARE: f64 = 0.75;
+/// A harvest factor stays below this share of the largest one its start can meet.
+const PRESSURE_HEADROOM: f64 = 0.9;
+
+/// A design with its margins and their exact predictions.
+struct Candidate {
+    design: Design,
+    /// At the margins chosen ([`margins::best_margin`]).
+    chosen: FeedbackPrediction,
+    /// At every margin the worst-point quantile of the planned level (the baseline).
+    at_quantile: FeedbackPrediction,
+    run: PlannerRun,
+}
+
+impl Candidate {
+    /// `design`'s margins under the secrecy level `cap` (nominal margins without one) and
+    /// their predictions.
+    fn new(
+        model: &OutageModel,
+        scheme: Scheme,
+        design: Design,
+        cap: Option<f64>,
+        policy: EhOutagePolicy,
+        run: PlannerRun,
+    ) -> Candidate {
+        let choices: Vec<MarginChoice> = (0..design.slots())
+            .into_par_iter()
+            .map(|n| {
+                let s = design.slot(n);
+                match cap {
+                    Some(cap) => margins::best_margin(model, scheme, &s, cap, policy),
+                    None => {
+                        let r = model.link.worst_case_eve_rate(scheme, &s);
+                        MarginChoice::single(predict_slot(model, scheme, &s, r, policy))
+                    }
+                }
+            })
+            .collect();
+        let chosen = summarise(policy, choices.iter().map(|c| c.best).collect());
+        let at_quantile = summarise(policy, choices.iter().map(|c| c.at_cap).collect());
+        Candidate {
+            design,
+            chosen,
+            at_quantile,
+            run,
+        }
+    }
+
+    fn delivered(&self) -> f64 {
+        self.chosen.delivered_asr_bps_hz
+    }
+
+    fn meets_eh(&self, share: Option<f64>) -> bool {
+        share.is_none_or(|s| self.chosen.eh_outage <= s)
+    }
+}
+
+/// Plan `scheme` for flight with feedback, on the nominal planning's mission with its outage
+/// targets (module docs); the plan's method is `eh-aware`.
+pub(crate) fn plan(nominal: &Planning, scheme: Scheme) -> crate::error::Result<SchemePlan> {
+    let started = Instant::now();
+    let mission = nominal.mission;
+    let targets = mission.planner.targets;
+    let planned = Levels::of(&targets);
+    let policy = mission
+        .simulation
+        .rates
+        .eh_outage_policy()
+        .unwrap_or(EhOutagePolicy::HarvestFirst);
+    let model = OutageModel::new(mission, &nominal.link, ChannelMode::Stochastic);
+    let (d0, nominal_run) = eh_aware::plan(nominal, scheme)?;
+    let c0 = Candidate::new(&model, scheme, d0, planned.secrecy, policy, nominal_run);
+    let mut candidates = vec![(NOMINAL, c0)];
+    let (climbed, eh_levels) = climb_candidates(nominal, &model, scheme, &candidates[0].1, policy)?;
+    candidates.extend(climbed);
+    let share = planned.eh;
+    let Some((name, best)) = candidates
+        .iter()
+        .filter(|(_, c)| c.meets_eh(share))
+        .fold(None::<&(&str, Candidate)>, |best, c| match best {
+            Some(b) if b.1.delivered() >= c.1.delivered() => Some(b),
+            _ => Some(c),
+        })
+        .map(|(n, c)| (*n, c))
+    else {
+        // The smallest share of the candidates planned whatever the target, so that the value
+        // shown, set as the target, is met.
+        let reached = candidates
+            .iter()
+            .filter(|(name, _)| *name != EH_TARGET)
+            .map(|(_, c)| c.chosen.eh_outage)
+            .fold(f64::INFINITY, f64::min);
+        return Err(unreachable_eh(nominal, scheme, reached).into());
+    };
+    let baseline = &candidates[0].1.at_quantile;
+    let status = match (name, best.run.status) {
+        (NOMINAL, s) => s,
+        (_, PlanStatus::SolverFailure) => PlanStatus::SolverFailure,
+        _ => PlanStatus::FixedIterations,
+    };
+    let run = PlannerRun {
+        status,
+        plan_seconds: started.elapsed().as_secs_f64(),
+        ..best.run.clone()
+    };
+    let mut plan = SchemePlan::from_design(
+        mission,
+        &nominal.link,
+        scheme,
+        Method::EhAware,
+        best.design.clone(),
+        run,
+    );
+    let p = &best.chosen;
+    plan.eve_margin_bps_hz = p.slots.iter().map(|s| s.eve_margin_bps_hz).collect();
+    plan.reliability = Some(Reliability {
+        targets,
+        connection_outage: 0.0,
+        secrecy_outage_worst: p.secrecy_outage_worst,
+        secrecy_outage: p.secrecy_outage,
+        eh_outage: p.eh_outage,
+        delivered_asr_bps_hz: p.delivered_asr_bps_hz,
+        transmitting_slots: p
+            .slots
+            .iter()
+            .filter(|s| s.transmit_probability > 0.0)
+            .count(),
+        eh_levels,
+        candidate: name.to_string(),
+        backoff_delivered_asr_bps_hz: baseline.delivered_asr_bps_hz,
+        backoff_eh_outage: baseline.eh_outage,
+        rates: mission.simulation.rates,
+    });
+    plan.feedback = Some(p.clone());
+    Ok(plan)
+}
+
+/// The climbed candidates `D1` (module docs, steps 2 and 3), the EH levels the last one was
+/// planned at, and the smallest EH share of the candidates that do not depend on the target.
+fn climb_candidates(
+    nominal: &Planning,
+    model: &OutageModel,
+    scheme: Scheme,
+    c0: &Candidate,
+    policy: EhOutagePolicy,
+) -> crate::error::Result<(Vec<(&'static str, Candidate)>, Vec<f64>)> {
+    let planned = Levels::of(&nominal.mission.planner.targets);
+    let n = c0.design.slots();
+    let climb = |base: &Candidate, share: f64| {
+        let levels = vec![share; n];
+        climb_once(nominal, model, scheme, (base, c0), &levels, policy).map(|c| (c, levels))
+    };
+    let mut out: Vec<(&'static str, Candidate)> = Vec::new();
+    let mut levels_used = Vec::new();
+    // Whatever the target: D0 with its EH outage pressed to a quarter below its own share
+    // (under feedback an EH outage costs the slot's whole rate).
+    if let (Some(c), levels) = climb(c0, VOLUNTARY_EH_SHARE * c0.chosen.eh_outage)? {
+        out.push((EH_PRESSED, c));
+        levels_used = levels;
+    }
+    // Where D0 misses the target: rounds towards it, each from the last, the share planned
+    // for lowered by the last round's miss.
+    let Some(target) = planned.eh.filter(|&s| c0.chosen.eh_outage > s) else {
+        return Ok((out, levels_used));
+    };
+    let mut share = target;
+    let mut base: Option<Candidate> = None;
+    for _ in 0..EH_ROUNDS {
+        let (Some(c), levels) = climb(base.as_ref().unwrap_or(c0), share)? else {
+            break;
+        };
+        let reached = c.chosen.eh_outage;
+        levels_used = levels;
+        if let Some(b) = base.replace(c) {
+            out.push((EH_TARGET, b));
+        }
+        if reached <= target {
+            break;
+        }
+        share *= target / reached;
+    }
+    out.extend(base.map(|b| (EH_TARGET, b)));
+    Ok((out, levels_used))
+}
+
+/// One climb of `eh-aware` from `base`, the harvester under pressure towards the EH levels
+/// `levels` (the eavesdropper and D's links at the mean); `None` where the climb did not move.
+fn climb_once(
+    nominal: &Planning,
+    model: &OutageModel,
+    scheme: Scheme,
+    (base, c0): (&Candidate, &Candidate),
+    levels: &[f64],
+    policy: EhOutagePolicy,
+) -> crate::error::Result<Option<Candidate>> {
+    let nominal_gains = Levels {
+        connection: None,
+        secrecy: None,
+        eh: None,
+    };
+    let factors = pressure_factors(nominal, model, scheme, base, levels);
+    let gains = OutageGains::new(nominal, &model.channel, scheme, &nominal_gains, factors);
+    let planning = nominal.with_model(Arc::new(gains));
+    let start = vec![("base plan".into(), base.design.clone())];
+    let (d1, run) = eh_aware::plan_from(&planning, scheme, start, OUTAGE_CLIMB, Instant::now())?;
+    if d1 == base.design || d1 == c0.design {
+        return Ok(None);
+    }
+    let cap = Levels::of(&nominal.mission.planner.targets).secrecy;
+    Ok(Some(Candidate::new(model, scheme, d1, cap, policy, run)))
+}
+
+/// The harvest factors of `base`'s slots above their EH level `levels[n]`: the fixed-rate
+/// planner's `E[R] / q_{e_n}(R)`, at most [`PRESSURE_HEADROOM`] of the largest factor at which
+/// `base` still meets EH at the planning gains (`R / (Psi_H / eta - N0)`, so that the climb
+/// starts feasible; the next round presses further); 1 where EH needs nothing.
+fn pressure_factors(
+    planning: &Planning,
+    model: &OutageModel,
+    scheme: Scheme,
+    base: &Candidate,
+    levels: &[f64],
+) -> Vec<f64> {
+    let link = &planning.link;
+    let need = link.eh_threshold_mw / link.eh_efficiency - link.noise_mw;
+    let factors = harvest_factors(model, scheme, &base.design, levels);
+    factors
+        .into_iter()
+        .zip(&base.chosen.slots)
+        .zip(levels)
+        .enumerate()
+        .map(|(n, ((m, s), &e))| {
+            if s.eh_outage <= e {
+                return 1.0;
+            }
+            let received = link.received_power(scheme, &base.design.slot(n)) - link.noise_mw;
+            let feasible = if need > 0.0 {
+                received / need
+            } else {
+                f64::INFINITY
+            };
+            m.min(PRESSURE_HEADROOM * feasible).max(1.0)
+        })
+        .collect()
+}
+
+/// Refuse an EH target this planner does not reach: the smallest share a candidate reached.
+fn unreachable_eh(planning: &Planning, scheme: Scheme, smallest_share: f64) -> Infeasible {
+    let t = &planning.mission.planner.targets;
+    // Rounded up to the 4 decimals shown, so that the value shown is itself reached.
+    let smallest = ((smallest_share / (1.0 - t.outage_margin) * 1e4).ceil() / 1e4).min(1.0);
+    let at = InputError::new(
+        planning.mission.origin(),
+        "planner.eh_outage_max",
+        t.eh_outage_max.map(|x| x.to_string()).unwrap_or_default(),
+        format!(
+            "{scheme} cannot reach this EH outage on this mission with feedback: the smallest target this planner reaches is {smallest} (with the {} margin; under feedback a slot's EH outage is P(eta C < Psi_H), whatever zeta D sets)",
+            t.outage_margin
+        ),
+    );
+    Infeasible {
+        at,
+        reachable: Some(smallest),
+    }
+}
