@@ -152,11 +152,11 @@ pub(crate) fn audit_with_harvest(
         let average = budget(p, uav.average_power_mw);
         (average, worst_over(n, peak(p, uav.peak_power_mw)))
     };
-    let (c1, c2) = powers(&design.p_s_mw, &mission.source);
+    let (c1, c2) = powers(design.p_s_mw(), &mission.source);
     push("C1", "source average power <= P_bar_S (mW)", c1);
     push("C2", "0 <= P_S[n] <= P_hat_S (mW)", c2);
     if scheme.has_jammer() {
-        let (c3, c4) = powers(&design.p_j_mw, &mission.jammer);
+        let (c3, c4) = powers(design.p_j_mw(), &mission.jammer);
         push("C3", "jammer average power <= P_bar_J (mW)", c3);
         push("C4", "0 <= P_J[n] <= P_hat_J (mW)", c4);
     } else {
@@ -164,15 +164,15 @@ pub(crate) fn audit_with_harvest(
         push(
             "C4",
             "WoJ: P_J[n] = 0 (mW)",
-            worst_over(n, |i| design.p_j_mw[i].abs()),
+            worst_over(n, |i| design.p_j_mw()[i].abs()),
         );
     }
-    let (c5, c6, c7) = motion(&design.q_s, mission.source.start, mission.source.end);
+    let (c5, c6, c7) = motion(design.q_s(), mission.source.start, mission.source.end);
     push("C5", "q_S[1] = source start", c5);
     push("C6", "||q_S[n+1] - q_S[n]|| <= d_tilde", c6);
     push("C7", "||q_S,end - q_S[N]|| <= d_tilde", c7);
     if scheme.has_jammer() {
-        let (c8, c9, c10) = motion(&design.q_j, mission.jammer.start, mission.jammer.end);
+        let (c8, c9, c10) = motion(design.q_j(), mission.jammer.start, mission.jammer.end);
         push("C8", "q_J[1] = jammer start", c8);
         push("C9", "||q_J[n+1] - q_J[n]|| <= d_tilde", c9);
         push("C10", "||q_J,end - q_J[N]|| <= d_tilde", c10);
@@ -180,7 +180,7 @@ pub(crate) fn audit_with_harvest(
         push(
             "C11",
             "||q_S[n] - q_J[n]|| >= D_tilde",
-            worst_over(n, |i| safety - (design.q_s[i] - design.q_j[i]).norm()),
+            worst_over(n, |i| safety - (design.q_s()[i] - design.q_j()[i]).norm()),
         );
     } else {
         for (id, what) in [
@@ -196,16 +196,16 @@ pub(crate) fn audit_with_harvest(
             );
         }
     }
-    push("C12", "||q_S[n] - w_D|| <= R_tilde", zone(&design.q_s));
+    push("C12", "||q_S[n] - w_D|| <= R_tilde", zone(design.q_s()));
     if scheme.has_jammer() {
-        push("C13", "||q_J[n] - w_D|| <= R_tilde", zone(&design.q_j));
+        push("C13", "||q_J[n] - w_D|| <= R_tilde", zone(design.q_j()));
     } else {
         push("C13", "WoJ: no jammer (zone does not apply)", (0.0, None));
     }
     push(
         "C14",
         "0 <= zeta[n] < 1",
-        worst_over(n, |i| (-design.zeta[i]).max(design.zeta[i] - 1.0)),
+        worst_over(n, |i| (-design.zeta()[i]).max(design.zeta()[i] - 1.0)),
     );
     push(
         "C15",

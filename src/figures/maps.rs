@@ -134,11 +134,12 @@ pub(crate) fn scheme(cx: &Context, p: &SchemePlan) -> MapChart {
     };
     let mut notes = Vec::new();
     if cx.method != crate::mission::Method::Baseline {
-        items.push(overlay("baseline S route", INK, &b.design.q_s));
+        items.push(overlay("baseline S route", INK, b.design.q_s()));
         if p.scheme.has_jammer() {
-            items.push(overlay("baseline J route", ORANGE, &b.design.q_j));
+            items.push(overlay("baseline J route", ORANGE, b.design.q_j()));
         }
-        if same_route(&p.design.q_s, &b.design.q_s) && same_route(&p.design.q_j, &b.design.q_j) {
+        if same_route(p.design.q_s(), b.design.q_s()) && same_route(p.design.q_j(), b.design.q_j())
+        {
             notes.push("The plan's routes are the baseline's (drawn over them).".to_string());
         }
     }
@@ -148,14 +149,14 @@ pub(crate) fn scheme(cx: &Context, p: &SchemePlan) -> MapChart {
             cx,
             "J (jammer)".into(),
             stroke,
-            route_points(&p.design.q_j),
+            route_points(p.design.q_j()),
         ));
     }
     items.push(route(
         cx,
         "S (source)".into(),
         Stroke::line(INK, 2),
-        route_points(&p.design.q_s),
+        route_points(p.design.q_s()),
     ));
     items.extend(ground_markers(cx));
     MapChart {
@@ -177,12 +178,12 @@ fn same_routes(cx: &Context) -> Vec<String> {
     let mut notes = Vec::new();
     for (i, p) in cx.plans.iter().enumerate() {
         for q in &cx.plans[..i] {
-            if same_route(&p.design.q_s, &q.design.q_s) {
+            if same_route(p.design.q_s(), q.design.q_s()) {
                 notes.push(format!("{} S = {} S (drawn over it).", p.scheme, q.scheme));
             }
             if p.scheme.has_jammer()
                 && q.scheme.has_jammer()
-                && same_route(&p.design.q_j, &q.design.q_j)
+                && same_route(p.design.q_j(), q.design.q_j())
             {
                 notes.push(format!("{} J = {} J (drawn over it).", p.scheme, q.scheme));
             }
@@ -202,7 +203,7 @@ pub(crate) fn all_schemes(cx: &Context) -> MapChart {
                 cx,
                 format!("{} J", p.scheme),
                 stroke,
-                route_points(&p.design.q_j),
+                route_points(p.design.q_j()),
             ));
         }
         let stroke = Stroke::line(colour, 2);
@@ -210,7 +211,7 @@ pub(crate) fn all_schemes(cx: &Context) -> MapChart {
             cx,
             format!("{} S", p.scheme),
             stroke,
-            route_points(&p.design.q_s),
+            route_points(p.design.q_s()),
         ));
     }
     items.extend(ground_markers(cx));

@@ -277,7 +277,7 @@ fn mean_over(v: &[f64], range: std::ops::Range<usize>) -> f64 {
 /// The Fig. 3 numbers of a plan.
 fn trajectory_numbers(cx: &Context, p: &SchemePlan) -> TrajectoryNumbers {
     let d = cx.mission.geometry.destination;
-    let (q_s, q_j) = (&p.design.q_s, &p.design.q_j);
+    let (q_s, q_j) = (p.design.q_s(), p.design.q_j());
     let j = p.scheme.has_jammer();
     let (j_slots, j_first) = hovers(cx, q_j);
     let upto = j_first.unwrap_or(q_j.len().saturating_sub(1));
@@ -317,12 +317,12 @@ fn slot_numbers(cx: &Context, p: &SchemePlan) -> SlotNumbers {
     let dist = |route: &[crate::geom::Vec2], w: crate::geom::Vec2| -> Vec<f64> {
         route.iter().map(|q| (q - w).norm()).collect()
     };
-    let d_sd = dist(&p.design.q_s, link.destination);
-    let d_je = dist(&p.design.q_j, link.eve_estimate);
+    let d_sd = dist(p.design.q_s(), link.destination);
+    let d_je = dist(p.design.q_j(), link.eve_estimate);
     let start = 0..((START_FRACTION * n as f64).ceil() as usize).clamp(1, n);
     let g_sd: Vec<f64> = p
         .design
-        .q_s
+        .q_s()
         .iter()
         .map(|q| link.gain_to_destination(*q))
         .collect();
@@ -337,12 +337,12 @@ fn slot_numbers(cx: &Context, p: &SchemePlan) -> SlotNumbers {
         isee_mean_bps_hz_per_mw: average(see.iter().copied()),
         isee_corr_distance_s_d: pearson(&at(&d_sd), &at(&see)),
         isee_corr_distance_j_e: pearson(&at(&d_je), &at(&see)).filter(|_| j),
-        p_s_mean_mw: average(p.design.p_s_mw.iter().copied()),
-        p_s_start_mean_mw: mean_over(&p.design.p_s_mw, start.clone()),
-        p_j_mean_mw: j.then(|| average(p.design.p_j_mw.iter().copied())),
-        p_j_start_mean_mw: j.then(|| mean_over(&p.design.p_j_mw, start)),
-        p_s_corr_gain_s_d: pearson(&g_sd, &p.design.p_s_mw),
-        zeta_mean: average(p.design.zeta.iter().copied()),
+        p_s_mean_mw: average(p.design.p_s_mw().iter().copied()),
+        p_s_start_mean_mw: mean_over(p.design.p_s_mw(), start.clone()),
+        p_j_mean_mw: j.then(|| average(p.design.p_j_mw().iter().copied())),
+        p_j_start_mean_mw: j.then(|| mean_over(p.design.p_j_mw(), start)),
+        p_s_corr_gain_s_d: pearson(&g_sd, p.design.p_s_mw()),
+        zeta_mean: average(p.design.zeta().iter().copied()),
     }
 }
 

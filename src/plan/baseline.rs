@@ -77,13 +77,13 @@ pub fn baseline(planning: &Planning, scheme: Scheme) -> Design {
     } else {
         0.0
     };
-    let mut design = Design {
-        p_s_mw: vec![mission.source.average_power_mw; n],
-        p_j_mw: vec![p_j; n],
-        zeta: vec![0.0; n],
+    let mut design = Design::new(
+        vec![mission.source.average_power_mw; n],
+        vec![p_j; n],
+        vec![0.0; n],
         q_s,
         q_j,
-    };
+    );
     design.set_eh_tight_psr(&planning.link, scheme);
     design
 }

@@ -112,7 +112,7 @@ impl<'m> Planning<'m> {
                         g.harvest_sd,
                         g.harvest_jd,
                     );
-                    design.zeta[n] = l.eh_tight_psr_for_received(c);
+                    design.zeta_mut()[n] = l.eh_tight_psr_for_received(c);
                 }
             }
         }

@@ -355,7 +355,7 @@ fn exact_codes_with(
         .collect();
     let mut d = design.clone();
     for (n, (zeta, _, _)) in slots.iter().enumerate() {
-        d.zeta[n] = *zeta;
+        d.zeta_mut()[n] = *zeta;
     }
     let codes: Vec<WiretapCode> = slots.iter().map(|s| s.1).collect();
     let tx: Vec<&(f64, WiretapCode, [f64; 4])> = slots.iter().filter(|s| s.1.transmits()).collect();

@@ -104,8 +104,7 @@ impl PlanFile {
         for (i, s) in file.schemes.iter_mut().enumerate() {
             let n = mission.time.slots;
             fill_nominal_codes(&mission, s);
-            if !s.design.is_consistent()
-                || s.design.slots() != n
+            if s.design.slots() != n
                 || s.isr_bps_hz.len() != n
                 || s.harvested_mw.len() != n
                 || s.codeword_rate_bps_hz.len() != n

@@ -446,9 +446,9 @@ impl McapSink {
             e
         };
         let design = &s.header.plan.design;
-        let mut entities = vec![route("source_route", &design.q_s)];
+        let mut entities = vec![route("source_route", design.q_s())];
         if scheme.has_jammer() {
-            entities.push(route("jammer_route", &design.q_j));
+            entities.push(route("jammer_route", design.q_j()));
         }
         self.write_scene(&format!("/{}/plan/route", scheme.name()), 0, entities)
     }
@@ -513,13 +513,13 @@ impl McapSink {
         self.write_foxglove(
             &format!("/{name}/plan/source_trail"),
             t,
-            &trail(&design.q_s),
+            &trail(design.q_s()),
         )?;
         if scheme.has_jammer() {
             self.write_foxglove(
                 &format!("/{name}/plan/jammer_trail"),
                 t,
-                &trail(&design.q_j),
+                &trail(design.q_j()),
             )?;
         }
         Ok(())

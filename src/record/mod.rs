@@ -380,17 +380,13 @@ pub fn check_runs(plan: &PlanFile, runs: &[FlownRun]) -> Result<(), crate::Input
     Ok(())
 }
 
-/// The plan holds each scheme once, with N slots and a consistent design.
+/// The plan holds each scheme once, with a design of N slots and a code for each.
 fn check_plan(plan: &PlanFile) -> Result<(), crate::InputError> {
     let n = plan.mission.time.slots;
     let mut schemes = std::collections::BTreeSet::new();
     for (i, s) in plan.schemes.iter().enumerate() {
         let codes_fit = s.codeword_rate_bps_hz.len() == n && s.secrecy_rate_bps_hz.len() == n;
-        if !schemes.insert(s.scheme)
-            || s.design.slots() != n
-            || !s.design.is_consistent()
-            || !codes_fit
-        {
+        if !schemes.insert(s.scheme) || s.design.slots() != n || !codes_fit {
             return Err(crate::InputError::new(
                 "plan",
                 format!("schemes[{i}]"),
@@ -1081,7 +1077,7 @@ mod tests {
         timed.schemes[0].history[0].seconds += 0.25;
         assert_eq!(id, recording_id(&timed, 1, b"runs"));
         let mut other = plan.clone();
-        other.schemes[0].design.p_s_mw[0] *= 1.0 + 1e-12;
+        other.schemes[0].design.p_s_mw_mut()[0] *= 1.0 + 1e-12;
         assert_ne!(id, recording_id(&other, 1, b"runs"));
         // The Monte Carlo's seed and the number of recorded runs are inputs.
         let options = |seed| crate::sim::montecarlo::MonteCarloOptions {

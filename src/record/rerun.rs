@@ -301,7 +301,7 @@ impl RerunSink {
         let trail = LineStrips3D::update_fields()
             .with_radii([Radius::new_ui_points(TRAIL_WIDTH_UI)])
             .with_colors([full]);
-        rec.log_static(format!("world/{name}/source/route"), &route(&design.q_s))?;
+        rec.log_static(format!("world/{name}/source/route"), &route(design.q_s()))?;
         rec.log_static(format!("world/{name}/source/trail"), &trail)?;
         rec.log_static(
             format!("world/{name}/source"),
@@ -311,7 +311,7 @@ impl RerunSink {
         )?;
         let mut labels = vec![format!("S · {name}")];
         if s.has_jammer() {
-            rec.log_static(format!("world/{name}/jammer/route"), &route(&design.q_j))?;
+            rec.log_static(format!("world/{name}/jammer/route"), &route(design.q_j()))?;
             rec.log_static(format!("world/{name}/jammer/trail"), &trail)?;
             rec.log_static(
                 format!("world/{name}/jammer"),

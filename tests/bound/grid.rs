@@ -129,13 +129,7 @@ fn grid_optimum(m: &Mission, scheme: Scheme, h: f64, step: f64) -> (f64, Design)
         }
     }
     let (rs, rj, ps, pj, zeta) = best.1.expect("a feasible grid point");
-    let design = Design {
-        p_s_mw: ps.to_vec(),
-        p_j_mw: pj.to_vec(),
-        zeta,
-        q_s: rs.to_vec(),
-        q_j: rj.to_vec(),
-    };
+    let design = Design::new(ps.to_vec(), pj.to_vec(), zeta, rs.to_vec(), rj.to_vec());
     (best.0, design)
 }
 

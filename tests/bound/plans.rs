@@ -89,17 +89,19 @@ fn yardstick_design(m: &Mission, scheme: Scheme, s: &serde_json::Value) -> Desig
             .collect()
     };
     let q_j = if s["q_j"].is_null() {
-        uavsim::plan::baseline(&Planning::nominal(m), scheme).q_j
+        uavsim::plan::baseline(&Planning::nominal(m), scheme)
+            .q_j()
+            .to_vec()
     } else {
         route("q_j")
     };
-    Design {
-        p_s_mw: list("p_s_mw"),
-        p_j_mw: list("p_j_mw"),
-        zeta: list("zeta"),
-        q_s: route("q_s"),
+    Design::new(
+        list("p_s_mw"),
+        list("p_j_mw"),
+        list("zeta"),
+        route("q_s"),
         q_j,
-    }
+    )
 }
 
 #[test]

@@ -50,13 +50,13 @@ pub fn within_4_se(p_hat: f64, p: f64, n: usize) -> bool {
 /// the four links S-D, J-D, S-E, J-E (each a LoS uniform then its fading) and evaluates them with
 /// the link model.
 pub fn one_slot_flight(m: &Mission, ch: Channel, scheme: Scheme, s: &SlotDesign) -> Flight {
-    let design = Design {
-        p_s_mw: vec![s.p_s],
-        p_j_mw: vec![s.p_j],
-        zeta: vec![s.zeta],
-        q_s: vec![s.q_s],
-        q_j: vec![s.q_j],
-    };
+    let design = Design::new(
+        vec![s.p_s],
+        vec![s.p_j],
+        vec![s.zeta],
+        vec![s.q_s],
+        vec![s.q_j],
+    );
     Flight::nominal(m, scheme, &design, RateModel::Adaptive, ch)
 }
 

@@ -62,24 +62,32 @@ fn check_plan_figures(dir: &Path, p: &SchemePlan, method: &str) {
         "{s} ISR"
     );
     let power = dir.join("power-vs-time.csv");
-    assert_eq!(series(&power, s, "P_S, source"), p.design.p_s_mw, "{s} P_S");
+    assert_eq!(
+        series(&power, s, "P_S, source"),
+        p.design.p_s_mw(),
+        "{s} P_S"
+    );
     if p.scheme.has_jammer() {
-        assert_eq!(series(&power, s, "P_J, jammer"), p.design.p_j_mw, "{s} P_J");
+        assert_eq!(
+            series(&power, s, "P_J, jammer"),
+            p.design.p_j_mw(),
+            "{s} P_J"
+        );
     }
     assert_eq!(
         series(&dir.join("zeta-vs-time.csv"), s, "zeta"),
-        p.design.zeta,
+        p.design.zeta(),
         "{s} zeta"
     );
     let map = dir.join(format!("trajectories-{}.csv", s.to_ascii_lowercase()));
-    assert_eq!(route(&map, "S (source)"), xy(&p.design.q_s), "{s} q_S");
+    assert_eq!(route(&map, "S (source)"), xy(p.design.q_s()), "{s} q_S");
     if p.scheme.has_jammer() {
-        assert_eq!(route(&map, "J (jammer)"), xy(&p.design.q_j), "{s} q_J");
+        assert_eq!(route(&map, "J (jammer)"), xy(p.design.q_j()), "{s} q_J");
     }
     let all = dir.join("trajectories.csv");
     assert_eq!(
         route(&all, &format!("{s} S")),
-        xy(&p.design.q_s),
+        xy(p.design.q_s()),
         "{s} q_S, all schemes"
     );
 }

@@ -174,7 +174,7 @@ fn first_baseline_slot_under_the_average_channel() {
     // d2_SE = d2_JE = 4.875^2 + 4 + 2.25 = 30.015625.
     let m = mission_with(&["planner.method=\"baseline\""]);
     let plan = plan_scheme(&m, Scheme::Fuj, Method::Baseline).unwrap();
-    assert!(close(plan.design.zeta[0], 0.5707775415052513));
+    assert!(close(plan.design.zeta()[0], 0.5707775415052513));
     let flight = Flight::of_plan(
         &m,
         &plan,

@@ -27,11 +27,11 @@ fn eve_positions(link: &LinkModel, design: &Design, rng: &mut impl Rng) -> Vec<V
         out.push(c + Vec2::new(phi.cos(), phi.sin()) * r);
     }
     for n in (0..design.slots()).step_by(7) {
-        let to_s = design.q_s[n] - c;
+        let to_s = design.q_s()[n] - c;
         if to_s.norm() > 0.0 {
             out.push(c + to_s / to_s.norm() * r);
         }
-        let to_j = design.q_j[n] - c;
+        let to_j = design.q_j()[n] - c;
         if to_j.norm() > 0.0 {
             out.push(c - to_j / to_j.norm() * r);
         }
@@ -49,15 +49,15 @@ fn eve_positions(link: &LinkModel, design: &Design, rng: &mut impl Rng) -> Vec<V
 fn perturbed(design: &Design, scheme: Scheme, rng: &mut impl Rng) -> Design {
     let mut d = design.clone();
     for n in 0..d.slots() {
-        d.p_s_mw[n] *= 0.3 + 1.4 * rng.random::<f64>();
-        d.p_j_mw[n] = if scheme.has_jammer() {
-            d.p_j_mw[n] * (0.3 + 1.4 * rng.random::<f64>())
+        d.p_s_mw_mut()[n] *= 0.3 + 1.4 * rng.random::<f64>();
+        d.p_j_mw_mut()[n] = if scheme.has_jammer() {
+            d.p_j_mw()[n] * (0.3 + 1.4 * rng.random::<f64>())
         } else {
             0.0
         };
-        d.zeta[n] = 0.95 * rng.random::<f64>();
-        d.q_s[n] += jitter(rng);
-        d.q_j[n] += jitter(rng);
+        d.zeta_mut()[n] = 0.95 * rng.random::<f64>();
+        d.q_s_mut()[n] += jitter(rng);
+        d.q_j_mut()[n] += jitter(rng);
     }
     d
 }

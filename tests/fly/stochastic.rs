@@ -62,11 +62,11 @@ fn harvested_power_and_link_gains_average_to_their_expected_values() {
     let d = &plan.design;
     let means = slot_means(&flight, eve, runs, |s| s.harvested_mw);
     for (n, (mean, se)) in means.iter().enumerate() {
-        let g_sd = expected_gain(&m, ch.beta0, d.q_s[n], link.destination);
-        let g_jd = expected_gain(&m, ch.beta0, d.q_j[n], link.destination);
+        let g_sd = expected_gain(&m, ch.beta0, d.q_s()[n], link.destination);
+        let g_jd = expected_gain(&m, ch.beta0, d.q_j()[n], link.destination);
         let expected = link.eh_efficiency
-            * (1.0 - d.zeta[n])
-            * (d.p_s_mw[n] * g_sd + d.p_j_mw[n] * g_jd + link.noise_mw);
+            * (1.0 - d.zeta()[n])
+            * (d.p_s_mw()[n] * g_sd + d.p_j_mw()[n] * g_jd + link.noise_mw);
         assert!(
             (mean - expected).abs() <= 5.0 * se,
             "slot {n}: mean harvested {mean} vs expected {expected} (se {se})"
@@ -80,20 +80,20 @@ fn harvested_power_and_link_gains_average_to_their_expected_values() {
     let d = &plan.design;
     let n0 = link.noise_mw;
     let se_gain = slot_means(&flight, eve, runs, |s| {
-        (s.eve_bps_hz.exp2() - 1.0) * n0 / d.p_s_mw[s.slot]
+        (s.eve_bps_hz.exp2() - 1.0) * n0 / d.p_s_mw()[s.slot]
     });
     let sd_gain = slot_means(&flight, eve, runs, |s| {
-        (s.main_bps_hz.exp2() - 1.0) * n0 / (d.zeta[s.slot] * d.p_s_mw[s.slot])
+        (s.main_bps_hz.exp2() - 1.0) * n0 / (d.zeta()[s.slot] * d.p_s_mw()[s.slot])
     });
     for n in 0..d.slots() {
-        let expected_se = expected_gain(&m, ch.beta0, d.q_s[n], eve);
+        let expected_se = expected_gain(&m, ch.beta0, d.q_s()[n], eve);
         let (mean, se) = se_gain[n];
         assert!(
             (mean - expected_se).abs() <= 5.0 * se,
             "slot {n}: mean S-E gain {mean} vs expected {expected_se} (se {se})"
         );
-        if d.zeta[n] > 0.0 {
-            let expected_sd = expected_gain(&m, ch.beta0, d.q_s[n], link.destination);
+        if d.zeta()[n] > 0.0 {
+            let expected_sd = expected_gain(&m, ch.beta0, d.q_s()[n], link.destination);
             let (mean, se) = sd_gain[n];
             assert!(
                 (mean - expected_sd).abs() <= 5.0 * se,

@@ -122,14 +122,20 @@ fn fly_refuses_corrupt_and_infeasible_plans() {
         "{err}"
     );
 
-    // Per-slot arrays of the wrong length.
-    let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
-    v["schemes"][0]["zeta"].as_array_mut().unwrap().pop();
-    let p = dir.join("short.json");
-    std::fs::write(&p, v.to_string()).unwrap();
-    let (code, err) = fly(&p);
-    assert_eq!(code, Some(2), "{err}");
-    assert!(err.contains("time.slots = 20 entries"), "{err}");
+    // Per-slot arrays of the wrong length: a design's arrays of unequal lengths (refused as
+    // the design is read), a plan's other per-slot array against the mission's N.
+    for (key, rule) in [
+        ("zeta", "p_s_mw 20, p_j_mw 20, zeta 19, q_s 20, q_j 20"),
+        ("isr_bps_hz", "time.slots = 20 entries"),
+    ] {
+        let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
+        v["schemes"][0][key].as_array_mut().unwrap().pop();
+        let p = dir.join(format!("short-{key}.json"));
+        std::fs::write(&p, v.to_string()).unwrap();
+        let (code, err) = fly(&p);
+        assert_eq!(code, Some(2), "{err}");
+        assert!(err.contains("schemes[0]") && err.contains(rule), "{err}");
+    }
 
     // A design that breaks C2 (peak power), although its stored audit says it is fine: the
     // audit is recomputed, and the plan is refused with the scheme, constraint and slot.

@@ -62,10 +62,10 @@ fn paper_mission_plans_are_feasible_and_frozen_at_the_baseline() {
         // solver's feasibility tolerance (docs/planner.md): routes by < 1e-3, ASR by < 1e-4.
         let moved = plan
             .design
-            .q_s
+            .q_s()
             .iter()
-            .zip(&base.design.q_s)
-            .chain(plan.design.q_j.iter().zip(&base.design.q_j))
+            .zip(base.design.q_s())
+            .chain(plan.design.q_j().iter().zip(base.design.q_j()))
             .map(|(a, b)| (a - b).norm())
             .fold(0.0, f64::max);
         assert!(moved < 1e-3, "{scheme}: moved {moved}");
@@ -139,7 +139,7 @@ fn from_half_the_tight_zeta_one_productive_iteration_then_frozen() {
 fn an_infeasible_start_is_refused() {
     let m = mission(&[]);
     let mut d = initial_design(&Planning::nominal(&m), Scheme::Gjt, InitialPsr::EhTight);
-    d.p_s_mw[3] = 5.0; // above the peak
+    d.p_s_mw_mut()[3] = 5.0; // above the peak
     let err = run(
         &Planning::nominal(&m),
         Scheme::Gjt,
@@ -254,6 +254,6 @@ fn the_initial_point_is_the_baseline_unless_it_cannot_harvest() {
     let d = initial_design(&Planning::nominal(&m), Scheme::Woj, InitialPsr::EhTight);
     let a = audit(&m, Scheme::Woj, &d);
     assert!(a.max_violation <= 1e-9, "{:?}", a.worst());
-    let mean = d.p_s_mw.iter().sum::<f64>() / d.slots() as f64;
+    let mean = d.p_s_mw().iter().sum::<f64>() / d.slots() as f64;
     assert!((mean - m.source.average_power_mw).abs() < 1e-9);
 }

@@ -107,25 +107,13 @@ pub fn random_design(mission: &Mission, scheme: Scheme, rng: &mut ChaCha8Rng) ->
             .zip(&extra)
             .map(|(l, e)| (l + e * scale).min(peak))
             .collect();
-        let mut design = Design {
-            p_s_mw,
-            p_j_mw,
-            zeta: vec![0.0; n],
-            q_s,
-            q_j,
-        };
+        let mut design = Design::new(p_s_mw, p_j_mw, vec![0.0; n], q_s, q_j);
         design.set_eh_tight_psr(&link, scheme);
-        let tight = design.zeta.clone();
-        design.zeta = tight
-            .iter()
-            .map(|&z| {
-                if rng.random_bool(0.3) {
-                    z
-                } else {
-                    z * rng.random_range(0.0..1.0)
-                }
-            })
-            .collect();
+        for z in design.zeta_mut() {
+            if !rng.random_bool(0.3) {
+                *z *= rng.random_range(0.0..1.0);
+            }
+        }
         if audit(mission, scheme, &design).max_violation <= 1e-12 {
             return design;
         }
@@ -138,18 +126,16 @@ pub fn random_design(mission: &Mission, scheme: Scheme, rng: &mut ChaCha8Rng) ->
 
 /// `design` with its source route replaced.
 pub fn with_q_s(design: &Design, q_s: Vec<Vec2>) -> Design {
-    Design {
-        q_s,
-        ..design.clone()
-    }
+    let mut d = design.clone();
+    d.q_s_mut().copy_from_slice(&q_s);
+    d
 }
 
 /// `design` with its jammer route replaced.
 pub fn with_q_j(design: &Design, q_j: Vec<Vec2>) -> Design {
-    Design {
-        q_j,
-        ..design.clone()
-    }
+    let mut d = design.clone();
+    d.q_j_mut().copy_from_slice(&q_j);
+    d
 }
 
 /// A random perturbation of `route` (slot 0 kept), each slot moved by up to `size`.

@@ -52,7 +52,7 @@ fn eh_aware_beats_baseline_and_paper_on_three_missions() {
             for n in 0..eh.design.slots() {
                 let z = link.eh_tight_psr(scheme, &eh.design.slot(n));
                 assert!(
-                    (eh.design.zeta[n] - z).abs() < 1e-9,
+                    (eh.design.zeta()[n] - z).abs() < 1e-9,
                     "{name} {scheme} slot {n}"
                 );
             }
@@ -103,7 +103,7 @@ fn eliminated_zeta_matches_the_link_model() {
                 assert_eq!(sv, v.max(0.0));
             }
             // Below the EH bound there is no value.
-            let g = link.slot_gains(d.q_s[0], d.q_j[0]);
+            let g = link.slot_gains(d.q_s()[0], d.q_j()[0]);
             assert!(link
                 .eh_tight_secrecy_from_gains(scheme, 0.0, 0.0, &g)
                 .is_none());

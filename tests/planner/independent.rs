@@ -244,16 +244,10 @@ fn interior_design(m: &Mission, scheme: Scheme, seed: u64) -> Design {
     } else {
         vec![0.0; n]
     };
-    let mut d = Design {
-        p_s_mw,
-        p_j_mw,
-        zeta: vec![0.0; n],
-        q_s,
-        q_j,
-    };
+    let mut d = Design::new(p_s_mw, p_j_mw, vec![0.0; n], q_s, q_j);
     let link = m.link_model();
     d.set_eh_tight_psr(&link, scheme);
-    d.zeta = d.zeta.iter().map(|z| 0.5 * z).collect();
+    d.zeta_mut().iter_mut().for_each(|z| *z *= 0.5);
     d
 }
 
@@ -336,9 +330,9 @@ fn source_block_agrees_with_a_barrier_method() {
                 objective,
                 constraints,
             };
-            let x0 = DVector::from_iterator(n, d.q_s[1..].iter().flat_map(|q| [q.x, q.y]));
+            let x0 = DVector::from_iterator(n, d.q_s()[1..].iter().flat_map(|q| [q.x, q.y]));
             let x = problem.solve(x0);
-            let barrier_route: Vec<Vec2> = std::iter::once(d.q_s[0])
+            let barrier_route: Vec<Vec2> = std::iter::once(d.q_s()[0])
                 .chain((1..slots).map(|k| Vec2::new(x[pos(k)], x[pos(k) + 1])))
                 .collect();
             let value = |route: &[Vec2]| -> f64 {
@@ -364,7 +358,7 @@ fn source_block_agrees_with_a_barrier_method() {
             eprintln!(
                 "q_S {scheme} seed {seed}: surrogate barrier {vb:.10} Clarabel {vc:.10} (diff {:.1e}), route gap {gap:.1e}, start {:.10}",
                 vb - vc,
-                value(&d.q_s)
+                value(d.q_s())
             );
             assert!(gap < 2e-4, "{scheme} seed {seed}: routes differ by {gap}");
         }
@@ -406,8 +400,8 @@ fn jammer_block_agrees_with_a_barrier_method() {
             let mut x0 = DVector::zeros(n);
             for k in 1..slots {
                 let i = pos(k);
-                x0[i] = d.q_j[k].x;
-                x0[i + 1] = d.q_j[k].y;
+                x0[i] = d.q_j()[k].x;
+                x0[i + 1] = d.q_j()[k].y;
                 let sl = sur.slots[k];
                 if let Some(mt) = sl.main {
                     let wi = index[k][2];
@@ -439,7 +433,7 @@ fn jammer_block_agrees_with_a_barrier_method() {
                 }
                 if let Some(et) = sl.eve {
                     let (vi, ri) = (index[k][3], index[k][4]);
-                    let rho0 = (d.q_j[k] - sur.eve_estimate).norm() + 0.05;
+                    let rho0 = (d.q_j()[k] - sur.eve_estimate).norm() + 0.05;
                     x0[vi] = et.expansion_log_d2 + 0.1;
                     x0[ri] = rho0;
                     let z3 = (et.jam_per_gain / (1.0 + et.snr)).ln();
@@ -494,7 +488,7 @@ fn jammer_block_agrees_with_a_barrier_method() {
                 constraints,
             };
             let x = problem.solve(x0);
-            let barrier_route: Vec<Vec2> = std::iter::once(d.q_j[0])
+            let barrier_route: Vec<Vec2> = std::iter::once(d.q_j()[0])
                 .chain((1..slots).map(|k| Vec2::new(x[pos(k)], x[pos(k) + 1])))
                 .collect();
             let value = |route: &[Vec2]| -> f64 {
@@ -511,7 +505,7 @@ fn jammer_block_agrees_with_a_barrier_method() {
             eprintln!(
                 "q_J {scheme} seed {seed}: surrogate barrier {vb:.10} Clarabel {vc:.10} (diff {:.1e}), route gap {gap:.1e}, start {:.10}",
                 vb - vc,
-                value(&d.q_j)
+                value(d.q_j())
             );
             // The lifted barrier optimum equals the reduced surrogate at its route.
             assert!((problem.objective_value(&x) + constant - vb).abs() < 1e-6);

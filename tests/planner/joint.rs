@@ -121,8 +121,8 @@ fn joint_candidates_pass_the_audit_on_random_designs() {
                 // The zero step is feasible, so the model's optimum predicts no loss.
                 assert!(step.predicted_gain_bps_hz >= -1e-9, "{name} {scheme}");
                 // Routes start at the launch sites.
-                assert_eq!(cand.q_s[0], d.q_s[0]);
-                assert_eq!(cand.q_j[0], d.q_j[0]);
+                assert_eq!(cand.q_s()[0], d.q_s()[0]);
+                assert_eq!(cand.q_j()[0], d.q_j()[0]);
             }
         }
     }
@@ -249,10 +249,10 @@ fn a_windowed_joint_step_moves_only_its_slots_and_stays_feasible() {
             );
             let mut moved = false;
             for n in 0..d.slots() {
-                let same = cand.q_s[n] == d.q_s[n]
-                    && cand.q_j[n] == d.q_j[n]
-                    && cand.p_s_mw[n] == d.p_s_mw[n]
-                    && cand.p_j_mw[n] == d.p_j_mw[n];
+                let same = cand.q_s()[n] == d.q_s()[n]
+                    && cand.q_j()[n] == d.q_j()[n]
+                    && cand.p_s_mw()[n] == d.p_s_mw()[n]
+                    && cand.p_j_mw()[n] == d.p_j_mw()[n];
                 if !window.contains(&n) {
                     assert!(same, "{name} {scheme}: slot {n} outside the window moved");
                 } else {

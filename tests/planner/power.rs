@@ -9,7 +9,7 @@ use uavsim::plan::paper::power::{
     allocate_source_power, jammer_power_block, source_power_block, SourcePowerSlot,
 };
 use uavsim::plan::Planning;
-use uavsim::{Design, Scheme};
+use uavsim::Scheme;
 
 const SAMPLES: u64 = 4;
 const GRID: usize = 4001;
@@ -187,7 +187,9 @@ fn jammer_surrogate_is_a_tight_lower_bound_and_solved_exactly() {
                 let p = &alloc.power_mw;
                 for (n, s) in slots.iter().enumerate() {
                     // Lower bound everywhere, equal at the expansion point.
-                    assert!((s.surrogate(d.p_j_mw[n]) - s.objective(d.p_j_mw[n])).abs() < 1e-13);
+                    assert!(
+                        (s.surrogate(d.p_j_mw()[n]) - s.objective(d.p_j_mw()[n])).abs() < 1e-13
+                    );
                     for _ in 0..50 {
                         let x = r.random_range(0.0..peak);
                         assert!(
@@ -208,10 +210,8 @@ fn jammer_surrogate_is_a_tight_lower_bound_and_solved_exactly() {
                 assert!(total <= budget * (1.0 + 1e-12));
                 assert!(nu == 0.0 || (budget - total).abs() <= 1e-9 * budget);
                 // The block keeps the audit and does not lower the smooth objective.
-                let after = Design {
-                    p_j_mw: p.clone(),
-                    ..d.clone()
-                };
+                let mut after = d.clone();
+                after.p_j_mw_mut().copy_from_slice(p);
                 assert!(audit(&m, scheme, &after).max_violation <= 1e-9);
                 assert!(
                     after.smooth_objective(&link, scheme)
@@ -231,10 +231,8 @@ fn source_power_block_keeps_the_audit_and_the_objective() {
             for k in 0..SAMPLES {
                 let d = random_design(&m, scheme, &mut rng(14, k));
                 let (_, alloc) = source_power_block(&Planning::nominal(&m), scheme, &d);
-                let after = Design {
-                    p_s_mw: alloc.power_mw,
-                    ..d.clone()
-                };
+                let mut after = d.clone();
+                after.p_s_mw_mut().copy_from_slice(&alloc.power_mw);
                 let a = audit(&m, scheme, &after);
                 assert!(a.max_violation <= 1e-9, "{name} {scheme}: {:?}", a.worst());
                 assert!(
@@ -262,7 +260,7 @@ fn psr_block_is_eh_tight_and_does_not_lower_the_objective() {
                     let h = link.harvested_power(scheme, &s);
                     assert!(s.zeta == 0.0 || (h - link.eh_threshold_mw).abs() < 1e-12);
                 }
-                for (z0, z1) in d.zeta.iter().zip(&after.zeta) {
+                for (z0, z1) in d.zeta().iter().zip(after.zeta()) {
                     assert!(
                         z1 >= z0,
                         "{name} {scheme}: the tight zeta is the largest feasible"

@@ -23,7 +23,7 @@ fn source_surrogate_is_a_global_lower_bound_tight_at_the_expansion_point() {
                 let mut r = rng(21, k);
                 let d = random_design(&m, scheme, &mut r);
                 let sur = SourceTrajectorySurrogate::new(&Planning::nominal(&m), scheme, &d);
-                let at = sur.objective(&d.q_s);
+                let at = sur.objective(d.q_s());
                 let truth = d.smooth_objective(&link, scheme);
                 assert!(
                     (at - truth).abs() < 1e-12,
@@ -31,7 +31,7 @@ fn source_surrogate_is_a_global_lower_bound_tight_at_the_expansion_point() {
                 );
                 for size in [0.01, 0.1, 0.5, 2.0] {
                     for _ in 0..20 {
-                        let q = perturb(&d.q_s, size, &mut r);
+                        let q = perturb(d.q_s(), size, &mut r);
                         let s = sur.objective(&q);
                         let t = with_q_s(&d, q).smooth_objective(&link, scheme);
                         assert!(
@@ -65,7 +65,7 @@ fn jammer_surrogate_is_a_global_lower_bound_tight_at_the_expansion_point() {
                 let mut r = rng(22, k);
                 let d = random_design(&m, scheme, &mut r);
                 let sur = JammerTrajectorySurrogate::new(&Planning::nominal(&m), scheme, &d);
-                let at = sur.objective(&d.q_j);
+                let at = sur.objective(d.q_j());
                 let truth = d.smooth_objective(&link, scheme);
                 assert!(
                     (at - truth).abs() < 1e-12,
@@ -73,7 +73,7 @@ fn jammer_surrogate_is_a_global_lower_bound_tight_at_the_expansion_point() {
                 );
                 for size in [0.01, 0.1, 0.5, 2.0] {
                     for _ in 0..20 {
-                        let q = perturb(&d.q_j, size, &mut r);
+                        let q = perturb(d.q_j(), size, &mut r);
                         let s = sur.objective(&q);
                         let t = with_q_j(&d, q).smooth_objective(&link, scheme);
                         assert!(
@@ -129,7 +129,7 @@ fn route_constraints_are_inner_approximations() {
                     if let Some(sep) = &src.route.separation {
                         let (g, c) = sep.half_plane(n);
                         if g.dot(&q) + c >= 0.0 {
-                            assert!((q - d.q_j[n]).norm() >= m.geometry.safety_distance - 1e-12);
+                            assert!((q - d.q_j()[n]).norm() >= m.geometry.safety_distance - 1e-12);
                         }
                     }
                     if let Some(jam) = &jam {
@@ -143,16 +143,16 @@ fn route_constraints_are_inner_approximations() {
                         }
                         let (g, c) = jam.route.separation.as_ref().unwrap().half_plane(n);
                         if g.dot(&q) + c >= 0.0 {
-                            assert!((q - d.q_s[n]).norm() >= m.geometry.safety_distance - 1e-12);
+                            assert!((q - d.q_s()[n]).norm() >= m.geometry.safety_distance - 1e-12);
                         }
                     }
                 }
             }
             assert!(inside > 0, "{name} {scheme}: no sample inside the discs");
             // The expansion point itself is feasible for the surrogate's constraints.
-            assert!(src.route.violation(&d.q_s) <= 1e-12);
+            assert!(src.route.violation(d.q_s()) <= 1e-12);
             if let Some(jam) = &jam {
-                assert!(jam.route.violation(&d.q_j) <= 1e-12);
+                assert!(jam.route.violation(d.q_j()) <= 1e-12);
             }
         }
     }

@@ -144,7 +144,7 @@ fn the_checker_rejects_recordings_that_disagree_with_the_plan() {
 
     // A plan that differs from the recorded one in a single P_S value.
     let mut other = inputs.plan.clone();
-    other.schemes[1].design.p_s_mw[10] *= 1.0 + 1e-9;
+    other.schemes[1].design.p_s_mw_mut()[10] *= 1.0 + 1e-9;
     let other_plan = dir.join("other-plan.json");
     std::fs::write(&other_plan, serde_json::to_string(&other).unwrap()).unwrap();
     let (ok, out) = check(&dir, &other_plan, &inputs.runs_path);

@@ -124,16 +124,16 @@ fn slot_point(planning: &Planning, layout: Layout, design: &Design, n: usize) ->
     let position = position_scale(planning);
     let floor_s = POWER_SCALE_FLOOR * mission.source.average_power_mw;
     let floor_j = POWER_SCALE_FLOOR * mission.jammer.average_power_mw;
-    let mut x0 = vec![design.p_s_mw[n]];
-    let mut scale = vec![design.p_s_mw[n].max(floor_s)];
+    let mut x0 = vec![design.p_s_mw()[n]];
+    let mut scale = vec![design.p_s_mw()[n].max(floor_s)];
     if layout.has_jammer {
-        x0.push(design.p_j_mw[n]);
-        scale.push(design.p_j_mw[n].max(floor_j));
+        x0.push(design.p_j_mw()[n]);
+        scale.push(design.p_j_mw()[n].max(floor_j));
     }
-    x0.extend([design.q_s[n].x, design.q_s[n].y]);
+    x0.extend([design.q_s()[n].x, design.q_s()[n].y]);
     scale.extend([position, position]);
     if layout.has_jammer {
-        x0.extend([design.q_j[n].x, design.q_j[n].y]);
+        x0.extend([design.q_j()[n].x, design.q_j()[n].y]);
         scale.extend([position, position]);
     }
     SlotPoint { x0, scale }
@@ -411,7 +411,7 @@ impl<'a> JointProgram<'a> {
                     self.scheme,
                     self.layout,
                     (n, sp),
-                    self.design.q_j[n],
+                    self.design.q_j()[n],
                     delta,
                 )
             };
@@ -505,10 +505,10 @@ impl<'a> JointProgram<'a> {
             self.layout.q_s(),
             m.source.start,
             m.source.end,
-            &self.design.q_s,
+            self.design.q_s(),
         )];
         if let Some(i) = self.layout.q_j() {
-            routes.push((i, m.jammer.start, m.jammer.end, &self.design.q_j));
+            routes.push((i, m.jammer.start, m.jammer.end, self.design.q_j()));
         }
         let n_slots = self.slots();
         let no_disc = vec![f64::INFINITY; n_slots];
@@ -568,7 +568,7 @@ impl<'a> JointProgram<'a> {
         let s = position_scale(self.planning);
         let safety = self.mission.geometry.safety_distance;
         for n in self.window.clone().filter(|&n| n >= 1) {
-            let e = self.design.q_s[n] - self.design.q_j[n];
+            let e = self.design.q_s()[n] - self.design.q_j()[n];
             let need = (safety * safety).min(e.norm_squared());
             // |2 e' (dq_S - dq_J)| <= 2 ||e|| * 2 * reach over the trust region.
             if e.norm_squared() - 4.0 * e.norm() * reach(rho, s) > need {
@@ -694,14 +694,14 @@ impl<'a> JointProgram<'a> {
         for n in self.window.clone() {
             let sp = &self.points[n];
             let v = |i: usize| sp.x0[i] + sp.scale[i] * delta(n, i);
-            cand.p_s_mw[n] = v(layout.p_s()).max(0.0);
+            cand.p_s_mw_mut()[n] = v(layout.p_s()).max(0.0);
             if let Some(i) = layout.p_j() {
-                cand.p_j_mw[n] = v(i).max(0.0);
+                cand.p_j_mw_mut()[n] = v(i).max(0.0);
             }
             if n > 0 {
-                cand.q_s[n] = Vec2::new(v(layout.q_s()), v(layout.q_s() + 1));
+                cand.q_s_mut()[n] = Vec2::new(v(layout.q_s()), v(layout.q_s() + 1));
                 if let Some(i) = layout.q_j() {
-                    cand.q_j[n] = Vec2::new(v(i), v(i + 1));
+                    cand.q_j_mut()[n] = Vec2::new(v(i), v(i + 1));
                 }
             }
         }

@@ -237,13 +237,13 @@ pub(crate) fn plan_with_starts(
         let e = away / away.norm();
         for offset in HOVER_OFFSETS {
             let mut d = starts[0].1.clone();
-            d.q_s = baseline_route(
+            d.q_s_mut().copy_from_slice(&baseline_route(
                 mission.source.start,
                 g.destination + e * offset,
                 mission.source.end,
                 mission.time.slots,
                 mission.step(),
-            );
+            ));
             planning.set_eh_tight_psr(scheme, &mut d);
             starts.push((format!("hover S at D + {offset} (away from E)"), d));
         }

@@ -102,24 +102,24 @@ pub fn switch_slots(
     let n = design.slots();
     let mut d = design.clone();
     let gains: Vec<SlotGains> = (0..n)
-        .map(|k| planning.slot_gains(k, d.q_s[k], d.q_j[k]))
+        .map(|k| planning.slot_gains(k, d.q_s()[k], d.q_j()[k]))
         .collect();
     for &m in moved {
-        d.p_s_mw[m] = design.p_s_mw[from];
+        d.p_s_mw_mut()[m] = design.p_s_mw()[from];
         if scheme.has_jammer() {
-            d.p_j_mw[m] = design.p_j_mw[from];
+            d.p_j_mw_mut()[m] = design.p_j_mw()[from];
         }
-        let lb = source_eh_bound(&link, scheme, d.p_j_mw[m], &gains[m]);
-        d.p_s_mw[m] = d.p_s_mw[m]
+        let lb = source_eh_bound(&link, scheme, d.p_j_mw()[m], &gains[m]);
+        d.p_s_mw_mut()[m] = d.p_s_mw()[m]
             .max(lb)
             .min(mission.source.peak_power_mw.max(lb));
     }
     if scheme.has_jammer() {
         let bounds: Vec<f64> = (0..n)
-            .map(|k| jammer_eh_bound(&link, d.p_s_mw[k], &gains[k]))
+            .map(|k| jammer_eh_bound(&link, d.p_s_mw()[k], &gains[k]))
             .collect();
         if !fit_budget(
-            &mut d.p_j_mw,
+            d.p_j_mw_mut(),
             &bounds,
             mission.jammer.average_power_mw * n as f64,
         ) {
@@ -127,10 +127,10 @@ pub fn switch_slots(
         }
     }
     let bounds: Vec<f64> = (0..n)
-        .map(|k| source_eh_bound(&link, scheme, d.p_j_mw[k], &gains[k]))
+        .map(|k| source_eh_bound(&link, scheme, d.p_j_mw()[k], &gains[k]))
         .collect();
     if !fit_budget(
-        &mut d.p_s_mw,
+        d.p_s_mw_mut(),
         &bounds,
         mission.source.average_power_mw * n as f64,
     ) {

@@ -307,8 +307,8 @@ fn apply(
 ) -> Design {
     let mut d = design.clone();
     for (n, &i) in pick.iter().enumerate() {
-        d.p_s_mw[n] = cands[n][i].p_s_mw;
-        d.p_j_mw[n] = cands[n][i].p_j_mw;
+        d.p_s_mw_mut()[n] = cands[n][i].p_s_mw;
+        d.p_j_mw_mut()[n] = cands[n][i].p_j_mw;
     }
     planning.set_eh_tight_psr(scheme, &mut d);
     d
@@ -333,7 +333,7 @@ impl<'a> PowerBox<'a> {
         let jam = scheme.has_jammer();
         PowerBox {
             gains: (0..n)
-                .map(|k| planning.slot_gains(k, design.q_s[k], design.q_j[k]))
+                .map(|k| planning.slot_gains(k, design.q_s()[k], design.q_j()[k]))
                 .collect(),
             planning,
             link,
@@ -354,8 +354,8 @@ impl<'a> PowerBox<'a> {
     }
 
     fn feasible(&self, d: &Design) -> bool {
-        d.p_s_mw.iter().sum::<f64>() <= self.budget_s
-            && d.p_j_mw.iter().sum::<f64>() <= self.budget_j.max(0.0)
+        d.p_s_mw().iter().sum::<f64>() <= self.budget_s
+            && d.p_j_mw().iter().sum::<f64>() <= self.budget_j.max(0.0)
             && self.planning.audit(self.scheme, d).passes(AUDIT_TOLERANCE)
     }
 
@@ -463,7 +463,7 @@ pub fn power_step(planning: &Planning, scheme: Scheme, design: &Design) -> Optio
                 k,
                 &p_j_values,
                 JOINT_GRID,
-                (design.p_s_mw[k], design.p_j_mw[k]),
+                (design.p_s_mw()[k], design.p_j_mw()[k]),
             )
         })
         .collect();
@@ -482,8 +482,8 @@ pub fn power_step(planning: &Planning, scheme: Scheme, design: &Design) -> Optio
         // Source powers, jammer fixed.
         let src: Vec<Vec<PowerCandidate>> = (0..n)
             .map(|k| {
-                let p_j = current.p_j_mw[k];
-                pb.joint_row(k, &[p_j], FINE_GRID, (current.p_s_mw[k], p_j))
+                let p_j = current.p_j_mw()[k];
+                pb.joint_row(k, &[p_j], FINE_GRID, (current.p_s_mw()[k], p_j))
             })
             .collect();
         refine(&pb, &mut current, &src, &mut best);
@@ -491,7 +491,7 @@ pub fn power_step(planning: &Planning, scheme: Scheme, design: &Design) -> Optio
             break;
         }
         let jam: Vec<Vec<PowerCandidate>> = (0..n)
-            .map(|k| pb.jammer_row(k, current.p_s_mw[k], current.p_j_mw[k]))
+            .map(|k| pb.jammer_row(k, current.p_s_mw()[k], current.p_j_mw()[k]))
             .collect();
         refine(&pb, &mut current, &jam, &mut best);
     }

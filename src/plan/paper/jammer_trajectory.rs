@@ -178,7 +178,7 @@ fn jammer_slot(link: &LinkModel, scheme: Scheme, s: &SlotDesign) -> JammerSlot {
 }
 
 impl JammerTrajectorySurrogate {
-    /// The surrogate of `design`'s q_J block (FUJ or GJT), expanded at `design.q_j`.
+    /// The surrogate of `design`'s q_J block (FUJ or GJT), expanded at `design.q_j()`.
     pub fn new(planning: &Planning, scheme: Scheme, design: &Design) -> JammerTrajectorySurrogate {
         let mission = planning.mission;
         debug_assert!(scheme.has_jammer());
@@ -204,10 +204,10 @@ impl JammerTrajectorySurrogate {
                 link.destination,
                 zone,
                 &radius,
-                design.q_j.clone(),
+                design.q_j().to_vec(),
                 Some(Separation {
-                    other: design.q_s.clone(),
-                    expansion: design.q_j.clone(),
+                    other: design.q_s().to_vec(),
+                    expansion: design.q_j().to_vec(),
                     safety: mission.geometry.safety_distance,
                 }),
             ),

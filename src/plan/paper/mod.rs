@@ -96,10 +96,8 @@ pub fn initial_design(planning: &Planning, scheme: Scheme, psr: InitialPsr) -> D
     let mission = planning.mission;
     let mut design = baseline(planning, scheme);
     let link = planning.link;
-    let zero_psr = Design {
-        zeta: vec![0.0; design.slots()],
-        ..design.clone()
-    };
+    let mut zero_psr = design.clone();
+    zero_psr.zeta_mut().fill(0.0);
     let lower: Vec<f64> = (0..design.slots())
         .map(|n| power::SourcePowerSlot::new(&link, scheme, &zero_psr, n).lower_mw)
         .collect();
@@ -119,11 +117,13 @@ pub fn initial_design(planning: &Planning, scheme: Scheme, psr: InitialPsr) -> D
                 lo = mid;
             }
         }
-        design.p_s_mw = lower.iter().map(|&l| l.max(lo)).collect();
+        for (p, &l) in design.p_s_mw_mut().iter_mut().zip(&lower) {
+            *p = l.max(lo);
+        }
         design.set_eh_tight_psr(&link, scheme);
     }
     if let InitialPsr::ScaledTight(f) = psr {
-        for z in &mut design.zeta {
+        for z in design.zeta_mut() {
             *z *= f;
         }
     }
@@ -164,9 +164,9 @@ fn conic_result(design: &Design, solve: TrajectorySolve, source: bool) -> BlockR
     }
     let mut candidate = design.clone();
     if source {
-        candidate.q_s = solve.route;
+        candidate.q_s_mut().copy_from_slice(&solve.route);
     } else {
-        candidate.q_j = solve.route;
+        candidate.q_j_mut().copy_from_slice(&solve.route);
     }
     let note = if status == StepStatus::Conic(ConicStatus::Solved) {
         String::new()
@@ -201,17 +201,15 @@ pub(crate) fn run_block(
     match block {
         Block::SourcePower => {
             let (_, alloc) = source_power_block(planning, scheme, design);
-            closed(Design {
-                p_s_mw: alloc.power_mw,
-                ..design.clone()
-            })
+            let mut candidate = design.clone();
+            candidate.p_s_mw_mut().copy_from_slice(&alloc.power_mw);
+            closed(candidate)
         }
         Block::JammerPower => {
             let (_, alloc) = jammer_power_block(planning, scheme, design);
-            closed(Design {
-                p_j_mw: alloc.power_mw,
-                ..design.clone()
-            })
+            let mut candidate = design.clone();
+            candidate.p_j_mw_mut().copy_from_slice(&alloc.power_mw);
+            closed(candidate)
         }
         Block::Psr => {
             // P6 in closed form: the EH-tight zeta of every slot (exact, no surrogate).

@@ -160,7 +160,7 @@ fn source_slot(link: &LinkModel, scheme: Scheme, s: &SlotDesign) -> SourceSlot {
 }
 
 impl SourceTrajectorySurrogate {
-    /// The surrogate of `design`'s q_S block, expanded at `design.q_s`.
+    /// The surrogate of `design`'s q_S block, expanded at `design.q_s()`.
     pub fn new(planning: &Planning, scheme: Scheme, design: &Design) -> SourceTrajectorySurrogate {
         let mission = planning.mission;
         let link = planning.link;
@@ -175,8 +175,8 @@ impl SourceTrajectorySurrogate {
             .map(|s| slot_eh_disc_radius(&link, scheme, &s, Mover::Source))
             .collect();
         let separation = scheme.has_jammer().then(|| Separation {
-            other: design.q_j.clone(),
-            expansion: design.q_s.clone(),
+            other: design.q_j().to_vec(),
+            expansion: design.q_s().to_vec(),
             safety: mission.geometry.safety_distance,
         });
         SourceTrajectorySurrogate {
@@ -189,7 +189,7 @@ impl SourceTrajectorySurrogate {
                 link.destination,
                 mission.geometry.zone_radius,
                 &radius,
-                design.q_s.clone(),
+                design.q_s().to_vec(),
                 separation,
             ),
             half_alpha: 0.5 * link.path_loss_exponent,
