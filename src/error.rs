@@ -217,7 +217,7 @@ impl Error {
     }
 
     /// The binary's exit code for this error: [`exit_code::BAD_INPUT`] for bad input and for
-    /// what cannot be reached, else [`exit_code::FAILURE`].
+    /// what cannot be reached, else `exit_code::FAILURE`.
     pub fn exit_code(&self) -> i32 {
         match self.innermost() {
             Error::Input(_) | Error::Infeasible(_) => exit_code::BAD_INPUT,

@@ -1,8 +1,8 @@
 //! Typed reading of the TOML files users write: mission files (docs/mission-format.md) and
 //! sweep files (docs/sweep-format.md).
 //!
-//! A [`TableReader`] holds one table (a section, or a `[[parameter]]` entry) and removes each
-//! key as it reads it with its type and range, so that what is left at [`TableReader::finish`]
+//! A `TableReader` holds one table (a section, or a `[[parameter]]` entry) and removes each
+//! key as it reads it with its type and range, so that what is left at `TableReader::finish`
 //! is an unknown key. Every failure is one [`InputError`] naming the origin of the key (the file,
 //! or the `--set` that wrote it), the full dotted key, the value as written and the rule.
 

@@ -1,12 +1,12 @@
 //! Temporary files that keep a truncated file from ever standing under its final name: an
 //! output is written to `.NAME.tmp-PID` in the final file's directory, synced, renamed over
 //! the final name, and the directory is synced so that the rename itself survives a power cut
-//! ([`Temporary`]). Which outputs take this path, and how the others (standard output, FIFOs,
+//! (`Temporary`). Which outputs take this path, and how the others (standard output, FIFOs,
 //! devices) are written, is the `output` module's policy.
 //!
 //! Temporary files of an interrupted process: this process's are registered while they exist
-//! ([`Temporary`]), and [`remove_temporaries_on_interrupt`] (installed by the `uavsim` binary)
-//! removes them on SIGINT, SIGTERM or SIGHUP before exiting with [`INTERRUPTED_EXIT_CODE`].
+//! (`Temporary`), and [`remove_temporaries_on_interrupt`] (installed by the `uavsim` binary)
+//! removes them on SIGINT, SIGTERM or SIGHUP before exiting with `INTERRUPTED_EXIT_CODE`.
 //! SIGKILL cannot be caught: the temporaries of a killed process stay until the next write to
 //! the same final name, which removes those of processes no longer alive
 //! ([`remove_stale_temporaries`], Linux's `/proc`; elsewhere they stay, hidden and unread).
@@ -109,7 +109,7 @@ pub(crate) fn exit_removing_temporaries(code: i32, note: Option<&str>) -> ! {
 }
 
 /// Install the handler of SIGINT, SIGTERM and SIGHUP: remove this process's temporary files
-/// and exit with [`INTERRUPTED_EXIT_CODE`]. Files already under their final names are whole
+/// and exit with `INTERRUPTED_EXIT_CODE`. Files already under their final names are whole
 /// (they were renamed complete); nothing else is cleaned up (a sweep's journal is kept for
 /// `--resume`). Call once, early in `main`.
 pub fn remove_temporaries_on_interrupt() -> Result<(), ctrlc::Error> {

@@ -652,7 +652,7 @@ impl LinkModel {
 
     /// The least power of one UAV that closes a harvesting deficit `deficit_mw` when each mW
     /// of its power adds `per_mw`: `deficit / per_mw`; 0 when there is no deficit beyond
-    /// rounding ([`EH_ROUNDING_MW`]: the quotient of two rounding errors would be a
+    /// rounding (`EH_ROUNDING_MW`: the quotient of two rounding errors would be a
     /// meaningless power of order 1e-17 mW); infinite when its power does not reach D.
     pub fn least_power_for_eh(deficit_mw: f64, per_mw: f64) -> f64 {
         if deficit_mw <= EH_ROUNDING_MW {

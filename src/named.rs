@@ -4,7 +4,7 @@
 //! Each enum lists its variants once, with `clap::ValueEnum` (the command line, `--help`) and
 //! serde (mission, plan, summary and sweep files) deriving the same names from the same
 //! `rename_all` rule or `name` attribute; a test (`tests/foundation/names.rs`) checks that the
-//! two agree for every enum. [`display_by_name`] gives every such enum its `name()`, `parse()` and a
+//! two agree for every enum. `display_by_name!` gives every such enum its `name()`, `parse()` and a
 //! `Display` that prints the name (honouring width and alignment, so tables can pad it);
 //! [`Named`] adds case-insensitive parsing, the variant list and the list of names for
 //! messages.
@@ -12,7 +12,7 @@
 use clap::ValueEnum;
 
 /// Parsing and variant lists of a `ValueEnum` enum (each also has an inherent `name()` from
-/// [`display_by_name`]).
+/// `display_by_name!`).
 pub trait Named: ValueEnum + Clone + 'static {
     /// The variant with this name (exact match), if any.
     fn from_name(name: &str) -> Option<Self> {

@@ -1,7 +1,7 @@
 //! Where every output goes, and how: the one writer of plan files, summaries, CSV files,
 //! recordings, sweep files and figures, and of the text uavsim prints.
 //!
-//! A path given for an output is one of these ([`Destination::of`]):
+//! A path given for an output is one of these (`Destination::of`):
 //! - `-` or `/dev/stdout`: standard output, written through the process's own descriptor.
 //!   Wherever a command writes one file (`check --json`, `plan -o`, `fly --json`, `fly --csv`)
 //!   `-` may stand for it; the command's table and messages then go to stderr
@@ -12,7 +12,7 @@
 //!   temporary file and no rename: a reader of a FIFO receives the whole file, and the device
 //!   node stays a device node.
 //! - A regular file, or a path where nothing exists yet: replaced atomically
-//!   ([`crate::io::Temporary`]): written to `.NAME.tmp-PID` beside it, synced, renamed over it,
+//!   (`crate::io::Temporary`): written to `.NAME.tmp-PID` beside it, synced, renamed over it,
 //!   then the directory synced. A file under a final name is never half-written; an existing
 //!   file keeps its permission bits.
 //! - A symbolic link (or a chain of them, dangling or not): followed to its final target, and
@@ -24,8 +24,8 @@
 //! `write_all` turns into an error) is an error that names the path; the `uavsim` binary exits
 //! with code 1 (`error::exit_code::FAILURE`).
 //!
-//! Streamed outputs (the recordings, written by their sinks over many calls) use [`Staged`]: a
-//! temporary file for every destination, then [`Staged::commit`] under the same policy, the
+//! Streamed outputs (the recordings, written by their sinks over many calls) use `Staged`: a
+//! temporary file for every destination, then `Staged::commit` under the same policy, the
 //! rename for files and a copy of the finished file for FIFOs and devices.
 //!
 //! Text on the terminal: [`out!`](crate::out), [`outln!`](crate::outln) and
@@ -164,7 +164,7 @@ pub fn write(path: &Path, bytes: &[u8]) -> crate::error::Result<()> {
     write_to(path, bytes).with_context(|| format!("writing {}", shown(path)))
 }
 
-/// Write `value` as pretty-printed JSON with a final newline, like [`write`].
+/// Write `value` as pretty-printed JSON with a final newline, like [`write`](fn@write).
 pub fn write_json(path: &Path, value: &impl serde::Serialize) -> crate::error::Result<()> {
     let text = serde_json::to_string_pretty(value)? + "\n";
     write(path, text.as_bytes())

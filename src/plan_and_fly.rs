@@ -267,7 +267,7 @@ pub fn plan(mission: Mission, outputs: &Outputs, resume: bool) -> Result<PlanFil
 /// Fly every scheme of `file` (a progress bar on stderr), write the summary, and record the
 /// plans with Monte Carlo runs `0..runs_per_scheme` of each scheme in every format. The
 /// recorded runs are the Monte Carlo's own, handed to the recorder scheme by scheme as they are
-/// flown ([`montecarlo::simulate_keeping`]); the recordings stream to temporary files and are
+/// flown (`montecarlo::simulate_keeping`); the recordings stream to temporary files and are
 /// renamed into place, as a set, after the summary. Returns the Monte Carlo and the
 /// recordings' paths.
 pub fn fly_and_record(

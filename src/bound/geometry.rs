@@ -11,7 +11,7 @@
 //! candidates (docs/bound.md, "Extreme distances"): `p` itself (nearest only), the nearest and
 //! the farthest point of every boundary circle from `p`, and every pairwise intersection of
 //! boundary circles. The extremum of `||q - p||` over a compact region is attained at one of
-//! them. A candidate counts as inside when it breaks no constraint by more than [`GEOMETRY_SLACK`]
+//! them. A candidate counts as inside when it breaks no constraint by more than `GEOMETRY_SLACK`
 //! times the region's length scale, which dominates the rounding of every candidate (near
 //! tangency the intersection points carry an error of order `sqrt(machine epsilon)`), and the
 //! returned distance is moved outward by the same amount: an upper bound of the farthest

@@ -23,8 +23,8 @@
 //! `A = log2((P_S h_SD + P_J h_JD + N0/zeta) / (P_S h_SE + P_J h_JE + N0))` monotone in `P_J`
 //! (so at one end of it) and concave-bounded in `P_S`, and
 //! `B = log2((P_J h_JE + N0) / (P_J h_JD + N0/zeta))` concave-bounded in `P_J`; the cell keeps
-//! the smaller of the two bounds. Margins [`GAIN_MARGIN`], [`ZETA_MARGIN`],
-//! [`RATE_MARGIN`] and [`EH_MARGIN`] dominate the rounding of the point functions.
+//! the smaller of the two bounds. Margins `GAIN_MARGIN`, `ZETA_MARGIN`,
+//! `RATE_MARGIN` and `EH_MARGIN` dominate the rounding of the point functions.
 //!
 //! Best-first search: the cell with the largest bound is split in the coordinate whose halves
 //! have the smallest larger bound, until that bound is within the tolerance of the best value

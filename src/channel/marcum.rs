@@ -14,7 +14,7 @@
 //! have positive terms, so whichever of `Q_1`, `P_1` is the smaller is summed directly, never
 //! obtained by cancellation: the result has full relative accuracy in both tails. The `Ĩ_k`
 //! come from Miller's backward recurrence `I_{k-1} = (2k/z) I_k + I_{k+1}`, started at
-//! [`miller_start`] (where `I_k / I_0 < 1e-17`) and normalised by `Ĩ_0 + 2 sum_{k>=1} Ĩ_k = 1`;
+//! `miller_start` (where `I_k / I_0 < 1e-17`) and normalised by `Ĩ_0 + 2 sum_{k>=1} Ĩ_k = 1`;
 //! the weighted sums are accumulated in the same backward pass (Horner's rule), so one call
 //! costs `25 + 9 sqrt(ab)` multiply-adds, one `exp` and no allocation.
 //!

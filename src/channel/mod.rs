@@ -16,7 +16,7 @@
 //! permitted zone (radius R_tilde around D) at altitude H above a ground node at D. The
 //! expectation is a seeded Monte Carlo mean over [`CALIBRATION_SAMPLES`] positions (the paper's
 //! "averaged over 1e5 channel realisations"), drawn from the mission's seed on the reserved
-//! stream [`CALIBRATION_STREAM`], so `beta0` is a property of the mission.
+//! stream `CALIBRATION_STREAM`, so `beta0` is a property of the mission.
 //!
 //! [`ChannelMode::Average`] is the deterministic mean channel: `kappa = 1`, no fading,
 //! `beta0 = beta_bar`, every link reported LoS; its gains are exactly the link model's mean
@@ -78,7 +78,7 @@ pub struct Calibration {
     /// Standard error of that mean.
     pub mean_excess_factor_std_error: f64,
     pub samples: usize,
-    /// The seed the positions were drawn from (stream [`CALIBRATION_STREAM`]).
+    /// The seed the positions were drawn from (stream `CALIBRATION_STREAM`).
     pub seed: u64,
 }
 

@@ -547,7 +547,7 @@ impl OutageModel {
     }
 
     /// `P(C_E > rate)` for the eavesdropper uniform in the disc (as the simulator draws it),
-    /// by a product rule: 15-point Kronrod in the radius (weight `r`), [`DISC_ANGLE_NODES`]
+    /// by a product rule: 15-point Kronrod in the radius (weight `r`), `DISC_ANGLE_NODES`
     /// trapezoidal angles.
     pub fn eve_outage_uniform(&self, scheme: Scheme, s: &SlotDesign, rate: f64) -> f64 {
         self.eve_outage_uniform_with(scheme, s, rate, 1, DISC_ANGLE_NODES)

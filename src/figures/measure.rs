@@ -10,7 +10,7 @@
 //! stored figures are up to date with the planner (tests/figures/fresh.rs).
 //!
 //! **Harvested power efficiency.** The paper's number is the ratio of totals
-//! `sum_n P_H[n] / sum_n (P_S[n] + P_J[n])` ([`hpe_of_totals_percent`]); the per-slot ratio is
+//! `sum_n P_H[n] / sum_n (P_S[n] + P_J[n])` (`hpe_of_totals_percent`); the per-slot ratio is
 //! [`LinkModel::harvested_power_efficiency`]. Realised: the Monte Carlo's mean harvested power
 //! over the plan's (deterministic) mean transmitted power.
 

@@ -1,7 +1,7 @@
 //! docs/results.md, generated from the `measurements.json` of every method's figure set
 //! (`tools/make_results.sh` runs `uavsim figures` per method, then this page through
 //! `examples/results_page.rs`): the setup and provenance, the headline ASR table, the
-//! claim-by-claim tables of Section VI ([`super::claims`]), the outages beside the paper's "EH
+//! claim-by-claim tables of Section VI (`super::claims`), the outages beside the paper's "EH
 //! satisfied", and the galleries (the default method's first).
 
 use super::claims::{claims, Claim};

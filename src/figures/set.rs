@@ -40,7 +40,7 @@ pub struct Options {
     /// `None`: no sweep figures.
     pub sweeps: Option<SweepOptions>,
     /// The source revision recorded in measurements.json (`None`: asked of git, see
-    /// [`measure::source_commit`]).
+    /// `measure::source_commit`).
     pub commit: Option<String>,
 }
 

@@ -4,8 +4,8 @@
 //! Loading goes in three steps, each of which can only fail with an [`InputError`] that names
 //! the origin (file or `--set`), the key, the value and the rule:
 //! 1. parse the text into a TOML table and apply the `--set section.key=VALUE` overrides;
-//! 2. read every key with its type and range ([`reader`]), rejecting unknown keys;
-//! 3. check that the mission can be feasible at all ([`feasibility`]).
+//! 2. read every key with its type and range (`reader`), rejecting unknown keys;
+//! 3. check that the mission can be feasible at all (`feasibility`).
 //!
 //! Units: powers in mW (dBm in the `[link]` keys, converted once here), lengths in the
 //! paper's normalised length unit, time in seconds. `beta_bar = gamma0 * N0`.

@@ -5,7 +5,7 @@
 //! **Margins** ([`plan_margins`]): a plan's per-slot `eve_margin_bps_hz` when it stores one;
 //! else, for a plan made with a secrecy target, the exact worst-point quantile its secrecy
 //! threshold was set to (`WorstEve::rate_quantile` at `(1 - margin) eps_s`, what
-//! [`super::reliable`] computes); else the nominal margin, the mean channel's worst-case bound
+//! `plan::reliable` computes); else the nominal margin, the mean channel's worst-case bound
 //! `I_E_max` (equal to the nominal code's `R_B - R_S` wherever `R_S > 0`; in the other slots
 //! the code does not carry it, so it is recomputed from the design). [`quantile_margins`]
 //! re-margins any design at a worst-point quantile without re-optimising it.
@@ -14,7 +14,7 @@
 //! `rate_n = E[(C_M - r_E)_+ ; S may send]`, `tx_n = P(S transmits)`, `eh_n = P(eta C < Psi_H)`
 //! (D's two fading laws, [`SlotLaws::feedback`]), and the secrecy outage at `r_E` for the worst
 //! point of the disc (`p_worst_n`, an upper bound at every point) and for E uniform in the disc
-//! (`p_n`, [`super::reliable::uniform_disc_outage`]). E's channel does not depend on D's, so
+//! (`p_n`, `plan::reliable::uniform_disc_outage`). E's channel does not depend on D's, so
 //! for the plan
 //!
 //! ```text

@@ -2,17 +2,17 @@
 //! own, and each takes the scheme's planning context ([`Planning`]: the mission, its link
 //! model built once, and the gains it plans at).
 //!
-//! - [`baseline`]: the initial point of docs/model.md, section 6 (also the `baseline` method).
+//! - [`baseline`](mod@baseline): the initial point of docs/model.md, section 6 (also the `baseline` method).
 //! - [`paper`]: the paper's Algorithm 1 (the `paper` method) and its blocks: power (P_S: P2,
 //!   P_J: P3/P4), zeta (P6, closed form), source and jammer trajectories (P9/P11, P14).
 //! - [`eh_aware`]: the `eh-aware` method (the default): true ASR with zeta eliminated; its
 //!   power step, joint trust-region step (all powers and both routes in one convex program,
 //!   solved by `solve::banded`) and mode search over the boundaries between transmitting and
 //!   energy-only slots.
-//! - [`reliable`]: plans with outage targets (docs/outage.md), the eh-aware climb at
+//! - `reliable`: plans with outage targets (docs/outage.md), the eh-aware climb at
 //!   quantile gains.
 //! - Shared by the methods: [`context`] (the planning context), [`route`] (the route
-//!   constraints C6-C15 as cones, for the trajectory blocks) and [`executor`] (the one place
+//!   constraints C6-C15 as cones, for the trajectory blocks) and `executor` (the one place
 //!   that audits, accepts or rejects a candidate and records it).
 //! - [`feedback`]: channel feedback from D (`--rates feedback`): the eavesdropper margins a plan
 //!   flies with and the exact predictions of its flight (docs/feedback.md).

@@ -10,10 +10,10 @@
 //!   `d2_XD <= (F / (Psi_H - E))^(2/alpha)`), so one second-order cone with the smaller radius;
 //! - **pinned slots**: with EH tight the feasible set can be a single point in some slots,
 //!   which an interior-point solver handles badly (no interior: slow, `InsufficientProgress`,
-//!   `NumericalError`). A slot is pinned when its disc has radius below [`PINNED_RADIUS`]
+//!   `NumericalError`). A slot is pinned when its disc has radius below `PINNED_RADIUS`
 //!   (EH tight right above D), or when it must lie within `d_tilde` of a pinned neighbour
 //!   (the launch site, the landing site, or a pinned slot) and within its disc, and the two
-//!   discs only touch (lens thinner than [`PINNED_LENS`]): the approach and departure legs of
+//!   discs only touch (lens thinner than `PINNED_LENS`): the approach and departure legs of
 //!   the EH-tight baseline. A pinned slot stays at its current position (two equalities); its
 //!   own disc, separation and the moves between two pinned slots hold there already and are
 //!   left out;
@@ -23,7 +23,7 @@
 //!   half-plane), tight at q^k. The other UAV's route `o` is fixed in the block.
 //!
 //! The current iterate always satisfies the block's constraints: where it breaks one by at
-//! most [`CURRENT_SLACK`] (the audit tolerance; an earlier conic solve may leave speed or
+//! most `CURRENT_SLACK` (the audit tolerance; an earlier conic solve may leave speed or
 //! EH a few 1e-9 over), that constraint is relaxed to the iterate's own value. Otherwise the
 //! next solve could be infeasible outright (with EH tight the discs and the speed limits leave
 //! a single point) and fail.
@@ -138,7 +138,7 @@ pub struct Separation {
 
 impl Separation {
     /// The linearised C11 of slot n as `g'q + c >= 0`: `(g, c)`; relaxed to pass through the
-    /// expansion point when that breaks C11 by at most [`CURRENT_SLACK`].
+    /// expansion point when that breaks C11 by at most `CURRENT_SLACK`.
     pub fn half_plane(&self, n: usize) -> (Vec2, f64) {
         let e = self.expansion[n] - self.other[n];
         let g = 2.0 * e;
@@ -156,9 +156,9 @@ impl Separation {
 pub struct RouteConstraints {
     pub start: Vec2,
     pub end: Vec2,
-    /// Per move: the bound on move n (q[n] to q[n+1] for n < N-1, the landing move from
+    /// Per move: the bound on move n (`q[n]` to `q[n+1]` for n < N-1, the landing move from
     /// q[N-1] for n = N-1): d_tilde, relaxed to the current move where that exceeds it by at
-    /// most [`CURRENT_SLACK`].
+    /// most `CURRENT_SLACK`.
     pub move_bound: Vec<f64>,
     /// The destination w_D (centre of the zone and of the EH discs).
     pub center: Vec2,
@@ -285,7 +285,7 @@ fn pinned_slots(
 impl RouteConstraints {
     /// The constraints of a route whose current value is `current`: launch `start`, landing
     /// `end`, largest move `step`, zone radius `zone` about `center`, and per-slot EH disc
-    /// radii `eh_radius` (already relaxed by [`eh_disc_radius`]).
+    /// radii `eh_radius` (already relaxed by `eh_disc_radius`).
     #[allow(clippy::too_many_arguments)]
     pub fn new(
         start: Vec2,
@@ -354,7 +354,7 @@ impl RouteConstraints {
         }
     }
 
-    /// Add every route constraint on the route block `q` (made by [`RouteConstraints::add_block`]).
+    /// Add every route constraint on the route block `q` (made by `RouteConstraints::add_block`).
     pub fn add(&self, p: &mut ConicProblem, q: VarBlock) {
         let n_slots = self.slots();
         let pos = |n: usize| {

@@ -2,7 +2,7 @@
 //! ([`SchemePlan`]: the design, its true ASR and smooth objective, the per-slot codes, the
 //! iteration history and the audit), the file `uavsim plan` writes ([`PlanFile`]: the resolved
 //! mission and one plan per scheme, read back with every check `fly` and `record` rely on), the
-//! typed history ([`history`]) and the outage predictions of a plan with targets
+//! typed history (`history`) and the outage predictions of a plan with targets
 //! ([`Reliability`]).
 //!
 //! The planners (`plan`) write these types; the simulator, recorders, sweeps and figures read

@@ -11,14 +11,14 @@
 //!    the fixed recording id.
 //! 2. For each scheme in plan order, [`Sink::scheme`] with a [`SchemeRecord`]: the N planned
 //!    slots ([`PlannedSlotRecord`]: design, and I_M, I_E_max, secrecy rate and harvested power
-//!    from [`LinkModel::slot_rates`]) and the recorded runs in run order, each with its N
+//!    from `LinkModel::slot_rates`) and the recorded runs in run order, each with its N
 //!    flown slots (the simulator's [`crate::sim::flight::FlownSlot`]s). Slot n is at mission time
-//!    `t_n = n T / N` ([`slot_time_ns`]).
+//!    `t_n = n T / N` (`slot_time_ns`).
 //! 3. [`Sink::finish`] with the [`RecordEnd`]: every recorded run's true eavesdropper, once
 //!    (schemes that share a run's eavesdropper, as the simulator's do, share one entry).
 //!
 //! Which quantities a record carries and how they are plotted is one table per record kind
-//! ([`series`]); sinks compute no model quantity.
+//! (`series`); sinks compute no model quantity.
 //!
 //! Files are atomic as a set: every sink writes (streams) to a temporary file beside its final
 //! name, and only when all have finished are they renamed; on any error the temporary files

@@ -115,7 +115,7 @@ pub fn remargin_at_quantile(
 
 /// For a mission flown with feedback (`simulation.rates = "feedback"`): store in each plan
 /// the exact predictions of its flight (`feedback`), at the margins it flies with
-/// ([`plan_margins`]) on the mission's stochastic channel. Other missions: nothing changes.
+/// ([`crate::plan::feedback::plan_margins`]) on the mission's stochastic channel. Other missions: nothing changes.
 pub fn attach_predictions(mission: &crate::mission::Mission, plans: &mut [SchemePlan]) {
     let Some(policy) = mission.simulation.rates.eh_outage_policy() else {
         return;

@@ -332,7 +332,7 @@ impl Flight {
     }
 
     /// [`Flight::new`] with the design's nominal code (made for the mean channel,
-    /// [`LinkModel::nominal_code`]).
+    /// `LinkModel::nominal_code`).
     pub fn nominal(
         mission: &Mission,
         scheme: Scheme,

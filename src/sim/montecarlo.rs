@@ -1,7 +1,7 @@
 //! Monte Carlo over flights (docs/model.md section 7): `runs` runs per scheme, each with a true
 //! eavesdropper uniform in the disc and fresh channel draws in every slot.
 //!
-//! Per run (N slots, `T_x` of them transmitting, see [`crate::fly`]):
+//! Per run (N slots, `T_x` of them transmitting, see [`crate::sim::flight`]):
 //! - realised ASR `(1/N) sum_n S[n]`, `S[n] = [I_M - I_E]_+` in transmitting slots, else 0;
 //! - secrecy outage probability `#{transmitting n: I_E >= I_M} / T_x` (undefined when
 //!   `T_x = 0`; `T_x` depends only on the plan, so it is then undefined for every run);

@@ -14,7 +14,7 @@
 //! with `w_m, t_l >= 0` ([`ConvexRow`]). A row is **local** when every variable it touches
 //! lies in one slot or in two neighbouring ones. The others must be linear (**dense** rows: the
 //! power budgets); [`BandedProgram::solve`] makes each local first, with one running-sum
-//! variable per slot ([`BandedProgram::chained`]). (The Woodbury identity on the dense rows'
+//! variable per slot (`BandedProgram::chained`). (The Woodbury identity on the dense rows'
 //! rank-one terms is cheaper, but it needs the band alone to be well conditioned, which fails
 //! where only a budget bounds a variable.)
 //!
@@ -626,7 +626,7 @@ impl BandedProgram {
     }
 
     /// Solve from `x = 0`. The rows should be scaled so that their values are of order 1.
-    /// Dense rows are first made local ([`BandedProgram::chained`]).
+    /// Dense rows are first made local (`BandedProgram::chained`).
     pub fn solve(&self, settings: &BandedSettings) -> BandedSolution {
         let dense: Vec<usize> = (0..self.rows.len())
             .filter(|&i| self.is_dense(&self.rows[i]))

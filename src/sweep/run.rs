@@ -3,7 +3,7 @@
 //! journaled at once, a progress bar goes to stderr, and the output is written at the end.
 //!
 //! A point's result depends only on the sweep and its index (its seed is derived from the
-//! sweep seed and the index, [`super::grid::point_seed`]), so neither the thread count, the
+//! sweep seed and the index, `grid::point_seed`), so neither the thread count, the
 //! order of completion, an interruption nor the machine changes the bytes of results.csv.
 
 use super::evaluate::{evaluate, PointRecord};

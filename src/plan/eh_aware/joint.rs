@@ -23,7 +23,7 @@
 //!   `a = alpha / 2`, `V0 = P0 u0^(-a)`: one smooth concave row per slot (for Clarabel an
 //!   exponential cone for each logarithm and a rotated second-order cone for each `u`);
 //! - **trust region** `|delta_i| <= rho` in scaled units (positions per
-//!   [`position_scale`], `V T / 100` at every N; powers per `max(P0, POWER_SCALE_FLOOR P_bar)`).
+//!   `position_scale`, `V T / 100` at every N; powers per `max(P0, POWER_SCALE_FLOOR P_bar)`).
 //!
 //! Every row is scaled so that its values are of order 1 (per its bound, budget, or the EH
 //! bound's current value): the banded method's tolerances are in those units. A **window**
@@ -771,7 +771,7 @@ fn joint_note(rho: f64, verdict: &Verdict, value: f64) -> String {
 /// The trust-region loop from `design` (feasible, zeta EH-tight), maximising `active`'s
 /// objective: at most `settings.max_steps` joint steps, each recorded in `history` (when
 /// given) as block "joint"; returns the end design and whether the loop converged (trust
-/// region below [`RHO_MIN`] or predicted gain below `stop_gain`), or `SolverFailure` when the
+/// region below `RHO_MIN` or predicted gain below `stop_gain`), or `SolverFailure` when the
 /// trust region collapsed on solves that gave no usable solution (the design is then the last
 /// good iterate).
 pub fn polish(

@@ -6,18 +6,18 @@
 //! - zeta is never a variable: for any powers and positions the optimal zeta is the EH-tight
 //!   `zeta* = [1 - Psi_H / (eta C)]_+` (`I_M` increases with zeta), so every design it holds has
 //!   `zeta = zeta*` and EH becomes `eta C >= Psi_H`.
-//! - **Power step** (`p_eh`, [`power_step`]): per-slot grids of `(P_S, P_J)` with the budgets
+//! - **Power step** (`p_eh`, [`power_step`](mod@power_step)): per-slot grids of `(P_S, P_J)` with the budgets
 //!   dualised; it chooses each slot's mode (transmitting or energy-only) and moves budget
 //!   between slots far.
 //! - **Joint step** (`joint`, [`joint`]): every power and both routes at once, one convex
 //!   program per trust-region step with conservative constraints, solved by the banded
 //!   interior-point method (`solve::banded`; Clarabel where it fails).
 //! - **Starts**: the baseline (EH-tight), Algorithm 1's result (when it gains more than
-//!   [`EXPLORE_STOP_GAIN_BPS_HZ`] on it), and the baseline
-//!   with the source hovering [`HOVER_OFFSETS`] beyond D away from `w_E_hat`, climbed side by
+//!   `EXPLORE_STOP_GAIN_BPS_HZ` on it), and the baseline
+//!   with the source hovering `HOVER_OFFSETS` beyond D away from `w_E_hat`, climbed side by
 //!   side; the best end point then goes through the **mode search** ([`mode_search`]), which
 //!   moves the boundaries between transmitting and energy-only runs. Both run in the
-//!   [`Pass::Explore`] pass; the search's result is climbed once more in the [`Pass::Refine`]
+//!   `Pass::Explore` pass; the search's result is climbed once more in the `Pass::Refine`
 //!   pass, to the method's full precision. Every accepted step passes the audit (<=
 //!   [`AUDIT_TOLERANCE`]) and raises the true ASR, so within a start the history's ASR never
 //!   decreases.

@@ -5,22 +5,22 @@
 //! 0 in the ASR and only feeds the harvester). A local method never switches a slot's mode by
 //! itself: between the two lies a region where the slot's rate is negative, which the true
 //! ASR does not reward. The search tries, at every boundary between a transmitting and an
-//! energy-only run, to move the boundary by `k` slots either way ([`shift_sizes`]):
+//! energy-only run, to move the boundary by `k` slots either way (`shift_sizes`):
 //!
 //! 1. the moved slots copy their powers from the nearest slot of the mode they join; EH is
 //!    repaired (the source power raised to its EH bound where needed) and the budgets are
 //!    repaired (the excess taken from every slot's power above its EH bound, in proportion);
 //! 2. the joint trust-region loop ([`super::joint::polish`]) maximises the smooth rate summed
 //!    over the new pattern's transmitting slots, then the true ASR, both moving only the
-//!    slots of [`trial_window`] (the others stay as they are: a trial costs what its window
+//!    slots of `trial_window` (the others stay as they are: a trial costs what its window
 //!    does, not what N does; the refine pass after the search moves every slot again);
 //! 3. the trial replaces the plan when its true ASR is higher (by more than the search's
-//!    keep gain: the explore pass's stopping gain, [`super::EXPLORE_STOP_GAIN_BPS_HZ`]) and it
+//!    keep gain: the explore pass's stopping gain, `EXPLORE_STOP_GAIN_BPS_HZ`) and it
 //!    passes the audit; the search then starts over from it, until no move helps or
-//!    [`MAX_ROUNDS`] rounds have run.
+//!    `MAX_ROUNDS` rounds have run.
 //!
 //! The trials of a round run side by side in groups of the thread pool's size and are judged
-//! in order ([`try_moves`]), so the plan and its history do not depend on the thread count.
+//! in order (`try_moves`), so the plan and its history do not depend on the thread count.
 
 use super::joint::{polish, ActiveSet, PolishSettings};
 use super::power_step::{jammer_eh_bound, source_eh_bound};
@@ -148,7 +148,7 @@ pub struct ModeMove {
     pub to_transmitting: bool,
 }
 
-/// Every move of every boundary of `mode` by every size of [`shift_sizes`].
+/// Every move of every boundary of `mode` by every size of `shift_sizes`.
 pub fn moves(mode: &[bool]) -> Vec<ModeMove> {
     let n = mode.len();
     let mut out = Vec::new();

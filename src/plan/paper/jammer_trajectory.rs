@@ -21,7 +21,7 @@
 //!   second-order cone on `rho >= ||q - w_E_hat||`) is an inner approximation; the convex
 //!   `sp(z4 - a' v)` is replaced by its tangent at `v^k`, the concave `-sp(z3 - a' v)` kept.
 //!
-//! Constraints: the route cones of [`super::trajectory`]; EH (C15) bounds the true distance,
+//! Constraints: the route cones of [`crate::plan::route`]; EH (C15) bounds the true distance,
 //! `||q - w_D||^2 + H^2 <= (F / (Psi_H - E))^(2/alpha)` (docs/model.md correction iii).
 
 use super::source_trajectory::{route_objective_bps_hz, TrajectorySolve};

@@ -18,7 +18,7 @@
 //!   negated log-sum-exp: an epigraph variable `s >= log(e^0 + e^(ln B - a u))` (two more
 //!   exponential cones) makes it exact.
 //!
-//! Constraints: the route cones of [`super::trajectory`], with EH (C15) as a disc about D:
+//! Constraints: the route cones of [`crate::plan::route`], with EH (C15) as a disc about D:
 //! `C_n T^(-a) + D_n >= Psi_H` is `T <= (C_n / (Psi_H - D_n))^(2/alpha)`.
 
 use crate::design::Design;
@@ -44,7 +44,7 @@ pub struct SourceSlot {
     pub main_slope: f64,
     /// `B_n`: worst-case eavesdropper SINR per unit of `U^(-alpha/2)`.
     pub eve_per_gain: f64,
-    /// The constant that replaces negligible terms (see [`NEGLIGIBLE_NATS`]), nats.
+    /// The constant that replaces negligible terms (see `NEGLIGIBLE_NATS`), nats.
     pub constant_nats: f64,
     /// The tangent of psi at the expansion point: `psi(q^k)` and its gradient.
     pub psi_at_expansion: f64,
