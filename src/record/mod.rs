@@ -11,14 +11,14 @@
 //!    the fixed recording id.
 //! 2. For each scheme in plan order, [`Sink::scheme`] with a [`SchemeRecord`]: the N planned
 //!    slots ([`PlannedSlotRecord`]: design, and I_M, I_E_max, secrecy rate and harvested power
-//!    from [`LinkModel::slot_rates`]) and the recorded runs in run order, each with its N
+//!    from `LinkModel::slot_rates`) and the recorded runs in run order, each with its N
 //!    flown slots (the simulator's [`crate::sim::flight::FlownSlot`]s). Slot n is at mission time
-//!    `t_n = n T / N` ([`slot_time_ns`]).
+//!    `t_n = n T / N` (`slot_time_ns`).
 //! 3. [`Sink::finish`] with the [`RecordEnd`]: every recorded run's true eavesdropper, once
 //!    (schemes that share a run's eavesdropper, as the simulator's do, share one entry).
 //!
 //! Which quantities a record carries and how they are plotted is one table per record kind
-//! ([`series`]); sinks compute no model quantity.
+//! (`series`); sinks compute no model quantity.
 //!
 //! Files are atomic as a set: every sink writes (streams) to a temporary file beside its final
 //! name, and only when all have finished are they renamed; on any error the temporary files
@@ -380,17 +380,13 @@ pub fn check_runs(plan: &PlanFile, runs: &[FlownRun]) -> Result<(), crate::Input
     Ok(())
 }
 
-/// The plan holds each scheme once, with N slots and a consistent design.
+/// The plan holds each scheme once, with a design of N slots and a code for each.
 fn check_plan(plan: &PlanFile) -> Result<(), crate::InputError> {
     let n = plan.mission.time.slots;
     let mut schemes = std::collections::BTreeSet::new();
     for (i, s) in plan.schemes.iter().enumerate() {
         let codes_fit = s.codeword_rate_bps_hz.len() == n && s.secrecy_rate_bps_hz.len() == n;
-        if !schemes.insert(s.scheme)
-            || s.design.slots() != n
-            || !s.design.is_consistent()
-            || !codes_fit
-        {
+        if !schemes.insert(s.scheme) || s.design.slots() != n || !codes_fit {
             return Err(crate::InputError::new(
                 "plan",
                 format!("schemes[{i}]"),
@@ -1081,7 +1077,7 @@ mod tests {
         timed.schemes[0].history[0].seconds += 0.25;
         assert_eq!(id, recording_id(&timed, 1, b"runs"));
         let mut other = plan.clone();
-        other.schemes[0].design.p_s_mw[0] *= 1.0 + 1e-12;
+        other.schemes[0].design.p_s_mw_mut()[0] *= 1.0 + 1e-12;
         assert_ne!(id, recording_id(&other, 1, b"runs"));
         // The Monte Carlo's seed and the number of recorded runs are inputs.
         let options = |seed| crate::sim::montecarlo::MonteCarloOptions {

@@ -5,22 +5,22 @@
 //! 0 in the ASR and only feeds the harvester). A local method never switches a slot's mode by
 //! itself: between the two lies a region where the slot's rate is negative, which the true
 //! ASR does not reward. The search tries, at every boundary between a transmitting and an
-//! energy-only run, to move the boundary by `k` slots either way ([`shift_sizes`]):
+//! energy-only run, to move the boundary by `k` slots either way (`shift_sizes`):
 //!
 //! 1. the moved slots copy their powers from the nearest slot of the mode they join; EH is
 //!    repaired (the source power raised to its EH bound where needed) and the budgets are
 //!    repaired (the excess taken from every slot's power above its EH bound, in proportion);
 //! 2. the joint trust-region loop ([`super::joint::polish`]) maximises the smooth rate summed
 //!    over the new pattern's transmitting slots, then the true ASR, both moving only the
-//!    slots of [`trial_window`] (the others stay as they are: a trial costs what its window
+//!    slots of `trial_window` (the others stay as they are: a trial costs what its window
 //!    does, not what N does; the refine pass after the search moves every slot again);
 //! 3. the trial replaces the plan when its true ASR is higher (by more than the search's
-//!    keep gain: the explore pass's stopping gain, [`super::EXPLORE_STOP_GAIN_BPS_HZ`]) and it
+//!    keep gain: the explore pass's stopping gain, `EXPLORE_STOP_GAIN_BPS_HZ`) and it
 //!    passes the audit; the search then starts over from it, until no move helps or
-//!    [`MAX_ROUNDS`] rounds have run.
+//!    `MAX_ROUNDS` rounds have run.
 //!
 //! The trials of a round run side by side in groups of the thread pool's size and are judged
-//! in order ([`try_moves`]), so the plan and its history do not depend on the thread count.
+//! in order (`try_moves`), so the plan and its history do not depend on the thread count.
 
 use super::joint::{polish, ActiveSet, PolishSettings};
 use super::power_step::{jammer_eh_bound, source_eh_bound};
@@ -102,24 +102,24 @@ pub fn switch_slots(
     let n = design.slots();
     let mut d = design.clone();
     let gains: Vec<SlotGains> = (0..n)
-        .map(|k| planning.slot_gains(k, d.q_s[k], d.q_j[k]))
+        .map(|k| planning.slot_gains(k, d.q_s()[k], d.q_j()[k]))
         .collect();
     for &m in moved {
-        d.p_s_mw[m] = design.p_s_mw[from];
+        d.p_s_mw_mut()[m] = design.p_s_mw()[from];
         if scheme.has_jammer() {
-            d.p_j_mw[m] = design.p_j_mw[from];
+            d.p_j_mw_mut()[m] = design.p_j_mw()[from];
         }
-        let lb = source_eh_bound(&link, scheme, d.p_j_mw[m], &gains[m]);
-        d.p_s_mw[m] = d.p_s_mw[m]
+        let lb = source_eh_bound(&link, scheme, d.p_j_mw()[m], &gains[m]);
+        d.p_s_mw_mut()[m] = d.p_s_mw()[m]
             .max(lb)
             .min(mission.source.peak_power_mw.max(lb));
     }
     if scheme.has_jammer() {
         let bounds: Vec<f64> = (0..n)
-            .map(|k| jammer_eh_bound(&link, d.p_s_mw[k], &gains[k]))
+            .map(|k| jammer_eh_bound(&link, d.p_s_mw()[k], &gains[k]))
             .collect();
         if !fit_budget(
-            &mut d.p_j_mw,
+            d.p_j_mw_mut(),
             &bounds,
             mission.jammer.average_power_mw * n as f64,
         ) {
@@ -127,10 +127,10 @@ pub fn switch_slots(
         }
     }
     let bounds: Vec<f64> = (0..n)
-        .map(|k| source_eh_bound(&link, scheme, d.p_j_mw[k], &gains[k]))
+        .map(|k| source_eh_bound(&link, scheme, d.p_j_mw()[k], &gains[k]))
         .collect();
     if !fit_budget(
-        &mut d.p_s_mw,
+        d.p_s_mw_mut(),
         &bounds,
         mission.source.average_power_mw * n as f64,
     ) {
@@ -148,7 +148,7 @@ pub struct ModeMove {
     pub to_transmitting: bool,
 }
 
-/// Every move of every boundary of `mode` by every size of [`shift_sizes`].
+/// Every move of every boundary of `mode` by every size of `shift_sizes`.
 pub fn moves(mode: &[bool]) -> Vec<ModeMove> {
     let n = mode.len();
     let mut out = Vec::new();

@@ -21,7 +21,7 @@
 //!   second-order cone on `rho >= ||q - w_E_hat||`) is an inner approximation; the convex
 //!   `sp(z4 - a' v)` is replaced by its tangent at `v^k`, the concave `-sp(z3 - a' v)` kept.
 //!
-//! Constraints: the route cones of [`super::trajectory`]; EH (C15) bounds the true distance,
+//! Constraints: the route cones of [`crate::plan::route`]; EH (C15) bounds the true distance,
 //! `||q - w_D||^2 + H^2 <= (F / (Psi_H - E))^(2/alpha)` (docs/model.md correction iii).
 
 use super::source_trajectory::{route_objective_bps_hz, TrajectorySolve};
@@ -178,7 +178,7 @@ fn jammer_slot(link: &LinkModel, scheme: Scheme, s: &SlotDesign) -> JammerSlot {
 }
 
 impl JammerTrajectorySurrogate {
-    /// The surrogate of `design`'s q_J block (FUJ or GJT), expanded at `design.q_j`.
+    /// The surrogate of `design`'s q_J block (FUJ or GJT), expanded at `design.q_j()`.
     pub fn new(planning: &Planning, scheme: Scheme, design: &Design) -> JammerTrajectorySurrogate {
         let mission = planning.mission;
         debug_assert!(scheme.has_jammer());
@@ -204,10 +204,10 @@ impl JammerTrajectorySurrogate {
                 link.destination,
                 zone,
                 &radius,
-                design.q_j.clone(),
+                design.q_j().to_vec(),
                 Some(Separation {
-                    other: design.q_s.clone(),
-                    expansion: design.q_j.clone(),
+                    other: design.q_s().to_vec(),
+                    expansion: design.q_j().to_vec(),
                     safety: mission.geometry.safety_distance,
                 }),
             ),

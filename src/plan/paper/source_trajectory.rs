@@ -18,7 +18,7 @@
 //!   negated log-sum-exp: an epigraph variable `s >= log(e^0 + e^(ln B - a u))` (two more
 //!   exponential cones) makes it exact.
 //!
-//! Constraints: the route cones of [`super::trajectory`], with EH (C15) as a disc about D:
+//! Constraints: the route cones of [`crate::plan::route`], with EH (C15) as a disc about D:
 //! `C_n T^(-a) + D_n >= Psi_H` is `T <= (C_n / (Psi_H - D_n))^(2/alpha)`.
 
 use crate::design::Design;
@@ -44,7 +44,7 @@ pub struct SourceSlot {
     pub main_slope: f64,
     /// `B_n`: worst-case eavesdropper SINR per unit of `U^(-alpha/2)`.
     pub eve_per_gain: f64,
-    /// The constant that replaces negligible terms (see [`NEGLIGIBLE_NATS`]), nats.
+    /// The constant that replaces negligible terms (see `NEGLIGIBLE_NATS`), nats.
     pub constant_nats: f64,
     /// The tangent of psi at the expansion point: `psi(q^k)` and its gradient.
     pub psi_at_expansion: f64,
@@ -160,7 +160,7 @@ fn source_slot(link: &LinkModel, scheme: Scheme, s: &SlotDesign) -> SourceSlot {
 }
 
 impl SourceTrajectorySurrogate {
-    /// The surrogate of `design`'s q_S block, expanded at `design.q_s`.
+    /// The surrogate of `design`'s q_S block, expanded at `design.q_s()`.
     pub fn new(planning: &Planning, scheme: Scheme, design: &Design) -> SourceTrajectorySurrogate {
         let mission = planning.mission;
         let link = planning.link;
@@ -175,8 +175,8 @@ impl SourceTrajectorySurrogate {
             .map(|s| slot_eh_disc_radius(&link, scheme, &s, Mover::Source))
             .collect();
         let separation = scheme.has_jammer().then(|| Separation {
-            other: design.q_j.clone(),
-            expansion: design.q_s.clone(),
+            other: design.q_j().to_vec(),
+            expansion: design.q_s().to_vec(),
             safety: mission.geometry.safety_distance,
         });
         SourceTrajectorySurrogate {
@@ -189,7 +189,7 @@ impl SourceTrajectorySurrogate {
                 link.destination,
                 mission.geometry.zone_radius,
                 &radius,
-                design.q_s.clone(),
+                design.q_s().to_vec(),
                 separation,
             ),
             half_alpha: 0.5 * link.path_loss_exponent,
