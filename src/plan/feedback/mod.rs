@@ -65,6 +65,9 @@ const VOLUNTARY_EH_SHARE: f64 = 0.75;
 /// A harvest factor stays below this share of the largest one its start can meet.
 const PRESSURE_HEADROOM: f64 = 0.9;
 
+/// A candidate with its name.
+type Named = (&'static str, Candidate);
+
 /// A design with its margins and their exact predictions.
 struct Candidate {
     design: Design,
@@ -206,14 +209,14 @@ fn climb_candidates(
     scheme: Scheme,
     c0: &Candidate,
     policy: EhOutagePolicy,
-) -> crate::error::Result<(Vec<(&'static str, Candidate)>, Vec<f64>)> {
+) -> crate::error::Result<(Vec<Named>, Vec<f64>)> {
     let planned = Levels::of(&nominal.mission.planner.targets);
     let n = c0.design.slots();
     let climb = |base: &Candidate, share: f64| {
         let levels = vec![share; n];
         climb_once(nominal, model, scheme, (base, c0), &levels, policy).map(|c| (c, levels))
     };
-    let mut out: Vec<(&'static str, Candidate)> = Vec::new();
+    let mut out: Vec<Named> = Vec::new();
     let mut levels_used = Vec::new();
     // Whatever the target: D0 with its EH outage pressed to a quarter below its own share
     // (under feedback an EH outage costs the slot's whole rate).
