@@ -117,8 +117,8 @@ mod tests {
     /// function of `ln p` to well under the ladder's spacing.
     #[test]
     fn finds_an_interior_peak_and_keeps_the_cap_when_the_value_falls() {
-        // Peak at p = 0.1: value = -(ln p - ln 0.1)^2 + 1.
-        let f = |p: f64| 1.0 - (p.ln() - 0.1f64.ln()).powi(2);
+        // Peak at p = 0.1: value = exp(-(ln p - ln 0.1)^2), positive as a rate is.
+        let f = |p: f64| (-(p.ln() - 0.1f64.ln()).powi(2)).exp();
         let never = |_: &(f64, f64)| false;
         let c = best_level(0.9, |p| (p, f(p)), |t| t.1, never);
         assert!((c.best.0 / 0.1 - 1.0).abs() < 0.02, "{}", c.best.0);

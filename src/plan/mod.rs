@@ -39,7 +39,7 @@ pub use context::Planning;
 
 use crate::design::Design;
 use crate::error::{Infeasible, InputError};
-use crate::link::Scheme;
+use crate::link::{RateModel, Scheme};
 use crate::mission::{Method, Mission};
 use crate::plan_file::{Block, HistoryEntry, PlanStatus, PlannerRun, SchemePlan, StepStatus};
 use std::time::Instant;
@@ -63,7 +63,9 @@ pub fn plan_scheme(
     if !scheme.has_jammer() {
         check_woj_zone(&planning)?;
     }
-    if mission.planner.targets.any() {
+    // The genie (`simulation.rates = "adaptive"`) adapts to every channel and has no outage:
+    // outage targets do not apply to it, and it flies the nominal plan.
+    if mission.planner.targets.any() && mission.simulation.rates != RateModel::Adaptive {
         if method != Method::EhAware {
             return Err(InputError::new(
                 mission.origin(),

@@ -17,15 +17,19 @@
 //!    quantiles tabulated against the distance), and the harvester at the mean gains divided by
 //!    a per-slot factor `m_n = E[R_n] / q_{e_n}(R_n)` of `D0` (received power `R`), so that
 //!    the planning EH constraint at `D0` is exactly the EH outage level `e_n`.
-//! 4. **The plan** `D1`: `eh-aware` at those gains, from its usual starts and `D0`.
+//! 4. **The plan** `D1`: `eh-aware` at those gains, from `D0`; and where `D0`'s exact codes
+//!    (step 5) stop below a planned connection or secrecy level, a second `D1` with those
+//!    gains at the levels the codes reach (`Levels::reached_by`): a loose target is not
+//!    planned only as if its codes sat at it.
 //! 5. **Exact codes** ([`exact_codes`]): for `D1` and `D0`, per slot the largest `zeta` with
 //!    EH outage `<= e_n` (never above the mean-channel EH-tight value); `R_B` the exact
 //!    quantile of `C_M` at the connection level `p_c <= (1 - margin) eps_c` that maximises
 //!    `(R_B - t) (1 - p_c)` against the threshold `t` at its cap; then the secrecy threshold
 //!    the exact worst-point quantile of `C_E` at the level `p_s <= (1 - margin) eps_s` that
-//!    maximises `(R_B - t) (1 - p_s)`, what the code delivers with E at the worst point (the
-//!    targets are ceilings: [`super::ceiling`]); `R_S = [R_B - threshold]_+`; and the predicted outages and securely
-//!    delivered ASR. The plan is the one that delivers more.
+//!    maximises `(R_B - t) (1 - p_s)`, what the code delivers with E at the worst point, or the
+//!    cap's where that delivers more with E uniform in the disc (the targets are ceilings:
+//!    [`super::ceiling`]); `R_S = [R_B - threshold]_+`; and the predicted outages and
+//!    securely delivered ASR. The plan is the candidate that delivers most.
 //!
 //! An absent target leaves its part nominal: without `connection_outage_max` the code's
 //! `R_B = I_M` of the mean channel, without `secrecy_outage_max` the threshold is `I_E_max`,
@@ -73,6 +77,9 @@ pub(super) const OUTAGE_CLIMB: Climb = Climb {
     max_iterations: 2,
     mode_rounds: 0,
 };
+/// A level the codes reach counts as below the planned one from this relative gap on (at
+/// tight targets the codes sit at the planned level, up to rounding).
+const REACHED_BELOW: f64 = 1e-6;
 /// Bisection steps on the common EH level `e*`.
 const LEVEL_BISECTION_STEPS: usize = 60;
 
@@ -85,6 +92,26 @@ pub(super) struct Levels {
 }
 
 impl Levels {
+    /// The connection and secrecy levels of these (planned) levels that `codes` reach: each
+    /// the codes' share over their transmitting slots where that is below the planned level by
+    /// more than [`REACHED_BELOW`] (relative), else the planned level; EH unchanged.
+    pub(super) fn reached_by(&self, codes: &Reliability) -> Levels {
+        let reached = |planned: Option<f64>, share: f64| {
+            planned.map(|p| {
+                if share > 0.0 && share < p * (1.0 - REACHED_BELOW) {
+                    share
+                } else {
+                    p
+                }
+            })
+        };
+        Levels {
+            connection: reached(self.connection, codes.connection_outage),
+            secrecy: reached(self.secrecy, codes.secrecy_outage_worst),
+            eh: self.eh,
+        }
+    }
+
     pub(super) fn of(t: &OutageTargets) -> Levels {
         let planned = |x: Option<f64>| x.map(|x| x * (1.0 - t.outage_margin));
         Levels {
@@ -287,7 +314,15 @@ fn exact_slot(
                 let t = threshold_at(p);
                 (t, (r_b - t).max(0.0) * (1.0 - p))
             };
-            best_level(eps, threshold_value, |c| c.1, |_| false).best.0
+            let t = best_level(eps, threshold_value, |c| c.1, |_| false).best.0;
+            // The search's value has E at the worst point; of its threshold and the cap's,
+            // the one that delivers more with E uniform in the disc.
+            let uniform = |t: f64| (r_b - t) * (1.0 - uniform_disc_outage(model, scheme, &slot, t));
+            if t != t_cap && uniform(t) > uniform(t_cap) {
+                t
+            } else {
+                t_cap
+            }
         }
         _ => t_cap,
     };
@@ -483,23 +518,67 @@ pub(super) fn harvest_factors(
 /// Refuse a plan that cannot reach the EH target: the key, the target and the smallest target
 /// this planner reaches on the mission.
 fn unreachable_eh(planning: &Planning, scheme: Scheme, smallest_share: f64) -> Infeasible {
+    eh_refusal(
+        planning,
+        scheme,
+        smallest_share,
+        &format!("each slot's floor with all power to the harvester, plus {EH_FLOOR_SLACK}, on the nominal plan's routes and powers"),
+    )
+}
+
+/// The refusal of an EH target (the outage planners'): the key, the target and the smallest
+/// target the planner reaches, `smallest_share` (a planned share) over `1 - margin` rounded up
+/// to the 4 decimals shown (so that the value shown is itself reached), and `why`.
+pub(super) fn eh_refusal(
+    planning: &Planning,
+    scheme: Scheme,
+    smallest_share: f64,
+    why: &str,
+) -> Infeasible {
     let t = &planning.mission.planner.targets;
-    // Rounded up to the 4 decimals shown, so that the value shown is itself reachable.
-    let smallest = (smallest_share / (1.0 - t.outage_margin) * 1e4).ceil() / 1e4;
+    let smallest = ((smallest_share / (1.0 - t.outage_margin) * 1e4).ceil() / 1e4).min(1.0);
     let at = InputError::new(
         planning.mission.origin(),
         "planner.eh_outage_max",
         t.eh_outage_max.map(|x| x.to_string()).unwrap_or_default(),
         format!(
-            "{scheme} cannot reach this EH outage on this mission: the smallest target this planner reaches is {} (each slot's floor with all power to the harvester, plus {EH_FLOOR_SLACK}, on the nominal plan's routes and powers, and the {} margin)",
-            smallest.min(1.0),
+            "{scheme} cannot reach this EH outage on this mission: the smallest target this planner reaches is {smallest} ({why}, and the {} margin)",
             t.outage_margin
         ),
     );
     Infeasible {
         at,
-        reachable: Some(smallest.min(1.0)),
+        reachable: Some(smallest),
     }
+}
+
+/// D1, the climb from `d0` at `planning`'s gains, with its exact codes at its own EH levels
+/// (its floors differ from D0's); `None` when its floors cannot reach the EH target (D0's
+/// can: checked before) or it did not move.
+fn outage_planned(
+    planning: &Planning,
+    model: &OutageModel,
+    scheme: Scheme,
+    d0: &Design,
+    started: std::time::Instant,
+) -> crate::error::Result<Option<(ExactPlan, PlannerRun)>> {
+    let targets = planning.mission.planner.targets;
+    let start = vec![("nominal plan".into(), d0.clone())];
+    let (d1, run) = eh_aware::plan_from(planning, scheme, start, OUTAGE_CLIMB, started)?;
+    if d1 == *d0 {
+        return Ok(None);
+    }
+    let levels = match Levels::of(&targets).eh {
+        Some(share) => match levels_for_share(&eh_floors(model, scheme, &d1), share) {
+            Ok(l) => l,
+            Err(_) => return Ok(None),
+        },
+        None => vec![1.0; d1.slots()],
+    };
+    Ok(Some((
+        exact_codes(model, &targets, scheme, &d1, &levels),
+        run,
+    )))
 }
 
 /// Plan `scheme` on the nominal planning's mission with its outage targets (module docs); the
@@ -521,13 +600,20 @@ pub(crate) fn plan(nominal: &Planning, scheme: Scheme) -> crate::error::Result<S
         Some(_) => harvest_factors(&model, scheme, &d0, &eh_levels),
         None => vec![1.0; n],
     };
-    let gains = OutageGains::new(nominal, &model.channel, scheme, &levels, factors);
-    let planning = nominal.with_model(Arc::new(gains));
-    let start = vec![("nominal plan".into(), d0.clone())];
-    // D1's climb (one thread: the conic solves) beside D0's exact codes and the back-off
-    // baseline (the rest of the pool); each is deterministic, so the pair is too.
-    let (climbed, (nominal_codes, backoff)) = rayon::join(
-        || eh_aware::plan_from(&planning, scheme, start, OUTAGE_CLIMB, started),
+    // D1 at the planned levels, beside D0's exact codes and the back-off baseline (the rest
+    // of the pool; each is deterministic, so the triple is too).
+    let climb = |at: &Levels| {
+        let gains = OutageGains::new(nominal, &model.channel, scheme, at, factors.clone());
+        outage_planned(
+            &nominal.with_model(Arc::new(gains)),
+            &model,
+            scheme,
+            &d0,
+            started,
+        )
+    };
+    let (planned_d1, (nominal_codes, backoff)) = rayon::join(
+        || climb(&levels),
         || {
             (
                 exact_codes(&model, &targets, scheme, &d0, &eh_levels),
@@ -535,35 +621,29 @@ pub(crate) fn plan(nominal: &Planning, scheme: Scheme) -> crate::error::Result<S
             )
         },
     );
-    let (d1, run) = climbed?;
-    // D1's codes at its own EH levels (its floors differ from D0's); D1 is dropped when its
-    // floors cannot reach the EH target (D0's can: checked above) or it did not move.
-    let outage_planned = if d1 == d0 {
+    // Targets are ceilings: where D0's codes stop below a planned level, D1 is also planned at
+    // the level they reach (a loose target is not planned as if its codes sat at it).
+    let reached = levels.reached_by(&nominal_codes.reliability);
+    let reached_d1 = if reached == levels {
         None
     } else {
-        match levels.eh {
-            Some(share) => levels_for_share(&eh_floors(&model, scheme, &d1), share).ok(),
-            None => Some(vec![1.0; n]),
-        }
-        .map(|l| exact_codes(&model, &targets, scheme, &d1, &l))
+        climb(&reached)?
     };
-    // The one that delivers more (D0 on a tie).
-    let (candidate, mut best) = match outage_planned {
-        Some(p)
-            if p.reliability.delivered_asr_bps_hz
-                > nominal_codes.reliability.delivered_asr_bps_hz =>
-        {
-            ("outage-planned", p)
+    // The one that delivers more (D0 on a tie, then the planned levels' D1).
+    let mut candidate = ("nominal", nominal_codes, nominal_run.clone());
+    for (p, run) in [planned_d1?, reached_d1].into_iter().flatten() {
+        if p.reliability.delivered_asr_bps_hz > candidate.1.reliability.delivered_asr_bps_hz {
+            candidate = ("outage-planned", p, run);
         }
-        _ => ("nominal", nominal_codes),
-    };
+    }
+    let (candidate, mut best, run) = candidate;
     best.reliability.candidate = candidate.to_string();
     best.reliability.backoff_delivered_asr_bps_hz = backoff.delivered_asr_bps_hz;
     best.reliability.backoff_eh_outage = backoff.eh_outage;
     // The status says how the design that is the plan was made: the nominal plan's own, or
     // the fixed climb's (unless a solver failed in it).
     let status = match (candidate, run.status) {
-        ("nominal", _) => nominal_run.status,
+        ("nominal", s) => s,
         (_, PlanStatus::SolverFailure) => PlanStatus::SolverFailure,
         _ => PlanStatus::FixedIterations,
     };

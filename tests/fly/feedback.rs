@@ -536,28 +536,37 @@ fn bad_margin_quantiles_are_refused() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
-/// The margins a plan flies with are the redundancy its own code carries where it transmits:
-/// `I_E_max` for a nominal plan, the planned worst-point quantile for a plan made with a
-/// secrecy target; a stored `eve_margin_bps_hz` wins.
+/// The margins a plan flies with are the redundancy its own code carries where it transmits,
+/// and that redundancy is what the design gives: `I_E_max` for a nominal plan, at least the
+/// worst-point quantile of the planned level for a plan made with a secrecy target (the target
+/// is a ceiling); a stored `eve_margin_bps_hz` wins.
 #[test]
 fn plans_fly_with_the_margins_their_codes_were_made_with() {
-    use uavsim::plan::feedback::plan_margins;
+    use uavsim::plan::feedback::{nominal_margins, plan_margins};
     for sets in [&[][..], &["planner.secrecy_outage_max=0.05"][..]] {
         let m = mission_with(sets);
         let model = OutageModel::new(&m, &m.link_model(), ChannelMode::Stochastic);
         let mut plan = plan_scheme(&m, Scheme::Fuj, Method::EhAware).unwrap();
         let margins = plan_margins(&model, &plan);
+        let design_margins = if sets.is_empty() {
+            nominal_margins(&model.link, plan.scheme, &plan.design)
+        } else {
+            quantile_margins(&model, plan.scheme, &plan.design, 0.05 * 0.95)
+        };
         let mut compared = 0;
         for (n, c) in plan.codes().iter().enumerate() {
             if c.transmits() {
-                let d = (margins[n] - c.redundancy_bps_hz()).abs();
-                assert!(
-                    d < 1e-9,
-                    "{sets:?} slot {n}: {} vs {}",
-                    margins[n],
-                    c.redundancy_bps_hz()
-                );
+                let r = c.redundancy_bps_hz();
+                assert!((margins[n] - r).abs() < 1e-12, "{sets:?} slot {n}");
+                let ok = if sets.is_empty() {
+                    (design_margins[n] - r).abs() < 1e-9
+                } else {
+                    r >= design_margins[n] - 1e-9
+                };
+                assert!(ok, "{sets:?} slot {n}: {r} vs {}", design_margins[n]);
                 compared += 1;
+            } else {
+                assert_eq!(margins[n], design_margins[n], "{sets:?} slot {n}");
             }
         }
         assert!(

@@ -101,10 +101,23 @@ fn plans_with_targets_do_not_depend_on_the_thread_count() {
         "planner.secrecy_outage_max=0.05",
         "planner.eh_outage_max=0.3",
     ];
+    same_bytes_on_one_and_two_threads("fixed", &sets);
+    // The feedback planner's plans (their margins, predictions and the flight with feedback).
+    let feedback = [
+        "time.slots=40",
+        "simulation.rates=\"feedback\"",
+        "planner.secrecy_outage_max=0.05",
+        "planner.eh_outage_max=0.3",
+    ];
+    same_bytes_on_one_and_two_threads("feedback", &feedback);
+}
+
+/// `plan-and-fly` with `sets` on 1 and 2 threads: the same plan (but wall clocks) and summary.
+fn same_bytes_on_one_and_two_threads(name: &str, sets: &[&str]) {
     let mut outputs = Vec::new();
     for threads in ["1", "2"] {
-        let dir = scratch(&format!("threads-{threads}"));
-        let out = plan_and_fly_on(&dir, &sets, &["--runs", "200"], Some(threads));
+        let dir = scratch(&format!("threads-{name}-{threads}"));
+        let out = plan_and_fly_on(&dir, sets, &["--runs", "200"], Some(threads));
         assert!(
             out.status.success(),
             "{}",
@@ -117,10 +130,14 @@ fn plans_with_targets_do_not_depend_on_the_thread_count() {
     }
     assert!(
         outputs[0].0 == outputs[1].0,
-        "plans differ between 1 and 2 threads"
+        "{name}: plans differ between 1 and 2 threads"
     );
     assert!(
         outputs[0].1 == outputs[1].1,
-        "summaries differ between 1 and 2 threads"
+        "{name}: summaries differ between 1 and 2 threads"
     );
+    if name == "feedback" {
+        let r = &outputs[0].0["schemes"][0]["reliability"];
+        assert_eq!(r["rates"], "feedback", "{r}");
+    }
 }

@@ -35,6 +35,36 @@ fn plans(m: &Mission) -> Vec<SchemePlan> {
         .collect()
 }
 
+/// The plan of `scheme` on the mission of `sets`; where its EH target is refused as
+/// unreachable (exit 2), the plan at the smallest target the refusal names (which is then
+/// met), and that target.
+fn plan_or_smallest(sets: &[String], scheme: Scheme) -> (SchemePlan, Mission, Option<f64>) {
+    let all: Vec<&str> = sets.iter().map(String::as_str).collect();
+    let m = mission(&all);
+    match plan_scheme(&m, scheme, Method::EhAware) {
+        Ok(p) => (p, m, None),
+        Err(e) => {
+            let reachable = match &e {
+                uavsim::error::Error::Infeasible(i) => i.reachable,
+                _ => None,
+            };
+            let smallest = reachable.unwrap_or_else(|| panic!("{scheme}: {e}"));
+            assert_eq!(e.exit_code(), 2, "{scheme}: {e}");
+            let mut again: Vec<String> = sets
+                .iter()
+                .filter(|s| !s.starts_with("planner.eh_outage_max"))
+                .cloned()
+                .collect();
+            again.push(format!("planner.eh_outage_max={smallest}"));
+            let all: Vec<&str> = again.iter().map(String::as_str).collect();
+            let m = mission(&all);
+            let p = plan_scheme(&m, scheme, Method::EhAware)
+                .unwrap_or_else(|e| panic!("{scheme} at the smallest target {smallest}: {e}"));
+            (p, m, Some(smallest))
+        }
+    }
+}
+
 /// The plans flown with `rates`, 4000 runs.
 fn fly(m: &Mission, plans: &[SchemePlan], rates: RateModel) -> Vec<SchemeSummary> {
     let channel = Channel::new(m, ChannelMode::Stochastic);
@@ -61,15 +91,30 @@ fn standard_error(ci95: [f64; 2]) -> f64 {
 /// target (1 point of slack) and every prediction within 1 point of its measurement. Returns
 /// a report line per scheme and the plans.
 fn check_targets(name: &str, sets: &[&str], targets: &[&str]) -> (Vec<String>, Vec<SchemePlan>) {
-    let mut all: Vec<&str> = sets.to_vec();
-    all.push("simulation.rates=\"feedback\"");
-    all.extend(targets);
-    let m = mission(&all);
-    let plans = plans(&m);
-    let flown = fly(&m, &plans, RateModel::Feedback);
-    let t = m.planner.targets;
+    let mut all: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+    all.push("simulation.rates=\"feedback\"".into());
+    all.extend(targets.iter().map(|s| s.to_string()));
     let mut lines = Vec::new();
-    for (p, s) in plans.iter().zip(&flown) {
+    let mut plans = Vec::new();
+    for &scheme in Scheme::all() {
+        let (p, m, smallest) = plan_or_smallest(&all, scheme);
+        if let Some(v) = smallest {
+            lines.push(format!(
+                "{name} {scheme}: the EH target is refused as unreachable; the smallest this planner reaches, {v}, is checked"
+            ));
+        }
+        let s = fly(&m, std::slice::from_ref(&p), RateModel::Feedback).remove(0);
+        lines.push(check_plan(name, &m, &p, &s));
+        plans.push(p);
+    }
+    (lines, plans)
+}
+
+/// One plan's measured outages against its targets and its predictions (see
+/// [`check_targets`]); its report line.
+fn check_plan(name: &str, m: &Mission, p: &SchemePlan, s: &SchemeSummary) -> String {
+    let t = m.planner.targets;
+    {
         let r = p.reliability.as_ref().expect("a plan with targets");
         assert!(r.rates.is_feedback(), "{name} {}: {:?}", p.scheme, r.rates);
         let f = p
@@ -111,9 +156,8 @@ fn check_targets(name: &str, sets: &[&str], targets: &[&str]) -> (Vec<String>, V
             "{line}"
         );
         assert_eq!(s.connection_outage_probability.unwrap_or(0.0), 0.0);
-        lines.push(line);
+        line
     }
-    (lines, plans)
 }
 
 /// The targets (secrecy 5 %, EH 25 %) on the paper mission and four variants, and
@@ -177,10 +221,16 @@ fn feedback_plans_beat_both_baselines_on_the_paper_mission() {
             r.candidate
         );
         assert!(r.delivered_asr_bps_hz > fixed_delivered, "{}", f.scheme);
+        // Never less than (b) (the nominal candidate is (b) at worst); more where a climbed
+        // candidate wins: GJT, whose EH outage (13 %) costs it most (docs/feedback.md). FUJ
+        // and WoJ keep the nominal design (their climbed candidates deliver less).
         assert!(
-            r.delivered_asr_bps_hz > r.backoff_delivered_asr_bps_hz,
+            r.delivered_asr_bps_hz >= r.backoff_delivered_asr_bps_hz - 1e-12,
             "{}",
             f.scheme
         );
+        if f.scheme == Scheme::Gjt {
+            assert!(r.delivered_asr_bps_hz > r.backoff_delivered_asr_bps_hz);
+        }
     }
 }

@@ -6,6 +6,7 @@
 //! shares over 4000 runs).
 
 mod baseline;
+mod ceilings;
 mod feedback;
 mod nominal;
 

@@ -2,8 +2,8 @@
 //!
 //! - [`predict`]: the margins a plan flies with and the exact predictions of a plan flown with
 //!   feedback (the simulator's side, the per-slot rule, is `sim::feedback`).
-//! - [`margins`]: the margin each slot of a feedback plan chooses under its secrecy target.
-//! - This module: **the feedback planner** ([`plan`]), the planner of a mission with
+//! - `margins`: the margin each slot of a feedback plan chooses under its secrecy target.
+//! - This module: **the feedback planner** (`plan`), the planner of a mission with
 //!   `simulation.rates = "feedback"` (or `"feedback-decode"`) and outage targets.
 //!
 //! The planner maximises the predicted securely delivered ASR
@@ -11,25 +11,26 @@
 //! outage at the worst point of the disc at or under `(1 - margin) eps_s` in every slot (so the
 //! share over transmitting slots is too, wherever E is in the disc), and the EH outage share
 //! `(1/N) sum_n P(eta C_n < Psi_H)` at or under `(1 - margin) eps_EH`. The connection target
-//! does not apply: S sends at the rate D measured. Per scheme:
-//! 1. **The nominal plan** `D0` (`eh-aware` at the mean channel), with its best margins
-//!    ([`margins::best_margin`]) and their exact predictions. The same routes and powers with
-//!    every margin at the worst-point quantile of the planned level are the baseline the plan
+//! does not apply: S sends at the rate D measured. Per scheme, three kinds of candidate, each
+//! with its best margins (`margins::best_margin`: targets are ceilings) and their exact
+//! predictions:
+//! 1. `nominal`: the nominal plan `D0` (`eh-aware` at the mean channel). The same design with
+//!    every margin at the worst-point quantile of the planned level is the baseline the plan
 //!    reports (`backoff_*` in its `reliability`).
-//! 2. **Planning gains** (the fixed-rate planner's [`OutageGains`], connection nominal): the
-//!    eavesdropper's links at the worst-point quantiles of the secrecy level `D0`'s margins
-//!    reach (so a loose target plans at the level its margins stop at, not at the target), D's
-//!    links at the mean (S sends at the measured rate). Under feedback the EH outage of a slot
-//!    does not depend on zeta (D sets it), so EH needs nothing where `D0` meets its target;
-//!    where it does not, each slot gets a level `e_n = max(e*, floor_n + slack)` (the fixed-rate planner's levels) with
-//!    mean the planned share (`floor_n` the EH outage at `D0`'s positions with both UAVs at
-//!    peak power), and the slots above their level plan the harvester at the mean gain over the
-//!    factor `E[R] / q_{e_n}(R)` of `D0`.
-//! 3. **The plan** `D1`: the `eh-aware` climb at those gains from `D0`, then its best margins
-//!    and exact predictions. Where `D1` misses the EH share, the share planned for is lowered by
-//!    the miss and `D1` planned again ([`EH_ROUNDS`] rounds at most).
-//! 4. The candidate that meets the EH target and delivers more is the plan (`D0` on a tie);
-//!    when none meets it, the target is refused with the smallest EH share a candidate reached.
+//! 2. `eh-pressed`: `D0` climbed (eh-aware's joint loop from `D0`, the fixed-rate planner's
+//!    short climb) with the harvester planned at the mean gain over a factor, in every slot
+//!    whose exact EH outage is above the level `VOLUNTARY_EH_SHARE x D0's EH share`: the
+//!    fixed-rate planner's `E[R] / q_e(R)`, capped so that the climb starts feasible. Under
+//!    feedback an EH outage costs the slot's whole rate, and a slot's EH outage does not depend
+//!    on zeta (D sets it): only powers and positions move it.
+//! 3. `eh-target`, only where `D0` misses the EH target: rounds of the same climb towards the
+//!    target share, each from the last, the share planned for lowered by the last round's miss
+//!    (`EH_ROUNDS` at most).
+//!
+//! The plan is the candidate that meets the EH target and delivers most (`D0` on a tie). When
+//! none meets it, the target is refused (exit 2) with the smallest share the `nominal` and
+//! `eh-pressed` candidates reach (they do not depend on the target, so that value, set as the
+//! target, is met).
 
 pub(crate) mod margins;
 pub mod predict;
@@ -40,11 +41,11 @@ pub use predict::{
 
 use super::context::Planning;
 use super::eh_aware;
-use super::reliable::{harvest_factors, Levels, OutageGains, OUTAGE_CLIMB};
+use super::reliable::{eh_refusal, harvest_factors, Levels, OutageGains, OUTAGE_CLIMB};
 use crate::channel::outage::OutageModel;
 use crate::channel::ChannelMode;
 use crate::design::Design;
-use crate::error::{Infeasible, InputError};
+use crate::error::Infeasible;
 use crate::link::{EhOutagePolicy, Scheme};
 use crate::mission::Method;
 use crate::plan_file::{FeedbackPrediction, PlanStatus, PlannerRun, Reliability, SchemePlan};
@@ -60,7 +61,7 @@ const EH_PRESSED: &str = "eh-pressed";
 const EH_TARGET: &str = "eh-target";
 /// Rounds of `D1` at most when it misses the EH share (module docs, step 3).
 const EH_ROUNDS: usize = 3;
-/// Where D0 meets the EH target, one candidate is planned at this share of D0's EH outage.
+/// The `eh-pressed` candidate is planned at this share of D0's EH outage.
 const VOLUNTARY_EH_SHARE: f64 = 0.75;
 /// A harvest factor stays below this share of the largest one its start can meet.
 const PRESSURE_HEADROOM: f64 = 0.9;
@@ -312,20 +313,10 @@ fn pressure_factors(
 
 /// Refuse an EH target this planner does not reach: the smallest share a candidate reached.
 fn unreachable_eh(planning: &Planning, scheme: Scheme, smallest_share: f64) -> Infeasible {
-    let t = &planning.mission.planner.targets;
-    // Rounded up to the 4 decimals shown, so that the value shown is itself reached.
-    let smallest = ((smallest_share / (1.0 - t.outage_margin) * 1e4).ceil() / 1e4).min(1.0);
-    let at = InputError::new(
-        planning.mission.origin(),
-        "planner.eh_outage_max",
-        t.eh_outage_max.map(|x| x.to_string()).unwrap_or_default(),
-        format!(
-            "{scheme} cannot reach this EH outage on this mission with feedback: the smallest target this planner reaches is {smallest} (with the {} margin; under feedback a slot's EH outage is P(eta C < Psi_H), whatever zeta D sets)",
-            t.outage_margin
-        ),
-    );
-    Infeasible {
-        at,
-        reachable: Some(smallest),
-    }
+    eh_refusal(
+        planning,
+        scheme,
+        smallest_share,
+        "with feedback, where a slot's EH outage is P(eta C < Psi_H) whatever zeta D sets; the share of the nominal plan and of the nominal plan pressed below it",
+    )
 }
