@@ -557,7 +557,7 @@ fn plans_fly_with_the_margins_their_codes_were_made_with() {
         for (n, c) in plan.codes().iter().enumerate() {
             if c.transmits() {
                 let r = c.redundancy_bps_hz();
-                assert!((margins[n] - r).abs() < 1e-12, "{sets:?} slot {n}");
+                assert!((margins[n] - r).abs() < 1e-9, "{sets:?} slot {n}");
                 let ok = if sets.is_empty() {
                     (design_margins[n] - r).abs() < 1e-9
                 } else {

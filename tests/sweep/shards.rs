@@ -140,3 +140,76 @@ fn merge_refuses_foreign_overlapping_and_incomplete_parts() {
     assert!(String::from_utf8_lossy(&r.stderr).contains("edited or damaged"));
     assert!(!out.join("results.csv").exists());
 }
+
+/// A sweep over the rate model (fixed rates, feedback) and the secrecy target, with outage
+/// targets (the outage and feedback planners) and a plot with a series: two shards merged are
+/// the unsharded run, byte for byte, and the series plot draws one curve per rate model.
+#[test]
+fn feedback_sweeps_shard_and_merge_to_the_unsharded_bytes() {
+    let dir = scratch("shards-feedback");
+    let text = r#"name = "feedback-shards"
+method = "eh-aware"
+set = ["time.slots=20", "planner.connection_outage_max=0.1", "planner.eh_outage_max=0.4"]
+runs = 50
+seed = 3
+[[parameter]]
+key = "simulation.rates"
+values = ["fixed", "feedback"]
+[[parameter]]
+key = "planner.secrecy_outage_max"
+values = [0.05, 0.2]
+[[plot]]
+name = "asr-by-rates"
+x = "planner.secrecy_outage_max"
+series = "simulation.rates"
+y = "asr"
+"#;
+    let sweep = write(&dir, "s.toml", text);
+    let whole = dir.join("whole");
+    uavsim_ok(
+        &["sweep", s(&sweep), "--out", s(&whole)],
+        &[("RAYON_NUM_THREADS", "2")],
+    );
+    let mut parts = Vec::new();
+    for k in 0..2 {
+        let part = dir.join(format!("parts/{k}"));
+        let shard = format!("{k}/2");
+        uavsim_ok(
+            &["sweep", s(&sweep), "--shard", &shard, "--out", s(&part)],
+            &[("RAYON_NUM_THREADS", "1")],
+        );
+        parts.push(part);
+    }
+    let merged = dir.join("merged");
+    uavsim_ok(
+        &["merge", s(&parts[1]), s(&parts[0]), "--out", s(&merged)],
+        &[],
+    );
+    for f in [
+        "results.csv",
+        "manifest.json",
+        "asr-by-rates.csv",
+        "asr-by-rates.png",
+    ] {
+        assert_same_file(&whole.join(f), &merged.join(f));
+    }
+    let rows = csv_rows(&whole.join("results.csv"));
+    let outcome = rows[0].iter().position(|c| c == "outcome").unwrap();
+    let feedback: Vec<&Vec<String>> = rows[1..]
+        .iter()
+        .filter(|r| r[1] == "\"feedback\"")
+        .collect();
+    assert_eq!(feedback.len(), 2 * 3);
+    assert!(feedback.iter().all(|r| r[outcome] == "ok"), "{feedback:?}");
+    // One curve per rate model and scheme in the plot's CSV.
+    let plotted = csv_rows(&whole.join("asr-by-rates.csv"));
+    let series = plotted[0].iter().position(|c| c == "series").unwrap();
+    let mut curves: Vec<String> = plotted[1..].iter().map(|r| r[series].clone()).collect();
+    curves.sort();
+    curves.dedup();
+    assert!(
+        curves.iter().any(|c| c.contains("\"feedback\"")),
+        "{curves:?}"
+    );
+    assert!(curves.iter().any(|c| c.contains("\"fixed\"")), "{curves:?}");
+}

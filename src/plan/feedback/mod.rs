@@ -45,7 +45,6 @@ use super::reliable::{eh_refusal, harvest_factors, Levels, OutageGains, OUTAGE_C
 use crate::channel::outage::OutageModel;
 use crate::channel::ChannelMode;
 use crate::design::Design;
-use crate::error::Infeasible;
 use crate::link::{EhOutagePolicy, Scheme};
 use crate::mission::Method;
 use crate::plan_file::{FeedbackPrediction, PlanStatus, PlannerRun, Reliability, SchemePlan};
@@ -157,7 +156,8 @@ pub(crate) fn plan(nominal: &Planning, scheme: Scheme) -> crate::error::Result<S
             .filter(|(name, _)| *name != EH_TARGET)
             .map(|(_, c)| c.chosen.eh_outage)
             .fold(f64::INFINITY, f64::min);
-        return Err(unreachable_eh(nominal, scheme, reached).into());
+        let why = "with feedback, where a slot's EH outage is P(eta C < Psi_H) whatever zeta D sets; the share of the nominal plan and of the nominal plan pressed below it";
+        return Err(eh_refusal(nominal, scheme, reached, why).into());
     };
     let baseline = &candidates[0].1.at_quantile;
     let status = match (name, best.run.status) {
@@ -309,14 +309,4 @@ fn pressure_factors(
             m.min(PRESSURE_HEADROOM * feasible).max(1.0)
         })
         .collect()
-}
-
-/// Refuse an EH target this planner does not reach: the smallest share a candidate reached.
-fn unreachable_eh(planning: &Planning, scheme: Scheme, smallest_share: f64) -> Infeasible {
-    eh_refusal(
-        planning,
-        scheme,
-        smallest_share,
-        "with feedback, where a slot's EH outage is P(eta C < Psi_H) whatever zeta D sets; the share of the nominal plan and of the nominal plan pressed below it",
-    )
 }

@@ -3,11 +3,11 @@
 //! feedback (the simulator's side, the per-slot rule, is `sim::feedback`).
 //!
 //! **Margins** ([`plan_margins`]): a plan's per-slot `eve_margin_bps_hz` when it stores one;
-//! else, in every slot whose code transmits, the code's own threshold `R_B - R_S`, and in the
-//! others (where the code does not carry it) the threshold recomputed from the design: for a
-//! plan made with a secrecy target the exact worst-point quantile at the target's level
-//! (`WorstEve::rate_quantile` at `(1 - margin) eps_s`), else the nominal margin, the mean
-//! channel's worst-case bound `I_E_max`. [`quantile_margins`]
+//! else, for a plan made with a secrecy target, in every slot whose code transmits the code's
+//! own threshold `R_B - R_S` (at a level at most the target's: targets are ceilings) and in the
+//! others the exact worst-point quantile at the target's level (`WorstEve::rate_quantile` at
+//! `(1 - margin) eps_s`); else the nominal margin, the mean channel's worst-case bound
+//! `I_E_max` (equal to the nominal code's `R_B - R_S` wherever `R_S > 0`). [`quantile_margins`]
 //! re-margins any design at a worst-point quantile without re-optimising it.
 //!
 //! **Predictions** ([`predict_design`]), exact for the simulator's channel, per slot n:
@@ -71,13 +71,12 @@ pub fn plan_margins(model: &OutageModel, plan: &SchemePlan) -> Vec<f64> {
         t.secrecy_outage_max
             .map(|eps| eps * (1.0 - t.outage_margin))
     });
-    let recomputed = match planned {
-        Some(eps) => quantile_margins(model, plan.scheme, &plan.design, eps),
-        None => nominal_margins(&model.link, plan.scheme, &plan.design),
+    let Some(eps) = planned else {
+        return nominal_margins(&model.link, plan.scheme, &plan.design);
     };
     // Where the code transmits, its threshold is its redundancy `R_B - R_S` (a fixed-rate
     // outage plan's threshold may sit below the target's quantile: targets are ceilings).
-    recomputed
+    quantile_margins(model, plan.scheme, &plan.design, eps)
         .into_iter()
         .zip(plan.codes())
         .map(|(r, c)| {
