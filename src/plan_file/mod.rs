@@ -155,7 +155,7 @@ pub struct Reliability {
     pub backoff_delivered_asr_bps_hz: f64,
     pub backoff_eh_outage: f64,
     /// The rates the predictions are for: `fixed` (the plan's codes; absent in the file) or a
-    /// feedback mode (the feedback planner's, `crate::plan::feedback`).
+    /// feedback mode (the feedback planner's, docs/feedback.md).
     #[serde(default = "fixed_rates", skip_serializing_if = "is_fixed_rates")]
     pub rates: RateModel,
 }

@@ -76,6 +76,8 @@ struct Candidate {
     /// At every margin the worst-point quantile of the planned level (the baseline).
     at_quantile: FeedbackPrediction,
     run: PlannerRun,
+    /// The EH levels its harvester was pressed towards (empty for `D0`).
+    eh_levels: Vec<f64>,
 }
 
 impl Candidate {
@@ -109,6 +111,7 @@ impl Candidate {
             chosen,
             at_quantile,
             run,
+            eh_levels: Vec::new(),
         }
     }
 
@@ -137,7 +140,7 @@ pub(crate) fn plan(nominal: &Planning, scheme: Scheme) -> crate::error::Result<S
     let (d0, nominal_run) = eh_aware::plan(nominal, scheme)?;
     let c0 = Candidate::new(&model, scheme, d0, planned.secrecy, policy, nominal_run);
     let mut candidates = vec![(NOMINAL, c0)];
-    let (climbed, eh_levels) = climb_candidates(nominal, &model, scheme, &candidates[0].1, policy)?;
+    let climbed = climb_candidates(nominal, &model, scheme, &candidates[0].1, policy)?;
     candidates.extend(climbed);
     let share = planned.eh;
     let Some((name, best)) = candidates
@@ -192,7 +195,7 @@ pub(crate) fn plan(nominal: &Planning, scheme: Scheme) -> crate::error::Result<S
             .iter()
             .filter(|s| s.transmit_probability > 0.0)
             .count(),
-        eh_levels,
+        eh_levels: best.eh_levels.clone(),
         candidate: name.to_string(),
         backoff_delivered_asr_bps_hz: baseline.delivered_asr_bps_hz,
         backoff_eh_outage: baseline.eh_outage,
@@ -202,42 +205,37 @@ pub(crate) fn plan(nominal: &Planning, scheme: Scheme) -> crate::error::Result<S
     Ok(plan)
 }
 
-/// The climbed candidates `D1` (module docs, steps 2 and 3), the EH levels the last one was
-/// planned at, and the smallest EH share of the candidates that do not depend on the target.
+/// The climbed candidates (module docs, candidates 2 and 3).
 fn climb_candidates(
     nominal: &Planning,
     model: &OutageModel,
     scheme: Scheme,
     c0: &Candidate,
     policy: EhOutagePolicy,
-) -> crate::error::Result<(Vec<Named>, Vec<f64>)> {
+) -> crate::error::Result<Vec<Named>> {
     let planned = Levels::of(&nominal.mission.planner.targets);
     let n = c0.design.slots();
     let climb = |base: &Candidate, share: f64| {
-        let levels = vec![share; n];
-        climb_once(nominal, model, scheme, (base, c0), &levels, policy).map(|c| (c, levels))
+        climb_once(nominal, model, scheme, (base, c0), vec![share; n], policy)
     };
     let mut out: Vec<Named> = Vec::new();
-    let mut levels_used = Vec::new();
     // Whatever the target: D0 with its EH outage pressed to a quarter below its own share
     // (under feedback an EH outage costs the slot's whole rate).
-    if let (Some(c), levels) = climb(c0, VOLUNTARY_EH_SHARE * c0.chosen.eh_outage)? {
+    if let Some(c) = climb(c0, VOLUNTARY_EH_SHARE * c0.chosen.eh_outage)? {
         out.push((EH_PRESSED, c));
-        levels_used = levels;
     }
     // Where D0 misses the target: rounds towards it, each from the last, the share planned
     // for lowered by the last round's miss.
     let Some(target) = planned.eh.filter(|&s| c0.chosen.eh_outage > s) else {
-        return Ok((out, levels_used));
+        return Ok(out);
     };
     let mut share = target;
     let mut base: Option<Candidate> = None;
     for _ in 0..EH_ROUNDS {
-        let (Some(c), levels) = climb(base.as_ref().unwrap_or(c0), share)? else {
+        let Some(c) = climb(base.as_ref().unwrap_or(c0), share)? else {
             break;
         };
         let reached = c.chosen.eh_outage;
-        levels_used = levels;
         if let Some(b) = base.replace(c) {
             out.push((EH_TARGET, b));
         }
@@ -247,7 +245,7 @@ fn climb_candidates(
         share *= target / reached;
     }
     out.extend(base.map(|b| (EH_TARGET, b)));
-    Ok((out, levels_used))
+    Ok(out)
 }
 
 /// One climb of `eh-aware` from `base`, the harvester under pressure towards the EH levels
@@ -257,7 +255,7 @@ fn climb_once(
     model: &OutageModel,
     scheme: Scheme,
     (base, c0): (&Candidate, &Candidate),
-    levels: &[f64],
+    levels: Vec<f64>,
     policy: EhOutagePolicy,
 ) -> crate::error::Result<Option<Candidate>> {
     let nominal_gains = Levels {
@@ -265,7 +263,7 @@ fn climb_once(
         secrecy: None,
         eh: None,
     };
-    let factors = pressure_factors(nominal, model, scheme, base, levels);
+    let factors = pressure_factors(nominal, model, scheme, base, &levels);
     let gains = OutageGains::new(nominal, &model.channel, scheme, &nominal_gains, factors);
     let planning = nominal.with_model(Arc::new(gains));
     let start = vec![("base plan".into(), base.design.clone())];
@@ -274,7 +272,11 @@ fn climb_once(
         return Ok(None);
     }
     let cap = Levels::of(&nominal.mission.planner.targets).secrecy;
-    Ok(Some(Candidate::new(model, scheme, d1, cap, policy, run)))
+    let c = Candidate::new(model, scheme, d1, cap, policy, run);
+    Ok(Some(Candidate {
+        eh_levels: levels,
+        ..c
+    }))
 }
 
 /// The harvest factors of `base`'s slots above their EH level `levels[n]`: the fixed-rate
