@@ -552,6 +552,16 @@ pub(super) fn eh_refusal(
     }
 }
 
+/// The status of an outage planner's plan, which says how its design was made: the nominal
+/// plan's own, or a fixed climb's (unless a solver failed in it). `status` is the run's.
+pub(super) fn candidate_status(nominal: bool, status: PlanStatus) -> PlanStatus {
+    match (nominal, status) {
+        (true, s) => s,
+        (false, PlanStatus::SolverFailure) => PlanStatus::SolverFailure,
+        (false, _) => PlanStatus::FixedIterations,
+    }
+}
+
 /// D1, the climb from `d0` at `planning`'s gains, with its exact codes at its own EH levels
 /// (its floors differ from D0's); `None` when its floors cannot reach the EH target (D0's
 /// can: checked before) or it did not move.
@@ -640,13 +650,7 @@ pub(crate) fn plan(nominal: &Planning, scheme: Scheme) -> crate::error::Result<S
     best.reliability.candidate = candidate.to_string();
     best.reliability.backoff_delivered_asr_bps_hz = backoff.delivered_asr_bps_hz;
     best.reliability.backoff_eh_outage = backoff.eh_outage;
-    // The status says how the design that is the plan was made: the nominal plan's own, or
-    // the fixed climb's (unless a solver failed in it).
-    let status = match (candidate, run.status) {
-        ("nominal", s) => s,
-        (_, PlanStatus::SolverFailure) => PlanStatus::SolverFailure,
-        _ => PlanStatus::FixedIterations,
-    };
+    let status = candidate_status(candidate == "nominal", run.status);
     let run = PlannerRun {
         status,
         plan_seconds: started.elapsed().as_secs_f64(),

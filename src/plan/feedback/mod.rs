@@ -41,13 +41,15 @@ pub use predict::{
 
 use super::context::Planning;
 use super::eh_aware;
-use super::reliable::{eh_refusal, harvest_factors, Levels, OutageGains, OUTAGE_CLIMB};
+use super::reliable::{
+    candidate_status, eh_refusal, harvest_factors, Levels, OutageGains, OUTAGE_CLIMB,
+};
 use crate::channel::outage::OutageModel;
 use crate::channel::ChannelMode;
 use crate::design::Design;
 use crate::link::{EhOutagePolicy, Scheme};
 use crate::mission::Method;
-use crate::plan_file::{FeedbackPrediction, PlanStatus, PlannerRun, Reliability, SchemePlan};
+use crate::plan_file::{FeedbackPrediction, PlannerRun, Reliability, SchemePlan};
 use margins::MarginChoice;
 use rayon::prelude::*;
 use std::sync::Arc;
@@ -163,11 +165,7 @@ pub(crate) fn plan(nominal: &Planning, scheme: Scheme) -> crate::error::Result<S
         return Err(eh_refusal(nominal, scheme, reached, why).into());
     };
     let baseline = &candidates[0].1.at_quantile;
-    let status = match (name, best.run.status) {
-        (NOMINAL, s) => s,
-        (_, PlanStatus::SolverFailure) => PlanStatus::SolverFailure,
-        _ => PlanStatus::FixedIterations,
-    };
+    let status = candidate_status(name == NOMINAL, best.run.status);
     let run = PlannerRun {
         status,
         plan_seconds: started.elapsed().as_secs_f64(),

@@ -75,16 +75,19 @@ pub fn plan_margins(model: &OutageModel, plan: &SchemePlan) -> Vec<f64> {
         return nominal_margins(&model.link, plan.scheme, &plan.design);
     };
     // Where the code transmits, its threshold is its redundancy `R_B - R_S` (a fixed-rate
-    // outage plan's threshold may sit below the target's quantile: targets are ceilings).
-    quantile_margins(model, plan.scheme, &plan.design, eps)
-        .into_iter()
-        .zip(plan.codes())
-        .map(|(r, c)| {
-            if c.transmits() {
-                c.redundancy_bps_hz()
-            } else {
-                r
+    // outage plan's threshold may sit below the target's quantile: targets are ceilings); the
+    // quantile is computed only where it does not.
+    let codes = plan.codes();
+    (0..plan.design.slots())
+        .into_par_iter()
+        .map(|n| {
+            if codes[n].transmits() {
+                return codes[n].redundancy_bps_hz();
             }
+            let s = plan.design.slot(n);
+            model
+                .worst_eve(s.q_s, s.q_j)
+                .rate_quantile(plan.scheme, s.p_s, s.p_j, eps)
         })
         .collect()
 }
