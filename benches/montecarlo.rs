@@ -1,6 +1,7 @@
 //! Monte Carlo throughput: slot evaluations per second (one slot of one run of one scheme:
-//! four link draws, I_M, I_E, E_H) on the paper mission with the baseline plans, with 1 and 2
-//! rayon threads, median of several repetitions.
+//! four link draws and the slot's outcome) on the paper mission with its own plans, with fixed
+//! rates, feedback and the adaptive genie, with 1 and 2 rayon threads, median of several
+//! repetitions. The table's rows run side by side in one process.
 //!
 //! `cargo bench --no-default-features --bench montecarlo` (UAVSIM_BENCH_RUNS sets the runs per
 //! scheme, default 20000; UAVSIM_BENCH_REPS the repetitions, default 5).
@@ -12,8 +13,7 @@ use std::time::Instant;
 use uavsim::channel::{Channel, ChannelMode};
 use uavsim::link::RateModel;
 use uavsim::link::Scheme;
-use uavsim::mission::Method;
-use uavsim::mission::{Mission, Override};
+use uavsim::mission::Mission;
 use uavsim::plan::plan_scheme;
 use uavsim::sim::flight::Flight;
 use uavsim::sim::montecarlo::simulate_flights;
@@ -40,14 +40,11 @@ fn cpu_seconds() -> Option<f64> {
 fn main() {
     let runs = env_or("UAVSIM_BENCH_RUNS", 20_000);
     let reps = env_or("UAVSIM_BENCH_REPS", 5);
-    let m = Mission::load(
-        None,
-        &[Override::parse("planner.method=\"baseline\"").unwrap()],
-    )
-    .unwrap();
+    // The paper mission's own plans (eh-aware, nominal codes).
+    let m = Mission::load(None, &[]).unwrap();
     let plans: Vec<_> = Scheme::all()
         .iter()
-        .map(|&s| plan_scheme(&m, s, Method::Baseline).unwrap())
+        .map(|&s| plan_scheme(&m, s, m.planner.method).unwrap())
         .collect();
 
     let mut cal = Vec::new();
@@ -63,27 +60,28 @@ fn main() {
     );
 
     println!(
-        "| channel | threads | runs x schemes x slots | median wall time (s) \
+        "| channel | rates | threads | runs x schemes x slots | median wall time (s) \
          | slot evaluations/s (wall) | slot evaluations per CPU-second |"
     );
-    println!("|---|---|---|---|---|---|");
-    for mode in [ChannelMode::Stochastic, ChannelMode::Average] {
+    println!("|---|---|---|---|---|---|---|");
+    let cases = [
+        (ChannelMode::Stochastic, RateModel::Fixed),
+        (ChannelMode::Stochastic, RateModel::Feedback),
+        (ChannelMode::Stochastic, RateModel::Adaptive),
+        (ChannelMode::Average, RateModel::Fixed),
+    ];
+    for (mode, rates) in cases {
         let channel = Channel::new(&m, mode);
         let flights: Vec<_> = plans
             .iter()
-            .map(|p| {
-                (
-                    Some(p.method),
-                    Flight::of_plan(&m, p, RateModel::Adaptive, channel),
-                )
-            })
+            .map(|p| (Some(p.method), Flight::of_plan(&m, p, rates, channel)))
             .collect();
         let evaluations = (runs * flights.len() * m.time.slots) as f64;
         let options = MonteCarloOptions {
             runs,
             seed: 1,
             mode,
-            rates: uavsim::link::RateModel::Fixed,
+            rates,
         };
         for threads in [1, 2] {
             let pool = rayon::ThreadPoolBuilder::new()
@@ -110,8 +108,7 @@ fn main() {
             let t = median(times);
             let c = median(cpu);
             println!(
-                "| {} | {threads} | {runs} x {} x {} | {t:.3} | {:.3e} | {:.3e} |",
-                mode,
+                "| {mode} | {rates} | {threads} | {runs} x {} x {} | {t:.3} | {:.3e} | {:.3e} |",
                 flights.len(),
                 m.time.slots,
                 evaluations / t,

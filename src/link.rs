@@ -228,6 +228,31 @@ pub struct GainThreshold {
     pub slope: f64,
 }
 
+impl GainThreshold {
+    /// Whether `gain < base + slope * other` (the rate falls short of the level).
+    #[inline]
+    pub fn below(&self, gain: f64, other: f64) -> bool {
+        gain < self.level(other)
+    }
+
+    /// Whether `gain > base + slope * other` (the rate exceeds the level).
+    #[inline]
+    pub fn above(&self, gain: f64, other: f64) -> bool {
+        gain > self.level(other)
+    }
+
+    /// `base + slope * other`; `base` alone where the slope is 0 (an infinite `base` with a
+    /// zero slope stays infinite, never NaN).
+    #[inline]
+    fn level(&self, other: f64) -> f64 {
+        if self.slope == 0.0 {
+            self.base
+        } else {
+            self.base + self.slope * other
+        }
+    }
+}
+
 /// The received-signal condition of an EH outage (see [`LinkModel::harvest_outage_threshold`]):
 /// `E_H < Psi` iff `source_mw h_SD + jammer_mw h_JD < needed_mw`.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -238,11 +238,103 @@ impl Channel {
     /// Draw one link with LoS probability `p_los` and distance part `path_gain`.
     pub fn draw_link<R: Rng + ?Sized>(&self, p_los: f64, path_gain: f64, rng: &mut R) -> LinkDraw {
         let los = self.draw_los(p_los, rng);
+        self.draw_link_given_los(los, path_gain, rng)
+    }
+
+    /// [`Channel::draw_link`] at squared 3-D distance `d2`, the LoS decision read off `table`
+    /// ([`LosTable`]): the same draws and the same decision as
+    /// `draw_link(los_probability_at(d2), path_gain(d2), rng)`, at the cost of a lookup.
+    pub fn draw_link_at<R: Rng + ?Sized>(
+        &self,
+        table: &LosTable,
+        d2: f64,
+        rng: &mut R,
+    ) -> LinkDraw {
+        let los = match self.mode {
+            ChannelMode::Average => true,
+            ChannelMode::Stochastic => {
+                table.is_los(rng.random::<f64>(), d2, |d2| self.los_probability_at(d2))
+            }
+        };
+        self.draw_link_given_los(los, self.path_gain(d2), rng)
+    }
+
+    /// The fading draw and the gain of a link whose LoS state is drawn.
+    fn draw_link_given_los<R: Rng + ?Sized>(
+        &self,
+        los: bool,
+        path_gain: f64,
+        rng: &mut R,
+    ) -> LinkDraw {
         let fading = self.draw_fading_power(los, rng);
         LinkDraw {
             gain: self.gain(los, path_gain, fading),
             los,
         }
+    }
+
+    /// The [`LosTable`] of this channel for squared distances up to `d2_max`.
+    pub fn los_table(&self, d2_max: f64) -> LosTable {
+        LosTable::new(self.altitude * self.altitude, d2_max, |d2| {
+            self.los_probability_at(d2)
+        })
+    }
+}
+
+/// Cells of a [`LosTable`].
+const LOS_TABLE_CELLS: usize = 2048;
+
+/// How far (in probability) a uniform must clear a cell's bracket before the table decides
+/// alone: many orders above libm's rounding of `P_LoS`, so a decision read off the table is
+/// the one the exact comparison makes.
+const LOS_TABLE_CLEARANCE: f64 = 1e-12;
+
+/// Exact LoS decisions `u < P_LoS(d2)` without evaluating `P_LoS` (an `asin` and an `exp`) in
+/// most draws. `P_LoS` is non-increasing in `d2` (the elevation falls with distance), so on a
+/// grid `d2_0 < d2_1 < ...` a `d2` in cell `[d2_k, d2_k+1]` has
+/// `P_LoS(d2_k+1) <= P_LoS(d2) <= P_LoS(d2_k)`: a uniform below the lower end (by
+/// [`LOS_TABLE_CLEARANCE`]) is LoS, one above the upper end is NLoS, and only a uniform
+/// inside the bracket (about one draw in [`LOS_TABLE_CELLS`]) or a `d2` off the grid computes
+/// `P_LoS` itself. The decision is therefore the exact comparison's, draw for draw.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LosTable {
+    d2_first: f64,
+    cells_per_d2: f64,
+    /// `P_LoS` at the grid's nodes (one more than the cells).
+    p_los: Vec<f64>,
+}
+
+impl LosTable {
+    /// The table of `p_los` on `[d2_first, d2_last]`.
+    fn new(d2_first: f64, d2_last: f64, p_los: impl Fn(f64) -> f64) -> LosTable {
+        let d2_last = d2_last.max(d2_first * (1.0 + f64::EPSILON) + f64::MIN_POSITIVE);
+        let step = (d2_last - d2_first) / LOS_TABLE_CELLS as f64;
+        LosTable {
+            d2_first,
+            cells_per_d2: 1.0 / step,
+            p_los: (0..=LOS_TABLE_CELLS)
+                .map(|k| p_los(d2_first + k as f64 * step))
+                .collect(),
+        }
+    }
+
+    /// Whether the uniform `u` is below `P_LoS(d2)`; `p_los` computes it where the table
+    /// cannot tell.
+    #[inline]
+    pub fn is_los(&self, u: f64, d2: f64, p_los: impl Fn(f64) -> f64) -> bool {
+        let x = (d2 - self.d2_first) * self.cells_per_d2;
+        // `x >= 0` is false for NaN too; the cell's upper node must exist.
+        if x >= 0.0 && x < LOS_TABLE_CELLS as f64 {
+            let k = x as usize;
+            let (upper, lower) = (self.p_los[k], self.p_los[k + 1]);
+            if u < lower - LOS_TABLE_CLEARANCE {
+                return true;
+            }
+            if u >= upper + LOS_TABLE_CLEARANCE {
+                return false;
+            }
+        }
+        u < p_los(d2)
     }
 }
 
@@ -255,6 +347,45 @@ mod tests {
         let (a, b) = (9.61, 0.16);
         assert!((los_probability(a, b, a) - 1.0 / (1.0 + a)).abs() < 1e-15);
         assert!(los_probability(a, b, 90.0) > los_probability(a, b, 30.0));
+    }
+
+    #[test]
+    fn los_table_decides_as_the_exact_comparison() {
+        let p = |d2: f64| los_probability(9.61, 0.16, elevation_deg(1.0, d2.sqrt()));
+        let table = LosTable::new(1.0, 40.0, p);
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        let (fallbacks, mut on_grid) = (std::cell::Cell::new(0usize), 0usize);
+        let counted = |d2: f64| {
+            fallbacks.set(fallbacks.get() + 1);
+            p(d2)
+        };
+        for i in 0..200_000 {
+            // On the nodes, inside the grid, and off it (d2 up to 50).
+            let d2 = if i % 97 == 0 {
+                1.0 + (i % 2049) as f64 * 39.0 / 2048.0
+            } else {
+                1.0 + 49.0 * rng.random::<f64>()
+            };
+            let u: f64 = rng.random();
+            let before = fallbacks.get();
+            assert_eq!(table.is_los(u, d2, counted), u < p(d2), "d2 {d2} u {u}");
+            if d2 < 40.0 {
+                on_grid += 1;
+            } else {
+                assert_eq!(
+                    fallbacks.get(),
+                    before + 1,
+                    "off the grid, P_LoS is computed"
+                );
+            }
+        }
+        let off_grid = 200_000 - on_grid;
+        // On the grid the exact P_LoS is rare: about one draw per cell count.
+        assert!(
+            fallbacks.get() - off_grid < on_grid / 200,
+            "{} fallbacks on {on_grid} draws on the grid",
+            fallbacks.get() - off_grid
+        );
     }
 
     #[test]

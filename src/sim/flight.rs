@@ -32,10 +32,10 @@
 //! The per-slot geometry that does not depend on the run (the S-D and J-D distances, path
 //! gains and LoS probabilities, and who transmits) is computed once in [`Flight::new`].
 
-use crate::channel::{Channel, LinkDraw};
+use crate::channel::{Channel, LinkDraw, LosTable};
 use crate::design::Design;
 use crate::geom::{vec2_serde, Vec2};
-use crate::link::{LinkModel, RateModel, Scheme, SlotDesign, WiretapCode};
+use crate::link::{GainThreshold, LinkModel, RateModel, Scheme, SlotDesign, WiretapCode};
 use crate::mission::Mission;
 use rand::rngs::ChaCha8Rng;
 use rand::{Rng, RngExt, SeedableRng};
@@ -218,6 +218,51 @@ struct SlotGeometry {
     code: WiretapCode,
     /// The eavesdropper margin r_E the source keeps with feedback (bits/s/Hz).
     eve_margin_bps_hz: f64,
+    /// The code's outage conditions as thresholds on the gains (fixed rates).
+    connection_threshold: GainThreshold,
+    /// `C_E` above the code's redundancy (fixed rates) or above the margin (feedback).
+    leak_threshold: GainThreshold,
+}
+
+impl SlotGeometry {
+    /// The thresholds of [`SlotTally`] for this slot's code and margin under `rates`.
+    fn with_thresholds(mut self, link: &LinkModel, scheme: Scheme, rates: RateModel) -> Self {
+        let s = &self.design;
+        self.connection_threshold =
+            link.main_outage_threshold(scheme, s.p_s, s.p_j, s.zeta, self.code.codeword_bps_hz);
+        let leak_rate = if rates.is_feedback() {
+            self.eve_margin_bps_hz
+        } else {
+            self.code.redundancy_bps_hz()
+        };
+        self.leak_threshold = link.eve_outage_threshold(scheme, s.p_s, s.p_j, leak_rate);
+        self
+    }
+}
+
+/// What one flown slot adds to its run's outcome: [`FlownSlot`] without the rates, as the
+/// Monte Carlo's fast path computes it ([`Flight::fly_tallies`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SlotTally {
+    /// The delivered secrecy rate (bits/s/Hz), as [`FlownSlot::secrecy_bps_hz`].
+    pub secrecy_bps_hz: f64,
+    pub harvested_mw: f64,
+    pub transmitting: bool,
+    pub connection_outage: bool,
+    pub secrecy_outage: bool,
+}
+
+impl SlotTally {
+    /// The tally of a full record.
+    pub fn of(slot: &FlownSlot) -> SlotTally {
+        SlotTally {
+            secrecy_bps_hz: slot.secrecy_bps_hz,
+            harvested_mw: slot.harvested_mw,
+            transmitting: slot.transmitting,
+            connection_outage: slot.connection_outage,
+            secrecy_outage: slot.secrecy_outage,
+        }
+    }
 }
 
 /// A design ready to be flown on a channel: the per-slot geometry precomputed.
@@ -236,6 +281,8 @@ pub struct Flight {
     /// The planned average harvested power (mW).
     pub(crate) planned_average_harvested_mw: f64,
     slots: Vec<SlotGeometry>,
+    /// The LoS decisions of the eavesdropper's links, for every position in the disc.
+    eve_los: LosTable,
 }
 
 impl Flight {
@@ -266,9 +313,13 @@ impl Flight {
                     p_los_jd: channel.los_probability_at(d2_jd),
                     code,
                     eve_margin_bps_hz: link.worst_case_eve_rate(scheme, &s),
+                    connection_threshold: NO_THRESHOLD,
+                    leak_threshold: NO_THRESHOLD,
                 }
+                .with_thresholds(&link, scheme, rates)
             })
             .collect();
+        let eve_los = channel.los_table(farthest_eve_squared_distance(&link, design));
         Flight {
             scheme,
             link,
@@ -280,6 +331,7 @@ impl Flight {
                 design.slot_iter().map(|s| link.harvested_power(scheme, &s)),
             ),
             slots,
+            eve_los,
         }
     }
 
@@ -315,8 +367,10 @@ impl Flight {
     /// with feedback.
     pub fn with_eve_margins(mut self, margins: &[f64]) -> Flight {
         assert_eq!(margins.len(), self.slots.len(), "one margin per slot");
+        let (link, scheme, rates) = (self.link, self.scheme, self.rates);
         for (g, &m) in self.slots.iter_mut().zip(margins) {
             g.eve_margin_bps_hz = m;
+            *g = g.with_thresholds(&link, scheme, rates);
         }
         self
     }
@@ -372,6 +426,26 @@ impl Flight {
         }
     }
 
+    /// The realised gains of slot `g` with the eavesdropper at `eve`, drawn from `rng` in the
+    /// stream's order (S-D, J-D, S-E, J-E).
+    #[inline]
+    fn draw_gains<R: Rng + ?Sized>(
+        &self,
+        g: &SlotGeometry,
+        eve: Vec2,
+        rng: &mut R,
+    ) -> RealisedGains {
+        let ch = &self.channel;
+        let s = &g.design;
+        let d2_se = self.link.squared_distance_at((s.q_s - eve).norm());
+        let d2_je = self.link.squared_distance_at((s.q_j - eve).norm());
+        let sd = ch.draw_link(g.p_los_sd, g.path_sd, rng);
+        let jd = ch.draw_link(g.p_los_jd, g.path_jd, rng);
+        let se = ch.draw_link_at(&self.eve_los, d2_se, rng);
+        let je = ch.draw_link_at(&self.eve_los, d2_je, rng);
+        gains_of(sd, jd, se, je)
+    }
+
     /// Fly every slot with the eavesdropper at `eve`, drawing from `rng`, and hand each slot's
     /// record to `visit` (no allocation).
     pub fn fly_with<R: Rng + ?Sized>(
@@ -380,17 +454,9 @@ impl Flight {
         rng: &mut R,
         mut visit: impl FnMut(FlownSlot),
     ) {
-        let ch = &self.channel;
         for (n, g) in self.slots.iter().enumerate() {
-            let s = &g.design;
-            let d2_se = self.link.squared_distance_at((s.q_s - eve).norm());
-            let d2_je = self.link.squared_distance_at((s.q_j - eve).norm());
-            let sd = ch.draw_link(g.p_los_sd, g.path_sd, rng);
-            let jd = ch.draw_link(g.p_los_jd, g.path_jd, rng);
-            let se = ch.draw_link(ch.los_probability_at(d2_se), ch.path_gain(d2_se), rng);
-            let je = ch.draw_link(ch.los_probability_at(d2_je), ch.path_gain(d2_je), rng);
-            let gains = gains_of(sd, jd, se, je);
-            let (link, scheme) = (&self.link, self.scheme);
+            let gains = self.draw_gains(g, eve, rng);
+            let (link, scheme, s) = (&self.link, self.scheme, &g.design);
             visit(match self.rates.eh_outage_policy() {
                 Some(policy) => crate::sim::feedback::evaluate_slot(
                     link,
@@ -403,6 +469,66 @@ impl Flight {
                 ),
                 None => evaluate_slot(link, scheme, n, s, &gains, &g.code, self.rates),
             });
+        }
+    }
+
+    /// [`Flight::fly_with`] reduced to what a run's outcome needs: the same draws and the same
+    /// outcomes, without the rates where a threshold on the gains decides
+    /// ([`LinkModel::main_outage_threshold`], [`LinkModel::eve_outage_threshold`]). Fixed
+    /// rates need no logarithm; feedback one (the rate S sends at); adaptive rates two.
+    /// `visit` gets each slot's index and tally.
+    pub fn fly_tallies<R: Rng + ?Sized>(
+        &self,
+        eve: Vec2,
+        rng: &mut R,
+        mut visit: impl FnMut(usize, SlotTally),
+    ) {
+        let (link, scheme) = (&self.link, self.scheme);
+        for (n, g) in self.slots.iter().enumerate() {
+            let gains = self.draw_gains(g, eve, rng);
+            let (h_sd, h_jd) = (gains.source_destination, gains.jammer_destination);
+            let (h_se, h_je) = (gains.source_eve, gains.jammer_eve);
+            let s = &g.design;
+            visit(
+                n,
+                match self.rates {
+                    RateModel::Fixed => {
+                        let transmitting = g.code.transmits();
+                        let connection = transmitting && g.connection_threshold.below(h_sd, h_jd);
+                        let leak = transmitting && g.leak_threshold.above(h_se, h_je);
+                        SlotTally {
+                            secrecy_bps_hz: if transmitting && !connection && !leak {
+                                g.code.secrecy_bps_hz
+                            } else {
+                                0.0
+                            },
+                            harvested_mw: link
+                                .harvested_from_gains(scheme, s.p_s, s.p_j, s.zeta, h_sd, h_jd),
+                            transmitting,
+                            connection_outage: connection,
+                            secrecy_outage: leak,
+                        }
+                    }
+                    RateModel::Adaptive => SlotTally::of(&evaluate_slot(
+                        link, scheme, n, s, &gains, &g.code, self.rates,
+                    )),
+                    RateModel::Feedback | RateModel::FeedbackDecode => {
+                        let policy = self.rates.eh_outage_policy().expect("a feedback mode");
+                        let split = link.feedback_split(scheme, s.p_s, s.p_j, h_sd, h_jd, policy);
+                        let sent = crate::sim::feedback::sent_rate(&split, g.eve_margin_bps_hz);
+                        let transmitting = sent > 0.0;
+                        let leak = transmitting && g.leak_threshold.above(h_se, h_je);
+                        SlotTally {
+                            secrecy_bps_hz: if leak { 0.0 } else { sent },
+                            harvested_mw: link
+                                .harvested_from_gains(scheme, s.p_s, s.p_j, split.zeta, h_sd, h_jd),
+                            transmitting,
+                            connection_outage: false,
+                            secrecy_outage: leak,
+                        }
+                    }
+                },
+            );
         }
     }
 
@@ -424,6 +550,24 @@ impl Flight {
             slots: self.fly(eve, &mut rng),
         }
     }
+}
+
+/// A threshold that never decides (replaced in [`SlotGeometry::with_thresholds`]).
+const NO_THRESHOLD: GainThreshold = GainThreshold {
+    base: f64::NAN,
+    slope: f64::NAN,
+};
+
+/// The largest squared 3-D distance from either UAV of `design` to a point of the disc.
+fn farthest_eve_squared_distance(link: &LinkModel, design: &Design) -> f64 {
+    let farthest = design
+        .slot_iter()
+        .map(|s| {
+            let to_centre = |q: Vec2| (q - link.eve_estimate).norm() + link.eve_radius;
+            to_centre(s.q_s).max(to_centre(s.q_j))
+        })
+        .fold(0.0, f64::max);
+    link.squared_distance_at(farthest)
 }
 
 fn gains_of(sd: LinkDraw, jd: LinkDraw, se: LinkDraw, je: LinkDraw) -> RealisedGains {

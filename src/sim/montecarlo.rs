@@ -27,7 +27,7 @@ use crate::mission::Method;
 use crate::mission::{Environment, Mission, SmallScale};
 use crate::plan_file::Reliability;
 use crate::plan_file::SchemePlan;
-use crate::sim::flight::{draw_eve_position, run_rng, Flight, FlownRun, FlownSlot};
+use crate::sim::flight::{draw_eve_position, run_rng, Flight, FlownRun};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -91,34 +91,29 @@ pub struct RunOutcome {
     pub(crate) secrecy_outage_slots: usize,
 }
 
-/// Fly run `run` of `seed` and reduce it to its outcome (no allocation).
-pub fn run_outcome(flight: &Flight, seed: u64, run: usize) -> RunOutcome {
-    run_outcome_visiting(flight, seed, run, |_| {})
+impl RunOutcome {
+    /// Slots in which the source transmitted in this run.
+    pub fn transmitting_slots(&self) -> usize {
+        self.transmitting_slots
+    }
 }
 
-/// [`run_outcome`], handing every flown slot to `visit` too (to keep the run).
-pub(crate) fn run_outcome_visiting(
-    flight: &Flight,
-    seed: u64,
-    run: usize,
-    mut visit: impl FnMut(&FlownSlot),
-) -> RunOutcome {
+/// Fly run `run` of `seed` and reduce it to its outcome (no allocation), on the fast path
+/// ([`Flight::fly_tallies`]: the outcomes of [`Flight::fly_with`], draw for draw).
+pub fn run_outcome(flight: &Flight, seed: u64, run: usize) -> RunOutcome {
     let mut rng = run_rng(seed, run);
     let eve = draw_eve_position(&flight.link, &mut rng);
     let psi = flight.link.eh_threshold_mw * (1.0 - EH_OUTAGE_RELATIVE_TOLERANCE);
     let (mut secrecy_sum, mut harvested_sum) = (0.0, 0.0);
     let (mut transmitting, mut eh_outages) = (0usize, 0usize);
     let (mut connection_outages, mut secrecy_outages) = (0usize, 0usize);
-    flight.fly_with(eve, &mut rng, |s| {
-        visit(&s);
+    flight.fly_tallies(eve, &mut rng, |_, s| {
         secrecy_sum += s.secrecy_bps_hz;
         harvested_sum += s.harvested_mw;
         transmitting += usize::from(s.transmitting);
         connection_outages += usize::from(s.connection_outage);
         secrecy_outages += usize::from(s.secrecy_outage);
-        if s.harvested_mw < psi {
-            eh_outages += 1;
-        }
+        eh_outages += usize::from(s.harvested_mw < psi);
     });
     let n = flight.slots() as f64;
     let share = |count: usize| (transmitting > 0).then(|| count as f64 / transmitting as f64);
@@ -158,21 +153,11 @@ pub(crate) fn run_flight_keeping(
     let results: Vec<(RunOutcome, Option<FlownRun>)> = (0..runs)
         .into_par_iter()
         .map(|r| {
-            let kept = if r < keep {
-                let mut slots = Vec::with_capacity(flight.slots());
-                let o = run_outcome_visiting(flight, seed, r, |s| slots.push(*s));
-                let run = FlownRun {
-                    scheme: flight.scheme,
-                    run: r,
-                    eve_position: crate::geom::Vec2::new(o.eve_x, o.eve_y),
-                    slots,
-                };
-                (o, Some(run))
-            } else {
-                (run_outcome(flight, seed, r), None)
-            };
+            // A kept run is flown again slot by slot (the same draws): its outcome is the
+            // fast path's, as for every other run, whatever `keep` is.
+            let kept = (r < keep).then(|| flight.flown_run(seed, r));
             progress.inc(1);
-            kept
+            (run_outcome(flight, seed, r), kept)
         })
         .collect();
     let mut kept = Vec::with_capacity(keep.min(runs));
@@ -199,10 +184,8 @@ pub fn slot_secrecy_outage(flight: &Flight, runs: usize, seed: u64) -> Vec<Optio
             let mut rng = run_rng(seed, r);
             let eve = draw_eve_position(&flight.link, &mut rng);
             let mut outages = vec![0u64; n];
-            flight.fly_with(eve, &mut rng, |s| {
-                if s.secrecy_outage {
-                    outages[s.slot] += 1;
-                }
+            flight.fly_tallies(eve, &mut rng, |slot, s| {
+                outages[slot] += u64::from(s.secrecy_outage);
             });
             outages
         })

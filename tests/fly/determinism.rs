@@ -150,41 +150,81 @@ fn in_process_results_are_identical_on_one_and_three_threads() {
     assert_eq!(a.summary.to_json(), b.summary.to_json());
 }
 
+/// The fold of a flown run's records into the outcome, written out here.
+fn outcome_of_flown_run(flight: &Flight, f: &uavsim::sim::flight::FlownRun) -> [f64; 7] {
+    let n = f.slots.len() as f64;
+    let psi = flight.link.eh_threshold_mw * (1.0 - EH_OUTAGE_RELATIVE_TOLERANCE);
+    let count = |p: &dyn Fn(&uavsim::sim::flight::FlownSlot) -> bool| {
+        f.slots.iter().filter(|s| p(s)).count() as f64
+    };
+    let tx = count(&|s| s.transmitting);
+    let share = |c: f64| if tx > 0.0 { c / tx } else { f64::NAN };
+    [
+        f.slots.iter().map(|s| s.secrecy_bps_hz).sum::<f64>() / n,
+        tx,
+        share(count(&|s| s.transmitting && s.connection_outage)),
+        share(count(&|s| s.transmitting && s.secrecy_outage)),
+        count(&|s| s.harvested_mw < psi) / n,
+        f.slots.iter().map(|s| s.harvested_mw).sum::<f64>() / n,
+        f.eve_position.x,
+    ]
+}
+
+/// The Monte Carlo's fast path (`Flight::fly_tallies`, thresholds on the gains in place of
+/// rates) gives every run the outcome of the slot-by-slot records (`Flight::fly_with`, the
+/// rates and their comparisons), in every rate model and scheme, on codes that do and do not
+/// miss.
 #[test]
 fn monte_carlo_outcome_is_the_reduction_of_the_flown_run() {
     let m = mission_with(&["planner.method=\"baseline\""]);
+    let channel = Channel::new(&m, ChannelMode::Stochastic);
+    let rates = [
+        RateModel::Fixed,
+        RateModel::Adaptive,
+        RateModel::Feedback,
+        RateModel::FeedbackDecode,
+    ];
+    let mut outages = [0.0; 3];
     for &scheme in Scheme::all() {
         let plan = plan_scheme(&m, scheme, Method::Baseline).unwrap();
-        let flight = Flight::of_plan(
-            &m,
-            &plan,
-            RateModel::Adaptive,
-            Channel::new(&m, ChannelMode::Stochastic),
-        );
-        for run in [0, 1, 17] {
-            let o = run_outcome(&flight, 5, run);
-            let f = flight.flown_run(5, run);
-            assert_eq!((o.eve_x, o.eve_y), (f.eve_position.x, f.eve_position.y));
-            let n = f.slots.len() as f64;
-            let asr = f.slots.iter().map(|s| s.secrecy_bps_hz).sum::<f64>() / n;
-            assert!((o.asr_bps_hz - asr).abs() < 1e-12);
-            let tx = f.slots.iter().filter(|s| s.transmitting).count();
-            let out = f
-                .slots
-                .iter()
-                .filter(|s| s.transmitting && s.eve_bps_hz >= s.main_bps_hz)
-                .count();
-            assert_eq!(
-                o.secrecy_outage_probability,
-                (tx > 0).then(|| out as f64 / tx as f64)
-            );
-            let psi = flight.link.eh_threshold_mw * (1.0 - EH_OUTAGE_RELATIVE_TOLERANCE);
-            let eh = f.slots.iter().filter(|s| s.harvested_mw < psi).count();
-            assert_eq!(o.eh_outage_probability, eh as f64 / n);
-            // Different runs draw different eavesdroppers.
-            assert_ne!(f.eve_position, flight.flown_run(5, run + 1).eve_position);
+        for rate in rates {
+            let flight = Flight::of_plan(&m, &plan, rate, channel);
+            for run in 0..150 {
+                let o = run_outcome(&flight, 5, run);
+                let f = flight.flown_run(5, run);
+                let want = outcome_of_flown_run(&flight, &f);
+                let got = [
+                    o.asr_bps_hz,
+                    o.transmitting_slots() as f64,
+                    o.connection_outage_probability.unwrap_or(f64::NAN),
+                    o.secrecy_outage_probability.unwrap_or(f64::NAN),
+                    o.eh_outage_probability,
+                    o.average_harvested_mw,
+                    o.eve_x,
+                ];
+                for (k, (g, w)) in got.iter().zip(want).enumerate() {
+                    let close = (g - w).abs() <= 1e-12 * w.abs().max(1.0);
+                    assert!(
+                        close || (g.is_nan() && w.is_nan()),
+                        "{scheme} {rate} run {run} field {k}: fast {g}, records {w}"
+                    );
+                }
+                // The records' own flags are their rates' comparisons.
+                for s in &f.slots {
+                    if rate == RateModel::Fixed && s.transmitting {
+                        assert_eq!(s.connection_outage, s.main_bps_hz < s.codeword_rate_bps_hz);
+                    }
+                }
+                outages[0] += want[2].max(0.0);
+                outages[1] += want[3].max(0.0);
+                outages[2] += want[4];
+                // Different runs draw different eavesdroppers.
+                assert_ne!(f.eve_position, flight.flown_run(5, run + 1).eve_position);
+            }
         }
     }
+    // The comparison saw every kind of outage.
+    assert!(outages.iter().all(|&o| o > 1.0), "{outages:?}");
 }
 
 #[test]
