@@ -70,49 +70,73 @@ fn main() {
         (ChannelMode::Stochastic, RateModel::Adaptive),
         (ChannelMode::Average, RateModel::Fixed),
     ];
-    for (mode, rates) in cases {
-        let channel = Channel::new(&m, mode);
-        let flights: Vec<_> = plans
-            .iter()
-            .map(|p| (Some(p.method), Flight::of_plan(&m, p, rates, channel)))
-            .collect();
-        let evaluations = (runs * flights.len() * m.time.slots) as f64;
-        let options = MonteCarloOptions {
-            runs,
-            seed: 1,
-            mode,
-            rates,
-        };
-        for threads in [1, 2] {
-            let pool = rayon::ThreadPoolBuilder::new()
-                .num_threads(threads)
-                .build()
-                .unwrap();
-            // One warm-up, then the timed repetitions.
-            pool.install(|| simulate_flights(&m, &flights, options, false));
-            let (times, cpu): (Vec<f64>, Vec<f64>) = (0..reps)
-                .map(|_| {
-                    let c = cpu_seconds();
-                    let t = Instant::now();
-                    std::hint::black_box(
-                        pool.install(|| simulate_flights(&m, &flights, options, false)),
-                    );
-                    let wall = t.elapsed().as_secs_f64();
-                    let cpu = match (c, cpu_seconds()) {
-                        (Some(a), Some(b)) => b - a,
-                        _ => f64::NAN,
-                    };
-                    (wall, cpu)
-                })
-                .unzip();
-            let t = median(times);
-            let c = median(cpu);
+    // Every (case, threads) configuration once per round, the rounds in turn: a slow spell of
+    // the (shared) machine falls on all configurations alike.
+    let pools: Vec<_> = [1, 2]
+        .iter()
+        .map(|&t| {
+            (
+                t,
+                rayon::ThreadPoolBuilder::new()
+                    .num_threads(t)
+                    .build()
+                    .unwrap(),
+            )
+        })
+        .collect();
+    let configs: Vec<_> = cases
+        .iter()
+        .map(|&(mode, rates)| {
+            let channel = Channel::new(&m, mode);
+            let flights: Vec<_> = plans
+                .iter()
+                .map(|p| (Some(p.method), Flight::of_plan(&m, p, rates, channel)))
+                .collect();
+            let options = MonteCarloOptions {
+                runs,
+                seed: 1,
+                mode,
+                rates,
+            };
+            (options, flights)
+        })
+        .collect();
+    let evaluations = (runs * plans.len() * m.time.slots) as f64;
+    let mut samples = vec![(Vec::new(), Vec::new()); configs.len() * pools.len()];
+    for round in 0..=reps {
+        for (c, (options, flights)) in configs.iter().enumerate() {
+            for (p, (_, pool)) in pools.iter().enumerate() {
+                let cpu0 = cpu_seconds();
+                let t = Instant::now();
+                std::hint::black_box(
+                    pool.install(|| simulate_flights(&m, flights, *options, false)),
+                );
+                let wall = t.elapsed().as_secs_f64();
+                let cpu = match (cpu0, cpu_seconds()) {
+                    (Some(a), Some(b)) => b - a,
+                    _ => f64::NAN,
+                };
+                // Round 0 warms up.
+                if round > 0 {
+                    let (w, c) = &mut samples[c * pools.len() + p];
+                    w.push(wall);
+                    c.push(cpu);
+                }
+            }
+        }
+    }
+    for (c, (options, _)) in configs.iter().enumerate() {
+        for (p, (threads, _)) in pools.iter().enumerate() {
+            let (wall, cpu) = samples[c * pools.len() + p].clone();
+            let (t, cpu) = (median(wall), median(cpu));
             println!(
-                "| {mode} | {rates} | {threads} | {runs} x {} x {} | {t:.3} | {:.3e} | {:.3e} |",
-                flights.len(),
+                "| {} | {} | {threads} | {runs} x {} x {} | {t:.3} | {:.3e} | {:.3e} |",
+                options.mode,
+                options.rates,
+                plans.len(),
                 m.time.slots,
                 evaluations / t,
-                evaluations / c
+                evaluations / cpu
             );
         }
     }

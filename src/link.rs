@@ -350,8 +350,23 @@ impl LinkModel {
         h_sd: f64,
         h_jd: f64,
     ) -> f64 {
+        log2_1p(self.main_sinr_from_gains(scheme, p_s, p_j, zeta, h_sd, h_jd))
+    }
+
+    /// The main link's SINR `zeta P_S h_SD / (zeta P_J h_JD + N0)` (GJT; `zeta P_S h_SD / N0`
+    /// in FUJ and WoJ) from power gains: [`LinkModel::main_rate_from_gains`] is `log2(1 + it)`.
+    #[inline]
+    pub fn main_sinr_from_gains(
+        &self,
+        scheme: Scheme,
+        p_s: f64,
+        p_j: f64,
+        zeta: f64,
+        h_sd: f64,
+        h_jd: f64,
+    ) -> f64 {
         let interference = self.destination_jamming_mw(scheme, p_j, zeta, h_jd);
-        log2_1p(zeta * p_s * h_sd / (interference + self.noise_mw))
+        zeta * p_s * h_sd / (interference + self.noise_mw)
     }
 
     /// The inverse of [`LinkModel::main_rate_from_gains`] in `h_sd`: `C_M < rate` iff
@@ -530,6 +545,23 @@ impl LinkModel {
         h_jd: f64,
         policy: EhOutagePolicy,
     ) -> FeedbackSplit {
+        let mut split = self.feedback_zeta(scheme, p_s, p_j, h_sd, h_jd, policy);
+        split.main_bps_hz = self.main_rate_from_gains(scheme, p_s, p_j, split.zeta, h_sd, h_jd);
+        split
+    }
+
+    /// [`LinkModel::feedback_split`] without its main rate (`main_bps_hz` is NaN): the split
+    /// D sets and whether S may send.
+    #[inline]
+    pub fn feedback_zeta(
+        &self,
+        scheme: Scheme,
+        p_s: f64,
+        p_j: f64,
+        h_sd: f64,
+        h_jd: f64,
+        policy: EhOutagePolicy,
+    ) -> FeedbackSplit {
         let received = self.received_power_from_gains(scheme, p_s, p_j, h_sd, h_jd);
         let eh_kept = self.eh_efficiency * received >= self.eh_threshold_mw;
         let zeta = match (eh_kept, policy) {
@@ -539,7 +571,7 @@ impl LinkModel {
         };
         FeedbackSplit {
             zeta,
-            main_bps_hz: self.main_rate_from_gains(scheme, p_s, p_j, zeta, h_sd, h_jd),
+            main_bps_hz: f64::NAN,
             eh_kept,
             may_send: eh_kept || policy == EhOutagePolicy::Decode,
         }

@@ -141,6 +141,38 @@ pub struct Channel {
     /// `sqrt(1/(2(K+1)))`.
     rician_los_amplitude: f64,
     rician_scatter_std: f64,
+    /// `k = 2 alpha` where `alpha` is a multiple of 1/2 in `(0, MAX_CLOSED_FORM_EXPONENT]`.
+    quarter_power: Option<u32>,
+}
+
+/// The largest path-loss exponent whose path gain [`Channel::path_gain`] computes in closed
+/// form.
+pub const MAX_CLOSED_FORM_EXPONENT: f64 = 8.0;
+
+/// `k = 2 alpha` when `alpha` is a positive multiple of 1/2 up to
+/// [`MAX_CLOSED_FORM_EXPONENT`].
+fn quarter_power_of(alpha: f64) -> Option<u32> {
+    let k = 2.0 * alpha;
+    (k == k.round() && k >= 1.0 && alpha <= MAX_CLOSED_FORM_EXPONENT).then_some(k as u32)
+}
+
+/// `d2^(k/4)` from `d2^(k div 4)`, `sqrt(d2)` and `sqrt(sqrt(d2))`.
+#[inline]
+fn d2_to_quarter_power(d2: f64, k: u32) -> f64 {
+    let whole = match k / 4 {
+        0 => 1.0,
+        1 => d2,
+        n => d2.powi(n as i32),
+    };
+    match k % 4 {
+        0 => whole,
+        1 => whole * d2.sqrt().sqrt(),
+        2 => whole * d2.sqrt(),
+        _ => {
+            let root = d2.sqrt();
+            whole * root * root.sqrt()
+        }
+    }
 }
 
 impl Channel {
@@ -169,12 +201,32 @@ impl Channel {
             calibration,
             rician_los_amplitude: (rician_k / (rician_k + 1.0)).sqrt(),
             rician_scatter_std: (0.5 / (rician_k + 1.0)).sqrt(),
+            quarter_power: quarter_power_of(mission.link.path_loss_exponent),
         }
     }
 
-    /// Distance-dependent part of the gain, `d2^(-alpha/2)` (as in the link model).
+    /// Distance-dependent part of the gain, `d2^(-alpha/2)` (as in the link model). Where
+    /// `alpha` is a multiple of 1/2 up to [`MAX_CLOSED_FORM_EXPONENT`] (the paper's 2.5, and
+    /// 2, 3, 4) it is `d2^(-k/4)`, `k = 2 alpha`, in closed form from `d2`, `sqrt(d2)` and
+    /// `sqrt(sqrt(d2))`: within a few ulps of `powf` and several times cheaper (the simulator
+    /// evaluates it twice per slot and run). Other exponents use `powf`.
+    #[inline]
     pub fn path_gain(&self, d2: f64) -> f64 {
-        d2.powf(-0.5 * self.path_loss_exponent)
+        match self.quarter_power {
+            Some(k) => 1.0 / d2_to_quarter_power(d2, k),
+            None => d2.powf(-0.5 * self.path_loss_exponent),
+        }
+    }
+
+    /// [`Channel::path_gain`] of every squared distance in `d2`, into `out` (of the same
+    /// length): one loop per exponent form, which the compiler vectorises.
+    #[inline]
+    pub fn path_gains(&self, d2: &[f64], out: &mut [f64]) {
+        let pairs = out.iter_mut().zip(d2);
+        match self.quarter_power {
+            Some(k) => pairs.for_each(|(o, &d2)| *o = 1.0 / d2_to_quarter_power(d2, k)),
+            None => pairs.for_each(|(o, &d2)| *o = self.path_gain(d2)),
+        }
     }
 
     /// `P_LoS` of a link of squared 3-D distance `d2`; 1 in average mode.
@@ -241,13 +293,16 @@ impl Channel {
         self.draw_link_given_los(los, path_gain, rng)
     }
 
-    /// [`Channel::draw_link`] at squared 3-D distance `d2`, the LoS decision read off `table`
-    /// ([`LosTable`]): the same draws and the same decision as
-    /// `draw_link(los_probability_at(d2), path_gain(d2), rng)`, at the cost of a lookup.
+    /// [`Channel::draw_link`] at squared 3-D distance `d2` (path gain `path_gain`, as
+    /// [`Channel::path_gain`] gives it), the LoS decision read off `table` ([`LosTable`]): the
+    /// same draws and the same decision as `draw_link(los_probability_at(d2), path_gain, rng)`,
+    /// at the cost of a lookup.
+    #[inline]
     pub fn draw_link_at<R: Rng + ?Sized>(
         &self,
         table: &LosTable,
         d2: f64,
+        path_gain: f64,
         rng: &mut R,
     ) -> LinkDraw {
         let los = match self.mode {
@@ -256,7 +311,7 @@ impl Channel {
                 table.is_los(rng.random::<f64>(), d2, |d2| self.los_probability_at(d2))
             }
         };
-        self.draw_link_given_los(los, self.path_gain(d2), rng)
+        self.draw_link_given_los(los, path_gain, rng)
     }
 
     /// The fading draw and the gain of a link whose LoS state is drawn.
@@ -386,6 +441,26 @@ mod tests {
             "{} fallbacks on {on_grid} draws on the grid",
             fallbacks.get() - off_grid
         );
+    }
+
+    #[test]
+    fn closed_form_path_gain_is_powf_within_a_few_ulps() {
+        let mut rng = ChaCha8Rng::seed_from_u64(9);
+        for k in 1..=16u32 {
+            let alpha = 0.5 * k as f64;
+            assert_eq!(quarter_power_of(alpha), Some(k));
+            for _ in 0..10_000 {
+                let d2 = 1e-2 + 1e3 * rng.random::<f64>();
+                let (exact, closed) = (d2.powf(-0.5 * alpha), 1.0 / d2_to_quarter_power(d2, k));
+                assert!(
+                    ((closed - exact) / exact).abs() < 8.0 * f64::EPSILON,
+                    "alpha {alpha} d2 {d2}: {closed} against {exact}"
+                );
+            }
+        }
+        assert_eq!(quarter_power_of(2.7), None);
+        assert_eq!(quarter_power_of(8.5), None);
+        assert_eq!(quarter_power_of(0.0), None);
     }
 
     #[test]

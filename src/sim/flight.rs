@@ -22,12 +22,12 @@
 //! realised received power and S sends at the realised `C_M` with `R_S = [C_M - r_E]_+`, `r_E`
 //! the slot's eavesdropper margin ([`crate::sim::feedback`]).
 //!
-//! **Random stream.** Run `r` of seed `s` draws from ChaCha8 seeded with `s` on stream `r`
-//! ([`run_rng`]): first the true eavesdropper (uniform in the disc of radius R_E around
+//! **Random stream.** Run `r` of seed `s` draws from its own stretch of xoshiro256++ seeded
+//! with `s` ([`run_rng`]): first the true eavesdropper (uniform in the disc of radius R_E around
 //! w_E_hat, [`draw_eve_position`]), then per slot the links in the order S-D, J-D, S-E, J-E
-//! (each a LoS uniform, then its fading draws). All four links are drawn in every scheme (in
-//! WoJ the silent jammer's links have no effect), so every scheme's run `r` shares its
-//! eavesdropper position (common random numbers across schemes).
+//! (each a LoS uniform, then its fading draws). In WoJ the jammer is silent: its two links
+//! are not drawn (gain 0, reported NLoS). Every scheme's run `r` shares its eavesdropper
+//! position (common random numbers across schemes).
 //!
 //! The per-slot geometry that does not depend on the run (the S-D and J-D distances, path
 //! gains and LoS probabilities, and who transmits) is computed once in [`Flight::new`].
@@ -37,9 +37,9 @@ use crate::design::Design;
 use crate::geom::{vec2_serde, Vec2};
 use crate::link::{GainThreshold, LinkModel, RateModel, Scheme, SlotDesign, WiretapCode};
 use crate::mission::Mission;
-use rand::rngs::ChaCha8Rng;
 use rand::{Rng, RngExt, SeedableRng};
 use rand_distr::UnitDisc;
+use rand_xoshiro::{SplitMix64, Xoshiro256PlusPlus};
 use serde::{Deserialize, Serialize};
 
 /// LoS (true) or NLoS (false) of each link in one slot.
@@ -127,12 +127,29 @@ pub struct FlownRun {
     pub slots: Vec<FlownSlot>,
 }
 
-/// The random stream of Monte Carlo run `run` of `seed`: ChaCha8 seeded with `seed`, stream
-/// `run`. It depends on nothing else, so results do not depend on the thread count.
-pub fn run_rng(seed: u64, run: usize) -> ChaCha8Rng {
-    let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    rng.set_stream(run as u64);
-    rng
+/// The generator of the Monte Carlo's runs.
+pub type RunRng = Xoshiro256PlusPlus;
+
+/// The random stream of Monte Carlo run `run` of `seed`: xoshiro256++ started from the state
+/// `(a0, a1, b0, b1)`, the first two outputs of SplitMix64 seeded with `seed` and with `run`.
+/// SplitMix64's first output is a bijection of its seed, so different `(seed, run)` pairs start
+/// from different states (of a sequence of period `2^256 - 1`: stretches of the length a
+/// mission draws do not meet), and run `run` depends on nothing but `seed` and `run`: results
+/// do not depend on the thread count. (Jumping `run * 2^128` draws ahead, the generator's
+/// textbook streams, costs about a hundred microseconds per run, more than the run.)
+pub fn run_rng(seed: u64, run: usize) -> RunRng {
+    let mut words = [0u64; 4];
+    let mut of_seed = SplitMix64::seed_from_u64(seed);
+    let mut of_run = SplitMix64::seed_from_u64(run as u64);
+    words[0] = of_seed.next_u64();
+    words[1] = of_seed.next_u64();
+    words[2] = of_run.next_u64();
+    words[3] = of_run.next_u64();
+    let mut state = [0u8; 32];
+    for (chunk, w) in state.chunks_exact_mut(8).zip(words) {
+        chunk.copy_from_slice(&w.to_le_bytes());
+    }
+    RunRng::from_seed(state)
 }
 
 /// A true eavesdropper position uniform in the disc of radius R_E around w_E_hat.
@@ -222,6 +239,8 @@ struct SlotGeometry {
     connection_threshold: GainThreshold,
     /// `C_E` above the code's redundancy (fixed rates) or above the margin (feedback).
     leak_threshold: GainThreshold,
+    /// `2^r_E - 1`: with feedback S sends iff the main link's SINR exceeds it.
+    margin_sinr: f64,
 }
 
 impl SlotGeometry {
@@ -236,6 +255,7 @@ impl SlotGeometry {
             self.code.redundancy_bps_hz()
         };
         self.leak_threshold = link.eve_outage_threshold(scheme, s.p_s, s.p_j, leak_rate);
+        self.margin_sinr = crate::link::exp2_m1(self.eve_margin_bps_hz.max(0.0));
         self
     }
 }
@@ -244,18 +264,63 @@ impl SlotGeometry {
 /// Monte Carlo's fast path computes it ([`Flight::fly_tallies`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SlotTally {
-    /// The delivered secrecy rate (bits/s/Hz), as [`FlownSlot::secrecy_bps_hz`].
+    /// With [`SlotTally::rate_factor`], the delivered secrecy rate (bits/s/Hz) of
+    /// [`FlownSlot::secrecy_bps_hz`]: `secrecy_bps_hz + log2(rate_factor)`. A run sums the
+    /// first and multiplies the second ([`RateProduct`]), one logarithm per run.
     pub secrecy_bps_hz: f64,
+    /// `1 + SINR` of a delivered slot whose rate is a logarithm (feedback), else 1.
+    pub rate_factor: f64,
     pub harvested_mw: f64,
     pub transmitting: bool,
     pub connection_outage: bool,
     pub secrecy_outage: bool,
 }
 
+/// `sum_n log2(f_n)` of factors `f_n >= 1` as one product, kept below `2^RENORMALISE_LOG2`
+/// by moving powers of two into an integer exponent (exact): one logarithm in all.
+#[derive(Debug, Clone, Copy)]
+pub struct RateProduct {
+    mantissa: f64,
+    exponent: i32,
+}
+
+/// The product's mantissa is halved down by `2^RENORMALISE_LOG2` once it passes it.
+const RENORMALISE_LOG2: i32 = 512;
+
+impl Default for RateProduct {
+    fn default() -> Self {
+        RateProduct {
+            mantissa: 1.0,
+            exponent: 0,
+        }
+    }
+}
+
+impl RateProduct {
+    /// Multiply by `factor` (at most `2^RENORMALISE_LOG2`).
+    #[inline]
+    pub fn multiply(&mut self, factor: f64) {
+        self.mantissa *= factor;
+        if self.mantissa > RENORMALISED_SCALE {
+            self.mantissa /= RENORMALISED_SCALE;
+            self.exponent += RENORMALISE_LOG2;
+        }
+    }
+
+    /// `log2` of the product.
+    pub fn log2(&self) -> f64 {
+        self.mantissa.log2() + f64::from(self.exponent)
+    }
+}
+
+/// `2^RENORMALISE_LOG2`.
+const RENORMALISED_SCALE: f64 = 1.3407807929942597e154;
+
 impl SlotTally {
     /// The tally of a full record.
     pub fn of(slot: &FlownSlot) -> SlotTally {
         SlotTally {
+            rate_factor: 1.0,
             secrecy_bps_hz: slot.secrecy_bps_hz,
             harvested_mw: slot.harvested_mw,
             transmitting: slot.transmitting,
@@ -283,7 +348,12 @@ pub struct Flight {
     slots: Vec<SlotGeometry>,
     /// The LoS decisions of the eavesdropper's links, for every position in the disc.
     eve_los: LosTable,
+    /// Per slot `[x_S, y_S, x_J, y_J]`, for the eavesdropper's distances.
+    uav_positions: Vec<[f64; 4]>,
 }
+
+/// Slots whose eavesdropper geometry [`Flight::draw_run`] computes in one vectorised pass.
+const EVE_CHUNK: usize = 32;
 
 impl Flight {
     /// Prepare `design` of `scheme` on `mission`, with the wiretap code `codes` (one per slot)
@@ -315,6 +385,7 @@ impl Flight {
                     eve_margin_bps_hz: link.worst_case_eve_rate(scheme, &s),
                     connection_threshold: NO_THRESHOLD,
                     leak_threshold: NO_THRESHOLD,
+                    margin_sinr: f64::NAN,
                 }
                 .with_thresholds(&link, scheme, rates)
             })
@@ -330,6 +401,10 @@ impl Flight {
             planned_average_harvested_mw: crate::link::average(
                 design.slot_iter().map(|s| link.harvested_power(scheme, &s)),
             ),
+            uav_positions: design
+                .slot_iter()
+                .map(|s| [s.q_s.x, s.q_s.y, s.q_j.x, s.q_j.y])
+                .collect(),
             slots,
             eve_los,
         }
@@ -426,24 +501,53 @@ impl Flight {
         }
     }
 
-    /// The realised gains of slot `g` with the eavesdropper at `eve`, drawn from `rng` in the
-    /// stream's order (S-D, J-D, S-E, J-E).
+    /// Draw every slot's realised gains with the eavesdropper at `eve` from `rng`, in the
+    /// stream's order (per slot S-D, J-D, S-E, J-E), and hand each slot's index, geometry and
+    /// gains to `visit`. The eavesdropper's squared distances and path gains of a chunk of
+    /// slots are computed first, in loops over arrays the compiler vectorises (square roots
+    /// and divisions, the slot's costliest arithmetic), then the chunk's draws.
     #[inline]
-    fn draw_gains<R: Rng + ?Sized>(
+    fn draw_run<R: Rng + ?Sized>(
         &self,
-        g: &SlotGeometry,
         eve: Vec2,
         rng: &mut R,
-    ) -> RealisedGains {
+        mut visit: impl FnMut(usize, &SlotGeometry, &RealisedGains),
+    ) {
         let ch = &self.channel;
-        let s = &g.design;
-        let d2_se = self.link.squared_distance_at((s.q_s - eve).norm());
-        let d2_je = self.link.squared_distance_at((s.q_j - eve).norm());
-        let sd = ch.draw_link(g.p_los_sd, g.path_sd, rng);
-        let jd = ch.draw_link(g.p_los_jd, g.path_jd, rng);
-        let se = ch.draw_link_at(&self.eve_los, d2_se, rng);
-        let je = ch.draw_link_at(&self.eve_los, d2_je, rng);
-        gains_of(sd, jd, se, je)
+        let h2 = self.link.altitude * self.link.altitude;
+        let mut d2 = [[0.0; EVE_CHUNK]; 2];
+        let mut path = [[0.0; EVE_CHUNK]; 2];
+        for (chunk, (slots, uavs)) in self
+            .slots
+            .chunks(EVE_CHUNK)
+            .zip(self.uav_positions.chunks(EVE_CHUNK))
+            .enumerate()
+        {
+            let len = slots.len();
+            for (link, d2) in d2.iter_mut().enumerate() {
+                for (d2, q) in d2[..len].iter_mut().zip(uavs) {
+                    let (dx, dy) = (q[2 * link] - eve.x, q[2 * link + 1] - eve.y);
+                    *d2 = dx * dx + dy * dy + h2;
+                }
+            }
+            for (d2, path) in d2.iter().zip(path.iter_mut()) {
+                ch.path_gains(&d2[..len], &mut path[..len]);
+            }
+            let jammer = self.scheme.has_jammer();
+            for (i, g) in slots.iter().enumerate() {
+                let sd = ch.draw_link(g.p_los_sd, g.path_sd, rng);
+                let (jd, se, je) = if jammer {
+                    let jd = ch.draw_link(g.p_los_jd, g.path_jd, rng);
+                    let se = ch.draw_link_at(&self.eve_los, d2[0][i], path[0][i], rng);
+                    let je = ch.draw_link_at(&self.eve_los, d2[1][i], path[1][i], rng);
+                    (jd, se, je)
+                } else {
+                    let se = ch.draw_link_at(&self.eve_los, d2[0][i], path[0][i], rng);
+                    (SILENT_LINK, se, SILENT_LINK)
+                };
+                visit(chunk * EVE_CHUNK + i, g, &gains_of(sd, jd, se, je));
+            }
+        }
     }
 
     /// Fly every slot with the eavesdropper at `eve`, drawing from `rng`, and hand each slot's
@@ -454,8 +558,7 @@ impl Flight {
         rng: &mut R,
         mut visit: impl FnMut(FlownSlot),
     ) {
-        for (n, g) in self.slots.iter().enumerate() {
-            let gains = self.draw_gains(g, eve, rng);
+        self.draw_run(eve, rng, |n, g, gains| {
             let (link, scheme, s) = (&self.link, self.scheme, &g.design);
             visit(match self.rates.eh_outage_policy() {
                 Some(policy) => crate::sim::feedback::evaluate_slot(
@@ -463,13 +566,13 @@ impl Flight {
                     scheme,
                     n,
                     s,
-                    &gains,
+                    gains,
                     g.eve_margin_bps_hz,
                     policy,
                 ),
-                None => evaluate_slot(link, scheme, n, s, &gains, &g.code, self.rates),
+                None => evaluate_slot(link, scheme, n, s, gains, &g.code, self.rates),
             });
-        }
+        });
     }
 
     /// [`Flight::fly_with`] reduced to what a run's outcome needs: the same draws and the same
@@ -484,8 +587,7 @@ impl Flight {
         mut visit: impl FnMut(usize, SlotTally),
     ) {
         let (link, scheme) = (&self.link, self.scheme);
-        for (n, g) in self.slots.iter().enumerate() {
-            let gains = self.draw_gains(g, eve, rng);
+        self.draw_run(eve, rng, |n, g, gains| {
             let (h_sd, h_jd) = (gains.source_destination, gains.jammer_destination);
             let (h_se, h_je) = (gains.source_eve, gains.jammer_eve);
             let s = &g.design;
@@ -502,6 +604,7 @@ impl Flight {
                             } else {
                                 0.0
                             },
+                            rate_factor: 1.0,
                             harvested_mw: link
                                 .harvested_from_gains(scheme, s.p_s, s.p_j, s.zeta, h_sd, h_jd),
                             transmitting,
@@ -513,13 +616,19 @@ impl Flight {
                         link, scheme, n, s, &gains, &g.code, self.rates,
                     )),
                     RateModel::Feedback | RateModel::FeedbackDecode => {
+                        // `R_S = C_M - r_E > 0` iff the SINR clears `2^r_E - 1`; a delivered
+                        // slot's rate is `log2(1 + SINR) - r_E`, the logarithm taken once per
+                        // run (`SlotTally::rate_factor`).
                         let policy = self.rates.eh_outage_policy().expect("a feedback mode");
-                        let split = link.feedback_split(scheme, s.p_s, s.p_j, h_sd, h_jd, policy);
-                        let sent = crate::sim::feedback::sent_rate(&split, g.eve_margin_bps_hz);
-                        let transmitting = sent > 0.0;
+                        let split = link.feedback_zeta(scheme, s.p_s, s.p_j, h_sd, h_jd, policy);
+                        let sinr =
+                            link.main_sinr_from_gains(scheme, s.p_s, s.p_j, split.zeta, h_sd, h_jd);
+                        let transmitting = split.may_send && sinr > g.margin_sinr;
                         let leak = transmitting && g.leak_threshold.above(h_se, h_je);
+                        let delivered = transmitting && !leak;
                         SlotTally {
-                            secrecy_bps_hz: if leak { 0.0 } else { sent },
+                            secrecy_bps_hz: if delivered { -g.eve_margin_bps_hz } else { 0.0 },
+                            rate_factor: if delivered { 1.0 + sinr } else { 1.0 },
                             harvested_mw: link
                                 .harvested_from_gains(scheme, s.p_s, s.p_j, split.zeta, h_sd, h_jd),
                             transmitting,
@@ -529,7 +638,7 @@ impl Flight {
                     }
                 },
             );
-        }
+        });
     }
 
     /// Every slot's record with the eavesdropper at `eve`.
@@ -551,6 +660,12 @@ impl Flight {
         }
     }
 }
+
+/// A link of a silent jammer (WoJ): not drawn, no gain, reported NLoS.
+const SILENT_LINK: LinkDraw = LinkDraw {
+    gain: 0.0,
+    los: false,
+};
 
 /// A threshold that never decides (replaced in [`SlotGeometry::with_thresholds`]).
 const NO_THRESHOLD: GainThreshold = GainThreshold {

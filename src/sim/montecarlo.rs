@@ -27,7 +27,7 @@ use crate::mission::Method;
 use crate::mission::{Environment, Mission, SmallScale};
 use crate::plan_file::Reliability;
 use crate::plan_file::SchemePlan;
-use crate::sim::flight::{draw_eve_position, run_rng, Flight, FlownRun};
+use crate::sim::flight::{draw_eve_position, run_rng, Flight, FlownRun, RateProduct};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -107,8 +107,10 @@ pub fn run_outcome(flight: &Flight, seed: u64, run: usize) -> RunOutcome {
     let (mut secrecy_sum, mut harvested_sum) = (0.0, 0.0);
     let (mut transmitting, mut eh_outages) = (0usize, 0usize);
     let (mut connection_outages, mut secrecy_outages) = (0usize, 0usize);
+    let mut rate_product = RateProduct::default();
     flight.fly_tallies(eve, &mut rng, |_, s| {
         secrecy_sum += s.secrecy_bps_hz;
+        rate_product.multiply(s.rate_factor);
         harvested_sum += s.harvested_mw;
         transmitting += usize::from(s.transmitting);
         connection_outages += usize::from(s.connection_outage);
@@ -121,7 +123,7 @@ pub fn run_outcome(flight: &Flight, seed: u64, run: usize) -> RunOutcome {
         run,
         eve_x: eve.x,
         eve_y: eve.y,
-        asr_bps_hz: secrecy_sum / n,
+        asr_bps_hz: (secrecy_sum + rate_product.log2()) / n,
         connection_outage_probability: share(connection_outages),
         secrecy_outage_probability: share(secrecy_outages),
         eh_outage_probability: eh_outages as f64 / n,
@@ -250,7 +252,8 @@ impl Distribution {
         };
         let half = 1.96 * std / n.sqrt();
         let mut sorted = values.to_vec();
-        sorted.sort_by(f64::total_cmp);
+        // A total order: the sorted values are the same whatever the sort and thread count.
+        sorted.par_sort_unstable_by(f64::total_cmp);
         Some(Distribution {
             mean,
             std,
@@ -370,14 +373,36 @@ pub(crate) fn summarise_scheme(
     let col = |f: fn(&RunOutcome) -> f64| -> Distribution {
         Distribution::of(&outcomes.iter().map(f).collect::<Vec<_>>()).expect("at least one run")
     };
-    let asr = col(|o| o.asr_bps_hz);
     // The plan's transmitting slots are the same in every run, so the mean of the per-run
     // shares is the share over all runs.
     let shares = |f: fn(&RunOutcome) -> Option<f64>| {
         Distribution::of(&outcomes.iter().filter_map(f).collect::<Vec<_>>())
     };
-    let connection = shares(|o| o.connection_outage_probability);
-    let outage = shares(|o| o.secrecy_outage_probability);
+    // The six columns side by side (sorting them is the serial part of a Monte Carlo).
+    let ((asr, eh), ((connection, outage), (harvested, energy))) = rayon::join(
+        || {
+            rayon::join(
+                || col(|o| o.asr_bps_hz),
+                || col(|o| o.eh_outage_probability),
+            )
+        },
+        || {
+            rayon::join(
+                || {
+                    rayon::join(
+                        || shares(|o| o.connection_outage_probability),
+                        || shares(|o| o.secrecy_outage_probability),
+                    )
+                },
+                || {
+                    rayon::join(
+                        || col(|o| o.average_harvested_mw),
+                        || col(|o| o.harvested_energy_mj),
+                    )
+                },
+            )
+        },
+    );
     // With feedback the transmitting slots vary from run to run: the share over all runs is
     // pooled from the counts (otherwise it is the mean of the per-run shares, the same value).
     let pooled = |count: fn(&RunOutcome) -> usize, d: &Option<Distribution>| {
@@ -390,9 +415,6 @@ pub(crate) fn summarise_scheme(
     };
     let connection_share = pooled(|_| 0, &connection);
     let secrecy_share = pooled(|o| o.secrecy_outage_slots, &outage);
-    let eh = col(|o| o.eh_outage_probability);
-    let harvested = col(|o| o.average_harvested_mw);
-    let energy = col(|o| o.harvested_energy_mj);
     SchemeSummary {
         scheme: flight.scheme,
         method,

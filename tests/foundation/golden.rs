@@ -10,7 +10,8 @@
 //!   [`ADDED_SWEEP_COLUMNS`]) and re-serialised, must equal the same canonical form of the
 //!   files written by the binary of 569d17e, the commit before the restructuring. This suite
 //!   covers the methods whose outputs nothing has changed on purpose since: `baseline` and
-//!   `paper` ([`PRE_REFACTOR_METHODS`]). `eh-aware` was in it, and identical but for one plan
+//!   `paper` ([`PRE_REFACTOR_METHODS`]). Since issue 30 changed the Monte Carlo's generator it
+//!   compares their plans only ([`RETIRED_PRE_REFACTOR_FILES`]). `eh-aware` was in it, and identical but for one plan
 //!   (below), until the planner-speed issue (14) changed how it climbs (an explore pass and a
 //!   refine pass); its plans are now held by their quality instead: tests/planner/yardstick.rs
 //!   checks every scheme's true ASR on the five missions against the values before that
@@ -349,17 +350,47 @@ fn outputs_match_the_golden_digests() {
     }
 }
 
+/// The pre-refactor suite's files that no longer compare: the Monte Carlo's outputs (the
+/// summaries, and the sweep's results.csv, which holds them per point). Issue 30 replaced the
+/// Monte Carlo's generator (xoshiro256++ for ChaCha8, for speed), so no output drawn from it
+/// can equal 569d17e's byte for byte. What they showed, that the simulator kept its laws, is
+/// shown instead by the flights against the exact predictions (tests/fly, tests/channel,
+/// tests/reliability) and, for today's bytes, by today's suite.
+const RETIRED_PRE_REFACTOR_FILES: [&str; 2] = ["summary", "results.csv"];
+
 #[test]
 fn pre_refactor_outputs_are_kept() {
-    let Some((want, differ)) = check(&PRE_REFACTOR) else {
-        return;
+    // The plans only: the sweeps hold Monte Carlo outputs alone (results.csv) and are not run.
+    let plans_only = Suite {
+        sweep_methods: &[],
+        ..PRE_REFACTOR
     };
+    if std::env::var_os("UAVSIM_GOLDEN_WRITE").is_some() {
+        eprintln!("the pre-refactor digests are not rewritten (made once, by 569d17e's binary)");
+        return;
+    }
+    let got = all_digests(&plans_only);
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(PRE_REFACTOR.data);
+    let want: Digests =
+        serde_json::from_slice(&std::fs::read(&path).expect(PRE_REFACTOR.data)).expect("JSON");
+    let mut compared = 0;
+    let mut differ = Vec::new();
+    for (case, files) in want.iter().filter(|(case, _)| !case.starts_with("sweep/")) {
+        assert!(files.contains_key("plan-design"), "{case} has its design");
+        for (file, digest) in files {
+            if RETIRED_PRE_REFACTOR_FILES.contains(&file.as_str()) {
+                continue;
+            }
+            compared += 1;
+            if got.get(case).and_then(|g| g.get(file)) != Some(digest) {
+                differ.push(format!("{case} {file}"));
+            }
+        }
+    }
     assert!(
         differ.is_empty(),
-        "outputs differ from 569d17e's (tests/data/golden-569d17e-projected.json): {differ:?}"
+        "plans differ from 569d17e's (tests/data/golden-569d17e-projected.json): {differ:?}"
     );
-    assert!(want
-        .iter()
-        .filter(|(case, _)| !case.starts_with("sweep/"))
-        .all(|(_, f)| f.contains_key("plan-design")));
+    // Both plan forms of the five missions and the two methods.
+    assert_eq!(compared, 2 * MISSIONS.len() * PRE_REFACTOR_METHODS.len());
 }
