@@ -228,17 +228,26 @@ pub struct GainThreshold {
     pub slope: f64,
 }
 
-impl GainThreshold {
-    /// Whether `gain < base + slope * other` (the rate falls short of the level).
-    #[inline]
-    pub fn below(&self, gain: f64, other: f64) -> bool {
-        gain < self.level(other)
-    }
+/// How far (relative) a gain must clear a [`GainThreshold`] for [`GainThreshold::side`] to
+/// decide: many times the threshold's own rounding, so a decision made on it is the one the
+/// rate comparison makes.
+pub const THRESHOLD_CLEARANCE: f64 = 1e-12;
 
-    /// Whether `gain > base + slope * other` (the rate exceeds the level).
+impl GainThreshold {
+    /// `Some(true)` where `gain` is clearly below `base + slope * other` (the rate falls short
+    /// of the level), `Some(false)` where clearly above, `None` within
+    /// [`THRESHOLD_CLEARANCE`] of it, where only the rate itself can tell (a deterministic
+    /// channel puts gains exactly on a level planned for them).
     #[inline]
-    pub fn above(&self, gain: f64, other: f64) -> bool {
-        gain > self.level(other)
+    pub fn side(&self, gain: f64, other: f64) -> Option<bool> {
+        let level = self.level(other);
+        if gain < level * (1.0 - THRESHOLD_CLEARANCE) {
+            Some(true)
+        } else if gain > level * (1.0 + THRESHOLD_CLEARANCE) {
+            Some(false)
+        } else {
+            None
+        }
     }
 
     /// `base + slope * other`; `base` alone where the slope is 0 (an infinite `base` with a

@@ -201,7 +201,11 @@ impl Channel {
             calibration,
             rician_los_amplitude: (rician_k / (rician_k + 1.0)).sqrt(),
             rician_scatter_std: (0.5 / (rician_k + 1.0)).sqrt(),
-            quarter_power: quarter_power_of(mission.link.path_loss_exponent),
+            // The average channel's gains are the link model's mean gains to the bit.
+            quarter_power: match mode {
+                ChannelMode::Stochastic => quarter_power_of(mission.link.path_loss_exponent),
+                ChannelMode::Average => None,
+            },
         }
     }
 
@@ -209,7 +213,8 @@ impl Channel {
     /// `alpha` is a multiple of 1/2 up to [`MAX_CLOSED_FORM_EXPONENT`] (the paper's 2.5, and
     /// 2, 3, 4) it is `d2^(-k/4)`, `k = 2 alpha`, in closed form from `d2`, `sqrt(d2)` and
     /// `sqrt(sqrt(d2))`: within a few ulps of `powf` and several times cheaper (the simulator
-    /// evaluates it twice per slot and run). Other exponents use `powf`.
+    /// evaluates it twice per slot and run). Other exponents, and the average channel (whose
+    /// gains are the link model's mean gains exactly), use `powf`.
     #[inline]
     pub fn path_gain(&self, d2: f64) -> f64 {
         match self.quarter_power {

@@ -35,7 +35,9 @@
 use crate::channel::{Channel, LinkDraw, LosTable};
 use crate::design::Design;
 use crate::geom::{vec2_serde, Vec2};
-use crate::link::{GainThreshold, LinkModel, RateModel, Scheme, SlotDesign, WiretapCode};
+use crate::link::{
+    GainThreshold, LinkModel, RateModel, Scheme, SlotDesign, WiretapCode, THRESHOLD_CLEARANCE,
+};
 use crate::mission::Mission;
 use rand::{Rng, RngExt, SeedableRng};
 use rand_distr::UnitDisc;
@@ -596,8 +598,13 @@ impl Flight {
                 match self.rates {
                     RateModel::Fixed => {
                         let transmitting = g.code.transmits();
-                        let connection = transmitting && g.connection_threshold.below(h_sd, h_jd);
-                        let leak = transmitting && g.leak_threshold.above(h_se, h_je);
+                        let connection = transmitting
+                            && g.connection_threshold.side(h_sd, h_jd).unwrap_or_else(|| {
+                                link.main_rate_from_gains(scheme, s.p_s, s.p_j, s.zeta, h_sd, h_jd)
+                                    < g.code.codeword_bps_hz
+                            });
+                        let leak =
+                            transmitting && self.leaks(g, h_se, h_je, g.code.redundancy_bps_hz());
                         SlotTally {
                             secrecy_bps_hz: if transmitting && !connection && !leak {
                                 g.code.secrecy_bps_hz
@@ -623,8 +630,15 @@ impl Flight {
                         let split = link.feedback_zeta(scheme, s.p_s, s.p_j, h_sd, h_jd, policy);
                         let sinr =
                             link.main_sinr_from_gains(scheme, s.p_s, s.p_j, split.zeta, h_sd, h_jd);
-                        let transmitting = split.may_send && sinr > g.margin_sinr;
-                        let leak = transmitting && g.leak_threshold.above(h_se, h_je);
+                        let clears_margin = if sinr < g.margin_sinr * (1.0 - THRESHOLD_CLEARANCE) {
+                            false
+                        } else if sinr > g.margin_sinr * (1.0 + THRESHOLD_CLEARANCE) {
+                            true
+                        } else {
+                            crate::link::log2_1p(sinr) > g.eve_margin_bps_hz
+                        };
+                        let transmitting = split.may_send && clears_margin;
+                        let leak = transmitting && self.leaks(g, h_se, h_je, g.eve_margin_bps_hz);
                         let delivered = transmitting && !leak;
                         SlotTally {
                             secrecy_bps_hz: if delivered { -g.eve_margin_bps_hz } else { 0.0 },
@@ -639,6 +653,21 @@ impl Flight {
                 },
             );
         });
+    }
+
+    /// Whether the eavesdropper's realised rate exceeds `rate` (the slot's leak threshold),
+    /// from the threshold on its gains, or from the rate where the gains sit on the threshold.
+    #[inline]
+    fn leaks(&self, g: &SlotGeometry, h_se: f64, h_je: f64, rate: f64) -> bool {
+        match g.leak_threshold.side(h_se, h_je) {
+            Some(below) => !below,
+            None => {
+                let s = &g.design;
+                self.link
+                    .eve_rate_from_gains(self.scheme, s.p_s, s.p_j, h_se, h_je)
+                    > rate
+            }
+        }
     }
 
     /// Every slot's record with the eavesdropper at `eve`.

@@ -1,5 +1,6 @@
 //! The nominal plan under the two rate models: adaptive rates reproduce the summary of the
-//! commit before fixed-rate coding; fixed rates (the default) show the outages of a plan made
+//! commit before fixed-rate coding (its Monte Carlo estimates within their errors, since the
+//! generator changed); fixed rates (the default) show the outages of a plan made
 //! for the mean channel.
 
 use super::{plan_and_fly, read_json, scratch};
@@ -15,31 +16,35 @@ const REFERENCE: &str = "tests/data/summary-569d17e-paper-method-paper-300-runs.
 /// The planning method of the reference run.
 const REFERENCE_METHOD: &str = "planner.method=\"paper\"";
 
-/// Every field of `want` is in `got` with the same value (recursively); `format_version` may
-/// differ, and `got` may have more fields.
-fn same_fields(want: &Value, got: &Value, path: &str, differ: &mut Vec<String>) {
-    match (want, got) {
-        (Value::Object(w), Value::Object(g)) => {
-            for (k, v) in w {
-                if k == "format_version" {
-                    continue;
-                }
-                match g.get(k) {
-                    Some(gv) => same_fields(v, gv, &format!("{path}.{k}"), differ),
-                    None => differ.push(format!("{path}.{k} missing")),
-                }
-            }
-        }
-        (Value::Array(w), Value::Array(g)) if w.len() == g.len() => {
-            for (i, (a, b)) in w.iter().zip(g).enumerate() {
-                same_fields(a, b, &format!("{path}[{i}]"), differ);
-            }
-        }
-        _ if want == got => {}
-        _ => differ.push(format!("{path}: {want} != {got}")),
-    }
-}
+/// The summary's fields that do not depend on the runs' draws: the channel (its `beta0`
+/// calibration draws on its own stream), and per scheme the plan's numbers.
+const EXACT_SCHEME_FIELDS: [&str; 6] = [
+    "scheme",
+    "method",
+    "planned_asr_bps_hz",
+    "planned_average_harvested_mw",
+    "slots",
+    "transmitting_slots",
+];
 
+/// The per-run quantities compared as Monte Carlo estimates: (mean field, its distribution).
+const ESTIMATES: [(&str, &str); 4] = [
+    ("realised_asr_mean_bps_hz", "asr_bps_hz"),
+    ("secrecy_outage_probability", "secrecy_outage_probability"),
+    ("eh_outage_probability", "eh_outage_probability"),
+    ("average_harvested_mw", "average_harvested_mw"),
+];
+
+/// Two estimates of one mean from independent samples of `runs` runs each agree within this
+/// many standard errors of their difference (16 comparisons: a false alarm about once in
+/// a thousand seeds).
+const AGREEMENT_STANDARD_ERRORS: f64 = 4.0;
+
+/// Adaptive rates are the simulator of 569d17e: the same channel and plans, and, drawn on
+/// another generator since issue 30 (xoshiro256++ for ChaCha8), the same laws. Every field that
+/// does not depend on the draws is equal; every Monte Carlo estimate agrees with 569d17e's
+/// within [`AGREEMENT_STANDARD_ERRORS`] standard errors of the difference of two independent
+/// means (before issue 30 the whole summary was equal field by field).
 #[test]
 fn adaptive_rates_reproduce_the_summary_before_fixed_rate_coding() {
     let dir = scratch("adaptive");
@@ -55,16 +60,39 @@ fn adaptive_rates_reproduce_the_summary_before_fixed_rate_coding() {
     );
     let got = read_json(&dir.join("paper.summary.json"));
     let want = read_json(&Path::new(env!("CARGO_MANIFEST_DIR")).join(REFERENCE));
-    let mut differ = Vec::new();
-    same_fields(&want, &got, "", &mut differ);
-    assert!(differ.is_empty(), "adaptive summary differs: {differ:#?}");
-    for s in got["schemes"].as_array().unwrap() {
-        assert_eq!(s["rates"], "adaptive");
+    for field in ["mission", "channel_mode", "runs", "seed", "channel"] {
+        assert_eq!(got[field], want[field], "{field}");
+    }
+    let runs = want["runs"].as_f64().unwrap();
+    let (gs, ws) = (
+        got["schemes"].as_array().unwrap(),
+        want["schemes"].as_array().unwrap(),
+    );
+    assert_eq!(gs.len(), ws.len());
+    for (g, w) in gs.iter().zip(ws) {
+        for field in EXACT_SCHEME_FIELDS {
+            assert_eq!(g[field], w[field], "{} {field}", w["scheme"]);
+        }
+        for (mean, distribution) in ESTIMATES {
+            let value = |s: &Value| s[mean].as_f64().unwrap();
+            let sd = |s: &Value| s["distributions"][distribution]["std"].as_f64().unwrap();
+            let se = ((sd(g).powi(2) + sd(w).powi(2)) / runs).sqrt();
+            let gap = (value(g) - value(w)).abs();
+            assert!(
+                gap <= AGREEMENT_STANDARD_ERRORS * se,
+                "{} {mean}: {} against 569d17e's {} ({:.1} standard errors)",
+                w["scheme"],
+                value(g),
+                value(w),
+                gap / se
+            );
+        }
+        assert_eq!(g["rates"], "adaptive");
         // The genie never misses D.
         assert_eq!(
-            s["connection_outage_probability"].as_f64(),
+            g["connection_outage_probability"].as_f64(),
             Some(0.0),
-            "{s}"
+            "{g}"
         );
     }
     let _ = std::fs::remove_dir_all(&dir);
