@@ -353,8 +353,8 @@ const LOS_TABLE_CLEARANCE: f64 = 1e-12;
 /// most draws. `P_LoS` is non-increasing in `d2` (the elevation falls with distance), so on a
 /// grid `d2_0 < d2_1 < ...` a `d2` in cell `[d2_k, d2_k+1]` has
 /// `P_LoS(d2_k+1) <= P_LoS(d2) <= P_LoS(d2_k)`: a uniform below the lower end (by
-/// [`LOS_TABLE_CLEARANCE`]) is LoS, one above the upper end is NLoS, and only a uniform
-/// inside the bracket (about one draw in [`LOS_TABLE_CELLS`]) or a `d2` off the grid computes
+/// `LOS_TABLE_CLEARANCE`) is LoS, one above the upper end is NLoS, and only a uniform
+/// inside the bracket (about one draw in `LOS_TABLE_CELLS`) or a `d2` off the grid computes
 /// `P_LoS` itself. The decision is therefore the exact comparison's, draw for draw.
 #[derive(Debug, Clone, PartialEq)]
 pub struct LosTable {

@@ -138,7 +138,7 @@ pub type RunRng = Xoshiro256PlusPlus;
 /// from different states (of a sequence of period `2^256 - 1`: stretches of the length a
 /// mission draws do not meet), and run `run` depends on nothing but `seed` and `run`: results
 /// do not depend on the thread count. (Jumping `run * 2^128` draws ahead, the generator's
-/// textbook streams, costs about a hundred microseconds per run, more than the run.)
+/// textbook streams, costs far more than the run: docs/simulator.md.)
 pub fn run_rng(seed: u64, run: usize) -> RunRng {
     let mut words = [0u64; 4];
     let mut of_seed = SplitMix64::seed_from_u64(seed);
@@ -620,7 +620,7 @@ impl Flight {
                         }
                     }
                     RateModel::Adaptive => SlotTally::of(&evaluate_slot(
-                        link, scheme, n, s, &gains, &g.code, self.rates,
+                        link, scheme, n, s, gains, &g.code, self.rates,
                     )),
                     RateModel::Feedback | RateModel::FeedbackDecode => {
                         // `R_S = C_M - r_E > 0` iff the SINR clears `2^r_E - 1`; a delivered
