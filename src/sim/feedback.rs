@@ -67,6 +67,26 @@ pub fn sent_rate(split: &FeedbackSplit, margin: f64) -> f64 {
     }
 }
 
+/// The predictions `plan` carries (its `feedback` block, written by the planner or by
+/// [`attach_predictions`]) when they are those of `flight`: a flight with feedback on the
+/// stochastic channel, with the same EH-outage policy and, slot by slot, the same margins.
+/// `None` otherwise ([`predict`] computes them).
+pub fn stored_prediction(flight: &Flight, plan: &SchemePlan) -> Option<FeedbackPrediction> {
+    let policy = flight.rates.eh_outage_policy()?;
+    let stored = plan.feedback.as_ref()?;
+    let margins = flight.eve_margins();
+    let same = flight.channel.mode == crate::channel::ChannelMode::Stochastic
+        && plan.scheme == flight.scheme
+        && stored.policy == policy
+        && stored.slots.len() == margins.len()
+        && stored
+            .slots
+            .iter()
+            .zip(&margins)
+            .all(|(s, m)| s.eve_margin_bps_hz.to_bits() == m.to_bits());
+    same.then(|| stored.clone())
+}
+
 /// The predictions of a flight with feedback; `None` for another rate model.
 pub fn predict(model: &OutageModel, flight: &Flight) -> Option<FeedbackPrediction> {
     let policy = flight.rates.eh_outage_policy()?;

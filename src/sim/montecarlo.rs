@@ -514,8 +514,9 @@ pub(crate) fn simulate_keeping(
         link: mission.link_model(),
         channel,
     };
-    for (summary, (_, flight)) in mc.summary.schemes.iter_mut().zip(&flights) {
-        summary.predicted_feedback = crate::sim::feedback::predict(&model, flight);
+    for ((summary, (_, flight)), plan) in mc.summary.schemes.iter_mut().zip(&flights).zip(plans) {
+        summary.predicted_feedback = crate::sim::feedback::stored_prediction(flight, plan)
+            .or_else(|| crate::sim::feedback::predict(&model, flight));
     }
     mc
 }

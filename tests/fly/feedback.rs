@@ -602,3 +602,62 @@ fn bad_stored_margins_are_refused() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// `simulate` takes a plan's stored feedback predictions only when they are the flight's:
+/// equal to a fresh computation where the policy and every margin match, and computed afresh
+/// (so different) where a margin was changed or the policy differs.
+#[test]
+fn stored_predictions_are_used_only_for_their_own_flight() {
+    let m = mission_with(&["time.slots=12", "simulation.rates=\"feedback\""]);
+    let mut plans = nominal_plans(&m);
+    uavsim::sim::feedback::attach_predictions(&m, &mut plans);
+    let channel = Channel::new(&m, ChannelMode::Stochastic);
+    let model = OutageModel {
+        link: m.link_model(),
+        channel,
+    };
+    let options = |rates| MonteCarloOptions {
+        runs: 20,
+        seed: 5,
+        mode: ChannelMode::Stochastic,
+        rates,
+    };
+    let fresh =
+        |plan: &SchemePlan, rates| predict(&model, &Flight::of_plan(&m, plan, rates, channel));
+    let mc = uavsim::sim::montecarlo::simulate(&m, &plans, options(RateModel::Feedback), false);
+    for (s, p) in mc.summary.schemes.iter().zip(&plans) {
+        assert!(p.feedback.is_some(), "{} carries its predictions", p.scheme);
+        assert_eq!(
+            s.predicted_feedback,
+            fresh(p, RateModel::Feedback),
+            "{}",
+            p.scheme
+        );
+        assert_eq!(s.predicted_feedback, p.feedback, "{}", p.scheme);
+    }
+    // Another policy: computed for it.
+    let mc =
+        uavsim::sim::montecarlo::simulate(&m, &plans, options(RateModel::FeedbackDecode), false);
+    for (s, p) in mc.summary.schemes.iter().zip(&plans) {
+        let got = s.predicted_feedback.as_ref().expect("predictions");
+        assert_eq!(got.policy, EhOutagePolicy::Decode);
+        assert_eq!(Some(got.clone()), fresh(p, RateModel::FeedbackDecode));
+    }
+    // A changed margin: the stored predictions are not the flight's.
+    let mut moved = plans.clone();
+    for p in &mut moved {
+        let stored = p.feedback.as_ref().expect("predictions");
+        p.eve_margin_bps_hz = stored.slots.iter().map(|s| s.eve_margin_bps_hz).collect();
+        p.eve_margin_bps_hz[3] += 0.25;
+    }
+    let mc = uavsim::sim::montecarlo::simulate(&m, &moved, options(RateModel::Feedback), false);
+    for (s, p) in mc.summary.schemes.iter().zip(&moved) {
+        assert_ne!(s.predicted_feedback, p.feedback, "{}", p.scheme);
+        assert_eq!(
+            s.predicted_feedback,
+            fresh(p, RateModel::Feedback),
+            "{}",
+            p.scheme
+        );
+    }
+}
