@@ -9,6 +9,8 @@
 mod common;
 use common::median;
 
+use rand::{Rng, RngExt, SeedableRng};
+use rand_distr::{Exp1, StandardNormal};
 use std::time::Instant;
 use uavsim::channel::{Channel, ChannelMode};
 use uavsim::link::RateModel;
@@ -46,6 +48,8 @@ fn main() {
         .iter()
         .map(|&s| plan_scheme(&m, s, m.planner.method).unwrap())
         .collect();
+
+    draw_costs(reps);
 
     let mut cal = Vec::new();
     for _ in 0..reps {
@@ -139,5 +143,63 @@ fn main() {
                 evaluations / cpu
             );
         }
+    }
+}
+
+/// Draws per timing of [`draw_costs`].
+const DRAWS: usize = 20_000_000;
+
+/// The parts of a slot evaluation, alone (docs/performance.md, "A model of the limit"): the
+/// median cost in ns of one 64-bit draw of the runs' generator (and of ChaCha8, the one before),
+/// one standard normal and one exponential on it, and one path gain in closed form and with
+/// `powf` at the paper's exponent.
+fn draw_costs(reps: usize) {
+    fn per_draw(reps: usize, mut f: impl FnMut() -> f64) -> f64 {
+        let times: Vec<f64> = (0..reps.max(1))
+            .map(|_| {
+                let t = Instant::now();
+                let mut sum = 0.0;
+                for _ in 0..DRAWS {
+                    sum += f();
+                }
+                std::hint::black_box(sum);
+                t.elapsed().as_secs_f64() * 1e9 / DRAWS as f64
+            })
+            .collect();
+        median(times)
+    }
+    let mut xo = uavsim::sim::flight::run_rng(1, 0);
+    let mut chacha = rand::rngs::ChaCha8Rng::seed_from_u64(1);
+    let m = Mission::load(None, &[]).unwrap();
+    let channel = Channel::new(&m, ChannelMode::Stochastic);
+    let alpha = m.link.path_loss_exponent;
+    let costs = [
+        ("xoshiro256++ u64", per_draw(reps, || xo.next_u64() as f64)),
+        ("ChaCha8 u64", per_draw(reps, || chacha.next_u64() as f64)),
+        (
+            "standard normal",
+            per_draw(reps, || xo.sample(StandardNormal)),
+        ),
+        ("exponential", per_draw(reps, || xo.sample(Exp1))),
+        ("uniform f64", per_draw(reps, || xo.random::<f64>())),
+        ("path gain, closed form", {
+            let mut d2 = 1.0f64;
+            per_draw(reps, || {
+                d2 += 1e-7;
+                channel.path_gain(std::hint::black_box(d2))
+            })
+        }),
+        ("path gain, powf", {
+            let mut d2 = 1.0f64;
+            per_draw(reps, || {
+                d2 += 1e-7;
+                std::hint::black_box(d2).powf(-0.5 * alpha)
+            })
+        }),
+    ];
+    println!("| part (alone, one thread) | ns per call |");
+    println!("|---|---|");
+    for (part, ns) in costs {
+        println!("| {part} | {ns:.2} |");
     }
 }

@@ -315,8 +315,8 @@ impl RateProduct {
     }
 }
 
-/// `2^RENORMALISE_LOG2`.
-const RENORMALISED_SCALE: f64 = 1.3407807929942597e154;
+/// `2^RENORMALISE_LOG2`, exactly (its biased exponent field).
+const RENORMALISED_SCALE: f64 = f64::from_bits(((1023 + RENORMALISE_LOG2) as u64) << 52);
 
 impl SlotTally {
     /// The tally of a full record.
