@@ -152,23 +152,18 @@ pub(crate) fn run_flight_keeping(
     progress: &ProgressBar,
     keep: usize,
 ) -> (Vec<RunOutcome>, Vec<FlownRun>) {
-    let results: Vec<(RunOutcome, Option<FlownRun>)> = (0..runs)
+    let outcomes = (0..runs)
         .into_par_iter()
         .map(|r| {
-            // A kept run is flown again slot by slot (the same draws): its outcome is the
-            // fast path's, as for every other run, whatever `keep` is.
-            let kept = (r < keep).then(|| flight.flown_run(seed, r));
             progress.inc(1);
-            (run_outcome(flight, seed, r), kept)
+            run_outcome(flight, seed, r)
         })
         .collect();
-    let mut kept = Vec::with_capacity(keep.min(runs));
-    let outcomes = results
-        .into_iter()
-        .map(|(o, run)| {
-            kept.extend(run);
-            o
-        })
+    // A kept run is flown again slot by slot (the same draws): the outcomes are the fast
+    // path's for every run, whatever `keep` is.
+    let kept = (0..keep.min(runs))
+        .into_par_iter()
+        .map(|r| flight.flown_run(seed, r))
         .collect();
     (outcomes, kept)
 }
