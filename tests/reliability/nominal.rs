@@ -36,7 +36,7 @@ const ESTIMATES: [(&str, &str); 4] = [
 ];
 
 /// Two estimates of one mean from independent samples of `runs` runs each agree within this
-/// many standard errors of their difference (16 comparisons: a false alarm about once in
+/// many standard errors of their difference (12 comparisons: a false alarm about once in
 /// a thousand seeds).
 const AGREEMENT_STANDARD_ERRORS: f64 = 4.0;
 
