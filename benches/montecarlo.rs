@@ -49,7 +49,7 @@ fn main() {
         .map(|&s| plan_scheme(&m, s, m.planner.method).unwrap())
         .collect();
 
-    draw_costs(reps);
+    draw_costs(&m, reps);
 
     let mut cal = Vec::new();
     for _ in 0..reps {
@@ -153,7 +153,7 @@ const DRAWS: usize = 20_000_000;
 /// median cost in ns of one 64-bit draw of the runs' generator (and of ChaCha8, the one before),
 /// one standard normal and one exponential on it, and one path gain in closed form and with
 /// `powf` at the paper's exponent.
-fn draw_costs(reps: usize) {
+fn draw_costs(m: &Mission, reps: usize) {
     fn per_draw(reps: usize, mut f: impl FnMut() -> f64) -> f64 {
         let times: Vec<f64> = (0..reps.max(1))
             .map(|_| {
@@ -170,8 +170,7 @@ fn draw_costs(reps: usize) {
     }
     let mut xo = uavsim::sim::flight::run_rng(1, 0);
     let mut chacha = rand::rngs::ChaCha8Rng::seed_from_u64(1);
-    let m = Mission::load(None, &[]).unwrap();
-    let channel = Channel::new(&m, ChannelMode::Stochastic);
+    let channel = Channel::new(m, ChannelMode::Stochastic);
     let alpha = m.link.path_loss_exponent;
     let costs = [
         ("xoshiro256++ u64", per_draw(reps, || xo.next_u64() as f64)),

@@ -233,6 +233,20 @@ pub struct GainThreshold {
 /// rate comparison makes.
 pub const THRESHOLD_CLEARANCE: f64 = 1e-12;
 
+/// `Some(true)` where `value` is below `level` by more than [`THRESHOLD_CLEARANCE`]
+/// (relative), `Some(false)` where above it by more, `None` in between: the rule by which the
+/// simulator's fast path decides on a threshold, or leaves the decision to the rate itself.
+#[inline]
+pub fn below_with_clearance(value: f64, level: f64) -> Option<bool> {
+    if value < level * (1.0 - THRESHOLD_CLEARANCE) {
+        Some(true)
+    } else if value > level * (1.0 + THRESHOLD_CLEARANCE) {
+        Some(false)
+    } else {
+        None
+    }
+}
+
 impl GainThreshold {
     /// `Some(true)` where `gain` is clearly below `base + slope * other` (the rate falls short
     /// of the level), `Some(false)` where clearly above, `None` within
@@ -240,14 +254,7 @@ impl GainThreshold {
     /// channel puts gains exactly on a level planned for them).
     #[inline]
     pub fn side(&self, gain: f64, other: f64) -> Option<bool> {
-        let level = self.level(other);
-        if gain < level * (1.0 - THRESHOLD_CLEARANCE) {
-            Some(true)
-        } else if gain > level * (1.0 + THRESHOLD_CLEARANCE) {
-            Some(false)
-        } else {
-            None
-        }
+        below_with_clearance(gain, self.level(other))
     }
 
     /// `base + slope * other`; `base` alone where the slope is 0 (an infinite `base` with a

@@ -16,7 +16,7 @@
 //! exact predictions of a flight at the margins it flies with.
 
 use crate::channel::outage::OutageModel;
-use crate::link::{EhOutagePolicy, FeedbackSplit, LinkModel, Scheme, SlotDesign};
+use crate::link::{EhOutagePolicy, LinkModel, Scheme, SlotDesign};
 use crate::plan::feedback::{predict_slot, quantile_margins, summarise};
 use crate::plan_file::SchemePlan;
 use crate::plan_file::{FeedbackPrediction, FeedbackSlotPrediction};
@@ -38,7 +38,11 @@ pub fn evaluate_slot(
     let split = link.feedback_split(scheme, s.p_s, s.p_j, h_sd, h_jd, policy);
     let eve = link.eve_rate_from_gains(scheme, s.p_s, s.p_j, gains.source_eve, gains.jammer_eve);
     let harvested = link.harvested_from_gains(scheme, s.p_s, s.p_j, split.zeta, h_sd, h_jd);
-    let sent = sent_rate(&split, margin);
+    let sent = if split.may_send {
+        (split.main_bps_hz - margin).max(0.0)
+    } else {
+        0.0
+    };
     let transmitting = sent > 0.0;
     let leak = transmitting && eve > margin;
     FlownSlot {
@@ -54,16 +58,6 @@ pub fn evaluate_slot(
         zeta: split.zeta,
         codeword_rate_bps_hz: split.main_bps_hz,
         secrecy_rate_bps_hz: sent,
-    }
-}
-
-/// The secrecy rate S sends at with feedback, `R_S = [C_M - r_E]_+` where S may send, else 0.
-#[inline]
-pub fn sent_rate(split: &FeedbackSplit, margin: f64) -> f64 {
-    if split.may_send {
-        (split.main_bps_hz - margin).max(0.0)
-    } else {
-        0.0
     }
 }
 

@@ -36,7 +36,7 @@ use crate::channel::{Channel, LinkDraw, LosTable};
 use crate::design::Design;
 use crate::geom::{vec2_serde, Vec2};
 use crate::link::{
-    GainThreshold, LinkModel, RateModel, Scheme, SlotDesign, WiretapCode, THRESHOLD_CLEARANCE,
+    below_with_clearance, GainThreshold, LinkModel, RateModel, Scheme, SlotDesign, WiretapCode,
 };
 use crate::mission::Mission;
 use rand::{Rng, RngExt, SeedableRng};
@@ -630,12 +630,9 @@ impl Flight {
                         let split = link.feedback_zeta(scheme, s.p_s, s.p_j, h_sd, h_jd, policy);
                         let sinr =
                             link.main_sinr_from_gains(scheme, s.p_s, s.p_j, split.zeta, h_sd, h_jd);
-                        let clears_margin = if sinr < g.margin_sinr * (1.0 - THRESHOLD_CLEARANCE) {
-                            false
-                        } else if sinr > g.margin_sinr * (1.0 + THRESHOLD_CLEARANCE) {
-                            true
-                        } else {
-                            crate::link::log2_1p(sinr) > g.eve_margin_bps_hz
+                        let clears_margin = match below_with_clearance(sinr, g.margin_sinr) {
+                            Some(below) => !below,
+                            None => crate::link::log2_1p(sinr) > g.eve_margin_bps_hz,
                         };
                         let transmitting = split.may_send && clears_margin;
                         let leak = transmitting && self.leaks(g, h_se, h_je, g.eve_margin_bps_hz);

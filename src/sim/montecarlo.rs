@@ -365,38 +365,30 @@ pub(crate) fn summarise_scheme(
     method: Option<Method>,
     outcomes: &[RunOutcome],
 ) -> SchemeSummary {
-    let col = |f: fn(&RunOutcome) -> f64| -> Distribution {
-        Distribution::of(&outcomes.iter().map(f).collect::<Vec<_>>()).expect("at least one run")
-    };
-    // The plan's transmitting slots are the same in every run, so the mean of the per-run
-    // shares is the share over all runs.
-    let shares = |f: fn(&RunOutcome) -> Option<f64>| {
-        Distribution::of(&outcomes.iter().filter_map(f).collect::<Vec<_>>())
-    };
-    // The six columns side by side (sorting them is the serial part of a Monte Carlo).
-    let ((asr, eh), ((connection, outage), (harvested, energy))) = rayon::join(
-        || {
-            rayon::join(
-                || col(|o| o.asr_bps_hz),
-                || col(|o| o.eh_outage_probability),
-            )
-        },
-        || {
-            rayon::join(
-                || {
-                    rayon::join(
-                        || shares(|o| o.connection_outage_probability),
-                        || shares(|o| o.secrecy_outage_probability),
-                    )
-                },
-                || {
-                    rayon::join(
-                        || col(|o| o.average_harvested_mw),
-                        || col(|o| o.harvested_energy_mj),
-                    )
-                },
-            )
-        },
+    // The six columns, side by side (sorting them is the serial part of a Monte Carlo). The
+    // shares are `None` in the runs without a transmitting slot; the plan's transmitting
+    // slots are the same in every run, so the mean of the per-run shares is the share over
+    // all runs.
+    let columns: [fn(&RunOutcome) -> Option<f64>; 6] = [
+        |o| Some(o.asr_bps_hz),
+        |o| o.connection_outage_probability,
+        |o| o.secrecy_outage_probability,
+        |o| Some(o.eh_outage_probability),
+        |o| Some(o.average_harvested_mw),
+        |o| Some(o.harvested_energy_mj),
+    ];
+    let distributions: Vec<Option<Distribution>> = columns
+        .par_iter()
+        .map(|f| Distribution::of(&outcomes.iter().filter_map(f).collect::<Vec<_>>()))
+        .collect();
+    let [asr, connection, outage, eh, harvested, energy]: [Option<Distribution>; 6] =
+        distributions.try_into().expect("six columns");
+    let every_run = |d: Option<Distribution>| d.expect("at least one run");
+    let (asr, eh, harvested, energy) = (
+        every_run(asr),
+        every_run(eh),
+        every_run(harvested),
+        every_run(energy),
     );
     // With feedback the transmitting slots vary from run to run: the share over all runs is
     // pooled from the counts (otherwise it is the mean of the per-run shares, the same value).
