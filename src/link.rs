@@ -10,10 +10,16 @@
 //!   `I_E_max = log2(1 + P_S h(r_S) / (P_J h(r_J) + N0))`;
 //! - secrecy rate `I_M - I_E_max` (smooth) and `[I_M - I_E_max]_+` (true); ASR is the mean over
 //!   slots of the true one;
-//! - harvested power `E_H = eta (1 - zeta) (P_S h_SD + P_J h_JD + N0)`, needed `>= Psi_H`.
+//! - harvested power `E_H = Phi((1 - zeta) C)` with `C = P_S h_SD + P_J h_JD + N0`, needed
+//!   `>= Psi_H`: `Phi(P) = eta P` for the linear harvester, the logistic of [`Harvester`]
+//!   otherwise. The EH constraint is `(1 - zeta) C >= Phi^-1(Psi_H)` either way.
 //!
 //! Rates are in bits/s/Hz. The `*_from_gains` forms take realised power gains, so the
 //! simulator computes its realised rates with the same formulas.
+
+mod harvester;
+
+pub use harvester::{Harvester, Logistic, MAX_LOGISTIC_STEEPNESS_TIMES_MIDPOINT};
 
 use crate::geom::Vec2;
 use crate::named::display_by_name;
@@ -197,8 +203,8 @@ pub struct LinkModel {
     pub beta_bar: f64,
     /// Noise power N0 (mW).
     pub noise_mw: f64,
-    /// Harvesting efficiency eta.
-    pub eh_efficiency: f64,
+    /// The harvester `Phi` (linear `eta P`, or logistic).
+    pub harvester: Harvester,
     /// Harvesting threshold Psi_H (mW).
     pub eh_threshold_mw: f64,
     pub destination: Vec2,
@@ -452,8 +458,9 @@ impl LinkModel {
     }
 
     /// The inverse of [`LinkModel::harvested_from_gains`]: `E_H < harvested_mw` iff
-    /// `P_S h_SD + P_J h_JD < harvested_mw / (eta (1 - zeta)) - N0` (the jammer's term only
-    /// where it transmits); `needed_mw` is infinite for `zeta >= 1`.
+    /// `P_S h_SD + P_J h_JD < Phi^-1(harvested_mw) / (1 - zeta) - N0` (linear:
+    /// `harvested_mw / (eta (1 - zeta)) - N0`; the jammer's term only where it transmits);
+    /// `needed_mw` is infinite for `zeta >= 1` and where the harvester cannot reach the level.
     pub fn harvest_outage_threshold(
         &self,
         scheme: Scheme,
@@ -462,20 +469,32 @@ impl LinkModel {
         zeta: f64,
         harvested_mw: f64,
     ) -> ReceivedThreshold {
-        let split = self.eh_efficiency * (1.0 - zeta);
+        let needed_mw = match self.harvester {
+            Harvester::Linear { efficiency } => {
+                let split = efficiency * (1.0 - zeta);
+                if split > 0.0 {
+                    harvested_mw / split - self.noise_mw
+                } else {
+                    f64::INFINITY
+                }
+            }
+            Harvester::Logistic(l) => {
+                if zeta < 1.0 {
+                    l.input_needed_mw(harvested_mw) / (1.0 - zeta) - self.noise_mw
+                } else {
+                    f64::INFINITY
+                }
+            }
+        };
         ReceivedThreshold {
             source_mw: p_s,
             jammer_mw: if scheme.has_jammer() { p_j } else { 0.0 },
-            needed_mw: if split > 0.0 {
-                harvested_mw / split - self.noise_mw
-            } else {
-                f64::INFINITY
-            },
+            needed_mw,
         }
     }
 
-    /// Harvested power `eta (1 - zeta) (P_S h_SD + P_J h_JD + N0)` from power gains. The jammer
-    /// powers D in every scheme where it transmits.
+    /// Harvested power `Phi((1 - zeta) (P_S h_SD + P_J h_JD + N0))` from power gains (linear:
+    /// `eta (1 - zeta) (...)`). The jammer powers D in every scheme where it transmits.
     pub fn harvested_from_gains(
         &self,
         scheme: Scheme,
@@ -486,7 +505,11 @@ impl LinkModel {
         h_jd: f64,
     ) -> f64 {
         let jam = if scheme.has_jammer() { p_j * h_jd } else { 0.0 };
-        self.eh_efficiency * (1.0 - zeta) * (p_s * h_sd + jam + self.noise_mw)
+        let received = p_s * h_sd + jam + self.noise_mw;
+        match self.harvester {
+            Harvester::Linear { efficiency } => efficiency * (1.0 - zeta) * received,
+            Harvester::Logistic(l) => l.output_mw((1.0 - zeta) * received),
+        }
     }
 
     /// The mean gains of both UAVs' links to D, `(h_SD, h_JD)`.
@@ -533,20 +556,52 @@ impl LinkModel {
     }
 
     /// The received power the UAVs must deliver to D for EH with zeta = 0:
-    /// `Psi_H / eta - N0` (mW), i.e. EH holds iff `P_S h_SD + P_J h_JD >= ` this.
+    /// `Phi^-1(Psi_H) - N0` (mW; linear: `Psi_H / eta - N0`), i.e. EH holds iff
+    /// `P_S h_SD + P_J h_JD >= ` this.
     pub fn eh_power_needed_mw(&self) -> f64 {
-        self.eh_threshold_mw / self.eh_efficiency - self.noise_mw
+        self.eh_input_needed_mw() - self.noise_mw
     }
 
-    /// The PSR that makes EH tight, `[1 - Psi_H / (eta C)]_+` (the closed form of P6): the
-    /// largest zeta that still harvests Psi_H, since I_M increases with zeta.
+    /// `Phi^-1(Psi_H)`: the least power into the harvester that meets EH (mW).
+    pub fn eh_input_needed_mw(&self) -> f64 {
+        self.harvester.input_needed_mw(self.eh_threshold_mw)
+    }
+
+    /// This link model with its harvester replaced by the linear one that meets `Psi_H`
+    /// exactly where it does ([`Harvester::planning_equivalent`]): every EH constraint and
+    /// every EH outage at `Psi_H` is the same under both, and the harvested power is linear
+    /// in the powers, as the planners' constraints take it. The model itself where the
+    /// harvester is linear.
+    pub fn planning_equivalent(&self) -> LinkModel {
+        LinkModel {
+            harvester: self.harvester.planning_equivalent(self.eh_threshold_mw),
+            ..*self
+        }
+    }
+
+    /// The PSR that makes EH tight, `[1 - Phi^-1(Psi_H) / C]_+` (linear: `[1 - Psi_H / (eta C)]_+`,
+    /// the closed form of P6): the largest zeta that still harvests Psi_H, since I_M increases
+    /// with zeta.
     pub fn eh_tight_psr(&self, scheme: Scheme, s: &SlotDesign) -> f64 {
         self.eh_tight_psr_for_received(self.received_power(scheme, s))
     }
 
     /// [`LinkModel::eh_tight_psr`] for a received power `C` (mW) before splitting.
     pub(crate) fn eh_tight_psr_for_received(&self, received_mw: f64) -> f64 {
-        (1.0 - self.eh_threshold_mw / (self.eh_efficiency * received_mw)).max(0.0)
+        match self.harvester {
+            Harvester::Linear { efficiency } => {
+                (1.0 - self.eh_threshold_mw / (efficiency * received_mw)).max(0.0)
+            }
+            Harvester::Logistic(_) => (1.0 - self.eh_input_needed_mw() / received_mw).max(0.0),
+        }
+    }
+
+    /// Whether a received power `C` (mW) meets EH with zeta = 0, `Phi(C) >= Psi_H`.
+    pub(crate) fn eh_kept_for_received(&self, received_mw: f64) -> bool {
+        match self.harvester {
+            Harvester::Linear { efficiency } => efficiency * received_mw >= self.eh_threshold_mw,
+            Harvester::Logistic(_) => received_mw >= self.eh_input_needed_mw(),
+        }
     }
 
     /// Channel feedback from D: from the realised gains of a slot, the EH-tight split
@@ -579,7 +634,7 @@ impl LinkModel {
         policy: EhOutagePolicy,
     ) -> FeedbackSplit {
         let received = self.received_power_from_gains(scheme, p_s, p_j, h_sd, h_jd);
-        let eh_kept = self.eh_efficiency * received >= self.eh_threshold_mw;
+        let eh_kept = self.eh_kept_for_received(received);
         let zeta = match (eh_kept, policy) {
             (true, _) => self.eh_tight_psr_for_received(received),
             (false, EhOutagePolicy::HarvestFirst) => 0.0,
@@ -602,7 +657,16 @@ impl LinkModel {
         h_sd: f64,
         h_jd: f64,
     ) -> f64 {
-        self.harvested_from_gains(scheme, p_s, p_j, 0.0, h_sd, h_jd) / self.eh_efficiency
+        match self.harvester {
+            // The linear form divides the harvest by eta, as plans were always computed.
+            Harvester::Linear { efficiency } => {
+                self.harvested_from_gains(scheme, p_s, p_j, 0.0, h_sd, h_jd) / efficiency
+            }
+            Harvester::Logistic(_) => {
+                let jam = if scheme.has_jammer() { p_j * h_jd } else { 0.0 };
+                p_s * h_sd + jam + self.noise_mw
+            }
+        }
     }
 
     /// The mean gains of a slot's positions: `(h_SD, h_JD, h_SE, h_JE)` with the eavesdropper
@@ -622,8 +686,8 @@ impl LinkModel {
 
     /// The slot's secrecy rate with zeta eliminated (EH held tight, the optimal zeta for the
     /// given powers and positions): `(I_M(zeta*) - I_E_max, zeta*)` with
-    /// `zeta* = [1 - Psi_H / (eta C)]_+`. The smooth value (may be negative); `[.]_+` is the
-    /// caller's. Returns `None` when EH cannot be met (`eta C < Psi_H`).
+    /// `zeta* = [1 - Phi^-1(Psi_H) / C]_+`. The smooth value (may be negative); `[.]_+` is the
+    /// caller's. Returns `None` when EH cannot be met (`Phi(C) < Psi_H`).
     pub fn eh_tight_secrecy_from_gains(
         &self,
         scheme: Scheme,
@@ -632,7 +696,7 @@ impl LinkModel {
         g: &SlotGains,
     ) -> Option<(f64, f64)> {
         let received = self.received_power_from_gains(scheme, p_s, p_j, g.harvest_sd, g.harvest_jd);
-        if self.eh_efficiency * received < self.eh_threshold_mw {
+        if !self.eh_kept_for_received(received) {
             return None;
         }
         let zeta = self.eh_tight_psr_for_received(received);
@@ -703,14 +767,23 @@ impl LinkModel {
 
     /// The largest zone radius at which EH is reachable with zeta = 0 and total peak power
     /// `peak_total_mw` at the zone edge (docs/model.md section 2, corrected):
-    /// `sqrt((eta P beta_bar / (Psi_H - eta N0))^(2/alpha) - H^2)`. `None` when EH cannot be
-    /// reached even right above D; infinity when the noise alone suffices.
+    /// `sqrt((eta P beta_bar / (Psi_H - eta N0))^(2/alpha) - H^2)` (a non-linear harvester:
+    /// `Psi_H / eta` becomes `Phi^-1(Psi_H)`). `None` when EH cannot be reached even right
+    /// above D (or `Psi_H` is beyond the harvester's saturation); infinity when the noise alone
+    /// suffices.
     pub fn eh_zone_radius_bound(&self, peak_total_mw: f64) -> Option<f64> {
-        let deficit = self.eh_threshold_mw - self.eh_efficiency * self.noise_mw;
+        let (per_gain_mw, deficit) = match self.harvester {
+            Harvester::Linear { efficiency } => (
+                efficiency * peak_total_mw * self.beta_bar,
+                self.eh_threshold_mw - efficiency * self.noise_mw,
+            ),
+            // In the harvester's input: the received power must reach Phi^-1(Psi_H).
+            Harvester::Logistic(_) => (peak_total_mw * self.beta_bar, self.eh_power_needed_mw()),
+        };
         if deficit <= 0.0 {
             return Some(f64::INFINITY);
         }
-        self.eh_reach_radius(self.eh_efficiency * peak_total_mw * self.beta_bar, deficit)
+        self.eh_reach_radius(per_gain_mw, deficit)
     }
 
     /// The horizontal radius about D within which a UAV closes a harvesting deficit: with

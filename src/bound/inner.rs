@@ -514,7 +514,7 @@ impl Search<'_, '_> {
         let h_sd_hi = source.h_d.1;
         let (h_jd, h_je_hi) = jammer.map_or(((0.0, 0.0), 0.0), |j| (j.h_d, j.h_e));
         let received = link.received_power_from_gains(scheme, p_s_hi, p_j_hi, h_sd_hi, h_jd.1);
-        if link.eh_efficiency * received < link.eh_threshold_mw * (1.0 - EH_MARGIN) {
+        if link.harvester.output_mw(received) < link.eh_threshold_mw * (1.0 - EH_MARGIN) {
             return None;
         }
         let zeta = (link.eh_tight_psr_for_received(received) + ZETA_MARGIN).min(1.0);

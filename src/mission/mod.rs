@@ -17,7 +17,7 @@ mod reader;
 pub use method::Method;
 
 use crate::error::InputError;
-use crate::link::{LinkModel, RateModel};
+use crate::link::{Harvester, LinkModel, Logistic, RateModel};
 use crate::named::display_by_name;
 use clap::ValueEnum;
 use serde::{Deserialize, Serialize};
@@ -99,8 +99,62 @@ pub struct LinkConfig {
     pub path_loss_exponent: f64,
     /// Energy-harvesting threshold Psi_H (dBm).
     pub eh_threshold_dbm: f64,
-    /// Energy-conversion efficiency eta.
-    pub eh_efficiency: f64,
+    /// Energy-conversion efficiency eta of the linear harvester (absent for the logistic).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub eh_efficiency: Option<f64>,
+    /// The harvester's model; the linear one is not written out, so files of missions with it
+    /// stay as they were.
+    #[serde(default, skip_serializing_if = "HarvesterKind::is_linear")]
+    pub harvester: HarvesterKind,
+    /// The logistic's saturation M (mW).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub logistic_max_mw: Option<f64>,
+    /// The logistic's steepness a (1/mW).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub logistic_steepness_per_mw: Option<f64>,
+    /// The logistic's midpoint b (mW).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub logistic_midpoint_mw: Option<f64>,
+}
+
+/// The harvester's model (docs/model.md, "The harvester").
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize, ValueEnum)]
+#[serde(rename_all = "kebab-case")]
+#[value(rename_all = "kebab-case")]
+pub enum HarvesterKind {
+    /// `E_H = eta (1 - zeta) C`, the paper's model.
+    #[default]
+    Linear,
+    /// The logistic of Boshkovska et al. (2015), saturating at `logistic_max_mw`.
+    Logistic,
+}
+
+impl HarvesterKind {
+    fn is_linear(&self) -> bool {
+        *self == HarvesterKind::Linear
+    }
+}
+
+impl LinkConfig {
+    /// The harvester these keys describe (the reader has checked that they describe one).
+    pub fn harvester(&self) -> Harvester {
+        let given = |v: Option<f64>, key: &str| {
+            v.unwrap_or_else(|| panic!("a validated {:?} harvester has link.{key}", self.harvester))
+        };
+        match self.harvester {
+            HarvesterKind::Linear => Harvester::Linear {
+                efficiency: given(self.eh_efficiency, "eh_efficiency"),
+            },
+            HarvesterKind::Logistic => Harvester::Logistic(Logistic {
+                max_mw: given(self.logistic_max_mw, "logistic_max_mw"),
+                steepness_per_mw: given(
+                    self.logistic_steepness_per_mw,
+                    "logistic_steepness_per_mw",
+                ),
+                midpoint_mw: given(self.logistic_midpoint_mw, "logistic_midpoint_mw"),
+            }),
+        }
+    }
 }
 
 /// Propagation environment presets of Al-Hourani et al. for the probabilistic LoS model.
@@ -115,7 +169,7 @@ pub enum Environment {
     Custom,
 }
 
-display_by_name!(Environment, SmallScale);
+display_by_name!(Environment, SmallScale, HarvesterKind);
 
 impl Environment {
     /// The preset's `(a, b)` of `P_LoS = 1 / (1 + a exp(-b (theta - a)))`, theta in degrees
@@ -357,7 +411,7 @@ impl Mission {
             path_loss_exponent: self.link.path_loss_exponent,
             beta_bar: self.beta_bar(),
             noise_mw: self.noise_mw(),
-            eh_efficiency: self.link.eh_efficiency,
+            harvester: self.link.harvester(),
             eh_threshold_mw: self.eh_threshold_mw(),
             destination: self.geometry.destination,
             eve_estimate: self.geometry.eve_estimate,

@@ -6,6 +6,7 @@ use crate::input::{
     above_up_to, is_file_safe, non_negative, positive, within, TableReader, FILE_SAFE_RULE,
     MAX_RUNS,
 };
+use crate::link::MAX_LOGISTIC_STEEPNESS_TIMES_MIDPOINT;
 use std::collections::HashMap;
 use toml::Value;
 
@@ -180,15 +181,94 @@ fn read_uav(mut s: TableReader) -> Result<Uav, InputError> {
 }
 
 fn read_link(mut s: TableReader) -> Result<LinkConfig, InputError> {
-    let link = LinkConfig {
-        noise_dbm: s.real("noise_dbm", None, within(-200.0, 100.0))?,
-        gamma0_db: s.real("gamma0_db", None, within(-100.0, 200.0))?,
-        path_loss_exponent: s.real("path_loss_exponent", None, within(2.0, 6.0))?,
-        eh_threshold_dbm: s.real("eh_threshold_dbm", None, within(-200.0, 100.0))?,
-        eh_efficiency: s.real("eh_efficiency", None, above_up_to(0.0, 1.0))?,
+    let noise_dbm = s.real("noise_dbm", None, within(-200.0, 100.0))?;
+    let gamma0_db = s.real("gamma0_db", None, within(-100.0, 200.0))?;
+    let path_loss_exponent = s.real("path_loss_exponent", None, within(2.0, 6.0))?;
+    let eh_threshold_dbm = s.real("eh_threshold_dbm", None, within(-200.0, 100.0))?;
+    let harvester = s.choice("harvester", HarvesterKind::Linear)?;
+    let mut link = LinkConfig {
+        noise_dbm,
+        gamma0_db,
+        path_loss_exponent,
+        eh_threshold_dbm,
+        eh_efficiency: None,
+        harvester,
+        logistic_max_mw: None,
+        logistic_steepness_per_mw: None,
+        logistic_midpoint_mw: None,
     };
+    match harvester {
+        HarvesterKind::Linear => {
+            refuse_keys_of_other_harvester(&s, harvester, &LOGISTIC_KEYS)?;
+            link.eh_efficiency = Some(s.real("eh_efficiency", None, above_up_to(0.0, 1.0))?);
+        }
+        HarvesterKind::Logistic => {
+            refuse_keys_of_other_harvester(&s, harvester, &["eh_efficiency"])?;
+            read_logistic(&mut s, &mut link)?;
+        }
+    }
     s.finish()?;
     Ok(link)
+}
+
+/// The keys of the logistic harvester's parameters.
+const LOGISTIC_KEYS: [&str; 3] = [
+    "logistic_max_mw",
+    "logistic_steepness_per_mw",
+    "logistic_midpoint_mw",
+];
+
+/// A key of another harvester's model is an error, not silently ignored.
+fn refuse_keys_of_other_harvester(
+    s: &TableReader,
+    harvester: HarvesterKind,
+    keys: &[&str],
+) -> Result<(), InputError> {
+    match keys.iter().find(|k| s.remaining().contains_key(**k)) {
+        Some(key) => Err(s.err(
+            key,
+            s.remaining()[*key].to_string(),
+            format!(
+                "does not apply to {} = \"{harvester}\" (the linear harvester takes eh_efficiency, the logistic one {})",
+                s.full("harvester"),
+                LOGISTIC_KEYS.join(", ")
+            ),
+        )),
+        None => Ok(()),
+    }
+}
+
+/// The logistic's three parameters: all required and positive, `a b` small enough for
+/// `exp(a b)` to stay finite, and `Psi_H` below the saturation `M` (else EH can never hold).
+fn read_logistic(s: &mut TableReader, link: &mut LinkConfig) -> Result<(), InputError> {
+    let max_mw = s.real("logistic_max_mw", None, positive)?;
+    let steepness = s.real("logistic_steepness_per_mw", None, positive)?;
+    let midpoint = s.real("logistic_midpoint_mw", None, positive)?;
+    if steepness * midpoint > MAX_LOGISTIC_STEEPNESS_TIMES_MIDPOINT {
+        return Err(s.err(
+            "logistic_steepness_per_mw",
+            steepness.to_string(),
+            format!(
+                "logistic_steepness_per_mw * logistic_midpoint_mw must be <= {MAX_LOGISTIC_STEEPNESS_TIMES_MIDPOINT} (here {midpoint} mW, product {})",
+                steepness * midpoint
+            ),
+        ));
+    }
+    let psi_mw = dbm_to_mw(link.eh_threshold_dbm);
+    if psi_mw >= max_mw {
+        return Err(s.err(
+            "eh_threshold_dbm",
+            link.eh_threshold_dbm.to_string(),
+            format!(
+                "Psi_H = {psi_mw} mW is at or above the logistic harvester's saturation {} = {max_mw} mW: no input ever harvests it",
+                s.full("logistic_max_mw")
+            ),
+        ));
+    }
+    link.logistic_max_mw = Some(max_mw);
+    link.logistic_steepness_per_mw = Some(steepness);
+    link.logistic_midpoint_mw = Some(midpoint);
+    Ok(())
 }
 
 /// The LoS parameters: a preset fixes `a` and `b` (restating them is allowed, contradicting

@@ -43,11 +43,14 @@ pub struct Planning<'m> {
 
 impl<'m> Planning<'m> {
     /// Nominal planning of `mission`: the mean channel. The one place the planners build the
-    /// mission's link model.
+    /// mission's link model: its planning equivalent ([`LinkModel::planning_equivalent`]),
+    /// whose harvester is linear and meets `Psi_H` exactly where the mission's does, so every
+    /// EH constraint a planner writes (affine in the powers) is the mission's. The mission's
+    /// own link model where its harvester is linear.
     pub fn nominal(mission: &'m Mission) -> Planning<'m> {
         Planning {
             mission,
-            link: mission.link_model(),
+            link: mission.link_model().planning_equivalent(),
             gains: Gains::Mean,
         }
     }

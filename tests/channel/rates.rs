@@ -101,7 +101,11 @@ fn connection_eve_and_eh_laws_match_flown_slots() {
                     "{ctx}: EH outage {exact}, flown {emp}"
                 );
                 let q = laws.received_power_quantile_mw(scheme, p_s, p_j, 0.1);
-                let harvest_at_q = link.eh_efficiency * (1.0 - zeta) * (q + link.noise_mw);
+                let eta = link
+                    .harvester
+                    .linear_efficiency()
+                    .expect("linear harvester");
+                let harvest_at_q = eta * (1.0 - zeta) * (q + link.noise_mw);
                 let below = laws.harvest_below(scheme, p_s, p_j, zeta, harvest_at_q);
                 assert!((below - 0.1).abs() < 1e-8, "{ctx}: P(S < q_0.1) = {below}");
                 let emp = share(&flown, |f| f.harvested_mw < harvest_at_q);

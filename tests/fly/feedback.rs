@@ -177,7 +177,11 @@ fn jammed_schemes_match_the_closed_form_over_the_jammer_gain() {
 #[test]
 fn binding_eh_threshold_matches_an_independent_quadrature() {
     let link = link_with_threshold(0.01);
-    let (n0, eta, psi) = (link.noise_mw, link.eh_efficiency, link.eh_threshold_mw);
+    let eta = link
+        .harvester
+        .linear_efficiency()
+        .expect("the paper's harvester is linear");
+    let (n0, psi) = (link.noise_mw, link.eh_threshold_mw);
     let (p_s, c, r): (f64, f64, f64) = (2.0, 0.008, 0.8);
     let laws = SlotLaws {
         link,

@@ -64,7 +64,10 @@ fn harvested_power_and_link_gains_average_to_their_expected_values() {
     for (n, (mean, se)) in means.iter().enumerate() {
         let g_sd = expected_gain(&m, ch.beta0, d.q_s()[n], link.destination);
         let g_jd = expected_gain(&m, ch.beta0, d.q_j()[n], link.destination);
-        let expected = link.eh_efficiency
+        let expected = link
+            .harvester
+            .linear_efficiency()
+            .expect("linear harvester")
             * (1.0 - d.zeta()[n])
             * (d.p_s_mw()[n] * g_sd + d.p_j_mw()[n] * g_jd + link.noise_mw);
         assert!(

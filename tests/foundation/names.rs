@@ -3,7 +3,7 @@
 
 use serde::{de::DeserializeOwned, Serialize};
 use uavsim::channel::ChannelMode;
-use uavsim::mission::{Environment, Method, SmallScale};
+use uavsim::mission::{Environment, HarvesterKind, Method, SmallScale};
 use uavsim::named::Named;
 use uavsim::sweep::spec::{PlotQuantity, Streams};
 use uavsim::Scheme;
@@ -31,6 +31,7 @@ fn command_line_and_file_names_agree() {
     agree::<ChannelMode>();
     agree::<Environment>();
     agree::<SmallScale>();
+    agree::<HarvesterKind>();
     agree::<Streams>();
     agree::<PlotQuantity>();
 }

@@ -44,7 +44,9 @@ fn check_outcome(result: std::thread::Result<Result<Mission, InputError>>, input
             assert!(m.time.slots >= 2 && m.time.slots <= uavsim::mission::MAX_SLOTS);
             assert!(m.geometry.altitude > 0.0 && m.geometry.altitude.is_finite());
             assert!(m.source.peak_power_mw >= m.source.average_power_mw);
-            assert!(m.link.eh_efficiency > 0.0 && m.link.eh_efficiency <= 1.0);
+            if let Some(eta) = m.link.eh_efficiency {
+                assert!(eta > 0.0 && eta <= 1.0);
+            }
             // And what is accepted can be worked on: the check report (baseline and audit of
             // every scheme) does not panic.
             let report = catch_unwind(AssertUnwindSafe(|| uavsim::report::check_report(&m)));

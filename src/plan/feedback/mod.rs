@@ -289,7 +289,7 @@ fn pressure_factors(
     levels: &[f64],
 ) -> Vec<f64> {
     let link = &planning.link;
-    let need = link.eh_threshold_mw / link.eh_efficiency - link.noise_mw;
+    let need = link.eh_power_needed_mw();
     let factors = harvest_factors(model, scheme, &base.design, levels);
     factors
         .into_iter()
