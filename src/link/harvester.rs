@@ -162,9 +162,9 @@ mod tests {
     #[test]
     fn small_steepness_tends_to_the_linear_model() {
         let eta = 0.7;
-        for a in [1e-3, 1e-6] {
-            let b = 14.0;
-            let omega = 1.0 / (1.0 + (a * b as f64).exp());
+        for a in [1e-3_f64, 1e-6] {
+            let b: f64 = 14.0;
+            let omega = 1.0 / (1.0 + (a * b).exp());
             let l = Logistic {
                 max_mw: eta / (a * omega),
                 steepness_per_mw: a,
