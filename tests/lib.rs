@@ -10,5 +10,6 @@ mod hardening;
 mod planner;
 mod record;
 mod reliability;
+mod scenarios;
 mod support;
 mod sweep;

@@ -45,6 +45,7 @@ fn bound_is_at_or_above_every_planner_and_random_designs() {
             "eve closer to D",
             mission(&["geometry.eve_estimate=[1.0, 0.0]"]),
         ),
+        ("nonlinear-eh", nonlinear_eh()),
     ];
     for (k, (name, m)) in missions.iter().enumerate() {
         let upper = bounds(m);
@@ -69,6 +70,12 @@ fn bound_is_at_or_above_every_planner_and_random_designs() {
             }
         }
     }
+}
+
+/// missions/nonlinear-eh.toml: the logistic harvester.
+fn nonlinear_eh() -> Mission {
+    let file = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("missions/nonlinear-eh.toml");
+    Mission::load(Some(&file), &[]).expect("missions/nonlinear-eh.toml loads")
 }
 
 /// A stored plan as a design; WoJ's stored plan has no jammer route (the jammer stays silent),

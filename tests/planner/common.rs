@@ -60,7 +60,8 @@ fn random_powers(rng: &mut ChaCha8Rng, n: usize, average: f64, peak: f64) -> Vec
 /// points (at a random speed up to V_max) and land, random powers within budget and peak, and
 /// zeta a random fraction of its EH-tight value (exactly tight in some slots).
 pub fn random_design(mission: &Mission, scheme: Scheme, rng: &mut ChaCha8Rng) -> Design {
-    let link = mission.link_model();
+    // The planning equivalent: harvest linear in the powers (the mission's own where it is).
+    let link = mission.link_model().planning_equivalent();
     let n = mission.time.slots;
     let g = &mission.geometry;
     for _attempt in 0..1000 {

@@ -5,7 +5,8 @@
 //! plans at the same targets and than the nominal plans flown with feedback at the same
 //! quantile margins.
 
-use super::MISSIONS;
+use super::{nonlinear_eh_mission, MISSIONS};
+use std::path::Path;
 use uavsim::channel::{Channel, ChannelMode};
 use uavsim::link::{RateModel, Scheme};
 use uavsim::mission::{Method, Mission, Override};
@@ -21,11 +22,16 @@ const RUNS: usize = 4000;
 const POINT: f64 = 0.01;
 
 fn mission(sets: &[&str]) -> Mission {
+    mission_of(None, sets)
+}
+
+/// The mission of `file` (`None`: the paper's) with the overrides `sets`.
+fn mission_of(file: Option<&Path>, sets: &[&str]) -> Mission {
     let overrides: Vec<Override> = sets
         .iter()
         .map(|s| Override::parse(s).expect("valid override"))
         .collect();
-    Mission::load(None, &overrides).unwrap_or_else(|e| panic!("mission {sets:?}: {e}"))
+    Mission::load(file, &overrides).unwrap_or_else(|e| panic!("mission {sets:?}: {e}"))
 }
 
 fn plans(m: &Mission) -> Vec<SchemePlan> {
@@ -38,9 +44,13 @@ fn plans(m: &Mission) -> Vec<SchemePlan> {
 /// The plan of `scheme` on the mission of `sets`; where its EH target is refused as
 /// unreachable (exit 2), the plan at the smallest target the refusal names (which is then
 /// met), and that target.
-fn plan_or_smallest(sets: &[String], scheme: Scheme) -> (SchemePlan, Mission, Option<f64>) {
+fn plan_or_smallest(
+    file: Option<&Path>,
+    sets: &[String],
+    scheme: Scheme,
+) -> (SchemePlan, Mission, Option<f64>) {
     let all: Vec<&str> = sets.iter().map(String::as_str).collect();
-    let m = mission(&all);
+    let m = mission_of(file, &all);
     match plan_scheme(&m, scheme, Method::EhAware) {
         Ok(p) => (p, m, None),
         Err(e) => {
@@ -57,7 +67,7 @@ fn plan_or_smallest(sets: &[String], scheme: Scheme) -> (SchemePlan, Mission, Op
                 .collect();
             again.push(format!("planner.eh_outage_max={smallest}"));
             let all: Vec<&str> = again.iter().map(String::as_str).collect();
-            let m = mission(&all);
+            let m = mission_of(file, &all);
             let p = plan_scheme(&m, scheme, Method::EhAware)
                 .unwrap_or_else(|e| panic!("{scheme} at the smallest target {smallest}: {e}"));
             (p, m, Some(smallest))
@@ -91,13 +101,23 @@ fn standard_error(ci95: [f64; 2]) -> f64 {
 /// target (1 point of slack) and every prediction within 1 point of its measurement. Returns
 /// a report line per scheme and the plans.
 fn check_targets(name: &str, sets: &[&str], targets: &[&str]) -> (Vec<String>, Vec<SchemePlan>) {
+    check_targets_of(name, None, sets, targets)
+}
+
+/// [`check_targets`] on the mission file `file` (`None`: the paper mission).
+fn check_targets_of(
+    name: &str,
+    file: Option<&Path>,
+    sets: &[&str],
+    targets: &[&str],
+) -> (Vec<String>, Vec<SchemePlan>) {
     let mut all: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
     all.push("simulation.rates=\"feedback\"".into());
     all.extend(targets.iter().map(|s| s.to_string()));
     let mut lines = Vec::new();
     let mut plans = Vec::new();
     for &scheme in Scheme::all() {
-        let (p, m, smallest) = plan_or_smallest(&all, scheme);
+        let (p, m, smallest) = plan_or_smallest(file, &all, scheme);
         if let Some(v) = smallest {
             lines.push(format!(
                 "{name} {scheme}: the EH target is refused as unreachable; the smallest this planner reaches, {v}, is checked"
@@ -190,6 +210,20 @@ fn feedback_plans_meet_their_targets_and_their_predictions_hold() {
     ];
     report.extend(check_targets("paper-eh10", &[], &eh10).0);
     println!("{}", report.join("\n"));
+}
+
+/// The logistic harvester (missions/nonlinear-eh.toml) flown with feedback at the issue's
+/// targets (secrecy 5 %, EH 25 %): the same checks as on the five missions.
+#[test]
+fn feedback_plans_meet_their_targets_with_a_logistic_harvester() {
+    let targets = [
+        "planner.secrecy_outage_max=0.05",
+        "planner.eh_outage_max=0.25",
+    ];
+    let file = nonlinear_eh_mission();
+    let (lines, plans) = check_targets_of("nonlinear-eh", Some(&file), &[], &targets);
+    assert_eq!(plans.len(), 3);
+    println!("{}", lines.join("\n"));
 }
 
 /// On the paper mission, per scheme, the feedback planner delivers more than (a) the

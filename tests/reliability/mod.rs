@@ -48,11 +48,23 @@ pub fn plan_and_fly(dir: &Path, sets: &[&str], more: &[&str]) -> Output {
 
 /// [`plan_and_fly`] on `threads` rayon threads (`None`: the machine's).
 pub fn plan_and_fly_on(dir: &Path, sets: &[&str], more: &[&str], threads: Option<&str>) -> Output {
+    plan_and_fly_mission(dir, None, sets, more, threads)
+}
+
+/// [`plan_and_fly_on`] of the mission file `mission` (`None`: the embedded paper mission).
+pub fn plan_and_fly_mission(
+    dir: &Path,
+    mission: Option<&Path>,
+    sets: &[&str],
+    more: &[&str],
+    threads: Option<&str>,
+) -> Output {
     let mut cmd = Command::new(env!("CARGO_BIN_EXE_uavsim"));
     if let Some(t) = threads {
         cmd.env("RAYON_NUM_THREADS", t);
     }
     cmd.arg("plan-and-fly");
+    cmd.args(mission);
     for s in sets {
         cmd.args(["--set", s]);
     }
@@ -77,81 +89,114 @@ fn measured(summary_scheme: &Value, key: &str, runs: f64) -> (f64, f64) {
 
 #[test]
 fn targets_are_met_and_predictions_agree_on_five_missions() {
-    let runs: f64 = RUNS.parse().unwrap();
-    let mut checked = 0;
-    for (name, variant) in MISSIONS {
-        let dir = scratch(name);
-        let mut sets: Vec<&str> = variant.to_vec();
-        sets.extend(TARGETS);
-        let mut out = plan_and_fly(&dir, &sets, &["--runs", RUNS]);
-        let mut retried = Vec::new();
-        // An unreachable target is refused (exit 2) naming the key, the target and the
-        // smallest value this planner reaches (per scheme); that value, set as the target, is
-        // then met.
-        while out.status.code() == Some(2) && retried.len() < 3 {
-            let err = String::from_utf8_lossy(&out.stderr).to_string();
-            let (key, smallest) = refusal(&err).unwrap_or_else(|| panic!("{name}: {err}"));
-            sets.retain(|s| !s.starts_with(key.as_str()));
-            retried.push(format!("{key}={smallest}"));
-            let mut again = sets.clone();
-            again.extend(retried.iter().map(String::as_str));
-            out = plan_and_fly(&dir, &again, &["--runs", RUNS]);
-        }
-        let why = String::from_utf8_lossy(&out.stderr);
-        assert!(out.status.success(), "{name} (retried {retried:?}): {why}");
-        let plan = read_json(&dir.join("paper.plan.json"));
-        let summary = read_json(&dir.join("paper.summary.json"));
-        for (p, s) in plan["schemes"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .zip(summary["schemes"].as_array().unwrap())
-        {
-            let scheme = p["scheme"].as_str().unwrap();
-            let rel = &p["reliability"];
-            assert!(rel.is_object(), "{name} {scheme}: no reliability object");
-            for (target_key, predicted_key, measured_key) in [
-                (
-                    "connection_outage_max",
-                    "connection_outage",
-                    "connection_outage_probability",
-                ),
-                (
-                    "secrecy_outage_max",
-                    "secrecy_outage",
-                    "secrecy_outage_probability",
-                ),
-                ("eh_outage_max", "eh_outage", "eh_outage_probability"),
-            ] {
-                let (m, se) = measured(s, measured_key, runs);
-                let predicted = rel[predicted_key].as_f64().unwrap();
-                // Predicted = measured, within 1 point or 3 standard errors.
-                let tol = (0.01f64).max(3.0 * se);
-                assert!(
-                    (predicted - m).abs() <= tol,
-                    "{name} {scheme} {predicted_key}: predicted {predicted:.4}, measured {m:.4} +- {se:.4}"
-                );
-                // The target holds at the 95% upper bound of the measured share (the
-                // secrecy target binds the worst eavesdropper, which bounds the uniform one).
-                let target = rel["targets"][target_key].as_f64().unwrap();
-                let upper = m + 1.96 * se;
-                assert!(
-                    upper <= target,
-                    "{name} {scheme} {measured_key}: 95% upper bound {upper:.4} above the target {target}"
-                );
-                if measured_key == "secrecy_outage_probability" {
-                    let worst = rel["secrecy_outage_worst"].as_f64().unwrap();
-                    assert!(
-                        worst <= target + 1e-12 && worst + 1e-12 >= predicted,
-                        "{name} {scheme}: worst {worst} uniform {predicted}"
-                    );
-                }
-            }
-            checked += 1;
-        }
-        let _ = std::fs::remove_dir_all(&dir);
-    }
+    let checked: usize = MISSIONS
+        .iter()
+        .map(|(name, variant)| check_fixed_rate_targets(name, None, variant))
+        .sum();
     assert_eq!(checked, 15);
+}
+
+/// The mission file of the non-linear harvester, in the repository.
+pub fn nonlinear_eh_mission() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("missions/nonlinear-eh.toml")
+}
+
+/// The logistic harvester (missions/nonlinear-eh.toml) with fixed rates: the same checks as
+/// on the five missions.
+#[test]
+fn targets_are_met_and_predictions_agree_with_a_logistic_harvester() {
+    let file = nonlinear_eh_mission();
+    assert_eq!(
+        check_fixed_rate_targets("nonlinear-eh", Some(&file), &[]),
+        3
+    );
+}
+
+/// `plan-and-fly` of the mission (`file`, else the paper's) with the variant `variant` and the
+/// issue's [`TARGETS`], 4000 runs: every prediction within max(1 point, 3 SE) of its
+/// measurement and every target met at the measurement's 95 % upper bound; an unreachable
+/// target is retried at the smallest value the refusal names. Returns the schemes checked.
+fn check_fixed_rate_targets(name: &str, file: Option<&Path>, variant: &[&str]) -> usize {
+    let runs: f64 = RUNS.parse().unwrap();
+    let dir = scratch(name);
+    let mut sets: Vec<&str> = variant.to_vec();
+    sets.extend(TARGETS);
+    let fly = |sets: &[&str]| plan_and_fly_mission(&dir, file, sets, &["--runs", RUNS], None);
+    let mut out = fly(&sets);
+    let mut retried = Vec::new();
+    // An unreachable target is refused (exit 2) naming the key, the target and the smallest
+    // value this planner reaches (per scheme); that value, set as the target, is then met.
+    while out.status.code() == Some(2) && retried.len() < 3 {
+        let err = String::from_utf8_lossy(&out.stderr).to_string();
+        let (key, smallest) = refusal(&err).unwrap_or_else(|| panic!("{name}: {err}"));
+        sets.retain(|s| !s.starts_with(key.as_str()));
+        retried.push(format!("{key}={smallest}"));
+        let mut again = sets.clone();
+        again.extend(retried.iter().map(String::as_str));
+        out = fly(&again);
+    }
+    let why = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{name} (retried {retried:?}): {why}");
+    let stem = if file.is_some() { name } else { "paper" };
+    let plan = read_json(&dir.join(format!("{stem}.plan.json")));
+    let summary = read_json(&dir.join(format!("{stem}.summary.json")));
+    let mut checked = 0;
+    for (p, s) in plan["schemes"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .zip(summary["schemes"].as_array().unwrap())
+    {
+        check_fixed_rate_scheme(name, p, s, runs);
+        checked += 1;
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+    checked
+}
+
+/// One scheme's predictions (plan file `p`) against its measurements (summary `s`).
+fn check_fixed_rate_scheme(name: &str, p: &Value, s: &Value, runs: f64) {
+    let scheme = p["scheme"].as_str().unwrap();
+    let rel = &p["reliability"];
+    assert!(rel.is_object(), "{name} {scheme}: no reliability object");
+    for (target_key, predicted_key, measured_key) in [
+        (
+            "connection_outage_max",
+            "connection_outage",
+            "connection_outage_probability",
+        ),
+        (
+            "secrecy_outage_max",
+            "secrecy_outage",
+            "secrecy_outage_probability",
+        ),
+        ("eh_outage_max", "eh_outage", "eh_outage_probability"),
+    ] {
+        let (m, se) = measured(s, measured_key, runs);
+        let predicted = rel[predicted_key].as_f64().unwrap();
+        // Predicted = measured, within 1 point or 3 standard errors.
+        let tol = (0.01f64).max(3.0 * se);
+        assert!(
+            (predicted - m).abs() <= tol,
+            "{name} {scheme} {predicted_key}: predicted {predicted:.4}, measured {m:.4} +- {se:.4}"
+        );
+        // The target holds at the 95% upper bound of the measured share (the secrecy target
+        // binds the worst eavesdropper, which bounds the uniform one).
+        let target = rel["targets"][target_key].as_f64().unwrap();
+        let upper = m + 1.96 * se;
+        assert!(
+            upper <= target,
+            "{name} {scheme} {measured_key}: 95% upper bound {upper:.4} above the target {target}"
+        );
+        if measured_key == "secrecy_outage_probability" {
+            let worst = rel["secrecy_outage_worst"].as_f64().unwrap();
+            assert!(
+                worst <= target + 1e-12 && worst + 1e-12 >= predicted,
+                "{name} {scheme}: worst {worst} uniform {predicted}"
+            );
+        }
+    }
+    println!("{name} {scheme}: predictions confirmed");
 }
 
 /// The key and the smallest target of a refusal: "... planner.eh_outage_max = 0.25: ... the
