@@ -51,6 +51,16 @@ fn bound_is_at_or_above_every_planner_and_random_designs() {
         let upper = bounds(m);
         for method in [Method::Baseline, Method::Paper, Method::EhAware] {
             for plan in plan_schemes(m, Scheme::all(), method).unwrap() {
+                // The baseline is not optimised: on nonlinear-eh WoJ's source alone, at its
+                // average power, falls short of EH in some slots. An infeasible design is
+                // no design the bound must lie above; every optimised plan must be feasible.
+                if method == Method::Baseline && !plan.audit.passes(1e-6) {
+                    eprintln!(
+                        "{name} baseline {}: infeasible (violation {:.3e}), not compared",
+                        plan.scheme, plan.audit.max_violation
+                    );
+                    continue;
+                }
                 assert!(plan.audit.passes(1e-6), "{name} {method} {}", plan.scheme);
                 let u = upper.iter().find(|(s, _)| *s == plan.scheme).unwrap().1;
                 assert_below(&format!("{name} {method}"), plan.scheme, u, plan.asr_bps_hz);

@@ -43,7 +43,7 @@ fn letter_logistic(max_mw: f64, a: f64, b: f64, input_mw: f64) -> f64 {
 }
 
 /// With `a` small and `M a Omega = eta` held, the logistic is the linear harvester to first
-/// order in `a P` (the second-order terms cancel: `Phi(P) = eta P (1 + O(a^2 P b))`). At
+/// order in `a P` (the second-order terms cancel: `Phi(P) = eta P (1 + O(a^2 P (P + b)))`). At
 /// `a = 1e-6 /mW` the plans of both planners match the linear harvester's within 1e-6 in ASR
 /// on every scheme; at `a = 1e-1 /mW` (relative change of `Phi` about 2e-3) they
 /// differ, so the comparison can tell.
