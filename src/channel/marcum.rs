@@ -53,6 +53,12 @@ pub(crate) fn miller_start(z: f64) -> usize {
 
 /// Backward recurrence for `Ĩ_k(z)`, `z > 0`: returns `(sum_{k>=1} r^{k-1} Ĩ_k(z), Ĩ_0(z))`.
 fn bessel_series(z: f64, r: f64) -> (f64, f64) {
+    let (tail, i0, _) = bessel_series_with_ratio(z, r);
+    (tail, i0)
+}
+
+/// [`bessel_series`] and the ratio `I_1(z) / I_0(z)` of the same pass.
+fn bessel_series_with_ratio(z: f64, r: f64) -> (f64, f64, f64) {
     let n = miller_start(z);
     let two_over_z = 2.0 / z;
     let (mut j_next, mut j) = (0.0f64, 1.0f64); // J_{k+1}, J_k (proportional to I_{k+1}, I_k)
@@ -71,7 +77,79 @@ fn bessel_series(z: f64, r: f64) -> (f64, f64) {
         }
     }
     norm += j;
-    (horner / norm, j / norm)
+    (horner / norm, j / norm, j_next / j)
+}
+
+/// Nodes of the `ln Ĩ_0` table per unit of `z`.
+const SCALED_I0_NODES_PER_UNIT: f64 = 256.0;
+/// The table covers `[0, SCALED_I0_TABLE_TOP)`; above it the asymptotic series has converged
+/// to below `1e-17` within [`ASYMPTOTIC_MAX_TERMS`] terms (its error is about `e^{-2z}`).
+const SCALED_I0_TABLE_TOP: f64 = 32.0;
+/// Most terms of the asymptotic series of `Ĩ_0` (at `z = 32` it needs about 20).
+const ASYMPTOTIC_MAX_TERMS: usize = 40;
+/// Relative size of the last term kept of the asymptotic series.
+const ASYMPTOTIC_TERM_TOLERANCE: f64 = 1e-18;
+
+/// `ln Ĩ_0(z)` and its derivative `I_1(z) / I_0(z) - 1` at the nodes `z_i = i / 256` of
+/// `[0, 32]`, from the backward recurrence (exact to rounding).
+struct ScaledI0Table {
+    ln: Vec<f64>,
+    slope: Vec<f64>,
+}
+
+fn scaled_i0_table() -> &'static ScaledI0Table {
+    static TABLE: std::sync::OnceLock<ScaledI0Table> = std::sync::OnceLock::new();
+    TABLE.get_or_init(|| {
+        let nodes = (SCALED_I0_TABLE_TOP * SCALED_I0_NODES_PER_UNIT) as usize + 2;
+        let (mut ln, mut slope) = (Vec::with_capacity(nodes), Vec::with_capacity(nodes));
+        ln.push(0.0);
+        slope.push(-1.0);
+        for i in 1..nodes {
+            let z = i as f64 / SCALED_I0_NODES_PER_UNIT;
+            let (_, i0, ratio) = bessel_series_with_ratio(z, 0.0);
+            ln.push(i0.ln());
+            slope.push(ratio - 1.0);
+        }
+        ScaledI0Table { ln, slope }
+    })
+}
+
+/// `ln Ĩ_0(z) = ln(e^{-z} I_0(z))` for `z >= 0`, fast, to an absolute `3e-13` (a relative
+/// `3e-13` on `Ĩ_0`): below `z = 32` by cubic Hermite interpolation of `ln Ĩ_0` between the table's nodes (its error is at most
+/// `h^4 max|f''''| / 384` with `h = 1/256` and `|f''''| <= 3/8`), above it by the asymptotic
+/// series `(2 pi z)^{-1/2} sum_k c_k z^{-k}`, `c_0 = 1`, `c_k = c_{k-1} (2k-1)^2 / (8k)`.
+/// What the densities in the outage integrals use ([`RicianPower::pdf`], in logarithm);
+/// [`marcum_q1`]'s own `Ĩ_0` is exact.
+pub(crate) fn ln_scaled_i0(z: f64) -> f64 {
+    if z < SCALED_I0_TABLE_TOP {
+        let t = scaled_i0_table();
+        let x = z * SCALED_I0_NODES_PER_UNIT;
+        let i = x as usize;
+        let u = x - i as f64;
+        let h = 1.0 / SCALED_I0_NODES_PER_UNIT;
+        let (f0, f1) = (t.ln[i], t.ln[i + 1]);
+        let (d0, d1) = (t.slope[i] * h, t.slope[i + 1] * h);
+        // Hermite basis in u in [0, 1).
+        let u2 = u * u;
+        let u3 = u2 * u;
+        let h00 = 2.0 * u3 - 3.0 * u2 + 1.0;
+        let h10 = u3 - 2.0 * u2 + u;
+        let h01 = 3.0 * u2 - 2.0 * u3;
+        let h11 = u3 - u2;
+        h00 * f0 + h10 * d0 + h01 * f1 + h11 * d1
+    } else {
+        let inv = 1.0 / z;
+        let (mut term, mut sum) = (1.0f64, 1.0f64);
+        for k in 1..=ASYMPTOTIC_MAX_TERMS {
+            let odd = (2 * k - 1) as f64;
+            term *= odd * odd / (8.0 * k as f64) * inv;
+            sum += term;
+            if term < ASYMPTOTIC_TERM_TOLERANCE * sum {
+                break;
+            }
+        }
+        sum.ln() - 0.5 * (2.0 * std::f64::consts::PI * z).ln()
+    }
 }
 
 /// The Marcum Q-function `Q_1(a, b)` and its complement, for `a, b >= 0`.
@@ -172,6 +250,18 @@ impl RicianPower {
         }
     }
 
+    /// The density at `u >= 0` alone, `(K+1) e^{-(a-b)^2/2} Ĩ_0(ab)` with the fast
+    /// [`scaled_i0`] (relative error below `1e-12`): what the outage integrals' integrands use,
+    /// about ten times cheaper than [`RicianPower::at`], whose Marcum call they do not need.
+    pub fn pdf(&self, u: f64) -> f64 {
+        if u <= 0.0 {
+            return self.at(u).pdf;
+        }
+        let b = (self.two_k_plus_1 * u).sqrt();
+        let exponent = -0.5 * (self.a - b) * (self.a - b) + ln_scaled_i0(self.a * b);
+        0.5 * self.two_k_plus_1 * exponent.exp()
+    }
+
     /// A power above which the probability is below `e^-40` (`4e-18`), from the bound
     /// `Q_1(a, b) <= exp(-(b-a)^2/2)`, `b >= a`.
     pub fn upper_limit(&self) -> f64 {
@@ -201,6 +291,43 @@ mod tests {
         for a in [0.3f64, 1.0, 4.0, 30.0] {
             let m = marcum_q1(a, a);
             assert!((m.q - 0.5 * (1.0 + m.scaled_i0)).abs() < 1e-14, "a = {a}");
+        }
+    }
+
+    #[test]
+    fn fast_scaled_i0_is_the_recurrences_to_a_relative_3e_13() {
+        let mut worst: f64 = 0.0;
+        // Nodes, midpoints and irrational points of the table, and the asymptotic range.
+        let mut zs: Vec<f64> = (1..40_000)
+            .map(|i| i as f64 * 0.000_817 * std::f64::consts::E)
+            .collect();
+        zs.extend([1e-9, 1e-4, 0.5, 31.999, 32.0, 32.001, 40.0, 100.0, 1e3, 1e5]);
+        for z in zs {
+            let (_, exact, _) = bessel_series_with_ratio(z, 0.0);
+            let fast = ln_scaled_i0(z).exp();
+            let rel = (fast - exact).abs() / exact;
+            worst = worst.max(rel);
+            assert!(
+                rel <= 3e-13,
+                "z = {z}: {fast} vs {exact} (relative {rel:e})"
+            );
+        }
+        println!("worst relative error {worst:e}");
+        assert!(worst > 0.0, "the fast form is not the recurrence itself");
+    }
+
+    #[test]
+    fn fast_density_is_the_marcum_calls() {
+        for k in [0.5, 10.0, 100.0] {
+            let r = RicianPower::new(k);
+            for i in 0..2000 {
+                let u = i as f64 * r.upper_limit() / 2000.0;
+                let (fast, exact) = (r.pdf(u), r.at(u).pdf);
+                assert!(
+                    (fast - exact).abs() <= 1e-12 * exact.max(1e-300),
+                    "K = {k}, u = {u}: {fast} vs {exact}"
+                );
+            }
         }
     }
 

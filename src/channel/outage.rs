@@ -124,6 +124,16 @@ impl Component {
         }
     }
 
+    /// The density of the unit law at `u` alone: what the integrands need. The Rician's is
+    /// the fast form ([`RicianPower::pdf`], relative error below 1e-12, far under the
+    /// integrals' tolerances), without the Marcum call of [`Component::unit_at`].
+    pub(crate) fn unit_pdf(&self, u: f64) -> f64 {
+        match self.shape {
+            Shape::Rician(r) => r.pdf(u),
+            _ => self.unit_at(u).pdf,
+        }
+    }
+
     /// CDF, survival function and density of the gain at `x` (density per unit gain).
     fn at(&self, x: f64) -> PointLaw {
         let l = self.unit_at(x / self.scale);
@@ -438,7 +448,7 @@ fn pair_integral(x: &Component, y: &Component, a: f64, b: f64, side: Side) -> f6
                 l.cdf
             }
         };
-        px * y.unit_at(u).pdf
+        px * y.unit_pdf(u)
     };
     let mut value = integrate(integrand, &breaks, INTEGRAL_TOLERANCE).value;
     if side == Side::Above && u_end < u_top {

@@ -277,7 +277,7 @@ fn component_integral(
     }
     breaks.sort_by(f64::total_cmp);
     breaks.dedup();
-    let integrand = |u: f64| g(c.scale * u) * c.unit_at(u).pdf;
+    let integrand = |u: f64| g(c.scale * u) * c.unit_pdf(u);
     integrate(integrand, &breaks, FEEDBACK_TOLERANCE).value
 }
 
