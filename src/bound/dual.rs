@@ -130,6 +130,52 @@ impl SchemeProblem {
                 model.solve(sets, prices, options, seed)
             })
             .collect();
+        self.assemble(prices, inner)
+    }
+
+    /// Solve again, with `options`, every inner problem of `value` that stopped at its cell cap,
+    /// each from its best point, keeping per problem the lower of its two bounds (both valid),
+    /// and reassemble `value`. Returns how many problems were solved again.
+    pub(crate) fn refine_capped(&self, value: &mut DualValue, options: &InnerOptions) -> usize {
+        let model = self.slot_model();
+        let capped: Vec<usize> = (0..value.inner.len())
+            .filter(|&k| !value.inner[k].converged)
+            .collect();
+        let again: Vec<InnerSolution> = capped
+            .par_iter()
+            .map(|&k| {
+                let seed: Vec<SlotPoint> = value.inner[k].best.into_iter().collect();
+                model.solve(&self.groups[k].0, value.prices, options, &seed)
+            })
+            .collect();
+        let mut inner = std::mem::take(&mut value.inner);
+        for (&k, solution) in capped.iter().zip(again) {
+            if solution.upper_bps_hz <= inner[k].upper_bps_hz {
+                inner[k] = solution;
+            }
+        }
+        *value = self.assemble(value.prices, inner);
+        capped.len()
+    }
+
+    /// The mean over slots of the capped inner problems' excess of their bound over their best
+    /// point found (bits/s/Hz): how much of `value`'s bound is owed to the cell cap at most.
+    pub fn capped_cost(&self, value: &DualValue) -> f64 {
+        let excess: f64 = self
+            .groups
+            .iter()
+            .zip(&value.inner)
+            .filter(|(_, s)| !s.converged)
+            .map(|((_, members), s)| {
+                let found = s.best.map_or(f64::NEG_INFINITY, |b| b.value(value.prices));
+                members.len() as f64 * (s.upper_bps_hz - found).max(0.0)
+            })
+            .sum();
+        excess / self.slots as f64
+    }
+
+    /// The dual value at `prices` from one inner solution per group.
+    fn assemble(&self, prices: Prices, inner: Vec<InnerSolution>) -> DualValue {
         let n = self.slots as f64;
         let mut upper = 0.0;
         let mut estimate = 0.0;

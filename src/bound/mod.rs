@@ -36,7 +36,9 @@ use std::time::Instant;
 /// The default search: coarse evaluations (10 000 cells per inner problem) refine the prices,
 /// one final evaluation (250 000 cells per inner problem) gives the bound. An inner problem
 /// stops early once its bound is within 1e-3 (coarse) or 1e-4 (final), relative and absolute,
-/// of its best point.
+/// of its best point. Where the final evaluation's capped problems cost more than
+/// [`REFINE_ABOVE_COST_SHARE`] of the bound, they are solved again with
+/// [`REFINED_MAX_CELLS`] cells each (docs/bound.md, "The cell cap").
 pub fn default_options() -> SearchOptions {
     SearchOptions {
         coarse: InnerOptions {
@@ -51,8 +53,18 @@ pub fn default_options() -> SearchOptions {
         },
         max_coarse: 8,
         price_tolerance: 1e-3,
+        refine: Some(prices::Refinement {
+            cost_share_above: REFINE_ABOVE_COST_SHARE,
+            max_cells: REFINED_MAX_CELLS,
+        }),
     }
 }
+
+/// The share of the bound above which the cell cap's cost earns a second pass.
+pub const REFINE_ABOVE_COST_SHARE: f64 = 0.02;
+/// The second pass's cell cap per inner problem (four times the first's: the cap's cost falls
+/// about as the square root of the cells).
+pub const REFINED_MAX_CELLS: usize = 1_000_000;
 
 /// One scheme's certified bound, as `uavsim bound` prints and writes it.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -74,8 +86,11 @@ pub struct SchemeBound {
     /// Inner problems of the final evaluation that stopped at the cell cap (their bound is
     /// valid but looser than the tolerance).
     pub(crate) capped_inner_problems: usize,
-    /// The cell cap of the final evaluation (cells per inner problem).
+    /// The cell cap of the final evaluation (cells per inner problem): the second pass's where
+    /// it ran.
     pub(crate) cell_cap: usize,
+    /// Inner problems the second pass solved again with more cells (0: it did not run).
+    pub(crate) refined_inner_problems: usize,
     /// What the capped inner problems add to the bound at most: the mean over slots of their
     /// bound's excess over their best point found (bits/s/Hz). Solving them exactly could lower
     /// the bound by this much, never more.
@@ -98,8 +113,12 @@ pub fn scheme_bound(planning: &Planning, scheme: Scheme, options: &SearchOptions
         evaluations: result.evaluations,
         inner_problems: problem.groups.len(),
         capped_inner_problems: best.inner.iter().filter(|s| !s.converged).count(),
-        cell_cap: options.fine.max_cells,
-        capped_cost_bps_hz: capped_cost(&problem, best),
+        cell_cap: match options.refine {
+            Some(r) if result.refined > 0 => r.max_cells,
+            _ => options.fine.max_cells,
+        },
+        refined_inner_problems: result.refined,
+        capped_cost_bps_hz: problem.capped_cost(best),
         seconds: started.elapsed().as_secs_f64(),
     }
 }
@@ -112,20 +131,4 @@ pub fn gap(upper_bps_hz: f64, plan_bps_hz: f64) -> f64 {
     } else {
         0.0
     }
-}
-
-/// The mean over slots of the capped inner problems' excess of their bound over their best
-/// point found (bits/s/Hz): how much of `value`'s bound is owed to the cell cap at most.
-fn capped_cost(problem: &dual::SchemeProblem, value: &dual::DualValue) -> f64 {
-    let excess: f64 = problem
-        .groups
-        .iter()
-        .zip(&value.inner)
-        .filter(|(_, s)| !s.converged)
-        .map(|((_, members), s)| {
-            let found = s.best.map_or(f64::NEG_INFINITY, |b| b.value(value.prices));
-            members.len() as f64 * (s.upper_bps_hz - found).max(0.0)
-        })
-        .sum();
-    excess / problem.slots as f64
 }

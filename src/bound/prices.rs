@@ -38,13 +38,29 @@ pub struct SearchOptions {
     pub max_coarse: usize,
     /// Stop refining when the price moves by less than this (relative to `1 + |lambda|`).
     pub price_tolerance: f64,
+    /// A second pass over the final evaluation's capped inner problems, where they cost the
+    /// bound too much (`None`: no second pass).
+    pub refine: Option<Refinement>,
 }
 
-/// The result of the search: the evaluation with the lowest bound, and how many were made.
+/// The second pass of the final evaluation: the budget spent where the gap is. When the inner
+/// problems that stopped at the cell cap make up more than `cost_share_above` of the bound
+/// (their bound's excess over their best point, [`SchemeProblem::capped_cost`]), each of them
+/// is solved again with `max_cells` cells, from its best point, and keeps the lower of its two
+/// bounds (both are valid).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Refinement {
+    pub cost_share_above: f64,
+    pub max_cells: usize,
+}
+
+/// The result of the search: the evaluation with the lowest bound, how many were made, and
+/// how many inner problems the second pass solved again (0 when it did not run).
 #[derive(Debug, Clone, PartialEq)]
 pub struct SearchResult {
     pub best: DualValue,
     pub evaluations: usize,
+    pub refined: usize,
 }
 
 /// The lower model of the dual: per group, the points met so far, reduced to those that no
@@ -209,10 +225,26 @@ pub fn search(problem: &SchemeProblem, options: &SearchOptions) -> SearchResult 
         }
     }
     let prices = model.minimiser();
-    let fine = problem.evaluate(prices, &options.fine, &starts(&model, prices));
+    let mut fine = problem.evaluate(prices, &options.fine, &starts(&model, prices));
     evaluations += 1;
+    let mut refined = 0;
+    if let Some(r) = options.refine {
+        if problem.capped_cost(&fine) > r.cost_share_above * fine.upper_bps_hz {
+            let again = InnerOptions {
+                max_cells: r.max_cells,
+                ..options.fine
+            };
+            refined = problem.refine_capped(&mut fine, &again);
+        }
+    }
     if fine.upper_bps_hz < best.upper_bps_hz {
         best = fine;
+    } else {
+        refined = 0;
     }
-    SearchResult { best, evaluations }
+    SearchResult {
+        best,
+        evaluations,
+        refined,
+    }
 }

@@ -28,8 +28,10 @@ pub struct BoundRow {
     pub evaluations: usize,
     pub(crate) inner_problems: usize,
     pub(crate) capped_inner_problems: usize,
-    /// The cell cap per inner problem of the final evaluation.
+    /// The cell cap per inner problem of the final evaluation (the second pass's where it ran).
     pub(crate) cell_cap: usize,
+    /// Inner problems solved again in the second pass (0: it did not run).
+    pub(crate) refined_inner_problems: usize,
     /// What the capped inner problems add to the bound at most (bits/s/Hz).
     pub(crate) capped_cost_bps_hz: f64,
 }
@@ -58,6 +60,7 @@ impl BoundRow {
             inner_problems: bound.inner_problems,
             capped_inner_problems: bound.capped_inner_problems,
             cell_cap: bound.cell_cap,
+            refined_inner_problems: bound.refined_inner_problems,
             capped_cost_bps_hz: bound.capped_cost_bps_hz,
         }
     }
@@ -71,10 +74,21 @@ impl BoundRow {
         } else {
             0.0
         };
+        let second = if self.refined_inner_problems > 0 {
+            format!(
+                " (a second pass gave {} of them {} cells each, since at the first pass's cap \
+                 they cost more than {:.0} % of the bound)",
+                self.refined_inner_problems,
+                self.cell_cap,
+                100.0 * super::REFINE_ABOVE_COST_SHARE
+            )
+        } else {
+            String::new()
+        };
         format!(
             "{:<7} note: {} of {} slot problems used up their budget of {} search cells before \
-             reaching the tolerance. The bound is still valid; those slots make it at most \
-             {:.4} bits/s/Hz ({:.2} % of the bound) higher than solving them exactly could.",
+             reaching the tolerance{second}. The bound is still valid; those slots make it at \
+             most {:.4} bits/s/Hz ({:.2} % of the bound) higher than solving them exactly could.",
             self.scheme,
             self.capped_inner_problems,
             self.inner_problems,

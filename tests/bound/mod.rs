@@ -27,6 +27,7 @@ pub fn light_options() -> SearchOptions {
         },
         max_coarse: 4,
         price_tolerance: 1e-3,
+        refine: None,
     }
 }
 
