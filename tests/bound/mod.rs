@@ -4,6 +4,7 @@
 //! extreme distances are never beaten by dense sampling.
 
 use crate::planner::common;
+mod gaps;
 mod grid;
 mod inner;
 mod plans;

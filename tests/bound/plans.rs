@@ -176,3 +176,48 @@ fn bound_is_the_same_on_one_and_two_threads() {
     };
     assert_eq!(on(1), on(2));
 }
+
+/// The second pass (capped inner problems solved again with more cells): with a first pass
+/// small enough to cap nearly every slot and a pass forced on, the bound falls, stays at or
+/// above GJT's eh-aware plan, and the second pass reports what it re-solved.
+#[test]
+fn second_pass_tightens_the_bound_and_stays_above_the_plan() {
+    let m = mission(&["time.slots=30", "geometry.eve_estimate=[0.8, 0.0]"]);
+    let planning = uavsim::plan::Planning::nominal(&m);
+    let mut first_only = light_options();
+    first_only.fine.max_cells = 2_000;
+    let with_second = uavsim::bound::prices::SearchOptions {
+        refine: Some(uavsim::bound::prices::Refinement {
+            cost_share_above: 0.0,
+            max_cells: 20_000,
+        }),
+        ..first_only
+    };
+    let plan = plan_schemes(&m, &[Scheme::Gjt], Method::EhAware)
+        .unwrap()
+        .remove(0);
+    let one = scheme_bound(&planning, Scheme::Gjt, &first_only);
+    let two = scheme_bound(&planning, Scheme::Gjt, &with_second);
+    eprintln!(
+        "GJT, N = 30, E at [0.8, 0]: plan {:.5}, first pass {:.5}, with the second {:.5}",
+        plan.asr_bps_hz, one.upper_bound_bps_hz, two.upper_bound_bps_hz
+    );
+    assert!(
+        two.upper_bound_bps_hz < one.upper_bound_bps_hz,
+        "the second pass did not tighten: {} vs {}",
+        two.upper_bound_bps_hz,
+        one.upper_bound_bps_hz
+    );
+    assert_below(
+        "second pass",
+        Scheme::Gjt,
+        two.upper_bound_bps_hz,
+        plan.asr_bps_hz,
+    );
+    let row = uavsim::bound::report::BoundRow::new(&two, &plan);
+    assert!(
+        row.cap_note().contains("a second pass gave"),
+        "{}",
+        row.cap_note()
+    );
+}
