@@ -251,7 +251,7 @@ impl RicianPower {
     }
 
     /// The density at `u >= 0` alone, `(K+1) e^{-(a-b)^2/2} Ĩ_0(ab)` with the fast
-    /// [`scaled_i0`] (relative error below `1e-12`): what the outage integrals' integrands use,
+    /// `ln_scaled_i0` (relative error below `1e-12`): what the outage integrals' integrands use,
     /// about ten times cheaper than [`RicianPower::at`], whose Marcum call they do not need.
     pub fn pdf(&self, u: f64) -> f64 {
         if u <= 0.0 {

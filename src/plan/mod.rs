@@ -28,6 +28,7 @@ pub mod baseline;
 pub(crate) mod ceiling;
 pub mod context;
 pub mod eh_aware;
+pub mod eh_floor;
 pub(crate) mod executor;
 pub mod feedback;
 pub mod paper;

@@ -537,12 +537,22 @@ pub(super) fn eh_refusal(
 ) -> Infeasible {
     let t = &planning.mission.planner.targets;
     let smallest = ((smallest_share / (1.0 - t.outage_margin) * 1e4).ceil() / 1e4).min(1.0);
+    let model = OutageModel::new(planning.mission, &planning.link, ChannelMode::Stochastic);
+    let floor = super::eh_floor::eh_outage_floor(planning.mission, &model, scheme);
+    let physics = match t.eh_outage_max {
+        Some(target) if floor > target => format!(
+            "no plan can: even at peak power in every slot, each UAV at its reachable point nearest D, the EH outage is at least {floor:.4}"
+        ),
+        _ => format!(
+            "the floor under every plan, at peak power in every slot with each UAV at its reachable point nearest D, is {floor:.4}: a better plan may exist"
+        ),
+    };
     let at = InputError::new(
         planning.mission.origin(),
         "planner.eh_outage_max",
         t.eh_outage_max.map(|x| x.to_string()).unwrap_or_default(),
         format!(
-            "{scheme} cannot reach this EH outage on this mission: the smallest target this planner reaches is {smallest} ({why}, and the {} margin)",
+            "{scheme} cannot reach this EH outage on this mission: the smallest target this planner reaches is {smallest} ({why}, and the {} margin); {physics}",
             t.outage_margin
         ),
     );

@@ -8,6 +8,7 @@
 mod baseline;
 mod ceilings;
 mod feedback;
+mod floor;
 mod nominal;
 
 use serde_json::Value;
