@@ -17,26 +17,32 @@
 //! The average over the slots bounds the plan's EH outage share from below, in fixed-rate and
 //! in feedback mode alike.
 
+use super::context::Planning;
 use crate::channel::outage::{GainLaw, OutageModel, SlotLaws};
+use crate::channel::ChannelMode;
 use crate::geom::Vec2;
 use crate::link::Scheme;
-use crate::mission::{Mission, Uav};
+use crate::mission::Uav;
 
 /// The floor under the EH outage share `(1/N) sum_n P(E_H[n] < Psi_H)` of every feasible plan
-/// of `scheme` on `mission` (see the module docs), with the outage laws of `model`.
-pub fn eh_outage_floor(mission: &Mission, model: &OutageModel, scheme: Scheme) -> f64 {
+/// of `scheme` on the planning's mission (see the module docs), with the simulator's
+/// stochastic channel.
+pub fn eh_outage_floor(planning: &Planning, scheme: Scheme) -> f64 {
+    let mission = planning.mission;
+    let model = OutageModel::new(mission, &planning.link, ChannelMode::Stochastic);
     let n = mission.time.slots;
     let total: f64 = (0..n)
-        .map(|slot| slot_floor(mission, model, scheme, slot))
+        .map(|slot| slot_floor(planning, &model, scheme, slot))
         .sum();
     total / n as f64
 }
 
 /// Slot `slot`'s floor: the least over the LoS-weight box's corners of the EH outage at peak
 /// powers, zeta = 0, with each link's scales at its nearest reachable distance.
-fn slot_floor(mission: &Mission, model: &OutageModel, scheme: Scheme, slot: usize) -> f64 {
-    let source = reach(mission, &mission.source, slot);
-    let jammer = reach(mission, &mission.jammer, slot);
+fn slot_floor(planning: &Planning, model: &OutageModel, scheme: Scheme, slot: usize) -> f64 {
+    let mission = planning.mission;
+    let source = reach(planning, &mission.source, slot);
+    let jammer = reach(planning, &mission.jammer, slot);
     let corners = |(lo, hi): (f64, f64)| {
         let ch = &model.channel;
         let (near, far) = (
@@ -45,6 +51,11 @@ fn slot_floor(mission: &Mission, model: &OutageModel, scheme: Scheme, slot: usiz
         );
         [ch.los_probability_at(near), ch.los_probability_at(far)].map(|w| (near, w))
     };
+    let p_j = if scheme.has_jammer() {
+        mission.jammer.peak_power_mw
+    } else {
+        0.0
+    };
     let mut floor = f64::INFINITY;
     for (d2_s, w_s) in corners(source) {
         for (d2_j, w_j) in corners(jammer) {
@@ -52,11 +63,6 @@ fn slot_floor(mission: &Mission, model: &OutageModel, scheme: Scheme, slot: usiz
                 link: model.link,
                 source_destination: GainLaw::with_los_weight(&model.channel, d2_s, w_s),
                 jammer_destination: GainLaw::with_los_weight(&model.channel, d2_j, w_j),
-            };
-            let p_j = if scheme.has_jammer() {
-                mission.jammer.peak_power_mw
-            } else {
-                0.0
             };
             let outage = laws.eh_outage(scheme, mission.source.peak_power_mw, p_j, 0.0);
             floor = floor.min(outage);
@@ -67,7 +73,8 @@ fn slot_floor(mission: &Mission, model: &OutageModel, scheme: Scheme, slot: usiz
 
 /// The horizontal distances to D between which `uav` can be in slot `slot` (0-based): a lower
 /// bound of the nearest and an upper bound of the farthest (see the module docs).
-fn reach(mission: &Mission, uav: &Uav, slot: usize) -> (f64, f64) {
+fn reach(planning: &Planning, uav: &Uav, slot: usize) -> (f64, f64) {
+    let mission = planning.mission;
     let g = &mission.geometry;
     let step = mission.step();
     let n = mission.time.slots;

@@ -537,8 +537,7 @@ pub(super) fn eh_refusal(
 ) -> Infeasible {
     let t = &planning.mission.planner.targets;
     let smallest = ((smallest_share / (1.0 - t.outage_margin) * 1e4).ceil() / 1e4).min(1.0);
-    let model = OutageModel::new(planning.mission, &planning.link, ChannelMode::Stochastic);
-    let floor = super::eh_floor::eh_outage_floor(planning.mission, &model, scheme);
+    let floor = super::eh_floor::eh_outage_floor(planning, scheme);
     let physics = match t.eh_outage_max {
         Some(target) if floor > target => format!(
             "no plan can: even at peak power in every slot, each UAV at its reachable point nearest D, the EH outage is at least {floor:.4}"

@@ -38,7 +38,7 @@ fn the_floor_is_under_every_designs_eh_outage() {
         let link = Planning::nominal(m).link;
         let model = OutageModel::new(m, &link, ChannelMode::Stochastic);
         for &scheme in Scheme::all() {
-            let floor = eh_outage_floor(m, &model, scheme);
+            let floor = eh_outage_floor(&Planning::nominal(m), scheme);
             assert!(floor > 0.0, "{name} {scheme}: floor {floor}");
             let mut designs: Vec<(String, Design)> = [Method::Baseline, Method::EhAware]
                 .iter()
@@ -81,10 +81,8 @@ fn an_eh_refusal_says_whether_any_plan_could_meet_the_target() {
         "planner.secrecy_outage_max=0.05",
         "planner.eh_outage_max=0.10",
     ]);
-    let link = Planning::nominal(&m).link;
-    let model = OutageModel::new(&m, &link, ChannelMode::Stochastic);
     for (scheme, impossible) in [(Scheme::Woj, true), (Scheme::Gjt, false)] {
-        let floor = eh_outage_floor(&m, &model, scheme);
+        let floor = eh_outage_floor(&Planning::nominal(&m), scheme);
         let e = uavsim::plan::plan_scheme(&m, scheme, Method::EhAware).expect_err("refused");
         let reached = match &e {
             uavsim::error::Error::Infeasible(i) => i.reachable.expect("the smallest target"),
