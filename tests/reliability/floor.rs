@@ -72,8 +72,8 @@ fn the_floor_is_under_every_designs_eh_outage() {
 }
 
 /// The paper mission flown with feedback at EH 10 %: WoJ's refusal says no plan can reach it
-/// (its floor is above 10 %), GJT's that a better plan may (its floor is below); both floors
-/// are under the smallest target the planner reaches.
+/// (its floor is above 10 %, and under the smallest target the planner reaches); GJT meets it
+/// (with the baseline candidate), at an EH outage at or above its floor.
 #[test]
 fn an_eh_refusal_says_whether_any_plan_could_meet_the_target() {
     let m = mission(&[
@@ -81,25 +81,33 @@ fn an_eh_refusal_says_whether_any_plan_could_meet_the_target() {
         "planner.secrecy_outage_max=0.05",
         "planner.eh_outage_max=0.10",
     ]);
-    for (scheme, impossible) in [(Scheme::Woj, true), (Scheme::Gjt, false)] {
-        let floor = eh_outage_floor(&Planning::nominal(&m), scheme);
-        let e = uavsim::plan::plan_scheme(&m, scheme, Method::EhAware).expect_err("refused");
-        let reached = match &e {
-            uavsim::error::Error::Infeasible(i) => i.reachable.expect("the smallest target"),
-            other => panic!("{scheme}: {other}"),
-        };
-        let text = e.to_string();
-        println!("{scheme}: floor {floor:.4}, reached {reached}: {text}");
-        assert!(
-            floor <= reached,
-            "{scheme}: floor {floor} above the reached {reached}"
-        );
-        assert_eq!(floor > 0.10, impossible, "{scheme}: floor {floor}");
-        let says = if impossible {
-            format!("no plan can: even at peak power in every slot, each UAV at its reachable point nearest D, the EH outage is at least {floor:.4}")
-        } else {
-            format!("is {floor:.4}: a better plan may exist")
-        };
-        assert!(text.contains(&says), "{scheme}: {text}");
-    }
+    let planning = Planning::nominal(&m);
+    let woj_floor = eh_outage_floor(&planning, Scheme::Woj);
+    let e = uavsim::plan::plan_scheme(&m, Scheme::Woj, Method::EhAware).expect_err("refused");
+    let reached = match &e {
+        uavsim::error::Error::Infeasible(i) => i.reachable.expect("the smallest target"),
+        other => panic!("WoJ: {other}"),
+    };
+    let text = e.to_string();
+    println!("WoJ: floor {woj_floor:.4}, reached {reached}: {text}");
+    assert!(
+        woj_floor > 0.10 && woj_floor <= reached,
+        "WoJ: floor {woj_floor}, reached {reached}"
+    );
+    let says = format!("no plan can: even at peak power in every slot, each UAV at its reachable point nearest D, the EH outage is at least {woj_floor:.4}");
+    assert!(text.contains(&says), "WoJ: {text}");
+
+    let gjt_floor = eh_outage_floor(&planning, Scheme::Gjt);
+    let plan =
+        uavsim::plan::plan_scheme(&m, Scheme::Gjt, Method::EhAware).expect("GJT meets EH 10 %");
+    let r = plan.reliability.expect("a plan with targets");
+    println!(
+        "GJT: floor {gjt_floor:.4}, planned EH outage {:.4} ({})",
+        r.eh_outage, r.candidate
+    );
+    assert!(
+        gjt_floor <= r.eh_outage && r.eh_outage <= 0.10,
+        "GJT: floor {gjt_floor}, plan {}",
+        r.eh_outage
+    );
 }

@@ -26,11 +26,18 @@
 //! 3. `eh-target`, only where `D0` misses the EH target: rounds of the same climb towards the
 //!    target share, each from the last, the share planned for lowered by the last round's miss
 //!    (`EH_ROUNDS` at most).
+//! 4. `baseline` and `baseline-climbed`, only where `D0` misses the EH target: the baseline
+//!    design (both UAVs straight to D, hovering, straight to the landing site, at their average
+//!    powers; docs/model.md section 6), where it is feasible, and its climb towards the target
+//!    share. Its routes spend the most slots near D, which is what the EH outage needs most
+//!    (the EH floor of docs/outage.md, section 10, takes the same nearest points): on the
+//!    paper mission GJT's baseline has an EH outage of 0.052 under feedback, where `D0`'s
+//!    climbs stop at 0.13.
 //!
 //! The plan is the candidate that meets the EH target and delivers most (`D0` on a tie). When
-//! none meets it, the target is refused (exit 2) with the smallest share the `nominal` and
-//! `eh-pressed` candidates reach (they do not depend on the target, so that value, set as the
-//! target, is met).
+//! none meets it, the target is refused (exit 2) with the smallest share the `nominal`,
+//! `eh-pressed` and `baseline` candidates reach (they do not depend on the target, so that
+//! value, set as the target, is met).
 
 pub(crate) mod margins;
 pub mod predict;
@@ -60,6 +67,8 @@ use std::time::Instant;
 const NOMINAL: &str = "nominal";
 const EH_PRESSED: &str = "eh-pressed";
 const EH_TARGET: &str = "eh-target";
+const BASELINE: &str = "baseline";
+const BASELINE_CLIMBED: &str = "baseline-climbed";
 /// Rounds of `D1` at most when it misses the EH share (module docs, step 3).
 const EH_ROUNDS: usize = 3;
 /// The `eh-pressed` candidate is planned at this share of D0's EH outage.
@@ -158,10 +167,10 @@ pub(crate) fn plan(nominal: &Planning, scheme: Scheme) -> crate::error::Result<S
         // shown, set as the target, is met.
         let reached = candidates
             .iter()
-            .filter(|(name, _)| *name != EH_TARGET)
+            .filter(|(name, _)| *name != EH_TARGET && *name != BASELINE_CLIMBED)
             .map(|(_, c)| c.chosen.eh_outage)
             .fold(f64::INFINITY, f64::min);
-        let why = "with feedback, where a slot's EH outage is P(eta C < Psi_H) whatever zeta D sets; the share of the nominal plan and of the nominal plan pressed below it";
+        let why = "with feedback, where a slot's EH outage is P(eta C < Psi_H) whatever zeta D sets; the share of the nominal plan, of the nominal plan pressed below it and of the baseline";
         return Err(eh_refusal(nominal, scheme, reached, why).into());
     };
     let baseline = &candidates[0].1.at_quantile;
@@ -243,6 +252,42 @@ fn climb_candidates(
         share *= target / reached;
     }
     out.extend(base.map(|b| (EH_TARGET, b)));
+    out.extend(baseline_candidates(
+        nominal, model, scheme, c0, policy, target,
+    )?);
+    Ok(out)
+}
+
+/// Where `D0` misses the EH target `target`: the baseline design, where it is feasible, and
+/// its climb towards the target share (module docs, candidates 4).
+fn baseline_candidates(
+    nominal: &Planning,
+    model: &OutageModel,
+    scheme: Scheme,
+    c0: &Candidate,
+    policy: EhOutagePolicy,
+    target: f64,
+) -> crate::error::Result<Vec<Named>> {
+    let (design, run) = super::baseline_run(nominal, scheme, Instant::now());
+    if !nominal
+        .audit(scheme, &design)
+        .passes(super::AUDIT_TOLERANCE)
+    {
+        return Ok(Vec::new());
+    }
+    let n = design.slots();
+    let cap = Levels::of(&nominal.mission.planner.targets).secrecy;
+    let start = Candidate::new(model, scheme, design, cap, policy, run);
+    let climbed = climb_once(
+        nominal,
+        model,
+        scheme,
+        (&start, c0),
+        vec![target; n],
+        policy,
+    )?;
+    let mut out = vec![(BASELINE, start)];
+    out.extend(climbed.map(|c| (BASELINE_CLIMBED, c)));
     Ok(out)
 }
 
