@@ -504,8 +504,7 @@ impl LinkModel {
         h_sd: f64,
         h_jd: f64,
     ) -> f64 {
-        let jam = if scheme.has_jammer() { p_j * h_jd } else { 0.0 };
-        let received = p_s * h_sd + jam + self.noise_mw;
+        let received = self.received_sum(scheme, p_s, p_j, h_sd, h_jd);
         match self.harvester {
             Harvester::Linear { efficiency } => efficiency * (1.0 - zeta) * received,
             Harvester::Logistic(l) => l.output_mw((1.0 - zeta) * received),
@@ -662,11 +661,15 @@ impl LinkModel {
             Harvester::Linear { efficiency } => {
                 self.harvested_from_gains(scheme, p_s, p_j, 0.0, h_sd, h_jd) / efficiency
             }
-            Harvester::Logistic(_) => {
-                let jam = if scheme.has_jammer() { p_j * h_jd } else { 0.0 };
-                p_s * h_sd + jam + self.noise_mw
-            }
+            Harvester::Logistic(_) => self.received_sum(scheme, p_s, p_j, h_sd, h_jd),
         }
+    }
+
+    /// `P_S h_SD + P_J h_JD + N0` (the jammer's term where it transmits), as both forms above
+    /// add it.
+    fn received_sum(&self, scheme: Scheme, p_s: f64, p_j: f64, h_sd: f64, h_jd: f64) -> f64 {
+        let jam = if scheme.has_jammer() { p_j * h_jd } else { 0.0 };
+        p_s * h_sd + jam + self.noise_mw
     }
 
     /// The mean gains of a slot's positions: `(h_SD, h_JD, h_SE, h_JE)` with the eavesdropper
