@@ -16,13 +16,11 @@
 //! harvester. That is what lets every planner plan a logistic harvester as the linear one of
 //! the same need ([`Harvester::planning_equivalent`]).
 
-use serde::Serialize;
-
 /// Largest `a b` the logistic may have: `exp(a b)` must stay finite.
 pub const MAX_LOGISTIC_STEEPNESS_TIMES_MIDPOINT: f64 = 700.0;
 
 /// The parameters of the logistic harvester.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Logistic {
     /// Saturation `M`: the most the harvester can ever give (mW).
     pub max_mw: f64,
@@ -52,21 +50,10 @@ impl Logistic {
         let e_ab = (a * self.midpoint_mw).exp();
         (output_mw * (1.0 + e_ab) / (self.max_mw - output_mw)).ln_1p() / a
     }
-
-    /// `Omega = 1 / (1 + exp(a b))`, the letter's offset.
-    pub fn omega(&self) -> f64 {
-        1.0 / (1.0 + (self.steepness_per_mw * self.midpoint_mw).exp())
-    }
-
-    /// The slope of `Phi` at `P = 0`, `M a Omega`: the efficiency of the linear model the
-    /// logistic tends to for small `a` with this product held.
-    pub fn small_signal_efficiency(&self) -> f64 {
-        self.max_mw * self.steepness_per_mw * self.omega()
-    }
 }
 
 /// The harvester's model.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Harvester {
     /// `Phi(P) = eta P`.
     Linear { efficiency: f64 },
@@ -129,7 +116,7 @@ mod tests {
 
     /// The letter's own form, `(M / (1 + exp(-a (P - b))) - M Omega) / (1 - Omega)`.
     fn letter_form(l: &Logistic, p: f64) -> f64 {
-        let omega = l.omega();
+        let omega = 1.0 / (1.0 + (l.steepness_per_mw * l.midpoint_mw).exp());
         let sigmoid = 1.0 / (1.0 + (-l.steepness_per_mw * (p - l.midpoint_mw)).exp());
         (l.max_mw * sigmoid - l.max_mw * omega) / (1.0 - omega)
     }

@@ -19,20 +19,17 @@
 
 use super::context::Planning;
 use crate::channel::outage::{GainLaw, OutageModel, SlotLaws};
-use crate::channel::ChannelMode;
 use crate::geom::Vec2;
 use crate::link::Scheme;
 use crate::mission::Uav;
 
 /// The floor under the EH outage share `(1/N) sum_n P(E_H[n] < Psi_H)` of every feasible plan
-/// of `scheme` on the planning's mission (see the module docs), with the simulator's
-/// stochastic channel.
-pub fn eh_outage_floor(planning: &Planning, scheme: Scheme) -> f64 {
-    let mission = planning.mission;
-    let model = OutageModel::new(mission, &planning.link, ChannelMode::Stochastic);
-    let n = mission.time.slots;
+/// of `scheme` on the planning's mission (see the module docs), with the outage laws of
+/// `model` (the planner's, of the simulator's stochastic channel).
+pub fn eh_outage_floor(planning: &Planning, model: &OutageModel, scheme: Scheme) -> f64 {
+    let n = planning.mission.time.slots;
     let total: f64 = (0..n)
-        .map(|slot| slot_floor(planning, &model, scheme, slot))
+        .map(|slot| slot_floor(planning, model, scheme, slot))
         .sum();
     total / n as f64
 }

@@ -517,9 +517,15 @@ pub(super) fn harvest_factors(
 
 /// Refuse a plan that cannot reach the EH target: the key, the target and the smallest target
 /// this planner reaches on the mission.
-fn unreachable_eh(planning: &Planning, scheme: Scheme, smallest_share: f64) -> Infeasible {
+fn unreachable_eh(
+    planning: &Planning,
+    model: &OutageModel,
+    scheme: Scheme,
+    smallest_share: f64,
+) -> Infeasible {
     eh_refusal(
         planning,
+        model,
         scheme,
         smallest_share,
         &format!("each slot's floor with all power to the harvester, plus {EH_FLOOR_SLACK}, on the nominal plan's routes and powers"),
@@ -531,13 +537,14 @@ fn unreachable_eh(planning: &Planning, scheme: Scheme, smallest_share: f64) -> I
 /// to the 4 decimals shown (so that the value shown is itself reached), and `why`.
 pub(super) fn eh_refusal(
     planning: &Planning,
+    model: &OutageModel,
     scheme: Scheme,
     smallest_share: f64,
     why: &str,
 ) -> Infeasible {
     let t = &planning.mission.planner.targets;
     let smallest = ((smallest_share / (1.0 - t.outage_margin) * 1e4).ceil() / 1e4).min(1.0);
-    let floor = super::eh_floor::eh_outage_floor(planning, scheme);
+    let floor = super::eh_floor::eh_outage_floor(planning, model, scheme);
     let physics = match t.eh_outage_max {
         Some(target) if floor > target => format!(
             "no plan can: even at peak power in every slot, each UAV at its reachable point nearest D, the EH outage is at least {floor:.4}"
@@ -612,7 +619,7 @@ pub(crate) fn plan(nominal: &Planning, scheme: Scheme) -> crate::error::Result<S
     let n = d0.slots();
     let eh_levels = match levels.eh {
         Some(share) => levels_for_share(&eh_floors(&model, scheme, &d0), share)
-            .map_err(|smallest| unreachable_eh(nominal, scheme, smallest))?,
+            .map_err(|smallest| unreachable_eh(nominal, &model, scheme, smallest))?,
         None => vec![1.0; n],
     };
     let factors = match levels.eh {

@@ -35,10 +35,10 @@ fn the_floor_is_under_every_designs_eh_outage() {
         ("eve_moved", mission(&["geometry.eve_estimate=[0.8, 0.0]"])),
     ];
     for (k, (name, m)) in missions.iter().enumerate() {
-        let link = Planning::nominal(m).link;
-        let model = OutageModel::new(m, &link, ChannelMode::Stochastic);
+        let planning = Planning::nominal(m);
+        let model = OutageModel::new(m, &planning.link, ChannelMode::Stochastic);
         for &scheme in Scheme::all() {
-            let floor = eh_outage_floor(&Planning::nominal(m), scheme);
+            let floor = eh_outage_floor(&planning, &model, scheme);
             assert!(floor > 0.0, "{name} {scheme}: floor {floor}");
             let mut designs: Vec<(String, Design)> = [Method::Baseline, Method::EhAware]
                 .iter()
@@ -82,7 +82,8 @@ fn an_eh_refusal_says_whether_any_plan_could_meet_the_target() {
         "planner.eh_outage_max=0.10",
     ]);
     let planning = Planning::nominal(&m);
-    let woj_floor = eh_outage_floor(&planning, Scheme::Woj);
+    let model = OutageModel::new(&m, &planning.link, ChannelMode::Stochastic);
+    let woj_floor = eh_outage_floor(&planning, &model, Scheme::Woj);
     let e = uavsim::plan::plan_scheme(&m, Scheme::Woj, Method::EhAware).expect_err("refused");
     let reached = match &e {
         uavsim::error::Error::Infeasible(i) => i.reachable.expect("the smallest target"),
@@ -97,7 +98,7 @@ fn an_eh_refusal_says_whether_any_plan_could_meet_the_target() {
     let says = format!("no plan can: even at peak power in every slot, each UAV at its reachable point nearest D, the EH outage is at least {woj_floor:.4}");
     assert!(text.contains(&says), "WoJ: {text}");
 
-    let gjt_floor = eh_outage_floor(&planning, Scheme::Gjt);
+    let gjt_floor = eh_outage_floor(&planning, &model, Scheme::Gjt);
     let plan =
         uavsim::plan::plan_scheme(&m, Scheme::Gjt, Method::EhAware).expect("GJT meets EH 10 %");
     let r = plan.reliability.expect("a plan with targets");

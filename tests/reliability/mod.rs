@@ -138,7 +138,9 @@ fn check_fixed_rate_targets(name: &str, file: Option<&Path>, variant: &[&str]) -
     }
     let why = String::from_utf8_lossy(&out.stderr);
     assert!(out.status.success(), "{name} (retried {retried:?}): {why}");
-    let stem = if file.is_some() { name } else { "paper" };
+    let stem = uavsim::mission::Mission::load(file, &[])
+        .expect("the mission loads")
+        .name;
     let plan = read_json(&dir.join(format!("{stem}.plan.json")));
     let summary = read_json(&dir.join(format!("{stem}.summary.json")));
     let mut checked = 0;

@@ -171,7 +171,7 @@ pub(crate) fn plan(nominal: &Planning, scheme: Scheme) -> crate::error::Result<S
             .map(|(_, c)| c.chosen.eh_outage)
             .fold(f64::INFINITY, f64::min);
         let why = "with feedback, where a slot's EH outage is P(eta C < Psi_H) whatever zeta D sets; the share of the nominal plan, of the nominal plan pressed below it and of the baseline";
-        return Err(eh_refusal(nominal, scheme, reached, why).into());
+        return Err(eh_refusal(nominal, &model, scheme, reached, why).into());
     };
     let baseline = &candidates[0].1.at_quantile;
     let status = candidate_status(name == NOMINAL, best.run.status);
