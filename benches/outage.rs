@@ -111,7 +111,14 @@ fn main() {
         (
             "worst_eve (per position)",
             200_000,
-            Box::new(|i| om.worst_eve(s.q_s * jitter(i), s.q_j).source_los_range.0),
+            Box::new(|i| {
+                om.worst_eve(s.q_s * jitter(i), s.q_j)
+                    .discs()
+                    .next()
+                    .unwrap()
+                    .source_los_range
+                    .0
+            }),
         ),
         (
             "WorstEve::outage FUJ",

@@ -22,6 +22,20 @@ pub(crate) mod vec2_serde {
     }
 }
 
+/// Serialize an `Option<Vec2>` as `[x, y]` (with `skip_serializing_if` for `None`).
+pub(crate) mod vec2_option_serde {
+    use super::Vec2;
+    use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+    pub(crate) fn serialize<S: Serializer>(v: &Option<Vec2>, s: S) -> Result<S::Ok, S::Error> {
+        v.map(|v| [v.x, v.y]).serialize(s)
+    }
+
+    pub(crate) fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Option<Vec2>, D::Error> {
+        Ok(<Option<[f64; 2]>>::deserialize(d)?.map(|[x, y]| Vec2::new(x, y)))
+    }
+}
+
 /// Serialize a `Vec<Vec2>` as `[[x, y], ...]`.
 pub(crate) mod vec2_list_serde {
     use super::Vec2;

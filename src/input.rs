@@ -236,6 +236,30 @@ impl<'a> TableReader<'a> {
         Ok(Vec2::new(xy[0], xy[1]))
     }
 
+    /// [`TableReader::point`], or `None` when absent.
+    pub(crate) fn optional_point(&mut self, key: &str) -> Result<Option<Vec2>, InputError> {
+        if self.table.contains_key(key) {
+            self.point(key, None).map(Some)
+        } else {
+            self.asked.push(key.to_string());
+            Ok(None)
+        }
+    }
+
+    /// [`TableReader::real`] without a default, or `None` when absent.
+    pub(crate) fn optional_real(
+        &mut self,
+        key: &str,
+        check: impl Fn(f64) -> Result<(), String>,
+    ) -> Result<Option<f64>, InputError> {
+        if self.table.contains_key(key) {
+            self.real(key, None, check).map(Some)
+        } else {
+            self.asked.push(key.to_string());
+            Ok(None)
+        }
+    }
+
     /// A string, or `None` when absent.
     pub(crate) fn optional_string(&mut self, key: &str) -> Result<Option<String>, InputError> {
         match self.take(key) {

@@ -184,14 +184,45 @@ pub struct SlotGains {
     pub h_sd: f64,
     /// Jammer to D, for the main link (GJT's interference).
     pub h_jd: f64,
-    /// Source to the worst-case eavesdropper (nearest point of the disc).
-    pub(crate) h_se: f64,
-    /// Jammer to the worst-case eavesdropper (farthest point of the disc).
-    pub(crate) h_je: f64,
+    /// Per disc, the source's and the jammer's gains to its worst-case point (nearest to S,
+    /// farthest from J).
+    pub(crate) eve: EveGains,
     /// Source to D, for the harvester.
     pub(crate) harvest_sd: f64,
     /// Jammer to D, for the harvester.
     pub(crate) harvest_jd: f64,
+}
+
+impl SlotGains {
+    /// Every disc's `(h_SE, h_JE)` at its worst-case point.
+    pub(crate) fn eve_pairs(&self) -> impl Iterator<Item = (f64, f64)> + '_ {
+        self.eve.pairs()
+    }
+}
+
+/// The eavesdroppers' gains of one slot, one `(h_SE, h_JE)` pair per disc, inline.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub(crate) struct EveGains {
+    source: [f64; MAX_EAVESDROPPERS],
+    jammer: [f64; MAX_EAVESDROPPERS],
+    len: usize,
+}
+
+impl EveGains {
+    /// Append one disc's pair.
+    pub(crate) fn push(&mut self, h_se: f64, h_je: f64) {
+        self.source[self.len] = h_se;
+        self.jammer[self.len] = h_je;
+        self.len += 1;
+    }
+
+    /// The pairs, in the discs' order.
+    pub(crate) fn pairs(&self) -> impl Iterator<Item = (f64, f64)> + '_ {
+        self.source[..self.len]
+            .iter()
+            .copied()
+            .zip(self.jammer[..self.len].iter().copied())
+    }
 }
 
 /// The constants of the link model, taken from a mission.
@@ -208,8 +239,83 @@ pub struct LinkModel {
     /// Harvesting threshold Psi_H (mW).
     pub eh_threshold_mw: f64,
     pub destination: Vec2,
-    pub eve_estimate: Vec2,
-    pub eve_radius: f64,
+    /// The eavesdroppers' uncertainty discs (one or more; non-colluding).
+    pub eves: EveDiscs,
+}
+
+/// The most eavesdroppers a mission may have: the link model keeps their discs inline, so it
+/// stays a small `Copy` value that every hot loop passes around.
+pub const MAX_EAVESDROPPERS: usize = 8;
+
+/// One eavesdropper's uncertainty disc: it is somewhere within `radius` (R_E) of `estimate`
+/// (w_E_hat), on the ground.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct EveDisc {
+    pub estimate: Vec2,
+    pub radius: f64,
+}
+
+impl EveDisc {
+    /// The worst-case horizontal distances inside this disc:
+    /// `(r_S, r_J) = (max(||q_S - w_E_hat|| - R_E, 0), ||q_J - w_E_hat|| + R_E)`.
+    pub fn worst_case_distances(&self, q_s: Vec2, q_j: Vec2) -> (f64, f64) {
+        self.worst_case_distances_from((q_s - self.estimate).norm(), (q_j - self.estimate).norm())
+    }
+
+    /// [`EveDisc::worst_case_distances`] from the UAVs' horizontal distances to the disc's
+    /// centre: `(max(s - R_E, 0), j + R_E)`, non-decreasing in each.
+    pub(crate) fn worst_case_distances_from(
+        &self,
+        source_to_centre: f64,
+        jammer_to_centre: f64,
+    ) -> (f64, f64) {
+        let r_s = (source_to_centre - self.radius).max(0.0);
+        let r_j = jammer_to_centre + self.radius;
+        (r_s, r_j)
+    }
+
+    /// The farthest horizontal distance from `q` to a point of the disc.
+    pub fn farthest_from(&self, q: Vec2) -> f64 {
+        (q - self.estimate).norm() + self.radius
+    }
+}
+
+/// The eavesdroppers' discs, one to [`MAX_EAVESDROPPERS`], in the mission's order; a slice
+/// of [`EveDisc`] (`Deref`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EveDiscs {
+    discs: [EveDisc; MAX_EAVESDROPPERS],
+    len: usize,
+}
+
+impl EveDiscs {
+    /// The discs `discs`: at least one and at most [`MAX_EAVESDROPPERS`] (the mission reader
+    /// refuses other counts).
+    pub fn new(discs: &[EveDisc]) -> EveDiscs {
+        assert!(
+            (1..=MAX_EAVESDROPPERS).contains(&discs.len()),
+            "1 to {MAX_EAVESDROPPERS} eavesdroppers, not {}",
+            discs.len()
+        );
+        let mut all = [EveDisc::default(); MAX_EAVESDROPPERS];
+        all[..discs.len()].copy_from_slice(discs);
+        EveDiscs {
+            discs: all,
+            len: discs.len(),
+        }
+    }
+
+    /// One eavesdropper's disc.
+    pub fn one(estimate: Vec2, radius: f64) -> EveDiscs {
+        EveDiscs::new(&[EveDisc { estimate, radius }])
+    }
+}
+
+impl std::ops::Deref for EveDiscs {
+    type Target = [EveDisc];
+    fn deref(&self) -> &[EveDisc] {
+        &self.discs[..self.len]
+    }
 }
 
 /// Harvested power (mW) by which a design may miss Psi_H through rounding alone.
@@ -310,30 +416,22 @@ impl LinkModel {
         self.mean_gain_at((q - w).norm())
     }
 
+    /// The centre of the eavesdropper disc nearest to the ground point `w` (the first of
+    /// equally near ones).
+    pub fn nearest_eve_estimate(&self, w: Vec2) -> Vec2 {
+        self.eves
+            .iter()
+            .map(|d| d.estimate)
+            .fold(None, |best: Option<Vec2>, e| match best {
+                Some(b) if (b - w).norm() <= (e - w).norm() => Some(b),
+                _ => Some(e),
+            })
+            .expect("at least one eavesdropper")
+    }
+
     /// Mean gain of the UAV-to-destination link.
     pub fn gain_to_destination(&self, q: Vec2) -> f64 {
         self.mean_gain(q, self.destination)
-    }
-
-    /// The worst-case horizontal distances inside the uncertainty disc:
-    /// `(r_S, r_J) = (max(||q_S - w_E_hat|| - R_E, 0), ||q_J - w_E_hat|| + R_E)`.
-    pub fn worst_case_eve_distances(&self, q_s: Vec2, q_j: Vec2) -> (f64, f64) {
-        self.worst_case_eve_distances_from(
-            (q_s - self.eve_estimate).norm(),
-            (q_j - self.eve_estimate).norm(),
-        )
-    }
-
-    /// [`LinkModel::worst_case_eve_distances`] from the UAVs' horizontal distances to the disc's
-    /// centre `w_E_hat`: `(max(s - R_E, 0), j + R_E)`, non-decreasing in each.
-    pub(crate) fn worst_case_eve_distances_from(
-        &self,
-        source_to_centre: f64,
-        jammer_to_centre: f64,
-    ) -> (f64, f64) {
-        let r_s = (source_to_centre - self.eve_radius).max(0.0);
-        let r_j = jammer_to_centre + self.eve_radius;
-        (r_s, r_j)
     }
 
     /// The jamming power at D's decoder (after the splitter), `zeta P_J h_JD`: only in GJT,
@@ -525,10 +623,25 @@ impl LinkModel {
         self.main_rate_from_gains(scheme, s.p_s, s.p_j, s.zeta, h_sd, h_jd)
     }
 
-    /// Worst-case bound I_E_max on the eavesdropper's rate over the disc, under the mean channel.
+    /// Worst-case bound I_E_max on the eavesdroppers' rate over their discs, under the mean
+    /// channel: the largest over the discs (non-colluding eavesdroppers).
     pub fn worst_case_eve_rate(&self, scheme: Scheme, s: &SlotDesign) -> f64 {
         let g = self.slot_gains(s.q_s, s.q_j);
-        self.eve_rate_from_gains(scheme, s.p_s, s.p_j, g.h_se, g.h_je)
+        self.worst_eve_rate_from_gains(scheme, s.p_s, s.p_j, &g)
+    }
+
+    /// The worst-case eavesdropper rate of a slot's planning gains: the largest over the
+    /// discs of [`LinkModel::eve_rate_from_gains`] at each disc's worst point.
+    pub fn worst_eve_rate_from_gains(
+        &self,
+        scheme: Scheme,
+        p_s: f64,
+        p_j: f64,
+        g: &SlotGains,
+    ) -> f64 {
+        g.eve_pairs()
+            .map(|(h_se, h_je)| self.eve_rate_from_gains(scheme, p_s, p_j, h_se, h_je))
+            .fold(f64::NEG_INFINITY, f64::max)
     }
 
     /// The eavesdropper's rate at a given true position, under the mean channel.
@@ -672,19 +785,22 @@ impl LinkModel {
         p_s * h_sd + jam + self.noise_mw
     }
 
-    /// The mean gains of a slot's positions: `(h_SD, h_JD, h_SE, h_JE)` with the eavesdropper
-    /// gains at the worst-case distances `r_S`, `r_J` (the harvester sees `h_SD`, `h_JD`).
+    /// The mean gains of a slot's positions: `(h_SD, h_JD)` and, per disc, `(h_SE, h_JE)` at
+    /// the worst-case distances `r_S`, `r_J` (the harvester sees `h_SD`, `h_JD`).
     pub fn slot_gains(&self, q_s: Vec2, q_j: Vec2) -> SlotGains {
-        let (r_s, r_j) = self.worst_case_eve_distances(q_s, q_j);
         let (h_sd, h_jd) = (self.gain_to_destination(q_s), self.gain_to_destination(q_j));
-        SlotGains {
+        let mut g = SlotGains {
             h_sd,
             h_jd,
-            h_se: self.mean_gain_at(r_s),
-            h_je: self.mean_gain_at(r_j),
+            eve: EveGains::default(),
             harvest_sd: h_sd,
             harvest_jd: h_jd,
+        };
+        for disc in self.eves.iter() {
+            let (r_s, r_j) = disc.worst_case_distances(q_s, q_j);
+            g.eve.push(self.mean_gain_at(r_s), self.mean_gain_at(r_j));
         }
+        g
     }
 
     /// The slot's secrecy rate with zeta eliminated (EH held tight, the optimal zeta for the
@@ -704,7 +820,7 @@ impl LinkModel {
         }
         let zeta = self.eh_tight_psr_for_received(received);
         let main = self.main_rate_from_gains(scheme, p_s, p_j, zeta, g.h_sd, g.h_jd);
-        let eve = self.eve_rate_from_gains(scheme, p_s, p_j, g.h_se, g.h_je);
+        let eve = self.worst_eve_rate_from_gains(scheme, p_s, p_j, g);
         Some((main - eve, zeta))
     }
 

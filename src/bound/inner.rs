@@ -34,7 +34,7 @@
 
 use super::geometry::Region;
 use crate::geom::Vec2;
-use crate::link::{exp2_m1, log2_1p, LinkModel, Scheme};
+use crate::link::{exp2_m1, log2_1p, LinkModel, Scheme, MAX_EAVESDROPPERS};
 use std::cmp::Ordering;
 use std::collections::{BinaryHeap, HashMap};
 
@@ -184,9 +184,9 @@ struct UavCell {
     rho: (f64, f64),
     /// The gain to D: `(lower, upper)`.
     h_d: (f64, f64),
-    /// The gain to the worst-case eavesdropper: its lower end for the source, its upper end
-    /// for the jammer (the optimistic ends).
-    h_e: f64,
+    /// Per disc, the gain to its worst-case eavesdropper: its lower end for the source, its
+    /// upper end for the jammer (the optimistic ends); `link.eves.len()` of them.
+    h_e: [f64; MAX_EAVESDROPPERS],
     /// A point of the cell (up to the geometry's slack) attaining the distance enclosure.
     point: Option<Vec2>,
 }
@@ -216,18 +216,27 @@ fn enclose_uav(link: &LinkModel, region: &Region, uav: Uav, rho: (f64, f64)) -> 
     let cut = region.annulus(link.destination, rho.0, rho.1);
     let rho = contract(&cut, link.destination, rho)?;
     let h_d = (down(link.mean_gain_at(rho.1)), up(link.mean_gain_at(rho.0)));
-    let (h_e, point) = match uav {
-        Uav::Source => {
-            let far = cut.farthest_from(link.eve_estimate)?;
-            let r_s = link.worst_case_eve_distances_from(far.distance, 0.0).0;
-            (down(link.mean_gain_at(r_s)), far.point)
+    let mut h_e = [0.0; MAX_EAVESDROPPERS];
+    let mut point = None;
+    for (k, disc) in link.eves.iter().enumerate() {
+        let (h, at) = match uav {
+            Uav::Source => {
+                let far = cut.farthest_from(disc.estimate)?;
+                let r_s = disc.worst_case_distances_from(far.distance, 0.0).0;
+                (down(link.mean_gain_at(r_s)), far.point)
+            }
+            Uav::Jammer => {
+                let near = cut.nearest_to(disc.estimate)?;
+                let r_j = disc.worst_case_distances_from(0.0, near.distance).1;
+                (up(link.mean_gain_at(r_j)), near.point)
+            }
+        };
+        h_e[k] = h;
+        // The first disc's extreme point stands for the cell in the search's best values.
+        if k == 0 {
+            point = at;
         }
-        Uav::Jammer => {
-            let near = cut.nearest_to(link.eve_estimate)?;
-            let r_j = link.worst_case_eve_distances_from(0.0, near.distance).1;
-            (up(link.mean_gain_at(r_j)), near.point)
-        }
-    };
+    }
     Some(UavCell {
         rho,
         h_d,
@@ -512,7 +521,20 @@ impl Search<'_, '_> {
         let (p_s_lo, p_s_hi) = (cell.lo[P_S], cell.hi[P_S]);
         let (p_j_lo, p_j_hi) = (cell.lo[P_J], cell.hi[P_J]);
         let h_sd_hi = source.h_d.1;
-        let (h_jd, h_je_hi) = jammer.map_or(((0.0, 0.0), 0.0), |j| (j.h_d, j.h_e));
+        let h_jd = jammer.map_or((0.0, 0.0), |j| j.h_d);
+        let je_hi = |k: usize| jammer.map_or(0.0, |j| j.h_e[k]);
+        // Each eavesdropper's rate is `log2(1 + b_k P_S)` at the optimistic corner, so the
+        // largest of them is the disc with the largest `b_k` for every `P_S`.
+        let eves = link.eves.len();
+        let eve_snr = |k: usize| {
+            exp2_m1(link.eve_rate_from_gains(scheme, 1.0, p_j_hi, source.h_e[k], je_hi(k)))
+        };
+        let strongest = (1..eves).fold(
+            0,
+            |best, k| if eve_snr(k) > eve_snr(best) { k } else { best },
+        );
+        let h_je_hi = je_hi(strongest);
+        let h_se_lo = source.h_e[strongest];
         let received = link.received_power_from_gains(scheme, p_s_hi, p_j_hi, h_sd_hi, h_jd.1);
         if link.harvester.output_mw(received) < link.eh_threshold_mw * (1.0 - EH_MARGIN) {
             return None;
@@ -522,7 +544,7 @@ impl Search<'_, '_> {
         // alone: log2(1 + a P_S) - log2(1 + b P_S), whose [.]_+ minus lambda_S P_S is concave
         // (docs/bound.md, "The source power"). a and b are the SNRs per mW, from the link model.
         let main = |p: f64| link.main_rate_from_gains(scheme, p, p_j_lo, zeta, h_sd_hi, h_jd.0);
-        let eve = |p: f64| link.eve_rate_from_gains(scheme, p, p_j_hi, source.h_e, h_je_hi);
+        let eve = |p: f64| link.eve_rate_from_gains(scheme, p, p_j_hi, h_se_lo, h_je_hi);
         let snr = SnrPerMw {
             main: exp2_m1(main(1.0)),
             eve: exp2_m1(eve(1.0)),
@@ -531,18 +553,21 @@ impl Search<'_, '_> {
         let value = |p: f64| (main(p) - eve(p)).max(0.0) - price * p;
         let corner =
             snr.concave_upper(price, (p_s_lo, p_s_hi), value) - self.prices.jammer * p_j_lo;
-        let gains = OptimisticGains {
-            sd: h_sd_hi,
-            se: source.h_e,
-            jd: h_jd.0,
-            je: h_je_hi,
-        };
         let (p_s, p_j) = ((p_s_lo, p_s_hi), (p_j_lo, p_j_hi));
         let mut upper = corner;
         if scheme.jamming_hits_destination() && zeta > 0.0 {
             // [s]_+ - price = max(s - price, -price), the second largest at the lower powers.
+            // Every single eavesdropper bounds the secrecy rate from above: the least bound.
             let silent = -price * p_s_lo - self.prices.jammer * p_j_lo;
-            upper = upper.min(self.coupled_upper(p_s, p_j, zeta, gains).max(silent));
+            for k in 0..eves {
+                let gains = OptimisticGains {
+                    sd: h_sd_hi,
+                    se: source.h_e[k],
+                    jd: h_jd.0,
+                    je: je_hi(k),
+                };
+                upper = upper.min(self.coupled_upper(p_s, p_j, zeta, gains).max(silent));
+            }
         }
         Some(upper + RATE_MARGIN)
     }

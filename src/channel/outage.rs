@@ -31,16 +31,21 @@
 //! **Worst eavesdropper of the disc** ([`WorstEve`]): each component law is a scale family
 //! whose scale falls with distance, and `P_LoS` falls with distance; so for every E in the disc
 //! each component pair's outage is at most its value with S-E at the nearest and J-E at the
-//! farthest distance ([`LinkModel::worst_case_eve_distances`]), and the outage is bilinear in
+//! farthest distance ([`EveDisc::worst_case_distances`]), and the outage is bilinear in
 //! the two LoS weights, which lie in the box spanned by their values at the nearest and the
 //! farthest distances. The maximum over the four corners of that box is therefore an upper
 //! bound at every point of the disc, with no assumption on how LoS and NLoS compare.
+//!
+//! **Several eavesdroppers** (non-colluding, each uniform in its own disc, drawn
+//! independently): a slot leaks when any of them decodes, and their channels are independent,
+//! so the probability that none leaks is the product of each one's ([`any_eve_outage`]); the
+//! worst-point bound is the same product of the discs' bounds ([`WorstEves`]).
 
 use super::marcum::{PointLaw, RicianPower};
 use super::quadrature::{brent_root, integrate, kronrod_nodes};
 use super::{Channel, ChannelMode};
 use crate::geom::Vec2;
-use crate::link::{LinkModel, Scheme, SlotDesign};
+use crate::link::{EveDisc, LinkModel, Scheme, SlotDesign};
 use crate::mission::{Mission, SmallScale};
 
 pub mod feedback;
@@ -551,14 +556,14 @@ impl OutageModel {
         }
     }
 
-    /// The worst-eavesdropper bound of the disc for UAVs at `q_s`, `q_j`.
-    pub fn worst_eve(&self, q_s: Vec2, q_j: Vec2) -> WorstEve {
-        WorstEve::new(&self.link, &self.channel, q_s, q_j)
+    /// The worst-eavesdropper bounds of every disc for UAVs at `q_s`, `q_j`.
+    pub fn worst_eve(&self, q_s: Vec2, q_j: Vec2) -> WorstEves {
+        WorstEves::new(&self.link, &self.channel, q_s, q_j)
     }
 
-    /// `P(C_E > rate)` for the eavesdropper uniform in the disc (as the simulator draws it),
-    /// by a product rule: 15-point Kronrod in the radius (weight `r`), `DISC_ANGLE_NODES`
-    /// trapezoidal angles.
+    /// `P(C_E > rate)` of any eavesdropper, each uniform in its disc (as the simulator draws
+    /// them; independent, so `1 - prod_k (1 - p_k)`), each disc by a product rule: 15-point
+    /// Kronrod in the radius (weight `r`), `DISC_ANGLE_NODES` trapezoidal angles.
     pub fn eve_outage_uniform(&self, scheme: Scheme, s: &SlotDesign, rate: f64) -> f64 {
         self.eve_outage_uniform_with(scheme, s, rate, 1, DISC_ANGLE_NODES)
     }
@@ -573,10 +578,28 @@ impl OutageModel {
         radial_panels: usize,
         angles: usize,
     ) -> f64 {
-        let r_e = self.link.eve_radius;
+        any_eve_outage(
+            self.link
+                .eves
+                .iter()
+                .map(|disc| self.disc_outage_uniform(disc, scheme, s, rate, radial_panels, angles)),
+        )
+    }
+
+    /// [`OutageModel::eve_outage_uniform_with`] for the eavesdropper of one disc.
+    fn disc_outage_uniform(
+        &self,
+        disc: &EveDisc,
+        scheme: Scheme,
+        s: &SlotDesign,
+        rate: f64,
+        radial_panels: usize,
+        angles: usize,
+    ) -> f64 {
+        let r_e = disc.radius;
         if r_e <= 0.0 {
             return self
-                .eve_laws_at(s.q_s, s.q_j, self.link.eve_estimate)
+                .eve_laws_at(s.q_s, s.q_j, disc.estimate)
                 .outage(scheme, s.p_s, s.p_j, rate);
         }
         let mut total = 0.0;
@@ -585,7 +608,7 @@ impl OutageModel {
             for (r, w) in kronrod_nodes(k as f64 * panel, (k + 1) as f64 * panel) {
                 for m in 0..angles {
                     let phi = 2.0 * std::f64::consts::PI * m as f64 / angles as f64;
-                    let w_e = self.link.eve_estimate + Vec2::new(phi.cos(), phi.sin()) * r;
+                    let w_e = disc.estimate + Vec2::new(phi.cos(), phi.sin()) * r;
                     let p = self
                         .eve_laws_at(s.q_s, s.q_j, w_e)
                         .outage(scheme, s.p_s, s.p_j, rate);
@@ -784,7 +807,89 @@ impl EveLaws {
     }
 }
 
-/// The worst eavesdropper of the disc: S-E components at the nearest, J-E components at the
+/// The probability that at least one of independent eavesdroppers leaks, from each one's
+/// probability: `1 - prod_k (1 - p_k)`; one eavesdropper's own probability, unchanged.
+pub fn any_eve_outage(probabilities: impl IntoIterator<Item = f64>) -> f64 {
+    let mut it = probabilities.into_iter();
+    let first = it.next().expect("at least one eavesdropper");
+    let mut none = 1.0 - first;
+    let mut several = false;
+    for p in it {
+        none *= 1.0 - p;
+        several = true;
+    }
+    if several {
+        (1.0 - none).clamp(0.0, 1.0)
+    } else {
+        first
+    }
+}
+
+/// The worst-point bounds of every eavesdropper's disc ([`WorstEve`], one per disc): the
+/// secrecy outage of a slot is at most [`WorstEves::outage`] wherever each eavesdropper is in
+/// its disc (independent channels, non-colluding).
+#[derive(Debug, Clone)]
+pub struct WorstEves {
+    /// The first disc's bound, then the others' (no allocation with one eavesdropper).
+    first: WorstEve,
+    more: Vec<WorstEve>,
+}
+
+impl WorstEves {
+    pub fn new(link: &LinkModel, channel: &Channel, q_s: Vec2, q_j: Vec2) -> WorstEves {
+        let of = |disc: &EveDisc| WorstEve::of_disc(link, disc, channel, q_s, q_j);
+        WorstEves {
+            first: of(&link.eves[0]),
+            more: link.eves[1..].iter().map(of).collect(),
+        }
+    }
+
+    /// Every disc's bound, in the mission's order.
+    pub fn discs(&self) -> impl Iterator<Item = &WorstEve> {
+        std::iter::once(&self.first).chain(&self.more)
+    }
+
+    /// The bound on `P(max_k C_E_k > rate)`: `1 - prod_k (1 - bound_k)`.
+    pub fn outage(&self, scheme: Scheme, p_s: f64, p_j: f64, rate: f64) -> WorstOutage {
+        let first = self.first.outage(scheme, p_s, p_j, rate);
+        if self.more.is_empty() {
+            return first;
+        }
+        let each: Vec<WorstOutage> = self
+            .discs()
+            .map(|w| w.outage(scheme, p_s, p_j, rate))
+            .collect();
+        WorstOutage {
+            probability: any_eve_outage(each.iter().map(|o| o.probability)),
+            at_nearest_farthest_corner: each.iter().all(|o| o.at_nearest_farthest_corner),
+        }
+    }
+
+    /// `inf {R >= 0 : bound(R) <= eps}` (bits/s/Hz): a threshold with secrecy outage at most
+    /// `eps` wherever the eavesdroppers are in their discs. With several discs, the root of
+    /// `eps - outage(R)` below the largest single-disc threshold at `eps / K` (where the union
+    /// bound already gives `eps`).
+    pub fn rate_quantile(&self, scheme: Scheme, p_s: f64, p_j: f64, eps: f64) -> f64 {
+        if self.more.is_empty() {
+            return self.first.rate_quantile(scheme, p_s, p_j, eps);
+        }
+        let outage = |r: f64| self.outage(scheme, p_s, p_j, r).probability;
+        if outage(0.0) <= eps {
+            return 0.0;
+        }
+        let share = eps / (1 + self.more.len()) as f64;
+        let hi = self
+            .discs()
+            .map(|w| w.rate_quantile(scheme, p_s, p_j, share))
+            .fold(0.0, f64::max);
+        if !hi.is_finite() {
+            return hi;
+        }
+        increasing_root(|r| eps - outage(r), hi)
+    }
+}
+
+/// The worst eavesdropper of one disc: S-E components at the nearest, J-E components at the
 /// farthest distance, and the LoS weights' ranges over the disc (see the module docs).
 #[derive(Debug, Clone, Copy)]
 pub struct WorstEve {
@@ -810,10 +915,22 @@ pub struct WorstOutage {
 }
 
 impl WorstEve {
+    /// The bound of the (first) eavesdropper's disc.
     pub fn new(link: &LinkModel, channel: &Channel, q_s: Vec2, q_j: Vec2) -> WorstEve {
-        let (near_s, far_j) = link.worst_case_eve_distances(q_s, q_j);
-        let far_s = (q_s - link.eve_estimate).norm() + link.eve_radius;
-        let near_j = ((q_j - link.eve_estimate).norm() - link.eve_radius).max(0.0);
+        WorstEve::of_disc(link, &link.eves[0], channel, q_s, q_j)
+    }
+
+    /// The bound of the eavesdropper of `disc`.
+    pub fn of_disc(
+        link: &LinkModel,
+        disc: &EveDisc,
+        channel: &Channel,
+        q_s: Vec2,
+        q_j: Vec2,
+    ) -> WorstEve {
+        let (near_s, far_j) = disc.worst_case_distances(q_s, q_j);
+        let far_s = disc.farthest_from(q_s);
+        let near_j = ((q_j - disc.estimate).norm() - disc.radius).max(0.0);
         let d2 = |r: f64| link.squared_distance_at(r);
         let p = |r: f64| channel.los_probability_at(d2(r));
         WorstEve {

@@ -73,28 +73,36 @@ fn zone(cx: &Context) -> MapItem {
 
 fn ground_markers(cx: &Context) -> Vec<MapItem> {
     let g = &cx.mission.geometry;
-    vec![
-        MapItem::Circle {
-            label: format!("E's disc, R_E = {}", g.eve_radius),
+    let discs = cx.mission.eve_discs();
+    let mut items = Vec::new();
+    for (k, disc) in discs.iter().enumerate() {
+        let (name, hat) = if discs.len() == 1 {
+            ("E".to_string(), "w_E_hat".to_string())
+        } else {
+            (format!("E{}", k + 1), format!("w_E{}_hat", k + 1))
+        };
+        items.push(MapItem::Circle {
+            label: format!("{name}'s disc, R_E = {}", disc.radius),
             stroke: Stroke::line(PURPLE, 2).dashed(Dash::Dashed),
-            centre: xy(&g.eve_estimate),
-            radius: g.eve_radius,
-        },
-        MapItem::Point {
-            label: "w_E_hat (estimated E)".into(),
+            centre: xy(&disc.estimate),
+            radius: disc.radius,
+        });
+        items.push(MapItem::Point {
+            label: format!("{hat} (estimated {name})"),
             marker: Marker::Cross,
             size: 8,
             colour: PURPLE,
-            at: xy(&g.eve_estimate),
-        },
-        MapItem::Point {
-            label: "D (destination)".into(),
-            marker: Marker::Diamond,
-            size: 7,
-            colour: SKY_BLUE,
-            at: xy(&g.destination),
-        },
-    ]
+            at: xy(&disc.estimate),
+        });
+    }
+    items.extend([MapItem::Point {
+        label: "D (destination)".into(),
+        marker: Marker::Diamond,
+        size: 7,
+        colour: SKY_BLUE,
+        at: xy(&g.destination),
+    }]);
+    items
 }
 
 /// One scheme's map.

@@ -318,7 +318,12 @@ fn slot_numbers(cx: &Context, p: &SchemePlan) -> SlotNumbers {
         route.iter().map(|q| (q - w).norm()).collect()
     };
     let d_sd = dist(p.design.q_s(), link.destination);
-    let d_je = dist(p.design.q_j(), link.eve_estimate);
+    let d_je: Vec<f64> = p
+        .design
+        .q_j()
+        .iter()
+        .map(|q| (q - link.nearest_eve_estimate(*q)).norm())
+        .collect();
     let start = 0..((START_FRACTION * n as f64).ceil() as usize).clamp(1, n);
     let g_sd: Vec<f64> = p
         .design

@@ -51,15 +51,16 @@ pub(crate) fn check(m: &Mission, origin: &str) -> Result<(), InputError> {
 
     // The uncertainty disc is a region the planner guards against: a disc wider than the
     // whole flying zone says the eavesdropper's position is not known at all.
-    let eve_radius = m.geometry.eve_radius;
-    if eve_radius >= zone {
-        return Err(err(
-            "geometry.eve_radius",
-            eve_radius.to_string(),
-            format!(
-                "the eavesdropper's uncertainty disc must be smaller than the flying zone (geometry.zone_radius = {zone}): a disc this wide says nothing of where the eavesdropper is"
-            ),
-        ));
+    for (k, disc) in m.eve_discs().iter().enumerate() {
+        if disc.radius >= zone {
+            return Err(err(
+                &m.eve_radius_key(k),
+                disc.radius.to_string(),
+                format!(
+                    "the eavesdropper's uncertainty disc must be smaller than the flying zone (geometry.zone_radius = {zone}): a disc this wide says nothing of where the eavesdropper is"
+                ),
+            ));
+        }
     }
 
     let safety = m.geometry.safety_distance;

@@ -17,7 +17,7 @@ mod reader;
 pub use method::Method;
 
 use crate::error::InputError;
-use crate::link::{Harvester, LinkModel, Logistic, RateModel};
+use crate::link::{EveDisc, EveDiscs, Harvester, LinkModel, Logistic, RateModel};
 use crate::named::display_by_name;
 use clap::ValueEnum;
 use serde::{Deserialize, Serialize};
@@ -46,6 +46,24 @@ pub struct Mission {
     pub channel: ChannelConfig,
     pub planner: PlannerConfig,
     pub simulation: SimulationConfig,
+    /// The eavesdroppers given as an `[[eavesdropper]]` array (several discs); empty when the
+    /// one eavesdropper is `geometry.eve_estimate` / `eve_radius`.
+    #[serde(
+        default,
+        rename = "eavesdropper",
+        skip_serializing_if = "Vec::is_empty"
+    )]
+    pub eavesdroppers: Vec<EavesdropperConfig>,
+}
+
+/// One entry of the `[[eavesdropper]]` array: the centre and radius of its uncertainty disc.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct EavesdropperConfig {
+    /// Centre w_E_hat of its uncertainty disc.
+    #[serde(with = "vec2_serde")]
+    pub estimate: Vec2,
+    /// Radius R_E of its disc.
+    pub radius: f64,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -65,11 +83,17 @@ pub struct Geometry {
     /// Destination D's horizontal position w_D (altitude 0).
     #[serde(with = "vec2_serde")]
     pub destination: Vec2,
-    /// Centre w_E_hat of the eavesdropper's uncertainty disc.
-    #[serde(with = "vec2_serde")]
-    pub eve_estimate: Vec2,
-    /// Radius R_E of the uncertainty disc.
-    pub eve_radius: f64,
+    /// Centre w_E_hat of the one eavesdropper's uncertainty disc (absent where the mission
+    /// has an `[[eavesdropper]]` array).
+    #[serde(
+        default,
+        with = "crate::geom::vec2_option_serde",
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub eve_estimate: Option<Vec2>,
+    /// Radius R_E of that disc.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub eve_radius: Option<f64>,
     /// Safety distance D_tilde between the UAVs.
     pub safety_distance: f64,
     /// Maximum horizontal speed V_max, in length units per second.
@@ -414,8 +438,37 @@ impl Mission {
             harvester: self.link.harvester(),
             eh_threshold_mw: self.eh_threshold_mw(),
             destination: self.geometry.destination,
-            eve_estimate: self.geometry.eve_estimate,
-            eve_radius: self.geometry.eve_radius,
+            eves: EveDiscs::new(&self.eve_discs()),
+        }
+    }
+
+    /// The eavesdroppers' discs, from whichever form the mission gives them in: the
+    /// `[[eavesdropper]]` array, or `geometry.eve_estimate` and `eve_radius`.
+    pub fn eve_discs(&self) -> Vec<EveDisc> {
+        if self.eavesdroppers.is_empty() {
+            let (Some(estimate), Some(radius)) =
+                (self.geometry.eve_estimate, self.geometry.eve_radius)
+            else {
+                unreachable!("a read mission has an eavesdropper")
+            };
+            vec![EveDisc { estimate, radius }]
+        } else {
+            self.eavesdroppers
+                .iter()
+                .map(|e| EveDisc {
+                    estimate: e.estimate,
+                    radius: e.radius,
+                })
+                .collect()
+        }
+    }
+
+    /// The mission key of eavesdropper `k`'s disc radius, as messages name it.
+    pub(crate) fn eve_radius_key(&self, k: usize) -> String {
+        if self.eavesdroppers.is_empty() {
+            "geometry.eve_radius".to_string()
+        } else {
+            format!("eavesdropper[{k}].radius")
         }
     }
 

@@ -3,10 +3,10 @@
 
 use super::*;
 use crate::input::{
-    above_up_to, is_file_safe, non_negative, positive, within, TableReader, FILE_SAFE_RULE,
-    MAX_RUNS,
+    above_up_to, is_file_safe, non_negative, positive, within, Origins, TableReader,
+    FILE_SAFE_RULE, MAX_RUNS,
 };
-use crate::link::MAX_LOGISTIC_STEEPNESS_TIMES_MIDPOINT;
+use crate::link::{MAX_EAVESDROPPERS, MAX_LOGISTIC_STEEPNESS_TIMES_MIDPOINT};
 use std::collections::HashMap;
 use toml::Value;
 
@@ -74,6 +74,7 @@ pub(super) fn read_mission(
     let mut top = TableReader::new(table, "", &origins, DOCS);
     let mut sections = split_sections(&mut top)?;
     let name = read_name(&mut top)?;
+    let eavesdroppers = read_eavesdroppers(&mut top)?;
     top.finish()?;
     let mut section = |key: &str| {
         TableReader::new(
@@ -93,7 +94,76 @@ pub(super) fn read_mission(
         planner: read_planner(section("planner"))?,
         simulation: read_simulation(section("simulation"))?,
         name,
+        eavesdroppers,
     })
+    .and_then(|m| check_eavesdropper_forms(m, &origins))
+}
+
+/// The `[[eavesdropper]]` array, each entry `estimate` and `radius`; empty when absent.
+fn read_eavesdroppers(top: &mut TableReader) -> Result<Vec<EavesdropperConfig>, InputError> {
+    let Some(entries) = top.optional_array("eavesdropper")? else {
+        return Ok(Vec::new());
+    };
+    if entries.is_empty() || entries.len() > MAX_EAVESDROPPERS {
+        return Err(top.err(
+            "eavesdropper",
+            format!("({} entries)", entries.len()),
+            format!("give 1 to {MAX_EAVESDROPPERS} [[eavesdropper]] entries"),
+        ));
+    }
+    entries
+        .into_iter()
+        .enumerate()
+        .map(|(k, entry)| {
+            let key = format!("eavesdropper[{k}]");
+            let Value::Table(t) = entry else {
+                return Err(top.err(
+                    &key,
+                    entry.to_string(),
+                    "must be a table (estimate, radius)",
+                ));
+            };
+            let mut e = top.nested(&key, t);
+            let config = EavesdropperConfig {
+                estimate: e.point("estimate", None)?,
+                radius: e.real("radius", None, non_negative)?,
+            };
+            e.finish()?;
+            Ok(config)
+        })
+        .collect()
+}
+
+/// Exactly one of the two forms gives the eavesdroppers: `geometry.eve_estimate` and
+/// `geometry.eve_radius` (one eavesdropper), or the `[[eavesdropper]]` array.
+fn check_eavesdropper_forms(m: Mission, origins: Origins) -> Result<Mission, InputError> {
+    let g = &m.geometry;
+    let single = [
+        ("eve_estimate", g.eve_estimate.is_some()),
+        ("eve_radius", g.eve_radius.is_some()),
+    ];
+    let err = |key: &str, value: String, rule: &str| {
+        let full = format!("geometry.{key}");
+        InputError::new(origins(&full), full, value, rule)
+    };
+    if !m.eavesdroppers.is_empty() {
+        if let Some((key, _)) = single.iter().find(|(_, given)| *given) {
+            return Err(err(
+                key,
+                "(given)".to_string(),
+                "the mission has an [[eavesdropper]] array: give every eavesdropper there, not also in geometry.eve_estimate / eve_radius",
+            ));
+        }
+        return Ok(m);
+    }
+    if let Some((key, _)) = single.iter().find(|(_, given)| !*given) {
+        return Err(err(
+            key,
+            "(missing)".to_string(),
+            &format!("this key is required (see {DOCS}): give the eavesdropper's disc as geometry.eve_estimate and geometry.eve_radius, or one [[eavesdropper]] entry (estimate, radius) per eavesdropper"),
+        ));
+    }
+    Ok(m)
 }
 
 /// Split off the sections; the top level keeps `name` only. A missing optional section is an
@@ -149,8 +219,8 @@ fn read_geometry(mut s: TableReader) -> Result<Geometry, InputError> {
         altitude: s.real("altitude", None, positive)?,
         zone_radius: s.real("zone_radius", None, positive)?,
         destination: s.point("destination", None)?,
-        eve_estimate: s.point("eve_estimate", None)?,
-        eve_radius: s.real("eve_radius", None, non_negative)?,
+        eve_estimate: s.optional_point("eve_estimate")?,
+        eve_radius: s.optional_real("eve_radius", non_negative)?,
         safety_distance: s.real("safety_distance", None, non_negative)?,
         max_speed: s.real("max_speed", None, positive)?,
     };

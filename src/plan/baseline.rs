@@ -67,7 +67,7 @@ pub fn baseline(planning: &Planning, scheme: Scheme) -> Design {
     );
     let q_j = baseline_route(
         mission.jammer.start,
-        g.eve_estimate,
+        planning.link.nearest_eve_estimate(g.destination),
         mission.jammer.end,
         n,
         d,

@@ -129,7 +129,7 @@ impl<'m> Planning<'m> {
                 let g = self.slot_gains(n, s.q_s, s.q_j);
                 let l = &self.link;
                 l.main_rate_from_gains(scheme, s.p_s, s.p_j, s.zeta, g.h_sd, g.h_jd)
-                    - l.eve_rate_from_gains(scheme, s.p_s, s.p_j, g.h_se, g.h_je)
+                    - l.worst_eve_rate_from_gains(scheme, s.p_s, s.p_j, &g)
             }
         }
     }

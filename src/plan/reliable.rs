@@ -38,12 +38,12 @@
 use super::ceiling::best_level;
 use super::context::{GainModel, Planning};
 use super::eh_aware::{self, Climb};
-use crate::channel::outage::{GainLaw, OutageModel};
+use crate::channel::outage::{any_eve_outage, GainLaw, OutageModel};
 use crate::channel::{Channel, ChannelMode};
 use crate::design::Design;
 use crate::error::{Infeasible, InputError};
 use crate::geom::Vec2;
-use crate::link::{LinkModel, Scheme, SlotGains, WiretapCode};
+use crate::link::{EveGains, LinkModel, Scheme, SlotGains, WiretapCode};
 use crate::mission::{Method, OutageTargets};
 use crate::plan_file::{PlanStatus, PlannerRun, Reliability, SchemePlan};
 use rayon::prelude::*;
@@ -177,16 +177,22 @@ pub(crate) struct OutageGains {
 impl GainModel for OutageGains {
     fn slot_gains(&self, link: &LinkModel, n: usize, q_s: Vec2, q_j: Vec2) -> SlotGains {
         let mean = link.slot_gains(q_s, q_j);
-        let (r_s, r_j) = link.worst_case_eve_distances(q_s, q_j);
         let d2 = |q: Vec2| link.squared_distance_at((q - link.destination).norm());
         let pick =
             |t: &Option<QuantileTable>, d2: f64, mean: f64| t.as_ref().map_or(mean, |t| t.at(d2));
         let m = self.harvest_factor[n];
+        let mut eve = EveGains::default();
+        for (disc, (h_se, h_je)) in link.eves.iter().zip(mean.eve_pairs()) {
+            let (r_s, r_j) = disc.worst_case_distances(q_s, q_j);
+            eve.push(
+                pick(&self.eve_se, link.squared_distance_at(r_s), h_se),
+                pick(&self.eve_je, link.squared_distance_at(r_j), h_je),
+            );
+        }
         SlotGains {
             h_sd: pick(&self.main_sd, d2(q_s), mean.h_sd),
             h_jd: pick(&self.main_jd, d2(q_j), mean.h_jd),
-            h_se: pick(&self.eve_se, link.squared_distance_at(r_s), mean.h_se),
-            h_je: pick(&self.eve_je, link.squared_distance_at(r_j), mean.h_je),
+            eve,
             harvest_sd: mean.harvest_sd / m,
             harvest_jd: mean.harvest_jd / m,
         }
@@ -211,6 +217,8 @@ impl OutageGains {
             p.map(|p| QuantileTable::new(channel, range, p * share, upper))
         };
         let jammed = scheme.has_jammer();
+        // Each of K eavesdroppers gets the K-th part of the secrecy level (union bound).
+        let eve_level = levels.secrecy.map(|p| p / planning.link.eves.len() as f64);
         let (num, den) = if jammed {
             (NUMERATOR_SHARE, 1.0 - NUMERATOR_SHARE)
         } else {
@@ -228,9 +236,9 @@ impl OutageGains {
             } else {
                 None
             },
-            eve_se: table(levels.secrecy, num, true),
+            eve_se: table(eve_level, num, true),
             eve_je: if jammed {
-                table(levels.secrecy, den, false)
+                table(eve_level, den, false)
             } else {
                 None
             },
@@ -242,7 +250,12 @@ impl OutageGains {
 /// The squared distances a planned link can have: from straight overhead (`H^2`) to a UAV on
 /// the zone's edge and a ground point on the far side of the disc, with a margin.
 fn distance_range(link: &LinkModel, zone_radius: f64) -> (f64, f64) {
-    let far = zone_radius + (link.eve_estimate - link.destination).norm() + link.eve_radius;
+    let far = zone_radius
+        + link
+            .eves
+            .iter()
+            .map(|d| d.farthest_from(link.destination))
+            .fold(0.0, f64::max);
     (
         link.squared_distance_at(0.0),
         link.squared_distance_at(TABLE_RANGE_MARGIN * far),
@@ -343,8 +356,8 @@ fn exact_slot(
     (zeta, code, outages)
 }
 
-/// The secrecy outage `P(C_E > threshold)` of slot `s` for an eavesdropper uniform in the
-/// disc, by the rule of [`DISC_GAUSS_U`] (32 points; docs/outage.md compares it with the finer
+/// The secrecy outage `P(C_E > threshold)` of slot `s` for eavesdroppers uniform in their
+/// discs (any of them, [`any_eve_outage`]), by the rule of [`DISC_GAUSS_U`] (32 points; docs/outage.md compares it with the finer
 /// rule of `OutageModel::eve_outage_uniform`).
 pub(crate) fn uniform_disc_outage(
     model: &OutageModel,
@@ -352,20 +365,21 @@ pub(crate) fn uniform_disc_outage(
     s: &crate::link::SlotDesign,
     threshold: f64,
 ) -> f64 {
-    let link = &model.link;
-    let mut total = 0.0;
-    for (u, w) in DISC_GAUSS_U {
-        let r = link.eve_radius * u.sqrt();
-        for k in 0..DISC_ANGLES {
-            let phi = std::f64::consts::TAU * k as f64 / DISC_ANGLES as f64;
-            let w_e = link.eve_estimate + Vec2::new(phi.cos(), phi.sin()) * r;
-            let p = model
-                .eve_laws_at(s.q_s, s.q_j, w_e)
-                .outage(scheme, s.p_s, s.p_j, threshold);
-            total += w * p;
+    any_eve_outage(model.link.eves.iter().map(|disc| {
+        let mut total = 0.0;
+        for (u, w) in DISC_GAUSS_U {
+            let r = disc.radius * u.sqrt();
+            for k in 0..DISC_ANGLES {
+                let phi = std::f64::consts::TAU * k as f64 / DISC_ANGLES as f64;
+                let w_e = disc.estimate + Vec2::new(phi.cos(), phi.sin()) * r;
+                let p = model
+                    .eve_laws_at(s.q_s, s.q_j, w_e)
+                    .outage(scheme, s.p_s, s.p_j, threshold);
+                total += w * p;
+            }
         }
-    }
-    (total / DISC_ANGLES as f64).clamp(0.0, 1.0)
+        (total / DISC_ANGLES as f64).clamp(0.0, 1.0)
+    }))
 }
 
 /// Exact codes and predictions of `design` for `scheme` at the EH levels `eh_levels`.

@@ -38,6 +38,7 @@ use super::series::{scheme_color, Shade};
 use super::{MissionRecord, PlannedSlotRecord, RecordEnd, SchemeRecord, Sink};
 use crate::error::{Context, Error, Result};
 use crate::geom::Vec2;
+use crate::link::EveDiscs;
 use crate::sim::flight::FlownRun;
 use foxglove::messages::{
     line_primitive, packed_element_field::NumericType, Color, CubePrimitive, CylinderPrimitive,
@@ -96,8 +97,7 @@ struct Channel {
 struct World {
     altitude: f64,
     destination: Vec2,
-    eve_estimate: Vec2,
-    eve_radius: f64,
+    eves: EveDiscs,
     zone_radius: f64,
 }
 
@@ -359,7 +359,7 @@ impl McapSink {
     /// `/world/scene` and `/world/points`, once.
     fn write_world(&mut self) -> Result<()> {
         let w = self.world()?;
-        let (d, e) = (w.destination, w.eve_estimate);
+        let d = w.destination;
         let destination = node(
             "destination",
             0,
@@ -368,25 +368,42 @@ impl McapSink {
             colors::DESTINATION,
             "D".into(),
         );
-        let outline = super::circle_points(e, w.eve_radius, 0.0, super::CIRCLE_SEGMENTS);
-        let mut disc = node(
-            "eve_estimate_disc",
-            0,
-            at(e, 0.0),
-            0.5 * NODE_DIAMETER,
-            colors::EVE_ESTIMATE,
-            "Ê (estimate)".into(),
-        );
-        disc.texts[0].pose = pose_at(e.x, e.y + EVE_LABEL_SHIFT, LABEL_LIFT);
-        disc.cylinders.push(CylinderPrimitive {
-            pose: pose_at(e.x, e.y, 0.0),
-            size: vector(2.0 * w.eve_radius, 2.0 * w.eve_radius, 0.01),
-            bottom_scale: 1.0,
-            top_scale: 1.0,
-            color: color(colors::EVE_DISC_FILL),
-        });
-        disc.lines
-            .push(line(&outline, OUTLINE_WIDTH, colors::EVE_ESTIMATE));
+        let several = w.eves.len() > 1;
+        let mut discs = Vec::new();
+        let mut disc_points = Vec::new();
+        for (k, eve) in w.eves.iter().enumerate() {
+            let e = eve.estimate;
+            let outline = super::circle_points(e, eve.radius, 0.0, super::CIRCLE_SEGMENTS);
+            let (id, label) = if several {
+                (
+                    format!("eve_estimate_disc_{}", k + 1),
+                    format!("Ê{} (estimate)", k + 1),
+                )
+            } else {
+                ("eve_estimate_disc".to_string(), "Ê (estimate)".to_string())
+            };
+            let mut disc = node(
+                &id,
+                0,
+                at(e, 0.0),
+                0.5 * NODE_DIAMETER,
+                colors::EVE_ESTIMATE,
+                label,
+            );
+            disc.texts[0].pose = pose_at(e.x, e.y + EVE_LABEL_SHIFT, LABEL_LIFT);
+            disc.cylinders.push(CylinderPrimitive {
+                pose: pose_at(e.x, e.y, 0.0),
+                size: vector(2.0 * eve.radius, 2.0 * eve.radius, 0.01),
+                bottom_scale: 1.0,
+                top_scale: 1.0,
+                color: color(colors::EVE_DISC_FILL),
+            });
+            disc.lines
+                .push(line(&outline, OUTLINE_WIDTH, colors::EVE_ESTIMATE));
+            discs.push(disc);
+            disc_points.push((at(e, 0.0), colors::EVE_ESTIMATE));
+            disc_points.extend(outline.into_iter().map(|p| (p, colors::EVE_ESTIMATE)));
+        }
         let mut zone = entity("zone", 0);
         zone.lines.push(line(
             &super::circle_points(d, w.zone_radius, 0.0, super::CIRCLE_SEGMENTS),
@@ -399,13 +416,12 @@ impl McapSink {
             size: vector(2.0 * w.zone_radius, 2.0 * w.zone_radius, 0.01),
             color: color([0.3, 0.3, 0.3, 0.15]),
         });
-        self.write_scene("/world/scene", 0, vec![destination, disc, zone])?;
-        let points = [
-            (at(d, 0.0), colors::DESTINATION),
-            (at(e, 0.0), colors::EVE_ESTIMATE),
-        ]
-        .into_iter()
-        .chain(outline.into_iter().map(|p| (p, colors::EVE_ESTIMATE)));
+        let scene: Vec<_> = std::iter::once(destination)
+            .chain(discs)
+            .chain(std::iter::once(zone))
+            .collect();
+        self.write_scene("/world/scene", 0, scene)?;
+        let points = std::iter::once((at(d, 0.0), colors::DESTINATION)).chain(disc_points);
         self.write_foxglove("/world/points", 0, &point_cloud(0, points))
     }
 
@@ -540,7 +556,7 @@ impl McapSink {
                 p.q_s,
                 p.q_j,
                 w.destination,
-                Some((run.eve_position, f.los)),
+                Some((run.eve_of(f), f.los)),
             );
             let links = links.as_slice();
             if scene.entities.len() != links.len() {
@@ -564,7 +580,7 @@ impl McapSink {
             }
             self.write_foxglove_to(scene_ch, p.time_ns, &scene)?;
             proto::encode(&mut self.buf, |v| {
-                proto::visit_flown(run.run, f, p.time_ns, run.eve_position, v)
+                proto::visit_flown(run.run, f, p.time_ns, run.eve_of(f), v)
             });
             self.write_buf_to(slot_ch, p.time_ns)?;
         }
@@ -608,8 +624,7 @@ impl Sink for McapSink {
         self.world = Some(World {
             altitude: m.link.altitude,
             destination: m.link.destination,
-            eve_estimate: m.link.eve_estimate,
-            eve_radius: m.link.eve_radius,
+            eves: m.link.eves,
             zone_radius: m.mission.geometry.zone_radius,
         });
         for topic in [
@@ -651,7 +666,7 @@ impl Sink for McapSink {
         for run in s.runs {
             if let Some(f) = run.slots.first() {
                 let schema = Schema::of(proto::FLOWN_SLOT, |v| {
-                    proto::visit_flown(run.run, f, 0, run.eve_position, v)
+                    proto::visit_flown(run.run, f, 0, run.eve_of(f), v)
                 });
                 self.add_proto_channel(&format!("/{name}/run/{}/slot", run.run), &schema)?;
             }

@@ -211,6 +211,8 @@ impl SchemeRecord<'_> {
 #[derive(Debug, Clone, PartialEq)]
 pub struct TrueEve {
     pub run: usize,
+    /// With several eavesdroppers, which one (mission order, 0-based); `None` with one.
+    pub eavesdropper: Option<usize>,
     pub position: Vec2,
     /// The schemes whose run `run` has its eavesdropper here (plan order).
     pub schemes: Vec<Scheme>,
@@ -222,11 +224,15 @@ impl TrueEve {
     /// `E · run 3`; with the schemes when not every recorded scheme shares it
     /// (`E · run 3 · GJT`).
     pub fn label(&self, recorded_schemes: usize) -> String {
+        let e = match self.eavesdropper {
+            None => "E".to_string(),
+            Some(k) => format!("E{}", k + 1),
+        };
         if self.schemes.len() == recorded_schemes {
-            format!("E · run {}", self.run)
+            format!("{e} · run {}", self.run)
         } else {
             let names: Vec<&str> = self.schemes.iter().map(|s| s.name()).collect();
-            format!("E · run {} · {}", self.run, names.join(", "))
+            format!("{e} · run {} · {}", self.run, names.join(", "))
         }
     }
 }
@@ -297,8 +303,10 @@ fn given_runs_key(by_scheme: &[Vec<FlownRun>]) -> Vec<u8> {
     for r in by_scheme.iter().flatten() {
         h.write(r.scheme.name().as_bytes());
         word(&mut h, r.run as u64);
-        word(&mut h, r.eve_position.x.to_bits());
-        word(&mut h, r.eve_position.y.to_bits());
+        for e in r.eve_positions() {
+            word(&mut h, e.x.to_bits());
+            word(&mut h, e.y.to_bits());
+        }
         for s in &r.slots {
             word(&mut h, s.slot as u64);
             for v in [
@@ -465,7 +473,7 @@ pub struct Recorder<'a> {
     /// Schemes recorded so far.
     done: usize,
     /// (run, position bits) -> schemes with that eavesdropper.
-    eves: BTreeMap<(usize, [u64; 2]), Vec<Scheme>>,
+    eves: BTreeMap<(usize, Option<usize>, [u64; 2]), Vec<Scheme>>,
 }
 
 impl<'a> Recorder<'a> {
@@ -563,12 +571,12 @@ impl<'a> Recorder<'a> {
         {
             crate::bail!("{scheme} run {}: not slots 0..{n} in order", r.run);
         }
+        let several = self.link.eves.len() > 1;
         for r in runs {
-            let key = (
-                r.run,
-                [r.eve_position.x.to_bits(), r.eve_position.y.to_bits()],
-            );
-            self.eves.entry(key).or_default().push(scheme);
+            for (k, e) in r.eve_positions().enumerate() {
+                let key = (r.run, several.then_some(k), [e.x.to_bits(), e.y.to_bits()]);
+                self.eves.entry(key).or_default().push(scheme);
+            }
         }
         let record = SchemeRecord {
             header,
@@ -603,8 +611,9 @@ impl<'a> Recorder<'a> {
         let eavesdroppers = self
             .eves
             .into_iter()
-            .map(|((run, bits), schemes)| TrueEve {
+            .map(|((run, eavesdropper, bits), schemes)| TrueEve {
                 run,
+                eavesdropper,
                 position: Vec2::new(f64::from_bits(bits[0]), f64::from_bits(bits[1])),
                 featured: schemes.iter().all(|s| featured[s] == Some(run)),
                 schemes,
@@ -952,6 +961,7 @@ mod tests {
             scheme,
             run,
             eve_position: Vec2::new(eve_x, 0.5),
+            other_eve_positions: Vec::new(),
             slots: (0..n)
                 .map(|slot| FlownSlot::example(slot, 1.0, 0.01))
                 .collect(),

@@ -249,32 +249,48 @@ impl RerunSink {
             "world/destination",
             &node(link.destination, colors::DESTINATION, "D"),
         )?;
-        rec.log_static(
-            "world/eve_estimate",
-            &node(link.eve_estimate, colors::EVE_ESTIMATE, "Ê (estimate)"),
-        )?;
-        let r = link.eve_radius as f32;
-        rec.log_static(
-            "world/eve_estimate/disc",
-            &Ellipsoids3D::from_centers_and_half_sizes(
-                [p3(link.eve_estimate, 0.0)],
-                [[r, r, DISC_HALF_THICKNESS]],
-            )
-            .with_colors([color(colors::EVE_DISC_FILL)])
-            .with_fill_mode(::rerun::FillMode::Solid),
-        )?;
         let circle = |c: Vec2, radius: f64| -> Vec<[f32; 3]> {
             super::circle_points(c, radius, 0.0, super::CIRCLE_SEGMENTS)
                 .into_iter()
                 .map(f3)
                 .collect()
         };
-        rec.log_static(
-            "world/eve_estimate/outline",
-            &LineStrips3D::new([circle(link.eve_estimate, link.eve_radius)])
-                .with_radii([Radius::new_ui_points(OUTLINE_WIDTH_UI)])
-                .with_colors([color(colors::EVE_ESTIMATE)]),
-        )?;
+        let several = link.eves.len() > 1;
+        for (k, disc) in link.eves.iter().enumerate() {
+            // The first disc at `world/eve_estimate`, the others below it, so the blueprint's
+            // one filter shows them all.
+            let (path, label) = match (several, k) {
+                (false, _) => ("world/eve_estimate".to_string(), "Ê (estimate)".to_string()),
+                (true, 0) => (
+                    "world/eve_estimate".to_string(),
+                    "Ê1 (estimate)".to_string(),
+                ),
+                (true, k) => (
+                    format!("world/eve_estimate/e{}", k + 1),
+                    format!("Ê{} (estimate)", k + 1),
+                ),
+            };
+            rec.log_static(
+                path.as_str(),
+                &node(disc.estimate, colors::EVE_ESTIMATE, &label),
+            )?;
+            let r = disc.radius as f32;
+            rec.log_static(
+                format!("{path}/disc"),
+                &Ellipsoids3D::from_centers_and_half_sizes(
+                    [p3(disc.estimate, 0.0)],
+                    [[r, r, DISC_HALF_THICKNESS]],
+                )
+                .with_colors([color(colors::EVE_DISC_FILL)])
+                .with_fill_mode(::rerun::FillMode::Solid),
+            )?;
+            rec.log_static(
+                format!("{path}/outline"),
+                &LineStrips3D::new([circle(disc.estimate, disc.radius)])
+                    .with_radii([Radius::new_ui_points(OUTLINE_WIDTH_UI)])
+                    .with_colors([color(colors::EVE_ESTIMATE)]),
+            )?;
+        }
         rec.log_static(
             "world/zone",
             &LineStrips3D::new([circle(link.destination, m.mission.geometry.zone_radius)])
@@ -488,7 +504,7 @@ impl RerunSink {
                     r.q_s,
                     r.q_j,
                     dest,
-                    Some((run.eve_position, f.los)),
+                    Some((run.eve_of(f), f.los)),
                 );
                 for l in links.as_slice() {
                     strips.push([f3(l.from), f3(l.to)]);

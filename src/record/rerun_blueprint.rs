@@ -160,7 +160,8 @@ impl Node {
 /// The camera: above and in front of the zone's centre (towards -y), looking at it.
 fn camera(m: &MissionRecord) -> ([f32; 3], [f32; 3]) {
     let centre: Vec2 = m.link.destination;
-    let r = m.mission.geometry.zone_radius.max(m.link.eve_radius);
+    let widest_disc = m.link.eves.iter().map(|d| d.radius).fold(0.0, f64::max);
+    let r = m.mission.geometry.zone_radius.max(widest_disc);
     let d = CAMERA_DISTANCE_ZONE_RADII * r;
     let el = CAMERA_ELEVATION_DEG.to_radians();
     let target = [

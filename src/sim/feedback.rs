@@ -36,7 +36,8 @@ pub fn evaluate_slot(
 ) -> FlownSlot {
     let (h_sd, h_jd) = (gains.source_destination, gains.jammer_destination);
     let split = link.feedback_split(scheme, s.p_s, s.p_j, h_sd, h_jd, policy);
-    let eve = link.eve_rate_from_gains(scheme, s.p_s, s.p_j, gains.source_eve, gains.jammer_eve);
+    let strongest = gains.strongest_eve(link, scheme, s);
+    let eve = strongest.rate_bps_hz;
     let harvested = link.harvested_from_gains(scheme, s.p_s, s.p_j, split.zeta, h_sd, h_jd);
     let sent = if split.may_send {
         (split.main_bps_hz - margin).max(0.0)
@@ -51,13 +52,14 @@ pub fn evaluate_slot(
         eve_bps_hz: eve,
         secrecy_bps_hz: if leak { 0.0 } else { sent },
         harvested_mw: harvested,
-        los: gains.los,
+        los: strongest.los,
         transmitting,
         connection_outage: false,
         secrecy_outage: leak,
         zeta: split.zeta,
         codeword_rate_bps_hz: split.main_bps_hz,
         secrecy_rate_bps_hz: sent,
+        eve_index: strongest.index,
     }
 }
 

@@ -37,6 +37,7 @@ use crate::design::Design;
 use crate::geom::{vec2_serde, Vec2};
 use crate::link::{
     below_with_clearance, GainThreshold, LinkModel, RateModel, Scheme, SlotDesign, WiretapCode,
+    MAX_EAVESDROPPERS,
 };
 use crate::mission::Mission;
 use rand::{Rng, RngExt, SeedableRng};
@@ -44,8 +45,9 @@ use rand_distr::UnitDisc;
 use rand_xoshiro::{SplitMix64, Xoshiro256PlusPlus};
 use serde::{Deserialize, Serialize};
 
-/// LoS (true) or NLoS (false) of each link in one slot.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+/// LoS (true) or NLoS (false) of each link in one slot. With several eavesdroppers the
+/// eavesdropper links are those of the one whose realised rate is largest in the slot.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 pub struct LinkLos {
     pub source_destination: bool,
     pub jammer_destination: bool,
@@ -60,7 +62,8 @@ pub struct FlownSlot {
     pub slot: usize,
     /// Realised main-link rate I_M (bits/s/Hz).
     pub main_bps_hz: f64,
-    /// Realised eavesdropper rate I_E at the true position (bits/s/Hz).
+    /// Realised eavesdropper rate I_E at the true position (bits/s/Hz); with several
+    /// eavesdroppers the largest of their rates (the best of them, non-colluding).
     pub eve_bps_hz: f64,
     /// The secrecy rate delivered in this slot under the active rate model: fixed rates `R_S`
     /// when neither outage happens, else 0; adaptive rates `[I_M - I_E]_+`; 0 when the source
@@ -89,6 +92,14 @@ pub struct FlownSlot {
     /// (fixed rates), `[I_M - I_E]_+` (adaptive), `[I_M - r_E]_+` (feedback).
     #[serde(default)]
     pub secrecy_rate_bps_hz: f64,
+    /// With several eavesdroppers, the index (mission order) of the one with the largest
+    /// realised rate, whose links `los` describes; 0 with one.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub eve_index: usize,
+}
+
+fn is_zero(k: &usize) -> bool {
+    *k == 0
 }
 
 impl FlownSlot {
@@ -114,6 +125,7 @@ impl FlownSlot {
             zeta: 0.5,
             codeword_rate_bps_hz: main_bps_hz,
             secrecy_rate_bps_hz: 0.5 * main_bps_hz,
+            eve_index: 0,
         }
     }
 }
@@ -124,9 +136,32 @@ pub struct FlownRun {
     pub scheme: Scheme,
     /// 0-based run index (its random stream depends only on the seed and this index).
     pub run: usize,
+    /// The (first) eavesdropper's true position.
     #[serde(with = "vec2_serde")]
     pub eve_position: Vec2,
+    /// The other eavesdroppers' true positions, in the mission's order (empty with one).
+    #[serde(
+        default,
+        with = "crate::geom::vec2_list_serde",
+        skip_serializing_if = "Vec::is_empty"
+    )]
+    pub other_eve_positions: Vec<Vec2>,
     pub slots: Vec<FlownSlot>,
+}
+
+impl FlownRun {
+    /// Every eavesdropper's true position, in the mission's order.
+    pub fn eve_positions(&self) -> impl Iterator<Item = Vec2> + '_ {
+        std::iter::once(self.eve_position).chain(self.other_eve_positions.iter().copied())
+    }
+
+    /// The true position of slot `slot`'s strongest eavesdropper ([`FlownSlot::eve_index`]).
+    pub fn eve_of(&self, slot: &FlownSlot) -> Vec2 {
+        match slot.eve_index {
+            0 => self.eve_position,
+            k => self.other_eve_positions[k - 1],
+        }
+    }
 }
 
 /// The generator of the Monte Carlo's runs.
@@ -154,20 +189,128 @@ pub fn run_rng(seed: u64, run: usize) -> RunRng {
     RunRng::from_seed(state)
 }
 
-/// A true eavesdropper position uniform in the disc of radius R_E around w_E_hat.
-pub fn draw_eve_position<R: Rng + ?Sized>(link: &LinkModel, rng: &mut R) -> Vec2 {
-    let [x, y]: [f64; 2] = rng.sample(UnitDisc);
-    link.eve_estimate + Vec2::new(x, y) * link.eve_radius
+/// The true eavesdroppers of one run, one per disc, inline (a slice of positions, `Deref`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EvePositions {
+    at: [Vec2; MAX_EAVESDROPPERS],
+    len: usize,
 }
 
-/// Realised power gains of the four links in one slot, with their LoS states.
-#[derive(Debug, Clone, Copy, PartialEq)]
+impl std::ops::Deref for EvePositions {
+    type Target = [Vec2];
+    fn deref(&self) -> &[Vec2] {
+        &self.at[..self.len]
+    }
+}
+
+/// One eavesdropper at a given position.
+impl From<Vec2> for EvePositions {
+    fn from(eve: Vec2) -> EvePositions {
+        EvePositions::new(&[eve])
+    }
+}
+
+impl EvePositions {
+    /// Given positions (at most [`MAX_EAVESDROPPERS`]).
+    pub fn new(positions: &[Vec2]) -> EvePositions {
+        let mut at = [Vec2::zeros(); MAX_EAVESDROPPERS];
+        at[..positions.len()].copy_from_slice(positions);
+        EvePositions {
+            at,
+            len: positions.len(),
+        }
+    }
+}
+
+/// The true eavesdroppers of a run: one position per disc, each uniform in its disc, drawn in
+/// the discs' order (one eavesdropper: one draw, the stream of [`draw_eve_position`]).
+pub fn draw_eve_positions<R: Rng + ?Sized>(link: &LinkModel, rng: &mut R) -> EvePositions {
+    let mut eves = EvePositions::new(&[]);
+    for disc in link.eves.iter() {
+        let [x, y]: [f64; 2] = rng.sample(UnitDisc);
+        eves.at[eves.len] = disc.estimate + Vec2::new(x, y) * disc.radius;
+        eves.len += 1;
+    }
+    eves
+}
+
+/// A true eavesdropper position uniform in the (first) disc of radius R_E around w_E_hat.
+pub fn draw_eve_position<R: Rng + ?Sized>(link: &LinkModel, rng: &mut R) -> Vec2 {
+    draw_eve_positions(link, rng)[0]
+}
+
+/// Realised power gains of the four links in one slot, with their LoS states; with several
+/// eavesdroppers `source_eve` and `jammer_eve` are the first one's, and `more_eves` the rest.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct RealisedGains {
     pub source_destination: f64,
     pub jammer_destination: f64,
     pub source_eve: f64,
     pub jammer_eve: f64,
     pub los: LinkLos,
+    pub more_eves: MoreEves,
+}
+
+/// The realised gains and LoS states of the second and later eavesdroppers' links in one slot.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct MoreEves {
+    source: [f64; MAX_EAVESDROPPERS - 1],
+    jammer: [f64; MAX_EAVESDROPPERS - 1],
+    los: [(bool, bool); MAX_EAVESDROPPERS - 1],
+    len: usize,
+}
+
+impl MoreEves {
+    fn push(&mut self, se: LinkDraw, je: LinkDraw) {
+        self.source[self.len] = se.gain;
+        self.jammer[self.len] = je.gain;
+        self.los[self.len] = (se.los, je.los);
+        self.len += 1;
+    }
+}
+
+impl RealisedGains {
+    /// Every eavesdropper's `(h_SE, h_JE)`, in the discs' order.
+    pub fn eve_pairs(&self) -> impl Iterator<Item = (f64, f64)> + '_ {
+        let more = &self.more_eves;
+        std::iter::once((self.source_eve, self.jammer_eve)).chain(
+            more.source[..more.len]
+                .iter()
+                .copied()
+                .zip(more.jammer[..more.len].iter().copied()),
+        )
+    }
+
+    /// The strongest eavesdropper of the slot: the largest realised rate over the
+    /// eavesdroppers, the LoS states with its links, and its index (the first of equal ones).
+    pub fn strongest_eve(&self, link: &LinkModel, scheme: Scheme, s: &SlotDesign) -> StrongestEve {
+        let rate = |(h_se, h_je)| link.eve_rate_from_gains(scheme, s.p_s, s.p_j, h_se, h_je);
+        let mut best = StrongestEve {
+            rate_bps_hz: rate((self.source_eve, self.jammer_eve)),
+            los: self.los,
+            index: 0,
+        };
+        let more = &self.more_eves;
+        for k in 0..more.len {
+            let r = rate((more.source[k], more.jammer[k]));
+            if r > best.rate_bps_hz {
+                best.rate_bps_hz = r;
+                (best.los.source_eve, best.los.jammer_eve) = more.los[k];
+                best.index = k + 1;
+            }
+        }
+        best
+    }
+}
+
+/// The eavesdropper with the largest realised rate in a slot ([`RealisedGains::strongest_eve`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StrongestEve {
+    pub rate_bps_hz: f64,
+    /// The slot's LoS states, the eavesdropper links being this one's.
+    pub los: LinkLos,
+    /// Its index in the mission's order.
+    pub index: usize,
 }
 
 /// One slot's realised record from its design, its realised gains and its code, under the
@@ -184,7 +327,8 @@ pub fn evaluate_slot(
 ) -> FlownSlot {
     let (h_sd, h_jd) = (gains.source_destination, gains.jammer_destination);
     let main = link.main_rate_from_gains(scheme, s.p_s, s.p_j, s.zeta, h_sd, h_jd);
-    let eve = link.eve_rate_from_gains(scheme, s.p_s, s.p_j, gains.source_eve, gains.jammer_eve);
+    let strongest = gains.strongest_eve(link, scheme, s);
+    let eve = strongest.rate_bps_hz;
     let harvested = link.harvested_from_gains(scheme, s.p_s, s.p_j, s.zeta, h_sd, h_jd);
     if let Some(policy) = rates.eh_outage_policy() {
         let margin = link.worst_case_eve_rate(scheme, s);
@@ -216,13 +360,14 @@ pub fn evaluate_slot(
         eve_bps_hz: eve,
         secrecy_bps_hz: if transmitting { secrecy } else { 0.0 },
         harvested_mw: harvested,
-        los: gains.los,
+        los: strongest.los,
         transmitting,
         connection_outage: transmitting && connection_outage,
         secrecy_outage: transmitting && secrecy_outage,
         zeta: s.zeta,
         codeword_rate_bps_hz: codeword,
         secrecy_rate_bps_hz: if transmitting { sent } else { 0.0 },
+        eve_index: strongest.index,
     }
 }
 
@@ -503,22 +648,24 @@ impl Flight {
         }
     }
 
-    /// Draw every slot's realised gains with the eavesdropper at `eve` from `rng`, in the
-    /// stream's order (per slot S-D, J-D, S-E, J-E), and hand each slot's index, geometry and
-    /// gains to `visit`. The eavesdropper's squared distances and path gains of a chunk of
-    /// slots are computed first, in loops over arrays the compiler vectorises (square roots
-    /// and divisions, the slot's costliest arithmetic), then the chunk's draws.
+    /// Draw every slot's realised gains with the eavesdroppers at `eves` from `rng`, in the
+    /// stream's order (per slot S-D, J-D, S-E, J-E, then S-E and J-E of each further
+    /// eavesdropper), and hand each slot's index, geometry and gains to `visit`. The
+    /// eavesdroppers' squared distances and path gains of a chunk of slots are computed first,
+    /// in loops over arrays the compiler vectorises (square roots and divisions, the slot's
+    /// costliest arithmetic), then the chunk's draws.
     #[inline]
     fn draw_run<R: Rng + ?Sized>(
         &self,
-        eve: Vec2,
+        eves: &EvePositions,
         rng: &mut R,
         mut visit: impl FnMut(usize, &SlotGeometry, &RealisedGains),
     ) {
         let ch = &self.channel;
         let h2 = self.link.altitude * self.link.altitude;
-        let mut d2 = [[0.0; EVE_CHUNK]; 2];
-        let mut path = [[0.0; EVE_CHUNK]; 2];
+        let mut d2 = [[[0.0; EVE_CHUNK]; 2]; MAX_EAVESDROPPERS];
+        let mut path = [[[0.0; EVE_CHUNK]; 2]; MAX_EAVESDROPPERS];
+        let k_eves = eves.len();
         for (chunk, (slots, uavs)) in self
             .slots
             .chunks(EVE_CHUNK)
@@ -526,41 +673,55 @@ impl Flight {
             .enumerate()
         {
             let len = slots.len();
-            for (link, d2) in d2.iter_mut().enumerate() {
-                for (d2, q) in d2[..len].iter_mut().zip(uavs) {
-                    let (dx, dy) = (q[2 * link] - eve.x, q[2 * link + 1] - eve.y);
-                    *d2 = dx * dx + dy * dy + h2;
+            for (eve, (d2, path)) in eves.iter().zip(d2.iter_mut().zip(path.iter_mut())) {
+                for (link, d2) in d2.iter_mut().enumerate() {
+                    for (d2, q) in d2[..len].iter_mut().zip(uavs) {
+                        let (dx, dy) = (q[2 * link] - eve.x, q[2 * link + 1] - eve.y);
+                        *d2 = dx * dx + dy * dy + h2;
+                    }
                 }
-            }
-            for (d2, path) in d2.iter().zip(path.iter_mut()) {
-                ch.path_gains(&d2[..len], &mut path[..len]);
+                for (d2, path) in d2.iter().zip(path.iter_mut()) {
+                    ch.path_gains(&d2[..len], &mut path[..len]);
+                }
             }
             let jammer = self.scheme.has_jammer();
             for (i, g) in slots.iter().enumerate() {
                 let sd = ch.draw_link(g.p_los_sd, g.path_sd, rng);
-                let (jd, se, je) = if jammer {
-                    let jd = ch.draw_link(g.p_los_jd, g.path_jd, rng);
+                let eve_links = |k: usize, rng: &mut R| {
+                    let (d2, path) = (&d2[k], &path[k]);
                     let se = ch.draw_link_at(&self.eve_los, d2[0][i], path[0][i], rng);
-                    let je = ch.draw_link_at(&self.eve_los, d2[1][i], path[1][i], rng);
-                    (jd, se, je)
-                } else {
-                    let se = ch.draw_link_at(&self.eve_los, d2[0][i], path[0][i], rng);
-                    (SILENT_LINK, se, SILENT_LINK)
+                    let je = if jammer {
+                        ch.draw_link_at(&self.eve_los, d2[1][i], path[1][i], rng)
+                    } else {
+                        SILENT_LINK
+                    };
+                    (se, je)
                 };
-                visit(chunk * EVE_CHUNK + i, g, &gains_of(sd, jd, se, je));
+                let jd = if jammer {
+                    ch.draw_link(g.p_los_jd, g.path_jd, rng)
+                } else {
+                    SILENT_LINK
+                };
+                let (se, je) = eve_links(0, rng);
+                let mut gains = gains_of(sd, jd, se, je);
+                for k in 1..k_eves {
+                    let (se, je) = eve_links(k, rng);
+                    gains.more_eves.push(se, je);
+                }
+                visit(chunk * EVE_CHUNK + i, g, &gains);
             }
         }
     }
 
-    /// Fly every slot with the eavesdropper at `eve`, drawing from `rng`, and hand each slot's
-    /// record to `visit` (no allocation).
+    /// Fly every slot with the eavesdroppers at `eves`, drawing from `rng`, and hand each
+    /// slot's record to `visit` (no allocation).
     pub fn fly_with<R: Rng + ?Sized>(
         &self,
-        eve: Vec2,
+        eves: impl Into<EvePositions>,
         rng: &mut R,
         mut visit: impl FnMut(FlownSlot),
     ) {
-        self.draw_run(eve, rng, |n, g, gains| {
+        self.draw_run(&eves.into(), rng, |n, g, gains| {
             let (link, scheme, s) = (&self.link, self.scheme, &g.design);
             visit(match self.rates.eh_outage_policy() {
                 Some(policy) => crate::sim::feedback::evaluate_slot(
@@ -584,14 +745,13 @@ impl Flight {
     /// `visit` gets each slot's index and tally.
     pub fn fly_tallies<R: Rng + ?Sized>(
         &self,
-        eve: Vec2,
+        eves: &EvePositions,
         rng: &mut R,
         mut visit: impl FnMut(usize, SlotTally),
     ) {
         let (link, scheme) = (&self.link, self.scheme);
-        self.draw_run(eve, rng, |n, g, gains| {
+        self.draw_run(eves, rng, |n, g, gains| {
             let (h_sd, h_jd) = (gains.source_destination, gains.jammer_destination);
-            let (h_se, h_je) = (gains.source_eve, gains.jammer_eve);
             let s = &g.design;
             visit(
                 n,
@@ -603,8 +763,7 @@ impl Flight {
                                 link.main_rate_from_gains(scheme, s.p_s, s.p_j, s.zeta, h_sd, h_jd)
                                     < g.code.codeword_bps_hz
                             });
-                        let leak =
-                            transmitting && self.leaks(g, h_se, h_je, g.code.redundancy_bps_hz());
+                        let leak = transmitting && self.leaks(g, gains, g.code.redundancy_bps_hz());
                         SlotTally {
                             secrecy_bps_hz: if transmitting && !connection && !leak {
                                 g.code.secrecy_bps_hz
@@ -635,7 +794,7 @@ impl Flight {
                             None => crate::link::log2_1p(sinr) > g.eve_margin_bps_hz,
                         };
                         let transmitting = split.may_send && clears_margin;
-                        let leak = transmitting && self.leaks(g, h_se, h_je, g.eve_margin_bps_hz);
+                        let leak = transmitting && self.leaks(g, gains, g.eve_margin_bps_hz);
                         let delivered = transmitting && !leak;
                         SlotTally {
                             secrecy_bps_hz: if delivered { -g.eve_margin_bps_hz } else { 0.0 },
@@ -652,10 +811,18 @@ impl Flight {
         });
     }
 
-    /// Whether the eavesdropper's realised rate exceeds `rate` (the slot's leak threshold),
-    /// from the threshold on its gains, or from the rate where the gains sit on the threshold.
+    /// Whether any eavesdropper's realised rate exceeds `rate` (the slot's leak threshold).
     #[inline]
-    fn leaks(&self, g: &SlotGeometry, h_se: f64, h_je: f64, rate: f64) -> bool {
+    fn leaks(&self, g: &SlotGeometry, gains: &RealisedGains, rate: f64) -> bool {
+        gains
+            .eve_pairs()
+            .any(|(h_se, h_je)| self.eve_leaks(g, h_se, h_je, rate))
+    }
+
+    /// Whether one eavesdropper's realised rate exceeds `rate`, from the threshold on its
+    /// gains, or from the rate where the gains sit on the threshold.
+    #[inline]
+    fn eve_leaks(&self, g: &SlotGeometry, h_se: f64, h_je: f64, rate: f64) -> bool {
         match g.leak_threshold.side(h_se, h_je) {
             Some(below) => !below,
             None => {
@@ -667,22 +834,27 @@ impl Flight {
         }
     }
 
-    /// Every slot's record with the eavesdropper at `eve`.
-    pub fn fly<R: Rng + ?Sized>(&self, eve: Vec2, rng: &mut R) -> Vec<FlownSlot> {
+    /// Every slot's record with the eavesdroppers at `eves`.
+    pub fn fly<R: Rng + ?Sized>(
+        &self,
+        eves: impl Into<EvePositions>,
+        rng: &mut R,
+    ) -> Vec<FlownSlot> {
         let mut out = Vec::with_capacity(self.slots());
-        self.fly_with(eve, rng, |s| out.push(s));
+        self.fly_with(eves, rng, |s| out.push(s));
         out
     }
 
     /// Monte Carlo run `run` of `seed`, slot by slot: the same draws as the Monte Carlo.
     pub fn flown_run(&self, seed: u64, run: usize) -> FlownRun {
         let mut rng = run_rng(seed, run);
-        let eve = draw_eve_position(&self.link, &mut rng);
+        let eves = draw_eve_positions(&self.link, &mut rng);
         FlownRun {
             scheme: self.scheme,
             run,
-            eve_position: eve,
-            slots: self.fly(eve, &mut rng),
+            eve_position: eves[0],
+            other_eve_positions: eves[1..].to_vec(),
+            slots: self.fly(eves, &mut rng),
         }
     }
 }
@@ -699,13 +871,14 @@ const NO_THRESHOLD: GainThreshold = GainThreshold {
     slope: f64::NAN,
 };
 
-/// The largest squared 3-D distance from either UAV of `design` to a point of the disc.
+/// The largest squared 3-D distance from either UAV of `design` to a point of any disc.
 fn farthest_eve_squared_distance(link: &LinkModel, design: &Design) -> f64 {
     let farthest = design
         .slot_iter()
-        .map(|s| {
-            let to_centre = |q: Vec2| (q - link.eve_estimate).norm() + link.eve_radius;
-            to_centre(s.q_s).max(to_centre(s.q_j))
+        .flat_map(|s| {
+            link.eves
+                .iter()
+                .map(move |d| d.farthest_from(s.q_s).max(d.farthest_from(s.q_j)))
         })
         .fold(0.0, f64::max);
     link.squared_distance_at(farthest)
@@ -723,5 +896,6 @@ fn gains_of(sd: LinkDraw, jd: LinkDraw, se: LinkDraw, je: LinkDraw) -> RealisedG
             source_eve: se.los,
             jammer_eve: je.los,
         },
+        more_eves: MoreEves::default(),
     }
 }

@@ -27,7 +27,7 @@ use crate::mission::Method;
 use crate::mission::{Environment, Mission, SmallScale};
 use crate::plan_file::Reliability;
 use crate::plan_file::SchemePlan;
-use crate::sim::flight::{draw_eve_position, run_rng, Flight, FlownRun, RateProduct};
+use crate::sim::flight::{draw_eve_positions, run_rng, Flight, FlownRun, RateProduct};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -71,6 +71,7 @@ impl MonteCarloOptions {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct RunOutcome {
     pub run: usize,
+    /// The (first) eavesdropper's true position.
     pub eve_x: f64,
     pub eve_y: f64,
     pub asr_bps_hz: f64,
@@ -102,13 +103,14 @@ impl RunOutcome {
 /// ([`Flight::fly_tallies`]: the outcomes of [`Flight::fly_with`], draw for draw).
 pub fn run_outcome(flight: &Flight, seed: u64, run: usize) -> RunOutcome {
     let mut rng = run_rng(seed, run);
-    let eve = draw_eve_position(&flight.link, &mut rng);
+    let eves = draw_eve_positions(&flight.link, &mut rng);
+    let eve = eves[0];
     let psi = flight.link.eh_threshold_mw * (1.0 - EH_OUTAGE_RELATIVE_TOLERANCE);
     let (mut secrecy_sum, mut harvested_sum) = (0.0, 0.0);
     let (mut transmitting, mut eh_outages) = (0usize, 0usize);
     let (mut connection_outages, mut secrecy_outages) = (0usize, 0usize);
     let mut rate_product = RateProduct::default();
-    flight.fly_tallies(eve, &mut rng, |_, s| {
+    flight.fly_tallies(&eves, &mut rng, |_, s| {
         secrecy_sum += s.secrecy_bps_hz;
         rate_product.multiply(s.rate_factor);
         harvested_sum += s.harvested_mw;
@@ -179,9 +181,9 @@ pub fn slot_secrecy_outage(flight: &Flight, runs: usize, seed: u64) -> Vec<Optio
         .into_par_iter()
         .map(|r| {
             let mut rng = run_rng(seed, r);
-            let eve = draw_eve_position(&flight.link, &mut rng);
+            let eves = draw_eve_positions(&flight.link, &mut rng);
             let mut outages = vec![0u64; n];
-            flight.fly_tallies(eve, &mut rng, |slot, s| {
+            flight.fly_tallies(&eves, &mut rng, |slot, s| {
                 outages[slot] += u64::from(s.secrecy_outage);
             });
             outages

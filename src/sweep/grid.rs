@@ -197,7 +197,7 @@ values = [1.5, 2.0, 2.5]
         let pts = points(&sweep);
         assert_eq!(pts.len(), 6);
         let m = pts[4].mission.as_ref().unwrap();
-        assert_eq!(m.geometry.eve_radius, 0.2);
+        assert_eq!(m.geometry.eve_radius, Some(0.2));
         assert_eq!(m.geometry.altitude, 2.0);
         assert_eq!(m.time.slots, 20);
         assert_eq!(m.simulation.seed, pts[4].seed);

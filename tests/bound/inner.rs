@@ -364,9 +364,9 @@ fn extreme_value(
     let point = |region: &Region, (lo, hi): (f64, f64), far: bool| {
         let cut = region.annulus(g.destination, lo, hi);
         let e = if far {
-            cut.farthest_from(g.eve_estimate)
+            cut.farthest_from(g.eve_estimate.unwrap())
         } else {
-            cut.nearest_to(g.eve_estimate)
+            cut.nearest_to(g.eve_estimate.unwrap())
         };
         e.and_then(|e| e.point)
     };

@@ -99,7 +99,7 @@ fn no_fading_gives_two_point_masses_as_drawn() {
     assert_eq!(sd.quantile(0.5 * p_nlos), atoms[0].0);
     assert_eq!(sd.quantile(p_nlos + 1e-9), atoms[1].0);
     let mut g = rng(4000);
-    let w_e = om.link.eve_estimate;
+    let w_e = om.link.eves[0].estimate;
     for &scheme in Scheme::all() {
         let flight = one_slot_flight(&m, om.channel, scheme, &s);
         let flown: Vec<_> = (0..DRAWS).map(|_| fly_slot(&flight, w_e, &mut g)).collect();
@@ -143,7 +143,7 @@ fn zero_powers_and_zero_zeta() {
     };
     let s = test_slot();
     let laws = om.slot_laws(s.q_s, s.q_j);
-    let eve = om.eve_laws_at(s.q_s, s.q_j, om.link.eve_estimate);
+    let eve = om.eve_laws_at(s.q_s, s.q_j, om.link.eves[0].estimate);
     for &scheme in Scheme::all() {
         // No source power: C_M = C_E = 0.
         assert_eq!(laws.connection_outage(scheme, 0.0, s.p_j, s.zeta, 0.1), 1.0);

@@ -39,7 +39,7 @@ fn connection_eve_and_eh_laws_match_flown_slots() {
             let om = model(&m);
             let link = om.link;
             let s = test_slot();
-            let w_e = link.eve_estimate + Vec2::new(0.1, -0.15);
+            let w_e = link.eves[0].estimate + Vec2::new(0.1, -0.15);
             let laws = om.slot_laws(s.q_s, s.q_j);
             let eve = om.eve_laws_at(s.q_s, s.q_j, w_e);
             for (k, scheme) in Scheme::all().iter().copied().enumerate() {
@@ -138,7 +138,7 @@ fn eavesdropper_uniform_in_the_disc_matches_flown_slots() {
                     .collect();
                 for r in [
                     worst.rate_quantile(scheme, s.p_s, s.p_j, 0.05),
-                    link.eve_rate_at(scheme, &s, link.eve_estimate),
+                    link.eve_rate_at(scheme, &s, link.eves[0].estimate),
                 ] {
                     let exact = om.eve_outage_uniform(scheme, &s, r);
                     let finer = om.eve_outage_uniform_with(scheme, &s, r, 3, 48);

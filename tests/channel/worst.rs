@@ -16,11 +16,13 @@ const RATES_BPS_HZ: [f64; 4] = [0.3, 1.5, 4.0, 8.0];
 
 /// Points of the disc: the centre, 12 on half the radius and 36 on the rim.
 fn disc_points(link: &LinkModel) -> Vec<Vec2> {
-    let mut out = vec![link.eve_estimate];
+    let mut out = vec![link.eves[0].estimate];
     for (n, f) in [(12, 0.5), (36, 1.0)] {
         for i in 0..n {
             let phi = 2.0 * std::f64::consts::PI * i as f64 / n as f64;
-            out.push(link.eve_estimate + Vec2::new(phi.cos(), phi.sin()) * (f * link.eve_radius));
+            out.push(
+                link.eves[0].estimate + Vec2::new(phi.cos(), phi.sin()) * (f * link.eves[0].radius),
+            );
         }
     }
     out

@@ -130,9 +130,9 @@ fn eavesdroppers_are_uniform_in_the_disc() {
     let (mut inner, mut right, mut upper) = (0, 0, 0);
     for run in 0..n {
         let e = draw_eve_position(&link, &mut run_rng(3, run));
-        let off = e - link.eve_estimate;
-        assert!(off.norm() <= link.eve_radius * (1.0 + 1e-12));
-        inner += (off.norm() <= 0.5 * link.eve_radius) as usize;
+        let off = e - link.eves[0].estimate;
+        assert!(off.norm() <= link.eves[0].radius * (1.0 + 1e-12));
+        inner += (off.norm() <= 0.5 * link.eves[0].radius) as usize;
         right += (off.x > 0.0) as usize;
         upper += (off.y > 0.0) as usize;
     }

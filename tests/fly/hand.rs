@@ -51,6 +51,7 @@ fn one_slot_from_realised_gains() {
         source_eve: 0.03,
         jammer_eve: 0.005,
         los,
+        ..Default::default()
     };
     // GJT: I_M = log2(1 + 0.6*0.02 / (0.6*0.5*0.01 + 1e-4)), I_E = log2(1 + 0.03 / (0.5*0.005
     // + 1e-4)) > I_M: a secrecy outage, the slot counts 0.
@@ -110,6 +111,7 @@ fn fixed_rates_deliver_r_s_or_nothing() {
             source_eve: true,
             jammer_eve: true,
         },
+        ..Default::default()
     };
     let fly = |r_b: f64, r_s: f64| {
         let code = WiretapCode {
@@ -182,7 +184,7 @@ fn first_baseline_slot_under_the_average_channel() {
         Channel::new(&m, ChannelMode::Average),
     );
     let mut rng = ChaCha8Rng::seed_from_u64(0);
-    let slots = flight.fly(m.geometry.eve_estimate, &mut rng);
+    let slots = flight.fly(m.geometry.eve_estimate.unwrap(), &mut rng);
     let f = slots[0];
     // I_M = log2(1 + zeta 0.5 g / 1e-4), I_E = log2(1 + 0.5 g_E / (0.5 g_E + 1e-4)).
     assert!(close(f.main_bps_hz, 6.580445695635281), "{}", f.main_bps_hz);

@@ -19,8 +19,8 @@ use uavsim::sim::flight::Flight;
 /// points nearest to S and farthest from J (the two halves of the worst-case bound), and
 /// random interior points.
 fn eve_positions(link: &LinkModel, design: &Design, rng: &mut impl Rng) -> Vec<Vec2> {
-    let c = link.eve_estimate;
-    let r = link.eve_radius;
+    let c = link.eves[0].estimate;
+    let r = link.eves[0].radius;
     let mut out = vec![c];
     for k in 0..72 {
         let phi = k as f64 * std::f64::consts::TAU / 72.0;

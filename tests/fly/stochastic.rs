@@ -53,7 +53,7 @@ fn harvested_power_and_link_gains_average_to_their_expected_values() {
     let m = mission_with(&["planner.method=\"baseline\""]);
     let link = m.link_model();
     let ch = Channel::new(&m, ChannelMode::Stochastic);
-    let eve = m.geometry.eve_estimate + Vec2::new(0.0, m.geometry.eve_radius);
+    let eve = m.geometry.eve_estimate.unwrap() + Vec2::new(0.0, m.geometry.eve_radius.unwrap());
     let runs = 4000;
 
     // Harvested power (GJT: S and J both feed D).

@@ -44,7 +44,7 @@ fn gains_and_worst_case_distances_match_hand_calculation() {
     let s = case1(0.8);
     close(l.gain_to_destination(s.q_s), 0.282380129274);
     close(l.gain_to_destination(s.q_j), 0.142604420447);
-    let (r_s, r_j) = l.worst_case_eve_distances(s.q_s, s.q_j);
+    let (r_s, r_j) = l.eves[0].worst_case_distances(s.q_s, s.q_j);
     close(r_s, 1.16308748884);
     close(r_j, 0.925);
 }
@@ -116,7 +116,7 @@ fn source_inside_the_disc_is_clipped_to_zero_distance() {
         q_s: Vec2::new(1.9, 0.1),
         q_j: Vec2::new(-1.0, 2.0),
     };
-    let (r_s, r_j) = l.worst_case_eve_distances(s.q_s, s.q_j);
+    let (r_s, r_j) = l.eves[0].worst_case_distances(s.q_s, s.q_j);
     assert_eq!(r_s, 0.0);
     close(r_j, 3.80223143153);
     close(l.main_rate(Scheme::Gjt, &s), 0.269119243557);

@@ -315,7 +315,7 @@ fn overrides_are_validated_like_the_file() {
     let m = Mission::load(None, &[o]).unwrap();
     assert_eq!(m.channel.los_a, 4.88);
     let m = super::paper_with(&["geometry.eve_estimate=[0.8,0.0]"]);
-    assert_eq!(m.geometry.eve_estimate.x, 0.8);
+    assert_eq!(m.geometry.eve_estimate.unwrap().x, 0.8);
 }
 
 #[test]

@@ -479,7 +479,7 @@ fn resume_plans_again_for_another_mission_and_says_why() {
         "{stderr}"
     );
     let file = PlanFile::read(&out.plan).unwrap();
-    assert_eq!(file.mission.geometry.eve_radius, 0.4);
+    assert_eq!(file.mission.geometry.eve_radius, Some(0.4));
     // The same mission again: reused.
     let (stderr, _) = resume(&out, &other);
     assert!(stderr.contains("resume: reusing"), "{stderr}");

@@ -50,9 +50,9 @@ pub fn mean_channel_runs(plan: &PlanFile, runs_per_scheme: usize) -> Vec<FlownRu
                     .wrapping_add((run as u64 + 1).wrapping_mul(0x9E37_79B9_7F4A_7C15)),
             );
             // Uniform in the disc: radius R_E sqrt(u), angle 2 pi v.
-            let r = m.geometry.eve_radius * rng.random::<f64>().sqrt();
+            let r = m.geometry.eve_radius.unwrap() * rng.random::<f64>().sqrt();
             let a = std::f64::consts::TAU * rng.random::<f64>();
-            let w_e = m.geometry.eve_estimate + Vec2::new(r * a.cos(), r * a.sin());
+            let w_e = m.geometry.eve_estimate.unwrap() + Vec2::new(r * a.cos(), r * a.sin());
             let codes = s.codes();
             let slots = (0..m.time.slots)
                 .map(|n| {
@@ -69,6 +69,7 @@ pub fn mean_channel_runs(plan: &PlanFile, runs_per_scheme: usize) -> Vec<FlownRu
                             source_eve: rng.random_bool(0.5),
                             jammer_eve: rng.random_bool(0.5),
                         },
+                        ..Default::default()
                     };
                     let fixed = RateModel::Fixed;
                     evaluate_slot(&link, s.scheme, n, &d, &gains, &codes[n], fixed)
@@ -78,6 +79,7 @@ pub fn mean_channel_runs(plan: &PlanFile, runs_per_scheme: usize) -> Vec<FlownRu
                 scheme: s.scheme,
                 run,
                 eve_position: w_e,
+                other_eve_positions: Vec::new(),
                 slots,
             });
         }

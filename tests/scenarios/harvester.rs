@@ -93,7 +93,7 @@ fn flown_slots_harvest_the_letters_logistic_of_their_input() {
     let n0 = link.noise_mw;
     let plan = plan_scheme(&m, Scheme::Woj, Method::EhAware).unwrap();
     let channel = Channel::new(&m, ChannelMode::Stochastic);
-    let eve = m.geometry.eve_estimate + Vec2::new(0.1, 0.0);
+    let eve = m.geometry.eve_estimate.unwrap() + Vec2::new(0.1, 0.0);
     let mut checked = 0;
     for rates in [RateModel::Fixed, RateModel::Feedback] {
         let flight = Flight::of_plan(&m, &plan, rates, channel);

@@ -62,19 +62,29 @@ pub(crate) const RHO_MAX: f64 = 4.0;
 /// A received-power term smaller than this share of the EH need is bounded below by 0.
 const NEGLIGIBLE_TERM: f64 = 1e-9;
 
-/// The layout of one slot's scaled variables.
+/// The layout of one slot's scaled variables: the design's, and with several eavesdroppers
+/// the epigraph variable `t` of the largest eavesdropper rate.
 #[derive(Debug, Clone, Copy)]
 struct Layout {
     has_jammer: bool,
+    epigraph: bool,
 }
 
 impl Layout {
-    fn per_slot(self) -> usize {
+    /// The design's variables of a slot: powers and positions.
+    fn design_vars(self) -> usize {
         if self.has_jammer {
             6
         } else {
             3
         }
+    }
+    fn per_slot(self) -> usize {
+        self.design_vars() + usize::from(self.epigraph)
+    }
+    /// The epigraph variable: the change of the slot's largest eavesdropper rate.
+    fn t(self) -> Option<usize> {
+        self.epigraph.then(|| self.design_vars())
     }
     fn p_s(self) -> usize {
         0
@@ -139,8 +149,19 @@ fn slot_point(planning: &Planning, layout: Layout, design: &Design, n: usize) ->
     SlotPoint { x0, scale }
 }
 
-/// The slot value `I_M(zeta*) - I_E_max` (unclipped) at scaled offset `delta`, or `None` where
-/// EH fails.
+/// Which part of a slot's value [`value_at_offset`] gives.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum SlotTerm {
+    /// `I_M(zeta*) - I_E_max`.
+    Secrecy,
+    /// `I_M(zeta*)` alone.
+    Main,
+    /// Disc `k`'s worst-case eavesdropper rate alone.
+    Eve(usize),
+}
+
+/// The slot value `I_M(zeta*) - I_E_max` (unclipped), or one of its terms (`term`), at scaled
+/// offset `delta`; `None` where EH fails.
 fn value_at_offset(
     planning: &Planning,
     scheme: Scheme,
@@ -148,6 +169,7 @@ fn value_at_offset(
     (n, sp): (usize, &SlotPoint),
     q_j_fixed: Vec2,
     delta: &[f64],
+    term: SlotTerm,
 ) -> Option<f64> {
     let v = |i: usize| sp.x0[i] + sp.scale[i] * delta[i];
     let p_s = v(layout.p_s());
@@ -157,10 +179,16 @@ fn value_at_offset(
         .q_j()
         .map_or(q_j_fixed, |i| Vec2::new(v(i), v(i + 1)));
     let g = planning.slot_gains(n, q_s, q_j);
-    planning
-        .link
-        .eh_tight_secrecy_from_gains(scheme, p_s, p_j, &g)
-        .map(|(value, _)| value)
+    let link = &planning.link;
+    let (secrecy, zeta) = link.eh_tight_secrecy_from_gains(scheme, p_s, p_j, &g)?;
+    Some(match term {
+        SlotTerm::Secrecy => secrecy,
+        SlotTerm::Main => link.main_rate_from_gains(scheme, p_s, p_j, zeta, g.h_sd, g.h_jd),
+        SlotTerm::Eve(k) => {
+            let (h_se, h_je) = g.eve_pairs().nth(k).expect("a disc of the mission");
+            link.eve_rate_from_gains(scheme, p_s, p_j, h_se, h_je)
+        }
+    })
 }
 
 /// Gradient and concave part of the Hessian of the slot value at the point (scaled units), by
@@ -201,6 +229,36 @@ pub fn concave_model(
     let concave =
         &eig.eigenvectors * DMatrix::from_diagonal(&clipped) * eig.eigenvectors.transpose();
     Some((g, concave))
+}
+
+/// The convex quadratic model of `value` at the point (its value, gradient and the Hessian's
+/// positive eigenpairs, by the central differences of [`concave_model`] of `-value`).
+fn convex_model(value: impl Fn(&[f64]) -> Option<f64>, k: usize) -> Option<ConvexModel> {
+    let neg = |d: &[f64]| value(d).map(|v| -v);
+    let f0 = value(&vec![0.0; k])?;
+    let (g, h) = concave_model(neg, k)?;
+    let eig = SymmetricEigen::new(-h);
+    let pairs = (0..k)
+        .filter(|&i| eig.eigenvalues[i] > 0.0)
+        .map(|i| {
+            (
+                eig.eigenvalues[i],
+                eig.eigenvectors.column(i).iter().copied().collect(),
+            )
+        })
+        .collect();
+    Some(ConvexModel {
+        value: f0,
+        gradient: g.iter().map(|x| -x).collect(),
+        curvature: pairs,
+    })
+}
+
+/// `value + gradient' d + (1/2) sum_i lambda_i (v_i' d)^2`, `lambda_i > 0`.
+struct ConvexModel {
+    value: f64,
+    gradient: Vec<f64>,
+    curvature: Vec<(f64, Vec<f64>)>,
 }
 
 /// Which slots the joint step's objective counts.
@@ -356,6 +414,7 @@ impl<'a> JointProgram<'a> {
         let mission = planning.mission;
         let layout = Layout {
             has_jammer: scheme.has_jammer(),
+            epigraph: planning.link.eves.len() > 1,
         };
         let n_slots = design.slots();
         let points = (0..n_slots)
@@ -399,45 +458,99 @@ impl<'a> JointProgram<'a> {
         })
     }
 
-    /// The objective over the active slots: each slot's concave quadratic model.
+    /// The objective over the active slots: each slot's concave quadratic model. With several
+    /// eavesdroppers, the main rate's concave model minus the epigraph variable `t` of the
+    /// largest eavesdropper rate, over one convex row per disc
+    /// ([`JointProgram::add_eve_epigraph`]).
     fn add_objective(&mut self, active: &ActiveSet) -> SlotModels {
-        let k = self.layout.per_slot();
+        let k = self.layout.design_vars();
+        let per_slot = self.layout.per_slot();
         let mut models = Vec::with_capacity(self.slots());
         for n in 0..self.slots() {
             let sp = &self.points[n];
-            let value = |delta: &[f64]| {
-                value_at_offset(
-                    self.planning,
-                    self.scheme,
-                    self.layout,
-                    (n, sp),
-                    self.design.q_j()[n],
-                    delta,
-                )
+            let q_j_fixed = self.design.q_j()[n];
+            let (planning, scheme, layout) = (self.planning, self.scheme, self.layout);
+            let term_value = |term: SlotTerm| {
+                move |delta: &[f64]| {
+                    value_at_offset(planning, scheme, layout, (n, sp), q_j_fixed, delta, term)
+                }
             };
+            let value = term_value(SlotTerm::Secrecy);
             let in_objective = self.window.contains(&n)
                 && match active {
                     ActiveSet::Transmitting => value(&vec![0.0; k]).is_some_and(|v| v > 0.0),
                     ActiveSet::Slots(mask) => mask[n],
                 };
-            let model = if in_objective {
-                concave_model(value, k)
-            } else {
-                None
+            let (model, eves) = match (in_objective, layout.t()) {
+                (false, _) => (None, None),
+                (true, None) => (concave_model(value, k), None),
+                (true, Some(_)) => {
+                    // A slot without every model (EH fails at a stencil point) stays out.
+                    let eves: Option<Vec<ConvexModel>> = (0..self.link.eves.len())
+                        .map(|d| convex_model(term_value(SlotTerm::Eve(d)), k))
+                        .collect();
+                    match eves {
+                        Some(eves) => (concave_model(term_value(SlotTerm::Main), k), Some(eves)),
+                        None => (None, None),
+                    }
+                }
             };
+            match (&model, &eves, layout.t()) {
+                (Some(_), Some(eves), _) => self.add_eve_epigraph(n, eves),
+                // A moving slot outside the objective has no use for its epigraph variable.
+                (_, _, Some(t)) if self.window.contains(&n) => {
+                    let v = self.var(n, t);
+                    self.p.fix(v);
+                }
+                _ => {}
+            }
             if let Some((g, h)) = &model {
                 for (i, gi) in g.iter().enumerate() {
                     self.p.minimize_linear(self.var(n, i), -gi);
                 }
-                let m: Vec<f64> = (0..k)
-                    .flat_map(|i| (0..k).map(move |j| (i, j)))
-                    .map(|(i, j)| -h[(i, j)])
+                let m: Vec<f64> = (0..per_slot)
+                    .flat_map(|i| (0..per_slot).map(move |j| (i, j)))
+                    .map(|(i, j)| if i < k && j < k { -h[(i, j)] } else { 0.0 })
                     .collect();
                 self.p.minimize_quadratic_form(n - self.window.start, &m);
             }
             models.push(model);
         }
         models
+    }
+
+    /// Slot `n`'s epigraph of its largest eavesdropper rate: `t >= e_k - e_max` for every
+    /// disc `k`, `e_k` its convex quadratic model (`e_max` the largest at the current point,
+    /// so `t = 0` there), and `t` in the objective.
+    fn add_eve_epigraph(&mut self, n: usize, eves: &[ConvexModel]) {
+        let t = self.var(n, self.layout.t().expect("an epigraph variable"));
+        let e_max = eves
+            .iter()
+            .map(|e| e.value)
+            .fold(f64::NEG_INFINITY, f64::max);
+        self.p.minimize_linear(t, 1.0);
+        for e in eves {
+            let mut terms: Vec<(usize, f64)> = e
+                .gradient
+                .iter()
+                .enumerate()
+                .map(|(i, &g)| (self.var(n, i), g))
+                .collect();
+            terms.push((t, -1.0));
+            let mut row = ConvexRow::linear(terms, e.value - e_max);
+            for (lambda, v) in &e.curvature {
+                let part: Vec<(usize, f64)> = v
+                    .iter()
+                    .enumerate()
+                    .map(|(i, &c)| (self.var(n, i), c))
+                    .collect();
+                row.squares.push(Square {
+                    weight: 0.5 * lambda,
+                    parts: vec![(part, 0.0)],
+                });
+            }
+            self.p.add_row(row);
+        }
     }
 
     /// The trust region `|delta_i| <= rho` (for a power intersected with `0 <= P <= P_hat`,
@@ -450,7 +563,7 @@ impl<'a> JointProgram<'a> {
             peaks.push((i, m.jammer.peak_power_mw));
         }
         for n in self.window.clone() {
-            for i in 0..self.layout.per_slot() {
+            for i in 0..self.layout.design_vars() {
                 let v = self.var(n, i);
                 let is_position = i >= self.layout.q_s();
                 let (mut lo, mut hi) = (-rho, rho);
@@ -678,14 +791,18 @@ impl<'a> JointProgram<'a> {
         let lo = self.window.start;
         let delta = |n: usize, i: usize| x[(n - lo) * k + i];
         let mut predicted = 0.0;
+        let vars = self.layout.design_vars();
         for (n, model) in models.iter().enumerate() {
             if let Some((gr, h)) = model {
-                let dv: Vec<f64> = (0..k).map(|i| delta(n, i)).collect();
-                for i in 0..k {
+                let dv: Vec<f64> = (0..vars).map(|i| delta(n, i)).collect();
+                for i in 0..vars {
                     predicted += gr[i] * dv[i];
-                    for j in 0..k {
+                    for j in 0..vars {
                         predicted += 0.5 * dv[i] * h[(i, j)] * dv[j];
                     }
+                }
+                if let Some(t) = self.layout.t() {
+                    predicted -= delta(n, t);
                 }
             }
         }

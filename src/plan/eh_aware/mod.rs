@@ -230,9 +230,10 @@ pub(crate) fn plan_with_starts(
             starts.push(("paper".into(), d));
         }
     }
-    // The source hovering a little beyond D, on the side away from the eavesdropper estimate.
+    // The source hovering a little beyond D, on the side away from the eavesdropper estimate
+    // nearest to D.
     let g = &mission.geometry;
-    let away = g.destination - g.eve_estimate;
+    let away = g.destination - planning.link.nearest_eve_estimate(g.destination);
     if away.norm() > 0.0 {
         let e = away / away.norm();
         for offset in HOVER_OFFSETS {

@@ -27,7 +27,7 @@
 use super::source_trajectory::{route_objective_bps_hz, TrajectorySolve};
 use crate::design::Design;
 use crate::geom::Vec2;
-use crate::link::{LinkModel, Scheme, SlotDesign, SlotGains};
+use crate::link::{LinkModel, Scheme, SlotDesign};
 use crate::plan::context::Planning;
 use crate::plan::route::{
     sigmoid, slot_eh_disc_radius, slot_vars, softplus, Mover, RouteConstraints, Separation,
@@ -131,8 +131,10 @@ fn jammer_slot(link: &LinkModel, scheme: Scheme, s: &SlotDesign) -> JammerSlot {
     let a = 0.5 * link.path_loss_exponent;
     let h = link.altitude;
     let n0 = link.noise_mw;
-    let SlotGains { h_sd, h_se, .. } = link.slot_gains(s.q_s, s.q_j);
-    let (_, r_j) = link.worst_case_eve_distances(s.q_s, s.q_j);
+    let g = link.slot_gains(s.q_s, s.q_j);
+    let disc = link.eves[0];
+    let (h_sd, (h_se, _)) = (g.h_sd, g.eve_pairs().next().expect("one eavesdropper"));
+    let (_, r_j) = disc.worst_case_distances(s.q_s, s.q_j);
     let snr_d = s.zeta * s.p_s * h_sd / n0;
     // The jamming per unit of path gain at D (GJT only) and at E.
     let jam_d = link.destination_jamming_mw(scheme, s.p_j, s.zeta, link.beta_bar) / n0;
@@ -144,7 +146,7 @@ fn jammer_slot(link: &LinkModel, scheme: Scheme, s: &SlotDesign) -> JammerSlot {
     // eavesdropper's in [-ln(1 + c), -ln(1 + c / (d V_min^-alpha/2 + 1))] with
     // V_min = R_E^2 + H^2; a negligible range becomes its least value.
     let main_low = (snr_d / (jam_d * (h * h).powf(-a) + 1.0)).ln_1p();
-    let v_min = link.squared_distance_at(link.eve_radius);
+    let v_min = link.squared_distance_at(disc.radius);
     let eve_high = -(snr_e / (jam_e * v_min.powf(-a) + 1.0)).ln_1p();
     let main = if snr_d > 0.0 && jam_d > 0.0 && snr_d.ln_1p() - main_low >= NEGLIGIBLE_NATS {
         let e = s.q_j - link.destination;
@@ -213,8 +215,8 @@ impl JammerTrajectorySurrogate {
             ),
             half_alpha: a,
             altitude: h,
-            eve_estimate: link.eve_estimate,
-            eve_radius: link.eve_radius,
+            eve_estimate: link.eves[0].estimate,
+            eve_radius: link.eves[0].radius,
         }
     }
 

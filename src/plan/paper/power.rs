@@ -51,7 +51,8 @@ impl SourcePowerSlot {
     pub fn new(link: &LinkModel, scheme: Scheme, design: &Design, n: usize) -> SourcePowerSlot {
         let s = design.slot(n);
         let g = link.slot_gains(s.q_s, s.q_j);
-        let (h_sd, h_jd, h_se, h_je) = (g.h_sd, g.h_jd, g.h_se, g.h_je);
+        let (h_se, h_je) = g.eve_pairs().next().expect("one eavesdropper");
+        let (h_sd, h_jd) = (g.h_sd, g.h_jd);
         let n0 = link.noise_mw;
         let jam_d = link.destination_jamming_mw(scheme, s.p_j, s.zeta, h_jd);
         let jam_e = link.eve_jamming_mw(scheme, s.p_j, h_je);
@@ -127,7 +128,8 @@ impl JammerPowerSlot {
     pub fn new(link: &LinkModel, scheme: Scheme, design: &Design, n: usize) -> JammerPowerSlot {
         let s = design.slot(n);
         let g = link.slot_gains(s.q_s, s.q_j);
-        let (h_sd, h_jd, h_se, h_je) = (g.h_sd, g.h_jd, g.h_se, g.h_je);
+        let (h_se, h_je) = g.eve_pairs().next().expect("one eavesdropper");
+        let (h_sd, h_jd) = (g.h_sd, g.h_jd);
         let n0 = link.noise_mw;
         let main_snr = s.zeta * s.p_s * h_sd / n0;
         let main_jam_per_mw = if scheme.jamming_hits_destination() {

@@ -121,9 +121,11 @@ fn source_slot(link: &LinkModel, scheme: Scheme, s: &SlotDesign) -> SourceSlot {
     let h = link.altitude;
     let n0 = link.noise_mw;
     let g = link.slot_gains(s.q_s, s.q_j);
-    let (r_s, _) = link.worst_case_eve_distances(s.q_s, s.q_j);
+    let disc = link.eves[0];
+    let (_, h_je) = g.eve_pairs().next().expect("one eavesdropper");
+    let (r_s, _) = disc.worst_case_distances(s.q_s, s.q_j);
     let jam_d = link.destination_jamming_mw(scheme, s.p_j, s.zeta, g.h_jd);
-    let jam_e = link.eve_jamming_mw(scheme, s.p_j, g.h_je);
+    let jam_e = link.eve_jamming_mw(scheme, s.p_j, h_je);
     let mut main_per_gain = s.zeta * s.p_s * link.beta_bar / (jam_d + n0);
     let mut eve_per_gain = s.p_s * link.beta_bar / (jam_e + n0);
     // T, U >= H^2: the main term lies in (0, ln(1 + A H^-alpha)], the eavesdropper's in
@@ -139,9 +141,9 @@ fn source_slot(link: &LinkModel, scheme: Scheme, s: &SlotDesign) -> SourceSlot {
     }
     let t = link.squared_distance_at((s.q_s - link.destination).norm());
     let ta = t.powf(a);
-    let off = s.q_s - link.eve_estimate;
+    let off = s.q_s - disc.estimate;
     let rho = off.norm();
-    let (psi, grad) = if rho > link.eve_radius {
+    let (psi, grad) = if rho > disc.radius {
         (r_s * r_s, off * (2.0 * r_s / rho))
     } else {
         (0.0, Vec2::zeros())
