@@ -198,6 +198,11 @@ impl SlotGains {
     pub(crate) fn eve_pairs(&self) -> impl Iterator<Item = (f64, f64)> + '_ {
         self.eve.pairs()
     }
+
+    /// Disc `k`'s `(h_SE, h_JE)`.
+    pub(crate) fn eve_pair(&self, k: usize) -> (f64, f64) {
+        (self.eve.source[k], self.eve.jammer[k])
+    }
 }
 
 /// The eavesdroppers' gains of one slot, one `(h_SE, h_JE)` pair per disc, inline.
@@ -242,6 +247,12 @@ pub struct LinkModel {
     /// The eavesdroppers' uncertainty discs (one or more; non-colluding).
     pub eves: EveDiscs,
 }
+
+/// A disc whose worst-case eavesdropper rate in a slot is within this of the slot's largest
+/// contends for it ([`LinkModel::contending_discs`], bits/s/Hz): a planner's step, which
+/// moves the rates by less than this, can make it the largest. A disc farther below (one far
+/// from every route) leaves the planners' programs as they are without it.
+pub const CONTENDING_RATE_WINDOW_BPS_HZ: f64 = 2.0;
 
 /// The most eavesdroppers a mission may have: the link model keeps their discs inline, so it
 /// stays a small `Copy` value that every hot loop passes around.
@@ -628,6 +639,31 @@ impl LinkModel {
     pub fn worst_case_eve_rate(&self, scheme: Scheme, s: &SlotDesign) -> f64 {
         let g = self.slot_gains(s.q_s, s.q_j);
         self.worst_eve_rate_from_gains(scheme, s.p_s, s.p_j, &g)
+    }
+
+    /// The discs that contend for a slot's worst-case eavesdropper rate at powers `p_s`, `p_j`
+    /// and gains `g`: those within [`CONTENDING_RATE_WINDOW_BPS_HZ`] of the largest (the
+    /// largest first, then in the mission's order). A planner models the largest over these
+    /// alone; one contender (always, with one eavesdropper) is the one-eavesdropper model.
+    pub(crate) fn contending_discs(
+        &self,
+        scheme: Scheme,
+        p_s: f64,
+        p_j: f64,
+        g: &SlotGains,
+    ) -> Vec<usize> {
+        let rates: Vec<f64> = g
+            .eve_pairs()
+            .map(|(h_se, h_je)| self.eve_rate_from_gains(scheme, p_s, p_j, h_se, h_je))
+            .collect();
+        let (top, max) = rates
+            .iter()
+            .enumerate()
+            .fold((0, f64::NEG_INFINITY), |b, (k, &r)| if r > b.1 { (k, r) } else { b });
+        let close = |k: usize| k != top && rates[k] >= max - CONTENDING_RATE_WINDOW_BPS_HZ;
+        std::iter::once(top)
+            .chain((0..rates.len()).filter(|&k| close(k)))
+            .collect()
     }
 
     /// The worst-case eavesdropper rate of a slot's planning gains: the largest over the

@@ -67,7 +67,7 @@ pub fn baseline(planning: &Planning, scheme: Scheme) -> Design {
     );
     let q_j = baseline_route(
         mission.jammer.start,
-        planning.link.nearest_eve_estimate(g.destination),
+        planning.link.eves[0].estimate,
         mission.jammer.end,
         n,
         d,

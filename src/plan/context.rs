@@ -14,6 +14,7 @@ use crate::link::{LinkModel, Scheme, SlotDesign, SlotGains};
 use crate::mission::Mission;
 use std::sync::Arc;
 
+
 /// A per-slot gain model the planner can plan at: the gains of a slot's positions.
 pub trait GainModel: Send + Sync {
     /// The gains of slot `n` (0-based) with its UAVs at `q_s`, `q_j`.
@@ -77,6 +78,13 @@ impl<'m> Planning<'m> {
             Gains::Mean => self.link.slot_gains(q_s, q_j),
             Gains::Model(m) => m.slot_gains(&self.link, n, q_s, q_j),
         }
+    }
+
+    /// The discs that contend for slot `n`'s worst-case eavesdropper rate at `s`, at the
+    /// planning gains ([`LinkModel::contending_discs`]).
+    pub(crate) fn contending_discs(&self, scheme: Scheme, n: usize, s: &SlotDesign) -> Vec<usize> {
+        let g = self.slot_gains(n, s.q_s, s.q_j);
+        self.link.contending_discs(scheme, s.p_s, s.p_j, &g)
     }
 
     /// The harvester's gain in slot `n` of a UAV at squared distance `d2` from D.

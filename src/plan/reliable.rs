@@ -217,8 +217,10 @@ impl OutageGains {
             p.map(|p| QuantileTable::new(channel, range, p * share, upper))
         };
         let jammed = scheme.has_jammer();
-        // Each of K eavesdroppers gets the K-th part of the secrecy level (union bound).
-        let eve_level = levels.secrecy.map(|p| p / planning.link.eves.len() as f64);
+        // Every eavesdropper's planning gains are at the whole secrecy level (the exact codes
+        // then hold the level for all of them together): a disc far from every route leaves
+        // the planning gains, and so the plan, as they are without it.
+        let eve_level = levels.secrecy;
         let (num, den) = if jammed {
             (NUMERATOR_SHARE, 1.0 - NUMERATOR_SHARE)
         } else {

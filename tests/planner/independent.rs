@@ -284,7 +284,8 @@ fn source_block_agrees_with_a_barrier_method() {
             let mut objective: Vec<Fun> = Vec::new();
             let mut constraints = route_barriers(n, &sur.route, &pos);
             for k in 1..slots {
-                let sl = sur.slots[k];
+                let sl = sur.slots[k].clone();
+                let sl_after = sl.clone();
                 let i = pos(k);
                 let (a, h, w) = (sur.half_alpha, sur.altitude, sur.destination);
                 // -kappa (||q - w_D||^2 + H^2 - T^k) + main(T^k) - ln(1 + B L(q)^-a).
@@ -319,9 +320,9 @@ fn source_block_agrees_with_a_barrier_method() {
                     }
                     s
                 }));
-                if sl.eve_per_gain > 0.0 {
-                    let g = sl.psi_gradient;
-                    let c = h * h + sl.psi_at_expansion - g.dot(&sl.expansion);
+                if sl_after.eve_per_gain > 0.0 {
+                    let g = sl_after.psi_gradient;
+                    let c = h * h + sl_after.psi_at_expansion - g.dot(&sl_after.expansion);
                     constraints.push(half_plane(n, i, g, c));
                 }
             }
@@ -402,7 +403,7 @@ fn jammer_block_agrees_with_a_barrier_method() {
                 let i = pos(k);
                 x0[i] = d.q_j()[k].x;
                 x0[i + 1] = d.q_j()[k].y;
-                let sl = sur.slots[k];
+                let sl = sur.slots[k].clone();
                 if let Some(mt) = sl.main {
                     let wi = index[k][2];
                     x0[wi] = mt.expansion_log_d2 - 0.1;
@@ -433,7 +434,7 @@ fn jammer_block_agrees_with_a_barrier_method() {
                 }
                 if let Some(et) = sl.eve {
                     let (vi, ri) = (index[k][3], index[k][4]);
-                    let rho0 = (d.q_j()[k] - sur.eve_estimate).norm() + 0.05;
+                    let rho0 = (d.q_j()[k] - sl.eve_disc.estimate).norm() + 0.05;
                     x0[vi] = et.expansion_log_d2 + 0.1;
                     x0[ri] = rho0;
                     let z3 = (et.jam_per_gain / (1.0 + et.snr)).ln();
@@ -447,7 +448,7 @@ fn jammer_block_agrees_with_a_barrier_method() {
                         s
                     }));
                     // rho^2 - ||q - w_E||^2 > 0 (the second-order cone's barrier) and rho > 0.
-                    let we = sur.eve_estimate;
+                    let we = sl.eve_disc.estimate;
                     constraints.push(Box::new(move |x| {
                         let mut s = Smooth::zero(n);
                         let (dx, dy) = (x[i] - we.x, x[i + 1] - we.y);
@@ -467,7 +468,7 @@ fn jammer_block_agrees_with_a_barrier_method() {
                         s
                     }));
                     // e^(v^k) (1 + v - v^k) - (rho + R_E)^2 - H^2 > 0.
-                    let (re, h) = (sur.eve_radius, sur.altitude);
+                    let (re, h) = (sl.eve_disc.radius, sur.altitude);
                     constraints.push(Box::new(move |x| {
                         let mut s = Smooth::zero(n);
                         let vk = et.expansion_log_d2;

@@ -393,6 +393,9 @@ struct JointProgram<'a> {
     design: &'a Design,
     layout: Layout,
     points: Vec<SlotPoint>,
+    /// Per slot, the discs contending for its largest eavesdropper rate
+    /// ([`Planning::contending_discs`]); the epigraph holds them where there are several.
+    contenders: Vec<Vec<usize>>,
     /// The slots that move; the others stay as they are (constants of the program).
     window: Range<usize>,
     p: BandedProgram,
@@ -412,11 +415,14 @@ impl<'a> JointProgram<'a> {
         window: Range<usize>,
     ) -> JointProgram<'a> {
         let mission = planning.mission;
+        let n_slots = design.slots();
+        let contenders: Vec<Vec<usize>> = (0..n_slots)
+            .map(|n| planning.contending_discs(scheme, n, &design.slot(n)))
+            .collect();
         let layout = Layout {
             has_jammer: scheme.has_jammer(),
-            epigraph: planning.link.eves.len() > 1,
+            epigraph: window.clone().any(|n| contenders[n].len() > 1),
         };
-        let n_slots = design.slots();
         let points = (0..n_slots)
             .map(|n| slot_point(planning, layout, design, n))
             .collect();
@@ -428,6 +434,7 @@ impl<'a> JointProgram<'a> {
             design,
             layout,
             points,
+            contenders,
             p: BandedProgram::new(window.len(), layout.per_slot()),
             window,
         }
@@ -481,13 +488,15 @@ impl<'a> JointProgram<'a> {
                     ActiveSet::Transmitting => value(&vec![0.0; k]).is_some_and(|v| v > 0.0),
                     ActiveSet::Slots(mask) => mask[n],
                 };
-            let (model, eves) = match (in_objective, layout.t()) {
+            let contending = &self.contenders[n];
+            let (model, eves) = match (in_objective, contending.len() > 1) {
                 (false, _) => (None, None),
-                (true, None) => (concave_model(value, k), None),
-                (true, Some(_)) => {
+                (true, false) => (concave_model(value, k), None),
+                (true, true) => {
                     // A slot without every model (EH fails at a stencil point) stays out.
-                    let eves: Option<Vec<ConvexModel>> = (0..self.link.eves.len())
-                        .map(|d| convex_model(term_value(SlotTerm::Eve(d)), k))
+                    let eves: Option<Vec<ConvexModel>> = contending
+                        .iter()
+                        .map(|&d| convex_model(term_value(SlotTerm::Eve(d)), k))
                         .collect();
                     match eves {
                         Some(eves) => (concave_model(term_value(SlotTerm::Main), k), Some(eves)),
@@ -801,7 +810,7 @@ impl<'a> JointProgram<'a> {
                         predicted += 0.5 * dv[i] * h[(i, j)] * dv[j];
                     }
                 }
-                if let Some(t) = self.layout.t() {
+                if let (Some(t), true) = (self.layout.t(), self.contenders[n].len() > 1) {
                     predicted -= delta(n, t);
                 }
             }

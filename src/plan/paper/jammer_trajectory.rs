@@ -27,13 +27,13 @@
 use super::source_trajectory::{route_objective_bps_hz, TrajectorySolve};
 use crate::design::Design;
 use crate::geom::Vec2;
-use crate::link::{LinkModel, Scheme, SlotDesign};
+use crate::link::{EveDisc, LinkModel, Scheme, SlotDesign};
 use crate::plan::context::Planning;
 use crate::plan::route::{
     sigmoid, slot_eh_disc_radius, slot_vars, softplus, Mover, RouteConstraints, Separation,
     NEGLIGIBLE_NATS,
 };
-use crate::solve::conic::{Affine, ConicProblem, ConicSettings, VarBlock};
+use crate::solve::conic::{Affine, ConicProblem, ConicSettings, Var, VarBlock};
 
 /// The main-link term of slot n (GJT, when both `a > 0` and `b > 0`).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -62,11 +62,17 @@ pub struct JammerEveTerm {
 
 /// The per-slot data of the surrogate; a term is `None` when it does not depend on `q_J`,
 /// and then `constant_nats` holds its (true) value.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct JammerSlot {
     pub main: Option<JammerMainTerm>,
     pub eve: Option<JammerEveTerm>,
     pub constant_nats: f64,
+    /// The disc of `eve`: the one whose worst-case eavesdropper rate is the slot's largest.
+    pub eve_disc: EveDisc,
+    /// With several eavesdroppers, the other discs contending for the slot's largest
+    /// eavesdropper rate ([`LinkModel::contending_discs`]) and their terms: the slot's
+    /// eavesdropper term is the largest of all, through one epigraph variable.
+    pub more_eves: Vec<(JammerEveTerm, EveDisc)>,
 }
 
 impl JammerMainTerm {
@@ -114,6 +120,16 @@ impl JammerEveTerm {
     }
 }
 
+/// The variables of one eavesdropper term of a slot: `v = ln V`, `rho >= ||q - w_E_hat||`,
+/// the log-sum-exp epigraph `t` and its helper.
+#[derive(Debug, Clone, Copy)]
+struct EveVars {
+    v: Var,
+    rho: Var,
+    t: Var,
+    h: Var,
+}
+
 /// The surrogate of the q_J block at an expansion point.
 #[derive(Debug, Clone, PartialEq)]
 pub struct JammerTrajectorySurrogate {
@@ -122,8 +138,6 @@ pub struct JammerTrajectorySurrogate {
     pub route: RouteConstraints,
     pub half_alpha: f64,
     pub altitude: f64,
-    pub eve_estimate: Vec2,
-    pub eve_radius: f64,
 }
 
 /// Slot `s`'s terms of the surrogate, expanded at its jammer position.
@@ -132,8 +146,9 @@ fn jammer_slot(link: &LinkModel, scheme: Scheme, s: &SlotDesign) -> JammerSlot {
     let h = link.altitude;
     let n0 = link.noise_mw;
     let g = link.slot_gains(s.q_s, s.q_j);
-    let disc = link.eves[0];
-    let (h_sd, (h_se, _)) = (g.h_sd, g.eve_pairs().next().expect("one eavesdropper"));
+    let contending = link.contending_discs(scheme, s.p_s, s.p_j, &g);
+    let disc = link.eves[contending[0]];
+    let (h_sd, (h_se, _)) = (g.h_sd, g.eve_pair(contending[0]));
     let (_, r_j) = disc.worst_case_distances(s.q_s, s.q_j);
     let snr_d = s.zeta * s.p_s * h_sd / n0;
     // The jamming per unit of path gain at D (GJT only) and at E.
@@ -162,6 +177,16 @@ fn jammer_slot(link: &LinkModel, scheme: Scheme, s: &SlotDesign) -> JammerSlot {
         constant_nats += main_low;
         None
     };
+    if contending.len() > 1 {
+        let (eve, more_eves) = contending_eve_terms(link, s, &contending, jam_e, &mut constant_nats);
+        return JammerSlot {
+            main,
+            eve,
+            constant_nats,
+            eve_disc: disc,
+            more_eves,
+        };
+    }
     let eve = if snr_e > 0.0 && jam_e > 0.0 && eve_high + snr_e.ln_1p() >= NEGLIGIBLE_NATS {
         Some(JammerEveTerm {
             snr: snr_e,
@@ -176,7 +201,50 @@ fn jammer_slot(link: &LinkModel, scheme: Scheme, s: &SlotDesign) -> JammerSlot {
         main,
         eve,
         constant_nats,
+        eve_disc: disc,
+        more_eves: Vec::new(),
     }
+}
+
+/// The eavesdropper terms of a slot with several contending discs (`contending`, the largest
+/// first): every disc's term where the jammer jams (`jam_e > 0`), none negligible-dropped
+/// (their largest is one epigraph); without jamming no term depends on `q_J`, and the largest
+/// of their constant values goes into `constant_nats`.
+fn contending_eve_terms(
+    link: &LinkModel,
+    s: &SlotDesign,
+    contending: &[usize],
+    jam_e: f64,
+    constant_nats: &mut f64,
+) -> (Option<JammerEveTerm>, Vec<(JammerEveTerm, EveDisc)>) {
+    let n0 = link.noise_mw;
+    let g = link.slot_gains(s.q_s, s.q_j);
+    let term = |k: usize| {
+        let disc = link.eves[k];
+        let (h_se, _) = g.eve_pair(k);
+        let (_, r_j) = disc.worst_case_distances(s.q_s, s.q_j);
+        let snr = s.p_s * h_se / n0;
+        let term = JammerEveTerm {
+            snr,
+            jam_per_gain: jam_e,
+            expansion_log_d2: link.squared_distance_at(r_j).ln(),
+        };
+        (term, disc)
+    };
+    let terms: Vec<(JammerEveTerm, EveDisc)> = contending.iter().map(|&k| term(k)).collect();
+    if jam_e <= 0.0 || terms[0].0.snr <= 0.0 {
+        *constant_nats -= terms
+            .iter()
+            .map(|(t, _)| t.snr.ln_1p())
+            .fold(0.0, f64::max);
+        return (None, Vec::new());
+    }
+    let more = terms[1..]
+        .iter()
+        .copied()
+        .filter(|(t, _)| t.snr > 0.0)
+        .collect();
+    (Some(terms[0].0), more)
 }
 
 impl JammerTrajectorySurrogate {
@@ -215,8 +283,6 @@ impl JammerTrajectorySurrogate {
             ),
             half_alpha: a,
             altitude: h,
-            eve_estimate: link.eves[0].estimate,
-            eve_radius: link.eves[0].radius,
         }
     }
 
@@ -234,9 +300,14 @@ impl JammerTrajectorySurrogate {
             value += m.surrogate(s_lin.ln().min(m.peak(a)), a);
         }
         if let Some(e) = &s.eve {
-            let r = (q - self.eve_estimate).norm() + self.eve_radius;
-            let v_true = r * r + self.altitude * self.altitude;
-            value += e.surrogate(e.least_log(v_true).max(e.peak(a)), a);
+            // The largest eavesdropper term is the least of the (negated) surrogates.
+            let mut eve = f64::INFINITY;
+            for (e, disc) in std::iter::once((e, &s.eve_disc)).chain(s.more_eves.iter().map(|(t, d)| (t, d))) {
+                let r = disc.farthest_from(q);
+                let v_true = r * r + self.altitude * self.altitude;
+                eve = eve.min(e.surrogate(e.least_log(v_true).max(e.peak(a)), a));
+            }
+            value += eve;
         }
         value
     }
@@ -251,7 +322,13 @@ impl JammerTrajectorySurrogate {
         let n_slots = self.slots.len();
         let free = || self.slots.iter().skip(1);
         let n_main = free().filter(|s| s.main.is_some()).count();
-        let n_eve = free().filter(|s| s.eve.is_some()).count();
+        let n_eve: usize = free()
+            .filter(|s| s.eve.is_some())
+            .map(|s| 1 + s.more_eves.len())
+            .sum();
+        let n_max = free()
+            .filter(|s| s.eve.is_some() && !s.more_eves.is_empty())
+            .count();
         let mut p = ConicProblem::with_capacity(
             2 * n_slots + 3 * n_main + 4 * n_eve,
             8 * n_slots + 9 * n_main + 13 * n_eve,
@@ -265,9 +342,10 @@ impl JammerTrajectorySurrogate {
         let rho = p.add_block("rho", n_eve);
         let t2 = p.add_block("t_eve", n_eve);
         let h2 = p.add_block("h_eve", n_eve);
+        let largest = p.add_block("eve_max", n_max);
         self.route.add(&mut p, q);
         let a = self.half_alpha;
-        let (mut i, mut j) = (0, 0);
+        let (mut i, mut j, mut l) = (0, 0, 0);
         for n in 1..n_slots {
             let sl = &self.slots[n];
             let (x, y) = slot_vars(q, n);
@@ -297,46 +375,88 @@ impl JammerTrajectorySurrogate {
                 i += 1;
             }
             if let Some(e) = &sl.eve {
-                let (vj, rj, tj) = (v.at(j), rho.at(j), t2.at(j));
-                let vk = e.expansion_log_d2;
-                let x4 = e.z4() - a * vk;
-                let slope = a * sigmoid(x4);
-                // -(surrogate) = t + a' s4 v + ln(1+c) - sp(x4) - a' s4 v^k.
-                p.minimize_linear(tj, 1.0);
-                p.minimize_linear(vj, slope);
-                p.minimize_constant(e.snr.ln_1p() - softplus(x4) - slope * vk);
-                // rho >= ||q - w_E_hat||.
-                let we = self.eve_estimate;
-                p.soc(
-                    Affine::new(&[(rj, 1.0)], 0.0),
-                    &[
-                        Affine::new(&[(x, 1.0)], -we.x),
-                        Affine::new(&[(y, 1.0)], -we.y),
-                    ],
-                );
-                // (rho + R_E)^2 + H^2 <= L(v) = e^(v^k) (1 + v - v^k), as the rotated cone
-                // ||(2 (rho + R_E), 2H, L - 1)|| <= L + 1.
-                let ek = vk.exp();
-                let l0 = ek * (1.0 - vk);
-                p.soc(
-                    Affine::new(&[(vj, ek)], l0 + 1.0),
-                    &[
-                        Affine::new(&[(rj, 2.0)], 2.0 * self.eve_radius),
-                        Affine::constant(2.0 * self.altitude),
-                        Affine::new(&[(vj, ek)], l0 - 1.0),
-                    ],
-                );
-                // t >= ln(1 + e^(z3 - a' v)).
-                p.log_sum_exp2_le(
-                    Affine::constant(0.0),
-                    Affine::new(&[(vj, -a)], e.z3()),
-                    tj,
-                    h2.at(j),
-                );
-                j += 1;
+                let terms = std::iter::once((e, &sl.eve_disc))
+                    .chain(sl.more_eves.iter().map(|(t, d)| (t, d)));
+                let mut objectives = Vec::new();
+                for (e, disc) in terms {
+                    let vars = EveVars {
+                        v: v.at(j),
+                        rho: rho.at(j),
+                        t: t2.at(j),
+                        h: h2.at(j),
+                    };
+                    objectives.push(self.add_eve_term(&mut p, e, disc, (x, y), vars));
+                    j += 1;
+                }
+                if let [(terms, constant)] = objectives.as_slice() {
+                    for &(var, coef) in terms {
+                        p.minimize_linear(var, coef);
+                    }
+                    p.minimize_constant(*constant);
+                } else {
+                    // Several contending discs: an epigraph of the largest negated surrogate.
+                    let m = largest.at(l);
+                    p.minimize_linear(m, 1.0);
+                    for (terms, constant) in &objectives {
+                        let mut at = vec![(m, 1.0)];
+                        at.extend(terms.iter().map(|&(var, coef)| (var, -coef)));
+                        p.nonneg(Affine::new(&at, -constant));
+                    }
+                    l += 1;
+                }
             }
         }
         (p, q)
+    }
+
+    /// One eavesdropper term's cones in `vars` for the slot position `(x, y)`, returning the
+    /// negated surrogate `t + a' s4 v + ln(1+c) - sp(x4) - a' s4 v^k` as linear terms and a
+    /// constant.
+    fn add_eve_term(
+        &self,
+        p: &mut ConicProblem,
+        e: &JammerEveTerm,
+        disc: &EveDisc,
+        (x, y): (Var, Var),
+        vars: EveVars,
+    ) -> (Vec<(Var, f64)>, f64) {
+        let a = self.half_alpha;
+        let EveVars { v: vj, rho: rj, t: tj, h } = vars;
+        let vk = e.expansion_log_d2;
+        let x4 = e.z4() - a * vk;
+        let slope = a * sigmoid(x4);
+        // rho >= ||q - w_E_hat||.
+        let we = disc.estimate;
+        p.soc(
+            Affine::new(&[(rj, 1.0)], 0.0),
+            &[
+                Affine::new(&[(x, 1.0)], -we.x),
+                Affine::new(&[(y, 1.0)], -we.y),
+            ],
+        );
+        // (rho + R_E)^2 + H^2 <= L(v) = e^(v^k) (1 + v - v^k), as the rotated cone
+        // ||(2 (rho + R_E), 2H, L - 1)|| <= L + 1.
+        let ek = vk.exp();
+        let l0 = ek * (1.0 - vk);
+        p.soc(
+            Affine::new(&[(vj, ek)], l0 + 1.0),
+            &[
+                Affine::new(&[(rj, 2.0)], 2.0 * disc.radius),
+                Affine::constant(2.0 * self.altitude),
+                Affine::new(&[(vj, ek)], l0 - 1.0),
+            ],
+        );
+        // t >= ln(1 + e^(z3 - a' v)).
+        p.log_sum_exp2_le(
+            Affine::constant(0.0),
+            Affine::new(&[(vj, -a)], e.z3()),
+            tj,
+            h,
+        );
+        (
+            vec![(tj, 1.0), (vj, slope)],
+            e.snr.ln_1p() - softplus(x4) - slope * vk,
+        )
     }
 
     /// Build and solve the conic program.

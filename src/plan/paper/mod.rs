@@ -339,29 +339,9 @@ pub fn run(
     ))
 }
 
-/// Algorithm 1 is the paper's, for one eavesdropper: its blocks' closed forms and conic
-/// programs hold one disc. A mission with several is refused (bad input), naming the method to
-/// use instead.
-pub fn check_one_eavesdropper(planning: &Planning) -> crate::error::Result<()> {
-    let eves = planning.link.eves.len();
-    if eves > 1 {
-        return Err(crate::error::InputError::new(
-            planning.mission.origin(),
-            "planner.method",
-            "\"paper\"",
-            format!(
-                "Algorithm 1 (the paper's method) plans for one eavesdropper, and this mission has {eves} ([[eavesdropper]]): plan it with method \"eh-aware\" (or \"baseline\")"
-            ),
-        )
-        .into());
-    }
-    Ok(())
-}
-
 /// Algorithm 1 from the paper's initial point (baseline, average powers, EH-tight zeta) with
 /// the mission's planner settings.
 pub fn plan(planning: &Planning, scheme: Scheme) -> crate::error::Result<(Design, PlannerRun)> {
-    check_one_eavesdropper(planning)?;
     run(
         planning,
         scheme,

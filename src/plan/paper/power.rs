@@ -51,13 +51,16 @@ impl SourcePowerSlot {
     pub fn new(link: &LinkModel, scheme: Scheme, design: &Design, n: usize) -> SourcePowerSlot {
         let s = design.slot(n);
         let g = link.slot_gains(s.q_s, s.q_j);
-        let (h_se, h_je) = g.eve_pairs().next().expect("one eavesdropper");
         let (h_sd, h_jd) = (g.h_sd, g.h_jd);
         let n0 = link.noise_mw;
         let jam_d = link.destination_jamming_mw(scheme, s.p_j, s.zeta, h_jd);
-        let jam_e = link.eve_jamming_mw(scheme, s.p_j, h_je);
         let main_per_mw = s.zeta * h_sd / (jam_d + n0);
-        let eve_per_mw = h_se / (jam_e + n0);
+        // Every eavesdropper's rate is `ln(1 + B_k P)`, increasing in `B_k`: the largest of
+        // them is the disc with the largest `B_k`, for every power (exact, several discs).
+        let eve_per_mw = g
+            .eve_pairs()
+            .map(|(h_se, h_je)| h_se / (link.eve_jamming_mw(scheme, s.p_j, h_je) + n0))
+            .fold(f64::NEG_INFINITY, f64::max);
         let harvest_rest_mw = link.harvested_from_gains(scheme, 0.0, s.p_j, s.zeta, h_sd, h_jd);
         let harvest_per_mw =
             link.harvested_from_gains(scheme, 1.0, s.p_j, s.zeta, h_sd, h_jd) - harvest_rest_mw;
@@ -102,7 +105,7 @@ impl SourcePowerSlot {
 }
 
 /// The per-slot data of the jammer power block (P3 and its surrogate P4).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct JammerPowerSlot {
     /// Main-link SNR without jamming, `a_n` (`I_M = ln(1 + a / (b P_J + 1))`).
     pub(crate) main_snr: f64,
@@ -122,13 +125,18 @@ pub struct JammerPowerSlot {
     pub(crate) expansion_mw: f64,
     /// Slope of the tangent of the convex first term at `P^k`, `A^_n <= 0`.
     pub(crate) tangent_slope: f64,
+    /// With several eavesdroppers, `(c, d)` of the other discs that contend for the slot's
+    /// largest eavesdropper rate ([`LinkModel::contending_discs`]); the eavesdropper term is
+    /// the largest over all of them (`eve_snr`, `eve_jam_per_mw` are the largest's).
+    pub(crate) more_eves: Vec<(f64, f64)>,
 }
 
 impl JammerPowerSlot {
     pub fn new(link: &LinkModel, scheme: Scheme, design: &Design, n: usize) -> JammerPowerSlot {
         let s = design.slot(n);
         let g = link.slot_gains(s.q_s, s.q_j);
-        let (h_se, h_je) = g.eve_pairs().next().expect("one eavesdropper");
+        let contending = link.contending_discs(scheme, s.p_s, s.p_j, &g);
+        let (h_se, h_je) = g.eve_pair(contending[0]);
         let (h_sd, h_jd) = (g.h_sd, g.h_jd);
         let n0 = link.noise_mw;
         let main_snr = s.zeta * s.p_s * h_sd / n0;
@@ -155,15 +163,33 @@ impl JammerPowerSlot {
             lower_mw,
             expansion_mw: p,
             tangent_slope,
+            more_eves: contending[1..]
+                .iter()
+                .map(|&k| {
+                    let (h_se, h_je) = g.eve_pair(k);
+                    (s.p_s * h_se / n0, h_je / n0)
+                })
+                .collect(),
         }
+    }
+
+    /// Every contending disc's `(c, d)`, the largest's first.
+    fn eve_coefficients(&self) -> impl Iterator<Item = (f64, f64)> + '_ {
+        std::iter::once((self.eve_snr, self.eve_jam_per_mw)).chain(self.more_eves.iter().copied())
     }
 
     fn main_term(&self, p_mw: f64) -> f64 {
         (self.main_snr / (self.main_jam_per_mw * p_mw + 1.0)).ln_1p()
     }
 
+    /// The largest of the contending discs' `ln(1 + c / (dP + 1))`.
     fn eve_term(&self, p_mw: f64) -> f64 {
-        (self.eve_snr / (self.eve_jam_per_mw * p_mw + 1.0)).ln_1p()
+        if self.more_eves.is_empty() {
+            return (self.eve_snr / (self.eve_jam_per_mw * p_mw + 1.0)).ln_1p();
+        }
+        self.eve_coefficients()
+            .map(|(c, d)| (c / (d * p_mw + 1.0)).ln_1p())
+            .fold(f64::NEG_INFINITY, f64::max)
     }
 
     /// The slot's term of P3 (the true block objective), nats.
@@ -177,15 +203,62 @@ impl JammerPowerSlot {
             - self.eve_term(p_mw)
     }
 
-    /// Derivative of `-ln(1 + c / (dP + 1))`: `c d / ((dP + 1)(dP + 1 + c))`.
+    /// Derivative of `-ln(1 + c / (dP + 1))`: `c d / ((dP + 1)(dP + 1 + c))`; with several
+    /// contending discs, the largest of theirs (a bound on the term's slopes).
     fn eve_marginal(&self, p_mw: f64) -> f64 {
-        let (c, d) = (self.eve_snr, self.eve_jam_per_mw);
-        let x = d * p_mw + 1.0;
-        c * d / (x * (x + c))
+        self.eve_coefficients()
+            .map(|(c, d)| {
+                let x = d * p_mw + 1.0;
+                c * d / (x * (x + c))
+            })
+            .fold(f64::NEG_INFINITY, f64::max)
+    }
+
+    /// The derivative of `-max_k ln(1 + c_k / (d_k P + 1))` from the disc that has the largest
+    /// term at `P` (the first of equal ones).
+    fn eve_term_slope(&self, p_mw: f64) -> f64 {
+        let mut best = (f64::NEG_INFINITY, 0.0);
+        for (c, d) in self.eve_coefficients() {
+            let x = d * p_mw + 1.0;
+            let term = (c / x).ln_1p();
+            if term > best.0 {
+                best = (term, c * d / (x * (x + c)));
+            }
+        }
+        best.1
+    }
+
+    /// [`JammerPowerSlot::best_response`] with several contending discs: the surrogate minus
+    /// `nu P` is concave (the negated largest of convex terms), so its maximiser over
+    /// `[lb, peak]` is where its slope changes sign, by bisection.
+    fn best_response_among_discs(&self, nu: f64, peak_mw: f64) -> f64 {
+        let slope = |p: f64| self.tangent_slope - nu + self.eve_term_slope(p);
+        let (mut lo, mut hi) = (self.lower_mw, peak_mw.max(self.lower_mw));
+        if slope(lo) <= 0.0 {
+            return lo;
+        }
+        if slope(hi) >= 0.0 {
+            return hi;
+        }
+        for _ in 0..BISECTION_STEPS {
+            let mid = 0.5 * (lo + hi);
+            if mid <= lo || mid >= hi {
+                break;
+            }
+            if slope(mid) > 0.0 {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        0.5 * (lo + hi)
     }
 
     /// The maximiser over `[lb, peak]` of `surrogate(P) - nu P` (the paper's Pjstar).
     pub(crate) fn best_response(&self, nu: f64, peak_mw: f64) -> f64 {
+        if !self.more_eves.is_empty() {
+            return self.best_response_among_discs(nu, peak_mw);
+        }
         let (c, d) = (self.eve_snr, self.eve_jam_per_mw);
         let mu = nu - self.tangent_slope;
         let hi = peak_mw.max(self.lower_mw);

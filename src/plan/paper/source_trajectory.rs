@@ -23,7 +23,7 @@
 
 use crate::design::Design;
 use crate::geom::Vec2;
-use crate::link::{LinkModel, Scheme, SlotDesign};
+use crate::link::{EveDisc, LinkModel, Scheme, SlotDesign};
 use crate::plan::context::Planning;
 use crate::plan::route::{
     read_route, slot_eh_disc_radius, slot_vars, Mover, RouteConstraints, Separation,
@@ -31,8 +31,19 @@ use crate::plan::route::{
 };
 use crate::solve::conic::{Affine, ConicProblem, ConicSettings, ConicSolution, VarBlock};
 
-/// The per-slot data of the surrogate.
+/// The eavesdropper term of one more disc contending for a slot's largest eavesdropper rate
+/// (several eavesdroppers): `-ln(1 + B U'^(-alpha/2))` with its own linearised `U' = L(q)`.
 #[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SourceEveTerm {
+    /// `B`: its worst-case eavesdropper SINR per unit of `U^(-alpha/2)`.
+    pub eve_per_gain: f64,
+    /// The tangent of its `psi` at the expansion point.
+    pub psi_at_expansion: f64,
+    pub psi_gradient: Vec2,
+}
+
+/// The per-slot data of the surrogate.
+#[derive(Debug, Clone, PartialEq)]
 pub struct SourceSlot {
     /// `A_n`: main-link SINR per unit of `T^(-alpha/2)`.
     pub(crate) main_per_gain: f64,
@@ -50,12 +61,51 @@ pub struct SourceSlot {
     pub psi_at_expansion: f64,
     pub psi_gradient: Vec2,
     pub expansion: Vec2,
+    /// With several eavesdroppers, the other discs contending for the slot's largest
+    /// eavesdropper rate ([`LinkModel::contending_discs`]); the slot's eavesdropper term is
+    /// the largest over all of them, one epigraph variable for them all.
+    pub more_eves: Vec<SourceEveTerm>,
 }
 
 impl SourceSlot {
     /// `L(q)`, the linearised lower bound of `U(q)`.
     pub fn eve_distance_bound(&self, q: Vec2, altitude: f64) -> f64 {
         altitude * altitude + self.psi_at_expansion + self.psi_gradient.dot(&(q - self.expansion))
+    }
+
+    /// The eavesdropper terms: the first disc's, then the others', as `(B, psi^k, grad psi^k)`.
+    fn eve_terms(&self) -> impl Iterator<Item = SourceEveTerm> + '_ {
+        std::iter::once(SourceEveTerm {
+            eve_per_gain: self.eve_per_gain,
+            psi_at_expansion: self.psi_at_expansion,
+            psi_gradient: self.psi_gradient,
+        })
+        .chain(self.more_eves.iter().copied())
+    }
+}
+
+impl SourceEveTerm {
+    /// Disc `disc`'s term for a source at `q_s` with SINR per unit gain `per_gain`: the tangent
+    /// of `psi(q) = ([||q - w_E_hat|| - R_E]_+)^2` at `q_s`.
+    fn at(disc: &EveDisc, q_s: Vec2, per_gain: f64) -> SourceEveTerm {
+        let (r_s, _) = disc.worst_case_distances(q_s, q_s);
+        let off = q_s - disc.estimate;
+        let rho = off.norm();
+        let (psi, grad) = if rho > disc.radius {
+            (r_s * r_s, off * (2.0 * r_s / rho))
+        } else {
+            (0.0, Vec2::zeros())
+        };
+        SourceEveTerm {
+            eve_per_gain: per_gain,
+            psi_at_expansion: psi,
+            psi_gradient: grad,
+        }
+    }
+
+    /// `L(q)` of this term.
+    fn distance_bound(&self, q: Vec2, expansion: Vec2, altitude: f64) -> f64 {
+        altitude * altitude + self.psi_at_expansion + self.psi_gradient.dot(&(q - expansion))
     }
 }
 
@@ -121,13 +171,17 @@ fn source_slot(link: &LinkModel, scheme: Scheme, s: &SlotDesign) -> SourceSlot {
     let h = link.altitude;
     let n0 = link.noise_mw;
     let g = link.slot_gains(s.q_s, s.q_j);
-    let disc = link.eves[0];
-    let (_, h_je) = g.eve_pairs().next().expect("one eavesdropper");
+    let contending = link.contending_discs(scheme, s.p_s, s.p_j, &g);
+    let disc = link.eves[contending[0]];
+    let per_gain = |k: usize| {
+        let (_, h_je) = g.eve_pair(k);
+        s.p_s * link.beta_bar / (link.eve_jamming_mw(scheme, s.p_j, h_je) + n0)
+    };
     let (r_s, _) = disc.worst_case_distances(s.q_s, s.q_j);
     let jam_d = link.destination_jamming_mw(scheme, s.p_j, s.zeta, g.h_jd);
-    let jam_e = link.eve_jamming_mw(scheme, s.p_j, h_je);
     let mut main_per_gain = s.zeta * s.p_s * link.beta_bar / (jam_d + n0);
-    let mut eve_per_gain = s.p_s * link.beta_bar / (jam_e + n0);
+    let mut eve_per_gain = per_gain(contending[0]);
+    let several = contending.len() > 1;
     // T, U >= H^2: the main term lies in (0, ln(1 + A H^-alpha)], the eavesdropper's in
     // [-ln(1 + B H^-alpha), 0). Negligible ranges become their least value.
     let h_alpha = (h * h).powf(-a);
@@ -135,10 +189,16 @@ fn source_slot(link: &LinkModel, scheme: Scheme, s: &SlotDesign) -> SourceSlot {
     if (main_per_gain * h_alpha).ln_1p() < NEGLIGIBLE_NATS {
         main_per_gain = 0.0;
     }
-    if (eve_per_gain * h_alpha).ln_1p() < NEGLIGIBLE_NATS {
+    // With several contending discs every term stays (their largest is one epigraph).
+    if !several && (eve_per_gain * h_alpha).ln_1p() < NEGLIGIBLE_NATS {
         constant_nats -= (eve_per_gain * h_alpha).ln_1p();
         eve_per_gain = 0.0;
     }
+    let more_eves = contending[1..]
+        .iter()
+        .map(|&k| SourceEveTerm::at(&link.eves[k], s.q_s, per_gain(k)))
+        .filter(|t| t.eve_per_gain > 0.0)
+        .collect();
     let t = link.squared_distance_at((s.q_s - link.destination).norm());
     let ta = t.powf(a);
     let off = s.q_s - disc.estimate;
@@ -158,6 +218,7 @@ fn source_slot(link: &LinkModel, scheme: Scheme, s: &SlotDesign) -> SourceSlot {
         psi_at_expansion: psi,
         psi_gradient: grad,
         expansion: s.q_s,
+        more_eves,
     }
 }
 
@@ -208,11 +269,15 @@ impl SourceTrajectorySurrogate {
         if s.eve_per_gain <= 0.0 {
             return main;
         }
-        let l = s.eve_distance_bound(q, self.altitude);
-        if l <= 0.0 {
-            return f64::NEG_INFINITY;
+        let mut eve = f64::NEG_INFINITY;
+        for term in s.eve_terms() {
+            let l = term.distance_bound(q, s.expansion, self.altitude);
+            if l <= 0.0 {
+                return f64::NEG_INFINITY;
+            }
+            eve = eve.max((term.eve_per_gain * l.powf(-self.half_alpha)).ln_1p());
         }
-        main - (s.eve_per_gain * l.powf(-self.half_alpha)).ln_1p()
+        main - eve
     }
 
     /// The surrogate of the smooth objective `(1/N) sum (I_M - I_E_max)` (bits/s/Hz) as a
@@ -233,10 +298,17 @@ impl SourceTrajectorySurrogate {
             8 * n_slots + 9 * active,
             12 * n_slots + 14 * active,
         );
+        let more: usize = (1..n_slots)
+            .filter(|&n| self.slots[n].eve_per_gain > 0.0)
+            .map(|n| self.slots[n].more_eves.len())
+            .sum();
         let q = self.route.add_block(&mut p);
         let u = p.add_block("u", active);
         let s = p.add_block("s", active);
         let h = p.add_block("h", active);
+        let u_more = p.add_block("u_more", more);
+        let h_more = p.add_block("h_more", more);
+        let mut m = 0;
         self.route.add(&mut p, q);
         let (a, hh) = (self.half_alpha, self.altitude * self.altitude);
         let w = self.destination;
@@ -276,6 +348,23 @@ impl SourceTrajectorySurrogate {
                 h.at(k),
             );
             p.minimize_linear(sk, 1.0);
+            // Several contending discs: the same s over each one's term (s >= their largest).
+            for term in &sl.more_eves {
+                let um = u_more.at(m);
+                let g = term.psi_gradient;
+                let c = hh + term.psi_at_expansion - g.dot(&sl.expansion);
+                p.exp_le(
+                    Affine::new(&[(um, 1.0)], 0.0),
+                    Affine::new(&[(x, g.x), (y, g.y)], c),
+                );
+                p.log_sum_exp2_le(
+                    Affine::constant(0.0),
+                    Affine::new(&[(um, -a)], term.eve_per_gain.ln()),
+                    sk,
+                    h_more.at(m),
+                );
+                m += 1;
+            }
             k += 1;
         }
         (p, q)
