@@ -656,10 +656,11 @@ impl LinkModel {
             .eve_pairs()
             .map(|(h_se, h_je)| self.eve_rate_from_gains(scheme, p_s, p_j, h_se, h_je))
             .collect();
-        let (top, max) = rates
-            .iter()
-            .enumerate()
-            .fold((0, f64::NEG_INFINITY), |b, (k, &r)| if r > b.1 { (k, r) } else { b });
+        let (top, max) =
+            rates.iter().enumerate().fold(
+                (0, f64::NEG_INFINITY),
+                |b, (k, &r)| if r > b.1 { (k, r) } else { b },
+            );
         let close = |k: usize| k != top && rates[k] >= max - CONTENDING_RATE_WINDOW_BPS_HZ;
         std::iter::once(top)
             .chain((0..rates.len()).filter(|&k| close(k)))

@@ -14,7 +14,6 @@ use crate::link::{LinkModel, Scheme, SlotDesign, SlotGains};
 use crate::mission::Mission;
 use std::sync::Arc;
 
-
 /// A per-slot gain model the planner can plan at: the gains of a slot's positions.
 pub trait GainModel: Send + Sync {
     /// The gains of slot `n` (0-based) with its UAVs at `q_s`, `q_j`.

@@ -230,14 +230,51 @@ pub(crate) fn plan_with_starts(
             starts.push(("paper".into(), d));
         }
     }
-    // The source hovering a little beyond D, on the side away from the eavesdropper estimate
-    // nearest to D.
+    let first = starts[0].1.clone();
+    starts.extend(hover_starts(planning, scheme, &first, ""));
+    // With several eavesdroppers, the baseline and its hovers with the jammer flying to each
+    // further disc (the baseline's own flies to the first); a start that breaks the audit is
+    // left out.
+    if scheme.has_jammer() {
+        for (k, disc) in planning.link.eves.iter().enumerate().skip(1) {
+            let mut d = first.clone();
+            d.q_j_mut().copy_from_slice(&baseline_route(
+                mission.jammer.start,
+                disc.estimate,
+                mission.jammer.end,
+                mission.time.slots,
+                mission.step(),
+            ));
+            planning.set_eh_tight_psr(scheme, &mut d);
+            let tag = format!(", J to eavesdropper {}", k + 1);
+            let hovers = hover_starts(planning, scheme, &d, &tag);
+            starts.push((format!("baseline{tag}"), d));
+            starts.extend(hovers);
+        }
+    }
+    starts.extend(extra);
+    plan_from(planning, scheme, starts, Climb::full(planning), started)
+}
+
+/// The starts with the source of `base` hovering a little beyond D, on the side away from the
+/// eavesdropper estimate nearest to D (`tag` ends their names).
+fn hover_starts(
+    planning: &Planning,
+    scheme: Scheme,
+    base: &Design,
+    tag: &str,
+) -> Vec<(String, Design)> {
+    let mission = planning.mission;
     let g = &mission.geometry;
     let away = g.destination - planning.link.nearest_eve_estimate(g.destination);
-    if away.norm() > 0.0 {
-        let e = away / away.norm();
-        for offset in HOVER_OFFSETS {
-            let mut d = starts[0].1.clone();
+    if away.norm() <= 0.0 {
+        return Vec::new();
+    }
+    let e = away / away.norm();
+    HOVER_OFFSETS
+        .iter()
+        .map(|&offset| {
+            let mut d = base.clone();
             d.q_s_mut().copy_from_slice(&baseline_route(
                 mission.source.start,
                 g.destination + e * offset,
@@ -246,11 +283,9 @@ pub(crate) fn plan_with_starts(
                 mission.step(),
             ));
             planning.set_eh_tight_psr(scheme, &mut d);
-            starts.push((format!("hover S at D + {offset} (away from E)"), d));
-        }
-    }
-    starts.extend(extra);
-    plan_from(planning, scheme, starts, Climb::full(planning), started)
+            (format!("hover S at D + {offset} (away from E){tag}"), d)
+        })
+        .collect()
 }
 
 /// How far [`plan_from`] climbs: the joint loop's iteration cap per start and the rounds of

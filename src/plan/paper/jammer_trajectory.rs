@@ -178,7 +178,8 @@ fn jammer_slot(link: &LinkModel, scheme: Scheme, s: &SlotDesign) -> JammerSlot {
         None
     };
     if contending.len() > 1 {
-        let (eve, more_eves) = contending_eve_terms(link, s, &contending, jam_e, &mut constant_nats);
+        let (eve, more_eves) =
+            contending_eve_terms(link, s, &contending, jam_e, &mut constant_nats);
         return JammerSlot {
             main,
             eve,
@@ -233,10 +234,7 @@ fn contending_eve_terms(
     };
     let terms: Vec<(JammerEveTerm, EveDisc)> = contending.iter().map(|&k| term(k)).collect();
     if jam_e <= 0.0 || terms[0].0.snr <= 0.0 {
-        *constant_nats -= terms
-            .iter()
-            .map(|(t, _)| t.snr.ln_1p())
-            .fold(0.0, f64::max);
+        *constant_nats -= terms.iter().map(|(t, _)| t.snr.ln_1p()).fold(0.0, f64::max);
         return (None, Vec::new());
     }
     let more = terms[1..]
@@ -302,7 +300,9 @@ impl JammerTrajectorySurrogate {
         if let Some(e) = &s.eve {
             // The largest eavesdropper term is the least of the (negated) surrogates.
             let mut eve = f64::INFINITY;
-            for (e, disc) in std::iter::once((e, &s.eve_disc)).chain(s.more_eves.iter().map(|(t, d)| (t, d))) {
+            for (e, disc) in
+                std::iter::once((e, &s.eve_disc)).chain(s.more_eves.iter().map(|(t, d)| (t, d)))
+            {
                 let r = disc.farthest_from(q);
                 let v_true = r * r + self.altitude * self.altitude;
                 eve = eve.min(e.surrogate(e.least_log(v_true).max(e.peak(a)), a));
@@ -421,7 +421,12 @@ impl JammerTrajectorySurrogate {
         vars: EveVars,
     ) -> (Vec<(Var, f64)>, f64) {
         let a = self.half_alpha;
-        let EveVars { v: vj, rho: rj, t: tj, h } = vars;
+        let EveVars {
+            v: vj,
+            rho: rj,
+            t: tj,
+            h,
+        } = vars;
         let vk = e.expansion_log_d2;
         let x4 = e.z4() - a * vk;
         let slope = a * sigmoid(x4);
