@@ -642,9 +642,11 @@ impl LinkModel {
     }
 
     /// The discs that contend for a slot's worst-case eavesdropper rate at powers `p_s`, `p_j`
-    /// and gains `g`: those within [`CONTENDING_RATE_WINDOW_BPS_HZ`] of the largest (the
-    /// largest first, then in the mission's order). A planner models the largest over these
-    /// alone; one contender (always, with one eavesdropper) is the one-eavesdropper model.
+    /// and gains `g`: those whose rate is positive and within
+    /// [`CONTENDING_RATE_WINDOW_BPS_HZ`] of the largest, and at least half of it (the largest
+    /// first, then in the mission's order; a disc whose gains repeat an earlier contender's is
+    /// that contender). A planner models the largest over these alone; one contender (always,
+    /// with one eavesdropper) is the one-eavesdropper model.
     pub(crate) fn contending_discs(
         &self,
         scheme: Scheme,
@@ -661,14 +663,24 @@ impl LinkModel {
                 (0, f64::NEG_INFINITY),
                 |b, (k, &r)| if r > b.1 { (k, r) } else { b },
             );
-        let close = |k: usize| k != top && rates[k] >= max - CONTENDING_RATE_WINDOW_BPS_HZ;
-        std::iter::once(top)
-            .chain((0..rates.len()).filter(|&k| close(k)))
-            .collect()
+        let window = CONTENDING_RATE_WINDOW_BPS_HZ.min(0.5 * max);
+        let mut contending = vec![top];
+        for k in 0..rates.len() {
+            let close = rates[k] > 0.0 && rates[k] >= max - window;
+            let repeats = contending.iter().any(|&c| g.eve_pair(c) == g.eve_pair(k));
+            if close && !repeats {
+                contending.push(k);
+            }
+        }
+        contending
     }
 
     /// The worst-case eavesdropper rate of a slot's planning gains: the largest over the
-    /// discs of [`LinkModel::eve_rate_from_gains`] at each disc's worst point.
+    /// discs of [`LinkModel::eve_rate_from_gains`] at each disc's worst point. Each disc's
+    /// rate is `log2(1 + P_S b_k)`, `b_k = h_SE / (P_J h_JE + N0)`, so the largest is the disc
+    /// with the largest `b_k` (the first of equal ones); taken so, the value is also the
+    /// smooth continuation of that disc's rate to the negative `P_S` of a finite-difference
+    /// stencil.
     pub fn worst_eve_rate_from_gains(
         &self,
         scheme: Scheme,
@@ -676,9 +688,16 @@ impl LinkModel {
         p_j: f64,
         g: &SlotGains,
     ) -> f64 {
-        g.eve_pairs()
-            .map(|(h_se, h_je)| self.eve_rate_from_gains(scheme, p_s, p_j, h_se, h_je))
-            .fold(f64::NEG_INFINITY, f64::max)
+        let per_mw = |(h_se, h_je): (f64, f64)| {
+            h_se / (self.eve_jamming_mw(scheme, p_j, h_je) + self.noise_mw)
+        };
+        let mut best = g.eve_pair(0);
+        for pair in g.eve_pairs().skip(1) {
+            if per_mw(pair) > per_mw(best) {
+                best = pair;
+            }
+        }
+        self.eve_rate_from_gains(scheme, p_s, p_j, best.0, best.1)
     }
 
     /// The eavesdropper's rate at a given true position, under the mean channel.

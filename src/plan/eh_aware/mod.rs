@@ -233,10 +233,21 @@ pub(crate) fn plan_with_starts(
     let first = starts[0].1.clone();
     starts.extend(hover_starts(planning, scheme, &first, ""));
     // With several eavesdroppers, the baseline and its hovers with the jammer flying to each
-    // further disc (the baseline's own flies to the first); a start that breaks the audit is
-    // left out.
+    // further disc that contends for some slot's worst case on the baseline (the baseline's
+    // own flies to the first); a start that breaks the audit is left out.
     if scheme.has_jammer() {
-        for (k, disc) in planning.link.eves.iter().enumerate().skip(1) {
+        let eves = &planning.link.eves;
+        let contends = |k: usize| {
+            (0..first.slots()).any(|n| {
+                planning
+                    .contending_discs(scheme, n, &first.slot(n))
+                    .contains(&k)
+            })
+        };
+        for (k, disc) in eves.iter().enumerate().skip(1) {
+            if eves[..k].iter().any(|e| e.estimate == disc.estimate) || !contends(k) {
+                continue;
+            }
             let mut d = first.clone();
             d.q_j_mut().copy_from_slice(&baseline_route(
                 mission.jammer.start,
