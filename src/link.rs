@@ -665,8 +665,8 @@ impl LinkModel {
             );
         let window = CONTENDING_RATE_WINDOW_BPS_HZ.min(0.5 * max);
         let mut contending = vec![top];
-        for k in 0..rates.len() {
-            let close = rates[k] > 0.0 && rates[k] >= max - window;
+        for (k, &rate) in rates.iter().enumerate() {
+            let close = rate > 0.0 && rate >= max - window;
             let repeats = contending.iter().any(|&c| g.eve_pair(c) == g.eve_pair(k));
             if close && !repeats {
                 contending.push(k);

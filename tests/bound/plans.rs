@@ -46,6 +46,7 @@ fn bound_is_at_or_above_every_planner_and_random_designs() {
             mission(&["geometry.eve_estimate=[1.0, 0.0]"]),
         ),
         ("nonlinear-eh", nonlinear_eh()),
+        ("two-eves", two_eves()),
     ];
     for (k, (name, m)) in missions.iter().enumerate() {
         let upper = bounds(m);
@@ -80,6 +81,12 @@ fn bound_is_at_or_above_every_planner_and_random_designs() {
             }
         }
     }
+}
+
+/// missions/two-eves.toml: two eavesdroppers.
+fn two_eves() -> Mission {
+    let file = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("missions/two-eves.toml");
+    Mission::load(Some(&file), &[]).expect("missions/two-eves.toml loads")
 }
 
 /// missions/nonlinear-eh.toml: the logistic harvester.

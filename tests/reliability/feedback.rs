@@ -5,7 +5,7 @@
 //! plans at the same targets and than the nominal plans flown with feedback at the same
 //! quantile margins.
 
-use super::{nonlinear_eh_mission, MISSIONS};
+use super::{nonlinear_eh_mission, two_eves_mission, MISSIONS};
 use std::path::Path;
 use uavsim::channel::{Channel, ChannelMode};
 use uavsim::link::{RateModel, Scheme};
@@ -222,6 +222,20 @@ fn feedback_plans_meet_their_targets_with_a_logistic_harvester() {
     ];
     let file = nonlinear_eh_mission();
     let (lines, plans) = check_targets_of("nonlinear-eh", Some(&file), &[], &targets);
+    assert_eq!(plans.len(), 3);
+    println!("{}", lines.join("\n"));
+}
+
+/// Two eavesdroppers (missions/two-eves.toml) flown with feedback at the targets
+/// (secrecy 5 %, EH 25 %): the same checks as on the five missions.
+#[test]
+fn feedback_plans_meet_their_targets_with_two_eavesdroppers() {
+    let targets = [
+        "planner.secrecy_outage_max=0.05",
+        "planner.eh_outage_max=0.25",
+    ];
+    let file = two_eves_mission();
+    let (lines, plans) = check_targets_of("two-eves", Some(&file), &[], &targets);
     assert_eq!(plans.len(), 3);
     println!("{}", lines.join("\n"));
 }

@@ -113,6 +113,20 @@ fn targets_are_met_and_predictions_agree_with_a_logistic_harvester() {
     );
 }
 
+/// The mission file of two eavesdroppers, in the repository.
+pub fn two_eves_mission() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("missions/two-eves.toml")
+}
+
+/// Two eavesdroppers (missions/two-eves.toml) with fixed rates: the same checks as on the
+/// five missions (a slot leaks when either eavesdropper decodes; the predictions multiply
+/// their no-leak probabilities).
+#[test]
+fn targets_are_met_and_predictions_agree_with_two_eavesdroppers() {
+    let file = two_eves_mission();
+    assert_eq!(check_fixed_rate_targets("two-eves", Some(&file), &[]), 3);
+}
+
 /// `plan-and-fly` of the mission (`file`, else the paper's) with the variant `variant` and the
 /// issue's [`TARGETS`], 4000 runs: every prediction within max(1 point, 3 SE) of its
 /// measurement and every target met at the measurement's 95 % upper bound; an unreachable
