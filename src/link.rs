@@ -7,7 +7,8 @@
 //!   `log2(1 + zeta P_S h_SD / N0)` for FUJ (jamming cancelled) and WoJ (`P_J = 0`);
 //! - worst-case bound on the eavesdropper inside the disc (R_E around w_E_hat): nearest to S,
 //!   farthest from J, `r_S = max(||q_S - w_E_hat|| - R_E, 0)`, `r_J = ||q_J - w_E_hat|| + R_E`,
-//!   `I_E_max = log2(1 + P_S h(r_S) / (P_J h(r_J) + N0))`;
+//!   `I_E_max = log2(1 + P_S h(r_S) / (P_J h(r_J) + N0))`; with several eavesdroppers
+//!   ([`EveDiscs`], non-colluding) the largest of the discs' bounds (docs/model.md section 12);
 //! - secrecy rate `I_M - I_E_max` (smooth) and `[I_M - I_E_max]_+` (true); ASR is the mean over
 //!   slots of the true one;
 //! - harvested power `E_H = Phi((1 - zeta) C)` with `C = P_S h_SD + P_J h_JD + N0`, needed

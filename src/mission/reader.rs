@@ -86,7 +86,7 @@ pub(super) fn read_mission(
     };
     Ok(Mission {
         time: read_time(section("time"))?,
-        geometry: read_geometry(section("geometry"))?,
+        geometry: read_geometry(section("geometry"), !eavesdroppers.is_empty())?,
         source: read_uav(section("source"))?,
         jammer: read_uav(section("jammer"))?,
         link: read_link(section("link"))?,
@@ -134,8 +134,9 @@ fn read_eavesdroppers(top: &mut TableReader) -> Result<Vec<EavesdropperConfig>, 
         .collect()
 }
 
-/// Exactly one of the two forms gives the eavesdroppers: `geometry.eve_estimate` and
-/// `geometry.eve_radius` (one eavesdropper), or the `[[eavesdropper]]` array.
+/// At most one of the two forms gives the eavesdroppers: `geometry.eve_estimate` and
+/// `geometry.eve_radius` (one eavesdropper, required without the array, `read_geometry`),
+/// or the `[[eavesdropper]]` array.
 fn check_eavesdropper_forms(m: Mission, origins: Origins) -> Result<Mission, InputError> {
     let g = &m.geometry;
     let single = [
@@ -154,14 +155,6 @@ fn check_eavesdropper_forms(m: Mission, origins: Origins) -> Result<Mission, Inp
                 "the mission has an [[eavesdropper]] array: give every eavesdropper there, not also in geometry.eve_estimate / eve_radius",
             ));
         }
-        return Ok(m);
-    }
-    if let Some((key, _)) = single.iter().find(|(_, given)| !*given) {
-        return Err(err(
-            key,
-            "(missing)".to_string(),
-            &format!("this key is required (see {DOCS}): give the eavesdropper's disc as geometry.eve_estimate and geometry.eve_radius, or one [[eavesdropper]] entry (estimate, radius) per eavesdropper"),
-        ));
     }
     Ok(m)
 }
@@ -214,13 +207,29 @@ fn read_time(mut s: TableReader) -> Result<Time, InputError> {
     Ok(time)
 }
 
-fn read_geometry(mut s: TableReader) -> Result<Geometry, InputError> {
+/// The geometry; the one eavesdropper's disc is required there unless the mission has an
+/// `[[eavesdropper]]` array (`array_given`; giving both is refused afterwards).
+fn read_geometry(mut s: TableReader, array_given: bool) -> Result<Geometry, InputError> {
+    let altitude = s.real("altitude", None, positive)?;
+    let zone_radius = s.real("zone_radius", None, positive)?;
+    let destination = s.point("destination", None)?;
+    let (eve_estimate, eve_radius) = if array_given {
+        (
+            s.optional_point("eve_estimate")?,
+            s.optional_real("eve_radius", non_negative)?,
+        )
+    } else {
+        (
+            Some(s.point("eve_estimate", None)?),
+            Some(s.real("eve_radius", None, non_negative)?),
+        )
+    };
     let geometry = Geometry {
-        altitude: s.real("altitude", None, positive)?,
-        zone_radius: s.real("zone_radius", None, positive)?,
-        destination: s.point("destination", None)?,
-        eve_estimate: s.optional_point("eve_estimate")?,
-        eve_radius: s.optional_real("eve_radius", non_negative)?,
+        altitude,
+        zone_radius,
+        destination,
+        eve_estimate,
+        eve_radius,
         safety_distance: s.real("safety_distance", None, non_negative)?,
         max_speed: s.real("max_speed", None, positive)?,
     };

@@ -24,8 +24,11 @@
 //!
 //! **Random stream.** Run `r` of seed `s` draws from its own stretch of xoshiro256++ seeded
 //! with `s` ([`run_rng`]): first the true eavesdropper (uniform in the disc of radius R_E around
-//! w_E_hat, [`draw_eve_position`]), then per slot the links in the order S-D, J-D, S-E, J-E
-//! (each a LoS uniform, then its fading draws). In WoJ the jammer is silent: its two links
+//! w_E_hat, [`draw_eve_position`]; with several, one per disc in the mission's order,
+//! [`draw_eve_positions`]), then per slot the links in the order S-D, J-D, S-E, J-E (then S-E
+//! and J-E of each further eavesdropper; each a LoS uniform, then its fading draws). With
+//! several eavesdroppers a slot leaks when any of them does, the genie delivers
+//! `[C_M - max_k C_E,k]_+`, and the record names the strongest ([`FlownSlot::eve_index`]). In WoJ the jammer is silent: its two links
 //! are not drawn (gain 0, reported NLoS). Every scheme's run `r` shares its eavesdropper
 //! position (common random numbers across schemes).
 //!

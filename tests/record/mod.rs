@@ -365,6 +365,89 @@ fn plan_and_fly_records_its_monte_carlo_runs() {
     assert!(!dir.join("bad").exists());
 }
 
+/// Two eavesdroppers (missions/two-eves.toml): the recordings of `plan-and-fly` draw every
+/// disc and every run's every true eavesdropper, each slot's links go to the strongest of
+/// them, and both files pass the same readers (Foxglove's `mcap` library and the official
+/// schemas, rerun-sdk) against the plan and the flown runs.
+#[test]
+fn recordings_of_two_eavesdroppers_draw_every_disc_and_eavesdropper() {
+    let dir = scratch("two-eves");
+    let mission = Path::new(REPO).join("missions/two-eves.toml");
+    let out = Command::new(env!("CARGO_BIN_EXE_uavsim"))
+        .arg("plan-and-fly")
+        .arg(&mission)
+        .args(["--runs", "20", "--record-runs", "2", "--seed", "7", "--out"])
+        .arg(&dir)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{out:?}");
+    let plan_path = dir.join("two-eves.plan.json");
+    let plan = PlanFile::read(&plan_path).unwrap();
+    let options = uavsim::sim::montecarlo::MonteCarloOptions {
+        runs: 20,
+        seed: 7,
+        mode: uavsim::channel::ChannelMode::Stochastic,
+        rates: uavsim::link::RateModel::Fixed,
+    };
+    let runs = uavsim::record::sampled_runs(&plan, &options, 2);
+    assert_eq!(runs.len(), 6);
+    // Both eavesdroppers of every run, and the second is the strongest in some slots.
+    assert!(runs.iter().all(|r| r.other_eve_positions.len() == 1));
+    assert!(runs
+        .iter()
+        .any(|r| r.slots.iter().any(|s| s.eve_index == 1)));
+    let runs_path = dir.join("runs.json");
+    std::fs::write(&runs_path, serde_json::to_string(&runs).unwrap()).unwrap();
+    let name = |ext: &str| dir.join(format!("two-eves.{ext}"));
+    let mut args: Vec<std::ffi::OsString> = vec![
+        "--plan".into(),
+        plan_path.clone().into(),
+        "--runs".into(),
+        runs_path.into(),
+        "--mcap".into(),
+        name("mcap").into(),
+        "--layout".into(),
+        Path::new(REPO).join("tools/foxglove-layout.json").into(),
+        "--seed".into(),
+        "7".into(),
+    ];
+    if cfg!(feature = "rerun") {
+        args.push("--rrd".into());
+        args.push(name("rrd").into());
+    }
+    let (ok, text) = check_with(args.clone());
+    assert!(
+        ok,
+        "the checker rejected the two-eavesdropper recordings:\n{text}"
+    );
+    assert!(text.contains(" 0 failed"), "{text}");
+    // The same recordings against a plan whose second disc lies elsewhere: rejected, in both
+    // files, naming the disc.
+    let mut moved: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(&plan_path).unwrap()).unwrap();
+    moved["mission"]["eavesdropper"][1]["estimate"] = serde_json::json!([-1.0, 1.0]);
+    let moved_path = dir.join("moved.plan.json");
+    std::fs::write(&moved_path, serde_json::to_string(&moved).unwrap()).unwrap();
+    let moved_args = |file: &str, recording: PathBuf| -> Vec<std::ffi::OsString> {
+        vec![
+            "--plan".into(),
+            moved_path.clone().into(),
+            file.into(),
+            recording.into(),
+            "--seed".into(),
+            "7".into(),
+        ]
+    };
+    let (ok, text) = check_with(moved_args("--mcap", name("mcap")));
+    assert!(!ok, "a moved disc passed the MCAP checks:\n{text}");
+    assert!(text.contains("eve_estimate_disc_2 centred"), "{text}");
+    if cfg!(feature = "rerun") {
+        let (ok, text) = check_with(moved_args("--rrd", name("rrd")));
+        assert!(!ok, "a moved disc passed the rrd checks:\n{text}");
+        assert!(text.contains("rrd /world/eve_estimate/e2 radius"), "{text}");
+    }
+}
+
 /// The layout file with `edit` applied, written to `dir`.
 fn edited_layout(dir: &Path, name: &str, edit: impl FnOnce(&mut serde_json::Value)) -> PathBuf {
     let path = Path::new(REPO).join("tools/foxglove-layout.json");

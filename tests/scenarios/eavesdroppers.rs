@@ -67,8 +67,8 @@ fn inconsistent_eavesdroppers_are_refused() {
         (both, "geometry.eve_estimate", "not also in geometry"),
         (
             PAPER_MISSION_TOML.replace(one, ""),
-            "geometry.eve_estimate",
-            "[[eavesdropper]] entry",
+            "geometry.eve_estimate = (missing)",
+            "this key is required",
         ),
         (
             paper_with_discs(&[PAPER_DISC, ([0.0, 1.0], -0.1)]),

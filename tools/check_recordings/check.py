@@ -413,31 +413,50 @@ def f32(v) -> float:
     return struct.unpack("<f", struct.pack("<f", v))[0]
 
 
+def eve_discs(mission: dict) -> list:
+    """Every eavesdropper's disc (centre, radius), in the mission's order: the
+    [[eavesdropper]] entries, or geometry.eve_estimate / eve_radius."""
+    if mission.get("eavesdropper"):
+        return [(e["estimate"], float(e["radius"])) for e in mission["eavesdropper"]]
+    g = mission["geometry"]
+    return [(g["eve_estimate"], float(g["eve_radius"]))]
+
+
 def check_world(c: Checker, exp: Expected, by_topic) -> None:
-    g = exp.mission["geometry"]
-    wD, wE, RE = g["destination"], g["eve_estimate"], float(g["eve_radius"])
+    wD = exp.mission["geometry"]["destination"]
+    discs = eve_discs(exp.mission)
+    names = (["eve_estimate_disc"] if len(discs) == 1
+             else [f"eve_estimate_disc_{k + 1}" for k in range(len(discs))])
     world = by_topic.get("/world/scene", [])
     if not c.check([t for t, _ in world] == [0], "/world/scene: one message at time 0"):
         return
     ents = entity_map(world[0][1])
-    if c.check({"destination", "eve_estimate_disc", "zone"} <= set(ents), "/world/scene entities"):
+    outlines = []
+    if c.check({"destination", "zone", *names} <= set(ents), f"/world/scene entities {sorted(ents)}"):
         c.check(sphere_at(ents["destination"]) == (wD[0], wD[1], 0.0), "D position")
-        disc = ents["eve_estimate_disc"]
-        cyl = disc["cylinders"][0]
-        p = cyl["pose"]["position"]
-        c.check((p["x"], p["y"]) == (wE[0], wE[1]), "disc centred on w_E_hat")
-        c.close("disc diameter", cyl["size"]["x"], 2 * RE)
-        c.check(0 < cyl["color"]["a"] < 1, "the disc fill is translucent")
-        pts = disc["lines"][0]["points"]
-        c.check(all(abs(math.hypot(q["x"] - wE[0], q["y"] - wE[1]) - RE) < 1e-12 for q in pts),
-                "disc outline at distance R_E from w_E_hat")
+        for name, (wE, RE) in zip(names, discs):
+            disc = ents[name]
+            cyl = disc["cylinders"][0]
+            p = cyl["pose"]["position"]
+            c.check((p["x"], p["y"]) == (wE[0], wE[1]), f"{name} centred on its w_E_hat")
+            c.close(f"{name} diameter", cyl["size"]["x"], 2 * RE)
+            c.check(0 < cyl["color"]["a"] < 1, f"{name}: the disc fill is translucent")
+            pts = disc["lines"][0]["points"]
+            outlines.append(len(pts))
+            c.check(all(abs(math.hypot(q["x"] - wE[0], q["y"] - wE[1]) - RE) < 1e-12 for q in pts),
+                    f"{name} outline at distance R_E from its w_E_hat")
     cloud = by_topic.get("/world/points", [])
-    if c.check([t for t, _ in cloud] == [0], "/world/points: one message at time 0"):
+    if c.check([t for t, _ in cloud] == [0], "/world/points: one message at time 0") and outlines:
         pts = cloud_points(cloud[0][1])
         c.check(pts[0][:3] == (f32(wD[0]), f32(wD[1]), 0.0), "/world/points: D first")
-        c.check(pts[1][:3] == (f32(wE[0]), f32(wE[1]), 0.0), "/world/points: w_E_hat second")
-        c.check(all(abs(math.hypot(q[0] - wE[0], q[1] - wE[1]) - RE) < 1e-5 for q in pts[2:]),
-                "/world/points: the disc outline")
+        at = 1
+        for (wE, RE), count in zip(discs, outlines):
+            c.check(pts[at][:3] == (f32(wE[0]), f32(wE[1]), 0.0), "/world/points: w_E_hat, then its outline")
+            ring = pts[at + 1: at + 1 + count]
+            c.check(len(ring) == count and all(abs(math.hypot(q[0] - wE[0], q[1] - wE[1]) - RE) < 1e-5 for q in ring),
+                    "/world/points: the disc outline")
+            at += 1 + count
+        c.check(at == len(pts), f"/world/points: D and every disc ({len(pts)} points)")
 
 
 def check_frames(c: Checker, exp: Expected, by_topic) -> None:
@@ -534,21 +553,29 @@ def check_plan_scene(c: Checker, exp: Expected, name: str, by_topic, colours: di
             c.check(poses == [(q[0], q[1], H) for q in pt[key][: n + 1]], f"{name} {node} trail n={n}")
 
 
+def ref_eves(ref: dict) -> list:
+    """A flown run's true eavesdroppers (the first, then the others), as tuples."""
+    return [tuple(ref["eve_position"])] + [tuple(w) for w in ref.get("other_eve_positions", [])]
+
+
 def check_run(c: Checker, exp: Expected, name: str, k: int, by_topic) -> tuple | None:
-    """Checks run k of scheme `name`; returns its eavesdropper position."""
+    """Checks run k of scheme `name`; returns its eavesdroppers' positions (a slot's message
+    and links carry the strongest of them in that slot)."""
     pt = exp.schemes[name]["pt"]
     H = exp.H
     wD = exp.mission["geometry"]["destination"]
     slots = by_topic.get(f"/{name}/run/{k}/slot", [])
     scenes = by_topic.get(f"/{name}/run/{k}/scene", [])
     ref = exp.runs.get((name, k)) if exp.runs is not None else None
-    eve = None
+    several = len(eve_discs(exp.mission)) > 1
+    seen = []
     for n, ((t, m), (_, scene)) in enumerate(zip(slots, scenes)):
         label = f"/{name}/run/{k} n={n}"
         c.check(m["run"] == k and m["slot"] == n, f"{label}: run and slot fields")
         w = (m["eve_x"], m["eve_y"])
-        c.check(eve is None or eve == w, f"{label}: one eavesdropper per run")
-        eve = w
+        c.check(several or not seen or seen[0] == w, f"{label}: one eavesdropper per run")
+        if w not in seen:
+            seen.append(w)
         if ref is not None:
             fs = ref["slots"][n]
             for fld in ("main_bps_hz", "eve_bps_hz", "secrecy_bps_hz", "harvested_mw"):
@@ -558,7 +585,7 @@ def check_run(c: Checker, exp: Expected, name: str, k: int, by_topic) -> tuple |
                 c.close(f"{label} {fld}", m[fld], 1.0 if fs[fld] else 0.0)
             for l in LINKS:
                 c.check(m[f"los_{l}"] == fs["los"][l], f"{label} LoS {l}")
-            c.check(w == tuple(ref["eve_position"]), f"{label} eve position")
+            c.check(w == ref_eves(ref)[fs.get("eve_index", 0)], f"{label} eve position (the strongest)")
         # A slot in outage delivers nothing, and only a transmitting slot is in outage.
         outage = m["connection_outage"] == 1.0 or m["secrecy_outage"] == 1.0
         c.check(not outage or (m["transmitting"] and m["secrecy_bps_hz"] == 0.0),
@@ -584,7 +611,9 @@ def check_run(c: Checker, exp: Expected, name: str, k: int, by_topic) -> tuple |
             # LoS links green, NLoS links red (docs/viewing.md).
             c.check((col["g"] > col["r"]) if m[f"los_{l}"] else (col["r"] > col["g"]),
                     f"{label} {l} coloured {'LoS' if m[f'los_{l}'] else 'NLoS'}")
-    return eve
+    if ref is not None:
+        return tuple(ref_eves(ref))
+    return tuple(seen) if seen else None
 
 
 def check_eavesdroppers(c: Checker, by_topic, eves: dict, featured: dict) -> None:
@@ -596,8 +625,9 @@ def check_eavesdroppers(c: Checker, by_topic, eves: dict, featured: dict) -> Non
         return [(e["texts"][0]["text"], sphere_at(e)[:2]) for e in msgs[0][1]["entities"]]
 
     distinct = defaultdict(set)
-    for (name, k), w in eves.items():
-        distinct[(k, w)].add(name)
+    for (name, k), ws in eves.items():
+        for w in ws or ():
+            distinct[(k, w)].add(name)
     all_runs = spheres("/world/true_eve/all_runs")
     c.check(len(all_runs) == len(distinct), f"all_runs: {len(all_runs)} eavesdroppers, {len(distinct)} distinct")
     got = {(int(re.search(r"run (\d+)", text).group(1)), pos) for text, pos in all_runs}
@@ -759,7 +789,10 @@ def check_rerun_import(c: Checker, exp: Expected, mcap_path: Path, mcap_info: di
     c.check(not missing, f"Rerun's MCAP import lacks entities {sorted(missing)}")
     want_tf = exp.N * sum(2 if HAS_JAMMER[n] else 1 for n in exp.schemes)
     c.check(transforms == want_tf, f"Rerun's MCAP import: {transforms} Transform3D rows, expected {want_tf}")
-    c.check(points.get("/world/points", 0) == 2 + 65, f"Rerun's MCAP import: /world/points as Points3D ({points.get('/world/points')})")
+    # D, then each disc's centre and its 65-point outline.
+    want_points = 1 + 66 * len(eve_discs(exp.mission))
+    c.check(points.get("/world/points", 0) == want_points,
+            f"Rerun's MCAP import: /world/points as Points3D ({points.get('/world/points')}, expected {want_points})")
     for name, s in exp.schemes.items():
         uavs = 2 if HAS_JAMMER[name] else 1
         c.check(points.get(f"/{name}/plan/points", 0) == exp.N * uavs,
@@ -881,13 +914,15 @@ def check_rrd_scene(c: Checker, exp: Expected, rec) -> None:
         c.check(labels == [f"{n[0].upper()} · {name}" for n, _ in nodes], f"rrd {name} labels {labels}")
         if not HAS_JAMMER[name]:
             c.check(f"/world/{name}/jammer" not in rec.temporal, f"rrd: no jammer in {name}")
-    outline = rec.static_value("/world/eve_estimate/outline", "LineStrips3D:strips")
-    if c.check(outline is not None and len(outline) == 1, "rrd disc outline present"):
-        pts = np.asarray(outline[0], float)
-        r = np.hypot(pts[:, 0] - g["eve_estimate"][0], pts[:, 1] - g["eve_estimate"][1])
-        c.check(bool(np.all(np.abs(r - g["eve_radius"]) < 1e-5)), "rrd disc radius R_E")
-    half = rec.static_value("/world/eve_estimate/disc", "Ellipsoids3D:half_sizes")
-    c.check(half is not None and abs(half[0][0] - g["eve_radius"]) < 1e-6, f"rrd filled disc {half}")
+    for k, (wE, RE) in enumerate(eve_discs(exp.mission)):
+        path = "/world/eve_estimate" if k == 0 else f"/world/eve_estimate/e{k + 1}"
+        outline = rec.static_value(f"{path}/outline", "LineStrips3D:strips")
+        if c.check(outline is not None and len(outline) == 1, f"rrd {path} outline present"):
+            pts = np.asarray(outline[0], float)
+            r = np.hypot(pts[:, 0] - wE[0], pts[:, 1] - wE[1])
+            c.check(bool(np.all(np.abs(r - RE) < 1e-5)), f"rrd {path} radius R_E")
+        half = rec.static_value(f"{path}/disc", "Ellipsoids3D:half_sizes")
+        c.check(half is not None and abs(half[0][0] - RE) < 1e-6, f"rrd {path} filled disc {half}")
     dest = rec.static_value("/world/destination", "Points3D:positions")
     c.check(dest is not None and np.allclose(dest[0], [*g["destination"], 0.0]), "rrd D position")
 
@@ -912,7 +947,8 @@ def check_rrd_runs(c: Checker, exp: Expected, rec, mcap_info) -> list:
                 check_rrd_links(c, exp, rec, name, ks)
         eves = {}
         for (name, k), ref in exp.runs.items():
-            eves.setdefault((k, tuple(ref["eve_position"])), set()).add(name)
+            for w in ref_eves(ref):
+                eves.setdefault((k, w), set()).add(name)
         got = []
         for entity in ("/world/true_eve/featured", "/world/true_eve/other_runs"):
             pos = rec.static_value(entity, "Points3D:positions", [])
@@ -985,8 +1021,8 @@ def check_rrd(c: Checker, exp: Expected, path: Path, mcap_info: dict | None) -> 
     print(f"stores: {rec.stores_summary}, {rec.rows} rows")
     check_rrd_identity(c, exp, rec, mcap_info)
     layout = check_rrd_names(c, exp, rec)
-    check_rrd_plots(c, exp, rec, layout)
     check_rrd_scene(c, exp, rec)
+    check_rrd_plots(c, exp, rec, layout)
     info["runs"] = check_rrd_runs(c, exp, rec, mcap_info)
     check_rrd_blueprint(c, exp, rec)
     return info

@@ -50,7 +50,7 @@ class Params:
     H: float
     R: float  # zone radius R_tilde
     wD: np.ndarray
-    wE: np.ndarray  # eve estimate
+    wE: np.ndarray  # eve estimate (the first disc's)
     RE: float
     Dsafe: float
     vmax: float
@@ -68,6 +68,9 @@ class Params:
     alpha: float
     psi: float  # Psi_H in mW
     eta: float
+    # Every eavesdropper's disc (centre, radius): [[eavesdropper]] entries, or the one of
+    # geometry.eve_estimate / eve_radius. The worst case is the largest over them.
+    discs: list = None
 
     @staticmethod
     def from_mission(m: dict) -> "Params":
@@ -77,9 +80,13 @@ class Params:
         N0 = 10.0 ** (float(l["noise_dbm"]) / 10.0)
         gamma0 = 10.0 ** (float(l["gamma0_db"]) / 10.0)
         arr = lambda v: np.asarray(v, dtype=float)
+        if m.get("eavesdropper"):
+            discs = [(arr(e["estimate"]), float(e["radius"])) for e in m["eavesdropper"]]
+        else:
+            discs = [(arr(g["eve_estimate"]), float(g["eve_radius"]))]
         return Params(
             T=T, N=N, H=float(g["altitude"]), R=float(g["zone_radius"]),
-            wD=arr(g["destination"]), wE=arr(g["eve_estimate"]), RE=float(g["eve_radius"]),
+            wD=arr(g["destination"]), wE=discs[0][0], RE=discs[0][1], discs=discs,
             Dsafe=float(g["safety_distance"]), vmax=float(g["max_speed"]),
             d=float(g["max_speed"]) * T / N,
             s_start=arr(s["start"]), s_end=arr(s["end"]),
@@ -183,24 +190,24 @@ def rates(P: Params, scheme: str, pt: dict):
     ps, z, qs = pt["p_s"], pt["zeta"], pt["q_s"]
     gS = ps * P.beta / P.N0
     gsd = gain(P, np.sum((qs - P.wD) ** 2, axis=1) + P.H ** 2)
-    rS = np.maximum(np.linalg.norm(qs - P.wE, axis=1) - P.RE, 0.0)
-    gse = gain(P, rS ** 2 + P.H ** 2)
+    discs = P.discs or [(P.wE, P.RE)]
+    gse = [gain(P, np.maximum(np.linalg.norm(qs - wE, axis=1) - RE, 0.0) ** 2 + P.H ** 2)
+           for wE, RE in discs]
     if scheme == "WoJ":
         IM = np.log1p(z * gS * gsd) / LN2
-        IE = np.log1p(gS * gse) / LN2
+        IE = np.max([np.log1p(gS * g) / LN2 for g in gse], axis=0)
         pj = np.zeros_like(ps)
         qj = None
     else:
         pj, qj = pt["p_j"], pt["q_j"]
         gJ = pj * P.beta / P.N0
         gjd = gain(P, np.sum((qj - P.wD) ** 2, axis=1) + P.H ** 2)
-        rJ = np.linalg.norm(qj - P.wE, axis=1) + P.RE
-        gje = gain(P, rJ ** 2 + P.H ** 2)
+        gje = [gain(P, (np.linalg.norm(qj - wE, axis=1) + RE) ** 2 + P.H ** 2) for wE, RE in discs]
         if scheme == "GJT":
             IM = np.log1p(z * gS * gsd / (z * gJ * gjd + 1.0)) / LN2
         else:
             IM = np.log1p(z * gS * gsd) / LN2
-        IE = np.log1p(gS * gse / (gJ * gje + 1.0)) / LN2
+        IE = np.max([np.log1p(gS * a / (gJ * b + 1.0)) / LN2 for a, b in zip(gse, gje)], axis=0)
     EH = P.eta * (1.0 - z) * eh_input(P, scheme, ps, pj, qs, qj)
     return IM, IE, IM - IE, EH
 
