@@ -16,6 +16,7 @@ use crate::chart::style::{GREY, INK, LIGHT_GREY, ORANGE, PURPLE, SKY_BLUE};
 use crate::chart::{hover_stretches, scheme_colour, Dash, MapChart, MapItem, Marker, Stroke};
 use crate::geom::Vec2;
 use crate::plan_file::SchemePlan;
+use crate::sim::flight::{draw_eve_positions, run_rng};
 
 /// Arrows per route (one every N / ARROW_EVERY slots).
 pub(crate) const ARROW_EVERY: usize = 10;
@@ -116,7 +117,12 @@ pub(crate) fn scheme(cx: &Context, p: &SchemePlan) -> MapChart {
         .map(|(_, o)| {
             o.iter()
                 .take(MAX_DRAWN_EAVESDROPPERS)
-                .map(|o| (o.eve_x, o.eve_y))
+                .flat_map(|o| {
+                    // Every eavesdropper of the run: the positions its stream drew first.
+                    let eves = draw_eve_positions(&cx.link, &mut run_rng(cx.seed, o.run));
+                    assert_eq!((eves[0].x, eves[0].y), (o.eve_x, o.eve_y), "run {}", o.run);
+                    eves.iter().map(|e| (e.x, e.y)).collect::<Vec<_>>()
+                })
                 .collect()
         })
         .unwrap_or_default();
