@@ -666,9 +666,9 @@ impl Flight {
     ) {
         let ch = &self.channel;
         let h2 = self.link.altitude * self.link.altitude;
-        let mut d2 = [[[0.0; EVE_CHUNK]; 2]; MAX_EAVESDROPPERS];
-        let mut path = [[[0.0; EVE_CHUNK]; 2]; MAX_EAVESDROPPERS];
-        let k_eves = eves.len();
+        let mut d2 = [[0.0; EVE_CHUNK]; 2];
+        let mut path = [[0.0; EVE_CHUNK]; 2];
+        let eve = eves[0];
         for (chunk, (slots, uavs)) in self
             .slots
             .chunks(EVE_CHUNK)
@@ -676,39 +676,37 @@ impl Flight {
             .enumerate()
         {
             let len = slots.len();
-            for (eve, (d2, path)) in eves.iter().zip(d2.iter_mut().zip(path.iter_mut())) {
-                for (link, d2) in d2.iter_mut().enumerate() {
-                    for (d2, q) in d2[..len].iter_mut().zip(uavs) {
-                        let (dx, dy) = (q[2 * link] - eve.x, q[2 * link + 1] - eve.y);
-                        *d2 = dx * dx + dy * dy + h2;
-                    }
-                }
-                for (d2, path) in d2.iter().zip(path.iter_mut()) {
-                    ch.path_gains(&d2[..len], &mut path[..len]);
+            for (link, d2) in d2.iter_mut().enumerate() {
+                for (d2, q) in d2[..len].iter_mut().zip(uavs) {
+                    let (dx, dy) = (q[2 * link] - eve.x, q[2 * link + 1] - eve.y);
+                    *d2 = dx * dx + dy * dy + h2;
                 }
             }
+            for (d2, path) in d2.iter().zip(path.iter_mut()) {
+                ch.path_gains(&d2[..len], &mut path[..len]);
+            }
             let jammer = self.scheme.has_jammer();
-            for (i, g) in slots.iter().enumerate() {
+            for (i, (g, q)) in slots.iter().zip(uavs).enumerate() {
                 let sd = ch.draw_link(g.p_los_sd, g.path_sd, rng);
-                let eve_links = |k: usize, rng: &mut R| {
-                    let (d2, path) = (&d2[k], &path[k]);
+                let (jd, se, je) = if jammer {
+                    let jd = ch.draw_link(g.p_los_jd, g.path_jd, rng);
                     let se = ch.draw_link_at(&self.eve_los, d2[0][i], path[0][i], rng);
-                    let je = if jammer {
-                        ch.draw_link_at(&self.eve_los, d2[1][i], path[1][i], rng)
-                    } else {
-                        SILENT_LINK
-                    };
-                    (se, je)
-                };
-                let jd = if jammer {
-                    ch.draw_link(g.p_los_jd, g.path_jd, rng)
+                    let je = ch.draw_link_at(&self.eve_los, d2[1][i], path[1][i], rng);
+                    (jd, se, je)
                 } else {
-                    SILENT_LINK
+                    let se = ch.draw_link_at(&self.eve_los, d2[0][i], path[0][i], rng);
+                    (SILENT_LINK, se, SILENT_LINK)
                 };
-                let (se, je) = eve_links(0, rng);
                 let mut gains = gains_of(sd, jd, se, je);
-                for k in 1..k_eves {
-                    let (se, je) = eve_links(k, rng);
+                // Further eavesdroppers (several discs): their distances slot by slot.
+                for e in &eves[1..] {
+                    let link_to = |uav: usize, rng: &mut R| {
+                        let (dx, dy) = (q[2 * uav] - e.x, q[2 * uav + 1] - e.y);
+                        let d2 = dx * dx + dy * dy + h2;
+                        ch.draw_link_at(&self.eve_los, d2, ch.path_gain(d2), rng)
+                    };
+                    let se = link_to(0, rng);
+                    let je = if jammer { link_to(1, rng) } else { SILENT_LINK };
                     gains.more_eves.push(se, je);
                 }
                 visit(chunk * EVE_CHUNK + i, g, &gains);
@@ -817,6 +815,9 @@ impl Flight {
     /// Whether any eavesdropper's realised rate exceeds `rate` (the slot's leak threshold).
     #[inline]
     fn leaks(&self, g: &SlotGeometry, gains: &RealisedGains, rate: f64) -> bool {
+        if gains.more_eves.len == 0 {
+            return self.eve_leaks(g, gains.source_eve, gains.jammer_eve, rate);
+        }
         gains
             .eve_pairs()
             .any(|(h_se, h_je)| self.eve_leaks(g, h_se, h_je, rate))
