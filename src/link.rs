@@ -648,7 +648,7 @@ impl LinkModel {
     /// first, then in the mission's order; a disc whose gains repeat an earlier contender's is
     /// that contender). A planner models the largest over these alone; one contender (always,
     /// with one eavesdropper) is the one-eavesdropper model.
-    pub(crate) fn contending_discs(
+    pub fn contending_discs(
         &self,
         scheme: Scheme,
         p_s: f64,

@@ -72,15 +72,19 @@ class Problem:
         H2 = P.H ** 2
         gS = ps * (P.beta / P.N0)
         gsd = ((qsx - P.wD[0]) ** 2 + (qsy - P.wD[1]) ** 2 + H2) ** (-a2)
-        dse = ca.sqrt((qsx - P.wE[0]) ** 2 + (qsy - P.wE[1]) ** 2 + eps)
-        rS = ca.fmax(dse - P.RE, 0)
-        gse = (rS ** 2 + H2) ** (-a2)
+        # Every eavesdropper's disc (several: the largest of their rates, an fmax).
+        discs = P.discs or [(P.wE, P.RE)]
+        gses, gjes = [], []
+        for wE, RE in discs:
+            dse = ca.sqrt((qsx - wE[0]) ** 2 + (qsy - wE[1]) ** 2 + eps)
+            gses.append((ca.fmax(dse - RE, 0) ** 2 + H2) ** (-a2))
         C = ps * P.beta * gsd + P.N0
         if self.jam:
             gJ = pj * (P.beta / P.N0)
             gjd = ((qjx - P.wD[0]) ** 2 + (qjy - P.wD[1]) ** 2 + H2) ** (-a2)
-            dje = ca.sqrt((qjx - P.wE[0]) ** 2 + (qjy - P.wE[1]) ** 2 + eps)
-            gje = ((dje + P.RE) ** 2 + H2) ** (-a2)
+            for wE, RE in discs:
+                dje = ca.sqrt((qjx - wE[0]) ** 2 + (qjy - wE[1]) ** 2 + eps)
+                gjes.append(((dje + RE) ** 2 + H2) ** (-a2))
             C = C + pj * P.beta * gjd
         # Reduced: zeta from tight EH; fmax keeps trial points outside C15 finite (inside
         # C15 it is inactive, except at zeta = 0 exactly).
@@ -91,11 +95,17 @@ class Problem:
                 IM = ca.log(1 + jd + z * gS * gsd) - ca.log1p(jd)
             else:
                 IM = ca.log1p(z * gS * gsd)
-            je = gJ * gje
-            IE = ca.log(1 + je + gS * gse) - ca.log1p(je)
+            IE = None
+            for gse, gje in zip(gses, gjes):
+                je = gJ * gje
+                ie = ca.log(1 + je + gS * gse) - ca.log1p(je)
+                IE = ie if IE is None else ca.fmax(IE, ie)
         else:
             IM = ca.log1p(z * gS * gsd)
-            IE = ca.log1p(gS * gse)
+            IE = None
+            for gse in gses:
+                ie = ca.log1p(gS * gse)
+                IE = ie if IE is None else ca.fmax(IE, ie)
         Rn = (IM - IE) / LN2  # bits/s/Hz
         sp = ca.fmax(Rn, 0) + tau * ca.log1p(ca.exp(-ca.fabs(Rn) / tau))
         obj = ca.sum1(w_lin * Rn + w_sp * sp) / N
