@@ -82,3 +82,43 @@ fn eh_aware_is_within_a_fifth_of_a_percent_of_the_yardstick_or_above() {
     eprintln!("{}", rows.join("\n"));
     assert_eq!(rows.len(), 15);
 }
+
+/// Two eavesdroppers (missions/two-eves.toml): the yardstick's NLP takes the largest of their
+/// rates; every scheme's `eh-aware` plan passes the audit and reaches the stored best at least
+/// (minus 0.2 %, the bar of the five missions above).
+#[test]
+fn eh_aware_beats_the_yardstick_with_two_eavesdroppers() {
+    let path = format!("{RESULTS}/two-eves.json");
+    let ys: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    assert_eq!(ys["mission_file"], "missions/two-eves.toml", "{path}");
+    let file = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("missions/two-eves.toml");
+    let m = Mission::load(Some(&file), &[]).unwrap();
+    assert_eq!(
+        ys["mission"]["eavesdropper"].as_array().map(Vec::len),
+        Some(2)
+    );
+    for plan in plan_schemes(&m, Scheme::all(), Method::EhAware).unwrap() {
+        let best = ys["schemes"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|s| s["scheme"] == plan.scheme.name())
+            .unwrap()["best_asr_bps_hz"]
+            .as_f64()
+            .unwrap();
+        println!(
+            "two-eves {} eh-aware {:.5} yardstick {best:.5} ({:+.2} %)",
+            plan.scheme,
+            plan.asr_bps_hz,
+            100.0 * (plan.asr_bps_hz / best - 1.0)
+        );
+        assert!(plan.audit.passes(1e-6), "{}", plan.scheme);
+        assert!(
+            plan.asr_bps_hz >= best * (1.0 - 0.002),
+            "{}: eh-aware {} below the yardstick's {best}",
+            plan.scheme,
+            plan.asr_bps_hz
+        );
+    }
+}

@@ -332,39 +332,31 @@ impl SourceTrajectorySurrogate {
             if sl.eve_per_gain <= 0.0 {
                 continue;
             }
-            let (uk, sk) = (u.at(k), s.at(k));
-            // e^u <= L(q) = g'q + (H^2 + psi^k - g'q^k).
-            let g = sl.psi_gradient;
-            let c = hh + sl.psi_at_expansion - g.dot(&sl.expansion);
-            p.exp_le(
-                Affine::new(&[(uk, 1.0)], 0.0),
-                Affine::new(&[(x, g.x), (y, g.y)], c),
-            );
-            // s >= log(e^0 + e^(ln B - a u)) = ln(1 + B e^(-a u)).
-            p.log_sum_exp2_le(
-                Affine::constant(0.0),
-                Affine::new(&[(uk, -a)], sl.eve_per_gain.ln()),
-                sk,
-                h.at(k),
-            );
-            p.minimize_linear(sk, 1.0);
-            // Several contending discs: the same s over each one's term (s >= their largest).
-            for term in &sl.more_eves {
-                let um = u_more.at(m);
+            let sk = s.at(k);
+            // Per term (several contending discs: one each, the same s, s >= their largest).
+            for (i, term) in sl.eve_terms().enumerate() {
+                let (ui, hi) = if i == 0 {
+                    (u.at(k), h.at(k))
+                } else {
+                    m += 1;
+                    (u_more.at(m - 1), h_more.at(m - 1))
+                };
+                // e^u <= L(q) = g'q + (H^2 + psi^k - g'q^k).
                 let g = term.psi_gradient;
                 let c = hh + term.psi_at_expansion - g.dot(&sl.expansion);
                 p.exp_le(
-                    Affine::new(&[(um, 1.0)], 0.0),
+                    Affine::new(&[(ui, 1.0)], 0.0),
                     Affine::new(&[(x, g.x), (y, g.y)], c),
                 );
+                // s >= log(e^0 + e^(ln B - a u)) = ln(1 + B e^(-a u)).
                 p.log_sum_exp2_le(
                     Affine::constant(0.0),
-                    Affine::new(&[(um, -a)], term.eve_per_gain.ln()),
+                    Affine::new(&[(ui, -a)], term.eve_per_gain.ln()),
                     sk,
-                    h_more.at(m),
+                    hi,
                 );
-                m += 1;
             }
+            p.minimize_linear(sk, 1.0);
             k += 1;
         }
         (p, q)
