@@ -1,7 +1,10 @@
 //! The paper's Algorithm 1: block coordinate ascent on the smooth objective
 //! `(1/N) sum (I_M - I_E_max)` over the blocks P_S (P2), P_J (P4), zeta (P6), q_S (P9/P11)
 //! and q_J (P14), one convex (or exactly solved) sub-problem per block per iteration.
-//! FUJ and GJT run all five blocks; WoJ runs P_S, zeta and q_S.
+//! FUJ and GJT run all five blocks; WoJ runs P_S, zeta and q_S. With several eavesdroppers
+//! every block takes the largest eavesdropper rate over the discs that contend for a slot
+//! (docs/model.md section 12): exactly in P2, through the concave largest-of-convex term in P4,
+//! and through one epigraph variable per slot in the trajectory programs.
 //!
 //! After every block the true objective is evaluated on the candidate design, with both the
 //! smooth objective (what Algorithm 1 maximises) and the true ASR (with `[.]_+`) recorded. A

@@ -70,7 +70,8 @@ pub struct SourceSlot {
 impl SourceSlot {
     /// `L(q)`, the linearised lower bound of `U(q)`.
     pub fn eve_distance_bound(&self, q: Vec2, altitude: f64) -> f64 {
-        altitude * altitude + self.psi_at_expansion + self.psi_gradient.dot(&(q - self.expansion))
+        let first = self.eve_terms().next().expect("the first disc's term");
+        first.distance_bound(q, self.expansion, altitude)
     }
 
     /// The eavesdropper terms: the first disc's, then the others', as `(B, psi^k, grad psi^k)`.
