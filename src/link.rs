@@ -316,11 +316,6 @@ impl EveDiscs {
             len: discs.len(),
         }
     }
-
-    /// One eavesdropper's disc.
-    pub fn one(estimate: Vec2, radius: f64) -> EveDiscs {
-        EveDiscs::new(&[EveDisc { estimate, radius }])
-    }
 }
 
 impl std::ops::Deref for EveDiscs {
@@ -689,16 +684,33 @@ impl LinkModel {
         p_j: f64,
         g: &SlotGains,
     ) -> f64 {
-        let per_mw = |(h_se, h_je): (f64, f64)| {
-            h_se / (self.eve_jamming_mw(scheme, p_j, h_je) + self.noise_mw)
-        };
-        let mut best = g.eve_pair(0);
-        for pair in g.eve_pairs().skip(1) {
-            if per_mw(pair) > per_mw(best) {
-                best = pair;
+        let (h_se, h_je) = g.eve_pair(self.strongest_eve(scheme, p_j, g.eve_pairs()));
+        self.eve_rate_from_gains(scheme, p_s, p_j, h_se, h_je)
+    }
+
+    /// The eavesdropper's SINR per mW of source power, `b = h_SE / (P_J h_JE + N0)` (the
+    /// jamming where the scheme has a jammer): its rate is `log2(1 + b P_S)`.
+    pub(crate) fn eve_sinr_per_mw(&self, scheme: Scheme, p_j: f64, h_se: f64, h_je: f64) -> f64 {
+        h_se / (self.eve_jamming_mw(scheme, p_j, h_je) + self.noise_mw)
+    }
+
+    /// The index of the strongest of several eavesdroppers' `(h_SE, h_JE)`: the largest
+    /// [`LinkModel::eve_sinr_per_mw`] (the first of equal ones), whose rate is the largest for
+    /// every `P_S >= 0`.
+    pub(crate) fn strongest_eve(
+        &self,
+        scheme: Scheme,
+        p_j: f64,
+        pairs: impl IntoIterator<Item = (f64, f64)>,
+    ) -> usize {
+        let mut best = (0, f64::NEG_INFINITY);
+        for (k, (h_se, h_je)) in pairs.into_iter().enumerate() {
+            let b = self.eve_sinr_per_mw(scheme, p_j, h_se, h_je);
+            if b > best.1 {
+                best = (k, b);
             }
         }
-        self.eve_rate_from_gains(scheme, p_s, p_j, best.0, best.1)
+        best.0
     }
 
     /// The eavesdropper's rate at a given true position, under the mean channel.

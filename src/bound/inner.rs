@@ -526,13 +526,8 @@ impl Search<'_, '_> {
         // Each eavesdropper's rate is `log2(1 + b_k P_S)` at the optimistic corner, so the
         // largest of them is the disc with the largest `b_k` for every `P_S`.
         let eves = link.eves.len();
-        let eve_snr = |k: usize| {
-            exp2_m1(link.eve_rate_from_gains(scheme, 1.0, p_j_hi, source.h_e[k], je_hi(k)))
-        };
-        let strongest = (1..eves).fold(
-            0,
-            |best, k| if eve_snr(k) > eve_snr(best) { k } else { best },
-        );
+        let strongest =
+            link.strongest_eve(scheme, p_j_hi, (0..eves).map(|k| (source.h_e[k], je_hi(k))));
         let h_je_hi = je_hi(strongest);
         let h_se_lo = source.h_e[strongest];
         let received = link.received_power_from_gains(scheme, p_s_hi, p_j_hi, h_sd_hi, h_jd.1);

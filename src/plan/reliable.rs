@@ -220,7 +220,6 @@ impl OutageGains {
         // Every eavesdropper's planning gains are at the whole secrecy level (the exact codes
         // then hold the level for all of them together): a disc far from every route leaves
         // the planning gains, and so the plan, as they are without it.
-        let eve_level = levels.secrecy;
         let (num, den) = if jammed {
             (NUMERATOR_SHARE, 1.0 - NUMERATOR_SHARE)
         } else {
@@ -238,9 +237,9 @@ impl OutageGains {
             } else {
                 None
             },
-            eve_se: table(eve_level, num, true),
+            eve_se: table(levels.secrecy, num, true),
             eve_je: if jammed {
-                table(eve_level, den, false)
+                table(levels.secrecy, den, false)
             } else {
                 None
             },

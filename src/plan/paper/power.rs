@@ -57,10 +57,8 @@ impl SourcePowerSlot {
         let main_per_mw = s.zeta * h_sd / (jam_d + n0);
         // Every eavesdropper's rate is `ln(1 + B_k P)`, increasing in `B_k`: the largest of
         // them is the disc with the largest `B_k`, for every power (exact, several discs).
-        let eve_per_mw = g
-            .eve_pairs()
-            .map(|(h_se, h_je)| h_se / (link.eve_jamming_mw(scheme, s.p_j, h_je) + n0))
-            .fold(f64::NEG_INFINITY, f64::max);
+        let (h_se, h_je) = g.eve_pair(link.strongest_eve(scheme, s.p_j, g.eve_pairs()));
+        let eve_per_mw = link.eve_sinr_per_mw(scheme, s.p_j, h_se, h_je);
         let harvest_rest_mw = link.harvested_from_gains(scheme, 0.0, s.p_j, s.zeta, h_sd, h_jd);
         let harvest_per_mw =
             link.harvested_from_gains(scheme, 1.0, s.p_j, s.zeta, h_sd, h_jd) - harvest_rest_mw;
